@@ -1,0 +1,72 @@
+//! Subcommands. Each lives in its own file with its clap arguments and its handler; handlers
+//! print results to stdout (a table, or JSON with `--json`) and diagnostics to stderr.
+
+mod split;
+
+use clap::{Parser, Subcommand};
+use std::fmt::Display;
+
+/// Exit code for bad input (unreadable file, invalid parameter).
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code for a completed run whose result is a failure (e.g. validation failed).
+#[allow(dead_code)]
+pub const EXIT_FAILED: i32 = 1;
+
+/// An error to print as one line, with the exit code to leave with.
+#[derive(Debug)]
+pub struct CliError {
+    /// One line saying what is wrong, naming the file where there is one.
+    pub message: String,
+    /// Process exit code.
+    pub code: i32,
+}
+
+impl CliError {
+    /// A bad-input error (exit code 2).
+    pub fn input(message: impl Display) -> CliError {
+        CliError {
+            message: message.to_string(),
+            code: EXIT_BAD_INPUT,
+        }
+    }
+}
+
+/// Result of a subcommand: the exit code on success.
+pub type CliResult = Result<i32, CliError>;
+
+/// Converts any displayable library error into a bad-input error.
+pub fn bad<E: Display>(e: E) -> CliError {
+    CliError::input(e)
+}
+
+#[derive(Parser)]
+#[command(
+    name = "lfo",
+    version,
+    about = "Learning from observation: split, describe and match human demonstrations, \
+             turn them into robot tasks, and prove them in physics"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Split a demonstration where the hand slows down (or uniformly).
+    Split(split::SplitArgs),
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> CliResult {
+    match cli.command {
+        Command::Split(a) => split::run(a),
+    }
+}
+
+/// Prints a value as pretty JSON on stdout.
+pub fn print_json<T: serde::Serialize>(value: &T) -> CliResult {
+    let text = serde_json::to_string_pretty(value).map_err(bad)?;
+    println!("{text}");
+    Ok(0)
+}

@@ -1,0 +1,551 @@
+//! Demonstrations: what body tracking recorded of a person doing a task, what they said, and
+//! (for synthetic or annotated demonstrations) the ground truth.
+//!
+//! A [`Demonstration`] is read from MCAP ([`mcap`]), imported from Azure Kinect body-tracking
+//! JSON or Kinect v2 joint CSV ([`kinect`]), or generated synthetically. [`load`] picks the
+//! reader from the file's contents.
+
+pub mod kinect;
+pub mod mcap;
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Nanoseconds since the start of the recording.
+pub type TimeNs = i64;
+
+/// Nanoseconds per second.
+pub const NS_PER_S: f64 = 1e9;
+
+/// Converts nanoseconds to seconds.
+pub fn ns_to_s(t: TimeNs) -> f64 {
+    t as f64 / NS_PER_S
+}
+
+/// Converts seconds to nanoseconds, rounded to the nearest nanosecond.
+pub fn s_to_ns(t: f64) -> TimeNs {
+    (t * NS_PER_S).round() as TimeNs
+}
+
+/// Which hand a track belongs to.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum Hand {
+    /// The demonstrator's left hand.
+    Left,
+    /// The demonstrator's right hand.
+    Right,
+}
+
+impl Hand {
+    /// Both hands, left first.
+    pub const BOTH: [Hand; 2] = [Hand::Left, Hand::Right];
+
+    /// The lower-case name used in topics and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Hand::Left => "left",
+            Hand::Right => "right",
+        }
+    }
+}
+
+impl std::fmt::Display for Hand {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One tracked hand position.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct HandSample {
+    /// Time of the sample.
+    pub t_ns: TimeNs,
+    /// Position in metres, in the demonstration's frame of reference.
+    pub position: [f64; 3],
+    /// Tracking confidence in [0, 1] (1 = tracked, 0 = not tracked).
+    pub confidence: f32,
+}
+
+/// The frame of reference positions are given in.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Reference {
+    /// The tracking camera's frame (as body tracking reports it).
+    #[default]
+    Camera,
+    /// The scene's world frame (right-handed, Z up).
+    World,
+}
+
+/// Where a demonstration came from and how it was recorded.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct Metadata {
+    /// Free text naming the source (device, importer, generator and its seed, ...).
+    pub source: String,
+    /// Nominal frame rate of the hand tracks in Hz (0 when unknown).
+    pub frame_rate_hz: f64,
+    /// Frame of reference of all positions.
+    pub reference: Reference,
+    /// Frame name used in Foxglove messages (e.g. "camera" or "world").
+    pub frame_id: String,
+    /// Further key/value facts (scene, script, seed, original file, ...).
+    #[serde(default)]
+    pub extra: BTreeMap<String, String>,
+}
+
+/// The caption of a ground-truth section that is not part of the task.
+pub const NOTHING: &str = "nothing";
+
+/// A ground-truth section of the demonstration with its caption.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Section {
+    /// Start of the section.
+    pub start_ns: TimeNs,
+    /// End of the section.
+    pub end_ns: TimeNs,
+    /// One sentence describing the action, or [`NOTHING`] for unintended motion.
+    pub caption: String,
+    /// Index into the instructions of the instruction this section carries out, if any.
+    #[serde(default)]
+    pub instruction: Option<usize>,
+}
+
+impl Section {
+    /// True for sections of unintended motion (caption "nothing").
+    pub fn is_nothing(&self) -> bool {
+        self.caption.trim().eq_ignore_ascii_case(NOTHING)
+    }
+}
+
+/// Whether a contact began or ended.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactChange {
+    /// The two entities started touching.
+    Begin,
+    /// The two entities stopped touching.
+    End,
+}
+
+/// A change in contact between two named entities (e.g. "hand_right" and "cup").
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ContactEvent {
+    /// When the contact changed.
+    pub t_ns: TimeNs,
+    /// Begin or end of the contact.
+    pub change: ContactChange,
+    /// First entity.
+    pub a: String,
+    /// Second entity.
+    pub b: String,
+}
+
+/// What really happened in a demonstration, when known.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct GroundTruth {
+    /// Times at which the action changes (contact transitions), ascending.
+    #[serde(default)]
+    pub change_points_ns: Vec<TimeNs>,
+    /// Captioned sections in time order, including "nothing" sections.
+    #[serde(default)]
+    pub sections: Vec<Section>,
+    /// Contact-state events in time order.
+    #[serde(default)]
+    pub contact_events: Vec<ContactEvent>,
+}
+
+/// A timestamped pose of an object.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct PoseSample {
+    /// Time of the pose.
+    pub t_ns: TimeNs,
+    /// Position in metres.
+    pub position: [f64; 3],
+    /// Orientation as a unit quaternion (x, y, z, w).
+    pub orientation: [f64; 4],
+}
+
+/// The poses of one named object over time.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ObjectTrack {
+    /// Object name as in the scene (e.g. "cup", "microwave_door").
+    pub name: String,
+    /// Poses in time order.
+    pub poses: Vec<PoseSample>,
+}
+
+/// One encoded camera image.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct RgbFrame {
+    /// Time of the image.
+    pub t_ns: TimeNs,
+    /// Image encoding as Foxglove names it ("jpeg", "png", ...).
+    pub format: String,
+    /// Encoded image bytes.
+    pub data: Vec<u8>,
+}
+
+/// A recorded (or generated) human demonstration.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct Demonstration {
+    /// Source, frame rate and frame of reference.
+    pub metadata: Metadata,
+    /// Left-hand positions in time order (may be empty).
+    pub left: Vec<HandSample>,
+    /// Right-hand positions in time order (may be empty).
+    pub right: Vec<HandSample>,
+    /// What the demonstrator said, one sentence per instruction, in order.
+    pub instructions: Vec<String>,
+    /// Ground truth, for synthetic or annotated demonstrations.
+    pub ground_truth: Option<GroundTruth>,
+    /// Object poses over time, when known.
+    pub objects: Vec<ObjectTrack>,
+    /// Camera images, when recorded.
+    pub frames: Vec<RgbFrame>,
+}
+
+/// What is wrong with a demonstration's contents.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum InvalidDemo {
+    /// Neither hand has any samples.
+    #[error("no hand samples")]
+    NoHands,
+    /// A hand has too few samples to compute a speed.
+    #[error("the {hand} hand has {count} frame(s); at least 2 are needed")]
+    TooFewFrames {
+        /// The hand.
+        hand: Hand,
+        /// How many samples it has.
+        count: usize,
+    },
+    /// A position or confidence is NaN or infinite.
+    #[error("the {hand} hand has a non-finite value at frame {frame} (t = {t_ns} ns)")]
+    NonFinite {
+        /// The hand.
+        hand: Hand,
+        /// Sample index.
+        frame: usize,
+        /// Its time.
+        t_ns: TimeNs,
+    },
+    /// Timestamps are not strictly increasing.
+    #[error("the {hand} hand's timestamps are {what} at frame {frame} ({prev_ns} ns then {t_ns} ns)")]
+    Timestamps {
+        /// The hand.
+        hand: Hand,
+        /// Sample index of the offending sample.
+        frame: usize,
+        /// Previous timestamp.
+        prev_ns: TimeNs,
+        /// This timestamp.
+        t_ns: TimeNs,
+        /// "out of order" or "duplicated".
+        what: &'static str,
+    },
+    /// A confidence outside [0, 1].
+    #[error("the {hand} hand has confidence {confidence} outside [0, 1] at frame {frame}")]
+    Confidence {
+        /// The hand.
+        hand: Hand,
+        /// Sample index.
+        frame: usize,
+        /// The value.
+        confidence: f32,
+    },
+}
+
+/// Errors reading, importing or writing a demonstration; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum DemoError {
+    /// The file could not be opened, read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The file is empty.
+    #[error("{path}: the file is empty")]
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The file is not a valid MCAP file or is truncated.
+    #[error("{path}: not a readable MCAP file: {message}")]
+    Mcap {
+        /// The file.
+        path: PathBuf,
+        /// What the MCAP reader reported.
+        message: String,
+    },
+    /// The MCAP file has no hand channel.
+    #[error("{path}: no hand channel (expected {expected}); the file has {found}")]
+    NoHandChannel {
+        /// The file.
+        path: PathBuf,
+        /// The topics looked for.
+        expected: String,
+        /// The channels the file does have.
+        found: String,
+    },
+    /// A message or record could not be decoded.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the position in the file where known.
+        message: String,
+    },
+    /// The file was read but its contents are not a usable demonstration.
+    #[error("{path}: {problem}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: InvalidDemo,
+    },
+    /// The file's format could not be recognised.
+    #[error("{path}: unrecognised format ({hint}); expected MCAP, Azure Kinect body-tracking JSON or Kinect v2 joint CSV")]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+        /// What the file looked like.
+        hint: String,
+    },
+}
+
+impl Demonstration {
+    /// The samples of one hand.
+    pub fn hand(&self, hand: Hand) -> &[HandSample] {
+        match hand {
+            Hand::Left => &self.left,
+            Hand::Right => &self.right,
+        }
+    }
+
+    /// Mutable access to the samples of one hand.
+    pub fn hand_mut(&mut self, hand: Hand) -> &mut Vec<HandSample> {
+        match hand {
+            Hand::Left => &mut self.left,
+            Hand::Right => &mut self.right,
+        }
+    }
+
+    /// The hands that have samples.
+    pub fn hands_present(&self) -> Vec<Hand> {
+        Hand::BOTH
+            .into_iter()
+            .filter(|&h| !self.hand(h).is_empty())
+            .collect()
+    }
+
+    /// First and last timestamps over both hands, or `None` when there are no samples.
+    pub fn time_range(&self) -> Option<(TimeNs, TimeNs)> {
+        let mut range: Option<(TimeNs, TimeNs)> = None;
+        for h in Hand::BOTH {
+            let s = self.hand(h);
+            if let (Some(a), Some(b)) = (s.first(), s.last()) {
+                range = Some(match range {
+                    None => (a.t_ns, b.t_ns),
+                    Some((lo, hi)) => (lo.min(a.t_ns), hi.max(b.t_ns)),
+                });
+            }
+        }
+        range
+    }
+
+    /// Duration in seconds from the first to the last sample (0 when empty).
+    pub fn duration_s(&self) -> f64 {
+        self.time_range()
+            .map(|(a, b)| ns_to_s(b - a))
+            .unwrap_or(0.0)
+    }
+
+    /// Checks that the hand tracks can be used: at least one hand with 2 or more frames,
+    /// finite values, confidences in [0, 1], strictly increasing timestamps.
+    pub fn validate(&self) -> Result<(), InvalidDemo> {
+        if self.left.is_empty() && self.right.is_empty() {
+            return Err(InvalidDemo::NoHands);
+        }
+        for hand in Hand::BOTH {
+            let samples = self.hand(hand);
+            if samples.is_empty() {
+                continue;
+            }
+            if samples.len() < 2 {
+                return Err(InvalidDemo::TooFewFrames {
+                    hand,
+                    count: samples.len(),
+                });
+            }
+            for (frame, s) in samples.iter().enumerate() {
+                if !s.position.iter().all(|v| v.is_finite()) || !s.confidence.is_finite() {
+                    return Err(InvalidDemo::NonFinite {
+                        hand,
+                        frame,
+                        t_ns: s.t_ns,
+                    });
+                }
+                if !(0.0..=1.0).contains(&s.confidence) {
+                    return Err(InvalidDemo::Confidence {
+                        hand,
+                        frame,
+                        confidence: s.confidence,
+                    });
+                }
+                if frame > 0 {
+                    let prev = samples[frame - 1].t_ns;
+                    if s.t_ns <= prev {
+                        return Err(InvalidDemo::Timestamps {
+                            hand,
+                            frame,
+                            prev_ns: prev,
+                            t_ns: s.t_ns,
+                            what: if s.t_ns == prev {
+                                "duplicated"
+                            } else {
+                                "out of order"
+                            },
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Shifts all timestamps so that the earliest hand sample is at t = 0.
+    pub fn rebase_time(&mut self) {
+        let Some((t0, _)) = self.time_range() else {
+            return;
+        };
+        if t0 == 0 {
+            return;
+        }
+        for h in Hand::BOTH {
+            for s in self.hand_mut(h) {
+                s.t_ns -= t0;
+            }
+        }
+        for o in &mut self.objects {
+            for p in &mut o.poses {
+                p.t_ns -= t0;
+            }
+        }
+        for f in &mut self.frames {
+            f.t_ns -= t0;
+        }
+        if let Some(gt) = &mut self.ground_truth {
+            for c in &mut gt.change_points_ns {
+                *c -= t0;
+            }
+            for s in &mut gt.sections {
+                s.start_ns -= t0;
+                s.end_ns -= t0;
+            }
+            for e in &mut gt.contact_events {
+                e.t_ns -= t0;
+            }
+        }
+    }
+}
+
+/// Splits an instruction list given as one string ("open the door; take the cup") at
+/// semicolons and newlines, trimming and dropping empty pieces.
+pub fn parse_instructions(text: &str) -> Vec<String> {
+    text.split([';', '\n'])
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::to_owned)
+        .collect()
+}
+
+/// Input formats a demonstration can be read from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Format {
+    /// MCAP written by lfo (or another tool with lfo's hand channels).
+    Mcap,
+    /// Azure Kinect Body Tracking JSON (the offline processor's output).
+    AzureKinect,
+    /// Kinect v2 joint CSV (100 ns ticks, 25 joints x (x, y, z, state)).
+    KinectV2Csv,
+}
+
+/// Guesses a file's format from its first bytes and its extension.
+pub fn sniff_format(path: &Path, head: &[u8]) -> Result<Format, DemoError> {
+    if head.is_empty() {
+        return Err(DemoError::Empty {
+            path: path.to_owned(),
+        });
+    }
+    if head.starts_with(b"\x89MCAP") {
+        return Ok(Format::Mcap);
+    }
+    let first = head.iter().find(|b| !b.is_ascii_whitespace()).copied();
+    match first {
+        Some(b'{') => return Ok(Format::AzureKinect),
+        Some(b'0'..=b'9') | Some(b'-') => return Ok(Format::KinectV2Csv),
+        _ => {}
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let hint = match ext.as_str() {
+        "mcap" => "extension .mcap but no MCAP magic at the start".to_owned(),
+        _ => format!(
+            "starts with {:?}",
+            String::from_utf8_lossy(&head[..head.len().min(16)])
+        ),
+    };
+    Err(DemoError::UnknownFormat {
+        path: path.to_owned(),
+        hint,
+    })
+}
+
+/// Reads a demonstration from an MCAP file or imports it from a supported tracking format,
+/// choosing the reader from the file's contents, and validates it.
+pub fn load(path: &Path) -> Result<Demonstration, DemoError> {
+    load_as(path, None)
+}
+
+/// Like [`load`], with the format given explicitly (or sniffed when `None`).
+pub fn load_as(path: &Path, format: Option<Format>) -> Result<Demonstration, DemoError> {
+    let io = |source| DemoError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let format = match format {
+        Some(f) => f,
+        None => {
+            use std::io::Read;
+            let mut head = [0u8; 64];
+            let mut file = std::fs::File::open(path).map_err(io)?;
+            let mut n = 0;
+            while n < head.len() {
+                let k = file.read(&mut head[n..]).map_err(io)?;
+                if k == 0 {
+                    break;
+                }
+                n += k;
+            }
+            sniff_format(path, &head[..n])?
+        }
+    };
+    let demo = match format {
+        Format::Mcap => mcap::read(path)?,
+        Format::AzureKinect => kinect::read_azure_kinect(path)?,
+        Format::KinectV2Csv => kinect::read_kinect_v2_csv(path)?,
+    };
+    demo.validate().map_err(|problem| DemoError::Invalid {
+        path: path.to_owned(),
+        problem,
+    })?;
+    Ok(demo)
+}

@@ -1,0 +1,20 @@
+//! `lfo`: learning from observation.
+//!
+//! `lfo` turns a recorded human demonstration (hand trajectories from body tracking, optional
+//! RGB frames, and the spoken instructions) into a robot task, and proves the task in physics
+//! before any real robot moves.
+//!
+//! ```text
+//! Demonstration ──split──▶ Segments ──describe──▶ Descriptions ──match──▶ MatchedSections
+//!  (MCAP, Azure Kinect      f_split: hand speed,   π_θ: one sentence     f_match: DP over
+//!   JSON, or synthetic)     smoothing, local        per segment, or       WMD(instruction,
+//!                           minima                  "nothing"             description)
+//!         ──taskify──▶ TaskModel ──simulate──▶ SimRun ──validate──▶ Verdict ──report──▶ HTML
+//! ```
+//!
+//! Every arrow is a plain function from one typed artifact to the next, and every artifact is
+//! `serde`-serialisable.
+
+pub mod demo;
+pub mod io;
+pub mod split;
