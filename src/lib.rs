@@ -16,5 +16,9 @@
 //! `serde`-serialisable.
 
 pub mod demo;
+pub mod geom;
 pub mod io;
+pub mod scene;
+pub mod sim;
 pub mod split;
+pub mod task;

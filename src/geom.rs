@@ -1,0 +1,163 @@
+//! Poses as written in scene and task files, and their conversion to the math types.
+
+use rapier3d::glamx::{DQuat, DVec3, EulerRot};
+
+/// A rigid transform in f64: rotation then translation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Iso3 {
+    /// Rotation.
+    pub rotation: DQuat,
+    /// Translation.
+    pub translation: DVec3,
+}
+
+impl Iso3 {
+    /// The identity.
+    pub const IDENTITY: Iso3 = Iso3 {
+        rotation: DQuat::IDENTITY,
+        translation: DVec3::ZERO,
+    };
+
+    /// A transform from a translation and a rotation.
+    pub fn from_parts(translation: DVec3, rotation: DQuat) -> Iso3 {
+        Iso3 {
+            rotation,
+            translation,
+        }
+    }
+
+    /// A pure translation.
+    pub fn from_translation(translation: DVec3) -> Iso3 {
+        Iso3::from_parts(translation, DQuat::IDENTITY)
+    }
+
+    /// A pure rotation.
+    pub fn from_rotation(rotation: DQuat) -> Iso3 {
+        Iso3::from_parts(DVec3::ZERO, rotation)
+    }
+
+    /// The inverse transform.
+    pub fn inverse(&self) -> Iso3 {
+        let r = self.rotation.inverse();
+        Iso3::from_parts(r * -self.translation, r)
+    }
+
+    /// Maps a world point into this frame.
+    pub fn inverse_transform_point(&self, p: DVec3) -> DVec3 {
+        self.rotation.inverse() * (p - self.translation)
+    }
+}
+
+impl std::ops::Mul<Iso3> for Iso3 {
+    type Output = Iso3;
+    fn mul(self, o: Iso3) -> Iso3 {
+        Iso3::from_parts(
+            self.translation + self.rotation * o.translation,
+            (self.rotation * o.rotation).normalize(),
+        )
+    }
+}
+
+impl std::ops::Mul<DVec3> for Iso3 {
+    type Output = DVec3;
+    fn mul(self, p: DVec3) -> DVec3 {
+        self.translation + self.rotation * p
+    }
+}
+
+use serde::{Deserialize, Serialize};
+
+/// A rigid transform as written in files: a position (m) and fixed-axis roll, pitch, yaw (rad),
+/// the URDF convention (`R = Rz(yaw) · Ry(pitch) · Rx(roll)`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// Position in metres.
+    pub position: [f64; 3],
+    /// Roll, pitch, yaw in radians.
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+impl Pose {
+    /// A pose from a position and roll, pitch, yaw.
+    pub fn new(position: [f64; 3], rpy: [f64; 3]) -> Pose {
+        Pose { position, rpy }
+    }
+
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        self.position.iter().chain(self.rpy.iter()).all(|v| v.is_finite())
+    }
+
+    /// The transform as a `Iso3`.
+    pub fn to_dpose(&self) -> Iso3 {
+        Iso3::from_parts(DVec3::from_array(self.position), rpy_to_quat(self.rpy))
+    }
+
+    /// The pose of a `Iso3`.
+    pub fn from_dpose(p: &Iso3) -> Pose {
+        let (yaw, pitch, roll) = p.rotation.to_euler(EulerRot::ZYX);
+        Pose {
+            position: p.translation.to_array(),
+            rpy: [roll, pitch, yaw],
+        }
+    }
+}
+
+impl std::fmt::Display for Pose {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let p = self.position;
+        let r = self.rpy;
+        write!(
+            f,
+            "position [{:.3}, {:.3}, {:.3}] rpy [{:.3}, {:.3}, {:.3}]",
+            p[0], p[1], p[2], r[0], r[1], r[2]
+        )
+    }
+}
+
+/// Roll, pitch, yaw (URDF convention) to a quaternion.
+pub fn rpy_to_quat(rpy: [f64; 3]) -> DQuat {
+    DQuat::from_euler(EulerRot::ZYX, rpy[2], rpy[1], rpy[0])
+}
+
+/// The rotation whose z axis is `approach` and whose y axis is horizontal (perpendicular to
+/// world z and to `approach`); for a vertical approach the y axis is world y.
+pub fn tool_rotation(approach: DVec3) -> DQuat {
+    let z = approach.normalize();
+    let mut y = DVec3::Z.cross(z);
+    if y.length() < 1e-6 {
+        y = DVec3::Y;
+    }
+    let y = y.normalize();
+    let x = y.cross(z);
+    DQuat::from_mat3(&rapier3d::glamx::DMat3::from_cols(x, y, z)).normalize()
+}
+
+/// Angle of the rotation between two orientations (rad).
+pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
+    let d = (a.inverse() * b).normalize();
+    2.0 * d.w.abs().min(1.0).acos()
+}
+
+/// A rapier (f32) pose as f64.
+pub fn to_f64(p: &rapier3d::math::Pose) -> Iso3 {
+    let t = p.translation;
+    let r = p.rotation;
+    Iso3::from_parts(
+        DVec3::new(t.x as f64, t.y as f64, t.z as f64),
+        DQuat::from_xyzw(r.x as f64, r.y as f64, r.z as f64, r.w as f64).normalize(),
+    )
+}
+
+/// An f64 pose as a rapier (f32) pose.
+pub fn to_f32(p: &Iso3) -> rapier3d::math::Pose {
+    let t = p.translation;
+    let r = p.rotation;
+    rapier3d::math::Pose::from_parts(
+        rapier3d::math::Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        rapier3d::math::Rotation::from_xyzw(r.x as f32, r.y as f32, r.z as f32, r.w as f32)
+            .normalize(),
+    )
+}

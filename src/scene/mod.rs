@@ -1,0 +1,673 @@
+//! Scenes: what exists before a run. A scene file (`scene.toml`) names the robot (a URDF and
+//! its base pose), the objects (URDF models or primitive shapes, fixed or free, with mass and
+//! friction) and their placements, where objects are grasped, the articulations (e.g. a
+//! microwave door) with their open/closed thresholds, named surfaces, and a camera with its
+//! intrinsics and pose. A [`Scene`] is loaded once (files parsed, meshes turned into convex
+//! hulls) and serves many simulation runs.
+
+use crate::geom::Iso3;
+use crate::geom::{tool_rotation, Pose};
+use crate::sim::robot::{load_urdf, UrdfError, UrdfModel};
+use rapier3d::glamx::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A scene that could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The scene file cannot be read.
+    #[error("{path}: cannot read scene file: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The scene file is not valid TOML for a scene, or is inconsistent.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A URDF named by the scene is unusable.
+    #[error(transparent)]
+    Urdf(#[from] UrdfError),
+}
+
+/// Physics settings.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// Steps per simulated second.
+    #[serde(default = "default_rate")]
+    pub rate_hz: f64,
+    /// Solver iterations per step.
+    #[serde(default = "default_iterations")]
+    pub solver_iterations: usize,
+    /// Gravity (m/s²), world frame.
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
+    /// Contact states shorter than this (s) are dropped from the contact-state sequence.
+    #[serde(default = "default_debounce")]
+    pub debounce_s: f64,
+}
+
+fn default_rate() -> f64 {
+    240.0
+}
+fn default_iterations() -> usize {
+    4
+}
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+fn default_debounce() -> f64 {
+    0.1
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        PhysicsConfig {
+            rate_hz: default_rate(),
+            solver_iterations: default_iterations(),
+            gravity: default_gravity(),
+            debounce_s: default_debounce(),
+        }
+    }
+}
+
+/// The robot of a scene.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// The URDF file, relative to the scene file.
+    pub urdf: PathBuf,
+    /// Pose of the robot's root link in the world.
+    #[serde(default)]
+    pub base: Pose,
+    /// The tool frame's link.
+    pub tool_link: String,
+    /// Links whose contacts count as the gripper's.
+    pub gripper_links: Vec<String>,
+    /// The driven finger joint (mimic joints follow it).
+    pub finger_joint: String,
+    /// Start positions of the arm joints, base first.
+    pub home: Vec<f64>,
+    /// Grip force limit of the finger motor (N).
+    #[serde(default = "default_grip")]
+    pub grip_force: f64,
+    /// Friction coefficient of the gripper's links.
+    #[serde(default = "default_pad_friction")]
+    pub pad_friction: f64,
+}
+
+fn default_grip() -> f64 {
+    20.0
+}
+fn default_pad_friction() -> f64 {
+    1.0
+}
+
+/// A cylinder's size.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderSize {
+    /// Radius (m).
+    pub radius: f64,
+    /// Height (m), along the object's z axis.
+    pub height: f64,
+}
+
+/// An object of the scene: a URDF model or a primitive shape.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectConfig {
+    /// Entity name (used in tasks and contact states).
+    pub name: String,
+    /// A URDF model, relative to the scene file.
+    #[serde(default)]
+    pub urdf: Option<PathBuf>,
+    /// A box of these full sizes (m).
+    #[serde(default, rename = "box")]
+    pub box_size: Option<[f64; 3]>,
+    /// An upright cylinder.
+    #[serde(default)]
+    pub cylinder: Option<CylinderSize>,
+    /// A sphere of this radius (m).
+    #[serde(default)]
+    pub sphere: Option<f64>,
+    /// Placement in the world (for a URDF, of its root link).
+    pub pose: Pose,
+    /// Whether the object (for a URDF, its root link) is fixed in the world.
+    #[serde(default)]
+    pub fixed: bool,
+    /// Mass (kg) of a free primitive object.
+    #[serde(default)]
+    pub mass: Option<f64>,
+    /// Friction coefficient.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+}
+
+fn default_friction() -> f64 {
+    0.7
+}
+
+/// Where and how an object is grasped.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspConfig {
+    /// The name tasks use (e.g. "cup", "handle").
+    pub name: String,
+    /// The object.
+    pub object: String,
+    /// The object's link (URDF objects), default its root.
+    #[serde(default)]
+    pub link: Option<String>,
+    /// Grasp point in the link frame.
+    pub point: [f64; 3],
+    /// Approach direction of the tool in the link frame.
+    pub approach: [f64; 3],
+}
+
+/// An articulation with discrete states.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArticulationConfig {
+    /// Name in contact states (e.g. "door").
+    pub name: String,
+    /// The URDF object.
+    pub object: String,
+    /// Its joint.
+    pub joint: String,
+    /// "closed" at or below this angle (degrees; metres for prismatic joints).
+    pub closed_max_deg: f64,
+    /// "open" at or above this angle.
+    pub open_min_deg: f64,
+    /// Dry friction at the joint (N m or N).
+    #[serde(default)]
+    pub friction: f64,
+}
+
+/// A named surface: an object, or one named collision element of a URDF object.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceConfig {
+    /// Surface name (e.g. "table_top").
+    pub name: String,
+    /// The object.
+    pub object: String,
+    /// The collision element's name in the object's URDF.
+    #[serde(default)]
+    pub collision: Option<String>,
+}
+
+/// A pinhole camera: intrinsics (pixels) and pose. The camera frame follows OpenCV: x right,
+/// y down, z forward.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraConfig {
+    /// Image width (px).
+    pub width: u32,
+    /// Image height (px).
+    pub height: u32,
+    /// Focal length along x (px).
+    pub fx: f64,
+    /// Focal length along y (px).
+    pub fy: f64,
+    /// Principal point x (px).
+    pub cx: f64,
+    /// Principal point y (px).
+    pub cy: f64,
+    /// Camera centre in the world (m).
+    pub position: [f64; 3],
+    /// A world point on the optical axis.
+    #[serde(default)]
+    pub look_at: Option<[f64; 3]>,
+    /// Alternatively, the camera orientation as roll, pitch, yaw of the camera frame.
+    #[serde(default)]
+    pub rpy: Option<[f64; 3]>,
+}
+
+/// The contents of `scene.toml`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    /// Scene name.
+    pub name: String,
+    /// Physics settings.
+    #[serde(default)]
+    pub physics: PhysicsConfig,
+    /// The robot.
+    pub robot: Option<RobotConfig>,
+    /// Objects.
+    #[serde(default)]
+    pub objects: Vec<ObjectConfig>,
+    /// Grasps.
+    #[serde(default)]
+    pub grasps: Vec<GraspConfig>,
+    /// Articulations.
+    #[serde(default)]
+    pub articulations: Vec<ArticulationConfig>,
+    /// Named surfaces.
+    #[serde(default)]
+    pub surfaces: Vec<SurfaceConfig>,
+    /// The camera.
+    pub camera: Option<CameraConfig>,
+}
+
+/// A pinhole camera with its pose, ready for queries.
+#[derive(Clone, Debug)]
+pub struct Camera {
+    /// The configuration.
+    pub config: CameraConfig,
+    /// Camera-to-world transform (OpenCV camera frame).
+    pub camera_to_world: Iso3,
+}
+
+impl Camera {
+    fn new(config: CameraConfig) -> Result<Camera, String> {
+        let eye = DVec3::from_array(config.position);
+        let rot = match (config.look_at, config.rpy) {
+            (Some(_), Some(_)) => return Err("camera: give look_at or rpy, not both".into()),
+            (None, None) => return Err("camera: give look_at or rpy".into()),
+            (None, Some(rpy)) => crate::geom::rpy_to_quat(rpy),
+            (Some(t), None) => {
+                let z = (DVec3::from_array(t) - eye).normalize_or_zero();
+                if z == DVec3::ZERO {
+                    return Err("camera: look_at equals position".into());
+                }
+                let mut x = z.cross(DVec3::Z);
+                if x.length() < 1e-6 {
+                    x = DVec3::X;
+                }
+                let x = x.normalize();
+                let y = z.cross(x);
+                DQuat::from_mat3(&rapier3d::glamx::DMat3::from_cols(x, y, z)).normalize()
+            }
+        };
+        let ok = [config.fx, config.fy, config.cx, config.cy]
+            .iter()
+            .all(|v| v.is_finite())
+            && config.fx > 0.0
+            && config.fy > 0.0
+            && config.width > 0
+            && config.height > 0;
+        if !ok || !eye.is_finite() {
+            return Err("camera: intrinsics must be positive and finite".into());
+        }
+        Ok(Camera {
+            config,
+            camera_to_world: Iso3::from_parts(eye, rot),
+        })
+    }
+
+    /// A point in the camera frame (m) in world coordinates.
+    pub fn to_world(&self, p_camera: [f64; 3]) -> [f64; 3] {
+        (self.camera_to_world * DVec3::from_array(p_camera)).to_array()
+    }
+
+    /// A world point in the camera frame.
+    pub fn to_camera(&self, p_world: [f64; 3]) -> [f64; 3] {
+        self.camera_to_world
+            .inverse_transform_point(DVec3::from_array(p_world))
+            .to_array()
+    }
+
+    /// The pixel of a world point, or `None` behind the camera.
+    pub fn project(&self, p_world: [f64; 3]) -> Option<[f64; 2]> {
+        let c = self.to_camera(p_world);
+        if c[2] <= 1e-9 {
+            return None;
+        }
+        let k = &self.config;
+        Some([k.fx * c[0] / c[2] + k.cx, k.fy * c[1] / c[2] + k.cy])
+    }
+}
+
+/// A loaded object.
+#[derive(Clone, Debug)]
+pub struct SceneObject {
+    /// Its configuration.
+    pub config: ObjectConfig,
+    /// Its URDF model, for URDF objects.
+    pub model: Option<UrdfModel>,
+}
+
+/// A loaded scene: configuration, robot and object models, camera. Immutable; serves many runs.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The scene file.
+    pub path: PathBuf,
+    /// Its contents.
+    pub config: SceneConfig,
+    /// The robot's model.
+    pub robot: UrdfModel,
+    /// The robot's configuration.
+    pub robot_config: RobotConfig,
+    /// The objects, in file order.
+    pub objects: Vec<SceneObject>,
+    /// The camera, when the scene has one.
+    pub camera: Option<Camera>,
+}
+
+/// The hinge (or slide) of an articulation in world coordinates at the scene's start.
+#[derive(Clone, Copy, Debug)]
+pub struct JointAxisWorld {
+    /// A point on the axis.
+    pub point: [f64; 3],
+    /// Unit direction.
+    pub axis: [f64; 3],
+    /// Whether the joint is prismatic.
+    pub prismatic: bool,
+}
+
+impl Scene {
+    /// Loads a scene from a folder holding `scene.toml`, or from a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let file = if path.is_dir() {
+            path.join("scene.toml")
+        } else {
+            path.to_path_buf()
+        };
+        let text = std::fs::read_to_string(&file).map_err(|source| SceneError::Read {
+            path: file.clone(),
+            source,
+        })?;
+        let invalid = |message: String| SceneError::Invalid {
+            path: file.clone(),
+            message,
+        };
+        let config: SceneConfig = toml::from_str(&text).map_err(|e| {
+            invalid(
+                e.to_string()
+                    .trim()
+                    .lines()
+                    .collect::<Vec<_>>()
+                    .join(" ")
+                    .replace("TOML parse error at ", "at "),
+            )
+        })?;
+        let dir = file.parent().unwrap_or(Path::new("."));
+        let robot_config = config
+            .robot
+            .clone()
+            .ok_or_else(|| invalid("the scene has no [robot]".into()))?;
+        let p = &config.physics;
+        if !(p.rate_hz.is_finite() && p.rate_hz >= 30.0 && p.rate_hz <= 10_000.0) {
+            return Err(invalid(format!(
+                "physics.rate_hz must be between 30 and 10000, got {}",
+                p.rate_hz
+            )));
+        }
+        if p.solver_iterations == 0 || !(p.debounce_s >= 0.0) || p.gravity.iter().any(|g| !g.is_finite()) {
+            return Err(invalid(
+                "physics: solver_iterations must be positive, debounce_s non-negative, gravity finite".into(),
+            ));
+        }
+        let robot = load_urdf(&dir.join(&robot_config.urdf))?;
+        if !robot_config.base.is_finite() {
+            return Err(invalid("robot.base has a non-finite number".into()));
+        }
+        for l in robot_config
+            .gripper_links
+            .iter()
+            .chain(std::iter::once(&robot_config.tool_link))
+        {
+            if robot.link_index(l).is_none() {
+                return Err(invalid(format!(
+                    "robot link '{l}' is not in {}",
+                    robot.path.display()
+                )));
+            }
+        }
+        let fj = robot.joint_index(&robot_config.finger_joint).ok_or_else(|| {
+            invalid(format!(
+                "robot.finger_joint '{}' is not a joint of {}",
+                robot_config.finger_joint,
+                robot.path.display()
+            ))
+        })?;
+        if robot.robot.joints[fj].joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
+            return Err(invalid(format!(
+                "robot.finger_joint '{}' is not prismatic",
+                robot_config.finger_joint
+            )));
+        }
+        let chain = crate::sim::control::Chain::new(
+            &robot,
+            &robot_config.tool_link,
+            robot_config.base.to_dpose(),
+        )
+        .map_err(invalid)?;
+        if robot_config.home.len() != chain.dof() || robot_config.home.iter().any(|q| !q.is_finite())
+        {
+            return Err(invalid(format!(
+                "robot.home has {} values; the arm has {} joints",
+                robot_config.home.len(),
+                chain.dof()
+            )));
+        }
+        if !chain.within_limits(&robot_config.home) {
+            return Err(invalid("robot.home is outside the joint limits".into()));
+        }
+        if !(robot_config.grip_force > 0.0 && robot_config.pad_friction >= 0.0) {
+            return Err(invalid("robot.grip_force must be positive".into()));
+        }
+        let mut objects = Vec::new();
+        let mut names = vec!["gripper".to_string(), "robot".to_string()];
+        for o in &config.objects {
+            if names.contains(&o.name) {
+                return Err(invalid(format!("object name '{}' is used twice", o.name)));
+            }
+            names.push(o.name.clone());
+            let kinds = [
+                o.urdf.is_some(),
+                o.box_size.is_some(),
+                o.cylinder.is_some(),
+                o.sphere.is_some(),
+            ]
+            .iter()
+            .filter(|k| **k)
+            .count();
+            if kinds != 1 {
+                return Err(invalid(format!(
+                    "object '{}' needs exactly one of urdf, box, cylinder, sphere",
+                    o.name
+                )));
+            }
+            if !o.pose.is_finite() {
+                return Err(invalid(format!("object '{}' has a non-finite pose", o.name)));
+            }
+            let positive = |v: f64| v.is_finite() && v > 0.0;
+            let sizes_ok = o.box_size.is_none_or(|b| b.iter().all(|v| positive(*v)))
+                && o.cylinder.is_none_or(|c| positive(c.radius) && positive(c.height))
+                && o.sphere.is_none_or(positive);
+            if !sizes_ok {
+                return Err(invalid(format!("object '{}' needs positive sizes", o.name)));
+            }
+            if o.urdf.is_none() && !o.fixed && !o.mass.is_some_and(positive) {
+                return Err(invalid(format!(
+                    "free object '{}' needs a positive mass",
+                    o.name
+                )));
+            }
+            let model = match &o.urdf {
+                Some(u) => Some(load_urdf(&dir.join(u))?),
+                None => None,
+            };
+            objects.push(SceneObject {
+                config: o.clone(),
+                model,
+            });
+        }
+        let scene_object = |name: &str| objects.iter().find(|o| o.config.name == name);
+        for g in &config.grasps {
+            let o = scene_object(&g.object).ok_or_else(|| {
+                invalid(format!("grasp '{}' names unknown object '{}'", g.name, g.object))
+            })?;
+            if let Some(l) = &g.link {
+                if o.model.as_ref().and_then(|m| m.link_index(l)).is_none() {
+                    return Err(invalid(format!(
+                        "grasp '{}' names link '{l}', which object '{}' does not have",
+                        g.name, g.object
+                    )));
+                }
+            }
+            if DVec3::from_array(g.approach).length() < 1e-9 {
+                return Err(invalid(format!("grasp '{}' has a zero approach", g.name)));
+            }
+        }
+        for a in &config.articulations {
+            let m = scene_object(&a.object)
+                .and_then(|o| o.model.as_ref())
+                .ok_or_else(|| {
+                    invalid(format!(
+                        "articulation '{}' names '{}', which is not a URDF object",
+                        a.name, a.object
+                    ))
+                })?;
+            if m.joint_index(&a.joint).is_none() {
+                return Err(invalid(format!(
+                    "articulation '{}' names joint '{}', which {} does not have",
+                    a.name,
+                    a.joint,
+                    m.path.display()
+                )));
+            }
+            if a.closed_max_deg > a.open_min_deg {
+                return Err(invalid(format!(
+                    "articulation '{}': closed_max_deg is above open_min_deg",
+                    a.name
+                )));
+            }
+        }
+        for s in &config.surfaces {
+            let o = scene_object(&s.object).ok_or_else(|| {
+                invalid(format!("surface '{}' names unknown object '{}'", s.name, s.object))
+            })?;
+            if let Some(c) = &s.collision {
+                let found = o
+                    .model
+                    .as_ref()
+                    .is_some_and(|m| m.shapes.iter().flatten().any(|sh| &sh.name == c));
+                if !found {
+                    return Err(invalid(format!(
+                        "surface '{}' names collision '{c}', which object '{}' does not have",
+                        s.name, s.object
+                    )));
+                }
+            }
+        }
+        let camera = match &config.camera {
+            Some(c) => Some(Camera::new(c.clone()).map_err(invalid)?),
+            None => None,
+        };
+        Ok(Scene {
+            path: file,
+            robot,
+            robot_config,
+            objects,
+            camera,
+            config,
+        })
+    }
+
+    /// Simulation time step (s).
+    pub fn dt(&self) -> f64 {
+        1.0 / self.config.physics.rate_hz
+    }
+
+    /// An object by name.
+    pub fn object(&self, name: &str) -> Option<&SceneObject> {
+        self.objects.iter().find(|o| o.config.name == name)
+    }
+
+    /// An object's placement in the world.
+    pub fn object_pose(&self, name: &str) -> Option<Iso3> {
+        self.object(name).map(|o| o.config.pose.to_dpose())
+    }
+
+    /// A grasp by name.
+    pub fn grasp(&self, name: &str) -> Option<&GraspConfig> {
+        self.config.grasps.iter().find(|g| g.name == name)
+    }
+
+    /// An articulation by name.
+    pub fn articulation(&self, name: &str) -> Option<&ArticulationConfig> {
+        self.config.articulations.iter().find(|a| a.name == name)
+    }
+
+    /// A surface by name.
+    pub fn surface(&self, name: &str) -> Option<&SurfaceConfig> {
+        self.config.surfaces.iter().find(|s| s.name == name)
+    }
+
+    /// The pose of a link of a URDF object at the start (all joints at zero).
+    pub fn link_pose(&self, object: &str, link: Option<&str>) -> Option<Iso3> {
+        let o = self.object(object)?;
+        let base = o.config.pose.to_dpose();
+        match (link, &o.model) {
+            (None, _) => Some(base),
+            (Some(l), Some(m)) => Some(base * m.link_pose_at_zero(l)?),
+            (Some(_), None) => None,
+        }
+    }
+
+    /// The tool pose that grasps `grasp` with its object at `link_pose` (its link's world
+    /// pose), and the approach direction in the world.
+    pub fn grasp_tool_pose(&self, grasp: &GraspConfig, link_pose: &Iso3) -> (Iso3, DVec3) {
+        let p = *link_pose * DVec3::from_array(grasp.point);
+        let a = link_pose.rotation * DVec3::from_array(grasp.approach).normalize();
+        (Iso3::from_parts(p, tool_rotation(a)), a)
+    }
+
+    /// The joint axis of an articulation in the world at the start.
+    pub fn articulation_axis(&self, name: &str) -> Option<JointAxisWorld> {
+        let a = self.articulation(name)?;
+        let o = self.object(&a.object)?;
+        let m = o.model.as_ref()?;
+        let ji = m.joint_index(&a.joint)?;
+        let parent = &m.robot.joints[ji].parent.link;
+        let parent_pose = o.config.pose.to_dpose() * m.link_pose_at_zero(parent)?;
+        let (origin, axis) = m.joint_frame(ji);
+        let frame = parent_pose * origin;
+        Some(JointAxisWorld {
+            point: frame.translation.to_array(),
+            axis: (frame.rotation * axis).to_array(),
+            prismatic: m.robot.joints[ji].joint_type
+                == rapier3d_urdf::urdf_rs::JointType::Prismatic,
+        })
+    }
+
+    /// The robot's arm chain from its base to the tool frame.
+    pub fn chain(&self) -> crate::sim::control::Chain {
+        crate::sim::control::Chain::new(
+            &self.robot,
+            &self.robot_config.tool_link,
+            self.robot_config.base.to_dpose(),
+        )
+        .expect("checked when the scene was loaded")
+    }
+
+    /// Every entity name that can appear in a contact state: "gripper", "robot", primitive
+    /// objects, and the collision names of URDF objects.
+    pub fn entity_names(&self) -> Vec<String> {
+        let mut names = vec!["gripper".to_string(), "robot".to_string()];
+        for o in &self.objects {
+            match &o.model {
+                None => names.push(o.config.name.clone()),
+                Some(m) => {
+                    for s in m.shapes.iter().flatten() {
+                        if !names.contains(&s.name) {
+                            names.push(s.name.clone());
+                        }
+                    }
+                }
+            }
+        }
+        names
+    }
+}

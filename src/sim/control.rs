@@ -1,0 +1,350 @@
+//! Kinematics and control of the arm: the serial chain from the robot's base to its tool frame,
+//! forward kinematics, inverse kinematics by damped least squares on the chain's geometric
+//! Jacobian (joint limits respected), and tool paths (straight lines with orientation
+//! interpolation, arcs about an axis).
+
+use crate::geom::Iso3;
+use super::robot::UrdfModel;
+use crate::geom::{angle_between, Pose};
+use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::na;
+use rapier3d_urdf::urdf_rs;
+
+/// Position tolerance of inverse kinematics (m).
+pub const IK_POSITION_TOL: f64 = 1e-4;
+/// Orientation tolerance of inverse kinematics (rad).
+pub const IK_ANGLE_TOL: f64 = 1e-3;
+
+/// One moving joint of the chain.
+#[derive(Clone, Debug)]
+pub struct ChainJoint {
+    /// The URDF joint's name.
+    pub name: String,
+    /// Index of the joint in the URDF.
+    pub urdf_index: usize,
+    /// Transform from the previous moving joint's frame (or the base) to this joint's frame.
+    pub origin: Iso3,
+    /// Unit axis in the joint frame.
+    pub axis: DVec3,
+    /// Whether the joint is prismatic (else revolute).
+    pub prismatic: bool,
+    /// Lower limit (rad or m).
+    pub lower: f64,
+    /// Upper limit (rad or m).
+    pub upper: f64,
+}
+
+/// The serial chain from the robot's root link to its tool frame.
+#[derive(Clone, Debug)]
+pub struct Chain {
+    /// Pose of the root link in the world.
+    pub base: Iso3,
+    /// The moving joints, root first.
+    pub joints: Vec<ChainJoint>,
+    /// Transform from the last moving joint's frame to the tool frame.
+    pub tool: Iso3,
+}
+
+/// Why inverse kinematics found no solution.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("tool pose {pose} is unreachable: the closest solution found is {position_error_mm:.1} mm and {angle_error_deg:.1} degrees away")]
+pub struct IkError {
+    /// The requested tool pose.
+    pub pose: Pose,
+    /// Remaining position error (mm).
+    pub position_error_mm: f64,
+    /// Remaining orientation error (degrees).
+    pub angle_error_deg: f64,
+}
+
+impl Chain {
+    /// Builds the chain from the URDF model's root to `tool_link`, placed at `base`.
+    pub fn new(model: &UrdfModel, tool_link: &str, base: Iso3) -> Result<Chain, String> {
+        let path = model
+            .path_to(tool_link)
+            .ok_or_else(|| format!("tool link '{tool_link}' is not a link of the robot"))?;
+        let mut joints = Vec::new();
+        let mut acc = Iso3::IDENTITY;
+        for ji in path {
+            let j = &model.robot.joints[ji];
+            let (origin, axis) = model.joint_frame(ji);
+            acc = acc * origin;
+            let (prismatic, lower, upper) = match j.joint_type {
+                urdf_rs::JointType::Fixed => continue,
+                urdf_rs::JointType::Prismatic => (true, j.limit.lower, j.limit.upper),
+                urdf_rs::JointType::Continuous => (false, -1e9, 1e9),
+                _ => (false, j.limit.lower, j.limit.upper),
+            };
+            if !(lower <= upper) {
+                return Err(format!(
+                    "joint '{}' has lower limit {lower} above upper limit {upper}",
+                    j.name
+                ));
+            }
+            joints.push(ChainJoint {
+                name: j.name.clone(),
+                urdf_index: ji,
+                origin: acc,
+                axis,
+                prismatic,
+                lower,
+                upper,
+            });
+            acc = Iso3::IDENTITY;
+        }
+        if joints.is_empty() {
+            return Err(format!("no moving joint between the root and '{tool_link}'"));
+        }
+        Ok(Chain {
+            base,
+            joints,
+            tool: acc,
+        })
+    }
+
+    /// Number of moving joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    fn joint_motion(j: &ChainJoint, q: f64) -> Iso3 {
+        if j.prismatic {
+            Iso3::from_translation(j.axis * q)
+        } else {
+            Iso3::from_rotation(DQuat::from_axis_angle(j.axis, q))
+        }
+    }
+
+    /// The tool pose for joint positions `q`.
+    pub fn fk(&self, q: &[f64]) -> Iso3 {
+        let mut t = self.base;
+        for (j, &qi) in self.joints.iter().zip(q) {
+            t = t * j.origin * Self::joint_motion(j, qi);
+        }
+        t * self.tool
+    }
+
+    /// The tool pose and the 6 x n geometric Jacobian (linear rows first) for `q`.
+    pub fn fk_jacobian(&self, q: &[f64]) -> (Iso3, na::DMatrix<f64>) {
+        let n = self.dof();
+        let mut frames = Vec::with_capacity(n);
+        let mut t = self.base;
+        for (j, &qi) in self.joints.iter().zip(q) {
+            t = t * j.origin;
+            frames.push((t.translation, t.rotation * j.axis));
+            t = t * Self::joint_motion(j, qi);
+        }
+        let tool = t * self.tool;
+        let p = tool.translation;
+        let mut jac = na::DMatrix::zeros(6, n);
+        for (i, ((o, z), j)) in frames.iter().zip(&self.joints).enumerate() {
+            let (lin, ang) = if j.prismatic {
+                (*z, DVec3::ZERO)
+            } else {
+                (z.cross(p - *o), *z)
+            };
+            for r in 0..3 {
+                jac[(r, i)] = lin[r];
+                jac[(r + 3, i)] = ang[r];
+            }
+        }
+        (tool, jac)
+    }
+
+    /// Clamps joint positions to their limits.
+    pub fn clamp(&self, q: &mut [f64]) {
+        for (j, qi) in self.joints.iter().zip(q.iter_mut()) {
+            *qi = qi.clamp(j.lower, j.upper);
+        }
+    }
+
+    /// Whether `q` is within the joint limits (with a small tolerance).
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        self.joints
+            .iter()
+            .zip(q)
+            .all(|(j, &qi)| qi >= j.lower - 1e-9 && qi <= j.upper + 1e-9)
+    }
+
+    /// Position (m) and orientation (rad) errors of `q` against `target`.
+    pub fn pose_error(&self, q: &[f64], target: &Iso3) -> (f64, f64) {
+        let t = self.fk(q);
+        (
+            (t.translation - target.translation).length(),
+            angle_between(t.rotation, target.rotation),
+        )
+    }
+
+    /// Damped least-squares iterations from `q`, at most `iters`; returns whether the
+    /// tolerances were reached. `q` stays within the joint limits.
+    pub fn ik_iterate(&self, target: &Iso3, q: &mut [f64], iters: usize) -> bool {
+        let n = self.dof();
+        for _ in 0..iters {
+            let (t, jac) = self.fk_jacobian(q);
+            let ep = target.translation - t.translation;
+            let er = (target.rotation * t.rotation.inverse()).normalize();
+            let er = if er.w < 0.0 { -er } else { er };
+            let (axis, angle) = er.to_axis_angle();
+            let ew = if angle.is_finite() {
+                axis * angle
+            } else {
+                DVec3::ZERO
+            };
+            if ep.length() < IK_POSITION_TOL * 0.1 && ew.length() < IK_ANGLE_TOL * 0.1 {
+                return true;
+            }
+            let e = na::DVector::from_vec(vec![ep.x, ep.y, ep.z, ew.x, ew.y, ew.z]);
+            let err = ep.length() + 0.2 * ew.length();
+            let lambda: f64 = (0.05 * err).clamp(1e-4, 0.05);
+            let jjt = &jac * jac.transpose() + na::DMatrix::identity(6, 6) * (lambda * lambda);
+            let Some(sol) = jjt.lu().solve(&e) else {
+                return false;
+            };
+            let mut dq = jac.transpose() * sol;
+            let max = dq.amax();
+            if max > 0.3 {
+                dq *= 0.3 / max;
+            }
+            for i in 0..n {
+                q[i] += dq[i];
+            }
+            self.clamp(q);
+        }
+        let (dp, da) = self.pose_error(q, target);
+        dp < IK_POSITION_TOL && da < IK_ANGLE_TOL
+    }
+
+    /// Inverse kinematics: joint positions within the limits that put the tool at `target`,
+    /// starting from `seed` and, failing that, from a fixed set of other starts.
+    pub fn ik(&self, target: &Iso3, seed: &[f64]) -> Result<Vec<f64>, IkError> {
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        let mut rng = SplitMix(0x5eed);
+        for attempt in 0..24 {
+            let mut q: Vec<f64> = if attempt == 0 {
+                seed.to_vec()
+            } else {
+                self.joints
+                    .iter()
+                    .zip(seed)
+                    .map(|(j, &s)| {
+                        let (lo, hi) = (j.lower.max(-3.2), j.upper.min(3.2));
+                        if attempt < 8 {
+                            // Near the seed first, then anywhere.
+                            (s + (rng.next() - 0.5) * 1.2).clamp(lo, hi)
+                        } else {
+                            lo + rng.next() * (hi - lo)
+                        }
+                    })
+                    .collect()
+            };
+            self.clamp(&mut q);
+            if self.ik_iterate(target, &mut q, 200) {
+                return Ok(q);
+            }
+            let (dp, da) = self.pose_error(&q, target);
+            let score = dp + 0.1 * da;
+            if best.as_ref().is_none_or(|(s, _)| score < *s) {
+                best = Some((score, q));
+            }
+        }
+        let q = best.map(|b| b.1).unwrap_or_else(|| seed.to_vec());
+        let (dp, da) = self.pose_error(&q, target);
+        Err(IkError {
+            pose: Pose::from_dpose(target),
+            position_error_mm: dp * 1000.0,
+            angle_error_deg: da.to_degrees(),
+        })
+    }
+}
+
+/// A small deterministic random number generator (SplitMix64), for IK restarts and tests.
+#[derive(Clone, Debug)]
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    /// A uniform number in [0, 1).
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Smooth 0..1 time scaling with zero velocity and acceleration at both ends (minimum jerk).
+pub fn min_jerk(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+}
+
+/// A tool path: the pose at path parameter `s` in 0..1.
+#[derive(Clone, Debug)]
+pub enum ToolPath {
+    /// A straight line with the orientation interpolated (slerp).
+    Line {
+        /// Start pose.
+        from: Iso3,
+        /// End pose.
+        to: Iso3,
+    },
+    /// The start pose turned about an axis by `angle` (rad) times `s`.
+    Arc {
+        /// Start pose.
+        from: Iso3,
+        /// A point on the axis.
+        point: DVec3,
+        /// Unit axis.
+        axis: DVec3,
+        /// Total angle (rad), right-handed about `axis`.
+        angle: f64,
+    },
+}
+
+impl ToolPath {
+    /// The pose at `s` in 0..1.
+    pub fn at(&self, s: f64) -> Iso3 {
+        match self {
+            ToolPath::Line { from, to } => Iso3::from_parts(
+                from.translation.lerp(to.translation, s),
+                from.rotation.slerp(to.rotation, s),
+            ),
+            ToolPath::Arc {
+                from,
+                point,
+                axis,
+                angle,
+            } => {
+                let r = DQuat::from_axis_angle(*axis, angle * s);
+                Iso3::from_parts(
+                    *point + r * (from.translation - *point),
+                    (r * from.rotation).normalize(),
+                )
+            }
+        }
+    }
+
+    /// The duration for moving along the path at `speed` (m/s) and `turn_rate` (rad/s), at
+    /// least `min` seconds.
+    pub fn duration(&self, speed: f64, turn_rate: f64, min: f64) -> f64 {
+        let (dist, turn) = match self {
+            ToolPath::Line { from, to } => (
+                (to.translation - from.translation).length(),
+                angle_between(from.rotation, to.rotation),
+            ),
+            ToolPath::Arc {
+                from,
+                point,
+                axis,
+                angle,
+            } => {
+                let rel = from.translation - *point;
+                let radius = (rel - *axis * rel.dot(*axis)).length();
+                (radius * angle.abs(), angle.abs())
+            }
+        };
+        // Minimum-jerk timing peaks at 1.875 times the mean speed.
+        (1.875 * dist / speed).max(1.875 * turn / turn_rate).max(min)
+    }
+}

@@ -1,0 +1,511 @@
+//! Running a task model in a scene: the [`Runner`] steps the world under the skills' control,
+//! watches the grasp (slip, loss) and the state (divergence), samples trajectories, records
+//! contact states, and produces the [`SimRun`] artifact.
+
+use crate::geom::Iso3;
+use super::contacts::{
+    articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState,
+    StateSpan,
+};
+use super::control::{min_jerk, ToolPath};
+use super::world::World;
+use super::SimError;
+use crate::geom::Pose;
+use crate::scene::Scene;
+use crate::task::{Action, TaskModel};
+use rapier3d::dynamics::RigidBodyHandle;
+use serde::{Deserialize, Serialize};
+
+/// Handle slip (m) above which a grasp counts as failed.
+pub const SLIP_LIMIT: f64 = 0.005;
+
+/// Options of a run.
+#[derive(Clone, Debug)]
+pub struct SimOptions {
+    /// Contact states shorter than this (s) are dropped from the sequence; default from the
+    /// scene.
+    pub debounce_s: Option<f64>,
+    /// Samples of trajectories per simulated second.
+    pub sample_hz: f64,
+    /// Slip (m) above which a held object counts as slipping out of the grasp.
+    pub slip_limit: f64,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            debounce_s: None,
+            sample_hz: 60.0,
+            slip_limit: SLIP_LIMIT,
+        }
+    }
+}
+
+/// What became of one step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepOutcome {
+    /// Index in the task.
+    pub index: usize,
+    /// The action.
+    pub action: Action,
+    /// The object, if any.
+    pub object: Option<String>,
+    /// Whether the step did what it should.
+    pub ok: bool,
+    /// What happened, in words.
+    pub message: String,
+    /// Start time (s).
+    pub start: f64,
+    /// End time (s).
+    pub end: f64,
+    /// Largest slip of the held object in the gripper during the step (mm).
+    pub max_slip_mm: f64,
+}
+
+/// One sample of the run's trajectories.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Arm joint positions (rad), in `SimRun::joint_names` order.
+    pub joints: Vec<f64>,
+    /// Finger joint position (m).
+    pub finger: f64,
+    /// Tool pose.
+    pub tool: Pose,
+    /// Pose of each body, in `SimRun::bodies` order.
+    pub bodies: Vec<Pose>,
+    /// Position of each articulation (rad or m), in `SimRun::articulations` order.
+    pub articulations: Vec<f64>,
+}
+
+/// A shape attached to a body, for drawing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeGeometry {
+    /// A box with full sizes (m).
+    Box {
+        /// Sizes.
+        size: [f64; 3],
+    },
+    /// A cylinder along its local z axis.
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Height.
+        height: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius.
+        radius: f64,
+    },
+    /// A capsule along its local z axis (`height` between the sphere centres).
+    Capsule {
+        /// Radius.
+        radius: f64,
+        /// Height.
+        height: f64,
+    },
+    /// A triangle mesh (convex hull), vertices in triples.
+    Mesh {
+        /// Triangle vertices.
+        triangles: Vec<[f64; 3]>,
+    },
+}
+
+/// A body of the run and its shapes, for drawing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BodyGeometry {
+    /// Frame name: "robot/<link>" or "<object>/<link>" or "<object>".
+    pub name: String,
+    /// The shapes, each with its pose in the body frame.
+    pub shapes: Vec<(Pose, ShapeGeometry)>,
+}
+
+/// What happened in one run: the `SimRun` artifact.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimRun {
+    /// Task name.
+    pub task: String,
+    /// Scene name.
+    pub scene: String,
+    /// Time step (s).
+    pub dt: f64,
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Whether every step succeeded.
+    pub success: bool,
+    /// The first failure, in words.
+    pub failure: Option<String>,
+    /// Outcome of each step that ran.
+    pub outcomes: Vec<StepOutcome>,
+    /// Arm joint names.
+    pub joint_names: Vec<String>,
+    /// Articulation names.
+    pub articulations: Vec<String>,
+    /// Bodies with their shapes.
+    pub bodies: Vec<BodyGeometry>,
+    /// Sampled trajectories.
+    pub samples: Vec<Sample>,
+    /// Raw contact events.
+    pub contact_events: Vec<ContactEvent>,
+    /// The debounced contact-state sequence with time spans.
+    pub contact_states: Vec<StateSpan>,
+    /// Final pose of every object (URDF objects: their root), by name.
+    pub final_object_poses: Vec<(String, Pose)>,
+    /// Final position of each articulation (rad or m), by name.
+    pub final_articulations: Vec<(String, f64)>,
+}
+
+impl SimRun {
+    /// The contact-state sequence without time spans.
+    pub fn sequence(&self) -> Vec<ContactState> {
+        self.contact_states.iter().map(|s| s.state.clone()).collect()
+    }
+
+    /// Final pose of an object.
+    pub fn final_pose(&self, name: &str) -> Option<Pose> {
+        self.final_object_poses
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, p)| *p)
+    }
+
+    /// Final position of an articulation.
+    pub fn final_articulation(&self, name: &str) -> Option<f64> {
+        self.final_articulations
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, a)| *a)
+    }
+}
+
+/// A held object.
+#[derive(Clone, Debug)]
+pub(crate) struct Held {
+    /// Grasp name.
+    pub name: String,
+    /// Entity index.
+    pub entity: usize,
+    /// The body held.
+    pub body: RigidBodyHandle,
+    /// Object pose in the tool frame at the grasp.
+    pub tool_to_object: Iso3,
+    /// Time the gripper last touched the object.
+    pub last_touch: f64,
+}
+
+/// A step that did not do what it should.
+pub(crate) struct StepFailure(pub String);
+
+/// Error within a step: a failure (the run goes on being a result) or a hard error.
+pub(crate) enum StepError {
+    Failed(StepFailure),
+    Error(SimError),
+}
+
+impl From<SimError> for StepError {
+    fn from(e: SimError) -> Self {
+        StepError::Error(e)
+    }
+}
+
+/// Shorthand for a failed step.
+pub(crate) fn fail<T>(msg: impl Into<String>) -> Result<T, StepError> {
+    Err(StepError::Failed(StepFailure(msg.into())))
+}
+
+/// The state of one run.
+pub struct Runner<'a> {
+    pub(crate) scene: &'a Scene,
+    pub(crate) world: World,
+    /// Commanded arm joints.
+    pub(crate) q: Vec<f64>,
+    pub(crate) held: Option<Held>,
+    pub(crate) options: SimOptions,
+    recorder: ContactRecorder,
+    art_states: Vec<String>,
+    samples: Vec<Sample>,
+    sample_every: u64,
+    body_handles: Vec<RigidBodyHandle>,
+    bodies: Vec<BodyGeometry>,
+    pub(crate) step_slip: f64,
+    pub(crate) step_label: String,
+}
+
+impl<'a> Runner<'a> {
+    /// A new run in `scene`.
+    pub fn new(scene: &'a Scene, options: SimOptions) -> Result<Runner<'a>, SimError> {
+        let world = World::new(scene)?;
+        let q = scene.robot_config.home.clone();
+        let sample_every = ((1.0 / world.dt) / options.sample_hz).round().max(1.0) as u64;
+        let (body_handles, bodies) = super::record::body_geometry(&world);
+        let art_states = (0..world.articulations.len())
+            .map(|i| {
+                let a = &world.articulations[i];
+                articulation_state(world.articulation_position(i), a.closed_max, a.open_min, None)
+                    .to_string()
+            })
+            .collect();
+        let mut r = Runner {
+            scene,
+            world,
+            q,
+            held: None,
+            options,
+            recorder: ContactRecorder::default(),
+            art_states,
+            samples: Vec::new(),
+            sample_every,
+            body_handles,
+            bodies,
+            step_slip: 0.0,
+            step_label: String::new(),
+        };
+        r.observe();
+        Ok(r)
+    }
+
+    /// The world of this run.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Records contact state and samples at the current instant.
+    fn observe(&mut self) {
+        let w = &self.world;
+        let t = w.time();
+        let mut contacts: Vec<String> = w
+            .contacts()
+            .into_iter()
+            .map(|(a, b)| pair_name(&w.entities[a], &w.entities[b]))
+            .collect();
+        contacts.sort();
+        contacts.dedup();
+        let mut articulations = std::collections::BTreeMap::new();
+        for i in 0..w.articulations.len() {
+            let a = &w.articulations[i];
+            let s = articulation_state(
+                w.articulation_position(i),
+                a.closed_max,
+                a.open_min,
+                Some(&self.art_states[i]),
+            );
+            self.art_states[i] = s.to_string();
+            articulations.insert(a.name.clone(), s.to_string());
+        }
+        self.recorder.record(
+            t,
+            ContactState {
+                contacts,
+                articulations,
+            },
+        );
+        if w.steps % self.sample_every == 0 {
+            self.samples.push(Sample {
+                time: t,
+                joints: w.arm_positions(),
+                finger: w.finger_position(),
+                tool: Pose::from_dpose(&w.tool_pose()),
+                bodies: self
+                    .body_handles
+                    .iter()
+                    .map(|b| Pose::from_dpose(&w.body_pose(*b)))
+                    .collect(),
+                articulations: (0..w.articulations.len())
+                    .map(|i| w.articulation_position(i))
+                    .collect(),
+            });
+        }
+    }
+
+    /// One physics step with the grasp watched.
+    pub(crate) fn step(&mut self) -> Result<(), StepError> {
+        self.world.step()?;
+        self.observe();
+        if let Some(h) = &mut self.held {
+            let t = self.world.time();
+            let tool = self.world.tool_pose();
+            let obj = self.world.body_pose(h.body);
+            let rel = tool.inverse() * obj;
+            let slip = (rel.translation - h.tool_to_object.translation).length();
+            self.step_slip = self.step_slip.max(slip);
+            let touching = self
+                .world
+                .entity("gripper")
+                .is_some_and(|g| self.world.touching(g, h.entity));
+            if touching {
+                h.last_touch = t;
+            }
+            let name = h.name.clone();
+            if slip > self.options.slip_limit {
+                return fail(format!(
+                    "{name} slipped {:.1} mm in the gripper at t = {t:.2} s (limit {:.1} mm)",
+                    slip * 1000.0,
+                    self.options.slip_limit * 1000.0
+                ));
+            }
+            if t - h.last_touch > 0.1 {
+                return fail(format!("the gripper lost its grasp of {name} at t = {t:.2} s"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Holds the current targets for `seconds`.
+    pub(crate) fn wait(&mut self, seconds: f64) -> Result<(), StepError> {
+        let q = self.q.clone();
+        self.world.set_arm_targets(&q, None);
+        let n = (seconds / self.world.dt).ceil() as usize;
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Plans joint positions along a tool path (IK per step, warm-started), failing with the
+    /// unreachable pose named.
+    pub(crate) fn plan(&self, path: &ToolPath, duration: f64) -> Result<Vec<Vec<f64>>, StepError> {
+        let chain = &self.world.chain;
+        let n = ((duration / self.world.dt).ceil() as usize).max(1);
+        let mut q = self.q.clone();
+        let mut out = Vec::with_capacity(n);
+        for k in 1..=n {
+            let pose = path.at(min_jerk(k as f64 / n as f64));
+            if !chain.ik_iterate(&pose, &mut q, 60) {
+                let err = chain.ik(&pose, &q).err();
+                let msg = match err {
+                    Some(e) => e.to_string(),
+                    None => format!(
+                        "tool pose {} needs a jump between arm configurations",
+                        Pose::from_dpose(&pose)
+                    ),
+                };
+                return fail(format!("{}: {msg}", self.step_label));
+            }
+            out.push(q.clone());
+        }
+        Ok(out)
+    }
+
+    /// Follows planned joint positions with velocity feed-forward; stops early when `stop`
+    /// says so (returns whether it stopped).
+    pub(crate) fn follow(
+        &mut self,
+        plan: &[Vec<f64>],
+        stop: &dyn Fn(&World) -> bool,
+    ) -> Result<bool, StepError> {
+        let dt = self.world.dt;
+        for q in plan {
+            let qd: Vec<f64> = q.iter().zip(&self.q).map(|(a, b)| (a - b) / dt).collect();
+            self.world.set_arm_targets(q, Some(&qd));
+            self.q = q.clone();
+            self.step()?;
+            if stop(&self.world) {
+                // Hold where the arm is now.
+                self.q = self.world.arm_positions();
+                let q = self.q.clone();
+                self.world.set_arm_targets(&q, None);
+                return Ok(true);
+            }
+        }
+        self.world.set_arm_targets(&self.q.clone(), None);
+        Ok(false)
+    }
+
+    /// Moves the tool along a path at the given speed; returns whether `stop` ended it.
+    pub(crate) fn move_along(
+        &mut self,
+        path: ToolPath,
+        speed: f64,
+        stop: &dyn Fn(&World) -> bool,
+    ) -> Result<bool, StepError> {
+        let duration = path.duration(speed, 1.0, 0.25);
+        let plan = self.plan(&path, duration)?;
+        let stopped = self.follow(&plan, stop)?;
+        self.wait(0.1)?;
+        Ok(stopped)
+    }
+
+    /// Runs the whole task.
+    pub fn run(mut self, task: &TaskModel) -> Result<SimRun, SimError> {
+        super::skills::check_task(self.scene, task)?;
+        self.wait(0.2).map_err(|e| match e {
+            StepError::Error(e) => e,
+            StepError::Failed(f) => SimError::Setup(format!("the scene does not settle: {}", f.0)),
+        })?;
+        let mut outcomes = Vec::new();
+        let mut failure = None;
+        for (i, step) in task.steps.iter().enumerate() {
+            let start = self.world.time();
+            self.step_slip = 0.0;
+            self.step_label = format!("step {i} ({})", step.action.name());
+            let res = super::skills::run_step(&mut self, step);
+            let end = self.world.time();
+            let (ok, message) = match res {
+                Ok(m) => (true, m),
+                Err(StepError::Failed(f)) => (false, f.0),
+                Err(StepError::Error(e)) => return Err(e),
+            };
+            outcomes.push(StepOutcome {
+                index: i,
+                action: step.action,
+                object: step.object.clone(),
+                ok,
+                message: message.clone(),
+                start,
+                end,
+                max_slip_mm: self.step_slip * 1000.0,
+            });
+            if !ok {
+                failure = Some(format!("{}: {message}", self.step_label));
+                break;
+            }
+        }
+        if failure.is_none() {
+            // Let things come to rest so the final state is a state.
+            if let Err(e) = self.wait(0.3) {
+                match e {
+                    StepError::Error(e) => return Err(e),
+                    StepError::Failed(f) => failure = Some(f.0),
+                }
+            }
+        }
+        let debounce_s = self
+            .options
+            .debounce_s
+            .unwrap_or(self.scene.config.physics.debounce_s);
+        let w = &self.world;
+        let final_object_poses = w
+            .objects
+            .iter()
+            .map(|o| (o.name.clone(), Pose::from_dpose(&w.body_pose(o.body))))
+            .collect();
+        let final_articulations = (0..w.articulations.len())
+            .map(|i| (w.articulations[i].name.clone(), w.articulation_position(i)))
+            .collect();
+        Ok(SimRun {
+            task: task.name.clone(),
+            scene: self.scene.config.name.clone(),
+            dt: w.dt,
+            steps: w.steps,
+            success: failure.is_none(),
+            failure,
+            outcomes,
+            joint_names: w.chain.joints.iter().map(|j| j.name.clone()).collect(),
+            articulations: w.articulations.iter().map(|a| a.name.clone()).collect(),
+            bodies: self.bodies,
+            samples: self.samples,
+            contact_events: self.recorder.events().to_vec(),
+            contact_states: debounce(self.recorder.spans(), debounce_s),
+            final_object_poses,
+            final_articulations,
+        })
+    }
+}
+
+/// Runs `task` in `scene` and returns what happened.
+pub fn simulate(scene: &Scene, task: &TaskModel, options: SimOptions) -> Result<SimRun, SimError> {
+    Runner::new(scene, options)?.run(task)
+}

@@ -1,0 +1,37 @@
+//! Simulation: a task model executed on the scene's robot in rapier, with the contact-state
+//! timeline recorded.
+//!
+//! [`world`] builds and steps the physics of one run, [`robot`] reads URDF models,
+//! [`control`] holds the kinematics (IK) and tool paths, [`skills`] the action vocabulary,
+//! [`execute`] runs a task into a [`SimRun`], [`contacts`] debounces contact states and
+//! [`record`] writes a run as MCAP for Foxglove.
+
+pub mod contacts;
+pub mod control;
+pub mod execute;
+pub mod record;
+pub mod robot;
+pub mod skills;
+pub mod world;
+
+pub use execute::{simulate, SimOptions, SimRun, StepOutcome};
+
+/// An error that stops a simulation: bad setup, a task that does not fit the scene, or a
+/// diverged simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The scene cannot be turned into a physics world.
+    #[error("scene setup: {0}")]
+    Setup(String),
+    /// The task names something the scene does not have, or is otherwise unusable here.
+    #[error("{0}")]
+    Task(String),
+    /// The simulation produced a non-finite state.
+    #[error("simulation diverged at t = {time:.3} s: {body} has a non-finite pose or velocity")]
+    Diverged {
+        /// Simulated time (s).
+        time: f64,
+        /// The body's entity name.
+        body: String,
+    },
+}

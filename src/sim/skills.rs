@@ -1,0 +1,364 @@
+//! The skills of the action vocabulary, each a controller over the world: approach and grasp
+//! with a force-limited close, release and retreat, lift off and lower onto a surface, carry,
+//! and turn or slide a held handle.
+
+use crate::geom::Iso3;
+use super::control::ToolPath;
+use super::execute::{fail, Held, Runner, StepError};
+use super::world::World;
+use super::SimError;
+use crate::scene::Scene;
+use crate::task::{Action, Joint, Step, TaskModel};
+use rapier3d::glamx::{DVec3};
+
+/// Tool speed of free moves (m/s).
+pub const FREE_SPEED: f64 = 0.3;
+/// Tool speed when carrying or turning a handle (m/s).
+pub const CARRY_SPEED: f64 = 0.2;
+/// Tool speed of the last approach and of contact moves (m/s).
+pub const CONTACT_SPEED: f64 = 0.06;
+/// Approach distance before a grasp (m).
+pub const APPROACH: f64 = 0.08;
+/// Default retreat after a release (m).
+pub const RETREAT: f64 = 0.1;
+/// Default lift of detach_from_plane (m).
+pub const LIFT: f64 = 0.08;
+/// Default longest descent of attach_to_plane (m).
+pub const DESCENT: f64 = 0.15;
+
+/// Checks a task against a scene before running: objects are grasps of the scene, surfaces
+/// are its surfaces.
+pub fn check_task(scene: &Scene, task: &TaskModel) -> Result<(), SimError> {
+    task.check().map_err(SimError::Task)?;
+    for (i, s) in task.steps.iter().enumerate() {
+        let at = format!("step {i} ({})", s.action.name());
+        if let Some(o) = &s.object {
+            if scene.grasp(o).is_none() {
+                let known: Vec<&str> = scene.config.grasps.iter().map(|g| g.name.as_str()).collect();
+                return Err(SimError::Task(format!(
+                    "{at}: unknown object '{o}'; the scene has {}",
+                    known.join(", ")
+                )));
+            }
+        }
+        for sf in &s.surfaces {
+            if scene.surface(sf).is_none() {
+                let known: Vec<&str> =
+                    scene.config.surfaces.iter().map(|g| g.name.as_str()).collect();
+                return Err(SimError::Task(format!(
+                    "{at}: unknown surface '{sf}'; the scene has {}",
+                    known.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The entity a grasp touches: its name when that is an entity, else its object's name.
+fn grasp_entity(world: &World, scene: &Scene, name: &str) -> Option<usize> {
+    let g = scene.grasp(name)?;
+    world.entity(&g.name).or_else(|| world.entity(&g.object))
+}
+
+/// The entity of a surface.
+fn surface_entity(world: &World, scene: &Scene, name: &str) -> Option<usize> {
+    let s = scene.surface(name)?;
+    world.entity(s.collision.as_deref().unwrap_or(&s.object))
+}
+
+fn translated(p: &Iso3, d: DVec3) -> Iso3 {
+    Iso3::from_parts(p.translation + d, p.rotation)
+}
+
+fn never(_: &World) -> bool {
+    false
+}
+
+/// Runs one step; the message says what happened.
+pub(crate) fn run_step(r: &mut Runner, step: &Step) -> Result<String, StepError> {
+    let object = step.object.as_deref().unwrap_or("");
+    let holding = r.held.as_ref().map(|h| h.name.clone());
+    let need_held = |what: &str| -> Result<(), StepError> {
+        match &holding {
+            Some(h) if h == object => Ok(()),
+            Some(h) => fail(format!("{what} needs {object} in the gripper, which holds {h}")),
+            None => fail(format!("{what} needs {object} in the gripper, which is empty")),
+        }
+    };
+    match step.action {
+        Action::MoveHand => {
+            let target = step.target.expect("checked").to_dpose();
+            let from = r.world.tool_pose();
+            r.move_along(ToolPath::Line { from, to: target }, FREE_SPEED, &never)?;
+            let d = (r.world.tool_pose().translation - target.translation).length();
+            Ok(format!("tool at {:.1} mm from the target", d * 1000.0))
+        }
+        Action::GraspObject => grasp(r, step, object),
+        Action::ReleaseObject => {
+            need_held("release_object")?;
+            r.world.set_gripper(false);
+            r.held = None;
+            r.wait(0.4)?;
+            let tool = r.world.tool_pose();
+            let back = tool.rotation * DVec3::Z * -step.distance.unwrap_or(RETREAT);
+            r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, back),
+                },
+                FREE_SPEED,
+                &never,
+            )?;
+            Ok(format!("released {object}"))
+        }
+        Action::DetachFromPlane => {
+            need_held("detach_from_plane")?;
+            let surface = &step.surfaces[0];
+            let tool = r.world.tool_pose();
+            let up = DVec3::Z * step.distance.unwrap_or(LIFT);
+            r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, up),
+                },
+                CONTACT_SPEED * 2.0,
+                &never,
+            )?;
+            let (o, s) = (
+                grasp_entity(&r.world, r.scene, object),
+                surface_entity(&r.world, r.scene, surface),
+            );
+            if let (Some(o), Some(s)) = (o, s) {
+                if r.world.touching(o, s) {
+                    return fail(format!("{object} is still on {surface} after the lift"));
+                }
+            }
+            Ok(format!("lifted {object} off {surface}"))
+        }
+        Action::MoveObject => {
+            need_held("move_object")?;
+            let held = r.held.clone().expect("held");
+            let target = step.target.expect("checked").to_dpose();
+            let tool = r.world.tool_pose();
+            let obj = r.world.body_pose(held.body);
+            let tool_in_obj = obj.inverse() * tool;
+            let to = target * tool_in_obj;
+            r.move_along(ToolPath::Line { from: tool, to }, CARRY_SPEED, &never)?;
+            let now = r.world.body_pose(held.body);
+            let d = (now.translation - target.translation).length();
+            Ok(format!("{object} at {:.1} mm from the target", d * 1000.0))
+        }
+        Action::AttachToPlane => {
+            need_held("attach_to_plane")?;
+            let surface = step.surfaces[0].clone();
+            let (Some(o), Some(s)) = (
+                grasp_entity(&r.world, r.scene, object),
+                surface_entity(&r.world, r.scene, &surface),
+            ) else {
+                return fail(format!("{object} or {surface} has no body"));
+            };
+            let tool = r.world.tool_pose();
+            let down = DVec3::Z * -step.distance.unwrap_or(DESCENT);
+            let touched = r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, down),
+                },
+                CONTACT_SPEED,
+                &|w: &World| w.touching(o, s),
+            )?;
+            if !touched {
+                let others: Vec<String> = r
+                    .world
+                    .contacts()
+                    .into_iter()
+                    .filter(|&(a, b)| a == o || b == o)
+                    .map(|(a, b)| r.world.entities[if a == o { b } else { a }].clone())
+                    .filter(|e| e != "gripper")
+                    .collect();
+                let on = if others.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    others.join(", ")
+                };
+                return fail(format!(
+                    "{object} did not reach {surface} within {:.0} mm of descent; it touches {on}",
+                    down.length() * 1000.0
+                ));
+            }
+            Ok(format!("{object} rests on {surface}"))
+        }
+        Action::OpenByRotate | Action::CloseByRotate => {
+            need_held(step.action.name())?;
+            let Some(Joint::Revolute {
+                axis,
+                point,
+                radius,
+                angle,
+            }) = step.joint
+            else {
+                return fail("needs a revolute joint");
+            };
+            let axis = DVec3::from_array(axis).normalize();
+            let point = DVec3::from_array(point);
+            let sign = if step.action == Action::OpenByRotate {
+                1.0
+            } else {
+                -1.0
+            };
+            let tool = r.world.tool_pose();
+            let rel = tool.translation - point;
+            let actual_radius = (rel - axis * rel.dot(axis)).length();
+            r.move_along(
+                ToolPath::Arc {
+                    from: tool,
+                    point,
+                    axis,
+                    angle: sign * angle,
+                },
+                CARRY_SPEED * 0.75,
+                &never,
+            )?;
+            let mut msg = format!(
+                "turned {object} by {:.1} degrees about the given axis",
+                angle.to_degrees() * sign
+            );
+            if (actual_radius - radius).abs() > 0.02 {
+                msg.push_str(&format!(
+                    "; the handle is {:.0} mm from the axis, not {:.0} mm",
+                    actual_radius * 1000.0,
+                    radius * 1000.0
+                ));
+            }
+            for (i, a) in r.world.articulations.iter().enumerate() {
+                msg.push_str(&format!(
+                    "; {} at {:.1} degrees",
+                    a.name,
+                    r.world.articulation_position(i).to_degrees()
+                ));
+            }
+            Ok(msg)
+        }
+        Action::OpenBySlide | Action::CloseBySlide => {
+            need_held(step.action.name())?;
+            let Some(Joint::Prismatic { direction, travel }) = step.joint else {
+                return fail("needs a prismatic joint");
+            };
+            let sign = if step.action == Action::OpenBySlide {
+                1.0
+            } else {
+                -1.0
+            };
+            let d = DVec3::from_array(direction).normalize() * travel * sign;
+            let tool = r.world.tool_pose();
+            r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, d),
+                },
+                CARRY_SPEED * 0.75,
+                &never,
+            )?;
+            Ok(format!("slid {object} by {:.0} mm", travel * sign * 1000.0))
+        }
+    }
+}
+
+/// Approach, close with the force limit until both fingers touch, and hold.
+fn grasp(r: &mut Runner, step: &Step, object: &str) -> Result<String, StepError> {
+    if let Some(h) = &r.held {
+        return fail(format!("the gripper already holds {}", h.name));
+    }
+    let g = r.scene.grasp(object).expect("checked").clone();
+    let Some(body) = r.world.object_body(&g.object, g.link.as_deref()) else {
+        return fail(format!("{object} has no body in the world"));
+    };
+    let Some(entity) = grasp_entity(&r.world, r.scene, object) else {
+        return fail(format!("{object} is not an entity of the world"));
+    };
+    let link_pose = r.world.body_pose(body);
+    let (mut target, _) = r.scene.grasp_tool_pose(&g, &link_pose);
+    if let Some(t) = step.target {
+        target = t.to_dpose();
+    }
+    let approach = target.rotation * DVec3::Z;
+    let pre = translated(&target, approach * -APPROACH);
+    if r.world.gripper_closed() {
+        r.world.set_gripper(false);
+        r.wait(0.3)?;
+    }
+    let from = r.world.tool_pose();
+    r.move_along(ToolPath::Line { from, to: pre }, FREE_SPEED, &|_: &World| false)?;
+    r.move_along(
+        ToolPath::Line { from: pre, to: target },
+        CONTACT_SPEED * 1.5,
+        &|_: &World| false,
+    )?;
+    r.world.set_gripper(true);
+    let gripper = r.world.entity("gripper");
+    let dt = r.world.dt;
+    let mut touching_for = 0.0;
+    let mut waited = 0.0;
+    while waited < 1.0 {
+        r.wait(dt)?;
+        waited += dt;
+        let both = finger_contacts(&r.world, entity);
+        let vel_small = {
+            let f0 = r.world.finger_position();
+            r.wait(dt)?;
+            waited += dt;
+            (r.world.finger_position() - f0).abs() / dt < 0.002
+        };
+        if both && vel_small {
+            touching_for += 2.0 * dt;
+            if touching_for > 0.15 {
+                break;
+            }
+        } else {
+            touching_for = 0.0;
+        }
+    }
+    let finger = r.world.finger_position();
+    if finger <= r.world.finger_range.0 + 0.001 {
+        return fail(format!("the fingers closed on nothing where {object} should be"));
+    }
+    if touching_for <= 0.15 || gripper.is_none() {
+        return fail(format!("the fingers did not both come to rest on {object}"));
+    }
+    let tool = r.world.tool_pose();
+    let obj = r.world.body_pose(body);
+    r.held = Some(Held {
+        name: object.to_string(),
+        entity,
+        body,
+        tool_to_object: tool.inverse() * obj,
+        last_touch: r.world.time(),
+    });
+    let miss = (tool.translation - target.translation).length();
+    Ok(format!(
+        "holding {object} with the fingers {:.1} mm apart, tool {:.1} mm from the grasp pose",
+        2000.0 * finger,
+        miss * 1000.0
+    ))
+}
+
+/// Whether both finger links touch `entity` (solver impulse above zero).
+fn finger_contacts(world: &World, entity: usize) -> bool {
+    let fingers = world.finger_bodies();
+    if fingers.is_empty() {
+        return false;
+    }
+    fingers.iter().all(|b| {
+        world.phys.narrow_phase.contact_pairs().any(|p| {
+            if p.total_impulse_magnitude() <= 0.0 {
+                return false;
+            }
+            let (c1, c2) = (p.collider1, p.collider2);
+            let parent = |c| world.phys.colliders.get(c).and_then(|c| c.parent());
+            let e = |c| world.collider_entity.get(&c).copied();
+            (parent(c1) == Some(*b) && e(c2) == Some(entity))
+                || (parent(c2) == Some(*b) && e(c1) == Some(entity))
+        })
+    })
+}

@@ -1,0 +1,649 @@
+//! The physics world of one run: built from a [`Scene`] (robot and URDF objects as rapier
+//! multibodies, primitive objects as rigid bodies), stepped, and queried for joint positions,
+//! poses and contacts.
+
+use crate::geom::Iso3;
+use super::control::Chain;
+use super::robot::UrdfModel;
+use super::SimError;
+use crate::geom::{to_f32, to_f64};
+use crate::scene::Scene;
+use rapier3d::dynamics::{
+    JointAxis, MotorModel, MultibodyDofCoupling, MultibodyJointHandle, RigidBodyBuilder,
+    RigidBodyHandle, RigidBodyType,
+};
+use rapier3d::dynamics::CoefficientCombineRule;
+use rapier3d::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
+use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::pipeline::PhysicsWorld;
+use rapier3d_urdf::{
+    urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot,
+};
+use std::collections::HashMap;
+
+/// Stiffness of the arm's joint motors (acceleration-based).
+pub const ARM_STIFFNESS: f32 = 1.0e4;
+/// Damping of the arm's joint motors.
+pub const ARM_DAMPING: f32 = 200.0;
+/// Stiffness of the finger motor (force-based; the grip force caps it).
+pub const FINGER_STIFFNESS: f32 = 3000.0;
+/// Damping of the finger motor.
+pub const FINGER_DAMPING: f32 = 60.0;
+
+/// A moving joint of a multibody.
+#[derive(Clone, Copy, Debug)]
+pub struct JointRef {
+    /// The multibody joint.
+    pub handle: MultibodyJointHandle,
+    /// Its free axis.
+    pub axis: JointAxis,
+}
+
+/// A loaded URDF object or robot: its link bodies and joints.
+#[derive(Clone, Debug, Default)]
+pub struct Articulated {
+    /// Body of each URDF link that has one, by link name.
+    pub bodies: HashMap<String, RigidBodyHandle>,
+    /// Moving joints, by URDF joint name.
+    pub joints: HashMap<String, JointRef>,
+}
+
+/// An object of the world.
+#[derive(Clone, Debug)]
+pub struct WorldObject {
+    /// Its name.
+    pub name: String,
+    /// Its root body.
+    pub body: RigidBodyHandle,
+    /// Links and joints (URDF objects).
+    pub articulated: Articulated,
+}
+
+/// An articulation with discrete states.
+#[derive(Clone, Debug)]
+pub struct WorldArticulation {
+    /// Its name.
+    pub name: String,
+    /// Its joint.
+    pub joint: JointRef,
+    /// Closed at or below this position (rad or m).
+    pub closed_max: f64,
+    /// Open at or above this position.
+    pub open_min: f64,
+}
+
+/// The physics world of one run.
+pub struct World {
+    /// rapier's world.
+    pub phys: PhysicsWorld,
+    /// Time step (s).
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Entity names; contact pairs refer to them by index.
+    pub entities: Vec<String>,
+    /// Entity of each collider.
+    pub collider_entity: HashMap<ColliderHandle, usize>,
+    /// The robot's links and joints.
+    pub robot: Articulated,
+    /// The arm's joints, in chain order.
+    pub arm: Vec<JointRef>,
+    /// The driven finger joint.
+    pub finger: JointRef,
+    /// Finger joint limits (closed, open).
+    pub finger_range: (f64, f64),
+    /// Body carrying the tool frame and the tool frame's pose in it.
+    pub tool: (RigidBodyHandle, Iso3),
+    /// Objects, in scene order.
+    pub objects: Vec<WorldObject>,
+    /// Articulations, in scene order.
+    pub articulations: Vec<WorldArticulation>,
+    /// The arm's kinematic chain.
+    pub chain: Chain,
+    /// Grip force (N).
+    pub grip_force: f64,
+    /// Bodies of the finger links (the driven finger and its mimic followers).
+    pub fingers: Vec<RigidBodyHandle>,
+    gripper_closed: bool,
+}
+
+fn entity_index(entities: &mut Vec<String>, name: &str) -> usize {
+    match entities.iter().position(|e| e == name) {
+        Some(i) => i,
+        None => {
+            entities.push(name.to_string());
+            entities.len() - 1
+        }
+    }
+}
+
+/// Inserts a URDF model as one multibody. `entity_of` names the entity of each collider from
+/// its link and collision names; `friction_of` its friction.
+fn insert_urdf(
+    phys: &mut PhysicsWorld,
+    model: &UrdfModel,
+    base: Iso3,
+    fixed_root: bool,
+    gravity: bool,
+    mut collider_for: impl FnMut(&str, &str) -> (String, f64),
+    entities: &mut Vec<String>,
+    collider_entity: &mut HashMap<ColliderHandle, usize>,
+) -> Articulated {
+    let dir = model.path.parent().unwrap_or(std::path::Path::new("."));
+    let options = UrdfLoaderOptions {
+        create_colliders_from_collision_shapes: false,
+        create_colliders_from_visual_shapes: false,
+        make_roots_fixed: fixed_root,
+        shift: to_f32(&base),
+        rigid_body_blueprint: RigidBodyBuilder::dynamic()
+            .gravity_scale(if gravity { 1.0 } else { 0.0 })
+            .can_sleep(false),
+        ..Default::default()
+    };
+    let mut urdf = UrdfRobot::from_robot(&model.robot, options, dir);
+    let mut link_entities: Vec<Vec<usize>> = Vec::new();
+    for link in urdf.links.iter_mut() {
+        let li = link.urdf_link_index;
+        let lname = &model.robot.links[li].name;
+        let mut ents = Vec::new();
+        for s in &model.shapes[li] {
+            let (entity, friction) = collider_for(lname, &s.name);
+            let collider = ColliderBuilder::new(s.shape.clone())
+                .position(to_f32(&s.local))
+                .density(0.0)
+                .friction(friction as f32)
+                .friction_combine_rule(CoefficientCombineRule::Average)
+                .build();
+            link.colliders.push(UrdfCollider {
+                collider,
+                visual: None,
+            });
+            ents.push(entity_index(entities, &entity));
+        }
+        link_entities.push(ents);
+    }
+    let link_names: Vec<String> = urdf
+        .links
+        .iter()
+        .map(|l| model.robot.links[l.urdf_link_index].name.clone())
+        .collect();
+    let joint_sources: Vec<usize> = urdf
+        .joints
+        .iter()
+        .map(|j| j.source_urdf_joint_index())
+        .collect();
+    let handles = urdf.insert_using_multibody_joints(
+        &mut phys.bodies,
+        &mut phys.colliders,
+        &mut phys.multibody_joints,
+        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+    );
+    let mut art = Articulated::default();
+    for ((lh, name), ents) in handles.links.iter().zip(&link_names).zip(&link_entities) {
+        art.bodies.insert(name.clone(), lh.body);
+        for (ch, e) in lh.colliders.iter().zip(ents) {
+            collider_entity.insert(ch.handle, *e);
+        }
+    }
+    for (jh, &src) in handles.joints.iter().zip(&joint_sources) {
+        let j = &model.robot.joints[src];
+        let axis = match j.joint_type {
+            urdf_rs::JointType::Prismatic => JointAxis::LinX,
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointAxis::AngX,
+            _ => continue,
+        };
+        if let Some(h) = jh.joint {
+            art.joints.insert(j.name.clone(), JointRef { handle: h, axis });
+        }
+    }
+    // Settle the root type (a fixed root drops the free 6-DoF joint) before any DoF indexing.
+    if let Some(first) = art.joints.values().next() {
+        if let Some((mb, _)) = phys.multibody_joints.get_mut(first.handle) {
+            mb.forward_kinematics(&phys.bodies, true);
+        }
+    }
+    // Mimic joints: couple their DoF to the mimicked one.
+    for j in &model.robot.joints {
+        let (Some(m), Some(follower)) = (&j.mimic, art.joints.get(&j.name)) else {
+            continue;
+        };
+        let Some(leader) = art.joints.get(&m.joint) else {
+            continue;
+        };
+        let (Some((_, l1)), Some((_, l2))) = (
+            phys.multibody_joints.get(leader.handle),
+            phys.multibody_joints.get(follower.handle),
+        ) else {
+            continue;
+        };
+        if let Some((mb, _)) = phys.multibody_joints.get_mut(follower.handle) {
+            mb.add_dof_coupling(MultibodyDofCoupling {
+                link1: l1,
+                dof1: 0,
+                axis1: leader.axis as usize,
+                link2: l2,
+                dof2: 0,
+                axis2: follower.axis as usize,
+                coeff: m.multiplier.unwrap_or(1.0) as f32,
+                offset: m.offset.unwrap_or(0.0) as f32,
+            });
+        }
+    }
+    art
+}
+
+impl World {
+    /// Builds the world of a new run from a scene.
+    pub fn new(scene: &Scene) -> Result<World, SimError> {
+        let cfg = &scene.config;
+        let rc = &scene.robot_config;
+        let mut phys = PhysicsWorld::default();
+        let g = cfg.physics.gravity;
+        phys.gravity = rapier3d::math::Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
+        let dt = 1.0 / cfg.physics.rate_hz;
+        phys.integration_parameters.dt = dt as f32;
+        phys.integration_parameters.num_solver_iterations = cfg.physics.solver_iterations;
+        phys.integration_parameters.contact_recycling = false;
+
+        let mut entities = vec!["gripper".to_string(), "robot".to_string()];
+        let mut collider_entity = HashMap::new();
+        let gripper_links = rc.gripper_links.clone();
+        let pad_friction = rc.pad_friction;
+        let robot = insert_urdf(
+            &mut phys,
+            &scene.robot,
+            rc.base.to_dpose(),
+            true,
+            false,
+            |link, _| {
+                if gripper_links.iter().any(|l| l == link) {
+                    ("gripper".into(), pad_friction)
+                } else {
+                    ("robot".into(), 0.5)
+                }
+            },
+            &mut entities,
+            &mut collider_entity,
+        );
+        let chain = scene.chain();
+        let mut arm = Vec::new();
+        for j in &chain.joints {
+            arm.push(*robot.joints.get(&j.name).ok_or_else(|| {
+                SimError::Setup(format!("arm joint '{}' has no multibody joint", j.name))
+            })?);
+        }
+        let finger = *robot.joints.get(&rc.finger_joint).ok_or_else(|| {
+            SimError::Setup(format!("finger joint '{}' has no multibody joint", rc.finger_joint))
+        })?;
+        let fj = &scene.robot.robot.joints[scene.robot.joint_index(&rc.finger_joint).unwrap_or(0)];
+        let finger_range = (fj.limit.lower, fj.limit.upper);
+        let fingers: Vec<RigidBodyHandle> = scene
+            .robot
+            .robot
+            .joints
+            .iter()
+            .filter(|j| {
+                j.name == rc.finger_joint
+                    || j.mimic.as_ref().is_some_and(|m| m.joint == rc.finger_joint)
+            })
+            .filter_map(|j| robot.bodies.get(&j.child.link).copied())
+            .collect();
+
+        // The tool frame rides on the nearest ancestor link that has a body.
+        let mut link = rc.tool_link.clone();
+        let mut offset = Iso3::IDENTITY;
+        let tool_body = loop {
+            if let Some(b) = robot.bodies.get(&link) {
+                break *b;
+            }
+            let Some(ji) = scene.robot.robot.joints.iter().position(|j| j.child.link == link)
+            else {
+                return Err(SimError::Setup(format!(
+                    "tool link '{}' is not attached to a body",
+                    rc.tool_link
+                )));
+            };
+            offset = scene.robot.joint_frame(ji).0 * offset;
+            link = scene.robot.robot.joints[ji].parent.link.clone();
+        };
+
+        let mut objects = Vec::new();
+        for o in &scene.objects {
+            let c = &o.config;
+            let pose = c.pose.to_dpose();
+            if let Some(model) = &o.model {
+                let friction = c.friction;
+                let name = c.name.clone();
+                let art = insert_urdf(
+                    &mut phys,
+                    model,
+                    pose,
+                    c.fixed,
+                    true,
+                    |_, col| (col.to_string(), friction),
+                    &mut entities,
+                    &mut collider_entity,
+                );
+                let root = *art.bodies.get(model.root()).ok_or_else(|| {
+                    SimError::Setup(format!("object '{name}': root link has no body"))
+                })?;
+                objects.push(WorldObject {
+                    name,
+                    body: root,
+                    articulated: art,
+                });
+                continue;
+            }
+            let (shape, local) = if let Some(b) = c.box_size {
+                (
+                    SharedShape::cuboid(b[0] as f32 / 2.0, b[1] as f32 / 2.0, b[2] as f32 / 2.0),
+                    Iso3::IDENTITY,
+                )
+            } else if let Some(cy) = c.cylinder {
+                (
+                    SharedShape::cylinder(cy.height as f32 / 2.0, cy.radius as f32),
+                    Iso3::from_rotation(DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2)),
+                )
+            } else {
+                (SharedShape::ball(c.sphere.unwrap_or(0.05) as f32), Iso3::IDENTITY)
+            };
+            let builder = if c.fixed {
+                RigidBodyBuilder::fixed()
+            } else {
+                RigidBodyBuilder::dynamic().can_sleep(false)
+            };
+            let body = phys.bodies.insert(builder.pose(to_f32(&pose)).build());
+            let mut col = ColliderBuilder::new(shape)
+                .position(to_f32(&local))
+                .friction(c.friction as f32)
+                .friction_combine_rule(CoefficientCombineRule::Average);
+            if let Some(m) = c.mass {
+                col = col.mass(m as f32);
+            }
+            let ch = phys
+                .colliders
+                .insert_with_parent(col.build(), body, &mut phys.bodies);
+            collider_entity.insert(ch, entity_index(&mut entities, &c.name));
+            objects.push(WorldObject {
+                name: c.name.clone(),
+                body,
+                articulated: Articulated::default(),
+            });
+        }
+
+        let mut articulations = Vec::new();
+        for a in &cfg.articulations {
+            let o = objects
+                .iter()
+                .find(|o| o.name == a.object)
+                .ok_or_else(|| SimError::Setup(format!("articulation '{}': no object", a.name)))?;
+            let joint = *o.articulated.joints.get(&a.joint).ok_or_else(|| {
+                SimError::Setup(format!("articulation '{}': joint '{}' is fixed", a.name, a.joint))
+            })?;
+            let scale = if joint.axis == JointAxis::LinX {
+                1.0
+            } else {
+                std::f64::consts::PI / 180.0
+            };
+            if a.friction > 0.0 {
+                if let Some((mb, link)) = phys.multibody_joints.get_mut(joint.handle) {
+                    let dof = mb.link(link).map(|l| l.assembly_id());
+                    if let Some(d) = dof {
+                        if d < mb.frictions_mut().len() {
+                            mb.frictions_mut()[d] = a.friction as f32;
+                        }
+                    }
+                }
+            }
+            articulations.push(WorldArticulation {
+                name: a.name.clone(),
+                joint,
+                closed_max: a.closed_max_deg * scale,
+                open_min: a.open_min_deg * scale,
+            });
+        }
+
+        let mut world = World {
+            phys,
+            dt,
+            steps: 0,
+            entities,
+            collider_entity,
+            robot,
+            arm,
+            finger,
+            finger_range,
+            tool: (tool_body, offset),
+            objects,
+            articulations,
+            chain,
+            grip_force: rc.grip_force,
+            fingers,
+            gripper_closed: false,
+        };
+        world.set_arm_configuration(&rc.home);
+        world.set_arm_targets(&rc.home, None);
+        world.set_gripper(false);
+        Ok(world)
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    fn joint_position(&self, j: &JointRef) -> f64 {
+        self.phys
+            .multibody_joints
+            .get(j.handle)
+            .and_then(|(mb, l)| mb.link(l))
+            .map(|l| l.joint().coords()[j.axis as usize] as f64)
+            .unwrap_or(f64::NAN)
+    }
+
+    /// Positions of the arm's joints.
+    pub fn arm_positions(&self) -> Vec<f64> {
+        self.arm.iter().map(|j| self.joint_position(j)).collect()
+    }
+
+    /// Position of the driven finger joint.
+    pub fn finger_position(&self) -> f64 {
+        self.joint_position(&self.finger)
+    }
+
+    /// Position of a named joint of the robot (all moving joints, fingers included).
+    pub fn robot_joint_position(&self, name: &str) -> Option<f64> {
+        self.robot.joints.get(name).map(|j| self.joint_position(j))
+    }
+
+    /// Position of an articulation's joint.
+    pub fn articulation_position(&self, i: usize) -> f64 {
+        self.joint_position(&self.articulations[i].joint)
+    }
+
+    /// Teleports the arm to joint positions (before a run starts).
+    pub fn set_arm_configuration(&mut self, q: &[f64]) {
+        let Some(first) = self.arm.first().copied() else {
+            return;
+        };
+        let Some((mb, _)) = self.phys.multibody_joints.get(first.handle) else {
+            return;
+        };
+        let mut disp = vec![0.0f32; mb.ndofs()];
+        for (j, &target) in self.arm.iter().zip(q) {
+            let cur = self.joint_position(j);
+            if let Some((mb, l)) = self.phys.multibody_joints.get(j.handle) {
+                if let Some(link) = mb.link(l) {
+                    disp[link.assembly_id()] = (target - cur) as f32;
+                }
+            }
+        }
+        let open = self.finger_range.1;
+        let cur = self.finger_position();
+        let bodies = &mut self.phys.bodies;
+        if let Some((mb, l)) = self.phys.multibody_joints.get_mut(self.finger.handle) {
+            if let Some(link) = mb.link(l) {
+                disp[link.assembly_id()] = (open - cur) as f32;
+            }
+            // Mimic followers: apply the same opening.
+            for c in mb.couplings().to_vec() {
+                if let Some(link) = mb.link(c.link2) {
+                    disp[link.assembly_id() + c.dof2] = ((open - cur) * c.coeff as f64) as f32;
+                }
+            }
+            mb.apply_displacements(&disp);
+            mb.forward_kinematics(bodies, false);
+            mb.update_rigid_bodies(bodies, true);
+        }
+    }
+
+    /// Sets the arm's motor targets (positions and optional velocity feed-forward).
+    pub fn set_arm_targets(&mut self, q: &[f64], qd: Option<&[f64]>) {
+        for (i, j) in self.arm.iter().enumerate() {
+            if let Some((mb, l)) = self.phys.multibody_joints.get_mut(j.handle) {
+                if let Some(link) = mb.link_mut(l) {
+                    let v = qd.map(|v| v[i]).unwrap_or(0.0);
+                    link.joint.data.set_motor_model(j.axis, MotorModel::AccelerationBased);
+                    link.joint.data.set_motor(
+                        j.axis,
+                        q[i] as f32,
+                        v as f32,
+                        ARM_STIFFNESS,
+                        ARM_DAMPING,
+                    );
+                }
+            }
+        }
+    }
+
+    /// Closes (with the grip force limit) or opens the fingers.
+    pub fn set_gripper(&mut self, close: bool) {
+        self.gripper_closed = close;
+        let j = self.finger;
+        let (lo, hi) = self.finger_range;
+        // Aim past the object so the force limit, not the position, sets the grip.
+        let target = if close { lo - 0.02 } else { hi };
+        let force = self.grip_force as f32;
+        if let Some((mb, l)) = self.phys.multibody_joints.get_mut(j.handle) {
+            if let Some(link) = mb.link_mut(l) {
+                link.joint.data.set_motor_model(j.axis, MotorModel::ForceBased);
+                link.joint
+                    .data
+                    .set_motor(j.axis, target as f32, 0.0, FINGER_STIFFNESS, FINGER_DAMPING);
+                link.joint.data.set_motor_max_force(j.axis, force);
+            }
+        }
+    }
+
+    /// Bodies of the finger links.
+    pub fn finger_bodies(&self) -> &[RigidBodyHandle] {
+        &self.fingers
+    }
+
+    /// Whether the gripper was last commanded closed.
+    pub fn gripper_closed(&self) -> bool {
+        self.gripper_closed
+    }
+
+    /// A body's pose.
+    pub fn body_pose(&self, b: RigidBodyHandle) -> Iso3 {
+        self.phys
+            .bodies
+            .get(b)
+            .map(|rb| to_f64(rb.position()))
+            .unwrap_or(Iso3::IDENTITY)
+    }
+
+    /// The tool frame's pose in the world.
+    pub fn tool_pose(&self) -> Iso3 {
+        self.body_pose(self.tool.0) * self.tool.1
+    }
+
+    /// An object by name.
+    pub fn object(&self, name: &str) -> Option<&WorldObject> {
+        self.objects.iter().find(|o| o.name == name)
+    }
+
+    /// A body of an object: a link (URDF objects) or its root.
+    pub fn object_body(&self, object: &str, link: Option<&str>) -> Option<RigidBodyHandle> {
+        let o = self.object(object)?;
+        match link {
+            None => Some(o.body),
+            Some(l) => o.articulated.bodies.get(l).copied(),
+        }
+    }
+
+    /// Index of an entity name.
+    pub fn entity(&self, name: &str) -> Option<usize> {
+        self.entities.iter().position(|e| e == name)
+    }
+
+    /// Entity pairs (sorted indices) in real contact now: solver impulse above zero.
+    pub fn contacts(&self) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for pair in self.phys.narrow_phase.contact_pairs() {
+            if pair.total_impulse_magnitude() <= 0.0 {
+                continue;
+            }
+            let (Some(&a), Some(&b)) = (
+                self.collider_entity.get(&pair.collider1),
+                self.collider_entity.get(&pair.collider2),
+            ) else {
+                continue;
+            };
+            if a == b {
+                continue;
+            }
+            let p = (a.min(b), a.max(b));
+            if !out.contains(&p) {
+                out.push(p);
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// Whether two entities are in real contact now.
+    pub fn touching(&self, a: usize, b: usize) -> bool {
+        let p = (a.min(b), a.max(b));
+        self.contacts().contains(&p)
+    }
+
+    /// Advances one step; a non-finite state is an error.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        self.phys.step();
+        self.steps += 1;
+        for (_, rb) in self.phys.bodies.iter() {
+            if rb.body_type() != RigidBodyType::Dynamic {
+                continue;
+            }
+            let p = rb.position();
+            let v = rb.linvel();
+            if !(p.translation.is_finite() && p.rotation.is_finite() && v.is_finite()) {
+                return Err(SimError::Diverged {
+                    time: self.time(),
+                    body: self.body_name(rb),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn body_name(&self, rb: &rapier3d::dynamics::RigidBody) -> String {
+        for c in rb.colliders() {
+            if let Some(e) = self.collider_entity.get(c) {
+                return self.entities[*e].clone();
+            }
+        }
+        "a body".into()
+    }
+
+    /// World-space position of an entity's first collider (for reports).
+    pub fn entity_position(&self, e: usize) -> Option<DVec3> {
+        let (c, _) = self.collider_entity.iter().find(|(_, v)| **v == e)?;
+        self.phys
+            .colliders
+            .get(*c)
+            .map(|c| to_f64(c.position()).translation)
+    }
+}
