@@ -43,6 +43,9 @@ pub struct Chain {
     pub joints: Vec<ChainJoint>,
     /// Transform from the last moving joint's frame to the tool frame.
     pub tool: Iso3,
+    /// A preferred posture that inverse kinematics leans towards in the null space of the
+    /// task (default: the middle of the joint ranges).
+    pub rest: Option<Vec<f64>>,
 }
 
 /// Why inverse kinematics found no solution.
@@ -99,6 +102,7 @@ impl Chain {
             base,
             joints,
             tool: acc,
+            rest: None,
         })
     }
 
@@ -166,6 +170,23 @@ impl Chain {
             .all(|(j, &qi)| qi >= j.lower - 1e-9 && qi <= j.upper + 1e-9)
     }
 
+    /// The smallest distance of any joint from its limits, relative to its range (0 at a
+    /// limit, 0.5 in the middle).
+    pub fn limit_margin(&self, q: &[f64]) -> f64 {
+        self.joints
+            .iter()
+            .zip(q)
+            .map(|(j, &qi)| {
+                let range = j.upper - j.lower;
+                if range > 1e6 {
+                    0.5
+                } else {
+                    ((qi - j.lower).min(j.upper - qi) / range).max(0.0)
+                }
+            })
+            .fold(0.5, f64::min)
+    }
+
     /// Position (m) and orientation (rad) errors of `q` against `target`.
     pub fn pose_error(&self, q: &[f64], target: &Iso3) -> (f64, f64) {
         let t = self.fk(q);
@@ -197,10 +218,24 @@ impl Chain {
             let err = ep.length() + 0.2 * ew.length();
             let lambda: f64 = (0.05 * err).clamp(1e-4, 0.05);
             let jjt = &jac * jac.transpose() + na::DMatrix::identity(6, 6) * (lambda * lambda);
-            let Some(sol) = jjt.lu().solve(&e) else {
+            let lu = jjt.lu();
+            let Some(sol) = lu.solve(&e) else {
                 return false;
             };
-            let mut dq = jac.transpose() * sol;
+            let mut dq = jac.transpose() * &sol;
+            // Secondary goal in the null space: stay away from the joint limits.
+            let mut z = na::DVector::zeros(n);
+            for (i, j) in self.joints.iter().enumerate() {
+                if j.upper - j.lower < 1e6 {
+                    let mid = 0.5 * (j.lower + j.upper);
+                    let goal = self.rest.as_ref().map(|r| r[i]).unwrap_or(mid);
+                    let half = 0.5 * (j.upper - j.lower);
+                    z[i] = 0.05 * (goal - q[i]) / half;
+                }
+            }
+            if let Some(w) = lu.solve(&(&jac * &z)) {
+                dq += &z - jac.transpose() * w;
+            }
             let max = dq.amax();
             if max > 0.3 {
                 dq *= 0.3 / max;
@@ -254,6 +289,53 @@ impl Chain {
             position_error_mm: dp * 1000.0,
             angle_error_deg: da.to_degrees(),
         })
+    }
+}
+
+impl Chain {
+    /// Inverse kinematics choosing, among solutions from many starts, the one farthest from
+    /// the joint limits (a posture with room to move).
+    pub fn ik_roomy(&self, target: &Iso3, seed: &[f64]) -> Result<Vec<f64>, IkError> {
+        let mut all = self.ik_solutions(target, seed)?;
+        Ok(all.swap_remove(0))
+    }
+
+    /// Distinct inverse-kinematics solutions from many starts, best first: far from the joint
+    /// limits and near the preferred posture.
+    pub fn ik_solutions(&self, target: &Iso3, seed: &[f64]) -> Result<Vec<Vec<f64>>, IkError> {
+        let rest = self.rest.clone().unwrap_or_else(|| seed.to_vec());
+        let score = |q: &[f64]| {
+            let d: f64 = q.iter().zip(&rest).map(|(a, b)| (a - b) * (a - b)).sum();
+            self.limit_margin(q) - 0.05 * (d / q.len() as f64).sqrt()
+        };
+        let first = self.ik(target, seed)?;
+        let mut found = vec![(score(&first), first)];
+        let mut rng = SplitMix(0xa11ce);
+        for k in 0..40 {
+            let mut q: Vec<f64> = if k == 0 {
+                rest.clone()
+            } else {
+                self.joints
+                    .iter()
+                    .zip(&rest)
+                    .map(|(j, &r)| {
+                        let (lo, hi) = (j.lower.max(-3.2), j.upper.min(3.2));
+                        let spread = if k < 20 { 2.0 } else { 6.0 };
+                        (r + (rng.next() - 0.5) * spread).clamp(lo, hi)
+                    })
+                    .collect()
+            };
+            if self.ik_iterate(target, &mut q, 200) {
+                let distinct = found.iter().all(|(_, f)| {
+                    f.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 0.1
+                });
+                if distinct {
+                    found.push((score(&q), q));
+                }
+            }
+        }
+        found.sort_by(|a, b| b.0.total_cmp(&a.0));
+        Ok(found.into_iter().map(|f| f.1).collect())
     }
 }
 

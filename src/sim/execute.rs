@@ -367,13 +367,26 @@ impl<'a> Runner<'a> {
     /// Plans joint positions along a tool path (IK per step, warm-started), failing with the
     /// unreachable pose named.
     pub(crate) fn plan(&self, path: &ToolPath, duration: f64) -> Result<Vec<Vec<f64>>, StepError> {
+        self.plan_from(&self.q, path, duration)
+    }
+
+    /// Plans a tool path starting from arm joints `start`.
+    pub(crate) fn plan_from(
+        &self,
+        start: &[f64],
+        path: &ToolPath,
+        duration: f64,
+    ) -> Result<Vec<Vec<f64>>, StepError> {
         let chain = &self.world.chain;
         let n = ((duration / self.world.dt).ceil() as usize).max(1);
-        let mut q = self.q.clone();
+        let mut q = start.to_vec();
         let mut out = Vec::with_capacity(n);
         for k in 1..=n {
             let pose = path.at(min_jerk(k as f64 / n as f64));
             if !chain.ik_iterate(&pose, &mut q, 60) {
+                if std::env::var("LFO_DEBUG").is_ok() {
+                    eprintln!("plan fail at k={k}/{n} q={q:?} err={:?}", chain.pose_error(&q, &pose));
+                }
                 let err = chain.ik(&pose, &q).err();
                 let msg = match err {
                     Some(e) => e.to_string(),
@@ -414,6 +427,28 @@ impl<'a> Runner<'a> {
         Ok(false)
     }
 
+    /// Plans a joint-space move (minimum jerk) from `start` to `goal` at `rate` (rad/s).
+    pub(crate) fn plan_joint_move(&self, start: &[f64], goal: &[f64], rate: f64) -> Vec<Vec<f64>> {
+        let far = start
+            .iter()
+            .zip(goal)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let duration = (1.875 * far / rate).max(0.25);
+        let n = ((duration / self.world.dt).ceil() as usize).max(1);
+        (1..=n)
+            .map(|k| {
+                let s = min_jerk(k as f64 / n as f64);
+                start.iter().zip(goal).map(|(a, b)| a + (b - a) * s).collect()
+            })
+            .collect()
+    }
+
+    /// The duration of a path at `speed`.
+    pub(crate) fn path_duration(path: &ToolPath, speed: f64) -> f64 {
+        path.duration(speed, 2.0, 0.25)
+    }
+
     /// Moves the tool along a path at the given speed; returns whether `stop` ended it.
     pub(crate) fn move_along(
         &mut self,
@@ -421,7 +456,7 @@ impl<'a> Runner<'a> {
         speed: f64,
         stop: &dyn Fn(&World) -> bool,
     ) -> Result<bool, StepError> {
-        let duration = path.duration(speed, 1.0, 0.25);
+        let duration = Self::path_duration(&path, speed);
         let plan = self.plan(&path, duration)?;
         let stopped = self.follow(&plan, stop)?;
         self.wait(0.1)?;
@@ -441,7 +476,7 @@ impl<'a> Runner<'a> {
             let start = self.world.time();
             self.step_slip = 0.0;
             self.step_label = format!("step {i} ({})", step.action.name());
-            let res = super::skills::run_step(&mut self, step);
+            let res = super::skills::run_step(&mut self, step, task.steps.get(i + 1));
             let end = self.world.time();
             let (ok, message) = match res {
                 Ok(m) => (true, m),

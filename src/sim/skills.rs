@@ -7,9 +7,10 @@ use super::control::ToolPath;
 use super::execute::{fail, Held, Runner, StepError};
 use super::world::World;
 use super::SimError;
+use crate::geom::angle_between;
 use crate::scene::Scene;
 use crate::task::{Action, Joint, Step, TaskModel};
-use rapier3d::glamx::{DVec3};
+use rapier3d::glamx::{DQuat, DVec3};
 
 /// Tool speed of free moves (m/s).
 pub const FREE_SPEED: f64 = 0.3;
@@ -76,7 +77,11 @@ fn never(_: &World) -> bool {
 }
 
 /// Runs one step; the message says what happened.
-pub(crate) fn run_step(r: &mut Runner, step: &Step) -> Result<String, StepError> {
+pub(crate) fn run_step(
+    r: &mut Runner,
+    step: &Step,
+    next: Option<&Step>,
+) -> Result<String, StepError> {
     let object = step.object.as_deref().unwrap_or("");
     let holding = r.held.as_ref().map(|h| h.name.clone());
     let need_held = |what: &str| -> Result<(), StepError> {
@@ -88,13 +93,35 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step) -> Result<String, StepError>
     };
     match step.action {
         Action::MoveHand => {
-            let target = step.target.expect("checked").to_dpose();
+            let mut target = step.target.expect("checked").to_dpose();
             let from = r.world.tool_pose();
-            r.move_along(ToolPath::Line { from, to: target }, FREE_SPEED, &never)?;
+            // The two fingers are alike: a tool pose counts modulo a half turn about the
+            // approach; take the one nearer the hand's orientation.
+            let flipped = target.rotation * DQuat::from_rotation_z(std::f64::consts::PI);
+            if angle_between(from.rotation, flipped) < angle_between(from.rotation, target.rotation) {
+                target.rotation = flipped;
+            }
+            let line = ToolPath::Line { from, to: target };
+            match r.plan(&line, Runner::path_duration(&line, FREE_SPEED)) {
+                Ok(plan) => {
+                    r.follow(&plan, &never)?;
+                }
+                Err(_) => {
+                    // Free motion: a joint-space move when the straight line cannot be followed.
+                    let goal = r
+                        .world
+                        .chain
+                        .ik_roomy(&target, &r.q)
+                        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+                    let plan = r.plan_joint_move(&r.q.clone(), &goal, 1.0);
+                    r.follow(&plan, &never)?;
+                }
+            }
+            r.wait(0.1)?;
             let d = (r.world.tool_pose().translation - target.translation).length();
             Ok(format!("tool at {:.1} mm from the target", d * 1000.0))
         }
-        Action::GraspObject => grasp(r, step, object),
+        Action::GraspObject => grasp(r, step, object, next),
         Action::ReleaseObject => {
             need_held("release_object")?;
             r.world.set_gripper(false);
@@ -266,7 +293,12 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step) -> Result<String, StepError>
 }
 
 /// Approach, close with the force limit until both fingers touch, and hold.
-fn grasp(r: &mut Runner, step: &Step, object: &str) -> Result<String, StepError> {
+fn grasp(
+    r: &mut Runner,
+    step: &Step,
+    object: &str,
+    next: Option<&Step>,
+) -> Result<String, StepError> {
     if let Some(h) = &r.held {
         return fail(format!("the gripper already holds {}", h.name));
     }
@@ -282,48 +314,137 @@ fn grasp(r: &mut Runner, step: &Step, object: &str) -> Result<String, StepError>
     if let Some(t) = step.target {
         target = t.to_dpose();
     }
-    let approach = target.rotation * DVec3::Z;
-    let pre = translated(&target, approach * -APPROACH);
+    // A parallel gripper is symmetric: of the two grasps turned 180 degrees about the
+    // approach, take the one whose approach can be planned and leaves the arm farthest from
+    // its joint limits.
+    let flipped = Iso3::from_parts(
+        target.translation,
+        target.rotation * DQuat::from_rotation_z(std::f64::consts::PI),
+    );
     if r.world.gripper_closed() {
         r.world.set_gripper(false);
         r.wait(0.3)?;
     }
     let from = r.world.tool_pose();
-    r.move_along(ToolPath::Line { from, to: pre }, FREE_SPEED, &|_: &World| false)?;
-    r.move_along(
-        ToolPath::Line { from: pre, to: target },
-        CONTACT_SPEED * 1.5,
-        &|_: &World| false,
-    )?;
+    // When the next step turns or slides the object, pick a posture from which that motion
+    // can be followed too.
+    let follow_up = |t: &Iso3| -> Option<ToolPath> {
+        let n = next?;
+        if n.object.as_deref() != Some(object) {
+            return None;
+        }
+        let sign = match n.action {
+            Action::OpenByRotate | Action::OpenBySlide => 1.0,
+            Action::CloseByRotate | Action::CloseBySlide => -1.0,
+            _ => return None,
+        };
+        match n.joint? {
+            Joint::Revolute {
+                axis, point, angle, ..
+            } => Some(ToolPath::Arc {
+                from: *t,
+                point: DVec3::from_array(point),
+                axis: DVec3::from_array(axis).normalize(),
+                angle: sign * angle,
+            }),
+            Joint::Prismatic { direction, travel } => Some(ToolPath::Line {
+                from: *t,
+                to: translated(t, DVec3::from_array(direction).normalize() * travel * sign),
+            }),
+        }
+    };
+    let mut best: Option<(bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>)> = None;
+    let mut first_err = None;
+    'outer: for t in [target, flipped] {
+        let approach = t.rotation * DVec3::Z;
+        let pre = translated(&t, approach * -APPROACH);
+        let l1 = ToolPath::Line { from, to: pre };
+        let l2 = ToolPath::Line { from: pre, to: t };
+        // To the approach pose: a straight line when it can be followed, else free motion in
+        // joint space to a posture with room to move, nearest postures first.
+        let mut firsts: Vec<Vec<Vec<f64>>> = Vec::new();
+        if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
+            firsts.push(p);
+        }
+        match r.world.chain.ik_solutions(&pre, &r.q) {
+            Ok(mut goals) => {
+                goals.truncate(12);
+                let dist = |g: &Vec<f64>| -> f64 {
+                    g.iter().zip(&r.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+                };
+                goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+                for g in goals {
+                    firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
+                }
+            }
+            Err(e) => {
+                first_err.get_or_insert(fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err());
+            }
+        }
+        for p1 in firsts {
+            let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
+            let p2 = match r.plan_from(&goal, &l2, Runner::path_duration(&l2, CONTACT_SPEED * 1.5)) {
+                Ok(p) => p,
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                    continue;
+                }
+            };
+            let end = p2.last().cloned().unwrap_or(goal);
+            let margin = r.world.chain.limit_margin(&end);
+            let then_ok = match follow_up(&t) {
+                None => true,
+                Some(path) => r
+                    .plan_from(&end, &path, Runner::path_duration(&path, CARRY_SPEED * 0.75))
+                    .is_ok(),
+            };
+            if best.as_ref().is_none_or(|(ok, _, _, _)| then_ok && !*ok) {
+                best = Some((then_ok, margin, p1, p2));
+            }
+            if then_ok {
+                break 'outer;
+            }
+        }
+    }
+    let Some((_, _, p1, p2)) = best else {
+        return Err(first_err.unwrap_or_else(|| StepError::Failed(super::execute::StepFailure("no grasp".into()))));
+    };
+    r.follow(&p1, &never)?;
+    r.wait(0.1)?;
+    r.follow(&p2, &never)?;
+    r.wait(0.1)?;
     r.world.set_gripper(true);
     let gripper = r.world.entity("gripper");
     let dt = r.world.dt;
-    let mut touching_for = 0.0;
+    // Both fingers on the object, and the fingers still (within 1 mm) for 0.15 s.
+    let window = (0.15 / dt).ceil() as usize;
+    let mut history: Vec<f64> = Vec::new();
+    let mut settled = false;
     let mut waited = 0.0;
-    while waited < 1.0 {
+    while waited < 1.5 {
         r.wait(dt)?;
         waited += dt;
-        let both = finger_contacts(&r.world, entity);
-        let vel_small = {
-            let f0 = r.world.finger_position();
-            r.wait(dt)?;
-            waited += dt;
-            (r.world.finger_position() - f0).abs() / dt < 0.002
-        };
-        if both && vel_small {
-            touching_for += 2.0 * dt;
-            if touching_for > 0.15 {
+        if finger_contacts(&r.world, entity) {
+            history.push(r.world.finger_position());
+        } else {
+            history.clear();
+        }
+        if history.len() >= window {
+            let recent = &history[history.len() - window..];
+            let (lo, hi) = recent
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+            if hi - lo < 0.001 {
+                settled = true;
                 break;
             }
-        } else {
-            touching_for = 0.0;
         }
     }
     let finger = r.world.finger_position();
     if finger <= r.world.finger_range.0 + 0.001 {
         return fail(format!("the fingers closed on nothing where {object} should be"));
     }
-    if touching_for <= 0.15 || gripper.is_none() {
+    if !settled || gripper.is_none() {
         return fail(format!("the fingers did not both come to rest on {object}"));
     }
     let tool = r.world.tool_pose();
@@ -351,7 +472,7 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
     }
     fingers.iter().all(|b| {
         world.phys.narrow_phase.contact_pairs().any(|p| {
-            if p.total_impulse_magnitude() <= 0.0 {
+            if !super::world::real_contact(p) {
                 return false;
             }
             let (c1, c2) = (p.collider1, p.collider2);

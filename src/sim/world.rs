@@ -107,6 +107,13 @@ pub struct World {
     gripper_closed: bool,
 }
 
+/// Whether a contact pair is a real contact: solver contacts this step with an impulse above
+/// zero (points kept from earlier steps and near misses inside the prediction distance do not
+/// count).
+pub fn real_contact(pair: &rapier3d::geometry::ContactPair) -> bool {
+    pair.has_any_active_contact() && pair.total_impulse_magnitude() > 0.0
+}
+
 fn entity_index(entities: &mut Vec<String>, name: &str) -> usize {
     match entities.iter().position(|e| e == name) {
         Some(i) => i,
@@ -265,7 +272,8 @@ impl World {
             &mut entities,
             &mut collider_entity,
         );
-        let chain = scene.chain();
+        let mut chain = scene.chain();
+        chain.rest = Some(rc.home.clone());
         let mut arm = Vec::new();
         for j in &chain.joints {
             arm.push(*robot.joints.get(&j.name).ok_or_else(|| {
@@ -582,7 +590,7 @@ impl World {
     pub fn contacts(&self) -> Vec<(usize, usize)> {
         let mut out = Vec::new();
         for pair in self.phys.narrow_phase.contact_pairs() {
-            if pair.total_impulse_magnitude() <= 0.0 {
+            if !real_contact(pair) {
                 continue;
             }
             let (Some(&a), Some(&b)) = (
