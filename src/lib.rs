@@ -18,3 +18,4 @@
 pub mod demo;
 pub mod io;
 pub mod split;
+pub mod synth;

@@ -1,6 +1,10 @@
 //! Subcommands. Each lives in its own file with its clap arguments and its handler; handlers
 //! print results to stdout (a table, or JSON with `--json`) and diagnostics to stderr.
 
+mod bench;
+mod eval;
+mod import;
+mod info;
 mod split;
 
 use clap::{Parser, Subcommand};
@@ -55,12 +59,26 @@ pub struct Cli {
 enum Command {
     /// Split a demonstration where the hand slows down (or uniformly).
     Split(split::SplitArgs),
+    /// Import a body-tracking recording (Azure Kinect JSON, Kinect v2 CSV) into MCAP.
+    Import(import::ImportArgs),
+    /// Summarise a demonstration: duration, hands, instructions, ground truth.
+    Info(info::InfoArgs),
+    /// Evaluate the pipeline's stages as in the paper.
+    #[command(subcommand)]
+    Eval(eval::EvalCommand),
+    /// Measure speed and memory.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> CliResult {
     match cli.command {
         Command::Split(a) => split::run(a),
+        Command::Import(a) => import::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Eval(c) => eval::run(c),
+        Command::Bench(c) => bench::run(c),
     }
 }
 

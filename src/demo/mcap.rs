@@ -1,8 +1,795 @@
-//! MCAP reading and writing of demonstrations.
-use super::{DemoError, Demonstration};
+//! Demonstrations in MCAP: JSON message encoding with JSON schemas, one channel per stream.
+//!
+//! Channels written (and read back):
+//!
+//! | topic | schema | content |
+//! |---|---|---|
+//! | `/lfo/metadata` | `lfo.Metadata` | one message: source, frame rate, frame of reference |
+//! | `/lfo/instructions` | `lfo.Instructions` | one message: the verbal instructions |
+//! | `/lfo/hand/left`, `/lfo/hand/right` | `lfo.HandSample` | one message per tracked frame |
+//! | `/lfo/ground_truth` | `lfo.GroundTruth` | one message, when known |
+//! | `/lfo/object/<name>` | `lfo.ObjectPose` | one message per object pose |
+//! | `/lfo/camera/image` | `foxglove.CompressedImage` | camera images |
+//! | `/foxglove/hands` | `foxglove.SceneUpdate` | the hands as spheres, for Foxglove's 3D panel |
+//! | `/foxglove/objects` | `foxglove.SceneUpdate` | the objects as small cubes |
+//!
+//! Reading accepts files written by other tools: channels it does not know, and known topics
+//! in an encoding other than JSON, are skipped with a note; a file without any hand channel is
+//! an error that lists the channels it does have.
+
+use super::{
+    DemoError, Demonstration, GroundTruth, Hand, HandSample, Metadata, ObjectTrack, PoseSample,
+    RgbFrame, TimeNs,
+};
+use base64::Engine;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
+use std::collections::{BTreeMap, HashMap};
+use std::io::{Seek, Write};
 use std::path::Path;
+
+/// Topic of the metadata message.
+pub const TOPIC_METADATA: &str = "/lfo/metadata";
+/// Topic of the instructions message.
+pub const TOPIC_INSTRUCTIONS: &str = "/lfo/instructions";
+/// Topic of the ground-truth message.
+pub const TOPIC_GROUND_TRUTH: &str = "/lfo/ground_truth";
+/// Topic prefix of the per-object pose channels.
+pub const TOPIC_OBJECT_PREFIX: &str = "/lfo/object/";
+/// Topic of the camera images.
+pub const TOPIC_IMAGE: &str = "/lfo/camera/image";
+/// Topic of the Foxglove hand spheres.
+pub const TOPIC_FOXGLOVE_HANDS: &str = "/foxglove/hands";
+/// Topic of the Foxglove object cubes.
+pub const TOPIC_FOXGLOVE_OBJECTS: &str = "/foxglove/objects";
+
+/// Topic of one hand's samples.
+pub fn hand_topic(hand: Hand) -> &'static str {
+    match hand {
+        Hand::Left => "/lfo/hand/left",
+        Hand::Right => "/lfo/hand/right",
+    }
+}
+
+/// Version of lfo's channel layout, stored in the metadata message.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Foxglove JSON schemas (from `@foxglove/schemas`, MIT).
+pub mod foxglove_schema {
+    /// `foxglove.SceneUpdate`.
+    pub const SCENE_UPDATE: &str = include_str!("../../schemas/foxglove/SceneUpdate.json");
+    /// `foxglove.CompressedImage`.
+    pub const COMPRESSED_IMAGE: &str = include_str!("../../schemas/foxglove/CompressedImage.json");
+    /// `foxglove.FrameTransforms`.
+    pub const FRAME_TRANSFORMS: &str = include_str!("../../schemas/foxglove/FrameTransforms.json");
+    /// `foxglove.PosesInFrame`.
+    pub const POSES_IN_FRAME: &str = include_str!("../../schemas/foxglove/PosesInFrame.json");
+    /// `foxglove.JointStates`.
+    pub const JOINT_STATES: &str = include_str!("../../schemas/foxglove/JointStates.json");
+}
+
+const SCHEMA_XYZ: &str = r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}},"required":["x","y","z"]}"#;
+
+fn schema_hand_sample() -> String {
+    format!(
+        r#"{{"title":"lfo.HandSample","description":"One tracked hand position","type":"object","properties":{{"t_ns":{{"type":"integer","description":"nanoseconds since the recording's start"}},"position":{xyz},"confidence":{{"type":"number","minimum":0,"maximum":1}}}},"required":["t_ns","position","confidence"]}}"#,
+        xyz = SCHEMA_XYZ
+    )
+}
+
+fn schema_object_pose() -> String {
+    format!(
+        r#"{{"title":"lfo.ObjectPose","description":"Pose of a named object","type":"object","properties":{{"t_ns":{{"type":"integer"}},"name":{{"type":"string"}},"position":{xyz},"orientation":{{"type":"object","properties":{{"x":{{"type":"number"}},"y":{{"type":"number"}},"z":{{"type":"number"}},"w":{{"type":"number"}}}},"required":["x","y","z","w"]}}}},"required":["t_ns","name","position","orientation"]}}"#,
+        xyz = SCHEMA_XYZ
+    )
+}
+
+const SCHEMA_METADATA: &str = r#"{"title":"lfo.Metadata","description":"Where a demonstration came from","type":"object","properties":{"format_version":{"type":"integer"},"source":{"type":"string"},"frame_rate_hz":{"type":"number"},"reference":{"type":"string","enum":["camera","world"]},"frame_id":{"type":"string"},"extra":{"type":"object","additionalProperties":{"type":"string"}}},"required":["source","frame_rate_hz","reference","frame_id"]}"#;
+
+const SCHEMA_INSTRUCTIONS: &str = r#"{"title":"lfo.Instructions","description":"What the demonstrator said, one sentence per instruction, in order","type":"object","properties":{"instructions":{"type":"array","items":{"type":"string"}}},"required":["instructions"]}"#;
+
+const SCHEMA_GROUND_TRUTH: &str = r#"{"title":"lfo.GroundTruth","description":"Ground truth of a demonstration","type":"object","properties":{"change_points_ns":{"type":"array","items":{"type":"integer"}},"sections":{"type":"array","items":{"type":"object","properties":{"start_ns":{"type":"integer"},"end_ns":{"type":"integer"},"caption":{"type":"string"},"instruction":{"type":["integer","null"]}},"required":["start_ns","end_ns","caption"]}},"contact_events":{"type":"array","items":{"type":"object","properties":{"t_ns":{"type":"integer"},"change":{"type":"string","enum":["begin","end"]},"a":{"type":"string"},"b":{"type":"string"}},"required":["t_ns","change","a","b"]}}}}"#;
+
+#[derive(Serialize, Deserialize)]
+struct Xyz {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Quat {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct HandMsg {
+    t_ns: TimeNs,
+    position: Xyz,
+    confidence: f32,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ObjectMsg<'a> {
+    t_ns: TimeNs,
+    #[serde(borrow)]
+    name: Cow<'a, str>,
+    position: Xyz,
+    orientation: Quat,
+}
+
+#[derive(Serialize, Deserialize)]
+struct MetadataMsg {
+    #[serde(default)]
+    format_version: u32,
+    #[serde(flatten)]
+    metadata: Metadata,
+}
+
+#[derive(Serialize, Deserialize)]
+struct InstructionsMsg {
+    instructions: Vec<String>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct FoxTime {
+    sec: u64,
+    nsec: u32,
+}
+
+impl FoxTime {
+    fn of(t: TimeNs) -> FoxTime {
+        let t = t.max(0) as u64;
+        FoxTime {
+            sec: t / 1_000_000_000,
+            nsec: (t % 1_000_000_000) as u32,
+        }
+    }
+    fn ns(&self) -> TimeNs {
+        (self.sec * 1_000_000_000 + self.nsec as u64) as TimeNs
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct CompressedImageMsg {
+    timestamp: FoxTime,
+    frame_id: String,
+    data: String,
+    format: String,
+}
+
+fn xyz(p: [f64; 3]) -> Xyz {
+    Xyz {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+fn quat(q: [f64; 4]) -> Quat {
+    Quat {
+        x: q[0],
+        y: q[1],
+        z: q[2],
+        w: q[3],
+    }
+}
+
+fn log_time(t: TimeNs) -> u64 {
+    t.max(0) as u64
+}
+
+fn hand_color(hand: Hand) -> serde_json::Value {
+    match hand {
+        Hand::Left => serde_json::json!({"r": 0.2, "g": 0.5, "b": 1.0, "a": 1.0}),
+        Hand::Right => serde_json::json!({"r": 1.0, "g": 0.45, "b": 0.1, "a": 1.0}),
+    }
+}
+
+/// Options for writing a demonstration.
+#[derive(Clone, Debug)]
+pub struct WriteOptions {
+    /// Chunk compression.
+    pub compression: Option<::mcap::Compression>,
+    /// Also write the Foxglove visualisation channels.
+    pub foxglove: bool,
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions {
+            compression: Some(::mcap::Compression::Zstd),
+            foxglove: true,
+        }
+    }
+}
+
+struct ChannelWriter<W: Write + Seek> {
+    w: ::mcap::Writer<W>,
+    seq: HashMap<u16, u32>,
+}
+
+impl<W: Write + Seek> ChannelWriter<W> {
+    fn channel(&mut self, topic: &str, schema_name: &str, schema: &str) -> ::mcap::McapResult<u16> {
+        let sid = self
+            .w
+            .add_schema(schema_name, "jsonschema", schema.as_bytes())?;
+        self.w.add_channel(sid, topic, "json", &BTreeMap::new())
+    }
+    fn put(&mut self, channel: u16, t: TimeNs, data: &[u8]) -> ::mcap::McapResult<()> {
+        let seq = self.seq.entry(channel).or_insert(0);
+        *seq += 1;
+        self.w.write_to_known_channel(
+            &::mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: *seq,
+                log_time: log_time(t),
+                publish_time: log_time(t),
+            },
+            data,
+        )
+    }
+}
+
+fn to_io(e: ::mcap::McapError) -> std::io::Error {
+    std::io::Error::other(e)
+}
+
+fn json<T: Serialize>(v: &T) -> Vec<u8> {
+    serde_json::to_vec(v).expect("serialising plain data to JSON cannot fail")
+}
+
+/// Writes a demonstration as MCAP to any seekable writer.
+pub fn write_to<W: Write + Seek>(
+    demo: &Demonstration,
+    out: W,
+    options: &WriteOptions,
+) -> std::io::Result<()> {
+    let w = ::mcap::WriteOptions::new()
+        .compression(options.compression)
+        .profile("")
+        .library(concat!("lfo ", env!("CARGO_PKG_VERSION")))
+        .create(out)
+        .map_err(to_io)?;
+    let mut cw = ChannelWriter {
+        w,
+        seq: HashMap::new(),
+    };
+    write_all(demo, &mut cw, options).map_err(to_io)?;
+    cw.w.finish().map_err(to_io)?;
+    Ok(())
+}
+
+fn write_all<W: Write + Seek>(
+    demo: &Demonstration,
+    cw: &mut ChannelWriter<W>,
+    options: &WriteOptions,
+) -> ::mcap::McapResult<()> {
+    let t0 = demo.time_range().map(|r| r.0).unwrap_or(0);
+    let c = cw.channel(TOPIC_METADATA, "lfo.Metadata", SCHEMA_METADATA)?;
+    cw.put(
+        c,
+        t0,
+        &json(&MetadataMsg {
+            format_version: FORMAT_VERSION,
+            metadata: demo.metadata.clone(),
+        }),
+    )?;
+    let c = cw.channel(TOPIC_INSTRUCTIONS, "lfo.Instructions", SCHEMA_INSTRUCTIONS)?;
+    cw.put(
+        c,
+        t0,
+        &json(&InstructionsMsg {
+            instructions: demo.instructions.clone(),
+        }),
+    )?;
+    if let Some(gt) = &demo.ground_truth {
+        let c = cw.channel(TOPIC_GROUND_TRUTH, "lfo.GroundTruth", SCHEMA_GROUND_TRUTH)?;
+        cw.put(c, t0, &json(gt))?;
+    }
+    let hand_schema = schema_hand_sample();
+    let scene_channel = if options.foxglove {
+        Some(cw.channel(
+            TOPIC_FOXGLOVE_HANDS,
+            "foxglove.SceneUpdate",
+            foxglove_schema::SCENE_UPDATE,
+        )?)
+    } else {
+        None
+    };
+    let frame_id = if demo.metadata.frame_id.is_empty() {
+        "camera"
+    } else {
+        demo.metadata.frame_id.as_str()
+    };
+    for hand in Hand::BOTH {
+        let samples = demo.hand(hand);
+        if samples.is_empty() {
+            continue;
+        }
+        let c = cw.channel(hand_topic(hand), "lfo.HandSample", &hand_schema)?;
+        for s in samples {
+            cw.put(
+                c,
+                s.t_ns,
+                &json(&HandMsg {
+                    t_ns: s.t_ns,
+                    position: xyz(s.position),
+                    confidence: s.confidence,
+                }),
+            )?;
+        }
+    }
+    // Foxglove spheres, in time order across both hands so the 3D panel scrubs smoothly.
+    if let Some(sc) = scene_channel {
+        let mut all: Vec<(TimeNs, Hand, &HandSample)> = Hand::BOTH
+            .iter()
+            .flat_map(|&h| demo.hand(h).iter().map(move |s| (s.t_ns, h, s)))
+            .collect();
+        all.sort_by_key(|&(t, h, _)| (t, h));
+        for (t, hand, s) in all {
+            let p = s.position;
+            let msg = serde_json::json!({
+                "deletions": [],
+                "entities": [{
+                    "timestamp": FoxTime::of(t),
+                    "frame_id": frame_id,
+                    "id": format!("hand_{}", hand.name()),
+                    "lifetime": {"sec": 0, "nsec": 0},
+                    "frame_locked": false,
+                    "metadata": [{"key": "confidence", "value": format!("{}", s.confidence)}],
+                    "arrows": [], "cubes": [], "cylinders": [], "lines": [],
+                    "triangles": [], "texts": [], "models": [],
+                    "spheres": [{
+                        "pose": {"position": {"x": p[0], "y": p[1], "z": p[2]},
+                                 "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+                        "size": {"x": 0.06, "y": 0.06, "z": 0.06},
+                        "color": hand_color(hand),
+                    }],
+                }],
+            });
+            cw.put(sc, t, &json(&msg))?;
+        }
+    }
+    if !demo.objects.is_empty() {
+        let schema = schema_object_pose();
+        let fox = if options.foxglove {
+            Some(cw.channel(
+                TOPIC_FOXGLOVE_OBJECTS,
+                "foxglove.SceneUpdate",
+                foxglove_schema::SCENE_UPDATE,
+            )?)
+        } else {
+            None
+        };
+        for obj in &demo.objects {
+            let c = cw.channel(
+                &format!("{TOPIC_OBJECT_PREFIX}{}", obj.name),
+                "lfo.ObjectPose",
+                &schema,
+            )?;
+            for p in &obj.poses {
+                cw.put(
+                    c,
+                    p.t_ns,
+                    &json(&ObjectMsg {
+                        t_ns: p.t_ns,
+                        name: Cow::Borrowed(&obj.name),
+                        position: xyz(p.position),
+                        orientation: quat(p.orientation),
+                    }),
+                )?;
+                if let Some(fc) = fox {
+                    let msg = serde_json::json!({
+                        "deletions": [],
+                        "entities": [{
+                            "timestamp": FoxTime::of(p.t_ns),
+                            "frame_id": frame_id,
+                            "id": obj.name,
+                            "lifetime": {"sec": 0, "nsec": 0},
+                            "frame_locked": false,
+                            "metadata": [],
+                            "arrows": [], "spheres": [], "cylinders": [], "lines": [],
+                            "triangles": [], "models": [],
+                            "texts": [{
+                                "pose": {"position": xyz(p.position), "orientation": quat(p.orientation)},
+                                "billboard": true, "font_size": 12.0, "scale_invariant": true,
+                                "color": {"r": 1.0, "g": 1.0, "b": 1.0, "a": 1.0},
+                                "text": obj.name,
+                            }],
+                            "cubes": [{
+                                "pose": {"position": xyz(p.position), "orientation": quat(p.orientation)},
+                                "size": {"x": 0.05, "y": 0.05, "z": 0.05},
+                                "color": {"r": 0.3, "g": 0.8, "b": 0.3, "a": 0.8},
+                            }],
+                        }],
+                    });
+                    cw.put(fc, p.t_ns, &json(&msg))?;
+                }
+            }
+        }
+    }
+    if !demo.frames.is_empty() {
+        let c = cw.channel(
+            TOPIC_IMAGE,
+            "foxglove.CompressedImage",
+            foxglove_schema::COMPRESSED_IMAGE,
+        )?;
+        for f in &demo.frames {
+            cw.put(
+                c,
+                f.t_ns,
+                &json(&CompressedImageMsg {
+                    timestamp: FoxTime::of(f.t_ns),
+                    frame_id: frame_id.to_owned(),
+                    data: base64::engine::general_purpose::STANDARD.encode(&f.data),
+                    format: f.format.clone(),
+                }),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes a demonstration to an MCAP file atomically (a crash never leaves half a file).
+pub fn write(demo: &Demonstration, path: &Path, options: &WriteOptions) -> Result<(), DemoError> {
+    crate::io::write_atomic(path, |w| write_to(demo, w, options)).map_err(|e| DemoError::Io {
+        path: e.path,
+        source: e.source,
+    })
+}
+
+/// What the reader did with each channel that is not part of a demonstration.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReadNotes {
+    /// One line per skipped channel: topic, schema and encoding, and why.
+    pub skipped: Vec<String>,
+}
+
+#[derive(Clone, Copy)]
+enum Kind {
+    Metadata,
+    Instructions,
+    GroundTruth,
+    Hand(Hand),
+    Object,
+    Image,
+    /// Our own visualisation channels: derived data, ignored silently.
+    Ours,
+    Skip,
+}
+
+fn describe_channel(c: &::mcap::Channel) -> String {
+    let schema = c
+        .schema
+        .as_ref()
+        .map(|s| format!("{}, schema encoding {}", s.name, s.encoding))
+        .unwrap_or_else(|| "no schema".to_owned());
+    format!(
+        "{} ({schema}, message encoding {})",
+        c.topic, c.message_encoding
+    )
+}
 
 /// Reads a demonstration from an MCAP file.
 pub fn read(path: &Path) -> Result<Demonstration, DemoError> {
-    Err(DemoError::Format { path: path.to_owned(), message: "MCAP reading is being written".into() })
+    read_with_notes(path).map(|(d, _)| d)
+}
+
+/// Reads a demonstration from an MCAP file, also returning notes on the channels it skipped.
+pub fn read_with_notes(path: &Path) -> Result<(Demonstration, ReadNotes), DemoError> {
+    let file = std::fs::File::open(path).map_err(|source| DemoError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let len = file
+        .metadata()
+        .map_err(|source| DemoError::Io {
+            path: path.to_owned(),
+            source,
+        })?
+        .len();
+    if len == 0 {
+        return Err(DemoError::Empty {
+            path: path.to_owned(),
+        });
+    }
+    // SAFETY: the map is read-only and lives only for this call; the file is not expected to
+    // change while it is read (as with every MCAP reader that maps files).
+    let map = unsafe { memmap2::Mmap::map(&file) }.map_err(|source| DemoError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    read_bytes(path, &map)
+}
+
+/// Reads a demonstration from MCAP bytes; `path` is used in error messages.
+///
+/// With a summary section, only the chunks holding demonstration channels are decompressed
+/// (the Foxglove visualisation channels are written in chunks of their own); without one, or
+/// when the index does not account for every message, the file is read linearly.
+pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<(Demonstration, ReadNotes), DemoError> {
+    if bytes.is_empty() {
+        return Err(DemoError::Empty {
+            path: path.to_owned(),
+        });
+    }
+    if let Ok(Some(summary)) = ::mcap::Summary::read(bytes) {
+        if let Some(result) = read_indexed(path, bytes, &summary) {
+            return result;
+        }
+    }
+    read_linear(path, bytes)
+}
+
+fn mcap_error(path: &Path, e: ::mcap::McapError) -> DemoError {
+    DemoError::Mcap {
+        path: path.to_owned(),
+        message: e.to_string(),
+    }
+}
+
+/// Reads through the chunk index; `None` when the index cannot be trusted to cover the file.
+fn read_indexed(
+    path: &Path,
+    bytes: &[u8],
+    summary: &::mcap::Summary,
+) -> Option<Result<(Demonstration, ReadNotes), DemoError>> {
+    let stats = summary.stats.as_ref()?;
+    if summary.chunk_indexes.is_empty() {
+        return None;
+    }
+    let mut acc = Accumulator::new(path);
+    let mut ids: Vec<&u16> = summary.channels.keys().collect();
+    ids.sort();
+    for id in ids {
+        let ch = &summary.channels[id];
+        // Only channels that have messages count, as in the linear reader.
+        if stats.channel_message_counts.get(id).copied().unwrap_or(0) > 0 {
+            acc.add_channel(*id, ch);
+        }
+    }
+    let wanted_ids: std::collections::HashSet<u16> = acc
+        .kinds
+        .keys()
+        .copied()
+        .filter(|&id| acc.wants(id))
+        .collect();
+    let wanted = |id: u16| wanted_ids.contains(&id);
+    let mut expected = 0u64;
+    for (id, n) in &stats.channel_message_counts {
+        if wanted(*id) {
+            expected += n;
+        }
+    }
+    let mut chunks: Vec<&::mcap::records::ChunkIndex> = summary.chunk_indexes.iter().collect();
+    chunks.sort_by_key(|c| c.chunk_start_offset);
+    let mut seen = 0u64;
+    for c in chunks {
+        let needed = c.message_index_offsets.is_empty()
+            || c.message_index_offsets.keys().any(|&id| wanted(id));
+        if !needed {
+            continue;
+        }
+        let stream = match summary.stream_chunk(bytes, c) {
+            Ok(s) => s,
+            Err(_) => return None,
+        };
+        for m in stream {
+            let m = match m {
+                Ok(m) => m,
+                Err(_) => return None,
+            };
+            if !wanted(m.channel.id) {
+                continue;
+            }
+            seen += 1;
+            if let Err(e) = acc.message(m.channel.id, m.sequence, &m.data) {
+                return Some(Err(e));
+            }
+        }
+    }
+    if seen != expected {
+        return None;
+    }
+    Some(acc.finish())
+}
+
+fn read_linear(path: &Path, bytes: &[u8]) -> Result<(Demonstration, ReadNotes), DemoError> {
+    let mut stream =
+        ::mcap::read::RawMessageStream::new(bytes).map_err(|e| mcap_error(path, e))?;
+    let mut acc = Accumulator::new(path);
+    let mut count = 0usize;
+    while let Some(next) = stream.next() {
+        let msg = next.map_err(|e| mcap_error(path, e))?;
+        count += 1;
+        let id = msg.header.channel_id;
+        if !acc.knows(id) {
+            let Some(ch) = stream.get_channel(id) else {
+                return Err(DemoError::Mcap {
+                    path: path.to_owned(),
+                    message: format!("message {count} refers to unknown channel {id}"),
+                });
+            };
+            acc.add_channel(id, &ch);
+        }
+        acc.message(id, msg.header.sequence, &msg.data)?;
+    }
+    acc.finish()
+}
+
+/// Builds a demonstration from messages, channel by channel.
+struct Accumulator<'p> {
+    path: &'p Path,
+    kinds: HashMap<u16, Kind>,
+    channels: BTreeMap<u16, String>,
+    notes: ReadNotes,
+    demo: Demonstration,
+    objects: BTreeMap<String, Vec<PoseSample>>,
+    saw_hand: bool,
+}
+
+impl<'p> Accumulator<'p> {
+    fn new(path: &'p Path) -> Self {
+        Accumulator {
+            path,
+            kinds: HashMap::new(),
+            channels: BTreeMap::new(),
+            notes: ReadNotes::default(),
+            demo: Demonstration::default(),
+            objects: BTreeMap::new(),
+            saw_hand: false,
+        }
+    }
+
+    fn knows(&self, id: u16) -> bool {
+        self.kinds.contains_key(&id)
+    }
+
+    fn wants(&self, id: u16) -> bool {
+        !matches!(self.kinds.get(&id), None | Some(Kind::Ours) | Some(Kind::Skip))
+    }
+
+    fn add_channel(&mut self, id: u16, ch: &::mcap::Channel) {
+        let k = classify(ch, &mut self.notes);
+        if matches!(k, Kind::Hand(_)) {
+            self.saw_hand = true;
+        }
+        self.channels.insert(id, describe_channel(ch));
+        self.kinds.insert(id, k);
+    }
+
+    fn message(&mut self, id: u16, seq: u32, data: &[u8]) -> Result<(), DemoError> {
+        let kind = self.kinds.get(&id).copied().unwrap_or(Kind::Skip);
+        let path = self.path;
+        let topic = |s: &Self| s.channels.get(&id).cloned().unwrap_or_default();
+        let fmt_err = |s: &Self, e: serde_json::Error| DemoError::Format {
+            path: path.to_owned(),
+            message: format!("message {seq} on {} is not a valid message: {e}", topic(s)),
+        };
+        match kind {
+            Kind::Hand(hand) => {
+                let m: HandMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                self.demo.hand_mut(hand).push(HandSample {
+                    t_ns: m.t_ns,
+                    position: [m.position.x, m.position.y, m.position.z],
+                    confidence: m.confidence,
+                });
+            }
+            Kind::Metadata => {
+                let m: MetadataMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                if m.format_version > FORMAT_VERSION {
+                    self.notes.skipped.push(format!(
+                        "metadata says format version {}, newer than this lfo's {}; reading what is known",
+                        m.format_version, FORMAT_VERSION
+                    ));
+                }
+                self.demo.metadata = m.metadata;
+            }
+            Kind::Instructions => {
+                let m: InstructionsMsg =
+                    serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                self.demo.instructions = m.instructions;
+            }
+            Kind::GroundTruth => {
+                let m: GroundTruth = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                self.demo.ground_truth = Some(m);
+            }
+            Kind::Object => {
+                let m: ObjectMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                self.objects
+                    .entry(m.name.into_owned())
+                    .or_default()
+                    .push(PoseSample {
+                        t_ns: m.t_ns,
+                        position: [m.position.x, m.position.y, m.position.z],
+                        orientation: [
+                            m.orientation.x,
+                            m.orientation.y,
+                            m.orientation.z,
+                            m.orientation.w,
+                        ],
+                    });
+            }
+            Kind::Image => {
+                let m: CompressedImageMsg =
+                    serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                let bytes = base64::engine::general_purpose::STANDARD
+                    .decode(m.data.as_bytes())
+                    .map_err(|e| DemoError::Format {
+                        path: path.to_owned(),
+                        message: format!("image {seq} on {}: bad base64 data: {e}", topic(self)),
+                    })?;
+                self.demo.frames.push(RgbFrame {
+                    t_ns: m.timestamp.ns(),
+                    format: m.format,
+                    data: bytes,
+                });
+            }
+            Kind::Ours | Kind::Skip => {}
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<(Demonstration, ReadNotes), DemoError> {
+        if !self.saw_hand {
+            let found = if self.channels.is_empty() {
+                "no channels with messages".to_owned()
+            } else {
+                format!(
+                    "{} channel(s) with messages: {}",
+                    self.channels.len(),
+                    self.channels.values().cloned().collect::<Vec<_>>().join("; ")
+                )
+            };
+            return Err(DemoError::NoHandChannel {
+                path: self.path.to_owned(),
+                expected: format!(
+                    "{} or {} with JSON encoding",
+                    hand_topic(Hand::Left),
+                    hand_topic(Hand::Right)
+                ),
+                found,
+            });
+        }
+        let mut demo = self.demo;
+        demo.objects = self
+            .objects
+            .into_iter()
+            .map(|(name, poses)| ObjectTrack { name, poses })
+            .collect();
+        Ok((demo, self.notes))
+    }
+}
+
+fn classify(ch: &::mcap::Channel, notes: &mut ReadNotes) -> Kind {
+    let topic = ch.topic.as_str();
+    let kind = match topic {
+        TOPIC_METADATA => Kind::Metadata,
+        TOPIC_INSTRUCTIONS => Kind::Instructions,
+        TOPIC_GROUND_TRUTH => Kind::GroundTruth,
+        TOPIC_IMAGE => Kind::Image,
+        TOPIC_FOXGLOVE_HANDS | TOPIC_FOXGLOVE_OBJECTS => Kind::Ours,
+        t if t == hand_topic(Hand::Left) => Kind::Hand(Hand::Left),
+        t if t == hand_topic(Hand::Right) => Kind::Hand(Hand::Right),
+        t if t.starts_with(TOPIC_OBJECT_PREFIX) => Kind::Object,
+        _ => {
+            notes.skipped.push(format!(
+                "skipped channel {}: not a demonstration channel",
+                describe_channel(ch)
+            ));
+            return Kind::Skip;
+        }
+    };
+    if ch.message_encoding != "json" {
+        notes.skipped.push(format!(
+            "skipped channel {}: lfo reads this topic only in JSON encoding",
+            describe_channel(ch)
+        ));
+        return Kind::Skip;
+    }
+    kind
 }

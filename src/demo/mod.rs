@@ -231,7 +231,9 @@ pub enum InvalidDemo {
         t_ns: TimeNs,
     },
     /// Timestamps are not strictly increasing.
-    #[error("the {hand} hand's timestamps are {what} at frame {frame} ({prev_ns} ns then {t_ns} ns)")]
+    #[error(
+        "the {hand} hand's timestamps are {what} at frame {frame} ({prev_ns} ns then {t_ns} ns)"
+    )]
     Timestamps {
         /// The hand.
         hand: Hand,
@@ -512,11 +514,15 @@ pub fn sniff_format(path: &Path, head: &[u8]) -> Result<Format, DemoError> {
 /// Reads a demonstration from an MCAP file or imports it from a supported tracking format,
 /// choosing the reader from the file's contents, and validates it.
 pub fn load(path: &Path) -> Result<Demonstration, DemoError> {
-    load_as(path, None)
+    load_with_notes(path, None).map(|(d, _)| d)
 }
 
-/// Like [`load`], with the format given explicitly (or sniffed when `None`).
-pub fn load_as(path: &Path, format: Option<Format>) -> Result<Demonstration, DemoError> {
+/// Like [`load`], with the format given explicitly (or sniffed when `None`), also returning
+/// notes on what was skipped (channels of other tools, unknown encodings).
+pub fn load_with_notes(
+    path: &Path,
+    format: Option<Format>,
+) -> Result<(Demonstration, Vec<String>), DemoError> {
     let io = |source| DemoError::Io {
         path: path.to_owned(),
         source,
@@ -538,14 +544,17 @@ pub fn load_as(path: &Path, format: Option<Format>) -> Result<Demonstration, Dem
             sniff_format(path, &head[..n])?
         }
     };
-    let demo = match format {
-        Format::Mcap => mcap::read(path)?,
-        Format::AzureKinect => kinect::read_azure_kinect(path)?,
-        Format::KinectV2Csv => kinect::read_kinect_v2_csv(path)?,
+    let (demo, notes) = match format {
+        Format::Mcap => {
+            let (d, n) = mcap::read_with_notes(path)?;
+            (d, n.skipped)
+        }
+        Format::AzureKinect => (kinect::read_azure_kinect(path)?, Vec::new()),
+        Format::KinectV2Csv => (kinect::read_kinect_v2_csv(path)?, Vec::new()),
     };
     demo.validate().map_err(|problem| DemoError::Invalid {
         path: path.to_owned(),
         problem,
     })?;
-    Ok(demo)
+    Ok((demo, notes))
 }

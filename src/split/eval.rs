@@ -80,6 +80,124 @@ pub fn score_change_points(
     }
 }
 
+/// Recall and false positive rate of one method over a set of demonstrations.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct MethodScore {
+    /// The method's parameter that the curve sweeps (window for velocity, period for uniform).
+    pub parameter_s: f64,
+    /// Summed counts.
+    #[serde(flatten)]
+    pub score: ChangePointScore,
+    /// Recall (None without true change points).
+    pub recall: Option<f64>,
+    /// False positive rate (None without alarms).
+    pub false_positive_rate: Option<f64>,
+}
+
+impl MethodScore {
+    fn new(parameter_s: f64, score: ChangePointScore) -> MethodScore {
+        MethodScore {
+            parameter_s,
+            score,
+            recall: score.recall(),
+            false_positive_rate: score.false_positive_rate(),
+        }
+    }
+}
+
+/// The evaluation of velocity splitting against uniform sampling (section V-A, Fig. 5).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct SplitEvaluation {
+    /// Tolerance around a true change point, seconds.
+    pub margin_s: f64,
+    /// Number of demonstrations scored.
+    pub demos: usize,
+    /// Velocity splitting with the given parameters.
+    pub velocity: MethodScore,
+    /// Uniform splitting with the given period.
+    pub uniform: MethodScore,
+    /// Velocity splitting over a sweep of smoothing windows.
+    pub velocity_curve: Vec<MethodScore>,
+    /// Uniform splitting over a sweep of periods.
+    pub uniform_curve: Vec<MethodScore>,
+}
+
+/// Smoothing windows swept for the velocity curve, seconds.
+pub const WINDOW_SWEEP_S: [f64; 10] = [0.033, 0.067, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.75, 1.0];
+/// Periods swept for the uniform curve, seconds.
+pub const PERIOD_SWEEP_S: [f64; 10] = [0.1, 0.15, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0];
+
+/// Scores velocity and uniform splitting on demonstrations with ground-truth change points,
+/// with the curves of the paper's Fig. 5. Demonstrations without ground truth are an error
+/// naming their index.
+pub fn evaluate_split(
+    demos: &[&crate::demo::Demonstration],
+    velocity: &super::VelocityParams,
+    uniform: &super::UniformParams,
+    margin_s: f64,
+) -> Result<SplitEvaluation, super::SplitError> {
+    if !margin_s.is_finite() || margin_s < 0.0 {
+        return Err(super::SplitError::Parameter(format!(
+            "margin must be a finite number >= 0 (got {margin_s})"
+        )));
+    }
+    let margin = (margin_s * 1e9).round() as TimeNs;
+    let truth: Vec<Vec<TimeNs>> = demos
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            d.ground_truth
+                .as_ref()
+                .map(|g| g.change_points_ns.clone())
+                .ok_or_else(|| {
+                    super::SplitError::Parameter(format!(
+                        "demonstration {i} has no ground-truth change points"
+                    ))
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    let score_v = |p: &super::VelocityParams| -> Result<ChangePointScore, super::SplitError> {
+        let mut total = ChangePointScore::default();
+        for (d, t) in demos.iter().zip(&truth) {
+            let segs = super::split_velocity(d, p)?;
+            total.add(&score_change_points(t, &segs.split_times_ns(), margin));
+        }
+        Ok(total)
+    };
+    let score_u = |p: &super::UniformParams| -> Result<ChangePointScore, super::SplitError> {
+        let mut total = ChangePointScore::default();
+        for (d, t) in demos.iter().zip(&truth) {
+            let segs = super::split_uniform(d, p)?;
+            total.add(&score_change_points(t, &segs.split_times_ns(), margin));
+        }
+        Ok(total)
+    };
+    let mut velocity_curve = Vec::new();
+    for w in WINDOW_SWEEP_S {
+        let p = super::VelocityParams {
+            window_s: w,
+            ..velocity.clone()
+        };
+        velocity_curve.push(MethodScore::new(w, score_v(&p)?));
+    }
+    let mut uniform_curve = Vec::new();
+    for period in PERIOD_SWEEP_S {
+        let p = super::UniformParams {
+            period_s: period,
+            ..uniform.clone()
+        };
+        uniform_curve.push(MethodScore::new(period, score_u(&p)?));
+    }
+    Ok(SplitEvaluation {
+        margin_s,
+        demos: demos.len(),
+        velocity: MethodScore::new(velocity.window_s, score_v(velocity)?),
+        uniform: MethodScore::new(uniform.period_s, score_u(uniform)?),
+        velocity_curve,
+        uniform_curve,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,8 +17,8 @@
 //!    side before the speed falls below the candidate again, minus its own speed. Candidates
 //!    shallower than `min_dip_mps` are dropped.
 //! 5. Of candidates closer than `min_separation_s`, the slower one is kept.
-//! 6. Each split is refined to the vertex of a least-squares parabola fitted to the smoothed
-//!    speed over the half-window around it, rounded to the nearest frame.
+//! 6. Each split is moved to the instant the hand stopped, found by fitting a local model of
+//!    a stop to the positions around it (see [`localize_stop`]), rounded to the nearest frame.
 
 use super::{timeline_hand, Gap, HandChoice, Segments, SplitError, SplitMethod, SplitPoint};
 use crate::demo::{Demonstration, Hand, HandSample, TimeNs};
@@ -40,21 +40,26 @@ pub struct VelocityParams {
     pub min_confidence: f32,
     /// Longest run of missing samples (in seconds) that is bridged by interpolation.
     pub max_bridge_s: f64,
+    /// Move each split to the stop instant found by a local fit to the positions (step 6).
+    pub localize: bool,
 }
 
 impl Default for VelocityParams {
     /// Defaults for daily-life manipulation tracked at 30 Hz: reaches last 0.4-1.5 s and peak
-    /// at 0.3-1.5 m/s, so a 0.2 s window keeps the dips between them while averaging over six
-    /// frames of tracker jitter; 0.25 s separation and a 0.05 m/s dip reject wobbles within one
-    /// movement.
+    /// at 0.3-1.5 m/s, so a 0.2 s window keeps the dips between them while averaging over seven
+    /// frames of tracker jitter; a 0.25 s separation and a 0.1 m/s dip reject the wobbles that
+    /// 5 mm of jitter leaves within one movement (on back-to-back minimum-jerk reaches with
+    /// 5 mm jitter, 0.05 m/s gives 5% more splits than boundaries, 0.1 m/s under 1%; see
+    /// `tests/split.rs`).
     fn default() -> Self {
         VelocityParams {
             hand: HandChoice::Right,
             window_s: 0.2,
             min_separation_s: 0.25,
-            min_dip_mps: 0.05,
+            min_dip_mps: 0.1,
             min_confidence: 0.5,
             max_bridge_s: 0.5,
+            localize: true,
         }
     }
 }
@@ -109,16 +114,32 @@ pub fn speed_profile(
     hand: Hand,
     params: &VelocityParams,
 ) -> Result<SpeedProfile, SplitError> {
+    profile(samples, hand, params, true).map(|(p, _)| p)
+}
+
+/// Steps 1-3; the raw speed is only kept when `with_raw` (it is not needed to split).
+fn profile(
+    samples: &[HandSample],
+    hand: Hand,
+    params: &VelocityParams,
+    with_raw: bool,
+) -> Result<(SpeedProfile, Option<Vec<[f64; 3]>>), SplitError> {
     params.check()?;
     let n = samples.len();
     if n < 3 {
         return Err(SplitError::TooFewFrames { hand, count: n });
     }
     let t: Vec<TimeNs> = samples.iter().map(|s| s.t_ns).collect();
-    let (pos, gaps, bridged) = bridge(samples, hand, params)?;
+    let (bridged_pos, gaps, bridged) = bridge(samples, hand, params)?;
+    let pos = |i: usize| match &bridged_pos {
+        Some(p) => p[i],
+        None => samples[i].position,
+    };
 
-    // Central-difference velocity over real timestamps.
-    let mut vel = vec![[0.0f64; 3]; n];
+    // Central-difference velocity over real timestamps, accumulated into prefix sums for the
+    // moving average.
+    let mut prefix = vec![[0.0f64; 3]; n + 1];
+    let mut raw = if with_raw { Vec::with_capacity(n) } else { Vec::new() };
     for i in 0..n {
         let (a, b) = if i == 0 {
             (0, 1)
@@ -127,57 +148,58 @@ pub fn speed_profile(
         } else {
             (i - 1, i + 1)
         };
-        let dt = (t[b] - t[a]) as f64 * 1e-9;
-        for k in 0..3 {
-            vel[i][k] = (pos[b][k] - pos[a][k]) / dt;
+        let inv_dt = 1e9 / (t[b] - t[a]) as f64;
+        let (pa, pb) = (pos(a), pos(b));
+        let v = [
+            (pb[0] - pa[0]) * inv_dt,
+            (pb[1] - pa[1]) * inv_dt,
+            (pb[2] - pa[2]) * inv_dt,
+        ];
+        if with_raw {
+            raw.push(norm(v));
         }
+        let p = prefix[i];
+        prefix[i + 1] = [p[0] + v[0], p[1] + v[1], p[2] + v[2]];
     }
-    let raw: Vec<f64> = vel.iter().map(|v| norm(*v)).collect();
 
-    // Centred moving average of the velocity vectors, by time, with prefix sums.
+    // Centred moving average of the velocity vectors, by time.
     let half = (params.window_s * 0.5 * 1e9).round() as TimeNs;
-    let mut prefix = vec![[0.0f64; 3]; n + 1];
-    for i in 0..n {
-        for k in 0..3 {
-            prefix[i + 1][k] = prefix[i][k] + vel[i][k];
-        }
-    }
-    let mut smoothed = vec![0.0; n];
+    let mut smoothed = Vec::with_capacity(n);
     let (mut lo, mut hi) = (0usize, 0usize);
     for i in 0..n {
-        while t[lo] < t[i] - half {
+        let ti = t[i];
+        while t[lo] < ti - half {
             lo += 1;
         }
-        if hi < i {
-            hi = i;
-        }
-        while hi + 1 < n && t[hi + 1] <= t[i] + half {
+        hi = hi.max(i);
+        while hi + 1 < n && t[hi + 1] <= ti + half {
             hi += 1;
         }
-        let count = (hi + 1 - lo) as f64;
-        let mut m = [0.0; 3];
-        for k in 0..3 {
-            m[k] = (prefix[hi + 1][k] - prefix[lo][k]) / count;
-        }
-        smoothed[i] = norm(m);
+        let inv = 1.0 / (hi + 1 - lo) as f64;
+        let (a, b) = (prefix[lo], prefix[hi + 1]);
+        smoothed.push(norm([(b[0] - a[0]) * inv, (b[1] - a[1]) * inv, (b[2] - a[2]) * inv]));
     }
-    Ok(SpeedProfile {
-        hand,
-        t_ns: t,
-        raw,
-        smoothed,
-        gaps,
-        bridged_frames: bridged,
-    })
+    Ok((
+        SpeedProfile {
+            hand,
+            t_ns: t,
+            raw,
+            smoothed,
+            gaps,
+            bridged_frames: bridged,
+        },
+        bridged_pos,
+    ))
 }
 
 fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-type Bridged = (Vec<[f64; 3]>, Vec<Gap>, usize);
+type Bridged = (Option<Vec<[f64; 3]>>, Vec<Gap>, usize);
 
-/// Step 1: interpolates short runs of missing samples and reports long gaps.
+/// Step 1: interpolates short runs of missing samples and reports long gaps. The positions
+/// are copied only when some sample needs replacing.
 fn bridge(
     samples: &[HandSample],
     hand: Hand,
@@ -186,7 +208,7 @@ fn bridge(
     let n = samples.len();
     let good = |i: usize| samples[i].confidence >= params.min_confidence;
     let max_bridge = (params.max_bridge_s * 1e9).round() as TimeNs;
-    let mut pos: Vec<[f64; 3]> = samples.iter().map(|s| s.position).collect();
+    let all_good = samples.iter().all(|s| s.confidence >= params.min_confidence);
     let mut gaps = Vec::new();
     let mut bridged = 0usize;
     let Some(first) = (0..n).find(|&i| good(i)) else {
@@ -196,6 +218,19 @@ fn bridge(
         )));
     };
     let last = (0..n).rev().find(|&i| good(i)).unwrap_or(first);
+    if all_good {
+        for w in samples.windows(2) {
+            if w[1].t_ns - w[0].t_ns > max_bridge {
+                gaps.push(Gap {
+                    hand,
+                    start_ns: w[0].t_ns,
+                    end_ns: w[1].t_ns,
+                });
+            }
+        }
+        return Ok((None, gaps, 0));
+    }
+    let mut pos: Vec<[f64; 3]> = samples.iter().map(|s| s.position).collect();
     // Leading and trailing runs hold the nearest good position.
     for i in 0..first {
         pos[i] = samples[first].position;
@@ -241,7 +276,7 @@ fn bridge(
         prev = i;
     }
     gaps.sort_by_key(|g| g.start_ns);
-    Ok((pos, gaps, bridged))
+    Ok((Some(pos), gaps, bridged))
 }
 
 /// For each i, the highest value between i and the nearest strictly lower value before it
@@ -267,126 +302,239 @@ fn left_peaks(s: &[f64]) -> Vec<f64> {
 }
 
 /// Local minima of `s` with their dip depth (prominence), in frame order.
+///
+/// The signal is first reduced to its alternating sequence of local minima and the maxima
+/// between them (the prominence of a minimum depends only on those), then the stack pass of
+/// [`left_peaks`] runs on that short sequence in both directions.
 fn minima_with_dips(s: &[f64]) -> Vec<(usize, f64)> {
     let n = s.len();
-    let left = left_peaks(s);
-    let rev: Vec<f64> = s.iter().rev().copied().collect();
-    let right_rev = left_peaks(&rev);
-    let mut out = Vec::new();
+    if n < 3 {
+        return Vec::new();
+    }
+    // Reduced sequence: (value, frame of a minimum or usize::MAX for a maximum).
+    let mut seq: Vec<(f64, usize)> = Vec::new();
+    let mut run_max = s[0];
     let mut i = 1;
     while i + 1 < n {
         if s[i] < s[i - 1] {
-            // Extend over a flat run.
             let mut j = i;
             while j + 1 < n && s[j + 1] == s[i] {
                 j += 1;
             }
             if j + 1 < n && s[j + 1] > s[j] {
-                let m = (i + j) / 2;
-                let right = right_rev[n - 1 - m];
-                let dip = left[m].min(right) - s[m];
-                out.push((m, dip));
+                seq.push((run_max, usize::MAX));
+                seq.push((s[i], (i + j) / 2));
+                run_max = s[j];
             }
             i = j + 1;
         } else {
+            run_max = run_max.max(s[i]);
             i += 1;
         }
     }
-    out
+    if seq.is_empty() {
+        return Vec::new();
+    }
+    run_max = run_max.max(s[n - 1]);
+    seq.push((run_max, usize::MAX));
+    let vals: Vec<f64> = seq.iter().map(|e| e.0).collect();
+    let left = left_peaks(&vals);
+    let rev: Vec<f64> = vals.iter().rev().copied().collect();
+    let right_rev = left_peaks(&rev);
+    let m = vals.len();
+    seq.iter()
+        .enumerate()
+        .filter(|(_, e)| e.1 != usize::MAX)
+        .map(|(k, e)| (e.1, left[k].min(right_rev[m - 1 - k]) - e.0))
+        .collect()
 }
 
-/// Keeps, of candidates closer than `min_sep`, the one with the lower value; returns frames
-/// in time order.
+/// Keeps, of candidates closer than `min_sep`, the one with the lower value (greedy
+/// non-maximum suppression, lowest first); returns frames in time order.
 fn enforce_separation(
     mut cands: Vec<(usize, f64)>,
     t: &[TimeNs],
     min_sep: TimeNs,
 ) -> Vec<usize> {
     cands.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let mut kept: std::collections::BTreeSet<usize> = std::collections::BTreeSet::new();
+    let mut kept = vec![false; t.len()];
+    let mut out = Vec::with_capacity(cands.len());
     for (f, _) in cands {
         let tf = t[f];
-        let before = kept.range(..f).next_back().copied();
-        let after = kept.range(f..).next().copied();
-        let clash = before.is_some_and(|b| tf - t[b] < min_sep)
-            || after.is_some_and(|a| t[a] - tf < min_sep);
+        let mut clash = kept[f];
+        let mut j = f;
+        while !clash && j > 0 && tf - t[j - 1] < min_sep {
+            j -= 1;
+            clash = kept[j];
+        }
+        let mut j = f;
+        while !clash && j + 1 < t.len() && t[j + 1] - tf < min_sep {
+            j += 1;
+            clash = kept[j];
+        }
         if !clash {
-            kept.insert(f);
+            kept[f] = true;
+            out.push(f);
         }
     }
-    kept.into_iter().collect()
+    out.sort_unstable();
+    out
 }
 
-/// Moves a minimum to the vertex of a least-squares parabola through the smoothed speed within
-/// `half` of it, when the fit is convex and the vertex stays inside the fitted span.
-fn refine(s: &[f64], t: &[TimeNs], f: usize, half: TimeNs) -> usize {
-    let n = s.len();
+/// Locates the instant the hand stopped near a speed minimum at frame `f`, from the positions.
+///
+/// A smooth movement reaches and leaves a rest point with zero velocity and (for the
+/// minimum-jerk movements of human reaching) zero acceleration, so near a stop at `t_s` the
+/// position is a polynomial in `d_l = max(t_s - t, 0)` and in `d_r = max(t - t_s, 0)` without
+/// linear or quadratic terms: `p(t) = a + sum_k (b_k d_l^k + c_k d_r^k)` with vector
+/// coefficients. Two such models are fitted by linear least squares to the positions within
+/// [`LOCALIZE_HALF_WINDOW_S`] of `t_s`: the cubic onset only (`k = 3`), robust to tracker
+/// jitter, and the full minimum-jerk shape (`k = 3, 4, 5`), exact on clean data. Each is
+/// minimised over `t_s` on a quarter-frame grid (the cubic within two frames of `f`, the
+/// quintic within one frame of the cubic's best), and the Bayesian information criterion
+/// chooses between them. The moving average is biased toward the slower side when the
+/// movements before and after a stop differ in speed; this is not. Returns the frame nearest
+/// to the chosen `t_s`, or `f` when too few frames surround it.
+fn localize_stop(t: &[TimeNs], pos: &dyn Fn(usize) -> [f64; 3], f: usize, half: TimeNs) -> usize {
+    let n = t.len();
+    if f == 0 || f + 1 >= n {
+        return f;
+    }
+    let frame = ((t[f + 1] - t[f - 1]) / 2).max(1);
     let (mut lo, mut hi) = (f, f);
-    while lo > 0 && t[f] - t[lo - 1] <= half {
+    while lo > 0 && t[f] - t[lo - 1] <= half + 3 * frame {
         lo -= 1;
     }
-    while hi + 1 < n && t[hi + 1] - t[f] <= half {
+    while hi + 1 < n && t[hi + 1] - t[f] <= half + 3 * frame {
         hi += 1;
     }
-    if hi - lo < 2 {
-        return f;
-    }
-    // Fit s = a x^2 + b x + c with x in seconds relative to t[f].
-    let mut m = [[0.0f64; 3]; 3];
-    let mut r = [0.0f64; 3];
-    for i in lo..=hi {
-        let x = (t[i] - t[f]) as f64 * 1e-9;
-        let p = [x * x, x, 1.0];
-        for a in 0..3 {
-            for b in 0..3 {
-                m[a][b] += p[a] * p[b];
+    let search = |powers: &[i32], centre: TimeNs, steps: i64| -> Option<(f64, TimeNs, usize)> {
+        let mut best: Option<(f64, TimeNs, usize)> = None;
+        for step in -steps..=steps {
+            let ts = centre + step * frame / 4;
+            if let Some((sse, rows)) = stop_model_residual(t, pos, lo, hi, ts, half, powers) {
+                if best.is_none_or(|(b, _, _)| sse < b) {
+                    best = Some((sse, ts, rows));
+                }
             }
-            r[a] += p[a] * s[i];
         }
-    }
-    let Some([a, b, _]) = solve3(m, r) else {
+        best
+    };
+    let bic = |(sse, _, rows): (f64, TimeNs, usize), powers: usize| {
+        let m = 3.0 * rows as f64;
+        let k = 3.0 * (1 + 2 * powers) as f64 + 1.0;
+        m * (sse.max(1e-24) / m).ln() + k * m.ln()
+    };
+    let Some(cubic) = search(&[3], t[f], 8) else {
         return f;
     };
-    if a <= 0.0 {
-        return f;
+    let mut ts = cubic.1;
+    if let Some(quintic) = search(&[3, 4, 5], cubic.1, 4) {
+        if bic(quintic, 3) < bic(cubic, 1) {
+            ts = quintic.1;
+        }
     }
-    let xv = -b / (2.0 * a);
-    let tv = t[f] + (xv * 1e9).round() as TimeNs;
-    if tv < t[lo] || tv > t[hi] {
-        return f;
-    }
-    // Nearest frame to the vertex.
-    let k = t.partition_point(|&x| x < tv).min(n - 1);
-    if k > 0 && (tv - t[k - 1]) <= (t[k] - tv) {
-        k - 1
-    } else {
-        k
-    }
+    nearest_frame(t, ts)
 }
 
-fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
-    for c in 0..3 {
-        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[p][c].abs() < 1e-300 {
-            return None;
+/// Residual sum of squares (and number of frames used) of a stop model of [`localize_stop`]
+/// with the given powers, for a stop at `ts`, over the frames of `lo..=hi` within `half` of
+/// it; `None` when a side has fewer than 3 frames or the fit is degenerate.
+fn stop_model_residual(
+    t: &[TimeNs],
+    pos: &dyn Fn(usize) -> [f64; 3],
+    lo: usize,
+    hi: usize,
+    ts: TimeNs,
+    half: TimeNs,
+    powers: &[i32],
+) -> Option<(f64, usize)> {
+    const MAX_K: usize = 7;
+    let k = 1 + 2 * powers.len();
+    debug_assert!(k <= MAX_K);
+    let mut ata = [[0.0f64; MAX_K]; MAX_K];
+    let mut atb = [[0.0f64; 3]; MAX_K];
+    let mut btb = 0.0;
+    let (mut left, mut right) = (0, 0);
+    let mut rows = 0;
+    for i in lo..=hi {
+        let d = t[i] - ts;
+        if d.abs() > half {
+            continue;
         }
-        m.swap(c, p);
-        r.swap(c, p);
-        for row in 0..3 {
-            if row != c {
-                let k = m[row][c] / m[c][c];
-                for col in 0..3 {
-                    m[row][col] -= k * m[c][col];
+        let x = d as f64 * 1e-9;
+        let mut row = [0.0f64; MAX_K];
+        row[0] = 1.0;
+        let (side, u) = if x < 0.0 {
+            left += 1;
+            (0, -x)
+        } else {
+            if x > 0.0 {
+                right += 1;
+            }
+            (1, x)
+        };
+        for (j, &pw) in powers.iter().enumerate() {
+            row[1 + side * powers.len() + j] = u.powi(pw);
+        }
+        let p = pos(i);
+        for a in 0..k {
+            for b in a..k {
+                ata[a][b] += row[a] * row[b];
+            }
+            for c in 0..3 {
+                atb[a][c] += row[a] * p[c];
+            }
+        }
+        btb += p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+        rows += 1;
+    }
+    if left < 3 || right < 3 || rows <= k {
+        return None;
+    }
+    // Cholesky of the normal matrix; SSE = b'b - y'y with L y = A'b.
+    let mut l = [[0.0f64; MAX_K]; MAX_K];
+    for i in 0..k {
+        for j in 0..=i {
+            let mut sum = ata[j][i];
+            for m in 0..j {
+                sum -= l[i][m] * l[j][m];
+            }
+            if i == j {
+                if sum <= 1e-13 * ata[i][i] {
+                    return None;
                 }
-                r[row] -= k * r[c];
+                l[i][i] = sum.sqrt();
+            } else {
+                l[i][j] = sum / l[j][j];
             }
         }
     }
-    Some([r[0] / m[0][0], r[1] / m[1][1], r[2] / m[2][2]])
+    let mut explained = 0.0;
+    for c in 0..3 {
+        let mut y = [0.0f64; MAX_K];
+        for i in 0..k {
+            let mut sum = atb[i][c];
+            for j in 0..i {
+                sum -= l[i][j] * y[j];
+            }
+            y[i] = sum / l[i][i];
+        }
+        explained += y[..k].iter().map(|v| v * v).sum::<f64>();
+    }
+    Some(((btb - explained).max(0.0), rows))
 }
 
+/// Half-width of the neighbourhood the stop models are fitted over, seconds.
+const LOCALIZE_HALF_WINDOW_S: f64 = 0.3;
+
+
 /// Split frames of one hand's speed profile (steps 4-6), plus the ends of long gaps.
-fn split_frames(profile: &SpeedProfile, params: &VelocityParams) -> Vec<usize> {
+fn split_frames(
+    profile: &SpeedProfile,
+    pos: &dyn Fn(usize) -> [f64; 3],
+    params: &VelocityParams,
+) -> Vec<usize> {
     let s = &profile.smoothed;
     let t = &profile.t_ns;
     let in_gap = |tf: TimeNs| {
@@ -401,10 +549,16 @@ fn split_frames(profile: &SpeedProfile, params: &VelocityParams) -> Vec<usize> {
         .map(|(f, _)| (f, s[f]))
         .collect();
     let min_sep = (params.min_separation_s * 1e9).round() as TimeNs;
-    let half = (params.window_s * 0.5 * 1e9).round() as TimeNs;
+    let half = (LOCALIZE_HALF_WINDOW_S * 1e9).round() as TimeNs;
     let mut frames: Vec<usize> = enforce_separation(cands, t, min_sep)
         .into_iter()
-        .map(|f| refine(s, t, f, half))
+        .map(|f| {
+            if params.localize {
+                localize_stop(t, pos, f, half)
+            } else {
+                f
+            }
+        })
         .collect();
     for g in &profile.gaps {
         for edge in [g.start_ns, g.end_ns] {
@@ -425,30 +579,52 @@ pub fn split_velocity(
 ) -> Result<Segments, SplitError> {
     params.check()?;
     let timeline = timeline_hand(demo, params.hand)?;
-    let times: Vec<TimeNs> = demo.hand(timeline).iter().map(|s| s.t_ns).collect();
+    let mut times: Vec<TimeNs> = Vec::new();
     let mut points: Vec<(SplitPoint, f64)> = Vec::new();
     let mut gaps = Vec::new();
     let mut bridged = 0;
-    for &hand in params.hand.hands() {
+    // The timeline hand goes first, so its timestamps are at hand for mapping the other's.
+    let mut hands: Vec<Hand> = params.hand.hands().to_vec();
+    hands.sort_by_key(|&h| h != timeline);
+    for hand in hands {
         let samples = demo.hand(hand);
         if samples.is_empty() {
             continue;
         }
-        let profile = speed_profile(samples, hand, params)?;
-        for f in split_frames(&profile, params) {
-            let t = profile.t_ns[f];
-            let frame = nearest_frame(&times, t);
-            points.push((
-                SplitPoint {
-                    frame,
-                    t_ns: times[frame],
-                    speed: Some(profile.smoothed[f]),
-                },
-                profile.smoothed[f],
-            ));
-        }
+        let (profile, bridged_pos) = profile(samples, hand, params, false)?;
+        let pos = |i: usize| match &bridged_pos {
+            Some(p) => p[i],
+            None => samples[i].position,
+        };
+        let frames = split_frames(&profile, &pos, params);
         gaps.extend(profile.gaps.iter().copied());
         bridged += profile.bridged_frames;
+        let smoothed = profile.smoothed;
+        if hand == timeline {
+            times = profile.t_ns;
+            for f in frames {
+                points.push((
+                    SplitPoint {
+                        frame: f,
+                        t_ns: times[f],
+                        speed: Some(smoothed[f]),
+                    },
+                    smoothed[f],
+                ));
+            }
+        } else {
+            for f in frames {
+                let frame = nearest_frame(&times, profile.t_ns[f]);
+                points.push((
+                    SplitPoint {
+                        frame,
+                        t_ns: times[frame],
+                        speed: Some(smoothed[f]),
+                    },
+                    smoothed[f],
+                ));
+            }
+        }
     }
     if params.hand == HandChoice::Both {
         // Merge the two hands' points: of points closer than the minimum separation, keep the
@@ -493,11 +669,14 @@ mod tests {
 
     #[test]
     fn prominence_by_hand() {
-        // Valleys at 2 (depth min(5,4)-1 = 3) and 5 (depth min(4,6)-2 = 2); 7 is a shallow
-        // notch on a slope: left peak 6, right the end (5.5): depth 5.5-5 = 0.5.
+        // Frame 2 (1.0) is the global minimum: nothing lower on either side, so the peaks are
+        // the highest values to each end, 5 and 6: depth 5 - 1 = 4. Frame 5 (2.0): to the left
+        // the walk stops at frame 2 (lower) with peak 4, to the right it reaches the end with
+        // peak 6: depth 4 - 2 = 2. Frame 7 (5.0) is a notch on a slope: peak 6 on the left,
+        // 5.5 to the right end: depth 0.5.
         let s = [3.0, 5.0, 1.0, 4.0, 4.0, 2.0, 6.0, 5.0, 5.5];
         let m = minima_with_dips(&s);
-        assert_eq!(m, vec![(2, 3.0), (5, 2.0), (7, 0.5)]);
+        assert_eq!(m, vec![(2, 4.0), (5, 2.0), (7, 0.5)]);
     }
 
     #[test]
@@ -513,15 +692,4 @@ mod tests {
         assert_eq!(kept, vec![3, 8]);
     }
 
-    #[test]
-    fn parabola_vertex_refines_to_nearest_frame() {
-        let t: Vec<TimeNs> = (0..21).map(|i| i * 33_333_333).collect();
-        // Vertex at frame 10.4 in time: nearest frame 10.
-        let tv = 10.4 * 0.033_333_333;
-        let s: Vec<f64> = t
-            .iter()
-            .map(|&x| (x as f64 * 1e-9 - tv).powi(2) + 0.1)
-            .collect();
-        assert_eq!(refine(&s, &t, 12, 100_000_000), 10);
-    }
 }

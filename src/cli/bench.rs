@@ -1,0 +1,27 @@
+//! `lfo bench ...`: speed and memory figures, printed.
+
+mod split;
+
+use super::CliResult;
+use clap::Subcommand;
+
+/// Benchmarks.
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Splitting a long two-hand demonstration, and reading it from MCAP (time and peak memory).
+    Split(split::BenchSplitArgs),
+    /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
+    #[command(hide = true)]
+    ReadMcap {
+        /// The file.
+        file: std::path::PathBuf,
+    },
+}
+
+/// Runs a benchmark.
+pub fn run(c: BenchCommand) -> CliResult {
+    match c {
+        BenchCommand::Split(a) => split::run(a),
+        BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
+    }
+}

@@ -1,0 +1,58 @@
+//! `lfo eval ...`: the paper's evaluations.
+
+mod split;
+
+use super::CliResult;
+use clap::Subcommand;
+
+/// Evaluations.
+#[derive(Subcommand)]
+pub enum EvalCommand {
+    /// Change-point recall and false positive rate of velocity splitting against uniform
+    /// sampling, with the sweep of the paper's Fig. 5.
+    Split(split::EvalSplitArgs),
+}
+
+/// Runs an evaluation.
+pub fn run(c: EvalCommand) -> CliResult {
+    match c {
+        EvalCommand::Split(a) => split::run(a),
+    }
+}
+
+/// Expands files and folders into demonstration files: a folder contributes every `.mcap`
+/// below it, in sorted order. Returns (path, given explicitly).
+pub fn collect_demos(
+    paths: &[std::path::PathBuf],
+) -> Result<Vec<(std::path::PathBuf, bool)>, super::CliError> {
+    let mut out = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let mut found = Vec::new();
+            walk(p, &mut found).map_err(|e| super::bad(format!("{}: {e}", p.display())))?;
+            found.sort();
+            if found.is_empty() {
+                return Err(super::bad(format!(
+                    "{}: no .mcap files in this folder",
+                    p.display()
+                )));
+            }
+            out.extend(found.into_iter().map(|f| (f, false)));
+        } else {
+            out.push((p.clone(), true));
+        }
+    }
+    Ok(out)
+}
+
+fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) -> std::io::Result<()> {
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        if path.is_dir() {
+            walk(&path, out)?;
+        } else if path.extension().is_some_and(|e| e == "mcap") {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
