@@ -91,7 +91,10 @@ fn fraction_within(errors: &[f64], frames: f64) -> f64 {
 fn splits_fall_within_one_frame_of_reach_boundaries_without_noise() {
     let (errors, splits, stray) = errors_over_seeds(Noise::NONE, 0..20);
     let worst = errors.iter().copied().fold(0.0, f64::max);
-    assert!(worst <= 1.0, "a boundary is {worst:.2} frames from the nearest split");
+    assert!(
+        worst <= 1.0,
+        "a boundary is {worst:.2} frames from the nearest split"
+    );
     assert_eq!(splits, errors.len(), "one split per boundary");
     assert_eq!(stray, 0);
 }
@@ -107,10 +110,25 @@ fn splits_stay_near_reach_boundaries_with_5mm_noise() {
     sorted.sort_by(f64::total_cmp);
     let median = sorted[sorted.len() / 2];
     assert!(median <= 0.75, "median error {median:.2} frames");
-    assert!(fraction_within(&errors, 1.0) >= 0.70, "{:.3} within one frame", fraction_within(&errors, 1.0));
-    assert!(fraction_within(&errors, 3.0) >= 0.99, "{:.3} within 0.1 s", fraction_within(&errors, 3.0));
-    assert!(splits <= errors.len() + errors.len() / 50, "{splits} splits for {} boundaries", errors.len());
-    assert!(stray <= errors.len() / 50, "{stray} splits away from any boundary");
+    assert!(
+        fraction_within(&errors, 1.0) >= 0.70,
+        "{:.3} within one frame",
+        fraction_within(&errors, 1.0)
+    );
+    assert!(
+        fraction_within(&errors, 3.0) >= 0.99,
+        "{:.3} within 0.1 s",
+        fraction_within(&errors, 3.0)
+    );
+    assert!(
+        splits <= errors.len() + errors.len() / 50,
+        "{splits} splits for {} boundaries",
+        errors.len()
+    );
+    assert!(
+        stray <= errors.len() / 50,
+        "{stray} splits away from any boundary"
+    );
 }
 
 /// The stop-model localisation is what puts splits within a frame: without it the moving
@@ -122,7 +140,10 @@ fn localisation_beats_the_plain_smoothed_minimum() {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let r = reaches(&mut rng, 12);
         let (demo, boundaries) = demo_of(&r, &Noise::NONE, seed);
-        let p = VelocityParams { localize: false, ..Default::default() };
+        let p = VelocityParams {
+            localize: false,
+            ..Default::default()
+        };
         let segs = split_velocity(&demo, &p).unwrap();
         plain.extend(frame_errors(&boundaries, &segs.split_times_ns()));
     }
@@ -153,7 +174,10 @@ fn uniform_sampling_scores_clearly_worse_on_the_same_data() {
     let (vr, vf) = (v.recall().unwrap(), v.false_positive_rate().unwrap());
     let (ur, uf) = (u.recall().unwrap(), u.false_positive_rate().unwrap());
     assert!(vr > 0.95 && vf < 0.05, "velocity recall {vr}, FPR {vf}");
-    assert!(ur < vr - 0.3 && uf > vf + 0.3, "uniform recall {ur}, FPR {uf}");
+    assert!(
+        ur < vr - 0.3 && uf > vf + 0.3,
+        "uniform recall {ur}, FPR {uf}"
+    );
 }
 
 #[test]
@@ -178,7 +202,12 @@ fn both_hands_union_finds_each_hands_boundaries() {
     )
     .unwrap();
     let splits = segs.split_times_ns();
-    let near = |b: &[TimeNs]| frame_errors(b, &splits).iter().filter(|&&e| e <= 1.0 + 1e-6).count();
+    let near = |b: &[TimeNs]| {
+        frame_errors(b, &splits)
+            .iter()
+            .filter(|&&e| e <= 1.0 + 1e-6)
+            .count()
+    };
     // Boundaries of the two hands closer than the minimum separation merge into one split.
     let mut all: Vec<TimeNs> = right_b.iter().chain(&left_b).copied().collect();
     all.sort();

@@ -182,10 +182,136 @@ fn log_time(t: TimeNs) -> u64 {
     t.max(0) as u64
 }
 
-fn hand_color(hand: Hand) -> serde_json::Value {
-    match hand {
-        Hand::Left => serde_json::json!({"r": 0.2, "g": 0.5, "b": 1.0, "a": 1.0}),
-        Hand::Right => serde_json::json!({"r": 1.0, "g": 0.45, "b": 0.1, "a": 1.0}),
+/// Typed `foxglove.SceneUpdate` messages (the subset lfo writes), serialised with every
+/// field the schema lists so Foxglove's JSON decoder finds them.
+mod fox {
+    use super::{FoxTime, Quat, Xyz};
+    use serde::Serialize;
+
+    /// RGBA colour.
+    #[derive(Serialize, Clone, Copy)]
+    pub struct Color {
+        pub r: f64,
+        pub g: f64,
+        pub b: f64,
+        pub a: f64,
+    }
+
+    impl Color {
+        /// An opaque colour.
+        pub fn rgb(c: [f64; 3]) -> Color {
+            Color {
+                r: c[0],
+                g: c[1],
+                b: c[2],
+                a: 1.0,
+            }
+        }
+    }
+
+    /// Position and orientation.
+    #[derive(Serialize)]
+    pub struct Pose {
+        pub position: Xyz,
+        pub orientation: Quat,
+    }
+
+    impl Pose {
+        /// A pose with the given position and quaternion (x, y, z, w).
+        pub fn new(p: [f64; 3], q: [f64; 4]) -> Pose {
+            Pose {
+                position: super::xyz(p),
+                orientation: super::quat(q),
+            }
+        }
+        /// A pose at `p` with no rotation.
+        pub fn at(p: [f64; 3]) -> Pose {
+            Pose::new(p, [0.0, 0.0, 0.0, 1.0])
+        }
+    }
+
+    /// A sphere or cube primitive.
+    #[derive(Serialize)]
+    pub struct Primitive {
+        pub pose: Pose,
+        pub size: Xyz,
+        pub color: Color,
+    }
+
+    /// A text label.
+    #[derive(Serialize)]
+    pub struct Text<'a> {
+        pub pose: Pose,
+        pub billboard: bool,
+        pub font_size: f64,
+        pub scale_invariant: bool,
+        pub color: Color,
+        pub text: &'a str,
+    }
+
+    /// A key/value pair of entity metadata.
+    #[derive(Serialize)]
+    pub struct KeyValue<'a> {
+        pub key: &'a str,
+        pub value: String,
+    }
+
+    /// One scene entity.
+    #[derive(Serialize)]
+    pub struct Entity<'a> {
+        pub timestamp: FoxTime,
+        pub frame_id: &'a str,
+        pub id: &'a str,
+        pub lifetime: FoxTime,
+        pub frame_locked: bool,
+        pub metadata: Vec<KeyValue<'a>>,
+        pub spheres: Vec<Primitive>,
+        pub cubes: Vec<Primitive>,
+        pub texts: Vec<Text<'a>>,
+    }
+
+    impl Serialize for SceneUpdate<'_> {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            use serde::ser::SerializeStruct;
+            #[derive(Serialize)]
+            struct Full<'e, 'a> {
+                #[serde(flatten)]
+                entity: &'e Entity<'a>,
+                arrows: [(); 0],
+                cylinders: [(); 0],
+                lines: [(); 0],
+                triangles: [(); 0],
+                models: [(); 0],
+            }
+            let entities: Vec<Full> = self
+                .entities
+                .iter()
+                .map(|e| Full {
+                    entity: e,
+                    arrows: [],
+                    cylinders: [],
+                    lines: [],
+                    triangles: [],
+                    models: [],
+                })
+                .collect();
+            let mut st = s.serialize_struct("SceneUpdate", 2)?;
+            st.serialize_field("deletions", &[(); 0])?;
+            st.serialize_field("entities", &entities)?;
+            st.end()
+        }
+    }
+
+    /// A `foxglove.SceneUpdate` with its entities.
+    pub struct SceneUpdate<'a> {
+        pub entities: Vec<Entity<'a>>,
+    }
+
+    impl<'a> SceneUpdate<'a> {
+        /// An update of one entity.
+        pub fn one(e: Entity<'a>) -> SceneUpdate<'a> {
+            SceneUpdate { entities: vec![e] }
+        }
     }
 }
 
@@ -330,33 +456,39 @@ fn write_all<W: Write + Seek>(
             .flat_map(|&h| demo.hand(h).iter().map(move |s| (s.t_ns, h, s)))
             .collect();
         all.sort_by_key(|&(t, h, _)| (t, h));
+        let mut buf = Vec::with_capacity(1024);
         for (t, hand, s) in all {
-            let p = s.position;
-            let msg = serde_json::json!({
-                "deletions": [],
-                "entities": [{
-                    "timestamp": FoxTime::of(t),
-                    "frame_id": frame_id,
-                    "id": format!("hand_{}", hand.name()),
-                    "lifetime": {"sec": 0, "nsec": 0},
-                    "frame_locked": false,
-                    "metadata": [{"key": "confidence", "value": format!("{}", s.confidence)}],
-                    "arrows": [], "cubes": [], "cylinders": [], "lines": [],
-                    "triangles": [], "texts": [], "models": [],
-                    "spheres": [{
-                        "pose": {"position": {"x": p[0], "y": p[1], "z": p[2]},
-                                 "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
-                        "size": {"x": 0.06, "y": 0.06, "z": 0.06},
-                        "color": hand_color(hand),
-                    }],
+            buf.clear();
+            let (id, color) = match hand {
+                Hand::Left => ("hand_left", [0.2, 0.5, 1.0]),
+                Hand::Right => ("hand_right", [1.0, 0.45, 0.1]),
+            };
+            let entity = fox::Entity {
+                timestamp: FoxTime::of(t),
+                frame_id,
+                id,
+                lifetime: FoxTime { sec: 0, nsec: 0 },
+                frame_locked: false,
+                metadata: vec![fox::KeyValue {
+                    key: "confidence",
+                    value: format!("{}", s.confidence),
                 }],
-            });
-            cw.put(sc, t, &json(&msg))?;
+                spheres: vec![fox::Primitive {
+                    pose: fox::Pose::at(s.position),
+                    size: xyz([0.06; 3]),
+                    color: fox::Color::rgb(color),
+                }],
+                cubes: vec![],
+                texts: vec![],
+            };
+            serde_json::to_writer(&mut buf, &fox::SceneUpdate::one(entity))
+                .expect("serialising plain data to JSON cannot fail");
+            cw.put(sc, t, &buf)?;
         }
     }
     if !demo.objects.is_empty() {
         let schema = schema_object_pose();
-        let fox = if options.foxglove {
+        let fox_objects = if options.foxglove {
             Some(cw.channel(
                 TOPIC_FOXGLOVE_OBJECTS,
                 "foxglove.SceneUpdate",
@@ -382,32 +514,35 @@ fn write_all<W: Write + Seek>(
                         orientation: quat(p.orientation),
                     }),
                 )?;
-                if let Some(fc) = fox {
-                    let msg = serde_json::json!({
-                        "deletions": [],
-                        "entities": [{
-                            "timestamp": FoxTime::of(p.t_ns),
-                            "frame_id": frame_id,
-                            "id": obj.name,
-                            "lifetime": {"sec": 0, "nsec": 0},
-                            "frame_locked": false,
-                            "metadata": [],
-                            "arrows": [], "spheres": [], "cylinders": [], "lines": [],
-                            "triangles": [], "models": [],
-                            "texts": [{
-                                "pose": {"position": xyz(p.position), "orientation": quat(p.orientation)},
-                                "billboard": true, "font_size": 12.0, "scale_invariant": true,
-                                "color": {"r": 1.0, "g": 1.0, "b": 1.0, "a": 1.0},
-                                "text": obj.name,
-                            }],
-                            "cubes": [{
-                                "pose": {"position": xyz(p.position), "orientation": quat(p.orientation)},
-                                "size": {"x": 0.05, "y": 0.05, "z": 0.05},
-                                "color": {"r": 0.3, "g": 0.8, "b": 0.3, "a": 0.8},
-                            }],
+                if let Some(fc) = fox_objects {
+                    let entity = fox::Entity {
+                        timestamp: FoxTime::of(p.t_ns),
+                        frame_id,
+                        id: &obj.name,
+                        lifetime: FoxTime { sec: 0, nsec: 0 },
+                        frame_locked: false,
+                        metadata: vec![],
+                        spheres: vec![],
+                        cubes: vec![fox::Primitive {
+                            pose: fox::Pose::new(p.position, p.orientation),
+                            size: xyz([0.05; 3]),
+                            color: fox::Color {
+                                r: 0.3,
+                                g: 0.8,
+                                b: 0.3,
+                                a: 0.8,
+                            },
                         }],
-                    });
-                    cw.put(fc, p.t_ns, &json(&msg))?;
+                        texts: vec![fox::Text {
+                            pose: fox::Pose::new(p.position, p.orientation),
+                            billboard: true,
+                            font_size: 12.0,
+                            scale_invariant: true,
+                            color: fox::Color::rgb([1.0, 1.0, 1.0]),
+                            text: &obj.name,
+                        }],
+                    };
+                    cw.put(fc, p.t_ns, &json(&fox::SceneUpdate::one(entity)))?;
                 }
             }
         }
@@ -599,8 +734,7 @@ fn read_indexed(
 }
 
 fn read_linear(path: &Path, bytes: &[u8]) -> Result<(Demonstration, ReadNotes), DemoError> {
-    let mut stream =
-        ::mcap::read::RawMessageStream::new(bytes).map_err(|e| mcap_error(path, e))?;
+    let mut stream = ::mcap::read::RawMessageStream::new(bytes).map_err(|e| mcap_error(path, e))?;
     let mut acc = Accumulator::new(path);
     let mut count = 0usize;
     while let Some(next) = stream.next() {
@@ -650,7 +784,10 @@ impl<'p> Accumulator<'p> {
     }
 
     fn wants(&self, id: u16) -> bool {
-        !matches!(self.kinds.get(&id), None | Some(Kind::Ours) | Some(Kind::Skip))
+        !matches!(
+            self.kinds.get(&id),
+            None | Some(Kind::Ours) | Some(Kind::Skip)
+        )
     }
 
     fn add_channel(&mut self, id: u16, ch: &::mcap::Channel) {
@@ -742,7 +879,11 @@ impl<'p> Accumulator<'p> {
                 format!(
                     "{} channel(s) with messages: {}",
                     self.channels.len(),
-                    self.channels.values().cloned().collect::<Vec<_>>().join("; ")
+                    self.channels
+                        .values()
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join("; ")
                 )
             };
             return Err(DemoError::NoHandChannel {

@@ -139,7 +139,11 @@ fn profile(
     // Central-difference velocity over real timestamps, accumulated into prefix sums for the
     // moving average.
     let mut prefix = vec![[0.0f64; 3]; n + 1];
-    let mut raw = if with_raw { Vec::with_capacity(n) } else { Vec::new() };
+    let mut raw = if with_raw {
+        Vec::with_capacity(n)
+    } else {
+        Vec::new()
+    };
     for i in 0..n {
         let (a, b) = if i == 0 {
             (0, 1)
@@ -177,7 +181,11 @@ fn profile(
         }
         let inv = 1.0 / (hi + 1 - lo) as f64;
         let (a, b) = (prefix[lo], prefix[hi + 1]);
-        smoothed.push(norm([(b[0] - a[0]) * inv, (b[1] - a[1]) * inv, (b[2] - a[2]) * inv]));
+        smoothed.push(norm([
+            (b[0] - a[0]) * inv,
+            (b[1] - a[1]) * inv,
+            (b[2] - a[2]) * inv,
+        ]));
     }
     Ok((
         SpeedProfile {
@@ -208,7 +216,9 @@ fn bridge(
     let n = samples.len();
     let good = |i: usize| samples[i].confidence >= params.min_confidence;
     let max_bridge = (params.max_bridge_s * 1e9).round() as TimeNs;
-    let all_good = samples.iter().all(|s| s.confidence >= params.min_confidence);
+    let all_good = samples
+        .iter()
+        .all(|s| s.confidence >= params.min_confidence);
     let mut gaps = Vec::new();
     let mut bridged = 0usize;
     let Some(first) = (0..n).find(|&i| good(i)) else {
@@ -351,11 +361,7 @@ fn minima_with_dips(s: &[f64]) -> Vec<(usize, f64)> {
 
 /// Keeps, of candidates closer than `min_sep`, the one with the lower value (greedy
 /// non-maximum suppression, lowest first); returns frames in time order.
-fn enforce_separation(
-    mut cands: Vec<(usize, f64)>,
-    t: &[TimeNs],
-    min_sep: TimeNs,
-) -> Vec<usize> {
+fn enforce_separation(mut cands: Vec<(usize, f64)>, t: &[TimeNs], min_sep: TimeNs) -> Vec<usize> {
     cands.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     let mut kept = vec![false; t.len()];
     let mut out = Vec::with_capacity(cands.len());
@@ -395,7 +401,7 @@ fn enforce_separation(
 /// chooses between them. The moving average is biased toward the slower side when the
 /// movements before and after a stop differ in speed; this is not. Returns the frame nearest
 /// to the chosen `t_s`, or `f` when too few frames surround it.
-fn localize_stop(t: &[TimeNs], pos: &dyn Fn(usize) -> [f64; 3], f: usize, half: TimeNs) -> usize {
+fn localize_stop(t: &[TimeNs], pos: &[[f64; 3]], f: usize, half: TimeNs) -> usize {
     let n = t.len();
     if f == 0 || f + 1 >= n {
         return f;
@@ -408,93 +414,95 @@ fn localize_stop(t: &[TimeNs], pos: &dyn Fn(usize) -> [f64; 3], f: usize, half: 
     while hi + 1 < n && t[hi + 1] - t[f] <= half + 3 * frame {
         hi += 1;
     }
-    let search = |powers: &[i32], centre: TimeNs, steps: i64| -> Option<(f64, TimeNs, usize)> {
+    let (t, pos) = (&t[lo..=hi], &pos[lo..=hi]);
+    let cubic_row = |x: f64| {
+        let (l, r) = if x < 0.0 { (-x, 0.0) } else { (0.0, x) };
+        [1.0, l * l * l, r * r * r]
+    };
+    let quintic_row = |x: f64| {
+        let (l, r) = if x < 0.0 { (-x, 0.0) } else { (0.0, x) };
+        let (l3, r3) = (l * l * l, r * r * r);
+        [1.0, l3, l3 * l, l3 * l * l, r3, r3 * r, r3 * r * r]
+    };
+    // Best of a grid of stop times `centre + k * step` for |k| <= steps.
+    fn search<const K: usize>(
+        t: &[TimeNs],
+        pos: &[[f64; 3]],
+        centre: TimeNs,
+        step: TimeNs,
+        steps: i64,
+        half: TimeNs,
+        row: impl Fn(f64) -> [f64; K] + Copy,
+    ) -> Option<(f64, TimeNs, usize)> {
         let mut best: Option<(f64, TimeNs, usize)> = None;
-        for step in -steps..=steps {
-            let ts = centre + step * frame / 4;
-            if let Some((sse, rows)) = stop_model_residual(t, pos, lo, hi, ts, half, powers) {
+        for k in -steps..=steps {
+            let ts = centre + k * step;
+            if let Some((sse, rows)) = stop_model_residual(t, pos, ts, half, row) {
                 if best.is_none_or(|(b, _, _)| sse < b) {
                     best = Some((sse, ts, rows));
                 }
             }
         }
         best
-    };
-    let bic = |(sse, _, rows): (f64, TimeNs, usize), powers: usize| {
+    }
+    let bic = |(sse, _, rows): (f64, TimeNs, usize), params: usize| {
         let m = 3.0 * rows as f64;
-        let k = 3.0 * (1 + 2 * powers) as f64 + 1.0;
-        m * (sse.max(1e-24) / m).ln() + k * m.ln()
+        m * (sse.max(1e-24) / m).ln() + (3 * params + 1) as f64 * m.ln()
     };
-    let Some(cubic) = search(&[3], t[f], 8) else {
+    // The cubic on a half-frame grid within two frames, then a quarter frame either side.
+    let Some(coarse) = search(t, pos, t[f - lo], frame / 2, 4, half, cubic_row) else {
         return f;
     };
+    let cubic = search(t, pos, coarse.1, frame / 4, 1, half, cubic_row).unwrap_or(coarse);
     let mut ts = cubic.1;
-    if let Some(quintic) = search(&[3, 4, 5], cubic.1, 4) {
-        if bic(quintic, 3) < bic(cubic, 1) {
+    if let Some(quintic) = search(t, pos, cubic.1, frame / 2, 2, half, quintic_row) {
+        if bic(quintic, 7) < bic(cubic, 3) {
             ts = quintic.1;
         }
     }
-    nearest_frame(t, ts)
+    lo + nearest_frame(t, ts)
 }
 
 /// Residual sum of squares (and number of frames used) of a stop model of [`localize_stop`]
-/// with the given powers, for a stop at `ts`, over the frames of `lo..=hi` within `half` of
-/// it; `None` when a side has fewer than 3 frames or the fit is degenerate.
-fn stop_model_residual(
+/// whose design row at time offset `x = t - ts` (seconds) is `row(x)`, over the frames within
+/// `half` of `ts`; `None` when a side has fewer than 3 frames or the fit is degenerate.
+fn stop_model_residual<const K: usize>(
     t: &[TimeNs],
-    pos: &dyn Fn(usize) -> [f64; 3],
-    lo: usize,
-    hi: usize,
+    pos: &[[f64; 3]],
     ts: TimeNs,
     half: TimeNs,
-    powers: &[i32],
+    row: impl Fn(f64) -> [f64; K],
 ) -> Option<(f64, usize)> {
-    const MAX_K: usize = 7;
-    let k = 1 + 2 * powers.len();
-    debug_assert!(k <= MAX_K);
-    let mut ata = [[0.0f64; MAX_K]; MAX_K];
-    let mut atb = [[0.0f64; 3]; MAX_K];
+    let mut ata = [[0.0f64; K]; K];
+    let mut atb = [[0.0f64; 3]; K];
     let mut btb = 0.0;
     let (mut left, mut right) = (0, 0);
     let mut rows = 0;
-    for i in lo..=hi {
-        let d = t[i] - ts;
+    for (ti, p) in t.iter().zip(pos) {
+        let d = ti - ts;
         if d.abs() > half {
             continue;
         }
-        let x = d as f64 * 1e-9;
-        let mut row = [0.0f64; MAX_K];
-        row[0] = 1.0;
-        let (side, u) = if x < 0.0 {
-            left += 1;
-            (0, -x)
-        } else {
-            if x > 0.0 {
-                right += 1;
-            }
-            (1, x)
-        };
-        for (j, &pw) in powers.iter().enumerate() {
-            row[1 + side * powers.len() + j] = u.powi(pw);
-        }
-        let p = pos(i);
-        for a in 0..k {
-            for b in a..k {
-                ata[a][b] += row[a] * row[b];
+        left += (d < 0) as usize;
+        right += (d > 0) as usize;
+        let r = row(d as f64 * 1e-9);
+        for a in 0..K {
+            for b in a..K {
+                ata[a][b] += r[a] * r[b];
             }
             for c in 0..3 {
-                atb[a][c] += row[a] * p[c];
+                atb[a][c] += r[a] * p[c];
             }
         }
         btb += p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
         rows += 1;
     }
-    if left < 3 || right < 3 || rows <= k {
+    if left < 3 || right < 3 || rows <= K {
         return None;
     }
     // Cholesky of the normal matrix; SSE = b'b - y'y with L y = A'b.
-    let mut l = [[0.0f64; MAX_K]; MAX_K];
-    for i in 0..k {
+    let mut l = [[0.0f64; K]; K];
+    for i in 0..K {
         for j in 0..=i {
             let mut sum = ata[j][i];
             for m in 0..j {
@@ -512,15 +520,15 @@ fn stop_model_residual(
     }
     let mut explained = 0.0;
     for c in 0..3 {
-        let mut y = [0.0f64; MAX_K];
-        for i in 0..k {
+        let mut y = [0.0f64; K];
+        for i in 0..K {
             let mut sum = atb[i][c];
             for j in 0..i {
                 sum -= l[i][j] * y[j];
             }
             y[i] = sum / l[i][i];
         }
-        explained += y[..k].iter().map(|v| v * v).sum::<f64>();
+        explained += y.iter().map(|v| v * v).sum::<f64>();
     }
     Some(((btb - explained).max(0.0), rows))
 }
@@ -528,13 +536,8 @@ fn stop_model_residual(
 /// Half-width of the neighbourhood the stop models are fitted over, seconds.
 const LOCALIZE_HALF_WINDOW_S: f64 = 0.3;
 
-
 /// Split frames of one hand's speed profile (steps 4-6), plus the ends of long gaps.
-fn split_frames(
-    profile: &SpeedProfile,
-    pos: &dyn Fn(usize) -> [f64; 3],
-    params: &VelocityParams,
-) -> Vec<usize> {
+fn split_frames(profile: &SpeedProfile, pos: &[[f64; 3]], params: &VelocityParams) -> Vec<usize> {
     let s = &profile.smoothed;
     let t = &profile.t_ns;
     let in_gap = |tf: TimeNs| {
@@ -592,9 +595,9 @@ pub fn split_velocity(
             continue;
         }
         let (profile, bridged_pos) = profile(samples, hand, params, false)?;
-        let pos = |i: usize| match &bridged_pos {
-            Some(p) => p[i],
-            None => samples[i].position,
+        let pos: Vec<[f64; 3]> = match bridged_pos {
+            Some(p) => p,
+            None => samples.iter().map(|s| s.position).collect(),
         };
         let frames = split_frames(&profile, &pos, params);
         gaps.extend(profile.gaps.iter().copied());
@@ -691,5 +694,4 @@ mod tests {
         let kept = enforce_separation(vec![(2, 0.5), (3, 0.1), (8, 0.3)], &t, 250_000_000);
         assert_eq!(kept, vec![3, 8]);
     }
-
 }

@@ -28,6 +28,7 @@ struct Figures {
     frames_per_hand: usize,
     split_right_ms_median: f64,
     split_right_ms_min: f64,
+    split_right_without_localization_ms_median: f64,
     split_both_ms_median: f64,
     mcap_bytes: u64,
     mcap_write_ms: f64,
@@ -44,10 +45,12 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn time_split(
     demo: &lfo::demo::Demonstration,
     hand: HandChoice,
+    localize: bool,
     n: usize,
 ) -> Result<Vec<f64>, crate::cli::CliError> {
     let p = VelocityParams {
         hand,
+        localize,
         ..Default::default()
     };
     let mut out = Vec::with_capacity(n);
@@ -67,10 +70,14 @@ pub fn run(a: BenchSplitArgs) -> CliResult {
     }
     let noise = lfo::synth::reaches::Noise::default();
     let demo = lfo::synth::reaches::random_demo(a.minutes * 60.0, 30.0, &noise, 1);
-    let right = time_split(&demo, HandChoice::Right, a.repeat)?;
-    let both = time_split(&demo, HandChoice::Both, a.repeat)?;
+    let right = time_split(&demo, HandChoice::Right, true, a.repeat)?;
+    let plain = time_split(&demo, HandChoice::Right, false, a.repeat)?;
+    let both = time_split(&demo, HandChoice::Both, true, a.repeat)?;
     let dir = tempfile_dir().map_err(bad)?;
-    let path = a.keep.clone().unwrap_or_else(|| dir.join("bench-split.mcap"));
+    let path = a
+        .keep
+        .clone()
+        .unwrap_or_else(|| dir.join("bench-split.mcap"));
     let t = Instant::now();
     lfo::demo::mcap::write(&demo, &path, &Default::default()).map_err(bad)?;
     let write_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -93,6 +100,7 @@ pub fn run(a: BenchSplitArgs) -> CliResult {
         frames_per_hand: demo.right.len(),
         split_right_ms_median: median(right.clone()),
         split_right_ms_min: right.iter().copied().fold(f64::INFINITY, f64::min),
+        split_right_without_localization_ms_median: median(plain),
         split_both_ms_median: median(both),
         mcap_bytes: bytes,
         mcap_write_ms: write_ms,
@@ -110,6 +118,10 @@ pub fn run(a: BenchSplitArgs) -> CliResult {
     println!(
         "split (right hand)   median {:.3} ms, min {:.3} ms over {} runs",
         f.split_right_ms_median, f.split_right_ms_min, a.repeat
+    );
+    println!(
+        "split (right hand, minima of the smoothed speed only, --no-localize) median {:.3} ms",
+        f.split_right_without_localization_ms_median
     );
     println!(
         "split (both hands)   median {:.3} ms",
