@@ -137,7 +137,7 @@ pub fn read_azure_kinect_with(path: &Path, joint: HandJoint) -> Result<Demonstra
             };
             demo.hand_mut(hand).push(HandSample {
                 t_ns: f.timestamp_usec * 1000,
-                position: [p[0] * 1e-3, p[1] * 1e-3, p[2] * 1e-3],
+                position: [p[0] / 1000.0, p[1] / 1000.0, p[2] / 1000.0],
                 confidence,
             });
         }
