@@ -4,14 +4,16 @@
 use lfo::demo::kinect::{read_azure_kinect, read_kinect_v2_csv};
 use lfo::demo::mcap::{read_with_notes, write, WriteOptions};
 use lfo::demo::{
-    load, ContactChange, ContactEvent, DemoError, Demonstration, GroundTruth, HandSample,
-    Metadata, ObjectTrack, PoseSample, Reference, RgbFrame, Section,
+    load, ContactChange, ContactEvent, DemoError, Demonstration, GroundTruth, HandSample, Metadata,
+    ObjectTrack, PoseSample, Reference, RgbFrame, Section,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn data(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(p)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(p)
 }
 
 /// A demonstration with every field set, including awkward values.
@@ -151,10 +153,16 @@ fn real_ros2_bags_are_read_and_reported_as_having_no_hand_channel() {
         seen += 1;
         match read_with_notes(&path) {
             Err(DemoError::NoHandChannel { found, .. }) => {
-                assert!(found.contains("cdr") || found.contains("wrong_format"), "{found}");
+                assert!(
+                    found.contains("cdr") || found.contains("wrong_format"),
+                    "{found}"
+                );
                 assert!(found.contains('/'), "lists the topics: {found}");
             }
-            other => panic!("{}: expected no hand channel, got {other:?}", path.display()),
+            other => panic!(
+                "{}: expected no hand channel, got {other:?}",
+                path.display()
+            ),
         }
     }
     assert!(seen >= 3);
@@ -172,9 +180,7 @@ fn foreign_channels_are_skipped_with_a_note() {
     let path = dir.path().join("mixed.mcap");
     let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
     let mut w = mcap::Writer::new(file).unwrap();
-    let hand_schema = w
-        .add_schema("lfo.HandSample", "jsonschema", b"{}")
-        .unwrap();
+    let hand_schema = w.add_schema("lfo.HandSample", "jsonschema", b"{}").unwrap();
     let hand = w
         .add_channel(hand_schema, "/lfo/hand/right", "json", &BTreeMap::new())
         .unwrap();
@@ -249,7 +255,10 @@ fn python_mcap_reader_reads_what_lfo_writes() {
     assert_eq!(topics["/lfo/hand/left"]["count"], 50);
     assert_eq!(topics["/foxglove/hands"]["count"], 111);
     assert_eq!(topics["/foxglove/hands"]["schema"], "foxglove.SceneUpdate");
-    assert_eq!(topics["/lfo/camera/image"]["schema"], "foxglove.CompressedImage");
+    assert_eq!(
+        topics["/lfo/camera/image"]["schema"],
+        "foxglove.CompressedImage"
+    );
     assert_eq!(topics["/lfo/object/door"]["count"], 2);
     assert_eq!(
         summary["first_right"]["position"]["y"],
@@ -273,7 +282,10 @@ fn kinect_v2_csv_imports_real_capture() {
     assert_eq!(demo.left[0].position, [-0.214305, -0.38063, 2.58584]);
     assert_eq!(demo.right[0].t_ns, 0);
     // Last timestamp 89861962952 - first 89810293609 ticks of 100 ns.
-    assert_eq!(demo.right[153].t_ns, (89_861_962_952 - 89_810_293_609) * 100);
+    assert_eq!(
+        demo.right[153].t_ns,
+        (89_861_962_952 - 89_810_293_609) * 100
+    );
     assert!((demo.metadata.frame_rate_hz - 30.0).abs() < 1.5);
     assert_eq!(demo.metadata.reference, Reference::Camera);
     // The file's tracking states map to confidences.
@@ -287,12 +299,38 @@ fn kinect_v2_csv_imports_real_capture() {
 
 /// The 32 joints of Azure Kinect Body Tracking, in k4abt_joint_id_t order.
 const K4ABT_JOINTS: [&str; 32] = [
-    "PELVIS", "SPINE_NAVEL", "SPINE_CHEST", "NECK", "CLAVICLE_LEFT", "SHOULDER_LEFT",
-    "ELBOW_LEFT", "WRIST_LEFT", "HAND_LEFT", "HANDTIP_LEFT", "THUMB_LEFT", "CLAVICLE_RIGHT",
-    "SHOULDER_RIGHT", "ELBOW_RIGHT", "WRIST_RIGHT", "HAND_RIGHT", "HANDTIP_RIGHT",
-    "THUMB_RIGHT", "HIP_LEFT", "KNEE_LEFT", "ANKLE_LEFT", "FOOT_LEFT", "HIP_RIGHT",
-    "KNEE_RIGHT", "ANKLE_RIGHT", "FOOT_RIGHT", "HEAD", "NOSE", "EYE_LEFT", "EAR_LEFT",
-    "EYE_RIGHT", "EAR_RIGHT",
+    "PELVIS",
+    "SPINE_NAVEL",
+    "SPINE_CHEST",
+    "NECK",
+    "CLAVICLE_LEFT",
+    "SHOULDER_LEFT",
+    "ELBOW_LEFT",
+    "WRIST_LEFT",
+    "HAND_LEFT",
+    "HANDTIP_LEFT",
+    "THUMB_LEFT",
+    "CLAVICLE_RIGHT",
+    "SHOULDER_RIGHT",
+    "ELBOW_RIGHT",
+    "WRIST_RIGHT",
+    "HAND_RIGHT",
+    "HANDTIP_RIGHT",
+    "THUMB_RIGHT",
+    "HIP_LEFT",
+    "KNEE_LEFT",
+    "ANKLE_LEFT",
+    "FOOT_LEFT",
+    "HIP_RIGHT",
+    "KNEE_RIGHT",
+    "ANKLE_RIGHT",
+    "FOOT_RIGHT",
+    "HEAD",
+    "NOSE",
+    "EYE_LEFT",
+    "EAR_LEFT",
+    "EYE_RIGHT",
+    "EAR_RIGHT",
 ];
 
 /// An offline-processor file: two bodies, body 3 in all frames, body 1 in the first two.
@@ -346,7 +384,10 @@ fn azure_kinect_json_imports_the_body_present_most() {
 fn azure_kinect_json_with_missing_fields_names_them() {
     let dir = tempfile::tempdir().unwrap();
     let mut json = azure_json();
-    json["frames"][2].as_object_mut().unwrap().remove("timestamp_usec");
+    json["frames"][2]
+        .as_object_mut()
+        .unwrap()
+        .remove("timestamp_usec");
     let path = dir.path().join("bad.json");
     std::fs::write(&path, serde_json::to_vec_pretty(&json).unwrap()).unwrap();
     let err = read_azure_kinect(&path).unwrap_err().to_string();

@@ -215,3 +215,42 @@ fn both_hands_union_finds_each_hands_boundaries() {
     assert!(near(&right_b) + near(&left_b) >= right_b.len() + left_b.len() - 2 * merged);
     assert!(near(&right_b) >= right_b.len() - merged);
 }
+
+#[test]
+fn short_tracking_gaps_are_bridged_and_long_ones_reported() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let r = reaches(&mut rng, 10);
+    let (clean, _) = demo_of(&r, &Noise::NONE, 3);
+    let base = split_velocity(&clean, &VelocityParams::default()).unwrap();
+
+    // Short: 6 low-confidence frames (0.2 s) with garbage positions, and 3 dropped frames.
+    let mut short = clean.clone();
+    for s in &mut short.right[100..106] {
+        s.confidence = 0.1;
+        s.position = [9.0, 9.0, 9.0];
+    }
+    short.right.drain(200..203);
+    let segs = split_velocity(&short, &VelocityParams::default()).unwrap();
+    assert!(segs.gaps.is_empty());
+    assert_eq!(segs.bridged_frames, 6);
+    let base_t = base.split_times_ns();
+    for t in segs.split_times_ns() {
+        let nearest = base_t.iter().map(|&b| (b - t).abs()).min().unwrap();
+        assert!(nearest <= 34_000_000, "split at {t} moved by {nearest} ns");
+    }
+
+    // Long: 1.2 s without tracking is reported, and splits the demonstration at both ends.
+    let mut long = clean.clone();
+    let (a, b) = (150, 186);
+    long.right.drain(a + 1..b);
+    let segs = split_velocity(&long, &VelocityParams::default()).unwrap();
+    assert_eq!(segs.gaps.len(), 1);
+    let g = segs.gaps[0];
+    assert_eq!(
+        (g.start_ns, g.end_ns),
+        (long.right[a].t_ns, long.right[a + 1].t_ns)
+    );
+    let splits = segs.split_times_ns();
+    assert!(splits.contains(&g.start_ns) && splits.contains(&g.end_ns));
+    assert!(!splits.iter().any(|&t| t > g.start_ns && t < g.end_ns));
+}

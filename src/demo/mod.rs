@@ -477,9 +477,10 @@ pub enum Format {
     KinectV2Csv,
 }
 
-/// Guesses a file's format from its first bytes and its extension.
+/// Guesses a file's format from its first bytes and its extension (a head of only
+/// whitespace counts as an empty file).
 pub fn sniff_format(path: &Path, head: &[u8]) -> Result<Format, DemoError> {
-    if head.is_empty() {
+    if head.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(DemoError::Empty {
             path: path.to_owned(),
         });

@@ -117,13 +117,16 @@ pub fn speed_profile(
     profile(samples, hand, params, true).map(|(p, _)| p)
 }
 
+/// Hand positions, one per sample.
+type Positions = Vec<[f64; 3]>;
+
 /// Steps 1-3; the raw speed is only kept when `with_raw` (it is not needed to split).
 fn profile(
     samples: &[HandSample],
     hand: Hand,
     params: &VelocityParams,
     with_raw: bool,
-) -> Result<(SpeedProfile, Option<Vec<[f64; 3]>>), SplitError> {
+) -> Result<(SpeedProfile, Option<Positions>), SplitError> {
     params.check()?;
     let n = samples.len();
     if n < 3 {
@@ -242,12 +245,8 @@ fn bridge(
     }
     let mut pos: Vec<[f64; 3]> = samples.iter().map(|s| s.position).collect();
     // Leading and trailing runs hold the nearest good position.
-    for i in 0..first {
-        pos[i] = samples[first].position;
-    }
-    for i in last + 1..n {
-        pos[i] = samples[last].position;
-    }
+    pos[..first].fill(samples[first].position);
+    pos[last + 1..].fill(samples[last].position);
     bridged += first + (n - 1 - last);
     for (end, edge) in [(first, 0usize), (last, n - 1)] {
         let span = (samples[end].t_ns - samples[edge].t_ns).abs();
@@ -505,8 +504,8 @@ fn stop_model_residual<const K: usize>(
     for i in 0..K {
         for j in 0..=i {
             let mut sum = ata[j][i];
-            for m in 0..j {
-                sum -= l[i][m] * l[j][m];
+            for (a, b) in l[i][..j].iter().zip(&l[j][..j]) {
+                sum -= a * b;
             }
             if i == j {
                 if sum <= 1e-13 * ata[i][i] {
@@ -519,6 +518,7 @@ fn stop_model_residual<const K: usize>(
         }
     }
     let mut explained = 0.0;
+    #[allow(clippy::needless_range_loop)]
     for c in 0..3 {
         let mut y = [0.0f64; K];
         for i in 0..K {

@@ -1,0 +1,282 @@
+//! The command line: help, results, and bad input (one clear line, exit code 2, no panic).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn lfo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lfo"))
+        .args(args)
+        .output()
+        .expect("lfo runs")
+}
+
+fn data(p: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(p)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Asserts a bad-input failure: exit code 2, one line on stderr mentioning each of `needles`,
+/// nothing on stdout, no panic.
+fn assert_bad_input(out: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{err:?} should mention {n:?}");
+    }
+    assert!(out.stdout.is_empty());
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+fn samples_json(lines: &[(i64, [f64; 3])]) -> Vec<u8> {
+    // A Kinect v2 CSV with the given right-hand samples (left hand fixed).
+    let mut out = String::new();
+    for &(ticks, p) in lines {
+        out.push_str(&ticks.to_string());
+        for j in 0..25 {
+            let q = if j == 11 { p } else { [0.0, 0.0, 2.0] };
+            out.push_str(&format!(",{},{},{},2", q[0], q[1], q[2]));
+        }
+        out.push_str(",\n");
+    }
+    out.into_bytes()
+}
+
+#[test]
+fn help_describes_every_command() {
+    let out = lfo(&["--help"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for cmd in ["split", "import", "info", "eval", "bench"] {
+        assert!(text.contains(cmd), "{cmd} in --help");
+    }
+    for cmd in [
+        vec!["split", "--help"],
+        vec!["import", "--help"],
+        vec!["eval", "split", "--help"],
+        vec!["bench", "split", "--help"],
+    ] {
+        let out = lfo(&cmd);
+        assert!(out.status.success(), "{cmd:?}");
+        assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"));
+    }
+}
+
+#[test]
+fn split_prints_a_table_and_json() {
+    let demo = data("data/kinect-v2/Ges01_wavehand.csv");
+    let out = lfo(&["split", &demo]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("segments"), "{text}");
+    let out = lfo(&["split", &demo, "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let segs = v["segments"].as_array().unwrap();
+    assert!(!segs.is_empty());
+    // Segments tile the demonstration.
+    for w in segs.windows(2) {
+        assert_eq!(w[0]["end_frame"], w[1]["start_frame"]);
+        assert_eq!(w[0]["end_ns"], w[1]["start_ns"]);
+    }
+    assert_eq!(segs.last().unwrap()["end_frame"], 154);
+    let out = lfo(&[
+        "split", &demo, "--method", "uniform", "--period", "1.0", "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["split_points"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn import_then_split_gives_the_same_segments() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("wave.mcap");
+    let csv = data("tests/data/kinect-v2/Ges01_wavehand.csv");
+    let out = lfo(&[
+        "import",
+        &csv,
+        "-o",
+        out_path.to_str().unwrap(),
+        "--instructions",
+        "wave; wave again",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let a = lfo(&["split", &csv, "--json"]);
+    let b = lfo(&["split", out_path.to_str().unwrap(), "--json"]);
+    assert_eq!(a.stdout, b.stdout);
+    let info = lfo(&["info", out_path.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(v["instructions"], serde_json::json!(["wave", "wave again"]));
+}
+
+#[test]
+fn bad_input_is_one_clear_line_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // Empty file.
+    let empty = write(d, "empty.mcap", b"");
+    assert_bad_input(
+        &lfo(&["split", empty.to_str().unwrap()]),
+        &["empty.mcap", "empty"],
+    );
+    // Missing file.
+    assert_bad_input(
+        &lfo(&["split", "/nonexistent/demo.mcap"]),
+        &["/nonexistent/demo.mcap"],
+    );
+    // Truncated MCAP: a real demo cut in half.
+    let whole = d.join("whole.mcap");
+    let csv = data("tests/data/kinect-v2/Ges01_wavehand.csv");
+    assert!(lfo(&["import", &csv, "-o", whole.to_str().unwrap()])
+        .status
+        .success());
+    let bytes = std::fs::read(&whole).unwrap();
+    for cut in [bytes.len() / 2, bytes.len() - 10, 20] {
+        let t = write(d, "truncated.mcap", &bytes[..cut]);
+        let out = lfo(&["split", t.to_str().unwrap()]);
+        assert_bad_input(&out, &["truncated.mcap"]);
+    }
+    // MCAP with no hand channel.
+    let bag = data("tests/data/mcap-ros2/rosbag2_py__test__resources__mcap__talker__talker.mcap");
+    assert_bad_input(&lfo(&["split", &bag]), &["no hand channel", "/topic"]);
+    // NaN positions.
+    let mut rows: Vec<(i64, [f64; 3])> = (0..30)
+        .map(|i| (i * 333_333, [i as f64 * 0.01, 0.0, 2.0]))
+        .collect();
+    rows[7].1[1] = f64::NAN;
+    let nan = write(d, "nan.csv", &samples_json(&rows));
+    assert_bad_input(
+        &lfo(&["split", nan.to_str().unwrap()]),
+        &["nan.csv", "non-finite", "frame 7"],
+    );
+    // Timestamps out of order, and duplicated.
+    let mut rows: Vec<(i64, [f64; 3])> = (0..30)
+        .map(|i| (i * 333_333, [i as f64 * 0.01, 0.0, 2.0]))
+        .collect();
+    rows.swap(10, 11);
+    let unsorted = write(d, "unsorted.csv", &samples_json(&rows));
+    assert_bad_input(
+        &lfo(&["split", unsorted.to_str().unwrap()]),
+        &["unsorted.csv", "out of order", "frame 11"],
+    );
+    let mut rows: Vec<(i64, [f64; 3])> = (0..30)
+        .map(|i| (i * 333_333, [i as f64 * 0.01, 0.0, 2.0]))
+        .collect();
+    rows[12].0 = rows[11].0;
+    let dup = write(d, "dup.csv", &samples_json(&rows));
+    assert_bad_input(
+        &lfo(&["split", dup.to_str().unwrap()]),
+        &["dup.csv", "duplicated", "frame 12"],
+    );
+    // 0 and 1 frames.
+    let one = write(d, "one.csv", &samples_json(&[(0, [0.0, 0.0, 2.0])]));
+    assert_bad_input(
+        &lfo(&["split", one.to_str().unwrap()]),
+        &["one.csv", "1 frame"],
+    );
+    let blank = write(d, "blank.csv", b"\n\n");
+    assert_bad_input(
+        &lfo(&["split", blank.to_str().unwrap()]),
+        &["blank.csv", "empty"],
+    );
+    // Two frames: valid demo, but too short to split.
+    let two = write(
+        d,
+        "two.csv",
+        &samples_json(&[(0, [0.0, 0.0, 2.0]), (333_333, [0.01, 0.0, 2.0])]),
+    );
+    assert_bad_input(
+        &lfo(&["split", two.to_str().unwrap()]),
+        &["two.csv", "2 frame"],
+    );
+    // JSON with missing fields.
+    let json = write(
+        d,
+        "bt.json",
+        br#"{"joint_names": ["HAND_LEFT", "HAND_RIGHT"], "frames": [{"bodies": []}]}"#,
+    );
+    assert_bad_input(
+        &lfo(&["split", json.to_str().unwrap()]),
+        &["bt.json", "timestamp_usec"],
+    );
+    let json = write(d, "notjson.json", b"{ this is not json");
+    assert_bad_input(&lfo(&["split", json.to_str().unwrap()]), &["notjson.json"]);
+    // A CSV line with too few columns.
+    let short = write(d, "short.csv", b"123,0.1,0.2\n");
+    assert_bad_input(
+        &lfo(&["split", short.to_str().unwrap()]),
+        &["short.csv", "line 1"],
+    );
+    // Unknown --hand (clap's own error, still exit 2).
+    let out = lfo(&["split", &csv, "--hand", "middle"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("middle"));
+    // A hand the demonstration does not have.
+    let only_right = d.join("only_right.mcap");
+    let demo = lfo::demo::Demonstration {
+        right: (0..10)
+            .map(|i| lfo::demo::HandSample {
+                t_ns: i * 33_333_333,
+                position: [i as f64 * 0.01, 0.0, 1.0],
+                confidence: 1.0,
+            })
+            .collect(),
+        ..Default::default()
+    };
+    lfo::demo::mcap::write(&demo, &only_right, &Default::default()).unwrap();
+    assert_bad_input(
+        &lfo(&["split", only_right.to_str().unwrap(), "--hand", "left"]),
+        &["only_right.mcap", "no left hand samples", "right"],
+    );
+    // Invalid parameter.
+    assert_bad_input(&lfo(&["split", &csv, "--window=-1"]), &["window"]);
+    // Not a recognised format.
+    let junk = write(d, "junk.bin", b"\x00\x01\x02garbage");
+    assert_bad_input(
+        &lfo(&["split", junk.to_str().unwrap()]),
+        &["junk.bin", "unrecognised format"],
+    );
+}
+
+#[test]
+fn a_failed_write_leaves_an_existing_file_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("keep.mcap");
+    std::fs::write(&target, b"precious").unwrap();
+    // Importing a bad file fails before anything is written.
+    let bad = write(dir.path(), "bad.csv", b"1,2,3\n");
+    let out = lfo(&[
+        "import",
+        bad.to_str().unwrap(),
+        "-o",
+        target.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(std::fs::read(&target).unwrap(), b"precious");
+    // A write into a folder that does not exist fails cleanly and leaves no temporary file.
+    let csv = data("tests/data/kinect-v2/Ges01_wavehand.csv");
+    let out = lfo(&[
+        "import",
+        &csv,
+        "-o",
+        dir.path().join("no/such/dir/x.mcap").to_str().unwrap(),
+    ]);
+    assert_bad_input(&out, &["x.mcap"]);
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
