@@ -22,3 +22,4 @@ pub mod scene;
 pub mod sim;
 pub mod split;
 pub mod task;
+pub mod synth;
