@@ -21,5 +21,5 @@ pub mod io;
 pub mod scene;
 pub mod sim;
 pub mod split;
-pub mod task;
 pub mod synth;
+pub mod task;

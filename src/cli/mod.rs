@@ -6,6 +6,7 @@ mod eval;
 mod import;
 mod info;
 mod split;
+mod synth;
 
 use clap::{Parser, Subcommand};
 use std::fmt::Display;
@@ -59,6 +60,8 @@ pub struct Cli {
 enum Command {
     /// Split a demonstration where the hand slows down (or uniformly).
     Split(split::SplitArgs),
+    /// Generate synthetic demonstrations with ground truth.
+    Synth(synth::SynthArgs),
     /// Import a body-tracking recording (Azure Kinect JSON, Kinect v2 CSV) into MCAP.
     Import(import::ImportArgs),
     /// Summarise a demonstration: duration, hands, instructions, ground truth.
@@ -75,6 +78,7 @@ enum Command {
 pub fn run(cli: Cli) -> CliResult {
     match cli.command {
         Command::Split(a) => split::run(a),
+        Command::Synth(a) => synth::run(a),
         Command::Import(a) => import::run(a),
         Command::Info(a) => info::run(a),
         Command::Eval(c) => eval::run(c),

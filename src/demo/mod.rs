@@ -142,6 +142,17 @@ pub struct ContactEvent {
     pub b: String,
 }
 
+/// A change of an articulation's discrete state (e.g. the door becomes "open").
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ArticulationEvent {
+    /// When the state changed.
+    pub t_ns: TimeNs,
+    /// Articulation name (e.g. "door").
+    pub name: String,
+    /// The new state ("open" or "closed").
+    pub state: String,
+}
+
 /// What really happened in a demonstration, when known.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
 pub struct GroundTruth {
@@ -154,6 +165,9 @@ pub struct GroundTruth {
     /// Contact-state events in time order.
     #[serde(default)]
     pub contact_events: Vec<ContactEvent>,
+    /// Articulation state changes in time order.
+    #[serde(default)]
+    pub articulation_events: Vec<ArticulationEvent>,
 }
 
 /// A timestamped pose of an object.

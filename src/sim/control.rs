@@ -3,8 +3,8 @@
 //! Jacobian (joint limits respected), and tool paths (straight lines with orientation
 //! interpolation, arcs about an axis).
 
-use crate::geom::Iso3;
 use super::robot::UrdfModel;
+use crate::geom::Iso3;
 use crate::geom::{angle_between, Pose};
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::na;
@@ -96,7 +96,9 @@ impl Chain {
             acc = Iso3::IDENTITY;
         }
         if joints.is_empty() {
-            return Err(format!("no moving joint between the root and '{tool_link}'"));
+            return Err(format!(
+                "no moving joint between the root and '{tool_link}'"
+            ));
         }
         Ok(Chain {
             base,
@@ -327,7 +329,11 @@ impl Chain {
             };
             if self.ik_iterate(target, &mut q, 200) {
                 let distinct = found.iter().all(|(_, f)| {
-                    f.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 0.1
+                    f.iter()
+                        .zip(&q)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                        > 0.1
                 });
                 if distinct {
                     found.push((score(&q), q));
@@ -427,6 +433,8 @@ impl ToolPath {
             }
         };
         // Minimum-jerk timing peaks at 1.875 times the mean speed.
-        (1.875 * dist / speed).max(1.875 * turn / turn_rate).max(min)
+        (1.875 * dist / speed)
+            .max(1.875 * turn / turn_rate)
+            .max(min)
     }
 }

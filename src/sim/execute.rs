@@ -2,14 +2,13 @@
 //! watches the grasp (slip, loss) and the state (divergence), samples trajectories, records
 //! contact states, and produces the [`SimRun`] artifact.
 
-use crate::geom::Iso3;
 use super::contacts::{
-    articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState,
-    StateSpan,
+    articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState, StateSpan,
 };
 use super::control::{min_jerk, ToolPath};
 use super::world::World;
 use super::SimError;
+use crate::geom::Iso3;
 use crate::geom::Pose;
 use crate::scene::Scene;
 use crate::task::{Action, TaskModel};
@@ -161,7 +160,10 @@ pub struct SimRun {
 impl SimRun {
     /// The contact-state sequence without time spans.
     pub fn sequence(&self) -> Vec<ContactState> {
-        self.contact_states.iter().map(|s| s.state.clone()).collect()
+        self.contact_states
+            .iter()
+            .map(|s| s.state.clone())
+            .collect()
     }
 
     /// Final pose of an object.
@@ -244,8 +246,13 @@ impl<'a> Runner<'a> {
         let art_states = (0..world.articulations.len())
             .map(|i| {
                 let a = &world.articulations[i];
-                articulation_state(world.articulation_position(i), a.closed_max, a.open_min, None)
-                    .to_string()
+                articulation_state(
+                    world.articulation_position(i),
+                    a.closed_max,
+                    a.open_min,
+                    None,
+                )
+                .to_string()
             })
             .collect();
         let mut r = Runner {
@@ -347,7 +354,9 @@ impl<'a> Runner<'a> {
                 ));
             }
             if t - h.last_touch > 0.1 {
-                return fail(format!("the gripper lost its grasp of {name} at t = {t:.2} s"));
+                return fail(format!(
+                    "the gripper lost its grasp of {name} at t = {t:.2} s"
+                ));
             }
         }
         Ok(())
@@ -385,7 +394,10 @@ impl<'a> Runner<'a> {
             let pose = path.at(min_jerk(k as f64 / n as f64));
             if !chain.ik_iterate(&pose, &mut q, 60) {
                 if std::env::var("LFO_DEBUG").is_ok() {
-                    eprintln!("plan fail at k={k}/{n} q={q:?} err={:?}", chain.pose_error(&q, &pose));
+                    eprintln!(
+                        "plan fail at k={k}/{n} q={q:?} err={:?}",
+                        chain.pose_error(&q, &pose)
+                    );
                 }
                 let err = chain.ik(&pose, &q).err();
                 let msg = match err {
@@ -439,7 +451,11 @@ impl<'a> Runner<'a> {
         (1..=n)
             .map(|k| {
                 let s = min_jerk(k as f64 / n as f64);
-                start.iter().zip(goal).map(|(a, b)| a + (b - a) * s).collect()
+                start
+                    .iter()
+                    .zip(goal)
+                    .map(|(a, b)| a + (b - a) * s)
+                    .collect()
             })
             .collect()
     }

@@ -132,8 +132,21 @@ pub fn sample_hand(
     rng: &mut ChaCha8Rng,
 ) -> Vec<HandSample> {
     let (f, _) = trajectory(start, reaches);
-    let total = total_duration(reaches);
-    let n = (total * rate_hz).floor() as usize + 1;
+    sample_path(&f, total_duration(reaches), rate_hz, noise, rng)
+}
+
+/// Samples a path `f(t)` (t in seconds) from 0 to `duration_s` at `rate_hz` as a tracker would
+/// report it: Gaussian position jitter, timestamp jitter (kept under a third of a frame so
+/// timestamps stay in order), dropped frames (never the first or last), and low-confidence
+/// frames (confidence 0.2, up to 5 cm off).
+pub fn sample_path(
+    f: &dyn Fn(f64) -> [f64; 3],
+    duration_s: f64,
+    rate_hz: f64,
+    noise: &Noise,
+    rng: &mut ChaCha8Rng,
+) -> Vec<HandSample> {
+    let n = (duration_s * rate_hz).floor() as usize + 1;
     let jitter = Normal::new(0.0, noise.position_sigma_m.max(0.0)).expect("sigma >= 0");
     let tj = Normal::new(0.0, noise.timestamp_jitter_s.max(0.0)).expect("sigma >= 0");
     let mut out = Vec::with_capacity(n);
@@ -141,7 +154,6 @@ pub fn sample_hand(
     let mut last: TimeNs = -1;
     for i in 0..n {
         let nominal = i as f64 * dt;
-        // Jitter is kept under a third of a frame so timestamps stay in order.
         let jit = if noise.timestamp_jitter_s > 0.0 {
             tj.sample(rng).clamp(-dt / 3.0, dt / 3.0)
         } else {

@@ -192,7 +192,15 @@ impl TaskModel {
                 _ => {}
             }
             match (s.action, &s.joint) {
-                (Action::OpenByRotate | Action::CloseByRotate, Some(Joint::Revolute { axis, point, radius, angle })) => {
+                (
+                    Action::OpenByRotate | Action::CloseByRotate,
+                    Some(Joint::Revolute {
+                        axis,
+                        point,
+                        radius,
+                        angle,
+                    }),
+                ) => {
                     let nums = axis.iter().chain(point).chain([radius, angle]);
                     if nums.clone().any(|v| !v.is_finite()) {
                         return Err(format!("{at}: the joint has a non-finite number"));
@@ -204,7 +212,10 @@ impl TaskModel {
                 (Action::OpenByRotate | Action::CloseByRotate, _) => {
                     return Err(format!("{at}: needs a revolute joint"));
                 }
-                (Action::OpenBySlide | Action::CloseBySlide, Some(Joint::Prismatic { direction, travel })) => {
+                (
+                    Action::OpenBySlide | Action::CloseBySlide,
+                    Some(Joint::Prismatic { direction, travel }),
+                ) => {
                     if direction.iter().chain([travel]).any(|v| !v.is_finite()) {
                         return Err(format!("{at}: the joint has a non-finite number"));
                     }

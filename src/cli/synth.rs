@@ -1,0 +1,192 @@
+//! `lfo synth` and `lfo synth dataset`.
+
+use super::{bad, print_json, CliResult};
+use clap::{Args, Subcommand};
+use lfo::scene::Scene;
+use lfo::synth::reaches::Noise;
+use lfo::synth::{generate, Script, SynthParams};
+use std::path::PathBuf;
+
+/// Arguments of `lfo synth`.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SynthArgs {
+    #[command(subcommand)]
+    command: Option<SynthCommand>,
+    #[command(flatten)]
+    one: OneArgs,
+}
+
+#[derive(Subcommand)]
+enum SynthCommand {
+    /// Generate a dataset of varied demonstrations with a manifest.
+    Dataset(DatasetArgs),
+}
+
+/// Arguments for one demonstration.
+#[derive(Args)]
+struct OneArgs {
+    /// The scene (a folder with scene.toml, or the file).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The script: a TOML or JSON file, or a built-in name (heat-cup, take-out, open-close,
+    /// move-cup).
+    #[arg(long)]
+    script: Option<String>,
+    /// Seed of every random draw (same seed, same bytes).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Position jitter of the tracker, standard deviation per axis in mm.
+    #[arg(long, default_value_t = 5.0)]
+    noise: f64,
+    /// Probability that a frame is dropped.
+    #[arg(long, default_value_t = Noise::default().drop_prob)]
+    drop: f64,
+    /// Probability that a frame has low confidence.
+    #[arg(long, default_value_t = Noise::default().low_confidence_prob)]
+    low_confidence: f64,
+    /// Timestamp jitter, standard deviation in ms.
+    #[arg(long, default_value_t = Noise::default().timestamp_jitter_s * 1e3)]
+    timestamp_jitter: f64,
+    /// Pace: multiplies the drawn peak hand speeds.
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Fraction of a reach during which the next one already starts.
+    #[arg(long, default_value_t = SynthParams::default().overlap)]
+    overlap: f64,
+    /// Tracking rate in Hz.
+    #[arg(long, default_value_t = 30.0)]
+    rate: f64,
+    /// Output MCAP file.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Print a JSON summary instead of a line.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Arguments of `lfo synth dataset`.
+#[derive(Args)]
+struct DatasetArgs {
+    /// The scene (a folder with scene.toml, or the file).
+    #[arg(long)]
+    scene: PathBuf,
+    /// Number of demonstrations.
+    #[arg(long, default_value_t = 200)]
+    n: usize,
+    /// Dataset seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder (demo-NNNN.mcap and manifest.json).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Worker threads (default: the machine's cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+fn load_scene(path: &std::path::Path) -> Result<Scene, super::CliError> {
+    Scene::load(path).map_err(bad)
+}
+
+/// Runs `lfo synth`.
+pub fn run(a: SynthArgs) -> CliResult {
+    if let Some(SynthCommand::Dataset(d)) = a.command {
+        return run_dataset(d);
+    }
+    let o = a.one;
+    let (Some(scene_path), Some(script_name), Some(output)) = (&o.scene, &o.script, &o.output)
+    else {
+        return Err(bad(
+            "lfo synth needs --scene, --script and -o (or the dataset subcommand)",
+        ));
+    };
+    let scene = load_scene(scene_path)?;
+    let script = Script::load(script_name).map_err(bad)?;
+    for (what, v, lo, hi) in [
+        ("--noise", o.noise, 0.0, 100.0),
+        ("--drop", o.drop, 0.0, 0.5),
+        ("--low-confidence", o.low_confidence, 0.0, 0.5),
+        ("--timestamp-jitter", o.timestamp_jitter, 0.0, 20.0),
+    ] {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(bad(format!(
+                "{what} must be between {lo} and {hi} (got {v})"
+            )));
+        }
+    }
+    let params = SynthParams {
+        seed: o.seed,
+        rate_hz: o.rate,
+        noise: Noise {
+            position_sigma_m: o.noise * 1e-3,
+            drop_prob: o.drop,
+            low_confidence_prob: o.low_confidence,
+            timestamp_jitter_s: o.timestamp_jitter * 1e-3,
+        },
+        speed: o.speed,
+        overlap: o.overlap,
+    };
+    let demo =
+        generate(&scene, &script, &params).map_err(|e| bad(format!("{script_name}: {e}")))?;
+    lfo::demo::mcap::write(&demo, output, &Default::default()).map_err(bad)?;
+    let gt = demo.ground_truth.as_ref();
+    let summary = serde_json::json!({
+        "output": output,
+        "duration_s": demo.duration_s(),
+        "frames": demo.right.len(),
+        "instructions": demo.instructions,
+        "change_points": gt.map(|g| g.change_points_ns.len()),
+        "sections": gt.map(|g| g.sections.len()),
+    });
+    if o.json {
+        return print_json(&summary);
+    }
+    println!(
+        "{}: {} in {}, {:.1} s, {} frames per hand, {} change points; said: {}",
+        output.display(),
+        script.name,
+        scene.config.name,
+        demo.duration_s(),
+        demo.right.len(),
+        gt.map(|g| g.change_points_ns.len()).unwrap_or(0),
+        demo.instructions.join("; ")
+    );
+    Ok(0)
+}
+
+fn run_dataset(d: DatasetArgs) -> CliResult {
+    if d.n == 0 || d.n > 100_000 {
+        return Err(bad("--n must be between 1 and 100000"));
+    }
+    let scene = load_scene(&d.scene)?;
+    let threads = d
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        indicatif::ProgressBar::new(d.n as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let t = std::time::Instant::now();
+    let manifest = lfo::synth::dataset::generate_dataset(
+        &scene,
+        &d.scene,
+        d.n,
+        d.seed,
+        &d.output,
+        threads,
+        &|| bar.inc(1),
+    )
+    .map_err(|e| bad(format!("{}: {e}", d.output.display())))?;
+    bar.finish_and_clear();
+    let total: f64 = manifest.demos.iter().map(|e| e.duration_s).sum();
+    println!(
+        "{}: {} demonstrations ({:.0} s of demonstration) in {:.1} s on {threads} thread(s); manifest.json lists their variation",
+        d.output.display(),
+        manifest.demos.len(),
+        total,
+        t.elapsed().as_secs_f64()
+    );
+    Ok(0)
+}

@@ -1,0 +1,279 @@
+//! Datasets of synthetic demonstrations: varied tasks, layouts, speeds, noise, unintended
+//! actions and phrasings, with a manifest of every demonstration's variation parameters.
+
+use super::demonstrator::{generate, SynthError, SynthParams};
+use super::reaches::Noise;
+use super::script::{Action, Script};
+use crate::geom::Pose;
+use crate::scene::Scene;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Placements that differ from the scene file, by object name.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct Layout {
+    /// Object name to its placement in the world.
+    pub poses: BTreeMap<String, Pose>,
+}
+
+impl Layout {
+    /// Applies the placements to a loaded scene (an unknown object is an error).
+    pub fn apply(&self, scene: &mut Scene) -> Result<(), SynthError> {
+        for (name, pose) in &self.poses {
+            let Some(i) = scene.objects.iter().position(|o| &o.config.name == name) else {
+                return Err(SynthError::Scene(format!(
+                    "has no object '{name}' to place"
+                )));
+            };
+            scene.objects[i].config.pose = *pose;
+            if let Some(c) = scene.config.objects.iter_mut().find(|o| &o.name == name) {
+                c.pose = *pose;
+            }
+        }
+        Ok(())
+    }
+
+    /// The layout recorded in a demonstration's metadata, if any.
+    pub fn from_metadata(extra: &BTreeMap<String, String>) -> Option<Layout> {
+        serde_json::from_str(extra.get("layout")?).ok()
+    }
+}
+
+/// One demonstration of a dataset and how it was drawn.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ManifestEntry {
+    /// File name inside the dataset folder.
+    pub file: String,
+    /// Which task (a built-in script name).
+    pub task: String,
+    /// The actions, unintended ones included.
+    pub script: Script,
+    /// Demonstrator parameters (seed, speed, noise, overlap).
+    pub params: SynthParams,
+    /// Object placements.
+    pub layout: Layout,
+    /// The unintended actions inserted, in order.
+    pub unintended: Vec<String>,
+    /// What the demonstrator said.
+    pub instructions: Vec<String>,
+    /// Duration in seconds.
+    pub duration_s: f64,
+}
+
+/// The manifest of a dataset.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Manifest {
+    /// The scene the demonstrations were made in.
+    pub scene: PathBuf,
+    /// Dataset seed.
+    pub seed: u64,
+    /// The demonstrations.
+    pub demos: Vec<ManifestEntry>,
+}
+
+/// Draws the variation of demonstration `index` of a dataset with seed `seed`.
+pub fn draw(
+    scene: &Scene,
+    seed: u64,
+    index: usize,
+) -> Result<(Script, SynthParams, Layout, Vec<String>), SynthError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index as u64 + 1);
+    let task = match rng.random_range(0..10) {
+        0..=3 => "heat-cup",
+        4..=5 => "take-out",
+        6..=7 => "open-close",
+        _ => "move-cup",
+    };
+    let mut script = Script::builtin(task).expect("built-in");
+    // Layout: the microwave within reach, the cup on the table (inside the microwave for
+    // take-out).
+    let mut layout = Layout::default();
+    if let Some(mw) = scene.object("microwave") {
+        let p = mw.config.pose;
+        layout.poses.insert(
+            "microwave".into(),
+            Pose::new(
+                [
+                    p.position[0] + rng.random_range(-0.04..0.04),
+                    p.position[1] + rng.random_range(-0.05..0.05),
+                    p.position[2],
+                ],
+                [0.0, 0.0, p.rpy[2] + rng.random_range(-0.12..0.12)],
+            ),
+        );
+    }
+    if let Some(cup) = scene.object("cup") {
+        let p = cup.config.pose;
+        let yaw = p.rpy[2] + rng.random_range(-0.2..0.2);
+        let pos = if task == "take-out" {
+            // On the microwave floor, in the middle of the cavity.
+            let mw = layout.poses["microwave"];
+            let (s, c) = mw.rpy[2].sin_cos();
+            let local = [0.17, 0.0];
+            [
+                mw.position[0] + c * local[0] - s * local[1],
+                mw.position[1] + s * local[0] + c * local[1],
+                mw.position[2] + 0.02 + p.position[2],
+            ]
+        } else {
+            [
+                p.position[0] + rng.random_range(-0.05..0.05),
+                p.position[1] + rng.random_range(-0.06..0.04),
+                p.position[2],
+            ]
+        };
+        layout
+            .poses
+            .insert("cup".into(), Pose::new(pos, [0.0, 0.0, yaw]));
+    }
+    // Unintended actions: none to two, where a free hand can make them.
+    let count = match rng.random_range(0..10) {
+        0..=3 => 0,
+        4..=7 => 1,
+        _ => 2,
+    };
+    let mut unintended = Vec::new();
+    for _ in 0..count {
+        let holding_at = |actions: &[Action], k: usize| {
+            let mut held = false;
+            for a in &actions[..k] {
+                match a {
+                    Action::Pick { .. } => held = true,
+                    Action::Place { .. } => held = false,
+                    _ => {}
+                }
+            }
+            held
+        };
+        let k = rng.random_range(1..=script.actions.len());
+        let held = holding_at(&script.actions, k);
+        let action = match rng.random_range(0..3) {
+            0 => Action::Pause { seconds: None },
+            1 => Action::Drift,
+            _ if !held => Action::Touch {
+                surface: "table_top".into(),
+            },
+            _ => Action::Pause { seconds: None },
+        };
+        unintended.push(action.label());
+        script.actions.insert(k, action);
+    }
+    let params = SynthParams {
+        seed: rng.random(),
+        rate_hz: 30.0,
+        noise: Noise {
+            position_sigma_m: rng.random_range(0.003..0.007),
+            ..Noise::default()
+        },
+        speed: rng.random_range(0.8..1.25),
+        overlap: rng.random_range(0.1..0.35),
+    };
+    Ok((script, params, layout, unintended))
+}
+
+/// Generates demonstration `index` of a dataset: its manifest entry and the demonstration.
+pub fn generate_one(
+    scene: &Scene,
+    seed: u64,
+    index: usize,
+) -> Result<(ManifestEntry, crate::demo::Demonstration), SynthError> {
+    let (script, params, layout, unintended) = draw(scene, seed, index)?;
+    let mut placed = scene.clone();
+    layout.apply(&mut placed)?;
+    let mut demo = generate(&placed, &script, &params)?;
+    demo.metadata.extra.insert(
+        "layout".into(),
+        serde_json::to_string(&layout).expect("plain data"),
+    );
+    let entry = ManifestEntry {
+        file: format!("demo-{index:04}.mcap"),
+        task: script.name.clone(),
+        instructions: demo.instructions.clone(),
+        duration_s: demo.duration_s(),
+        script,
+        params,
+        layout,
+        unintended,
+    };
+    Ok((entry, demo))
+}
+
+/// Errors writing a dataset.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// A demonstration could not be generated.
+    #[error("demonstration {index}: {source}")]
+    Synth {
+        /// Its index.
+        index: usize,
+        /// Why.
+        source: SynthError,
+    },
+    /// A file could not be written.
+    #[error(transparent)]
+    Write(#[from] crate::demo::DemoError),
+    /// The manifest could not be written.
+    #[error(transparent)]
+    Manifest(#[from] crate::io::WriteError),
+}
+
+/// Generates `n` demonstrations into `dir` on `threads` threads, then writes `manifest.json`.
+/// `progress` is called once per finished demonstration.
+pub fn generate_dataset(
+    scene: &Scene,
+    scene_path: &Path,
+    n: usize,
+    seed: u64,
+    dir: &Path,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Manifest, DatasetError> {
+    std::fs::create_dir_all(dir).map_err(|source| crate::demo::DemoError::Io {
+        path: dir.to_owned(),
+        source,
+    })?;
+    let threads = threads.clamp(1, 64);
+    let results: Vec<Result<ManifestEntry, DatasetError>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|w| {
+                s.spawn(move || {
+                    let mut out = Vec::new();
+                    for index in (w..n).step_by(threads) {
+                        let r = generate_one(scene, seed, index)
+                            .map_err(|source| DatasetError::Synth { index, source })
+                            .and_then(|(entry, demo)| {
+                                crate::demo::mcap::write(
+                                    &demo,
+                                    &dir.join(&entry.file),
+                                    &Default::default(),
+                                )?;
+                                Ok(entry)
+                            });
+                        progress();
+                        out.push((index, r));
+                    }
+                    out
+                })
+            })
+            .collect();
+        let mut all: Vec<(usize, Result<ManifestEntry, DatasetError>)> = handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a dataset worker panicked"))
+            .collect();
+        all.sort_by_key(|(i, _)| *i);
+        all.into_iter().map(|(_, r)| r).collect()
+    });
+    let demos = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let manifest = Manifest {
+        scene: scene_path.to_owned(),
+        seed,
+        demos,
+    };
+    let text = serde_json::to_vec_pretty(&manifest).expect("plain data");
+    crate::io::write_bytes_atomic(&dir.join("manifest.json"), &text)?;
+    Ok(manifest)
+}

@@ -1,0 +1,1000 @@
+//! The synthetic demonstrator: what body tracking would record of a person carrying out a
+//! script of actions in a scene, with exact ground truth.
+//!
+//! The right hand does the task; the left hand rests with a slight sway. Movements follow what
+//! is known of human reaching: point-to-point minimum-jerk reaches (Flash and Hogan 1985) with
+//! bell-shaped speed profiles, durations from the distance and a peak speed drawn in the human
+//! range (reaches of 0.4-1.5 s, peak hand speed 0.3-1.5 m/s), via points in front of the handle
+//! and the cavity, consecutive reaches overlapping so the speed does not always fall to zero,
+//! dwell at each grasp and release, and an arc about the real hinge while the door turns.
+//! Grasped objects move with the hand; the door turns with it.
+//!
+//! Ground truth is exact: contact events between the hand, the objects and the surfaces, the
+//! change points (each instant an object starts or stops moving with the hand, and each
+//! contact transition), one captioned section per action ("nothing" for unintended ones), the
+//! door's open/closed transitions, and the object and door poses at every frame. Positions are
+//! written in the frame of the scene's camera, as a body tracker reports them; the
+//! camera-to-world transform and the true hinge are in the metadata.
+
+use super::reaches::{min_jerk, sample_path, Noise};
+use super::script::{Action, Script};
+use crate::demo::{
+    s_to_ns, ArticulationEvent, ContactChange, ContactEvent, Demonstration, GroundTruth, Metadata,
+    ObjectTrack, PoseSample, Reference, Section, TimeNs,
+};
+use crate::geom::Iso3;
+use crate::scene::Scene;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier3d::glamx::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Name of the demonstrator's right hand in contact events.
+pub const HAND: &str = "hand_right";
+
+/// Parameters of one synthetic demonstration.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(default)]
+pub struct SynthParams {
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// Tracking rate in Hz.
+    pub rate_hz: f64,
+    /// Tracker noise.
+    pub noise: Noise,
+    /// Multiplies the drawn peak speeds (1 = ordinary pace).
+    pub speed: f64,
+    /// Fraction of a reach during which the next reach already starts (0 = full stops).
+    pub overlap: f64,
+}
+
+impl Default for SynthParams {
+    fn default() -> Self {
+        SynthParams {
+            seed: 0,
+            rate_hz: 30.0,
+            noise: Noise::default(),
+            speed: 1.0,
+            overlap: 0.25,
+        }
+    }
+}
+
+/// A script that cannot be carried out in the scene, naming the step.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SynthError {
+    /// A step is impossible.
+    #[error("step {step} ({label}): {problem}")]
+    Step {
+        /// 1-based step number.
+        step: usize,
+        /// The step, in words.
+        label: String,
+        /// Why it cannot be done.
+        problem: String,
+    },
+    /// The scene lacks something the demonstrator needs.
+    #[error("the scene {0}")]
+    Scene(String),
+    /// A parameter is out of range.
+    #[error("invalid parameter: {0}")]
+    Parameter(String),
+}
+
+/// A piece of the right hand's motion.
+#[derive(Clone, Copy, Debug)]
+enum Prim {
+    /// A minimum-jerk displacement.
+    Linear { t0: f64, dur: f64, delta: DVec3 },
+    /// A minimum-jerk turn about an axis, starting from `from`.
+    Arc {
+        t0: f64,
+        dur: f64,
+        center: DVec3,
+        axis: DVec3,
+        angle: f64,
+        from: DVec3,
+    },
+}
+
+/// The right hand's path as a sum of primitives.
+#[derive(Clone, Debug)]
+struct Path {
+    start: DVec3,
+    prims: Vec<Prim>,
+}
+
+impl Path {
+    fn at(&self, t: f64) -> DVec3 {
+        let mut p = self.start;
+        for prim in &self.prims {
+            match *prim {
+                Prim::Linear { t0, dur, delta } => {
+                    if t > t0 {
+                        let k = min_jerk([0.0; 3], [1.0, 0.0, 0.0], (t - t0) / dur)[0];
+                        p += delta * k;
+                    }
+                }
+                Prim::Arc {
+                    t0,
+                    dur,
+                    center,
+                    axis,
+                    angle,
+                    from,
+                } => {
+                    if t > t0 {
+                        let k = min_jerk([0.0; 3], [1.0, 0.0, 0.0], (t - t0) / dur)[0];
+                        let r = DQuat::from_axis_angle(axis, angle * k);
+                        p += center + r * (from - center) - from;
+                    }
+                }
+            }
+        }
+        p
+    }
+}
+
+/// Where an object is: resting on a surface or held by the hand.
+#[derive(Clone, Debug)]
+struct ObjectState {
+    position: DVec3,
+    orientation: DQuat,
+    /// Surface entity it rests on, when resting.
+    on: Option<String>,
+    held: bool,
+    /// Half height of the object (centre above its bottom).
+    half_height: f64,
+}
+
+/// Motion intervals of an object: while `[t0, t1]`, it keeps `offset` from the hand.
+#[derive(Clone, Copy, Debug)]
+struct Carry {
+    t0: f64,
+    t1: f64,
+    offset: DVec3,
+}
+
+/// Turns of an articulation: angle goes from `a0` to `a1` over `[t0, t1]` (minimum jerk).
+#[derive(Clone, Copy, Debug)]
+struct Turn {
+    t0: f64,
+    t1: f64,
+    a0: f64,
+    a1: f64,
+}
+
+struct Builder<'a> {
+    scene: &'a Scene,
+    rng: ChaCha8Rng,
+    params: &'a SynthParams,
+    path: Path,
+    /// End time and end position of the motion so far.
+    t: f64,
+    pos: DVec3,
+    /// Whether the next reach may start before the last one ends.
+    can_overlap: bool,
+    last_dur: f64,
+    events: Vec<ContactEvent>,
+    change_points: Vec<f64>,
+    objects: BTreeMap<String, ObjectState>,
+    carries: BTreeMap<String, Vec<Carry>>,
+    door_angle: BTreeMap<String, f64>,
+    turns: BTreeMap<String, Vec<Turn>>,
+}
+
+fn v(a: [f64; 3]) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+impl<'a> Builder<'a> {
+    /// Reaches to `target` with a minimum-jerk movement at a drawn human peak speed.
+    fn reach(&mut self, target: DVec3, slow: bool) {
+        let d = (target - self.pos).length();
+        let peak = if slow {
+            self.rng.random_range(0.12..0.2)
+        } else {
+            self.rng.random_range(0.55..1.1) * self.params.speed
+        };
+        let dur = if slow {
+            (1.875 * d / peak).clamp(0.8, 2.5)
+        } else {
+            (1.875 * d / peak).clamp(0.4, 1.5)
+        };
+        let t0 = if self.can_overlap {
+            self.t - self.params.overlap * self.last_dur
+        } else {
+            self.t
+        };
+        self.path.prims.push(Prim::Linear {
+            t0,
+            dur,
+            delta: target - self.pos,
+        });
+        self.t = self.t.max(t0 + dur);
+        self.pos = target;
+        self.last_dur = dur;
+        self.can_overlap = true;
+    }
+
+    fn dwell(&mut self, lo: f64, hi: f64) {
+        self.t += self.rng.random_range(lo..hi);
+        self.can_overlap = false;
+    }
+
+    fn event(&mut self, change: ContactChange, a: &str, b: &str) {
+        self.events.push(ContactEvent {
+            t_ns: s_to_ns(self.t),
+            change,
+            a: a.to_owned(),
+            b: b.to_owned(),
+        });
+        self.change_points.push(self.t);
+        self.can_overlap = false;
+    }
+
+    fn arc(&mut self, center: DVec3, axis: DVec3, angle: f64) {
+        let dur = self.rng.random_range(1.0..1.5) * (angle.abs() / 1.5).clamp(0.6, 1.2)
+            / self.params.speed.max(0.3);
+        let from = self.pos;
+        self.path.prims.push(Prim::Arc {
+            t0: self.t,
+            dur,
+            center,
+            axis,
+            angle,
+            from,
+        });
+        self.t += dur;
+        self.pos = center + DQuat::from_axis_angle(axis, angle) * (from - center);
+        self.can_overlap = false;
+    }
+}
+
+/// The top of a surface: its centre point and height in the world, and its half extents.
+fn surface_top(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
+    let s = scene.surface(name)?;
+    let o = scene.object(&s.object)?;
+    let base = o.config.pose.to_dpose();
+    match (&s.collision, &o.model, o.config.box_size) {
+        (None, None, Some(b)) => {
+            let top = base * DVec3::new(0.0, 0.0, b[2] / 2.0);
+            Some((top, [b[0] / 2.0, b[1] / 2.0]))
+        }
+        (Some(c), Some(m), _) => {
+            for (li, shapes) in m.shapes.iter().enumerate() {
+                for sh in shapes {
+                    if &sh.name == c {
+                        let link = &m.robot.links[li].name;
+                        let pose = base * m.link_pose_at_zero(link)? * sh.local;
+                        let aabb = sh.shape.compute_aabb(&crate::geom::to_f32(&pose));
+                        let (lo, hi) = (aabb.mins, aabb.maxs);
+                        let centre = DVec3::new(
+                            (lo.x + hi.x) as f64 / 2.0,
+                            (lo.y + hi.y) as f64 / 2.0,
+                            hi.z as f64,
+                        );
+                        return Some((
+                            centre,
+                            [(hi.x - lo.x) as f64 / 2.0, (hi.y - lo.y) as f64 / 2.0],
+                        ));
+                    }
+                }
+            }
+            None
+        }
+        _ => None,
+    }
+}
+
+/// The entity a surface stands for in contact states (its collision name, or its object).
+pub fn surface_entity(scene: &Scene, surface: &str) -> Option<String> {
+    let s = scene.surface(surface)?;
+    Some(s.collision.clone().unwrap_or_else(|| s.object.clone()))
+}
+
+/// Half height of a free primitive object (cylinder, box, sphere).
+fn half_height(scene: &Scene, object: &str) -> Option<f64> {
+    let c = &scene.object(object)?.config;
+    c.cylinder
+        .map(|c| c.height / 2.0)
+        .or(c.box_size.map(|b| b[2] / 2.0))
+        .or(c.sphere)
+}
+
+/// Captions of each kind of action, as a describer would say them (third person).
+fn caption(action: &Action, scene: &Scene) -> String {
+    let thing = |o: &str| o.replace('_', " ");
+    match action {
+        Action::Open { articulation, .. } => {
+            let owner = scene
+                .articulation(articulation)
+                .map(|a| a.object.clone())
+                .unwrap_or_default();
+            format!("open the {} {}", thing(&owner), thing(articulation))
+        }
+        Action::Close { articulation } => {
+            let owner = scene
+                .articulation(articulation)
+                .map(|a| a.object.clone())
+                .unwrap_or_default();
+            format!("close the {} {}", thing(&owner), thing(articulation))
+        }
+        Action::Pick { object } => format!("take the {} from the table", thing(object)),
+        Action::Place {
+            object, surface, ..
+        } => {
+            if surface.contains("microwave") {
+                format!("put the {} in the microwave", thing(object))
+            } else {
+                format!("put the {} on the table", thing(object))
+            }
+        }
+        _ => crate::demo::NOTHING.to_owned(),
+    }
+}
+
+/// Ways a person says each kind of instruction.
+fn paraphrases(action: &Action) -> Vec<String> {
+    let list: &[&str] = match action {
+        Action::Open { .. } => &[
+            "open the microwave",
+            "open the door of the microwave",
+            "open the microwave door",
+            "pull the microwave door open",
+        ],
+        Action::Close { .. } => &[
+            "close the microwave",
+            "close the door of the microwave",
+            "shut the microwave door",
+            "close the microwave door",
+        ],
+        Action::Pick { .. } => &[
+            "take the cup",
+            "pick up the cup",
+            "grab the cup from the table",
+            "take the cup from the table",
+        ],
+        Action::Place { surface, .. } if surface.contains("microwave") => &[
+            "put the cup inside",
+            "put the cup in the microwave",
+            "place the cup inside the microwave",
+            "put it into the microwave",
+        ],
+        Action::Place { .. } => &[
+            "put the cup on the table",
+            "place the cup on the table",
+            "set the cup down on the table",
+            "put it down on the table",
+        ],
+        _ => &[],
+    };
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+/// Generates a demonstration of `script` in `scene`.
+pub fn generate(
+    scene: &Scene,
+    script: &Script,
+    params: &SynthParams,
+) -> Result<Demonstration, SynthError> {
+    if !(params.rate_hz.is_finite() && params.rate_hz >= 5.0 && params.rate_hz <= 1000.0) {
+        return Err(SynthError::Parameter(format!(
+            "rate must be between 5 and 1000 Hz (got {})",
+            params.rate_hz
+        )));
+    }
+    if !(params.speed.is_finite() && params.speed > 0.2 && params.speed < 3.0) {
+        return Err(SynthError::Parameter(format!(
+            "speed factor must be between 0.2 and 3 (got {})",
+            params.speed
+        )));
+    }
+    if !(0.0..=0.5).contains(&params.overlap) {
+        return Err(SynthError::Parameter(format!(
+            "overlap must be between 0 and 0.5 (got {})",
+            params.overlap
+        )));
+    }
+    let camera = scene.camera.as_ref().ok_or_else(|| {
+        SynthError::Scene("has no [camera] to track the demonstrator with".into())
+    })?;
+    let rest = DVec3::new(0.05, -0.22, 0.12);
+    let mut b = Builder {
+        scene,
+        rng: ChaCha8Rng::seed_from_u64(params.seed),
+        params,
+        path: Path {
+            start: rest,
+            prims: Vec::new(),
+        },
+        t: 0.0,
+        pos: rest,
+        can_overlap: false,
+        last_dur: 0.0,
+        events: Vec::new(),
+        change_points: Vec::new(),
+        objects: BTreeMap::new(),
+        carries: BTreeMap::new(),
+        door_angle: BTreeMap::new(),
+        turns: BTreeMap::new(),
+    };
+    // Free objects and the surfaces they rest on.
+    for o in &scene.objects {
+        if o.config.fixed || o.model.is_some() {
+            continue;
+        }
+        let pose = o.config.pose.to_dpose();
+        let hh = half_height(scene, &o.config.name).unwrap_or(0.0);
+        let bottom = pose.translation - DVec3::new(0.0, 0.0, hh);
+        let on = scene.config.surfaces.iter().find_map(|s| {
+            let (top, half) = surface_top(scene, &s.name)?;
+            let inside = (bottom.x - top.x).abs() <= half[0] + 1e-6
+                && (bottom.y - top.y).abs() <= half[1] + 1e-6
+                && (bottom.z - top.z).abs() < 0.01;
+            inside.then(|| surface_entity(scene, &s.name)).flatten()
+        });
+        if let Some(s) = &on {
+            b.events.push(ContactEvent {
+                t_ns: 0,
+                change: ContactChange::Begin,
+                a: o.config.name.clone(),
+                b: s.clone(),
+            });
+        }
+        b.objects.insert(
+            o.config.name.clone(),
+            ObjectState {
+                position: pose.translation,
+                orientation: pose.rotation,
+                on,
+                held: false,
+                half_height: hh,
+            },
+        );
+    }
+    for a in &scene.config.articulations {
+        b.door_angle.insert(a.name.clone(), 0.0);
+    }
+    b.dwell(0.4, 0.8);
+
+    let mut sections = Vec::new();
+    let mut instructions = Vec::new();
+    let mut section_start = 0.0;
+    for (i, action) in script.actions.iter().enumerate() {
+        let fail = |problem: String| SynthError::Step {
+            step: i + 1,
+            label: action.label(),
+            problem,
+        };
+        match action {
+            Action::Open {
+                articulation,
+                angle_deg,
+            } => {
+                let angle = match angle_deg {
+                    Some(a) => a.to_radians(),
+                    None => b.rng.random_range(75.0f64..100.0).to_radians(),
+                };
+                turn(&mut b, articulation, Some(angle), &fail)?;
+            }
+            Action::Close { articulation } => turn(&mut b, articulation, None, &fail)?,
+            Action::Pick { object } => pick(&mut b, object, &fail)?,
+            Action::Place {
+                object,
+                surface,
+                at,
+            } => place(&mut b, object, surface, *at, &fail)?,
+            Action::Pause { seconds } => {
+                let d = seconds.unwrap_or_else(|| b.rng.random_range(0.8..2.0));
+                if !(d.is_finite() && d > 0.0 && d < 60.0) {
+                    return Err(fail(format!("pause of {d} s is out of range (0-60 s)")));
+                }
+                // A slight sway while thinking.
+                let sway = DVec3::new(
+                    b.rng.random_range(-0.015..0.015),
+                    b.rng.random_range(-0.015..0.015),
+                    b.rng.random_range(-0.01..0.01),
+                );
+                b.can_overlap = false;
+                let here = b.pos;
+                let t0 = b.t;
+                b.path.prims.push(Prim::Linear {
+                    t0,
+                    dur: d / 2.0,
+                    delta: sway,
+                });
+                b.path.prims.push(Prim::Linear {
+                    t0: t0 + d / 2.0,
+                    dur: d / 2.0,
+                    delta: -sway,
+                });
+                b.t = t0 + d;
+                b.pos = here;
+            }
+            Action::Drift => {
+                let ang: f64 = b.rng.random_range(0.0..std::f64::consts::TAU);
+                let len = b.rng.random_range(0.08..0.15);
+                let here = b.pos;
+                let away = here + DVec3::new(ang.cos() * len, ang.sin() * len, 0.03);
+                b.can_overlap = false;
+                b.reach(away, true);
+                b.reach(here, true);
+            }
+            Action::Touch { surface } => {
+                let entity = surface_entity(scene, surface)
+                    .ok_or_else(|| fail(format!("the scene has no surface '{surface}'")))?;
+                let (top, half) = surface_top(scene, surface).unwrap();
+                let spot = top
+                    + DVec3::new(
+                        b.rng.random_range(-0.5..0.5) * half[0],
+                        -half[1] * b.rng.random_range(0.3..0.7),
+                        0.02,
+                    );
+                let here = b.pos;
+                b.reach(spot + DVec3::new(0.0, 0.0, 0.08), false);
+                b.reach(spot, false);
+                b.event(ContactChange::Begin, HAND, &entity);
+                b.dwell(0.2, 0.5);
+                b.event(ContactChange::End, HAND, &entity);
+                b.reach(spot + DVec3::new(0.0, 0.0, 0.08), false);
+                b.reach(here, false);
+            }
+        }
+        let instruction = if action.is_unintended() {
+            None
+        } else {
+            let p = paraphrases(action);
+            instructions.push(p[b.rng.random_range(0..p.len())].clone());
+            Some(instructions.len() - 1)
+        };
+        // The section ends where the action's last contact change (or its motion) does.
+        let end = if action.is_unintended() {
+            b.t
+        } else {
+            b.change_points.last().copied().unwrap_or(b.t)
+        };
+        sections.push(Section {
+            start_ns: s_to_ns(section_start),
+            end_ns: s_to_ns(end),
+            caption: caption(action, scene),
+            instruction,
+        });
+        section_start = end;
+    }
+    // Back to rest.
+    b.reach(rest, false);
+    b.dwell(0.4, 0.8);
+    let duration = b.t;
+    if let Some(last) = sections.last_mut() {
+        last.end_ns = s_to_ns(duration);
+    }
+
+    // Sampling, in the camera frame.
+    let to_cam = camera.camera_to_world.inverse();
+    let path = b.path.clone();
+    let right_world = move |t: f64| path.at(t);
+    let right_cam = |t: f64| (to_cam * right_world(t)).to_array();
+    let mut noise_rng = ChaCha8Rng::seed_from_u64(params.seed ^ 0x5eed_7a4c);
+    let right = sample_path(
+        &right_cam,
+        duration,
+        params.rate_hz,
+        &params.noise,
+        &mut noise_rng,
+    );
+    let left_rest = DVec3::new(0.05, 0.22, 0.1);
+    let (fa, fb) = (
+        noise_rng.random_range(0.15..0.35),
+        noise_rng.random_range(0.4..0.7),
+    );
+    let (pa, pb) = (
+        noise_rng.random_range(0.0..6.3),
+        noise_rng.random_range(0.0..6.3),
+    );
+    let left_cam = |t: f64| {
+        let sway = DVec3::new(
+            0.006 * (std::f64::consts::TAU * fa * t + pa).sin(),
+            0.004 * (std::f64::consts::TAU * fb * t + pb).sin(),
+            0.003 * (std::f64::consts::TAU * fa * t + pb).cos(),
+        );
+        (to_cam * (left_rest + sway)).to_array()
+    };
+    let left = sample_path(
+        &left_cam,
+        duration,
+        params.rate_hz,
+        &params.noise,
+        &mut noise_rng,
+    );
+
+    // Object and door poses at every frame (noise-free), in the camera frame.
+    let n = (duration * params.rate_hz).floor() as usize + 1;
+    let times: Vec<f64> = (0..n).map(|i| i as f64 / params.rate_hz).collect();
+    let mut objects = Vec::new();
+    for (name, start) in initial_objects(scene) {
+        let carries = b.carries.get(&name).cloned().unwrap_or_default();
+        let poses = times
+            .iter()
+            .map(|&t| {
+                let p = object_position(&b.path, start, &carries, t);
+                let pw = Iso3::from_parts(p, scene.object_pose(&name).unwrap().rotation);
+                let pc = to_cam * pw;
+                PoseSample {
+                    t_ns: s_to_ns(t),
+                    position: pc.translation.to_array(),
+                    orientation: pc.rotation.to_array(),
+                }
+            })
+            .collect();
+        objects.push(ObjectTrack { name, poses });
+    }
+    let mut articulation_events = Vec::new();
+    let mut extra = BTreeMap::new();
+    for a in &scene.config.articulations {
+        let Some(axis) = scene.articulation_axis(&a.name) else {
+            continue;
+        };
+        let (hp, ha) = (v(axis.point), v(axis.axis));
+        let link = scene.object(&a.object).and_then(|o| {
+            let m = o.model.as_ref()?;
+            let ji = m.joint_index(&a.joint)?;
+            Some(m.robot.joints[ji].child.link.clone())
+        });
+        let door0 = link
+            .as_deref()
+            .and_then(|l| scene.link_pose(&a.object, Some(l)))
+            .unwrap_or(Iso3::IDENTITY);
+        let turns = b.turns.get(&a.name).cloned().unwrap_or_default();
+        let mut state = "closed";
+        let poses = times
+            .iter()
+            .map(|&t| {
+                let ang = angle_at(&turns, t);
+                let r = DQuat::from_axis_angle(ha, ang);
+                let pose = Iso3::from_parts(hp + r * (door0.translation - hp), r * door0.rotation);
+                let deg = ang.to_degrees();
+                let now = if deg >= a.open_min_deg {
+                    "open"
+                } else if deg <= a.closed_max_deg {
+                    "closed"
+                } else {
+                    state
+                };
+                if now != state {
+                    articulation_events.push(ArticulationEvent {
+                        t_ns: s_to_ns(t),
+                        name: a.name.clone(),
+                        state: now.to_owned(),
+                    });
+                    state = now;
+                }
+                let pc = to_cam * pose;
+                PoseSample {
+                    t_ns: s_to_ns(t),
+                    position: pc.translation.to_array(),
+                    orientation: pc.rotation.to_array(),
+                }
+            })
+            .collect();
+        objects.push(ObjectTrack {
+            name: a.name.clone(),
+            poses,
+        });
+        extra.insert(
+            format!("hinge.{}", a.name),
+            serde_json::json!({"point_world": axis.point, "axis_world": axis.axis, "prismatic": axis.prismatic}).to_string(),
+        );
+    }
+    let cw = &camera.camera_to_world;
+    extra.insert(
+        "camera_to_world".into(),
+        serde_json::json!({"position": cw.translation.to_array(), "orientation_xyzw": cw.rotation.to_array()}).to_string(),
+    );
+    extra.insert("scene".into(), scene.config.name.clone());
+    extra.insert("script".into(), script.name.clone());
+    extra.insert("seed".into(), params.seed.to_string());
+    extra.insert(
+        "params".into(),
+        serde_json::to_string(params).expect("plain data"),
+    );
+    let mut change_points: Vec<TimeNs> = b.change_points.iter().map(|&t| s_to_ns(t)).collect();
+    change_points.sort_unstable();
+    change_points.dedup();
+    let mut events = b.events;
+    events.sort_by_key(|e| e.t_ns);
+    Ok(Demonstration {
+        metadata: Metadata {
+            source: format!(
+                "lfo synthetic demonstrator ({} in {}, seed {})",
+                script.name, scene.config.name, params.seed
+            ),
+            frame_rate_hz: params.rate_hz,
+            reference: Reference::Camera,
+            frame_id: "camera".into(),
+            extra,
+        },
+        left,
+        right,
+        instructions,
+        ground_truth: Some(GroundTruth {
+            change_points_ns: change_points,
+            sections,
+            contact_events: events,
+            articulation_events,
+        }),
+        objects,
+        frames: Vec::new(),
+    })
+}
+
+fn initial_objects(scene: &Scene) -> Vec<(String, DVec3)> {
+    scene
+        .objects
+        .iter()
+        .filter(|o| !o.config.fixed && o.model.is_none())
+        .map(|o| (o.config.name.clone(), o.config.pose.to_dpose().translation))
+        .collect()
+}
+
+fn object_position(path: &Path, start: DVec3, carries: &[Carry], t: f64) -> DVec3 {
+    let mut p = start;
+    for c in carries {
+        if t >= c.t0 {
+            p = path.at(t.min(c.t1)) + c.offset;
+        }
+    }
+    p
+}
+
+fn angle_at(turns: &[Turn], t: f64) -> f64 {
+    let mut a = 0.0;
+    for tr in turns {
+        if t >= tr.t0 {
+            let s = ((t - tr.t0) / (tr.t1 - tr.t0)).clamp(0.0, 1.0);
+            a = tr.a0 + (tr.a1 - tr.a0) * min_jerk([0.0; 3], [1.0, 0.0, 0.0], s)[0];
+        }
+    }
+    a
+}
+
+/// The hand's centre when holding a grasp: 4 cm behind the grasp point along the approach.
+const PALM_OFFSET: f64 = 0.04;
+/// Length of the final approach from a pre-grasp point (m).
+const APPROACH: f64 = 0.12;
+
+/// Opens (`Some(angle)`) or closes (`None`) an articulation through its handle grasp.
+fn turn(
+    b: &mut Builder,
+    name: &str,
+    open_to: Option<f64>,
+    fail: &dyn Fn(String) -> SynthError,
+) -> Result<(), SynthError> {
+    let scene = b.scene;
+    let art = scene
+        .articulation(name)
+        .ok_or_else(|| fail(format!("the scene has no articulation '{name}'")))?;
+    let axis = scene
+        .articulation_axis(name)
+        .ok_or_else(|| fail(format!("articulation '{name}' has no joint axis")))?;
+    if axis.prismatic {
+        return Err(fail(format!(
+            "articulation '{name}' slides; the demonstrator turns hinged doors only"
+        )));
+    }
+    if b.objects.values().any(|o| o.held) {
+        return Err(fail("the hand is holding an object".into()));
+    }
+    let grasp = scene
+        .config
+        .grasps
+        .iter()
+        .find(|g| g.object == art.object && g.link.is_some())
+        .ok_or_else(|| fail(format!("no grasp on a link of '{}' (a handle)", art.object)))?;
+    let link_pose = scene
+        .link_pose(&art.object, grasp.link.as_deref())
+        .ok_or_else(|| fail("the handle's link is not in the object's model".into()))?;
+    let current = b.door_angle[name];
+    let target = match open_to {
+        Some(a) => {
+            if current.to_degrees() >= art.open_min_deg {
+                return Err(fail(format!("the {name} is already open")));
+            }
+            a
+        }
+        None => {
+            if current.to_degrees() <= art.closed_max_deg {
+                return Err(fail(format!("the {name} is already closed")));
+            }
+            0.0
+        }
+    };
+    let (hp, ha) = (v(axis.point), v(axis.axis).normalize());
+    let r = DQuat::from_axis_angle(ha, current);
+    let grasp_point = hp + r * (link_pose * v(grasp.point) - hp);
+    let approach = r * (link_pose.rotation * v(grasp.approach).normalize());
+    let palm = grasp_point - approach * PALM_OFFSET;
+    b.reach(palm - approach * APPROACH, false);
+    b.reach(palm, false);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::Begin, HAND, &grasp.name);
+    let t0 = b.t;
+    b.arc(hp, ha, target - current);
+    b.turns.entry(name.to_owned()).or_default().push(Turn {
+        t0,
+        t1: b.t,
+        a0: current,
+        a1: target,
+    });
+    b.change_points.push(b.t);
+    b.door_angle.insert(name.to_owned(), target);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::End, HAND, &grasp.name);
+    let out = DQuat::from_axis_angle(ha, target) * approach;
+    let here = b.pos;
+    b.reach(here - out * APPROACH, false);
+    Ok(())
+}
+
+/// Whether an articulation whose object contains `surface` is closed (blocking it).
+fn blocked_by_closed_door(b: &Builder, surface_object: &str) -> Option<String> {
+    b.scene
+        .config
+        .articulations
+        .iter()
+        .find(|a| a.object == surface_object && b.door_angle[&a.name].to_degrees() < a.open_min_deg)
+        .map(|a| a.name.clone())
+}
+
+fn pick(
+    b: &mut Builder,
+    object: &str,
+    fail: &dyn Fn(String) -> SynthError,
+) -> Result<(), SynthError> {
+    let scene = b.scene;
+    let state = b
+        .objects
+        .get(object)
+        .cloned()
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
+    if state.held {
+        return Err(fail(format!("the {object} is already held")));
+    }
+    if b.objects.values().any(|o| o.held) {
+        return Err(fail("the hand is already holding an object".into()));
+    }
+    let grasp = scene
+        .config
+        .grasps
+        .iter()
+        .find(|g| g.object == object)
+        .ok_or_else(|| fail(format!("the scene has no grasp for '{object}'")))?;
+    if let Some(on) = &state.on {
+        if let Some(owner) = scene
+            .config
+            .surfaces
+            .iter()
+            .find(|s| s.collision.as_deref() == Some(on.as_str()))
+            .map(|s| s.object.clone())
+        {
+            if let Some(door) = blocked_by_closed_door(b, &owner) {
+                return Err(fail(format!(
+                    "the {object} is inside the {owner} and the {door} is closed"
+                )));
+            }
+        }
+    }
+    let pose = Iso3::from_parts(state.position, state.orientation);
+    let approach = pose.rotation * v(grasp.approach).normalize();
+    let palm = pose * v(grasp.point) - approach * PALM_OFFSET;
+    b.reach(
+        palm - approach * APPROACH + DVec3::new(0.0, 0.0, 0.04),
+        false,
+    );
+    b.reach(palm, false);
+    b.dwell(0.15, 0.3);
+    b.event(ContactChange::Begin, HAND, object);
+    // The object starts moving with the hand: it leaves its surface.
+    let offset = state.position - b.pos;
+    let lift_start = b.t;
+    if let Some(on) = &state.on {
+        b.event(ContactChange::End, object, on);
+    }
+    let up = b.pos + DVec3::new(0.0, 0.0, b.rng.random_range(0.08..0.12));
+    b.reach(up, false);
+    b.carries.entry(object.to_owned()).or_default().push(Carry {
+        t0: lift_start,
+        t1: f64::INFINITY,
+        offset,
+    });
+    let s = b.objects.get_mut(object).unwrap();
+    s.held = true;
+    s.on = None;
+    Ok(())
+}
+
+fn place(
+    b: &mut Builder,
+    object: &str,
+    surface: &str,
+    at: Option<[f64; 2]>,
+    fail: &dyn Fn(String) -> SynthError,
+) -> Result<(), SynthError> {
+    let scene = b.scene;
+    let state = b
+        .objects
+        .get(object)
+        .cloned()
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
+    if !state.held {
+        return Err(fail(format!("the {object} is not held")));
+    }
+    let entity = surface_entity(scene, surface)
+        .ok_or_else(|| fail(format!("the scene has no surface '{surface}'")))?;
+    let (top, half) = surface_top(scene, surface)
+        .ok_or_else(|| fail(format!("the top of surface '{surface}' cannot be found")))?;
+    let owner = scene.surface(surface).map(|s| s.object.clone()).unwrap();
+    if let Some(door) = blocked_by_closed_door(b, &owner) {
+        return Err(fail(format!(
+            "the {door} of the {owner} is closed, so nothing can be put on the {surface}"
+        )));
+    }
+    let carry = *b.carries[object].last().unwrap();
+    let inside = scene
+        .surface(surface)
+        .and_then(|s| s.collision.as_ref())
+        .is_some();
+    let spot = match at {
+        Some(xy) => top + DVec3::new(xy[0], xy[1], 0.0),
+        None if inside => {
+            top + DVec3::new(
+                b.rng.random_range(-0.02..0.02),
+                b.rng.random_range(-0.03..0.03),
+                0.0,
+            )
+        }
+        None => {
+            // A free spot on the table near the object's start.
+            let start = scene.object_pose(object).unwrap().translation;
+            let ang: f64 = b.rng.random_range(0.0..std::f64::consts::TAU);
+            let d = b.rng.random_range(0.12..0.2);
+            let p = DVec3::new(start.x + d * ang.cos(), start.y + d * ang.sin(), top.z);
+            DVec3::new(
+                p.x.clamp(top.x - half[0] + 0.08, top.x + half[0] - 0.08),
+                p.y.clamp(top.y - half[1] + 0.08, top.y + half[1] - 0.08),
+                top.z,
+            )
+        }
+    };
+    if (spot.x - top.x).abs() > half[0] || (spot.y - top.y).abs() > half[1] {
+        return Err(fail(format!("the spot {at:?} is off the {surface}")));
+    }
+    let centre = spot + DVec3::new(0.0, 0.0, state.half_height);
+    let palm = centre - carry.offset;
+    let lift = DVec3::new(0.0, 0.0, 0.04);
+    if inside {
+        // In front of the opening at the height of the cavity, then in.
+        let front = DVec3::new(top.x - half[0] - 0.12, centre.y, centre.z) - carry.offset + lift;
+        b.reach(front, false);
+    }
+    b.reach(palm + lift, false);
+    b.reach(palm, false);
+    // Down on the surface: the object stops moving.
+    let c = b.carries.get_mut(object).unwrap().last_mut().unwrap();
+    c.t1 = b.t;
+    b.event(ContactChange::Begin, object, &entity);
+    b.dwell(0.15, 0.3);
+    b.event(ContactChange::End, HAND, object);
+    let s = b.objects.get_mut(object).unwrap();
+    s.held = false;
+    s.on = Some(entity);
+    s.position = centre;
+    let here = b.pos;
+    b.reach(here + DVec3::new(0.0, 0.0, 0.08), false);
+    if inside {
+        let out = DVec3::new(top.x - half[0] - 0.15, here.y, here.z + 0.05);
+        b.reach(out, false);
+    }
+    Ok(())
+}
