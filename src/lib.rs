@@ -17,4 +17,6 @@
 
 pub mod demo;
 pub mod io;
+pub mod language;
+pub mod matching;
 pub mod split;

@@ -1,0 +1,574 @@
+//! Word Mover's Distance (Kusner et al., 2015) between sentences.
+//!
+//! A sentence becomes a normalised bag of words ([`Document`]): its known words (after
+//! tokenisation and stop-word removal; unknown words are dropped and reported), each weighted
+//! by its count over the number of known tokens. The WMD between two documents is the exact
+//! earth mover's distance between the bags, moving weight from the words of one to the words of
+//! the other at a cost equal to the Euclidean distance between their vectors:
+//!
+//! ```text
+//! WMD(a, b) = min_{T >= 0} sum_{p,q} T_pq |x_p - y_q|   s.t.  sum_q T_pq = a_p,  sum_p T_pq = b_q
+//! ```
+//!
+//! The transportation problem is solved exactly by [`emd`] (successive shortest paths with
+//! potentials). [`relaxed_wmd`] is the relaxed lower bound of Kusner et al. (each side's mass
+//! moved to its nearest word on the other side, the larger of the two).
+//!
+//! **Vectors are normalised to unit length by default** ([`WmdOptions::normalize`]), as
+//! gensim 4's `KeyedVectors.wmdistance(norm=True)` does: distances then lie in [0, 2]
+//! whatever the embedding, so the matching coefficients do not depend on the vectors' scale.
+//! With `normalize: false` the raw vectors are used (gensim `norm=False`, and the original
+//! WMD paper).
+//!
+//! **Sentences with no known words.** When either document has no known word, the distance
+//! is [`Wmd::no_words_distance`]: an upper bound of any WMD between real documents (2 for
+//! unit vectors, twice the largest vector norm otherwise), unless both token lists are
+//! identical, which is distance 0. Such a sentence is as far from everything as two sentences
+//! can be; it is never NaN or infinite (gensim returns infinity here).
+
+use super::embeddings::Embeddings;
+use super::tokenize::Tokenizer;
+
+/// How sentences are compared.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WmdOptions {
+    /// Normalise word vectors to unit length before measuring distances (gensim's `norm`).
+    pub normalize: bool,
+    /// Distance used when a sentence has no known words; `None` for the default upper bound.
+    pub no_words_distance: Option<f64>,
+}
+
+impl Default for WmdOptions {
+    /// Unit vectors (gensim 4's default) and the default no-words distance.
+    fn default() -> Self {
+        WmdOptions {
+            normalize: true,
+            no_words_distance: None,
+        }
+    }
+}
+
+/// A sentence as a normalised bag of known words, ready for WMD.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Document {
+    /// The tokens after stop-word removal, including unknown ones, in order.
+    pub tokens: Vec<String>,
+    /// The distinct known words, in order of first appearance.
+    pub words: Vec<String>,
+    /// Weight of each distinct known word (count / number of known tokens); sums to 1.
+    pub weights: Vec<f64>,
+    /// Tokens without a vector, in order (dropped from the bag).
+    pub unknown: Vec<String>,
+    vectors: Vec<f32>,
+}
+
+impl Document {
+    /// True when no token has a vector.
+    pub fn has_no_known_words(&self) -> bool {
+        self.words.is_empty()
+    }
+}
+
+/// Word Mover's Distance over a vocabulary, with a tokenizer and options.
+#[derive(Clone, Debug)]
+pub struct Wmd<'e> {
+    embeddings: &'e Embeddings,
+    tokenizer: Tokenizer,
+    options: WmdOptions,
+}
+
+impl<'e> Wmd<'e> {
+    /// A WMD over `embeddings`.
+    pub fn new(embeddings: &'e Embeddings, tokenizer: Tokenizer, options: WmdOptions) -> Wmd<'e> {
+        Wmd {
+            embeddings,
+            tokenizer,
+            options,
+        }
+    }
+
+    /// The vocabulary.
+    pub fn embeddings(&self) -> &'e Embeddings {
+        self.embeddings
+    }
+
+    /// The options.
+    pub fn options(&self) -> &WmdOptions {
+        &self.options
+    }
+
+    /// The distance given when a sentence has no known words (see the module docs).
+    pub fn no_words_distance(&self) -> f64 {
+        self.options.no_words_distance.unwrap_or(if self.options.normalize {
+            2.0
+        } else {
+            2.0 * self.embeddings.max_norm()
+        })
+    }
+
+    /// Tokenises a sentence and builds its bag of known words.
+    pub fn document(&self, text: &str) -> Document {
+        let tokens = self.tokenizer.tokenize(text);
+        self.document_from_tokens(tokens)
+    }
+
+    /// Builds the bag of known words of already tokenised text (no stop-word removal).
+    pub fn document_from_tokens<S: AsRef<str>>(&self, tokens: impl IntoIterator<Item = S>) -> Document {
+        let tokens: Vec<String> = tokens.into_iter().map(|t| t.as_ref().to_owned()).collect();
+        let dim = self.embeddings.dim();
+        let mut words: Vec<String> = Vec::new();
+        let mut counts: Vec<f64> = Vec::new();
+        let mut vectors: Vec<f32> = Vec::new();
+        let mut unknown = Vec::new();
+        let mut known = 0usize;
+        for t in &tokens {
+            let Some(v) = self.embeddings.get(t) else {
+                unknown.push(t.clone());
+                continue;
+            };
+            known += 1;
+            if let Some(i) = words.iter().position(|w| w == t) {
+                counts[i] += 1.0;
+                continue;
+            }
+            words.push(t.clone());
+            counts.push(1.0);
+            if self.options.normalize {
+                let norm = v.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>().sqrt() as f32;
+                if norm > 0.0 {
+                    vectors.extend(v.iter().map(|&x| x / norm));
+                } else {
+                    vectors.extend_from_slice(v);
+                }
+            } else {
+                vectors.extend_from_slice(v);
+            }
+        }
+        debug_assert_eq!(vectors.len(), words.len() * dim);
+        let weights = counts.iter().map(|c| c / known as f64).collect();
+        Document {
+            tokens,
+            words,
+            weights,
+            unknown,
+            vectors,
+        }
+    }
+
+    fn vector<'d>(&self, d: &'d Document, i: usize) -> &'d [f32] {
+        let dim = self.embeddings.dim();
+        &d.vectors[i * dim..(i + 1) * dim]
+    }
+
+    /// The cost matrix between the words of `a` (rows) and `b` (columns), row-major.
+    pub fn cost_matrix(&self, a: &Document, b: &Document) -> Vec<f64> {
+        let mut c = Vec::with_capacity(a.words.len() * b.words.len());
+        for i in 0..a.words.len() {
+            let x = self.vector(a, i);
+            for j in 0..b.words.len() {
+                c.push(euclidean(x, self.vector(b, j)));
+            }
+        }
+        c
+    }
+
+    /// The exact Word Mover's Distance between two documents.
+    pub fn distance(&self, a: &Document, b: &Document) -> f64 {
+        if let Some(d) = self.degenerate(a, b) {
+            return d;
+        }
+        emd(&a.weights, &b.weights, &self.cost_matrix(a, b))
+    }
+
+    /// The relaxed WMD lower bound between two documents (never above [`Wmd::distance`]).
+    pub fn relaxed(&self, a: &Document, b: &Document) -> f64 {
+        if let Some(d) = self.degenerate(a, b) {
+            return d;
+        }
+        relaxed_wmd(&a.weights, &b.weights, &self.cost_matrix(a, b))
+    }
+
+    /// The exact WMD between two sentences.
+    pub fn sentence_distance(&self, a: &str, b: &str) -> f64 {
+        self.distance(&self.document(a), &self.document(b))
+    }
+
+    fn degenerate(&self, a: &Document, b: &Document) -> Option<f64> {
+        if a.words.is_empty() || b.words.is_empty() {
+            return Some(if a.tokens == b.tokens {
+                0.0
+            } else {
+                self.no_words_distance()
+            });
+        }
+        None
+    }
+}
+
+/// Euclidean distance between two vectors, accumulated in `f64`.
+pub fn euclidean(x: &[f32], y: &[f32]) -> f64 {
+    x.iter()
+        .zip(y)
+        .map(|(&p, &q)| {
+            let d = f64::from(p) - f64::from(q);
+            d * d
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The relaxed WMD: `max(sum_p a_p min_q c_pq, sum_q b_q min_p c_pq)`, a lower bound of
+/// [`emd`] with the same arguments.
+pub fn relaxed_wmd(a: &[f64], b: &[f64], cost: &[f64]) -> f64 {
+    let (n, m) = (a.len(), b.len());
+    let mut rows = 0.0;
+    let mut col_min = vec![f64::INFINITY; m];
+    for i in 0..n {
+        let row = &cost[i * m..(i + 1) * m];
+        let mut lo = f64::INFINITY;
+        for (j, &c) in row.iter().enumerate() {
+            lo = lo.min(c);
+            col_min[j] = col_min[j].min(c);
+        }
+        rows += a[i] * lo;
+    }
+    let cols: f64 = b.iter().zip(&col_min).map(|(w, c)| w * c).sum();
+    rows.max(cols)
+}
+
+/// Mass below this is treated as zero by [`emd`].
+const EPS: f64 = 1e-13;
+
+/// The exact earth mover's distance: the minimum of `sum T_ij cost[i * m + j]` over transport
+/// plans `T >= 0` with row sums `supply` and column sums `demand` (both summing to the same
+/// total, normally 1). Solved by successive shortest augmenting paths with node potentials
+/// (Dijkstra on reduced costs) on the bipartite network source → supplies → demands → sink;
+/// each augmentation saturates a supply, a demand or a reverse arc, so it terminates, and the
+/// final plan is optimal because the residual network has no negative cycle.
+///
+/// Empty sides give 0. `cost` must hold `supply.len() * demand.len()` non-negative entries.
+pub fn emd(supply: &[f64], demand: &[f64], cost: &[f64]) -> f64 {
+    let (n, m) = (supply.len(), demand.len());
+    assert_eq!(cost.len(), n * m, "cost matrix must be supply.len() x demand.len()");
+    if n == 0 || m == 0 {
+        return 0.0;
+    }
+    // One side with a single point: everything goes to (or from) it.
+    if n == 1 {
+        return demand.iter().zip(cost).map(|(b, c)| b * c).sum();
+    }
+    if m == 1 {
+        return supply.iter().zip(cost).map(|(a, c)| a * c).sum();
+    }
+    let flow = transport_plan(supply, demand, cost);
+    flow.iter().zip(cost).map(|(f, c)| f * c).sum()
+}
+
+/// The optimal transport plan of [`emd`], row-major `supply.len() x demand.len()`.
+pub fn transport_plan(supply: &[f64], demand: &[f64], cost: &[f64]) -> Vec<f64> {
+    let (n, m) = (supply.len(), demand.len());
+    // Nodes: 0 = S, 1..=n supplies, n+1..=n+m demands, n+m+1 = T.
+    let nodes = n + m + 2;
+    let t_node = nodes - 1;
+    let mut a_rem = supply.to_vec();
+    let mut b_rem = demand.to_vec();
+    let mut flow = vec![0.0f64; n * m];
+    let mut pot = vec![0.0f64; nodes];
+    let mut dist = vec![0.0f64; nodes];
+    let mut prev = vec![usize::MAX; nodes];
+    let mut done = vec![false; nodes];
+    let max_rounds = 4 * (n + m) * (n + m) + 16;
+    for _ in 0..max_rounds {
+        dist.fill(f64::INFINITY);
+        prev.fill(usize::MAX);
+        done.fill(false);
+        dist[0] = 0.0;
+        loop {
+            // Dense Dijkstra: the graphs here have a few dozen nodes.
+            let mut u = usize::MAX;
+            let mut best = f64::INFINITY;
+            for v in 0..nodes {
+                if !done[v] && dist[v] < best {
+                    best = dist[v];
+                    u = v;
+                }
+            }
+            if u == usize::MAX || u == t_node {
+                break;
+            }
+            done[u] = true;
+            let du = dist[u];
+            let relax = |v: usize, c: f64, dist: &mut [f64], prev: &mut [usize]| {
+                let nd = du + (c + pot[u] - pot[v]).max(0.0);
+                if nd < dist[v] {
+                    dist[v] = nd;
+                    prev[v] = u;
+                }
+            };
+            if u == 0 {
+                for i in 0..n {
+                    if a_rem[i] > EPS {
+                        relax(1 + i, 0.0, &mut dist, &mut prev);
+                    }
+                }
+            } else if u <= n {
+                let i = u - 1;
+                for j in 0..m {
+                    if !done[n + 1 + j] {
+                        relax(n + 1 + j, cost[i * m + j], &mut dist, &mut prev);
+                    }
+                }
+            } else {
+                let j = u - n - 1;
+                for i in 0..n {
+                    if flow[i * m + j] > EPS && !done[1 + i] {
+                        relax(1 + i, -cost[i * m + j], &mut dist, &mut prev);
+                    }
+                }
+                if b_rem[j] > EPS {
+                    relax(t_node, 0.0, &mut dist, &mut prev);
+                }
+            }
+        }
+        if !dist[t_node].is_finite() {
+            break;
+        }
+        let dt = dist[t_node];
+        for v in 0..nodes {
+            pot[v] += dist[v].min(dt);
+        }
+        // Bottleneck along the path T <- ... <- S.
+        let mut delta = f64::INFINITY;
+        let mut v = t_node;
+        while v != 0 {
+            let u = prev[v];
+            let cap = if u == 0 {
+                a_rem[v - 1]
+            } else if v == t_node {
+                b_rem[u - n - 1]
+            } else if u <= n {
+                f64::INFINITY
+            } else {
+                flow[(v - 1) * m + (u - n - 1)]
+            };
+            delta = delta.min(cap);
+            v = u;
+        }
+        let mut v = t_node;
+        while v != 0 {
+            let u = prev[v];
+            if u == 0 {
+                a_rem[v - 1] -= delta;
+            } else if v == t_node {
+                b_rem[u - n - 1] -= delta;
+            } else if u <= n {
+                flow[(u - 1) * m + (v - n - 1)] += delta;
+            } else {
+                flow[(v - 1) * m + (u - n - 1)] -= delta;
+            }
+            v = u;
+        }
+    }
+    flow
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Brute force: the optimum of a transportation problem is attained at a basic feasible
+    /// solution, a spanning tree of n + m - 1 cells of the bipartite graph. Enumerate every
+    /// such cell set, solve for its (unique) flows by peeling leaves, keep the feasible ones.
+    fn brute_force(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
+        let (n, m) = (a.len(), b.len());
+        let cells = n * m;
+        let k = n + m - 1;
+        let mut best = f64::INFINITY;
+        for mask in 0u32..(1u32 << cells) {
+            if mask.count_ones() as usize != k {
+                continue;
+            }
+            let basic: Vec<usize> = (0..cells).filter(|&x| mask >> x & 1 == 1).collect();
+            let (mut ar, mut br) = (a.to_vec(), b.to_vec());
+            let mut open = basic.clone();
+            let mut flows = vec![0.0; cells];
+            let mut ok = true;
+            while !open.is_empty() {
+                // A leaf: a row or column holding exactly one open cell.
+                let leaf = open.iter().position(|&x| {
+                    let (i, j) = (x / m, x % m);
+                    open.iter().filter(|&&y| y / m == i).count() == 1
+                        || open.iter().filter(|&&y| y % m == j).count() == 1
+                });
+                let Some(p) = leaf else {
+                    ok = false;
+                    break;
+                };
+                let x = open.remove(p);
+                let (i, j) = (x / m, x % m);
+                let row_leaf = open.iter().all(|&y| y / m != i);
+                let f = if row_leaf { ar[i] } else { br[j] };
+                flows[x] = f;
+                ar[i] -= f;
+                br[j] -= f;
+            }
+            if !ok || flows.iter().any(|&f| f < -1e-12) {
+                continue;
+            }
+            if ar.iter().chain(&br).any(|r| r.abs() > 1e-9) {
+                continue;
+            }
+            best = best.min(flows.iter().zip(c).map(|(f, c)| f * c).sum());
+        }
+        best
+    }
+
+    fn simplex_weights(raw: &[f64]) -> Vec<f64> {
+        let s: f64 = raw.iter().sum();
+        raw.iter().map(|x| x / s).collect()
+    }
+
+    #[test]
+    fn emd_hand_worked() {
+        // Two points each; moving straight across costs 1 + 1, crossing costs 5 + 5.
+        let c = [1.0, 5.0, 5.0, 1.0];
+        assert!((emd(&[0.5, 0.5], &[0.5, 0.5], &c) - 1.0).abs() < 1e-12);
+        // Unequal masses: 0.7 and 0.3 into 0.4 and 0.6 on the line 0, 1 -> 0, 1:
+        // 0.4 stays at 0, 0.3 moves 0 -> 1 (cost 1), 0.3 stays at 1. Total 0.3.
+        let c = [0.0, 1.0, 1.0, 0.0];
+        assert!((emd(&[0.7, 0.3], &[0.4, 0.6], &c) - 0.3).abs() < 1e-12);
+        // One side with a single point.
+        assert!((emd(&[1.0], &[0.25, 0.75], &[2.0, 4.0]) - 3.5).abs() < 1e-12);
+        assert_eq!(emd(&[], &[1.0], &[]), 0.0);
+    }
+
+    #[test]
+    fn emd_needs_a_reverse_arc() {
+        // The greedy first path (0 -> 0, cost 0) must be partly undone for the optimum:
+        // supply [0.5, 0.5], demand [0.5, 0.5], cost [[0, 1], [0, 10]]: the optimum sends
+        // 0 -> 1 and 1 -> 0, cost 0.5 * 1 + 0.5 * 0 = 0.5.
+        let c = [0.0, 1.0, 0.0, 10.0];
+        assert!((emd(&[0.5, 0.5], &[0.5, 0.5], &c) - 0.5).abs() < 1e-12);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn emd_matches_brute_force(
+            n in 1usize..=3, m in 1usize..=4,
+            raw_a in proptest::collection::vec(0.05f64..1.0, 3),
+            raw_b in proptest::collection::vec(0.05f64..1.0, 4),
+            raw_c in proptest::collection::vec(0.0f64..3.0, 12),
+        ) {
+            let a = simplex_weights(&raw_a[..n]);
+            let b = simplex_weights(&raw_b[..m]);
+            let c = &raw_c[..n * m];
+            let want = brute_force(&a, &b, c);
+            let got = emd(&a, &b, c);
+            prop_assert!((got - want).abs() < 1e-9, "emd {} brute force {}", got, want);
+            let plan = transport_plan(&a, &b, c);
+            for i in 0..n {
+                let s: f64 = plan[i * m..(i + 1) * m].iter().sum();
+                prop_assert!((s - a[i]).abs() < 1e-9);
+            }
+            prop_assert!(relaxed_wmd(&a, &b, c) <= got + 1e-12);
+        }
+    }
+
+    fn toy() -> Embeddings {
+        Embeddings::from_vectors(
+            2,
+            "toy",
+            [
+                ("open", vec![1.0, 0.0]),
+                ("close", vec![0.0, 1.0]),
+                ("door", vec![3.0, 4.0]),
+                ("cup", vec![-2.0, 0.0]),
+            ],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn wmd_hand_worked_on_toy_vectors() {
+        let e = toy();
+        let raw = Wmd::new(&e, Tokenizer::default(), WmdOptions { normalize: false, no_words_distance: None });
+        // "open the door" vs "close the door": door stays, half the mass moves open -> close.
+        let d = raw.sentence_distance("open the door", "close the door");
+        assert!((d - 0.5 * 2f64.sqrt()).abs() < 1e-12, "{d}");
+        // Unit vectors: door = (0.6, 0.8), cup = (-1, 0).
+        let unit = Wmd::new(&e, Tokenizer::default(), WmdOptions::default());
+        let d = unit.sentence_distance("door", "cup");
+        assert!((d - (1.6f64.powi(2) + 0.8f64.powi(2)).sqrt()).abs() < 1e-6, "{d}");
+        // Repeated words weigh more: "open open close" vs "close" moves 2/3 of the mass.
+        let d = raw.sentence_distance("open open close", "close");
+        assert!((d - 2.0 / 3.0 * 2f64.sqrt()).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn unknown_words_are_dropped_and_reported() {
+        let e = toy();
+        let w = Wmd::new(&e, Tokenizer::default(), WmdOptions::default());
+        let d = w.document("open the fridge door");
+        assert_eq!(d.words, ["open", "door"]);
+        assert_eq!(d.unknown, ["fridge"]);
+        assert_eq!(w.distance(&d, &w.document("open door")), 0.0);
+    }
+
+    #[test]
+    fn sentences_without_known_words_have_the_documented_distance() {
+        let e = toy();
+        let w = Wmd::new(&e, Tokenizer::default(), WmdOptions::default());
+        assert_eq!(w.sentence_distance("the", "open door"), 2.0);
+        assert_eq!(w.sentence_distance("fridge", "open door"), 2.0);
+        assert_eq!(w.sentence_distance("fridge", "kettle"), 2.0);
+        assert_eq!(w.sentence_distance("fridge", "Fridge!"), 0.0);
+        let raw = Wmd::new(&e, Tokenizer::default(), WmdOptions { normalize: false, no_words_distance: None });
+        assert_eq!(raw.sentence_distance("fridge", "door"), 10.0);
+        let fixed = Wmd::new(&e, Tokenizer::default(), WmdOptions { normalize: true, no_words_distance: Some(1.25) });
+        assert_eq!(fixed.sentence_distance("", "door"), 1.25);
+    }
+
+    const SENTENCES: [&str; 10] = [
+        "open the microwave door with the right hand",
+        "take the cup from the table",
+        "put the cup into the microwave",
+        "close the microwave door",
+        "pick up the red cup and move it to the left",
+        "grasp the handle and pull the door open",
+        "the person scratches his head",
+        "wipe the table with a cloth",
+        "push the door until it closes",
+        "place the mug inside the oven",
+    ];
+
+    #[test]
+    fn wmd_is_a_metric_on_samples() {
+        let w = Wmd::new(Embeddings::embedded(), Tokenizer::default(), WmdOptions::default());
+        let docs: Vec<Document> = SENTENCES.iter().map(|s| w.document(s)).collect();
+        let n = docs.len();
+        let mut d = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                d[i * n + j] = w.distance(&docs[i], &docs[j]);
+            }
+        }
+        for i in 0..n {
+            assert!(d[i * n + i].abs() < 1e-9, "identity {}", SENTENCES[i]);
+            for j in 0..n {
+                assert!((d[i * n + j] - d[j * n + i]).abs() < 1e-9, "symmetry");
+                if i != j {
+                    assert!(d[i * n + j] > 0.05 && d[i * n + j] <= 2.0);
+                    assert!(w.relaxed(&docs[i], &docs[j]) <= d[i * n + j] + 1e-12);
+                }
+                for k in 0..n {
+                    assert!(d[i * n + k] <= d[i * n + j] + d[j * n + k] + 1e-9, "triangle");
+                }
+            }
+        }
+        // Related sentences are closer than unrelated ones.
+        assert!(d[2 * n + 9] < d[2 * n + 6]);
+        assert!(d[3 * n + 8] < d[3 * n + 7]);
+    }
+}

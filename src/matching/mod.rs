@@ -1,0 +1,1 @@
+//! Matching verbal instructions to motion descriptions (section IV-D of the paper).
