@@ -1,6 +1,8 @@
 //! Subcommands. Each lives in its own file with its clap arguments and its handler; handlers
 //! print results to stdout (a table, or JSON with `--json`) and diagnostics to stderr.
 
+mod eval;
+mod matching;
 mod split;
 
 use clap::{Parser, Subcommand};
@@ -55,12 +57,18 @@ pub struct Cli {
 enum Command {
     /// Split a demonstration where the hand slows down (or uniformly).
     Split(split::SplitArgs),
+    /// Match the instructions to descriptions of the segments (DP over Word Mover's Distance).
+    Match(matching::MatchArgs),
+    /// Evaluate a stage against ground truth.
+    Eval(eval::EvalArgs),
 }
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> CliResult {
     match cli.command {
         Command::Split(a) => split::run(a),
+        Command::Match(a) => matching::run(a),
+        Command::Eval(a) => eval::run(a),
     }
 }
 

@@ -308,7 +308,10 @@ impl Embeddings {
 }
 
 /// Picks the format of a file from its first bytes (and a `.bin` extension).
-fn detect(path: &Path, r: &mut BufReader<std::fs::File>) -> Result<EmbeddingFormat, EmbeddingError> {
+fn detect(
+    path: &Path,
+    r: &mut BufReader<std::fs::File>,
+) -> Result<EmbeddingFormat, EmbeddingError> {
     let head = r.fill_buf().map_err(|source| EmbeddingError::Io {
         path: path.to_owned(),
         source,
@@ -337,7 +340,10 @@ fn detect(path: &Path, r: &mut BufReader<std::fs::File>) -> Result<EmbeddingForm
                 .ok()
                 .map(|l| {
                     let toks: Vec<&str> = l.split_ascii_whitespace().collect();
-                    toks.len() > dim && toks[toks.len() - dim..].iter().all(|t| t.parse::<f32>().is_ok())
+                    toks.len() > dim
+                        && toks[toks.len() - dim..]
+                            .iter()
+                            .all(|t| t.parse::<f32>().is_ok())
                 })
                 .unwrap_or(false);
             if !looks_text {
@@ -372,7 +378,8 @@ fn read_lfoemb(bytes: &[u8], path: &Path) -> Result<Embeddings, EmbeddingError> 
     if bytes.len() < 16 || &bytes[..8] != LFOEMB_MAGIC {
         return Err(fmt(0, "not an lfoemb file (no LFOEMB01 magic)"));
     }
-    let u32_at = |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+    let u32_at =
+        |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
     let count = u32_at(8) as usize;
     let dim = u32_at(12) as usize;
     if dim == 0 {
@@ -413,7 +420,11 @@ fn read_lfoemb(bytes: &[u8], path: &Path) -> Result<Embeddings, EmbeddingError> 
             at: format!("word {} (byte {off})", i + 1),
             byte: err.valid_up_to(),
         })?;
-        let s = f32::from_le_bytes(bytes[scales_at + 4 * i..scales_at + 4 * i + 4].try_into().unwrap_or([0; 4]));
+        let s = f32::from_le_bytes(
+            bytes[scales_at + 4 * i..scales_at + 4 * i + 4]
+                .try_into()
+                .unwrap_or([0; 4]),
+        );
         if !s.is_finite() {
             return Err(fmt(scales_at + 4 * i, "scale is not finite"));
         }
@@ -494,7 +505,9 @@ fn read_word2vec_binary<R: BufRead>(
                 return Err(EmbeddingError::Format {
                     path: path.to_owned(),
                     at: format!("vector {} (byte {start})", i + 1),
-                    message: "no space after 4096 bytes of word: not word2vec binary, or a wrong header".into(),
+                    message:
+                        "no space after 4096 bytes of word: not word2vec binary, or a wrong header"
+                            .into(),
                 });
             }
         }
@@ -533,7 +546,11 @@ fn read_word2vec_binary<R: BufRead>(
     Ok(e)
 }
 
-fn read_text<R: BufRead>(r: &mut R, path: &Path, limit: usize) -> Result<Embeddings, EmbeddingError> {
+fn read_text<R: BufRead>(
+    r: &mut R,
+    path: &Path,
+    limit: usize,
+) -> Result<Embeddings, EmbeddingError> {
     let io = |source| EmbeddingError::Io {
         path: path.to_owned(),
         source,
@@ -573,7 +590,10 @@ fn read_text<R: BufRead>(r: &mut R, path: &Path, limit: usize) -> Result<Embeddi
             }
         }
         let emb = e.get_or_insert_with(|| {
-            Embeddings::empty(toks.len().saturating_sub(1).max(1), &path.display().to_string())
+            Embeddings::empty(
+                toks.len().saturating_sub(1).max(1),
+                &path.display().to_string(),
+            )
         });
         let dim = emb.dim;
         // The word is everything before the last `dim` tokens, unless those leading tokens
@@ -706,7 +726,10 @@ mod tests {
         let (_d, p) = file(format!("3 3\n{body}").as_bytes(), "wiki.vec");
         check_items(&Embeddings::load(&p).unwrap());
         // fastText writes a trailing space; CRLF line ends are accepted too.
-        let (_d, p) = file(b"3 3 \r\ncup 1 0 -0.5 \r\ndoor 0.25 2 0 \r\nopen -1 1.5 3 \r\n", "crlf.vec");
+        let (_d, p) = file(
+            b"3 3 \r\ncup 1 0 -0.5 \r\ndoor 0.25 2 0 \r\nopen -1 1.5 3 \r\n",
+            "crlf.vec",
+        );
         check_items(&Embeddings::load(&p).unwrap());
         let (_d, p) = file(b"cup 1 1 1\nat name@example.com 1 2 3\n", "spaces.txt");
         let e = Embeddings::load(&p).unwrap();
@@ -719,63 +742,102 @@ mod tests {
         b.truncate(b.len() - 6);
         let (_d, p) = file(&b, "v.bin");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.contains("v.bin") && msg.contains("truncated") && msg.contains("vector 3 of 3"), "{msg}");
+        assert!(
+            msg.contains("v.bin") && msg.contains("truncated") && msg.contains("vector 3 of 3"),
+            "{msg}"
+        );
         // Header promising more vectors than there are.
         let (_d, p) = file(&w2v_binary(&ITEMS, 5), "v.bin");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.contains("truncated") && msg.contains("vector 4 of 5"), "{msg}");
+        assert!(
+            msg.contains("truncated") && msg.contains("vector 4 of 5"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn truncated_text_with_header() {
         let (_d, p) = file(b"4 3\ncup 1 0 -0.5\ndoor 0.25 2 0\n", "v.vec");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.contains("v.vec") && msg.contains("truncated") && msg.contains("promises 4"), "{msg}");
+        assert!(
+            msg.contains("v.vec") && msg.contains("truncated") && msg.contains("promises 4"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn wrong_dimension_names_the_line() {
         let (_d, p) = file(b"cup 1 0 -0.5\ndoor 0.25 2\nopen -1 1.5 3\n", "g.txt");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert_eq!(msg, format!("{}: line 2 ('door') has 2 components, expected 3", p.display()));
+        assert_eq!(
+            msg,
+            format!(
+                "{}: line 2 ('door') has 2 components, expected 3",
+                p.display()
+            )
+        );
         let (_d, p) = file(b"3 3\ncup 1 0 -0.5\ndoor 0.25 2 0 7\n", "g.vec");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.ends_with("line 3 ('door') has 4 components, expected 3"), "{msg}");
+        assert!(
+            msg.ends_with("line 3 ('door') has 4 components, expected 3"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn nan_is_rejected() {
         let (_d, p) = file(b"cup 1 0 -0.5\ndoor 0.25 nan 0\n", "g.txt");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.contains("line 2") && msg.contains("'door'") && msg.contains("not a finite number"), "{msg}");
+        assert!(
+            msg.contains("line 2") && msg.contains("'door'") && msg.contains("not a finite number"),
+            "{msg}"
+        );
         let mut items = ITEMS;
         items[1].1[2] = f32::NAN;
         let (_d, p) = file(&w2v_binary(&items, 3), "v.bin");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.contains("vector 2") && msg.contains("'door'") && msg.contains("component 2"), "{msg}");
+        assert!(
+            msg.contains("vector 2") && msg.contains("'door'") && msg.contains("component 2"),
+            "{msg}"
+        );
         let (_d, p) = file(b"cup 1 inf 0\n", "g.txt");
-        assert!(Embeddings::load(&p).unwrap_err().to_string().contains("not a finite number"));
+        assert!(Embeddings::load(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("not a finite number"));
     }
 
     #[test]
     fn non_utf8_is_rejected() {
         let (_d, p) = file(b"cup 1 0 -0.5\ndo\xffor 0.25 2 0\n", "g.txt");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.contains("line 2") && msg.contains("not valid UTF-8"), "{msg}");
+        assert!(
+            msg.contains("line 2") && msg.contains("not valid UTF-8"),
+            "{msg}"
+        );
         let mut b = w2v_binary(&ITEMS, 3);
         let at = b.iter().position(|&c| c == b'd').unwrap();
         b[at + 1] = 0xfe;
         let (_d, p) = file(&b, "v.bin");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
-        assert!(msg.contains("vector 2") && msg.contains("not valid UTF-8"), "{msg}");
+        assert!(
+            msg.contains("vector 2") && msg.contains("not valid UTF-8"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn empty_and_garbage_files() {
         let (_d, p) = file(b"", "e.txt");
-        assert!(Embeddings::load(&p).unwrap_err().to_string().contains("no word vectors"));
+        assert!(Embeddings::load(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("no word vectors"));
         let (_d, p) = file(b"\n\n", "e.txt");
-        assert!(Embeddings::load(&p).unwrap_err().to_string().contains("no word vectors"));
+        assert!(Embeddings::load(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("no word vectors"));
         let (_d, p) = file(b"hello world\n", "v.bin");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
         assert!(msg.contains("bad header"), "{msg}");
@@ -783,14 +845,20 @@ mod tests {
         let msg = Embeddings::load(missing).unwrap_err().to_string();
         assert!(msg.starts_with("/nonexistent/vectors.bin: "), "{msg}");
         let (_d, p) = file(b"LFOEMB01\x05\0\0\0\x02\0\0\0", "x.lfoemb");
-        assert!(Embeddings::load(&p).unwrap_err().to_string().contains("truncated"));
+        assert!(Embeddings::load(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("truncated"));
     }
 
     #[test]
     fn duplicate_words_keep_the_first_vector() {
         let (_d, p) = file(b"cup 1 2 3\ncup 4 5 6\n", "g.txt");
         let e = Embeddings::load(&p).unwrap();
-        assert_eq!((e.len(), e.get("cup").unwrap()), (1, &[1.0f32, 2.0, 3.0][..]));
+        assert_eq!(
+            (e.len(), e.get("cup").unwrap()),
+            (1, &[1.0f32, 2.0, 3.0][..])
+        );
     }
 
     #[test]

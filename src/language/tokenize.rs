@@ -110,7 +110,9 @@ mod tests {
             ["pick", "up", "cup", "put", "on", "table"]
         );
         assert_eq!(t.tokenize("turn off the light"), ["turn", "off", "light"]);
-        assert!(t.tokenize("it is the one that I").contains(&"one".to_owned()));
+        assert!(t
+            .tokenize("it is the one that I")
+            .contains(&"one".to_owned()));
         assert!(t.tokenize("it is the").is_empty());
     }
 
@@ -125,11 +127,19 @@ mod tests {
     fn stop_word_file_parses_to_the_nltk_subset() {
         let list = parse_word_list(DEFAULT_STOP_WORDS);
         assert_eq!(list.len(), 141);
-        for kept in ["up", "down", "in", "out", "on", "off", "over", "under", "into"] {
-            assert!(!list.iter().any(|w| w == kept), "{kept} must stay a content word");
+        for kept in [
+            "up", "down", "in", "out", "on", "off", "over", "under", "into",
+        ] {
+            assert!(
+                !list.iter().any(|w| w == kept),
+                "{kept} must stay a content word"
+            );
         }
         for removed in ["the", "a", "and", "it", "is", "to", "of"] {
-            assert!(list.iter().any(|w| w == removed), "{removed} is a stop word");
+            assert!(
+                list.iter().any(|w| w == removed),
+                "{removed} is a stop word"
+            );
         }
     }
 }

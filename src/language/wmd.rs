@@ -99,11 +99,13 @@ impl<'e> Wmd<'e> {
 
     /// The distance given when a sentence has no known words (see the module docs).
     pub fn no_words_distance(&self) -> f64 {
-        self.options.no_words_distance.unwrap_or(if self.options.normalize {
-            2.0
-        } else {
-            2.0 * self.embeddings.max_norm()
-        })
+        self.options
+            .no_words_distance
+            .unwrap_or(if self.options.normalize {
+                2.0
+            } else {
+                2.0 * self.embeddings.max_norm()
+            })
     }
 
     /// Tokenises a sentence and builds its bag of known words.
@@ -113,7 +115,10 @@ impl<'e> Wmd<'e> {
     }
 
     /// Builds the bag of known words of already tokenised text (no stop-word removal).
-    pub fn document_from_tokens<S: AsRef<str>>(&self, tokens: impl IntoIterator<Item = S>) -> Document {
+    pub fn document_from_tokens<S: AsRef<str>>(
+        &self,
+        tokens: impl IntoIterator<Item = S>,
+    ) -> Document {
         let tokens: Vec<String> = tokens.into_iter().map(|t| t.as_ref().to_owned()).collect();
         let dim = self.embeddings.dim();
         let mut words: Vec<String> = Vec::new();
@@ -246,10 +251,15 @@ const EPS: f64 = 1e-13;
 /// each augmentation saturates a supply, a demand or a reverse arc, so it terminates, and the
 /// final plan is optimal because the residual network has no negative cycle.
 ///
-/// Empty sides give 0. `cost` must hold `supply.len() * demand.len()` non-negative entries.
+/// Empty sides give 0. `cost` must hold `supply.len() * demand.len()` non-negative entries
+/// (a programming error otherwise: it panics, as slice indexing does).
 pub fn emd(supply: &[f64], demand: &[f64], cost: &[f64]) -> f64 {
     let (n, m) = (supply.len(), demand.len());
-    assert_eq!(cost.len(), n * m, "cost matrix must be supply.len() x demand.len()");
+    assert_eq!(
+        cost.len(),
+        n * m,
+        "cost matrix must be supply.len() x demand.len()"
+    );
     if n == 0 || m == 0 {
         return 0.0;
     }
@@ -493,14 +503,24 @@ mod tests {
     #[test]
     fn wmd_hand_worked_on_toy_vectors() {
         let e = toy();
-        let raw = Wmd::new(&e, Tokenizer::default(), WmdOptions { normalize: false, no_words_distance: None });
+        let raw = Wmd::new(
+            &e,
+            Tokenizer::default(),
+            WmdOptions {
+                normalize: false,
+                no_words_distance: None,
+            },
+        );
         // "open the door" vs "close the door": door stays, half the mass moves open -> close.
         let d = raw.sentence_distance("open the door", "close the door");
         assert!((d - 0.5 * 2f64.sqrt()).abs() < 1e-12, "{d}");
         // Unit vectors: door = (0.6, 0.8), cup = (-1, 0).
         let unit = Wmd::new(&e, Tokenizer::default(), WmdOptions::default());
         let d = unit.sentence_distance("door", "cup");
-        assert!((d - (1.6f64.powi(2) + 0.8f64.powi(2)).sqrt()).abs() < 1e-6, "{d}");
+        assert!(
+            (d - (1.6f64.powi(2) + 0.8f64.powi(2)).sqrt()).abs() < 1e-6,
+            "{d}"
+        );
         // Repeated words weigh more: "open open close" vs "close" moves 2/3 of the mass.
         let d = raw.sentence_distance("open open close", "close");
         assert!((d - 2.0 / 3.0 * 2f64.sqrt()).abs() < 1e-12, "{d}");
@@ -524,9 +544,23 @@ mod tests {
         assert_eq!(w.sentence_distance("fridge", "open door"), 2.0);
         assert_eq!(w.sentence_distance("fridge", "kettle"), 2.0);
         assert_eq!(w.sentence_distance("fridge", "Fridge!"), 0.0);
-        let raw = Wmd::new(&e, Tokenizer::default(), WmdOptions { normalize: false, no_words_distance: None });
+        let raw = Wmd::new(
+            &e,
+            Tokenizer::default(),
+            WmdOptions {
+                normalize: false,
+                no_words_distance: None,
+            },
+        );
         assert_eq!(raw.sentence_distance("fridge", "door"), 10.0);
-        let fixed = Wmd::new(&e, Tokenizer::default(), WmdOptions { normalize: true, no_words_distance: Some(1.25) });
+        let fixed = Wmd::new(
+            &e,
+            Tokenizer::default(),
+            WmdOptions {
+                normalize: true,
+                no_words_distance: Some(1.25),
+            },
+        );
         assert_eq!(fixed.sentence_distance("", "door"), 1.25);
     }
 
@@ -545,7 +579,11 @@ mod tests {
 
     #[test]
     fn wmd_is_a_metric_on_samples() {
-        let w = Wmd::new(Embeddings::embedded(), Tokenizer::default(), WmdOptions::default());
+        let w = Wmd::new(
+            Embeddings::embedded(),
+            Tokenizer::default(),
+            WmdOptions::default(),
+        );
         let docs: Vec<Document> = SENTENCES.iter().map(|s| w.document(s)).collect();
         let n = docs.len();
         let mut d = vec![0.0; n * n];
@@ -563,7 +601,10 @@ mod tests {
                     assert!(w.relaxed(&docs[i], &docs[j]) <= d[i * n + j] + 1e-12);
                 }
                 for k in 0..n {
-                    assert!(d[i * n + k] <= d[i * n + j] + d[j * n + k] + 1e-9, "triangle");
+                    assert!(
+                        d[i * n + k] <= d[i * n + j] + d[j * n + k] + 1e-9,
+                        "triangle"
+                    );
                 }
             }
         }

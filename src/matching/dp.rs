@@ -125,7 +125,9 @@ pub enum MatchError {
         index: usize,
     },
     /// The number of descriptions differs from the number of segments.
-    #[error("{descriptions} descriptions for {segments} segments: give one description per segment")]
+    #[error(
+        "{descriptions} descriptions for {segments} segments: give one description per segment"
+    )]
     CountMismatch {
         /// Number of descriptions.
         descriptions: usize,
@@ -209,7 +211,12 @@ pub fn align(
         )));
     }
     let bad = |v: f64| !v.is_finite() || v < 0.0;
-    if distance.iter().flatten().chain(consecutive).any(|&v| bad(v)) {
+    if distance
+        .iter()
+        .flatten()
+        .chain(consecutive)
+        .any(|&v| bad(v))
+    {
         return Err(MatchError::Distances(
             "distances must be finite numbers >= 0".into(),
         ));
@@ -309,7 +316,14 @@ mod tests {
 
     /// Exhaustive search over all matchings, straight from the cost definition.
     fn brute_force(distance: &[Vec<f64>], consecutive: &[f64], p: &MatchParams) -> f64 {
-        fn go(j: usize, start: usize, d: &[Vec<f64>], c: &[f64], p: &MatchParams, used: usize) -> f64 {
+        fn go(
+            j: usize,
+            start: usize,
+            d: &[Vec<f64>],
+            c: &[f64],
+            p: &MatchParams,
+            used: usize,
+        ) -> f64 {
             let (n, m) = (d.len(), d[0].len());
             if j == n {
                 return p.c_skip * (m - used) as f64;
@@ -415,13 +429,22 @@ mod tests {
     #[test]
     fn bad_distances_and_parameters() {
         let d = vec![vec![0.1, f64::NAN]];
-        assert!(matches!(align(&d, &[0.0], &P), Err(MatchError::Distances(_))));
+        assert!(matches!(
+            align(&d, &[0.0], &P),
+            Err(MatchError::Distances(_))
+        ));
         let d = vec![vec![0.1, 0.2], vec![0.1]];
-        assert!(matches!(align(&d, &[0.0], &P), Err(MatchError::Distances(_))));
+        assert!(matches!(
+            align(&d, &[0.0], &P),
+            Err(MatchError::Distances(_))
+        ));
         let d = vec![vec![0.1, 0.2]];
         assert!(matches!(align(&d, &[], &P), Err(MatchError::Distances(_))));
         let p = MatchParams { c_skip: -1.0, ..P };
-        assert!(matches!(align(&d, &[0.1], &p), Err(MatchError::Parameter(_))));
+        assert!(matches!(
+            align(&d, &[0.1], &p),
+            Err(MatchError::Parameter(_))
+        ));
     }
 
     #[test]
@@ -437,7 +460,9 @@ mod tests {
         for _ in 0..300 {
             let n = 1 + (next() * 3.0) as usize;
             let m = n + (next() * 4.0) as usize;
-            let d: Vec<Vec<f64>> = (0..n).map(|_| (0..m).map(|_| next() * 2.0).collect()).collect();
+            let d: Vec<Vec<f64>> = (0..n)
+                .map(|_| (0..m).map(|_| next() * 2.0).collect())
+                .collect();
             let c: Vec<f64> = (0..m - 1).map(|_| next() * 2.0).collect();
             let p = MatchParams {
                 c_dist: 0.5 + next(),
@@ -447,10 +472,14 @@ mod tests {
             };
             let a = align(&d, &c, &p).unwrap();
             let want = brute_force(&d, &c, &p);
-            assert!((a.total_cost - want).abs() < 1e-9, "{} vs {want}", a.total_cost);
+            assert!(
+                (a.total_cost - want).abs() < 1e-9,
+                "{} vs {want}",
+                a.total_cost
+            );
             // The reported groups and skips add up to the total.
-            let sum: f64 = a.groups.iter().map(|g| g.cost).sum::<f64>()
-                + p.c_skip * a.skipped.len() as f64;
+            let sum: f64 =
+                a.groups.iter().map(|g| g.cost).sum::<f64>() + p.c_skip * a.skipped.len() as f64;
             assert!((sum - a.total_cost).abs() < 1e-9);
             let covered: usize = a.groups.iter().map(|g| g.last - g.first + 1).sum();
             assert_eq!(covered + a.skipped.len(), m);

@@ -29,7 +29,9 @@
 
 use super::{MatchError, Matcher};
 use crate::demo::{Demonstration, GroundTruth, Section, TimeNs, NOTHING};
-use crate::split::{split_uniform, split_velocity, Segment, SplitError, UniformParams, VelocityParams};
+use crate::split::{
+    split_uniform, split_velocity, Segment, SplitError, UniformParams, VelocityParams,
+};
 use serde::{Deserialize, Serialize};
 
 /// The IoU thresholds of the paper's Table II.
@@ -84,7 +86,11 @@ pub fn average_precision(
         return None;
     }
     let mut order: Vec<usize> = (0..predictions.len()).collect();
-    order.sort_by(|&a, &b| predictions[b].confidence.total_cmp(&predictions[a].confidence));
+    order.sort_by(|&a, &b| {
+        predictions[b]
+            .confidence
+            .total_cmp(&predictions[a].confidence)
+    });
     let mut taken = vec![false; truth.len()];
     let (mut tp, mut fp) = (0usize, 0usize);
     let mut precision = Vec::with_capacity(order.len());
@@ -95,7 +101,12 @@ pub fn average_precision(
             .iter()
             .enumerate()
             .filter(|(_, t)| t.demo == p.demo && t.instruction == p.instruction)
-            .map(|(i, t)| (temporal_iou((p.start_ns, p.end_ns), (t.start_ns, t.end_ns)), i))
+            .map(|(i, t)| {
+                (
+                    temporal_iou((p.start_ns, p.end_ns), (t.start_ns, t.end_ns)),
+                    i,
+                )
+            })
             .collect();
         cands.sort_by(|a, b| b.0.total_cmp(&a.0));
         let hit = cands
@@ -291,7 +302,10 @@ pub fn evaluate(
         if demo.instructions.is_empty() {
             return Err(EvalError::NoInstructions { demo: name.clone() });
         }
-        for (j, span) in instruction_spans(gt, demo.instructions.len()).into_iter().enumerate() {
+        for (j, span) in instruction_spans(gt, demo.instructions.len())
+            .into_iter()
+            .enumerate()
+        {
             if let Some((s, e)) = span {
                 truth.push(TruthSpan {
                     demo: d,
@@ -307,14 +321,23 @@ pub fn evaluate(
         let mut predictions = Vec::new();
         let mut results = Vec::new();
         for (d, (name, demo)) in demos.iter().enumerate() {
-            let gt = demo.ground_truth.as_ref().map(|g| &g.sections[..]).unwrap_or(&[]);
+            let gt = demo
+                .ground_truth
+                .as_ref()
+                .map(|g| &g.sections[..])
+                .unwrap_or(&[]);
             let segments = splitter.split(demo).map_err(|source| EvalError::Split {
                 demo: name.clone(),
                 method: splitter.name(),
                 source,
             })?;
             let captions = captions_for_segments(gt, &segments);
-            let spans = instruction_spans(demo.ground_truth.as_ref().unwrap_or(&GroundTruth::default()), demo.instructions.len());
+            let spans = instruction_spans(
+                demo.ground_truth
+                    .as_ref()
+                    .unwrap_or(&GroundTruth::default()),
+                demo.instructions.len(),
+            );
             let mut result = DemoResult {
                 demo: name.clone(),
                 segments: segments.len(),
@@ -324,8 +347,8 @@ pub fn evaluate(
             match matcher.match_segments(&demo.instructions, &captions, &segments) {
                 Ok(m) => {
                     for s in &m.sections {
-                        result.iou[s.instruction] = spans[s.instruction]
-                            .map(|g| temporal_iou((s.start_ns, s.end_ns), g));
+                        result.iou[s.instruction] =
+                            spans[s.instruction].map(|g| temporal_iou((s.start_ns, s.end_ns), g));
                         predictions.push(Prediction {
                             demo: d,
                             instruction: s.instruction,
@@ -335,7 +358,9 @@ pub fn evaluate(
                         });
                     }
                 }
-                Err(e @ MatchError::TooFewDescriptions { .. }) => result.failure = Some(e.to_string()),
+                Err(e @ MatchError::TooFewDescriptions { .. }) => {
+                    result.failure = Some(e.to_string())
+                }
                 Err(source) => {
                     return Err(EvalError::Match {
                         demo: name.clone(),
@@ -404,12 +429,16 @@ mod tests {
         // Three ground truths; four predictions ranked TP, FP, TP, FP (IoU 1, 0.5, 0.9, 0).
         // Precision 1, 1/2, 2/3, 1/2 at recall 1/3, 1/3, 2/3, 2/3. Interpolated: 1 on
         // (0, 1/3], 2/3 on (1/3, 2/3], 0 on (2/3, 1]: AP = (1 + 2/3) / 3 = 5/9.
-        let t = [truth(0, 0, 0.0, 2.0), truth(0, 1, 2.0, 4.0), truth(1, 0, 0.0, 1.0)];
+        let t = [
+            truth(0, 0, 0.0, 2.0),
+            truth(0, 1, 2.0, 4.0),
+            truth(1, 0, 0.0, 1.0),
+        ];
         let p = [
             pred(0, 0, 0.0, 2.0, 0.9),
-            pred(0, 1, 2.0, 6.0, 0.8),  // IoU 2/4 = 0.5
-            pred(1, 0, 0.0, 0.9, 0.7),  // IoU 0.9
-            pred(1, 1, 0.0, 1.0, 0.6),  // no ground truth for instruction 1 of demo 1
+            pred(0, 1, 2.0, 6.0, 0.8), // IoU 2/4 = 0.5
+            pred(1, 0, 0.0, 0.9, 0.7), // IoU 0.9
+            pred(1, 1, 0.0, 1.0, 0.6), // no ground truth for instruction 1 of demo 1
         ];
         let ap = average_precision(&p, &t, 0.75).unwrap();
         assert!((ap - 5.0 / 9.0).abs() < 1e-12, "{ap}");
@@ -458,7 +487,10 @@ mod tests {
 
     #[test]
     fn captions_by_largest_overlap() {
-        let sections = [section(0.0, 1.0, "open", Some(0)), section(1.0, 3.0, "take", Some(1))];
+        let sections = [
+            section(0.0, 1.0, "open", Some(0)),
+            section(1.0, 3.0, "take", Some(1)),
+        ];
         let seg = |s: f64, e: f64| Segment {
             index: 0,
             start_frame: 0,
@@ -466,7 +498,13 @@ mod tests {
             start_ns: s_to_ns(s),
             end_ns: s_to_ns(e),
         };
-        let segs = [seg(0.0, 0.6), seg(0.6, 1.5), seg(1.5, 3.0), seg(3.0, 4.0), seg(0.5, 1.5)];
+        let segs = [
+            seg(0.0, 0.6),
+            seg(0.6, 1.5),
+            seg(1.5, 3.0),
+            seg(3.0, 4.0),
+            seg(0.5, 1.5),
+        ];
         assert_eq!(
             captions_for_segments(&sections, &segs),
             ["open", "take", "take", "nothing", "open"]
@@ -537,13 +575,20 @@ mod tests {
     #[test]
     fn velocity_splitting_recovers_the_sections_uniform_does_not() {
         let matcher = Matcher::new(
-            Wmd::new(Embeddings::embedded(), Tokenizer::default(), WmdOptions::default()),
+            Wmd::new(
+                Embeddings::embedded(),
+                Tokenizer::default(),
+                WmdOptions::default(),
+            ),
             MatchParams::default(),
         );
         let demos = vec![("synthetic".to_owned(), synthetic_demo())];
         let ev = evaluate(&demos, &paper_splitters(), &matcher).unwrap();
         let (vel, uni) = (&ev.methods[0], &ev.methods[1]);
-        assert_eq!((vel.method.as_str(), uni.method.as_str()), ("velocity", "uniform 0.5 s"));
+        assert_eq!(
+            (vel.method.as_str(), uni.method.as_str()),
+            ("velocity", "uniform 0.5 s")
+        );
         assert_eq!((vel.predictions, vel.ground_truth), (4, 4));
         for iou in &vel.demos[0].iou {
             assert!(iou.unwrap() > 0.95, "{:?}", vel.demos[0]);
@@ -559,12 +604,19 @@ mod tests {
     #[test]
     fn demos_without_ground_truth_are_errors() {
         let matcher = Matcher::new(
-            Wmd::new(Embeddings::embedded(), Tokenizer::default(), WmdOptions::default()),
+            Wmd::new(
+                Embeddings::embedded(),
+                Tokenizer::default(),
+                WmdOptions::default(),
+            ),
             MatchParams::default(),
         );
         let mut d = synthetic_demo();
         d.ground_truth = None;
         let e = evaluate(&[("a.mcap".into(), d)], &paper_splitters(), &matcher).unwrap_err();
-        assert_eq!(e.to_string(), "a.mcap: no ground-truth sections to evaluate against");
+        assert_eq!(
+            e.to_string(),
+            "a.mcap: no ground-truth sections to evaluate against"
+        );
     }
 }

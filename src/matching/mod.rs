@@ -20,7 +20,9 @@ pub use dp::{align, Alignment, Group, MatchError, MatchParams};
 
 /// True for the caption of unintended motion ("nothing", any case, surrounding blanks ignored).
 pub fn is_nothing(description: &str) -> bool {
-    description.trim().eq_ignore_ascii_case(crate::demo::NOTHING)
+    description
+        .trim()
+        .eq_ignore_ascii_case(crate::demo::NOTHING)
 }
 
 /// The instructions matched to a split demonstration.
@@ -97,10 +99,7 @@ pub struct Distances {
 
 fn check_sentences(what: &'static str, sentences: &[String]) -> Result<(), MatchError> {
     match sentences.iter().position(|s| s.trim().is_empty()) {
-        Some(i) => Err(MatchError::EmptySentence {
-            what,
-            index: i + 1,
-        }),
+        Some(i) => Err(MatchError::EmptySentence { what, index: i + 1 }),
         None => Ok(()),
     }
 }
@@ -152,12 +151,7 @@ impl<'e> Matcher<'e> {
             }
         }
         let matrix = (0..inst.len())
-            .map(|j| {
-                which
-                    .iter()
-                    .map(|&k| per_doc[j * docs.len() + k])
-                    .collect()
-            })
+            .map(|j| which.iter().map(|&k| per_doc[j * docs.len() + k]).collect())
             .collect();
         let consecutive = which
             .windows(2)
@@ -227,7 +221,11 @@ mod tests {
 
     fn matcher() -> Matcher<'static> {
         Matcher::new(
-            Wmd::new(Embeddings::embedded(), Tokenizer::default(), WmdOptions::default()),
+            Wmd::new(
+                Embeddings::embedded(),
+                Tokenizer::default(),
+                WmdOptions::default(),
+            ),
             MatchParams::default(),
         )
     }
@@ -273,7 +271,10 @@ mod tests {
         let got: Vec<Vec<usize>> = m.sections.iter().map(|s| s.segments.clone()).collect();
         assert_eq!(got, [vec![0, 1], vec![4], vec![5], vec![6]]);
         assert_eq!(m.skipped, [2, 3]);
-        assert_eq!((m.sections[0].start_ns, m.sections[0].end_ns), (0, 2_000_000_000));
+        assert_eq!(
+            (m.sections[0].start_ns, m.sections[0].end_ns),
+            (0, 2_000_000_000)
+        );
         assert_eq!(m.distances.len(), 4);
         assert!(m.distances.iter().all(|r| r[2] == 2.0));
         assert_eq!(m.consecutive[1], 2.0);
@@ -322,7 +323,11 @@ mod tests {
     #[test]
     fn unknown_words_are_reported() {
         let m = matcher()
-            .match_segments(&strings(&["open the zqxjv door"]), &strings(&["open the door"]), &segs(1))
+            .match_segments(
+                &strings(&["open the zqxjv door"]),
+                &strings(&["open the door"]),
+                &segs(1),
+            )
             .unwrap();
         assert_eq!(m.unknown_words, ["zqxjv"]);
         assert!(m.distances[0][0] < 1e-12);
@@ -332,13 +337,23 @@ mod tests {
     /// paraphrases are nearer than C_skip / C_group, different actions farther.
     #[test]
     fn default_skip_separates_paraphrases() {
-        let w = Wmd::new(Embeddings::embedded(), Tokenizer::default(), WmdOptions::default());
+        let w = Wmd::new(
+            Embeddings::embedded(),
+            Tokenizer::default(),
+            WmdOptions::default(),
+        );
         let p = MatchParams::default();
         let same = [
             ("open the microwave door", "pull the microwave door open"),
             ("take the cup", "take a cup from the table"),
-            ("put the cup into the microwave", "put the cup in the microwave"),
-            ("close the microwave door", "close the door of the microwave"),
+            (
+                "put the cup into the microwave",
+                "put the cup in the microwave",
+            ),
+            (
+                "close the microwave door",
+                "close the door of the microwave",
+            ),
             ("pick up the cup", "lift the cup"),
             ("pour water into the glass", "pour the water in a glass"),
         ];

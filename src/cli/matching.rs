@@ -1,0 +1,299 @@
+//! `lfo match`: match the instructions of a demonstration to descriptions of its segments.
+
+use super::{bad, print_json, CliError, CliResult};
+use clap::Args;
+use lfo::language::{EmbeddingFormat, Embeddings, Tokenizer, Wmd, WmdOptions};
+use lfo::matching::{MatchParams, MatchedSections, Matcher};
+use lfo::split::{split_velocity, HandChoice, VelocityParams};
+use std::path::{Path, PathBuf};
+
+/// Word-vector and coefficient options shared by `lfo match` and `lfo eval match`.
+#[derive(Args, Clone, Debug)]
+pub struct LanguageArgs {
+    /// Word vectors to use instead of the embedded GloVe 6B 50d subset: word2vec binary
+    /// (GoogleNews-vectors-negative300.bin), or word2vec / GloVe / fastText text.
+    #[arg(long, value_name = "PATH")]
+    pub embeddings: Option<PathBuf>,
+    /// Format of --embeddings.
+    #[arg(long, value_enum, default_value_t = EmbeddingFormat::Auto)]
+    pub embeddings_format: EmbeddingFormat,
+    /// Read only the first N vectors of --embeddings (the most frequent words).
+    #[arg(long, value_name = "N")]
+    pub embeddings_limit: Option<usize>,
+    /// Keep stop words ("the", "a", ...) instead of removing them before WMD.
+    #[arg(long)]
+    pub keep_stop_words: bool,
+    /// Use the raw word vectors instead of unit-length ones (gensim's norm=False).
+    #[arg(long)]
+    pub raw_vectors: bool,
+    /// Weight of the instruction-to-first-description distance.
+    #[arg(long, default_value_t = MatchParams::default().c_dist)]
+    pub c_dist: f64,
+    /// Weight of the distance accumulated within a group.
+    #[arg(long, default_value_t = MatchParams::default().c_group)]
+    pub c_group: f64,
+    /// Cost of each skipped description.
+    #[arg(long, default_value_t = MatchParams::default().c_skip)]
+    pub c_skip: f64,
+    /// Distance between any instruction and a "nothing" description.
+    #[arg(long, default_value_t = MatchParams::default().c_nothing)]
+    pub c_nothing: f64,
+}
+
+impl LanguageArgs {
+    /// Loads --embeddings, if given (the embedded vectors are used otherwise).
+    pub fn load_embeddings(&self) -> Result<Option<Embeddings>, CliError> {
+        match &self.embeddings {
+            None => Ok(None),
+            Some(p) => Embeddings::load_as(p, self.embeddings_format, self.embeddings_limit)
+                .map(Some)
+                .map_err(bad),
+        }
+    }
+
+    /// The matcher over `embeddings` with these options.
+    pub fn matcher<'e>(&self, embeddings: &'e Embeddings) -> Result<Matcher<'e>, CliError> {
+        let tokenizer = if self.keep_stop_words {
+            Tokenizer::keep_all()
+        } else {
+            Tokenizer::default()
+        };
+        let wmd = Wmd::new(
+            embeddings,
+            tokenizer,
+            WmdOptions {
+                normalize: !self.raw_vectors,
+                no_words_distance: None,
+            },
+        );
+        let params = MatchParams {
+            c_dist: self.c_dist,
+            c_group: self.c_group,
+            c_skip: self.c_skip,
+            c_nothing: self.c_nothing,
+        };
+        params.check().map_err(bad)?;
+        Ok(Matcher::new(wmd, params))
+    }
+}
+
+/// Arguments of `lfo match`.
+#[derive(Args)]
+pub struct MatchArgs {
+    /// The demonstration (MCAP, Azure Kinect JSON or Kinect v2 CSV).
+    pub demo: PathBuf,
+    /// One description per segment of the velocity split, in time order: a JSON array of
+    /// strings, or an object {"descriptions": [...]}; "nothing" marks unintended motion.
+    #[arg(long, value_name = "DESCRIPTIONS.json")]
+    pub descriptions: PathBuf,
+    /// The instructions, separated by ';' or newlines (default: the demonstration's own).
+    #[arg(long)]
+    pub instructions: Option<String>,
+    /// Which hand drives the split.
+    #[arg(long, value_enum, default_value_t = HandChoice::Right)]
+    pub hand: HandChoice,
+    /// Word vectors and matching coefficients.
+    #[command(flatten)]
+    pub language: LanguageArgs,
+    /// Print JSON (MatchedSections) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Reads a descriptions file: a JSON array of strings or `{"descriptions": [...]}`.
+pub fn read_descriptions(path: &Path) -> Result<Vec<String>, CliError> {
+    let bytes = std::fs::read(path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        bad(format!(
+            "{}: not valid UTF-8 (invalid byte at offset {})",
+            path.display(),
+            e.valid_up_to()
+        ))
+    })?;
+    if text.trim().is_empty() {
+        return Err(bad(format!("{}: the file is empty", path.display())));
+    }
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| bad(format!("{}: not valid JSON: {e}", path.display())))?;
+    let items = match &value {
+        serde_json::Value::Array(items) => items,
+        serde_json::Value::Object(o) => match o.get("descriptions") {
+            Some(serde_json::Value::Array(items)) => items,
+            Some(_) => {
+                return Err(bad(format!(
+                    "{}: \"descriptions\" must be an array of strings",
+                    path.display()
+                )))
+            }
+            None => {
+                return Err(bad(format!(
+                    "{}: expected a JSON array of strings or {{\"descriptions\": [...]}} (the object has no \"descriptions\")",
+                    path.display()
+                )))
+            }
+        },
+        _ => {
+            return Err(bad(format!(
+                "{}: expected a JSON array of strings or {{\"descriptions\": [...]}}",
+                path.display()
+            )))
+        }
+    };
+    let mut list = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        match item.as_str() {
+            Some(s) => list.push(s.to_owned()),
+            None => {
+                return Err(bad(format!(
+                    "{}: description {} is not a string ({item})",
+                    path.display(),
+                    i + 1
+                )))
+            }
+        }
+    }
+    if list.is_empty() {
+        return Err(bad(format!("{}: no descriptions", path.display())));
+    }
+    if let Some(i) = list.iter().position(|s| s.trim().is_empty()) {
+        return Err(bad(format!(
+            "{}: description {} is empty (write \"nothing\" for unintended motion)",
+            path.display(),
+            i + 1
+        )));
+    }
+    Ok(list)
+}
+
+/// Prints the words without a vector as one warning line.
+pub fn warn_unknown(words: &[String]) {
+    if !words.is_empty() {
+        eprintln!(
+            "lfo: warning: {} word(s) have no vector and were dropped: {}",
+            words.len(),
+            words.join(", ")
+        );
+    }
+}
+
+/// Runs `lfo match`.
+pub fn run(a: MatchArgs) -> CliResult {
+    let descriptions = read_descriptions(&a.descriptions)?;
+    let owned = a.language.load_embeddings()?;
+    let matcher = a
+        .language
+        .matcher(owned.as_ref().unwrap_or_else(|| Embeddings::embedded()))?;
+    let demo = lfo::demo::load(&a.demo).map_err(bad)?;
+    let instructions = match &a.instructions {
+        Some(text) => lfo::demo::parse_instructions(text),
+        None => demo.instructions.clone(),
+    };
+    if instructions.is_empty() {
+        return Err(bad(format!(
+            "{}: no instructions (the demonstration has none; give --instructions \"a; b; c\")",
+            a.demo.display()
+        )));
+    }
+    let params = VelocityParams {
+        hand: a.hand,
+        ..Default::default()
+    };
+    let segs =
+        split_velocity(&demo, &params).map_err(|e| bad(format!("{}: {e}", a.demo.display())))?;
+    let m = matcher
+        .match_segments(&instructions, &descriptions, &segs.segments)
+        .map_err(|e| {
+            bad(format!(
+                "{} with {}: {e}",
+                a.demo.display(),
+                a.descriptions.display()
+            ))
+        })?;
+    warn_unknown(&m.unknown_words);
+    if a.json {
+        return print_json(&m);
+    }
+    print_table(&m);
+    Ok(0)
+}
+
+fn print_table(m: &MatchedSections) {
+    let s = |t: i64| lfo::demo::ns_to_s(t);
+    println!(
+        "{:<3} {:<40} {:>9} {:>17} {:>8} {:>8} {:>6}",
+        "#", "instruction", "segments", "time (s)", "distance", "cost", "conf."
+    );
+    for x in &m.sections {
+        let segs = match (x.segments.first(), x.segments.last()) {
+            (Some(a), Some(b)) if a != b => format!("{a}-{b}"),
+            (Some(a), _) => a.to_string(),
+            _ => String::new(),
+        };
+        let text: String = x.text.chars().take(40).collect();
+        println!(
+            "{:<3} {:<40} {:>9} {:>17} {:>8.3} {:>8.3} {:>6.3}",
+            x.instruction + 1,
+            text,
+            segs,
+            format!("{:.2}-{:.2}", s(x.start_ns), s(x.end_ns)),
+            x.distance,
+            x.cost,
+            x.confidence
+        );
+    }
+    let skipped: Vec<String> = m.skipped.iter().map(|i| i.to_string()).collect();
+    println!(
+        "total cost {:.3}; skipped segments: {}",
+        m.total_cost,
+        if skipped.is_empty() {
+            "none".to_owned()
+        } else {
+            skipped.join(", ")
+        }
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(bytes: &[u8]) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("descriptions.json");
+        std::fs::write(&p, bytes).unwrap();
+        (dir, p)
+    }
+
+    fn err(bytes: &[u8]) -> String {
+        let (_d, p) = write(bytes);
+        let e = read_descriptions(&p).unwrap_err();
+        assert_eq!(e.code, super::super::EXIT_BAD_INPUT);
+        assert!(
+            e.message.starts_with(&p.display().to_string()),
+            "{}",
+            e.message
+        );
+        e.message
+    }
+
+    #[test]
+    fn both_layouts_are_read() {
+        let (_d, p) = write(br#"["open the door", "nothing"]"#);
+        assert_eq!(read_descriptions(&p).unwrap(), ["open the door", "nothing"]);
+        let (_d, p) = write(br#"{"descriptions": ["take the cup"], "model": "kinematic"}"#);
+        assert_eq!(read_descriptions(&p).unwrap(), ["take the cup"]);
+    }
+
+    #[test]
+    fn bad_files_are_clear_errors() {
+        assert!(err(b"").ends_with("the file is empty"));
+        assert!(err(b"[\"a\", \xff]").contains("not valid UTF-8 (invalid byte at offset 6)"));
+        assert!(err(b"[\"a\",").contains("not valid JSON"));
+        assert!(err(b"[]").ends_with("no descriptions"));
+        assert!(err(br#"["a", "  "]"#).contains("description 2 is empty"));
+        assert!(err(br#"["a", 3]"#).contains("description 2 is not a string (3)"));
+        assert!(err(br#"{"captions": []}"#).contains("has no \"descriptions\""));
+        assert!(err(br#"{"descriptions": "a"}"#).contains("must be an array of strings"));
+        assert!(err(br#""a""#).contains("expected a JSON array"));
+    }
+}
