@@ -296,6 +296,11 @@ impl Embeddings {
         self.index.contains_key(word)
     }
 
+    /// The row of `word` (its position in file order), if known.
+    pub fn id(&self, word: &str) -> Option<usize> {
+        self.index.get(word).map(|&i| i as usize)
+    }
+
     /// The vector of `word`, if known.
     pub fn get(&self, word: &str) -> Option<&[f32]> {
         self.index.get(word).map(|&i| self.vector(i as usize))

@@ -10,4 +10,4 @@ pub mod wmd;
 
 pub use embeddings::{EmbeddingError, EmbeddingFormat, Embeddings};
 pub use tokenize::Tokenizer;
-pub use wmd::{emd, relaxed_wmd, Document, Wmd, WmdOptions};
+pub use wmd::{emd, relaxed_wmd, Document, Wmd, WmdOptions, WordTable};

@@ -59,6 +59,7 @@ pub struct Document {
     pub weights: Vec<f64>,
     /// Tokens without a vector, in order (dropped from the bag).
     pub unknown: Vec<String>,
+    ids: Vec<usize>,
     vectors: Vec<f32>,
 }
 
@@ -124,19 +125,22 @@ impl<'e> Wmd<'e> {
         let mut words: Vec<String> = Vec::new();
         let mut counts: Vec<f64> = Vec::new();
         let mut vectors: Vec<f32> = Vec::new();
+        let mut ids = Vec::new();
         let mut unknown = Vec::new();
         let mut known = 0usize;
         for t in &tokens {
-            let Some(v) = self.embeddings.get(t) else {
+            let Some(id) = self.embeddings.id(t) else {
                 unknown.push(t.clone());
                 continue;
             };
+            let v = self.embeddings.vector(id);
             known += 1;
             if let Some(i) = words.iter().position(|w| w == t) {
                 counts[i] += 1.0;
                 continue;
             }
             words.push(t.clone());
+            ids.push(id);
             counts.push(1.0);
             if self.options.normalize {
                 let norm = v.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>().sqrt() as f32;
@@ -156,6 +160,7 @@ impl<'e> Wmd<'e> {
             words,
             weights,
             unknown,
+            ids,
             vectors,
         }
     }
@@ -198,6 +203,48 @@ impl<'e> Wmd<'e> {
         self.distance(&self.document(a), &self.document(b))
     }
 
+    /// The word-distance table of all the words of `docs`.
+    pub fn word_table<'d>(&self, docs: impl IntoIterator<Item = &'d Document>) -> WordTable {
+        let mut slot = std::collections::HashMap::new();
+        let mut vecs: Vec<&[f32]> = Vec::new();
+        for d in docs {
+            for (i, &id) in d.ids.iter().enumerate() {
+                slot.entry(id).or_insert_with(|| {
+                    vecs.push(self.vector(d, i));
+                    vecs.len() - 1
+                });
+            }
+        }
+        let n = vecs.len();
+        let mut dist = vec![0.0; n * n];
+        for i in 0..n {
+            for j in i + 1..n {
+                let d = euclidean(vecs[i], vecs[j]);
+                dist[i * n + j] = d;
+                dist[j * n + i] = d;
+            }
+        }
+        WordTable { slot, n, dist }
+    }
+
+    /// The exact WMD between two documents whose words are all in `table` (else computed
+    /// directly, the same value).
+    pub fn distance_with(&self, table: &WordTable, a: &Document, b: &Document) -> f64 {
+        if let Some(d) = self.degenerate(a, b) {
+            return d;
+        }
+        let rows: Option<Vec<usize>> = a.ids.iter().map(|id| table.slot.get(id).copied()).collect();
+        let cols: Option<Vec<usize>> = b.ids.iter().map(|id| table.slot.get(id).copied()).collect();
+        let (Some(rows), Some(cols)) = (rows, cols) else {
+            return self.distance(a, b);
+        };
+        let mut cost = Vec::with_capacity(rows.len() * cols.len());
+        for &r in &rows {
+            cost.extend(cols.iter().map(|&c| table.dist[r * table.n + c]));
+        }
+        emd(&a.weights, &b.weights, &cost)
+    }
+
     fn degenerate(&self, a: &Document, b: &Document) -> Option<f64> {
         if a.words.is_empty() || b.words.is_empty() {
             return Some(if a.tokens == b.tokens {
@@ -210,16 +257,45 @@ impl<'e> Wmd<'e> {
     }
 }
 
-/// Euclidean distance between two vectors, accumulated in `f64`.
+/// Euclidean distance between two vectors, accumulated in `f64` (in eight independent lanes,
+/// so that the loop vectorises).
 pub fn euclidean(x: &[f32], y: &[f32]) -> f64 {
-    x.iter()
-        .zip(y)
-        .map(|(&p, &q)| {
-            let d = f64::from(p) - f64::from(q);
-            d * d
-        })
-        .sum::<f64>()
-        .sqrt()
+    let mut acc = [0f64; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (p, q) in xc.zip(yc) {
+        for k in 0..8 {
+            let d = f64::from(p[k]) - f64::from(q[k]);
+            acc[k] += d * d;
+        }
+    }
+    let mut tail = 0.0;
+    for (&p, &q) in xr.iter().zip(yr) {
+        let d = f64::from(p) - f64::from(q);
+        tail += d * d;
+    }
+    (acc.iter().sum::<f64>() + tail).sqrt()
+}
+
+/// Distances between every pair of distinct words of a set of documents, computed once so
+/// that many WMDs over the same words (a whole matching) reuse them.
+#[derive(Clone, Debug)]
+pub struct WordTable {
+    slot: std::collections::HashMap<usize, usize>,
+    n: usize,
+    dist: Vec<f64>,
+}
+
+impl WordTable {
+    /// The number of distinct words.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// True when there are no words.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
 }
 
 /// The relaxed WMD: `max(sum_p a_p min_q c_pq, sum_q b_q min_p c_pq)`, a lower bound of
@@ -255,11 +331,7 @@ const EPS: f64 = 1e-13;
 /// (a programming error otherwise: it panics, as slice indexing does).
 pub fn emd(supply: &[f64], demand: &[f64], cost: &[f64]) -> f64 {
     let (n, m) = (supply.len(), demand.len());
-    assert_eq!(
-        cost.len(),
-        n * m,
-        "cost matrix must be supply.len() x demand.len()"
-    );
+    assert_eq!(cost.len(), n * m, "cost matrix must be supply.len() x demand.len()");
     if n == 0 || m == 0 {
         return 0.0;
     }
@@ -270,116 +342,171 @@ pub fn emd(supply: &[f64], demand: &[f64], cost: &[f64]) -> f64 {
     if m == 1 {
         return supply.iter().zip(cost).map(|(a, c)| a * c).sum();
     }
-    let flow = transport_plan(supply, demand, cost);
-    flow.iter().zip(cost).map(|(f, c)| f * c).sum()
+    thread_local! {
+        static SOLVER: std::cell::RefCell<EmdSolver> = std::cell::RefCell::new(EmdSolver::default());
+    }
+    SOLVER.with(|s| {
+        let mut s = s.borrow_mut();
+        s.solve(supply, demand, cost);
+        s.flow.iter().zip(cost).map(|(f, c)| f * c).sum()
+    })
 }
 
 /// The optimal transport plan of [`emd`], row-major `supply.len() x demand.len()`.
 pub fn transport_plan(supply: &[f64], demand: &[f64], cost: &[f64]) -> Vec<f64> {
-    let (n, m) = (supply.len(), demand.len());
-    // Nodes: 0 = S, 1..=n supplies, n+1..=n+m demands, n+m+1 = T.
-    let nodes = n + m + 2;
-    let t_node = nodes - 1;
-    let mut a_rem = supply.to_vec();
-    let mut b_rem = demand.to_vec();
-    let mut flow = vec![0.0f64; n * m];
-    let mut pot = vec![0.0f64; nodes];
-    let mut dist = vec![0.0f64; nodes];
-    let mut prev = vec![usize::MAX; nodes];
-    let mut done = vec![false; nodes];
-    let max_rounds = 4 * (n + m) * (n + m) + 16;
-    for _ in 0..max_rounds {
-        dist.fill(f64::INFINITY);
-        prev.fill(usize::MAX);
-        done.fill(false);
-        dist[0] = 0.0;
-        loop {
-            // Dense Dijkstra: the graphs here have a few dozen nodes.
-            let mut u = usize::MAX;
-            let mut best = f64::INFINITY;
-            for v in 0..nodes {
-                if !done[v] && dist[v] < best {
-                    best = dist[v];
-                    u = v;
+    assert_eq!(cost.len(), supply.len() * demand.len());
+    let mut s = EmdSolver::default();
+    s.solve(supply, demand, cost);
+    s.flow
+}
+
+/// Buffers of the successive-shortest-path solver, reused from one problem to the next.
+#[derive(Default)]
+struct EmdSolver {
+    a_rem: Vec<f64>,
+    b_rem: Vec<f64>,
+    flow: Vec<f64>,
+    pot: Vec<f64>,
+    dist: Vec<f64>,
+    prev: Vec<usize>,
+    done: Vec<bool>,
+}
+
+impl EmdSolver {
+    fn solve(&mut self, supply: &[f64], demand: &[f64], cost: &[f64]) {
+        let (n, m) = (supply.len(), demand.len());
+        // Nodes: 0 = S, 1..=n supplies, n+1..=n+m demands, n+m+1 = T.
+        let nodes = n + m + 2;
+        let t_node = nodes - 1;
+        let reset = |v: &mut Vec<f64>, len: usize, x: f64| {
+            v.clear();
+            v.resize(len, x);
+        };
+        self.a_rem.clear();
+        self.a_rem.extend_from_slice(supply);
+        self.b_rem.clear();
+        self.b_rem.extend_from_slice(demand);
+        reset(&mut self.flow, n * m, 0.0);
+        reset(&mut self.pot, nodes, 0.0);
+        reset(&mut self.dist, nodes, 0.0);
+        self.prev.clear();
+        self.prev.resize(nodes, usize::MAX);
+        self.done.clear();
+        self.done.resize(nodes, false);
+        let EmdSolver {
+            a_rem,
+            b_rem,
+            flow,
+            pot,
+            dist,
+            prev,
+            done,
+        } = self;
+        let max_rounds = 4 * (n + m) * (n + m) + 16;
+        for _ in 0..max_rounds {
+            dist.fill(f64::INFINITY);
+            done.fill(false);
+            dist[0] = 0.0;
+            loop {
+                // Dense Dijkstra: the graphs here have a few dozen nodes.
+                let mut u = usize::MAX;
+                let mut best = f64::INFINITY;
+                for (v, (&d, &dn)) in dist.iter().zip(done.iter()).enumerate() {
+                    if !dn && d < best {
+                        best = d;
+                        u = v;
+                    }
+                }
+                if u == usize::MAX || u == t_node {
+                    break;
+                }
+                done[u] = true;
+                let base = best + pot[u];
+                if u == 0 {
+                    for i in 0..n {
+                        if a_rem[i] > EPS {
+                            let nd = base - pot[1 + i];
+                            let nd = nd.max(best);
+                            if nd < dist[1 + i] {
+                                dist[1 + i] = nd;
+                                prev[1 + i] = 0;
+                            }
+                        }
+                    }
+                } else if u <= n {
+                    let i = u - 1;
+                    let row = &cost[i * m..(i + 1) * m];
+                    for (j, &c) in row.iter().enumerate() {
+                        let v = n + 1 + j;
+                        if !done[v] {
+                            let nd = (base + c - pot[v]).max(best);
+                            if nd < dist[v] {
+                                dist[v] = nd;
+                                prev[v] = u;
+                            }
+                        }
+                    }
+                } else {
+                    let j = u - n - 1;
+                    for i in 0..n {
+                        let v = 1 + i;
+                        if flow[i * m + j] > EPS && !done[v] {
+                            let nd = (base - cost[i * m + j] - pot[v]).max(best);
+                            if nd < dist[v] {
+                                dist[v] = nd;
+                                prev[v] = u;
+                            }
+                        }
+                    }
+                    if b_rem[j] > EPS {
+                        let nd = (base - pot[t_node]).max(best);
+                        if nd < dist[t_node] {
+                            dist[t_node] = nd;
+                            prev[t_node] = u;
+                        }
+                    }
                 }
             }
-            if u == usize::MAX || u == t_node {
+            if !dist[t_node].is_finite() {
                 break;
             }
-            done[u] = true;
-            let du = dist[u];
-            let relax = |v: usize, c: f64, dist: &mut [f64], prev: &mut [usize]| {
-                let nd = du + (c + pot[u] - pot[v]).max(0.0);
-                if nd < dist[v] {
-                    dist[v] = nd;
-                    prev[v] = u;
-                }
-            };
-            if u == 0 {
-                for i in 0..n {
-                    if a_rem[i] > EPS {
-                        relax(1 + i, 0.0, &mut dist, &mut prev);
-                    }
-                }
-            } else if u <= n {
-                let i = u - 1;
-                for j in 0..m {
-                    if !done[n + 1 + j] {
-                        relax(n + 1 + j, cost[i * m + j], &mut dist, &mut prev);
-                    }
-                }
-            } else {
-                let j = u - n - 1;
-                for i in 0..n {
-                    if flow[i * m + j] > EPS && !done[1 + i] {
-                        relax(1 + i, -cost[i * m + j], &mut dist, &mut prev);
-                    }
-                }
-                if b_rem[j] > EPS {
-                    relax(t_node, 0.0, &mut dist, &mut prev);
-                }
+            let dt = dist[t_node];
+            for (p, &d) in pot.iter_mut().zip(dist.iter()) {
+                *p += d.min(dt);
             }
-        }
-        if !dist[t_node].is_finite() {
-            break;
-        }
-        let dt = dist[t_node];
-        for v in 0..nodes {
-            pot[v] += dist[v].min(dt);
-        }
-        // Bottleneck along the path T <- ... <- S.
-        let mut delta = f64::INFINITY;
-        let mut v = t_node;
-        while v != 0 {
-            let u = prev[v];
-            let cap = if u == 0 {
-                a_rem[v - 1]
-            } else if v == t_node {
-                b_rem[u - n - 1]
-            } else if u <= n {
-                f64::INFINITY
-            } else {
-                flow[(v - 1) * m + (u - n - 1)]
-            };
-            delta = delta.min(cap);
-            v = u;
-        }
-        let mut v = t_node;
-        while v != 0 {
-            let u = prev[v];
-            if u == 0 {
-                a_rem[v - 1] -= delta;
-            } else if v == t_node {
-                b_rem[u - n - 1] -= delta;
-            } else if u <= n {
-                flow[(u - 1) * m + (v - n - 1)] += delta;
-            } else {
-                flow[(v - 1) * m + (u - n - 1)] -= delta;
+            // Bottleneck along the path T <- ... <- S.
+            let mut delta = f64::INFINITY;
+            let mut v = t_node;
+            while v != 0 {
+                let u = prev[v];
+                let cap = if u == 0 {
+                    a_rem[v - 1]
+                } else if v == t_node {
+                    b_rem[u - n - 1]
+                } else if u <= n {
+                    f64::INFINITY
+                } else {
+                    flow[(v - 1) * m + (u - n - 1)]
+                };
+                delta = delta.min(cap);
+                v = u;
             }
-            v = u;
+            let mut v = t_node;
+            while v != 0 {
+                let u = prev[v];
+                if u == 0 {
+                    a_rem[v - 1] -= delta;
+                } else if v == t_node {
+                    b_rem[u - n - 1] -= delta;
+                } else if u <= n {
+                    flow[(u - 1) * m + (v - n - 1)] += delta;
+                } else {
+                    flow[(v - 1) * m + (u - n - 1)] -= delta;
+                }
+                v = u;
+            }
         }
     }
-    flow
 }
 
 #[cfg(test)]

@@ -141,11 +141,12 @@ impl<'e> Matcher<'e> {
             unknown.extend(d.unknown.iter().cloned());
         }
         let c_nothing = self.params.c_nothing;
+        let table = self.wmd.word_table(inst.iter().chain(docs.iter().flatten()));
         let mut per_doc = vec![0.0; inst.len() * docs.len()];
         for (j, i_doc) in inst.iter().enumerate() {
             for (k, d) in docs.iter().enumerate() {
                 per_doc[j * docs.len() + k] = match d {
-                    Some(d) => self.wmd.distance(i_doc, d),
+                    Some(d) => self.wmd.distance_with(&table, i_doc, d),
                     None => c_nothing,
                 };
             }
@@ -157,7 +158,7 @@ impl<'e> Matcher<'e> {
             .windows(2)
             .map(|w| match (&docs[w[0]], &docs[w[1]]) {
                 _ if w[0] == w[1] => 0.0,
-                (Some(a), Some(b)) => self.wmd.distance(a, b),
+                (Some(a), Some(b)) => self.wmd.distance_with(&table, a, b),
                 (None, None) => 0.0,
                 _ => c_nothing,
             })
