@@ -230,19 +230,32 @@ impl<'e> Wmd<'e> {
     /// The exact WMD between two documents whose words are all in `table` (else computed
     /// directly, the same value).
     pub fn distance_with(&self, table: &WordTable, a: &Document, b: &Document) -> f64 {
+        match (table.slots(a), table.slots(b)) {
+            (Some(sa), Some(sb)) => self.distance_slots(table, a, &sa, b, &sb, &mut Vec::new()),
+            _ => self.distance(a, b),
+        }
+    }
+
+    /// [`Wmd::distance_with`] with the documents' slots in `table` ([`WordTable::slots`])
+    /// looked up beforehand and a reusable cost buffer: the inner loop of a matching.
+    pub fn distance_slots(
+        &self,
+        table: &WordTable,
+        a: &Document,
+        slots_a: &[usize],
+        b: &Document,
+        slots_b: &[usize],
+        cost: &mut Vec<f64>,
+    ) -> f64 {
         if let Some(d) = self.degenerate(a, b) {
             return d;
         }
-        let rows: Option<Vec<usize>> = a.ids.iter().map(|id| table.slot.get(id).copied()).collect();
-        let cols: Option<Vec<usize>> = b.ids.iter().map(|id| table.slot.get(id).copied()).collect();
-        let (Some(rows), Some(cols)) = (rows, cols) else {
-            return self.distance(a, b);
-        };
-        let mut cost = Vec::with_capacity(rows.len() * cols.len());
-        for &r in &rows {
-            cost.extend(cols.iter().map(|&c| table.dist[r * table.n + c]));
+        cost.clear();
+        for &r in slots_a {
+            let row = &table.dist[r * table.n..(r + 1) * table.n];
+            cost.extend(slots_b.iter().map(|&c| row[c]));
         }
-        emd(&a.weights, &b.weights, &cost)
+        emd(&a.weights, &b.weights, cost)
     }
 
     fn degenerate(&self, a: &Document, b: &Document) -> Option<f64> {
@@ -296,6 +309,11 @@ impl WordTable {
     pub fn is_empty(&self) -> bool {
         self.n == 0
     }
+
+    /// The slot of each of a document's words, or `None` if one is not in the table.
+    pub fn slots(&self, d: &Document) -> Option<Vec<usize>> {
+        d.ids.iter().map(|id| self.slot.get(id).copied()).collect()
+    }
 }
 
 /// The relaxed WMD: `max(sum_p a_p min_q c_pq, sum_q b_q min_p c_pq)`, a lower bound of
@@ -331,7 +349,11 @@ const EPS: f64 = 1e-13;
 /// (a programming error otherwise: it panics, as slice indexing does).
 pub fn emd(supply: &[f64], demand: &[f64], cost: &[f64]) -> f64 {
     let (n, m) = (supply.len(), demand.len());
-    assert_eq!(cost.len(), n * m, "cost matrix must be supply.len() x demand.len()");
+    assert_eq!(
+        cost.len(),
+        n * m,
+        "cost matrix must be supply.len() x demand.len()"
+    );
     if n == 0 || m == 0 {
         return 0.0;
     }
@@ -347,7 +369,9 @@ pub fn emd(supply: &[f64], demand: &[f64], cost: &[f64]) -> f64 {
     }
     SOLVER.with(|s| {
         let mut s = s.borrow_mut();
-        s.solve(supply, demand, cost);
+        if !s.simplex(supply, demand, cost) {
+            s.solve(supply, demand, cost);
+        }
         s.flow.iter().zip(cost).map(|(f, c)| f * c).sum()
     })
 }
@@ -356,11 +380,21 @@ pub fn emd(supply: &[f64], demand: &[f64], cost: &[f64]) -> f64 {
 pub fn transport_plan(supply: &[f64], demand: &[f64], cost: &[f64]) -> Vec<f64> {
     assert_eq!(cost.len(), supply.len() * demand.len());
     let mut s = EmdSolver::default();
+    if !s.simplex(supply, demand, cost) {
+        s.solve(supply, demand, cost);
+    }
+    s.flow
+}
+
+/// The same plan by successive shortest paths only (the fallback of [`emd`]).
+pub fn transport_plan_ssp(supply: &[f64], demand: &[f64], cost: &[f64]) -> Vec<f64> {
+    assert_eq!(cost.len(), supply.len() * demand.len());
+    let mut s = EmdSolver::default();
     s.solve(supply, demand, cost);
     s.flow
 }
 
-/// Buffers of the successive-shortest-path solver, reused from one problem to the next.
+/// Buffers of the solvers, reused from one problem to the next.
 #[derive(Default)]
 struct EmdSolver {
     a_rem: Vec<f64>,
@@ -370,9 +404,208 @@ struct EmdSolver {
     dist: Vec<f64>,
     prev: Vec<usize>,
     done: Vec<bool>,
+    order: Vec<u64>,
+    basic: Vec<(usize, usize)>,
+    in_basis: Vec<bool>,
+    known: Vec<bool>,
+    queue: Vec<usize>,
+    via: Vec<usize>,
+    cycle: Vec<usize>,
+    adj_start: Vec<usize>,
+    adj: Vec<(usize, usize)>,
+    parent: Vec<(usize, usize)>,
+    depth: Vec<usize>,
 }
 
 impl EmdSolver {
+    /// The transportation simplex (MODI): a least-cost starting basis (a spanning tree of
+    /// `n + m - 1` cells), then pivots on the most negative reduced cost `c_ij - u_i - v_j`
+    /// around the tree cycle it closes, until none is negative. Leaves the plan in `flow`.
+    /// Returns false (plan unusable) if it has not converged after many pivots, which can
+    /// only come of degenerate cycling; the caller then falls back to [`EmdSolver::solve`].
+    fn simplex(&mut self, supply: &[f64], demand: &[f64], cost: &[f64]) -> bool {
+        let (n, m) = (supply.len(), demand.len());
+        let nodes = n + m;
+        self.a_rem.clear();
+        self.a_rem.extend_from_slice(supply);
+        self.b_rem.clear();
+        self.b_rem.extend_from_slice(demand);
+        self.flow.clear();
+        self.flow.resize(n * m, 0.0);
+        self.in_basis.clear();
+        self.in_basis.resize(n * m, false);
+        // Cells by increasing cost (rounded to f32, whose bit patterns order like the
+        // non-negative numbers they encode: only the starting basis depends on the order).
+        self.order.clear();
+        self.order.extend(
+            cost.iter()
+                .enumerate()
+                .map(|(k, &c)| (u64::from((c as f32).max(0.0).to_bits()) << 32) | k as u64),
+        );
+        self.order.sort_unstable();
+        self.basic.clear();
+        // Row i is node i, column j is node n + j; `done` marks closed lines.
+        self.done.clear();
+        self.done.resize(nodes, false);
+        let (mut open_rows, mut open_cols) = (n, m);
+        for k in 0..self.order.len() {
+            let cell = (self.order[k] & 0xffff_ffff) as usize;
+            let (i, j) = (cell / m, cell % m);
+            if self.done[i] || self.done[n + j] {
+                continue;
+            }
+            let x = self.a_rem[i].min(self.b_rem[j]);
+            self.a_rem[i] -= x;
+            self.b_rem[j] -= x;
+            self.flow[cell] = x;
+            self.in_basis[cell] = true;
+            self.basic.push((i, j));
+            if open_rows == 1 && open_cols == 1 {
+                break;
+            }
+            let close_row = if open_rows == 1 {
+                false
+            } else if open_cols == 1 {
+                true
+            } else {
+                self.a_rem[i] <= self.b_rem[j]
+            };
+            if close_row {
+                self.done[i] = true;
+                open_rows -= 1;
+            } else {
+                self.done[n + j] = true;
+                open_cols -= 1;
+            }
+        }
+        if self.basic.len() != nodes - 1 {
+            return false;
+        }
+        // pot[0..n] = u, pot[n..] = v.
+        self.pot.clear();
+        self.pot.resize(nodes, 0.0);
+        let max_pivots = 50 + 4 * n * m;
+        for _ in 0..max_pivots {
+            // The tree's adjacency (compressed rows), then potentials along it from row 0,
+            // u_i + v_j = c_ij on basic cells, with parents and depths for the cycle search.
+            self.adj_start.clear();
+            self.adj_start.resize(nodes + 1, 0);
+            for &(i, j) in &self.basic {
+                self.adj_start[i + 1] += 1;
+                self.adj_start[n + j + 1] += 1;
+            }
+            for v in 0..nodes {
+                self.adj_start[v + 1] += self.adj_start[v];
+            }
+            self.adj.clear();
+            self.adj.resize(2 * self.basic.len(), (0, 0));
+            self.via.clear();
+            self.via.extend_from_slice(&self.adj_start[..nodes]);
+            for (b, &(i, j)) in self.basic.iter().enumerate() {
+                self.adj[self.via[i]] = (n + j, b);
+                self.via[i] += 1;
+                self.adj[self.via[n + j]] = (i, b);
+                self.via[n + j] += 1;
+            }
+            self.known.clear();
+            self.known.resize(nodes, false);
+            self.parent.clear();
+            self.parent.resize(nodes, (usize::MAX, usize::MAX));
+            self.depth.clear();
+            self.depth.resize(nodes, 0);
+            self.known[0] = true;
+            self.pot[0] = 0.0;
+            self.queue.clear();
+            self.queue.push(0);
+            let mut head = 0;
+            while head < self.queue.len() {
+                let node = self.queue[head];
+                head += 1;
+                for k in self.adj_start[node]..self.adj_start[node + 1] {
+                    let (other, b) = self.adj[k];
+                    if !self.known[other] {
+                        self.known[other] = true;
+                        let (i, j) = self.basic[b];
+                        self.pot[other] = cost[i * m + j] - self.pot[node];
+                        self.parent[other] = (node, b);
+                        self.depth[other] = self.depth[node] + 1;
+                        self.queue.push(other);
+                    }
+                }
+            }
+            if self.queue.len() != nodes {
+                return false;
+            }
+            // Entering cell: the most negative reduced cost.
+            let mut enter = usize::MAX;
+            let mut most = -1e-12;
+            for i in 0..n {
+                for j in 0..m {
+                    let cell = i * m + j;
+                    if self.in_basis[cell] {
+                        continue;
+                    }
+                    let r = cost[cell] - self.pot[i] - self.pot[n + j];
+                    if r < most {
+                        most = r;
+                        enter = cell;
+                    }
+                }
+            }
+            if enter == usize::MAX {
+                return true;
+            }
+            // The tree path from column j0 to row i0, through their lowest common ancestor.
+            let (i0, j0) = (enter / m, n + enter % m);
+            self.cycle.clear();
+            self.via.clear();
+            let (mut x, mut y) = (j0, i0);
+            while x != y {
+                if self.depth[x] >= self.depth[y] {
+                    let (px, b) = self.parent[x];
+                    self.cycle.push(b);
+                    x = px;
+                } else {
+                    let (py, b) = self.parent[y];
+                    self.via.push(b);
+                    y = py;
+                }
+            }
+            self.cycle.extend(self.via.iter().rev());
+            // With the entering cell (+), the path closes the cycle: its first cell shares
+            // column j0 and gives up flow (-), the next takes it (+), and so on; the last
+            // shares row i0 and is - again. The - cell with the least flow leaves.
+            let mut theta = f64::INFINITY;
+            let mut leave = usize::MAX;
+            for (k, &b) in self.cycle.iter().enumerate() {
+                let (i, j) = self.basic[b];
+                if k % 2 == 0 && self.flow[i * m + j] < theta {
+                    theta = self.flow[i * m + j];
+                    leave = b;
+                }
+            }
+            if leave == usize::MAX {
+                return false;
+            }
+            for (k, &b) in self.cycle.iter().enumerate() {
+                let (i, j) = self.basic[b];
+                if k % 2 == 0 {
+                    self.flow[i * m + j] -= theta;
+                } else {
+                    self.flow[i * m + j] += theta;
+                }
+            }
+            let (li, lj) = self.basic[leave];
+            let out = li * m + lj;
+            self.flow[out] = 0.0;
+            self.flow[enter] = theta;
+            self.in_basis[out] = false;
+            self.in_basis[enter] = true;
+            self.basic[leave] = (enter / m, enter % m);
+        }
+        false
+    }
+
     fn solve(&mut self, supply: &[f64], demand: &[f64], cost: &[f64]) {
         let (n, m) = (supply.len(), demand.len());
         // Nodes: 0 = S, 1..=n supplies, n+1..=n+m demands, n+m+1 = T.
@@ -401,6 +634,7 @@ impl EmdSolver {
             dist,
             prev,
             done,
+            ..
         } = self;
         let max_rounds = 4 * (n + m) * (n + m) + 16;
         for _ in 0..max_rounds {
@@ -604,12 +838,62 @@ mod tests {
             let want = brute_force(&a, &b, c);
             let got = emd(&a, &b, c);
             prop_assert!((got - want).abs() < 1e-9, "emd {} brute force {}", got, want);
-            let plan = transport_plan(&a, &b, c);
-            for i in 0..n {
-                let s: f64 = plan[i * m..(i + 1) * m].iter().sum();
-                prop_assert!((s - a[i]).abs() < 1e-9);
+            for plan in [transport_plan(&a, &b, c), transport_plan_ssp(&a, &b, c)] {
+                for i in 0..n {
+                    let s: f64 = plan[i * m..(i + 1) * m].iter().sum();
+                    prop_assert!((s - a[i]).abs() < 1e-9);
+                }
+                for j in 0..m {
+                    let s: f64 = (0..n).map(|i| plan[i * m + j]).sum();
+                    prop_assert!((s - b[j]).abs() < 1e-9);
+                }
+                prop_assert!(plan.iter().all(|&f| f >= -1e-12));
+                let cost: f64 = plan.iter().zip(c).map(|(f, c)| f * c).sum();
+                prop_assert!((cost - want).abs() < 1e-9, "plan cost {} brute force {}", cost, want);
             }
             prop_assert!(relaxed_wmd(&a, &b, c) <= got + 1e-12);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// Degenerate problems (equal masses, tied integer costs) stress the simplex's basis
+        /// handling; the answer must still be the brute-force optimum.
+        #[test]
+        fn emd_on_degenerate_problems(
+            n in 2usize..=3, m in 2usize..=4,
+            raw_a in proptest::collection::vec(1u8..=2, 3),
+            raw_b in proptest::collection::vec(1u8..=2, 4),
+            raw_c in proptest::collection::vec(0u8..=2, 12),
+        ) {
+            let a = simplex_weights(&raw_a[..n].iter().map(|&x| f64::from(x)).collect::<Vec<_>>());
+            let b = simplex_weights(&raw_b[..m].iter().map(|&x| f64::from(x)).collect::<Vec<_>>());
+            let c: Vec<f64> = raw_c[..n * m].iter().map(|&x| f64::from(x)).collect();
+            let want = brute_force(&a, &b, &c);
+            prop_assert!((emd(&a, &b, &c) - want).abs() < 1e-9);
+            let mut solver = EmdSolver::default();
+            prop_assert!(solver.simplex(&a, &b, &c), "the simplex converges");
+        }
+    }
+
+    #[test]
+    fn simplex_converges_on_sentence_pairs() {
+        let w = Wmd::new(
+            Embeddings::embedded(),
+            Tokenizer::default(),
+            WmdOptions::default(),
+        );
+        let docs: Vec<Document> = SENTENCES.iter().map(|s| w.document(s)).collect();
+        let mut solver = EmdSolver::default();
+        for a in &docs {
+            for b in &docs {
+                let c = w.cost_matrix(a, b);
+                assert!(solver.simplex(&a.weights, &b.weights, &c));
+                let simplex: f64 = solver.flow.iter().zip(&c).map(|(f, c)| f * c).sum();
+                let ssp = transport_plan_ssp(&a.weights, &b.weights, &c);
+                let ssp: f64 = ssp.iter().zip(&c).map(|(f, c)| f * c).sum();
+                assert!((simplex - ssp).abs() < 1e-12, "{simplex} vs {ssp}");
+            }
         }
     }
 

@@ -141,12 +141,28 @@ impl<'e> Matcher<'e> {
             unknown.extend(d.unknown.iter().cloned());
         }
         let c_nothing = self.params.c_nothing;
-        let table = self.wmd.word_table(inst.iter().chain(docs.iter().flatten()));
+        let table = self
+            .wmd
+            .word_table(inst.iter().chain(docs.iter().flatten()));
+        let slots = |d: &Document| table.slots(d).unwrap_or_default();
+        let inst_slots: Vec<Vec<usize>> = inst.iter().map(slots).collect();
+        let doc_slots: Vec<Vec<usize>> = docs
+            .iter()
+            .map(|d| d.as_ref().map(slots).unwrap_or_default())
+            .collect();
+        let mut cost = Vec::new();
         let mut per_doc = vec![0.0; inst.len() * docs.len()];
         for (j, i_doc) in inst.iter().enumerate() {
             for (k, d) in docs.iter().enumerate() {
                 per_doc[j * docs.len() + k] = match d {
-                    Some(d) => self.wmd.distance_with(&table, i_doc, d),
+                    Some(d) => self.wmd.distance_slots(
+                        &table,
+                        i_doc,
+                        &inst_slots[j],
+                        d,
+                        &doc_slots[k],
+                        &mut cost,
+                    ),
                     None => c_nothing,
                 };
             }
@@ -158,7 +174,14 @@ impl<'e> Matcher<'e> {
             .windows(2)
             .map(|w| match (&docs[w[0]], &docs[w[1]]) {
                 _ if w[0] == w[1] => 0.0,
-                (Some(a), Some(b)) => self.wmd.distance_with(&table, a, b),
+                (Some(a), Some(b)) => self.wmd.distance_slots(
+                    &table,
+                    a,
+                    &doc_slots[w[0]],
+                    b,
+                    &doc_slots[w[1]],
+                    &mut cost,
+                ),
                 (None, None) => 0.0,
                 _ => c_nothing,
             })
