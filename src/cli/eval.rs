@@ -4,7 +4,8 @@ use super::matching::LanguageArgs;
 use super::{bad, print_json, CliResult};
 use clap::{Args, Subcommand};
 use lfo::language::Embeddings;
-use lfo::matching::eval::{evaluate, paper_splitters, MatchEvaluation};
+use lfo::matching::eval::{evaluate, MatchEvaluation, Splitter};
+use lfo::split::{HandChoice, UniformParams, VelocityParams};
 use std::path::PathBuf;
 
 /// Arguments of `lfo eval`.
@@ -29,6 +30,9 @@ pub struct EvalMatchArgs {
     /// Demonstrations with ground-truth sections and instructions.
     #[arg(required = true)]
     pub demos: Vec<PathBuf>,
+    /// Which hand drives both splits.
+    #[arg(long, value_enum, default_value_t = HandChoice::Right)]
+    pub hand: HandChoice,
     /// Word vectors and matching coefficients.
     #[command(flatten)]
     pub language: LanguageArgs,
@@ -54,7 +58,17 @@ fn run_match(a: EvalMatchArgs) -> CliResult {
         let demo = lfo::demo::load(p).map_err(bad)?;
         demos.push((p.display().to_string(), demo));
     }
-    let ev = evaluate(&demos, &paper_splitters(), &matcher).map_err(bad)?;
+    let splitters = [
+        Splitter::Velocity(VelocityParams {
+            hand: a.hand,
+            ..Default::default()
+        }),
+        Splitter::Uniform(UniformParams {
+            hand: a.hand,
+            ..Default::default()
+        }),
+    ];
+    let ev = evaluate(&demos, &splitters, &matcher).map_err(bad)?;
     for m in &ev.methods {
         for d in &m.demos {
             if let Some(f) = &d.failure {

@@ -21,8 +21,12 @@ pub struct LanguageArgs {
     #[arg(long, value_name = "N")]
     pub embeddings_limit: Option<usize>,
     /// Keep stop words ("the", "a", ...) instead of removing them before WMD.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "stop_words")]
     pub keep_stop_words: bool,
+    /// Remove these stop words instead of the default English list (one word a line, '#'
+    /// comments).
+    #[arg(long, value_name = "PATH")]
+    pub stop_words: Option<PathBuf>,
     /// Use the raw word vectors instead of unit-length ones (gensim's norm=False).
     #[arg(long)]
     pub raw_vectors: bool,
@@ -55,6 +59,16 @@ impl LanguageArgs {
     pub fn matcher<'e>(&self, embeddings: &'e Embeddings) -> Result<Matcher<'e>, CliError> {
         let tokenizer = if self.keep_stop_words {
             Tokenizer::keep_all()
+        } else if let Some(p) = &self.stop_words {
+            let bytes = std::fs::read(p).map_err(|e| bad(format!("{}: {e}", p.display())))?;
+            let text = std::str::from_utf8(&bytes).map_err(|e| {
+                bad(format!(
+                    "{}: not valid UTF-8 (invalid byte at offset {})",
+                    p.display(),
+                    e.valid_up_to()
+                ))
+            })?;
+            Tokenizer::with_stop_words(lfo::language::tokenize::parse_word_list(text))
         } else {
             Tokenizer::default()
         };
