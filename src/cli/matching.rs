@@ -224,6 +224,9 @@ pub fn run(a: MatchArgs) -> CliResult {
             ))
         })?;
     warn_unknown(&m.unknown_words);
+    for s in &m.without_known_words {
+        eprintln!("lfo: warning: no word of {s:?} has a vector: it is as far from every sentence as two sentences can be");
+    }
     if a.json {
         return print_json(&m);
     }

@@ -47,6 +47,9 @@ pub struct MatchedSections {
     pub consecutive: Vec<f64>,
     /// Words with no vector, dropped from the sentences (sorted, each once).
     pub unknown_words: Vec<String>,
+    /// Sentences left with no known word (their distances are the WMD's no-words
+    /// distance), each once, instructions first.
+    pub without_known_words: Vec<String>,
 }
 
 /// The section one instruction was matched to.
@@ -95,6 +98,8 @@ pub struct Distances {
     pub consecutive: Vec<f64>,
     /// Unknown words, sorted, each once.
     pub unknown_words: Vec<String>,
+    /// Sentences with no known word, each once, instructions first.
+    pub without_known_words: Vec<String>,
 }
 
 fn check_sentences(what: &'static str, sentences: &[String]) -> Result<(), MatchError> {
@@ -139,6 +144,23 @@ impl<'e> Matcher<'e> {
             .collect();
         for d in inst.iter().chain(docs.iter().flatten()) {
             unknown.extend(d.unknown.iter().cloned());
+        }
+        let mut without_known_words: Vec<String> = Vec::new();
+        let descs = slot
+            .iter()
+            .map(|(&k, &v)| (v, k))
+            .collect::<std::collections::BTreeMap<_, _>>();
+        let texts = instructions
+            .iter()
+            .map(|s| s.trim())
+            .zip(inst.iter().map(Some))
+            .chain(descs.values().copied().zip(docs.iter().map(Option::as_ref)));
+        for (text, d) in texts {
+            if d.is_some_and(Document::has_no_known_words)
+                && !without_known_words.iter().any(|w| w == text)
+            {
+                without_known_words.push(text.to_owned());
+            }
         }
         let c_nothing = self.params.c_nothing;
         let table = self
@@ -190,6 +212,7 @@ impl<'e> Matcher<'e> {
             matrix,
             consecutive,
             unknown_words: unknown.into_iter().collect(),
+            without_known_words,
         })
     }
 
@@ -234,6 +257,7 @@ impl<'e> Matcher<'e> {
             distances: dist.matrix,
             consecutive: dist.consecutive,
             unknown_words: dist.unknown_words,
+            without_known_words: dist.without_known_words,
         })
     }
 }
@@ -355,6 +379,18 @@ mod tests {
             .unwrap();
         assert_eq!(m.unknown_words, ["zqxjv"]);
         assert!(m.distances[0][0] < 1e-12);
+        assert!(m.without_known_words.is_empty());
+        let m = matcher()
+            .match_segments(
+                &strings(&["open the door"]),
+                &strings(&["it is the", "open the door", "zqxjv"]),
+                &segs(3),
+            )
+            .unwrap();
+        assert_eq!(m.without_known_words, ["it is the", "zqxjv"]);
+        assert_eq!(m.distances[0][0], 2.0);
+        assert_eq!(m.distances[0][2], 2.0);
+        assert_eq!(m.sections[0].segments, [1]);
     }
 
     /// The rationale of the default C_skip (see [`MatchParams::default`]): same-action
