@@ -335,20 +335,20 @@ fn detect(
     // A header line followed by bytes that do not form a text line of numbers is binary.
     let first_end = head.iter().position(|&b| b == b'\n');
     if let Some(end) = first_end {
-        if let Some((_, dim)) = std::str::from_utf8(&head[..end])
+        if std::str::from_utf8(&head[..end])
             .ok()
             .and_then(parse_header)
+            .is_some()
         {
             let rest = &head[end + 1..];
             let line_end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
             let looks_text = std::str::from_utf8(&rest[..line_end])
                 .ok()
                 .map(|l| {
+                    // A word and numbers, however many: a wrong count is reported by the
+                    // text reader, with its line.
                     let toks: Vec<&str> = l.split_ascii_whitespace().collect();
-                    toks.len() > dim
-                        && toks[toks.len() - dim..]
-                            .iter()
-                            .all(|t| t.parse::<f32>().is_ok())
+                    toks.len() >= 2 && toks[1..].iter().all(|t| t.parse::<f32>().is_ok())
                 })
                 .unwrap_or(false);
             if !looks_text {
@@ -780,6 +780,12 @@ mod tests {
                 "{}: line 2 ('door') has 2 components, expected 3",
                 p.display()
             )
+        );
+        let (_d, p) = file(b"2 4\ncup 1 0 -0.5\ndoor 0.25 2 0\n", "h.vec");
+        let msg = Embeddings::load(&p).unwrap_err().to_string();
+        assert!(
+            msg.ends_with("line 2 ('cup') has 3 components, expected 4"),
+            "{msg}"
         );
         let (_d, p) = file(b"3 3\ncup 1 0 -0.5\ndoor 0.25 2 0 7\n", "g.vec");
         let msg = Embeddings::load(&p).unwrap_err().to_string();

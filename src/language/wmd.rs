@@ -143,7 +143,7 @@ impl<'e> Wmd<'e> {
             ids.push(id);
             counts.push(1.0);
             if self.options.normalize {
-                let norm = v.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>().sqrt() as f32;
+                let norm = norm(v) as f32;
                 if norm > 0.0 {
                     vectors.extend(v.iter().map(|&x| x / norm));
                 } else {
@@ -286,6 +286,23 @@ pub fn euclidean(x: &[f32], y: &[f32]) -> f64 {
     for (&p, &q) in xr.iter().zip(yr) {
         let d = f64::from(p) - f64::from(q);
         tail += d * d;
+    }
+    (acc.iter().sum::<f64>() + tail).sqrt()
+}
+
+/// Euclidean norm of a vector, accumulated in `f64` in eight lanes.
+pub fn norm(x: &[f32]) -> f64 {
+    let mut acc = [0f64; 8];
+    let chunks = x.chunks_exact(8);
+    let tail: f64 = chunks
+        .remainder()
+        .iter()
+        .map(|&p| f64::from(p).powi(2))
+        .sum();
+    for p in chunks {
+        for k in 0..8 {
+            acc[k] += f64::from(p[k]) * f64::from(p[k]);
+        }
     }
     (acc.iter().sum::<f64>() + tail).sqrt()
 }
