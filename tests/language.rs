@@ -66,3 +66,27 @@ fn wmd_agrees_with_gensim_to_1e_4() {
         eprintln!("norm={normalize}: largest difference from gensim {worst:.2e}");
     }
 }
+
+/// Files written by gensim's `save_word2vec_format` (tools/embeddings/gensim_formats.py) from
+/// the first 100 embedded words: every loader must give back exactly the embedded vectors.
+#[test]
+fn loaders_read_what_gensim_writes() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let embedded = Embeddings::embedded();
+    for name in ["gensim-100.bin", "gensim-100.txt", "glove-100.txt"] {
+        let e = Embeddings::load(&dir.join(name)).unwrap_or_else(|err| panic!("{err}"));
+        assert_eq!((e.len(), e.dim()), (100, 50), "{name}");
+        assert_eq!(e.words(), &embedded.words()[..100], "{name}");
+        for w in e.words() {
+            assert_eq!(e.get(w), embedded.get(w), "{name}: {w}");
+        }
+    }
+    // The limit keeps the first (most frequent) words.
+    let e = Embeddings::load_as(
+        &dir.join("gensim-100.bin"),
+        lfo::language::EmbeddingFormat::Auto,
+        Some(10),
+    )
+    .unwrap();
+    assert_eq!(e.words(), &embedded.words()[..10]);
+}

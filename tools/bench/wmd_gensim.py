@@ -24,7 +24,7 @@ import lfoemb  # noqa: E402
 
 def main():
     words, vecs = lfoemb.read(os.path.join(pydeps.ROOT, "data", "embeddings", "glove-6b-50d-40k.lfoemb"))
-    kv = KeyedVectors(vector_size=vecs.shape[1], count=len(words), dtype=np.float32)
+    kv = KeyedVectors(vector_size=vecs.shape[1], dtype=np.float32)
     kv.add_vectors(words, vecs)
     kv.fill_norms()
     tokenize = pydeps.tokenizer()

@@ -42,7 +42,7 @@ EXTRA_PAIRS = [
 
 
 def keyed_vectors(words, vectors):
-    kv = KeyedVectors(vector_size=vectors.shape[1], count=len(words), dtype=np.float32)
+    kv = KeyedVectors(vector_size=vectors.shape[1], dtype=np.float32)
     kv.add_vectors(words, vectors)
     return kv
 
