@@ -26,6 +26,9 @@ const EMBEDDED: &[u8] = include_bytes!("../../data/embeddings/glove-6b-50d-40k.l
 /// Name under which the embedded vectors report themselves.
 pub const EMBEDDED_NAME: &str = "embedded GloVe 6B 50d (40,000 words)";
 const LFOEMB_MAGIC: &[u8; 8] = b"LFOEMB01";
+/// The largest number of dimensions accepted (published vectors have 25 to 1,000); a larger
+/// header is taken for a damaged file rather than allocated.
+pub const MAX_DIM: usize = 65_536;
 
 /// The file formats [`Embeddings::load_as`] reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -387,8 +390,11 @@ fn read_lfoemb(bytes: &[u8], path: &Path) -> Result<Embeddings, EmbeddingError> 
         |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
     let count = u32_at(8) as usize;
     let dim = u32_at(12) as usize;
-    if dim == 0 {
-        return Err(fmt(12, "dimension 0"));
+    if dim == 0 || dim > MAX_DIM {
+        return Err(fmt(
+            12,
+            &format!("dimension {dim} (expected 1 to {MAX_DIM})"),
+        ));
     }
     let scales_at = 16;
     let q_at = scales_at + 4 * count;
@@ -476,10 +482,10 @@ fn read_word2vec_binary<R: BufRead>(
                 String::from_utf8_lossy(&header[..header.len().min(40)]).trim_end()
             ),
         })?;
-    if dim == 0 {
+    if dim == 0 || dim > MAX_DIM {
         return Err(EmbeddingError::Header {
             path: path.to_owned(),
-            message: "dimension 0".into(),
+            message: format!("dimension {dim} (expected 1 to {MAX_DIM})"),
         });
     }
     let mut e = Embeddings::empty(dim, &path.display().to_string());
@@ -583,10 +589,10 @@ fn read_text<R: BufRead>(
         }
         if line_no == 1 {
             if let Some((count, dim)) = parse_header(line) {
-                if dim == 0 {
+                if dim == 0 || dim > MAX_DIM {
                     return Err(EmbeddingError::Header {
                         path: path.to_owned(),
-                        message: "dimension 0".into(),
+                        message: format!("dimension {dim} (expected 1 to {MAX_DIM})"),
                     });
                 }
                 promised = Some(count);
@@ -849,6 +855,9 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("no word vectors"));
+        let (_d, p) = file(b"3 4000000000\ncup ", "v.bin");
+        let msg = Embeddings::load(&p).unwrap_err().to_string();
+        assert!(msg.contains("bad header: dimension 4000000000"), "{msg}");
         let (_d, p) = file(b"hello world\n", "v.bin");
         let msg = Embeddings::load(&p).unwrap_err().to_string();
         assert!(msg.contains("bad header"), "{msg}");
@@ -860,6 +869,26 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("truncated"));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        /// Arbitrary bytes, bare or behind each format's opening, give an error or vectors,
+        /// never a panic.
+        #[test]
+        fn arbitrary_bytes_never_panic(
+            body in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..300),
+            prefix in 0usize..4,
+        ) {
+            let mut bytes = [&b""[..], b"LFOEMB01", b"3 3\n", b"2 2\ncup 1 "][prefix].to_vec();
+            bytes.extend_from_slice(&body);
+            let (_d, p) = file(&bytes, "fuzz.bin");
+            for f in [EmbeddingFormat::Auto, EmbeddingFormat::Word2vecBinary, EmbeddingFormat::Text, EmbeddingFormat::Lfoemb] {
+                if let Ok(e) = Embeddings::load_as(&p, f, None) {
+                    proptest::prop_assert!(e.len() > 0 && e.dim() > 0);
+                }
+            }
+        }
     }
 
     #[test]
