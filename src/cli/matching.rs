@@ -47,12 +47,28 @@ pub struct LanguageArgs {
 impl LanguageArgs {
     /// Loads --embeddings, if given (the embedded vectors are used otherwise).
     pub fn load_embeddings(&self) -> Result<Option<Embeddings>, CliError> {
-        match &self.embeddings {
-            None => Ok(None),
-            Some(p) => Embeddings::load_as(p, self.embeddings_format, self.embeddings_limit)
-                .map(Some)
-                .map_err(bad),
+        let Some(p) = &self.embeddings else {
+            return Ok(None);
+        };
+        // Full vocabularies take a while (GoogleNews: 3.6 GB): a spinner on a terminal.
+        let spinner = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+            let s = indicatif::ProgressBar::new_spinner();
+            s.set_message(format!("reading word vectors from {}", p.display()));
+            s.enable_steady_tick(std::time::Duration::from_millis(120));
+            s
+        });
+        let loaded = Embeddings::load_as(p, self.embeddings_format, self.embeddings_limit);
+        if let Some(s) = spinner {
+            s.finish_and_clear();
         }
+        let e = loaded.map_err(bad)?;
+        eprintln!(
+            "lfo: {}: {} words x {} dimensions",
+            p.display(),
+            e.len(),
+            e.dim()
+        );
+        Ok(Some(e))
     }
 
     /// The matcher over `embeddings` with these options.

@@ -132,12 +132,14 @@ impl<'e> Matcher<'e> {
         // Identical descriptions (common: a captioner repeats itself) share one document.
         let mut slot: HashMap<&str, usize> = HashMap::new();
         let mut docs: Vec<Option<Document>> = Vec::new();
+        let mut doc_text: Vec<&str> = Vec::new();
         let which: Vec<usize> = descriptions
             .iter()
             .map(|s| {
                 let key = s.trim();
                 *slot.entry(key).or_insert_with(|| {
                     docs.push((!is_nothing(key)).then(|| self.wmd.document(key)));
+                    doc_text.push(key);
                     docs.len() - 1
                 })
             })
@@ -146,15 +148,16 @@ impl<'e> Matcher<'e> {
             unknown.extend(d.unknown.iter().cloned());
         }
         let mut without_known_words: Vec<String> = Vec::new();
-        let descs = slot
-            .iter()
-            .map(|(&k, &v)| (v, k))
-            .collect::<std::collections::BTreeMap<_, _>>();
         let texts = instructions
             .iter()
             .map(|s| s.trim())
             .zip(inst.iter().map(Some))
-            .chain(descs.values().copied().zip(docs.iter().map(Option::as_ref)));
+            .chain(
+                doc_text
+                    .iter()
+                    .copied()
+                    .zip(docs.iter().map(Option::as_ref)),
+            );
         for (text, d) in texts {
             if d.is_some_and(Document::has_no_known_words)
                 && !without_known_words.iter().any(|w| w == text)
@@ -330,6 +333,20 @@ mod tests {
         for s in &m.sections {
             assert!((s.confidence - 1.0 / (1.0 + s.cost)).abs() < 1e-15);
         }
+    }
+
+    #[test]
+    fn matched_sections_round_trip_through_json() {
+        let m = matcher()
+            .match_segments(
+                &strings(&["open the door", "take the cup"]),
+                &strings(&["open the door", "nothing", "take the cup"]),
+                &segs(3),
+            )
+            .unwrap();
+        let text = serde_json::to_string(&m).unwrap();
+        let back: MatchedSections = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, m);
     }
 
     #[test]
