@@ -885,7 +885,7 @@ mod tests {
             let (_d, p) = file(&bytes, "fuzz.bin");
             for f in [EmbeddingFormat::Auto, EmbeddingFormat::Word2vecBinary, EmbeddingFormat::Text, EmbeddingFormat::Lfoemb] {
                 if let Ok(e) = Embeddings::load_as(&p, f, None) {
-                    proptest::prop_assert!(e.len() > 0 && e.dim() > 0);
+                    proptest::prop_assert!(!e.is_empty() && e.dim() > 0);
                 }
             }
         }
