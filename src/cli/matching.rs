@@ -3,7 +3,7 @@
 use super::{bad, print_json, CliError, CliResult};
 use clap::Args;
 use lfo::language::{EmbeddingFormat, Embeddings, Tokenizer, Wmd, WmdOptions};
-use lfo::matching::{MatchParams, MatchedSections, Matcher};
+use lfo::matching::{MatchError, MatchParams, MatchedSections, Matcher};
 use lfo::split::{split_velocity, HandChoice, VelocityParams};
 use std::path::{Path, PathBuf};
 
@@ -233,8 +233,12 @@ pub fn run(a: MatchArgs) -> CliResult {
     let m = matcher
         .match_segments(&instructions, &descriptions, &segs.segments)
         .map_err(|e| {
+            let hint = match e {
+                MatchError::CountMismatch { .. } => " (`lfo split DEMO --json` lists the segments)",
+                _ => "",
+            };
             bad(format!(
-                "{} with {}: {e}",
+                "{} with {}: {e}{hint}",
                 a.demo.display(),
                 a.descriptions.display()
             ))
