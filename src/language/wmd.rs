@@ -10,9 +10,10 @@
 //! WMD(a, b) = min_{T >= 0} sum_{p,q} T_pq |x_p - y_q|   s.t.  sum_q T_pq = a_p,  sum_p T_pq = b_q
 //! ```
 //!
-//! The transportation problem is solved exactly by [`emd`] (successive shortest paths with
-//! potentials). [`relaxed_wmd`] is the relaxed lower bound of Kusner et al. (each side's mass
-//! moved to its nearest word on the other side, the larger of the two).
+//! The transportation problem is solved exactly by [`emd`] (the transportation simplex, with
+//! successive shortest paths as a fallback), checked against brute-force vertex enumeration
+//! and against gensim / POT. [`relaxed_wmd`] is the relaxed lower bound of Kusner et al.
+//! (each side's mass moved to its nearest word on the other side, the larger of the two).
 //!
 //! **Vectors are normalised to unit length by default** ([`WmdOptions::normalize`]), as
 //! gensim 4's `KeyedVectors.wmdistance(norm=True)` does: distances then lie in [0, 2]
@@ -357,10 +358,12 @@ const EPS: f64 = 1e-13;
 
 /// The exact earth mover's distance: the minimum of `sum T_ij cost[i * m + j]` over transport
 /// plans `T >= 0` with row sums `supply` and column sums `demand` (both summing to the same
-/// total, normally 1). Solved by successive shortest augmenting paths with node potentials
-/// (Dijkstra on reduced costs) on the bipartite network source → supplies → demands → sink;
-/// each augmentation saturates a supply, a demand or a reverse arc, so it terminates, and the
-/// final plan is optimal because the residual network has no negative cycle.
+/// total, normally 1), solved exactly by the transportation simplex: a least-cost starting
+/// basis, then pivots on the most negative reduced cost until every reduced cost is >= 0,
+/// which proves optimality (LP duality). Should the simplex not converge (degenerate
+/// cycling; never seen in the tests), successive shortest augmenting paths with node
+/// potentials finish the job: each augmentation saturates a supply, a demand or a reverse arc,
+/// and the final plan is optimal because the residual network has no negative cycle.
 ///
 /// Empty sides give 0. `cost` must hold `supply.len() * demand.len()` non-negative entries
 /// (a programming error otherwise: it panics, as slice indexing does).
