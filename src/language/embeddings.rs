@@ -583,6 +583,12 @@ fn read_text<R: BufRead>(
             at: format!("line {line_no}"),
             byte: err.valid_up_to(),
         })?;
+        // A byte-order mark (some editors and tools write one) is not part of the first word.
+        let line = if line_no == 1 {
+            line.trim_start_matches('\u{feff}')
+        } else {
+            line
+        };
         let toks: Vec<&str> = line.split_ascii_whitespace().collect();
         if toks.is_empty() {
             continue;
@@ -740,6 +746,11 @@ mod tests {
         let (_d, p) = file(
             b"3 3 \r\ncup 1 0 -0.5 \r\ndoor 0.25 2 0 \r\nopen -1 1.5 3 \r\n",
             "crlf.vec",
+        );
+        check_items(&Embeddings::load(&p).unwrap());
+        let (_d, p) = file(
+            "\u{feff}cup 1 0 -0.5\ndoor 0.25 2 0\nopen -1 1.5 3\n".as_bytes(),
+            "bom.txt",
         );
         check_items(&Embeddings::load(&p).unwrap());
         let (_d, p) = file(b"cup 1 1 1\nat name@example.com 1 2 3\n", "spaces.txt");
