@@ -98,6 +98,8 @@ def main():
         f"  RMS error of a component:   {np.sqrt((err ** 2).mean()):.6f}",
         f"  relative L2 error of a vector: mean {rel.mean():.6f}, max {rel.max():.6f}",
         f"  cosine(original, dequantised): min {cos.min():.7f}",
+        "  effect on WMD: max_wmd_change_from_quantisation in tests/fixtures/wmd_gensim.json",
+        "  (written by tools/embeddings/gensim_fixture.py from gensim on both vector sets)",
     ]
     with open(stem + ".txt", "w") as f:
         f.write("\n".join(report) + "\n")
