@@ -17,5 +17,7 @@
 
 pub mod demo;
 pub mod io;
+pub mod language;
+pub mod matching;
 pub mod split;
 pub mod synth;

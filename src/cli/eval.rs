@@ -1,5 +1,6 @@
 //! `lfo eval ...`: the paper's evaluations.
 
+mod matching;
 mod split;
 
 use super::CliResult;
@@ -11,12 +12,16 @@ pub enum EvalCommand {
     /// Change-point recall and false positive rate of velocity splitting against uniform
     /// sampling, with the sweep of the paper's Fig. 5.
     Split(split::EvalSplitArgs),
+    /// AP of matched sections at IoU 0.5 / 0.75 / 0.95 (the paper's Table II), velocity
+    /// against uniform 0.5 s splitting, with ground-truth captions as descriptions.
+    Match(matching::EvalMatchArgs),
 }
 
 /// Runs an evaluation.
 pub fn run(c: EvalCommand) -> CliResult {
     match c {
         EvalCommand::Split(a) => split::run(a),
+        EvalCommand::Match(a) => matching::run(a),
     }
 }
 

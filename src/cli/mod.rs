@@ -5,6 +5,7 @@ mod bench;
 mod eval;
 mod import;
 mod info;
+mod matching;
 mod split;
 
 use clap::{Parser, Subcommand};
@@ -69,6 +70,8 @@ enum Command {
     /// Measure speed and memory.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Match the instructions to descriptions of the segments (DP over Word Mover's Distance).
+    Match(matching::MatchArgs),
 }
 
 /// Runs the parsed command line.
@@ -79,6 +82,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Info(a) => info::run(a),
         Command::Eval(c) => eval::run(c),
         Command::Bench(c) => bench::run(c),
+        Command::Match(a) => matching::run(a),
     }
 }
 
