@@ -14,6 +14,7 @@ use crate::geom::Pose;
 use crate::scene::Scene;
 use crate::task::{Action, TaskModel};
 use rapier3d::dynamics::RigidBodyHandle;
+use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
 
 /// Handle slip (m) above which a grasp counts as failed.
@@ -192,6 +193,10 @@ pub(crate) struct Held {
     pub body: RigidBodyHandle,
     /// Object pose in the tool frame at the grasp.
     pub tool_to_object: Iso3,
+    /// The grasp point in the body frame.
+    pub point: DVec3,
+    /// The grasp point in the tool frame at the grasp; slip is its drift from here.
+    pub point_in_tool: DVec3,
     /// Time the gripper last touched the object.
     pub last_touch: f64,
 }
@@ -328,8 +333,11 @@ impl<'a> Runner<'a> {
             let t = self.world.time();
             let tool = self.world.tool_pose();
             let obj = self.world.body_pose(h.body);
-            let rel = tool.inverse() * obj;
-            let slip = (rel.translation - h.tool_to_object.translation).length();
+            let p = tool.inverse_transform_point(obj * h.point);
+            let slip = (p - h.point_in_tool).length();
+            if std::env::var("LFO_DEBUG").is_ok() && self.world.steps % 120 == 0 {
+                eprintln!("slip t {:.2} d {:?} finger {:.4}", self.world.time(), p - h.point_in_tool, self.world.finger_position());
+            }
             self.step_slip = self.step_slip.max(slip);
             let touching = self
                 .world
@@ -476,6 +484,9 @@ impl<'a> Runner<'a> {
             let start = self.world.time();
             self.step_slip = 0.0;
             self.step_label = format!("step {i} ({})", step.action.name());
+            if std::env::var("LFO_DEBUG").is_ok() {
+                eprintln!("== {}", self.step_label);
+            }
             let res = super::skills::run_step(&mut self, step, task.steps.get(i + 1));
             let end = self.world.time();
             let (ok, message) = match res {

@@ -108,11 +108,10 @@ pub(crate) fn run_step(
                 }
                 Err(_) => {
                     // Free motion: a joint-space move when the straight line cannot be followed.
-                    let goal = r
-                        .world
-                        .chain
-                        .ik_roomy(&target, &r.q)
-                        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+                    let goal = nearest_roomy(r, &target)?;
+                    if std::env::var("LFO_DEBUG").is_ok() {
+                        eprintln!("move_hand joint-space fallback to {goal:?}");
+                    }
                     let plan = r.plan_joint_move(&r.q.clone(), &goal, 1.0);
                     r.follow(&plan, &never)?;
                 }
@@ -381,7 +380,11 @@ fn grasp(
                 first_err.get_or_insert(fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err());
             }
         }
-        for p1 in firsts {
+        let cartesian_ok = !firsts.is_empty() && r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)).is_ok();
+        for (ci, p1) in firsts.into_iter().enumerate() {
+            if std::env::var("LFO_DEBUG").is_ok() {
+                eprintln!("grasp candidate {ci} cartesian_ok {cartesian_ok}");
+            }
             let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
             let p2 = match r.plan_from(&goal, &l2, Runner::path_duration(&l2, CONTACT_SPEED * 1.5)) {
                 Ok(p) => p,
@@ -449,11 +452,14 @@ fn grasp(
     }
     let tool = r.world.tool_pose();
     let obj = r.world.body_pose(body);
+    let point = DVec3::from_array(g.point);
     r.held = Some(Held {
         name: object.to_string(),
         entity,
         body,
         tool_to_object: tool.inverse() * obj,
+        point,
+        point_in_tool: tool.inverse_transform_point(obj * point),
         last_touch: r.world.time(),
     });
     let miss = (tool.translation - target.translation).length();
@@ -482,4 +488,20 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
                 || (parent(c2) == Some(*b) && e(c1) == Some(entity))
         })
     })
+}
+
+/// Among good inverse-kinematics solutions for `target`, the one nearest the arm's commanded
+/// joints.
+fn nearest_roomy(r: &Runner, target: &Iso3) -> Result<Vec<f64>, StepError> {
+    let mut goals = r
+        .world
+        .chain
+        .ik_solutions(target, &r.q)
+        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+    goals.truncate(8);
+    let dist = |g: &Vec<f64>| -> f64 {
+        g.iter().zip(&r.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+    };
+    goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+    Ok(goals.swap_remove(0))
 }
