@@ -1,6 +1,8 @@
 //! Subcommands. Each lives in its own file with its clap arguments and its handler; handlers
 //! print results to stdout (a table, or JSON with `--json`) and diagnostics to stderr.
 
+mod bench;
+mod sim;
 mod split;
 
 use clap::{Parser, Subcommand};
@@ -9,7 +11,6 @@ use std::fmt::Display;
 /// Exit code for bad input (unreadable file, invalid parameter).
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code for a completed run whose result is a failure (e.g. validation failed).
-#[allow(dead_code)]
 pub const EXIT_FAILED: i32 = 1;
 
 /// An error to print as one line, with the exit code to leave with.
@@ -55,12 +56,18 @@ pub struct Cli {
 enum Command {
     /// Split a demonstration where the hand slows down (or uniformly).
     Split(split::SplitArgs),
+    /// Execute a task model on the scene's robot in physics and report the contact states.
+    Sim(sim::SimArgs),
+    /// Measure speed.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> CliResult {
     match cli.command {
         Command::Split(a) => split::run(a),
+        Command::Sim(a) => sim::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
 

@@ -2,7 +2,6 @@
 //! watches the grasp (slip, loss) and the state (divergence), samples trajectories, records
 //! contact states, and produces the [`SimRun`] artifact.
 
-use crate::geom::Iso3;
 use super::contacts::{
     articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState,
     StateSpan,
@@ -159,7 +158,48 @@ pub struct SimRun {
     pub final_articulations: Vec<(String, f64)>,
 }
 
+/// A run without its trajectories and geometry, for printing.
+#[derive(Clone, Debug, Serialize)]
+pub struct SimSummary<'a> {
+    /// Task name.
+    pub task: &'a str,
+    /// Scene name.
+    pub scene: &'a str,
+    /// Time step (s).
+    pub dt: f64,
+    /// Physics steps.
+    pub steps: u64,
+    /// Whether every step succeeded.
+    pub success: bool,
+    /// The first failure.
+    pub failure: &'a Option<String>,
+    /// Step outcomes.
+    pub outcomes: &'a [StepOutcome],
+    /// The contact-state sequence.
+    pub contact_states: &'a [StateSpan],
+    /// Final object poses.
+    pub final_object_poses: &'a [(String, Pose)],
+    /// Final articulation positions.
+    pub final_articulations: &'a [(String, f64)],
+}
+
 impl SimRun {
+    /// The run without trajectories and geometry.
+    pub fn summary(&self) -> SimSummary<'_> {
+        SimSummary {
+            task: &self.task,
+            scene: &self.scene,
+            dt: self.dt,
+            steps: self.steps,
+            success: self.success,
+            failure: &self.failure,
+            outcomes: &self.outcomes,
+            contact_states: &self.contact_states,
+            final_object_poses: &self.final_object_poses,
+            final_articulations: &self.final_articulations,
+        }
+    }
+
     /// The contact-state sequence without time spans.
     pub fn sequence(&self) -> Vec<ContactState> {
         self.contact_states.iter().map(|s| s.state.clone()).collect()
@@ -191,8 +231,6 @@ pub(crate) struct Held {
     pub entity: usize,
     /// The body held.
     pub body: RigidBodyHandle,
-    /// Object pose in the tool frame at the grasp.
-    pub tool_to_object: Iso3,
     /// The grasp point in the body frame.
     pub point: DVec3,
     /// The grasp point in the tool frame at the grasp; slip is its drift from here.

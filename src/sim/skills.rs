@@ -457,7 +457,6 @@ fn grasp(
         name: object.to_string(),
         entity,
         body,
-        tool_to_object: tool.inverse() * obj,
         point,
         point_in_tool: tool.inverse_transform_point(obj * point),
         last_touch: r.world.time(),

@@ -144,7 +144,8 @@ fn insert_urdf(
         shift: to_f32(&base),
         rigid_body_blueprint: RigidBodyBuilder::dynamic()
             .gravity_scale(if gravity { 1.0 } else { 0.0 })
-            .can_sleep(false),
+            // The robot is always driven; objects may rest until touched.
+            .can_sleep(gravity),
         ..Default::default()
     };
     let mut urdf = UrdfRobot::from_robot(&model.robot, options, dir);
@@ -358,7 +359,7 @@ impl World {
             let builder = if c.fixed {
                 RigidBodyBuilder::fixed()
             } else {
-                RigidBodyBuilder::dynamic().can_sleep(false)
+                RigidBodyBuilder::dynamic()
             };
             let body = phys.bodies.insert(builder.pose(to_f32(&pose)).build());
             let mut col = ColliderBuilder::new(shape)
