@@ -87,7 +87,10 @@ impl Pose {
 
     /// Whether every number is finite.
     pub fn is_finite(&self) -> bool {
-        self.position.iter().chain(self.rpy.iter()).all(|v| v.is_finite())
+        self.position
+            .iter()
+            .chain(self.rpy.iter())
+            .all(|v| v.is_finite())
     }
 
     /// The transform as a `Iso3`.

@@ -26,7 +26,10 @@ fn ik_reaches_100_random_reachable_poses() {
         let sol = chain
             .ik(&target, &home)
             .unwrap_or_else(|e| panic!("pose {i} (from q = {q:?}) not reached: {e}"));
-        assert!(chain.within_limits(&sol), "pose {i}: solution outside the limits");
+        assert!(
+            chain.within_limits(&sol),
+            "pose {i}: solution outside the limits"
+        );
         let got = chain.fk(&sol);
         let dp = (got.translation - target.translation).length();
         let da = angle_between(got.rotation, target.rotation);
@@ -34,7 +37,11 @@ fn ik_reaches_100_random_reachable_poses() {
         assert!(dp < 1e-3, "pose {i}: {dp} m off");
         assert!(da < 0.5f64.to_radians(), "pose {i}: {da} rad off");
     }
-    println!("worst: {:.4} mm, {:.4} deg", worst.0 * 1000.0, worst.1.to_degrees());
+    println!(
+        "worst: {:.4} mm, {:.4} deg",
+        worst.0 * 1000.0,
+        worst.1.to_degrees()
+    );
 }
 
 #[test]
@@ -44,6 +51,9 @@ fn unreachable_pose_is_an_error_naming_the_pose() {
     let far = Iso3::from_parts(DVec3::new(1.5, 0.2, 0.3), DQuat::IDENTITY);
     let err = chain.ik(&far, &scene.robot_config.home).unwrap_err();
     let msg = err.to_string();
-    assert!(msg.contains("unreachable") && msg.contains("1.500"), "{msg}");
+    assert!(
+        msg.contains("unreachable") && msg.contains("1.500"),
+        "{msg}"
+    );
     assert!(err.position_error_mm > 300.0, "{msg}");
 }

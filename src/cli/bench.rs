@@ -1,7 +1,7 @@
 //! `lfo bench`: speed figures of the pipeline's stages.
 
-use super::{bad, print_json, CliResult};
 use super::sim::sim_error;
+use super::{bad, print_json, CliResult};
 use clap::{Args, Subcommand};
 use lfo::scene::Scene;
 use lfo::sim::{simulate, SimOptions};

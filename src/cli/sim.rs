@@ -43,7 +43,9 @@ pub fn sim_error(task: &std::path::Path, e: SimError) -> CliError {
 pub fn run(a: SimArgs) -> CliResult {
     if let Some(d) = a.debounce {
         if !(d.is_finite() && d >= 0.0) {
-            return Err(bad(format!("--debounce must be a non-negative number, got {d}")));
+            return Err(bad(format!(
+                "--debounce must be a non-negative number, got {d}"
+            )));
         }
     }
     let scene = Scene::load(&a.scene).map_err(bad)?;

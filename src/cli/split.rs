@@ -25,8 +25,8 @@ pub fn run(a: SplitArgs) -> CliResult {
         hand: a.hand,
         ..Default::default()
     };
-    let segs = split_velocity(&demo, &params)
-        .map_err(|e| bad(format!("{}: {e}", a.demo.display())))?;
+    let segs =
+        split_velocity(&demo, &params).map_err(|e| bad(format!("{}: {e}", a.demo.display())))?;
     if a.json {
         return print_json(&segs);
     }

@@ -402,7 +402,10 @@ impl Scene {
                 p.rate_hz
             )));
         }
-        if p.solver_iterations == 0 || !(p.debounce_s >= 0.0) || p.gravity.iter().any(|g| !g.is_finite()) {
+        if p.solver_iterations == 0
+            || !(p.debounce_s >= 0.0)
+            || p.gravity.iter().any(|g| !g.is_finite())
+        {
             return Err(invalid(
                 "physics: solver_iterations must be positive, debounce_s non-negative, gravity finite".into(),
             ));
@@ -423,13 +426,15 @@ impl Scene {
                 )));
             }
         }
-        let fj = robot.joint_index(&robot_config.finger_joint).ok_or_else(|| {
-            invalid(format!(
-                "robot.finger_joint '{}' is not a joint of {}",
-                robot_config.finger_joint,
-                robot.path.display()
-            ))
-        })?;
+        let fj = robot
+            .joint_index(&robot_config.finger_joint)
+            .ok_or_else(|| {
+                invalid(format!(
+                    "robot.finger_joint '{}' is not a joint of {}",
+                    robot_config.finger_joint,
+                    robot.path.display()
+                ))
+            })?;
         if robot.robot.joints[fj].joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
             return Err(invalid(format!(
                 "robot.finger_joint '{}' is not prismatic",
@@ -442,7 +447,8 @@ impl Scene {
             robot_config.base.to_dpose(),
         )
         .map_err(invalid)?;
-        if robot_config.home.len() != chain.dof() || robot_config.home.iter().any(|q| !q.is_finite())
+        if robot_config.home.len() != chain.dof()
+            || robot_config.home.iter().any(|q| !q.is_finite())
         {
             return Err(invalid(format!(
                 "robot.home has {} values; the arm has {} joints",
@@ -479,11 +485,15 @@ impl Scene {
                 )));
             }
             if !o.pose.is_finite() {
-                return Err(invalid(format!("object '{}' has a non-finite pose", o.name)));
+                return Err(invalid(format!(
+                    "object '{}' has a non-finite pose",
+                    o.name
+                )));
             }
             let positive = |v: f64| v.is_finite() && v > 0.0;
             let sizes_ok = o.box_size.is_none_or(|b| b.iter().all(|v| positive(*v)))
-                && o.cylinder.is_none_or(|c| positive(c.radius) && positive(c.height))
+                && o.cylinder
+                    .is_none_or(|c| positive(c.radius) && positive(c.height))
                 && o.sphere.is_none_or(positive);
             if !sizes_ok {
                 return Err(invalid(format!("object '{}' needs positive sizes", o.name)));
@@ -506,7 +516,10 @@ impl Scene {
         let scene_object = |name: &str| objects.iter().find(|o| o.config.name == name);
         for g in &config.grasps {
             let o = scene_object(&g.object).ok_or_else(|| {
-                invalid(format!("grasp '{}' names unknown object '{}'", g.name, g.object))
+                invalid(format!(
+                    "grasp '{}' names unknown object '{}'",
+                    g.name, g.object
+                ))
             })?;
             if let Some(l) = &g.link {
                 if o.model.as_ref().and_then(|m| m.link_index(l)).is_none() {
@@ -546,7 +559,10 @@ impl Scene {
         }
         for s in &config.surfaces {
             let o = scene_object(&s.object).ok_or_else(|| {
-                invalid(format!("surface '{}' names unknown object '{}'", s.name, s.object))
+                invalid(format!(
+                    "surface '{}' names unknown object '{}'",
+                    s.name, s.object
+                ))
             })?;
             if let Some(c) = &s.collision {
                 let found = o

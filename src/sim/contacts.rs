@@ -141,7 +141,12 @@ pub fn debounce(spans: &[StateSpan], debounce: f64) -> Vec<StateSpan> {
 
 /// Discrete state of an articulation with hysteresis: "closed" at or below `closed_max`,
 /// "open" at or above `open_min`, otherwise the previous state.
-pub fn articulation_state(position: f64, closed_max: f64, open_min: f64, previous: Option<&str>) -> &'static str {
+pub fn articulation_state(
+    position: f64,
+    closed_max: f64,
+    open_min: f64,
+    previous: Option<&str>,
+) -> &'static str {
     if position <= closed_max {
         "closed"
     } else if position >= open_min {
@@ -169,7 +174,12 @@ mod tests {
         let mut r = ContactRecorder::default();
         let dt = 0.01;
         let mut t = 0.0;
-        for (state, n) in [(st(&["a-b"]), 50), (st(&[]), 3), (st(&["a-b"]), 40), (st(&["a-c"]), 30)] {
+        for (state, n) in [
+            (st(&["a-b"]), 50),
+            (st(&[]), 3),
+            (st(&["a-b"]), 40),
+            (st(&["a-c"]), 30),
+        ] {
             for _ in 0..n {
                 r.record(t, state.clone());
                 t += dt;
@@ -179,14 +189,21 @@ mod tests {
         let states: Vec<_> = seq.iter().map(|s| s.state.clone()).collect();
         assert_eq!(states, vec![st(&["a-b"]), st(&["a-c"])]);
         // The raw events still see the brief separation.
-        let began = r.events().iter().filter(|e| e.kind == EventKind::Began).count();
+        let began = r
+            .events()
+            .iter()
+            .filter(|e| e.kind == EventKind::Began)
+            .count();
         assert_eq!(began, 3);
     }
 
     #[test]
     fn hysteresis_holds_between_thresholds() {
         assert_eq!(articulation_state(0.05, 0.087, 0.17, None), "closed");
-        assert_eq!(articulation_state(0.12, 0.087, 0.17, Some("closed")), "closed");
+        assert_eq!(
+            articulation_state(0.12, 0.087, 0.17, Some("closed")),
+            "closed"
+        );
         assert_eq!(articulation_state(0.12, 0.087, 0.17, Some("open")), "open");
         assert_eq!(articulation_state(0.5, 0.087, 0.17, Some("closed")), "open");
     }

@@ -3,8 +3,8 @@
 //! Jacobian (joint limits respected), and tool paths (straight lines with orientation
 //! interpolation, arcs about an axis).
 
-use crate::geom::Iso3;
 use super::robot::UrdfModel;
+use crate::geom::Iso3;
 use crate::geom::{angle_between, Pose};
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::na;
@@ -96,7 +96,9 @@ impl Chain {
             acc = Iso3::IDENTITY;
         }
         if joints.is_empty() {
-            return Err(format!("no moving joint between the root and '{tool_link}'"));
+            return Err(format!(
+                "no moving joint between the root and '{tool_link}'"
+            ));
         }
         Ok(Chain {
             base,
@@ -311,7 +313,7 @@ impl Chain {
         let first = self.ik(target, seed)?;
         let mut found = vec![(score(&first), first)];
         let mut rng = SplitMix(0xa11ce);
-        for k in 0..40 {
+        for k in 0..32 {
             let mut q: Vec<f64> = if k == 0 {
                 rest.clone()
             } else {
@@ -320,14 +322,18 @@ impl Chain {
                     .zip(&rest)
                     .map(|(j, &r)| {
                         let (lo, hi) = (j.lower.max(-3.2), j.upper.min(3.2));
-                        let spread = if k < 20 { 2.0 } else { 6.0 };
+                        let spread = if k < 16 { 2.0 } else { 6.0 };
                         (r + (rng.next() - 0.5) * spread).clamp(lo, hi)
                     })
                     .collect()
             };
-            if self.ik_iterate(target, &mut q, 200) {
+            if self.ik_iterate(target, &mut q, 120) {
                 let distinct = found.iter().all(|(_, f)| {
-                    f.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 0.1
+                    f.iter()
+                        .zip(&q)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                        > 0.1
                 });
                 if distinct {
                     found.push((score(&q), q));
@@ -427,6 +433,8 @@ impl ToolPath {
             }
         };
         // Minimum-jerk timing peaks at 1.875 times the mean speed.
-        (1.875 * dist / speed).max(1.875 * turn / turn_rate).max(min)
+        (1.875 * dist / speed)
+            .max(1.875 * turn / turn_rate)
+            .max(min)
     }
 }

@@ -3,8 +3,7 @@
 //! contact states, and produces the [`SimRun`] artifact.
 
 use super::contacts::{
-    articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState,
-    StateSpan,
+    articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState, StateSpan,
 };
 use super::control::{min_jerk, ToolPath};
 use super::world::World;
@@ -202,7 +201,10 @@ impl SimRun {
 
     /// The contact-state sequence without time spans.
     pub fn sequence(&self) -> Vec<ContactState> {
-        self.contact_states.iter().map(|s| s.state.clone()).collect()
+        self.contact_states
+            .iter()
+            .map(|s| s.state.clone())
+            .collect()
     }
 
     /// Final pose of an object.
@@ -275,6 +277,9 @@ pub struct Runner<'a> {
     bodies: Vec<BodyGeometry>,
     pub(crate) step_slip: f64,
     pub(crate) step_label: String,
+    /// Entity pairs in real contact after the last step.
+    contacts_now: Vec<(usize, usize)>,
+    gripper: Option<usize>,
 }
 
 impl<'a> Runner<'a> {
@@ -287,8 +292,13 @@ impl<'a> Runner<'a> {
         let art_states = (0..world.articulations.len())
             .map(|i| {
                 let a = &world.articulations[i];
-                articulation_state(world.articulation_position(i), a.closed_max, a.open_min, None)
-                    .to_string()
+                articulation_state(
+                    world.articulation_position(i),
+                    a.closed_max,
+                    a.open_min,
+                    None,
+                )
+                .to_string()
             })
             .collect();
         let mut r = Runner {
@@ -305,7 +315,10 @@ impl<'a> Runner<'a> {
             bodies,
             step_slip: 0.0,
             step_label: String::new(),
+            contacts_now: Vec::new(),
+            gripper: None,
         };
+        r.gripper = r.world.entity("gripper");
         r.observe();
         Ok(r)
     }
@@ -319,9 +332,11 @@ impl<'a> Runner<'a> {
     fn observe(&mut self) {
         let w = &self.world;
         let t = w.time();
-        let mut contacts: Vec<String> = w
-            .contacts()
-            .into_iter()
+        self.contacts_now = w.contacts();
+        let mut contacts: Vec<String> = self
+            .contacts_now
+            .iter()
+            .copied()
             .map(|(a, b)| pair_name(&w.entities[a], &w.entities[b]))
             .collect();
         contacts.sort();
@@ -373,14 +388,11 @@ impl<'a> Runner<'a> {
             let obj = self.world.body_pose(h.body);
             let p = tool.inverse_transform_point(obj * h.point);
             let slip = (p - h.point_in_tool).length();
-            if std::env::var("LFO_DEBUG").is_ok() && self.world.steps % 120 == 0 {
-                eprintln!("slip t {:.2} d {:?} finger {:.4}", self.world.time(), p - h.point_in_tool, self.world.finger_position());
-            }
             self.step_slip = self.step_slip.max(slip);
-            let touching = self
-                .world
-                .entity("gripper")
-                .is_some_and(|g| self.world.touching(g, h.entity));
+            let touching = self.gripper.is_some_and(|g| {
+                let p = (g.min(h.entity), g.max(h.entity));
+                self.contacts_now.contains(&p)
+            });
             if touching {
                 h.last_touch = t;
             }
@@ -393,7 +405,9 @@ impl<'a> Runner<'a> {
                 ));
             }
             if t - h.last_touch > 0.1 {
-                return fail(format!("the gripper lost its grasp of {name} at t = {t:.2} s"));
+                return fail(format!(
+                    "the gripper lost its grasp of {name} at t = {t:.2} s"
+                ));
             }
         }
         Ok(())
@@ -430,9 +444,6 @@ impl<'a> Runner<'a> {
         for k in 1..=n {
             let pose = path.at(min_jerk(k as f64 / n as f64));
             if !chain.ik_iterate(&pose, &mut q, 60) {
-                if std::env::var("LFO_DEBUG").is_ok() {
-                    eprintln!("plan fail at k={k}/{n} q={q:?} err={:?}", chain.pose_error(&q, &pose));
-                }
                 let err = chain.ik(&pose, &q).err();
                 let msg = match err {
                     Some(e) => e.to_string(),
@@ -485,7 +496,11 @@ impl<'a> Runner<'a> {
         (1..=n)
             .map(|k| {
                 let s = min_jerk(k as f64 / n as f64);
-                start.iter().zip(goal).map(|(a, b)| a + (b - a) * s).collect()
+                start
+                    .iter()
+                    .zip(goal)
+                    .map(|(a, b)| a + (b - a) * s)
+                    .collect()
             })
             .collect()
     }
@@ -522,9 +537,6 @@ impl<'a> Runner<'a> {
             let start = self.world.time();
             self.step_slip = 0.0;
             self.step_label = format!("step {i} ({})", step.action.name());
-            if std::env::var("LFO_DEBUG").is_ok() {
-                eprintln!("== {}", self.step_label);
-            }
             let res = super::skills::run_step(&mut self, step, task.steps.get(i + 1));
             let end = self.world.time();
             let (ok, message) = match res {

@@ -3,9 +3,9 @@
 //! body's pose per sample) and the contact-state sequence, JSON-encoded, so a run can be
 //! scrubbed in Foxglove.
 
-use crate::geom::Iso3;
 use super::execute::{BodyGeometry, ShapeGeometry, SimRun};
 use super::world::World;
+use crate::geom::Iso3;
 use crate::geom::{to_f64, Pose};
 use rapier3d::dynamics::RigidBodyHandle;
 use rapier3d::glamx::{DQuat, DVec3};
@@ -59,7 +59,8 @@ pub fn body_geometry(world: &World) -> (Vec<RigidBodyHandle>, Vec<BodyGeometry>)
                 ));
             } else if let Some(cy) = s.as_cylinder() {
                 // rapier's cylinder runs along its local y axis.
-                let turn = Iso3::from_rotation(DQuat::from_rotation_x(-std::f64::consts::FRAC_PI_2));
+                let turn =
+                    Iso3::from_rotation(DQuat::from_rotation_x(-std::f64::consts::FRAC_PI_2));
                 shapes.push((
                     Pose::from_dpose(&(local * turn)),
                     ShapeGeometry::Cylinder {
@@ -75,8 +76,16 @@ pub fn body_geometry(world: &World) -> (Vec<RigidBodyHandle>, Vec<BodyGeometry>)
                     },
                 ));
             } else if let Some(ca) = s.as_capsule() {
-                let a = DVec3::new(ca.segment.a.x as f64, ca.segment.a.y as f64, ca.segment.a.z as f64);
-                let bb = DVec3::new(ca.segment.b.x as f64, ca.segment.b.y as f64, ca.segment.b.z as f64);
+                let a = DVec3::new(
+                    ca.segment.a.x as f64,
+                    ca.segment.a.y as f64,
+                    ca.segment.a.z as f64,
+                );
+                let bb = DVec3::new(
+                    ca.segment.b.x as f64,
+                    ca.segment.b.y as f64,
+                    ca.segment.b.z as f64,
+                );
                 let axis = (bb - a).normalize_or_zero();
                 let rot = if axis == DVec3::ZERO {
                     DQuat::IDENTITY
@@ -97,7 +106,9 @@ pub fn body_geometry(world: &World) -> (Vec<RigidBodyHandle>, Vec<BodyGeometry>)
                 for t in idx {
                     for i in t {
                         let v = vtx[i as usize];
-                        triangles.push((local * DVec3::new(v.x as f64, v.y as f64, v.z as f64)).to_array());
+                        triangles.push(
+                            (local * DVec3::new(v.x as f64, v.y as f64, v.z as f64)).to_array(),
+                        );
                     }
                 }
                 shapes.push((Pose::default(), ShapeGeometry::Mesh { triangles }));
@@ -211,8 +222,16 @@ pub fn mcap_bytes(run: &SimRun) -> Result<Vec<u8>, mcap::McapError> {
     };
     let mut w = mcap::Writer::new(std::io::Cursor::new(Vec::new()))?;
     let meta = BTreeMap::new();
-    let s_scene = w.add_schema("foxglove.SceneUpdate", "jsonschema", schema_dir("SceneUpdate").as_bytes())?;
-    let s_tf = w.add_schema("foxglove.FrameTransforms", "jsonschema", schema_dir("FrameTransforms").as_bytes())?;
+    let s_scene = w.add_schema(
+        "foxglove.SceneUpdate",
+        "jsonschema",
+        schema_dir("SceneUpdate").as_bytes(),
+    )?;
+    let s_tf = w.add_schema(
+        "foxglove.FrameTransforms",
+        "jsonschema",
+        schema_dir("FrameTransforms").as_bytes(),
+    )?;
     let s_state = w.add_schema(
         "lfo.ContactState",
         "jsonschema",
@@ -224,16 +243,17 @@ pub fn mcap_bytes(run: &SimRun) -> Result<Vec<u8>, mcap::McapError> {
     let c_state = w.add_channel(s_state, "/contact_state", "json", &meta)?;
     let c_sample = w.add_channel(s_sample, "/sim/sample", "json", &meta)?;
     let mut seq = 0u32;
-    let mut put = |w: &mut mcap::Writer<_>, ch: u16, t: f64, v: &Value| -> Result<(), mcap::McapError> {
-        seq += 1;
-        let header = mcap::records::MessageHeader {
-            channel_id: ch,
-            sequence: seq,
-            log_time: ns(t),
-            publish_time: ns(t),
+    let mut put =
+        |w: &mut mcap::Writer<_>, ch: u16, t: f64, v: &Value| -> Result<(), mcap::McapError> {
+            seq += 1;
+            let header = mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: seq,
+                log_time: ns(t),
+                publish_time: ns(t),
+            };
+            w.write_to_known_channel(&header, v.to_string().as_bytes())
         };
-        w.write_to_known_channel(&header, v.to_string().as_bytes())
-    };
     put(&mut w, c_scene, 0.0, &scene_update(run))?;
     let mut states = run.contact_states.iter().peekable();
     for s in &run.samples {
@@ -262,12 +282,22 @@ pub fn mcap_bytes(run: &SimRun) -> Result<Vec<u8>, mcap::McapError> {
             if st.start > s.time {
                 break;
             }
-            put(&mut w, c_state, st.start, &serde_json::to_value(&st.state).unwrap_or_default())?;
+            put(
+                &mut w,
+                c_state,
+                st.start,
+                &serde_json::to_value(&st.state).unwrap_or_default(),
+            )?;
             states.next();
         }
     }
     for st in states {
-        put(&mut w, c_state, st.start, &serde_json::to_value(&st.state).unwrap_or_default())?;
+        put(
+            &mut w,
+            c_state,
+            st.start,
+            &serde_json::to_value(&st.state).unwrap_or_default(),
+        )?;
     }
     w.finish()?;
     let cursor = w.into_inner();

@@ -2,10 +2,10 @@
 //! and absolute paths), building collision shapes from its primitives and meshes, and the
 //! kinematic chain from the root to a named link.
 
-use crate::geom::Iso3;
 use crate::geom::rpy_to_quat;
+use crate::geom::Iso3;
 use rapier3d::geometry::{MeshConverter, SharedShape};
-use rapier3d::glamx::{DVec3};
+use rapier3d::glamx::DVec3;
 use rapier3d_urdf::urdf_rs;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -142,9 +142,9 @@ fn unknown_joint_type(text: &str) -> Option<(String, String)> {
 /// `ROS_PACKAGE_PATH`; `file://` and plain paths are taken relative to the URDF's folder.
 pub fn resolve_mesh(urdf_dir: &Path, filename: &str) -> Result<PathBuf, String> {
     if let Some(rest) = filename.strip_prefix("package://") {
-        let (pkg, sub) = rest.split_once('/').ok_or_else(|| {
-            "a package:// URI needs a package name and a path".to_string()
-        })?;
+        let (pkg, sub) = rest
+            .split_once('/')
+            .ok_or_else(|| "a package:// URI needs a package name and a path".to_string())?;
         let mut roots: Vec<PathBuf> = urdf_dir.ancestors().map(Path::to_path_buf).collect();
         if let Ok(paths) = std::env::var("ROS_PACKAGE_PATH") {
             roots.extend(std::env::split_paths(&paths));
@@ -288,9 +288,12 @@ pub fn load_urdf(path: &Path) -> Result<UrdfModel, UrdfError> {
                     let file = resolve_mesh(dir, filename).map_err(mesh_err)?;
                     let s = scale.map(|s| [s[0], s[1], s[2]]).unwrap_or([1.0; 3]);
                     let scale = rapier3d::math::Vector::new(s[0] as f32, s[1] as f32, s[2] as f32);
-                    let loaded =
-                        rapier3d_meshloader::load_from_path(&file, &MeshConverter::ConvexHull, scale)
-                            .map_err(|e| mesh_err(format!("cannot load {}: {e}", file.display())))?;
+                    let loaded = rapier3d_meshloader::load_from_path(
+                        &file,
+                        &MeshConverter::ConvexHull,
+                        scale,
+                    )
+                    .map_err(|e| mesh_err(format!("cannot load {}: {e}", file.display())))?;
                     let mut n = 0;
                     for part in loaded {
                         let part = part.map_err(|e| {
@@ -339,7 +342,10 @@ fn check_structure(robot: &urdf_rs::Robot) -> Result<(), String> {
         }
         for l in [&j.parent.link, &j.child.link] {
             if !names.contains(l.as_str()) {
-                return Err(format!("joint '{}' names link '{l}', which does not exist", j.name));
+                return Err(format!(
+                    "joint '{}' names link '{l}', which does not exist",
+                    j.name
+                ));
             }
         }
         if parent_of

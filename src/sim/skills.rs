@@ -2,12 +2,12 @@
 //! with a force-limited close, release and retreat, lift off and lower onto a surface, carry,
 //! and turn or slide a held handle.
 
-use crate::geom::Iso3;
 use super::control::ToolPath;
 use super::execute::{fail, Held, Runner, StepError};
 use super::world::World;
 use super::SimError;
 use crate::geom::angle_between;
+use crate::geom::Iso3;
 use crate::scene::Scene;
 use crate::task::{Action, Joint, Step, TaskModel};
 use rapier3d::glamx::{DQuat, DVec3};
@@ -35,7 +35,12 @@ pub fn check_task(scene: &Scene, task: &TaskModel) -> Result<(), SimError> {
         let at = format!("step {i} ({})", s.action.name());
         if let Some(o) = &s.object {
             if scene.grasp(o).is_none() {
-                let known: Vec<&str> = scene.config.grasps.iter().map(|g| g.name.as_str()).collect();
+                let known: Vec<&str> = scene
+                    .config
+                    .grasps
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect();
                 return Err(SimError::Task(format!(
                     "{at}: unknown object '{o}'; the scene has {}",
                     known.join(", ")
@@ -44,8 +49,12 @@ pub fn check_task(scene: &Scene, task: &TaskModel) -> Result<(), SimError> {
         }
         for sf in &s.surfaces {
             if scene.surface(sf).is_none() {
-                let known: Vec<&str> =
-                    scene.config.surfaces.iter().map(|g| g.name.as_str()).collect();
+                let known: Vec<&str> = scene
+                    .config
+                    .surfaces
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect();
                 return Err(SimError::Task(format!(
                     "{at}: unknown surface '{sf}'; the scene has {}",
                     known.join(", ")
@@ -87,8 +96,12 @@ pub(crate) fn run_step(
     let need_held = |what: &str| -> Result<(), StepError> {
         match &holding {
             Some(h) if h == object => Ok(()),
-            Some(h) => fail(format!("{what} needs {object} in the gripper, which holds {h}")),
-            None => fail(format!("{what} needs {object} in the gripper, which is empty")),
+            Some(h) => fail(format!(
+                "{what} needs {object} in the gripper, which holds {h}"
+            )),
+            None => fail(format!(
+                "{what} needs {object} in the gripper, which is empty"
+            )),
         }
     };
     match step.action {
@@ -98,7 +111,8 @@ pub(crate) fn run_step(
             // The two fingers are alike: a tool pose counts modulo a half turn about the
             // approach; take the one nearer the hand's orientation.
             let flipped = target.rotation * DQuat::from_rotation_z(std::f64::consts::PI);
-            if angle_between(from.rotation, flipped) < angle_between(from.rotation, target.rotation) {
+            if angle_between(from.rotation, flipped) < angle_between(from.rotation, target.rotation)
+            {
                 target.rotation = flipped;
             }
             let line = ToolPath::Line { from, to: target };
@@ -109,9 +123,6 @@ pub(crate) fn run_step(
                 Err(_) => {
                     // Free motion: a joint-space move when the straight line cannot be followed.
                     let goal = nearest_roomy(r, &target)?;
-                    if std::env::var("LFO_DEBUG").is_ok() {
-                        eprintln!("move_hand joint-space fallback to {goal:?}");
-                    }
                     let plan = r.plan_joint_move(&r.q.clone(), &goal, 1.0);
                     r.follow(&plan, &never)?;
                 }
@@ -213,6 +224,8 @@ pub(crate) fn run_step(
                     down.length() * 1000.0
                 ));
             }
+            // Let the object settle on the surface before anything lets go of it.
+            r.wait(0.2)?;
             Ok(format!("{object} rests on {surface}"))
         }
         Action::OpenByRotate | Action::CloseByRotate => {
@@ -369,7 +382,10 @@ fn grasp(
             Ok(mut goals) => {
                 goals.truncate(12);
                 let dist = |g: &Vec<f64>| -> f64 {
-                    g.iter().zip(&r.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+                    g.iter()
+                        .zip(&r.q)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
                 };
                 goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
                 for g in goals {
@@ -380,13 +396,10 @@ fn grasp(
                 first_err.get_or_insert(fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err());
             }
         }
-        let cartesian_ok = !firsts.is_empty() && r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)).is_ok();
-        for (ci, p1) in firsts.into_iter().enumerate() {
-            if std::env::var("LFO_DEBUG").is_ok() {
-                eprintln!("grasp candidate {ci} cartesian_ok {cartesian_ok}");
-            }
+        for p1 in firsts {
             let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
-            let p2 = match r.plan_from(&goal, &l2, Runner::path_duration(&l2, CONTACT_SPEED * 1.5)) {
+            let p2 = match r.plan_from(&goal, &l2, Runner::path_duration(&l2, CONTACT_SPEED * 1.5))
+            {
                 Ok(p) => p,
                 Err(e) => {
                     first_err.get_or_insert(e);
@@ -398,7 +411,11 @@ fn grasp(
             let then_ok = match follow_up(&t) {
                 None => true,
                 Some(path) => r
-                    .plan_from(&end, &path, Runner::path_duration(&path, CARRY_SPEED * 0.75))
+                    .plan_from(
+                        &end,
+                        &path,
+                        Runner::path_duration(&path, CARRY_SPEED * 0.75),
+                    )
                     .is_ok(),
             };
             if best.as_ref().is_none_or(|(ok, _, _, _)| then_ok && !*ok) {
@@ -410,7 +427,8 @@ fn grasp(
         }
     }
     let Some((_, _, p1, p2)) = best else {
-        return Err(first_err.unwrap_or_else(|| StepError::Failed(super::execute::StepFailure("no grasp".into()))));
+        return Err(first_err
+            .unwrap_or_else(|| StepError::Failed(super::execute::StepFailure("no grasp".into()))));
     };
     r.follow(&p1, &never)?;
     r.wait(0.1)?;
@@ -445,7 +463,9 @@ fn grasp(
     }
     let finger = r.world.finger_position();
     if finger <= r.world.finger_range.0 + 0.001 {
-        return fail(format!("the fingers closed on nothing where {object} should be"));
+        return fail(format!(
+            "the fingers closed on nothing where {object} should be"
+        ));
     }
     if !settled || gripper.is_none() {
         return fail(format!("the fingers did not both come to rest on {object}"));
@@ -499,7 +519,10 @@ fn nearest_roomy(r: &Runner, target: &Iso3) -> Result<Vec<f64>, StepError> {
         .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
     goals.truncate(8);
     let dist = |g: &Vec<f64>| -> f64 {
-        g.iter().zip(&r.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+        g.iter()
+            .zip(&r.q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
     };
     goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
     Ok(goals.swap_remove(0))

@@ -2,23 +2,21 @@
 //! multibodies, primitive objects as rigid bodies), stepped, and queried for joint positions,
 //! poses and contacts.
 
-use crate::geom::Iso3;
 use super::control::Chain;
 use super::robot::UrdfModel;
 use super::SimError;
+use crate::geom::Iso3;
 use crate::geom::{to_f32, to_f64};
 use crate::scene::Scene;
+use rapier3d::dynamics::CoefficientCombineRule;
 use rapier3d::dynamics::{
     JointAxis, MotorModel, MultibodyDofCoupling, MultibodyJointHandle, RigidBodyBuilder,
     RigidBodyHandle, RigidBodyType,
 };
-use rapier3d::dynamics::CoefficientCombineRule;
 use rapier3d::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::pipeline::PhysicsWorld;
-use rapier3d_urdf::{
-    urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot,
-};
+use rapier3d_urdf::{urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::collections::HashMap;
 
 /// Stiffness of the arm's joint motors (acceleration-based).
@@ -201,7 +199,8 @@ fn insert_urdf(
             _ => continue,
         };
         if let Some(h) = jh.joint {
-            art.joints.insert(j.name.clone(), JointRef { handle: h, axis });
+            art.joints
+                .insert(j.name.clone(), JointRef { handle: h, axis });
         }
     }
     // Settle the root type (a fixed root drops the free 6-DoF joint) before any DoF indexing.
@@ -282,7 +281,10 @@ impl World {
             })?);
         }
         let finger = *robot.joints.get(&rc.finger_joint).ok_or_else(|| {
-            SimError::Setup(format!("finger joint '{}' has no multibody joint", rc.finger_joint))
+            SimError::Setup(format!(
+                "finger joint '{}' has no multibody joint",
+                rc.finger_joint
+            ))
         })?;
         let fj = &scene.robot.robot.joints[scene.robot.joint_index(&rc.finger_joint).unwrap_or(0)];
         let finger_range = (fj.limit.lower, fj.limit.upper);
@@ -305,7 +307,12 @@ impl World {
             if let Some(b) = robot.bodies.get(&link) {
                 break *b;
             }
-            let Some(ji) = scene.robot.robot.joints.iter().position(|j| j.child.link == link)
+            let Some(ji) = scene
+                .robot
+                .robot
+                .joints
+                .iter()
+                .position(|j| j.child.link == link)
             else {
                 return Err(SimError::Setup(format!(
                     "tool link '{}' is not attached to a body",
@@ -354,7 +361,10 @@ impl World {
                     Iso3::from_rotation(DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2)),
                 )
             } else {
-                (SharedShape::ball(c.sphere.unwrap_or(0.05) as f32), Iso3::IDENTITY)
+                (
+                    SharedShape::ball(c.sphere.unwrap_or(0.05) as f32),
+                    Iso3::IDENTITY,
+                )
             };
             let builder = if c.fixed {
                 RigidBodyBuilder::fixed()
@@ -387,7 +397,10 @@ impl World {
                 .find(|o| o.name == a.object)
                 .ok_or_else(|| SimError::Setup(format!("articulation '{}': no object", a.name)))?;
             let joint = *o.articulated.joints.get(&a.joint).ok_or_else(|| {
-                SimError::Setup(format!("articulation '{}': joint '{}' is fixed", a.name, a.joint))
+                SimError::Setup(format!(
+                    "articulation '{}': joint '{}' is fixed",
+                    a.name, a.joint
+                ))
             })?;
             let scale = if joint.axis == JointAxis::LinX {
                 1.0
@@ -512,7 +525,9 @@ impl World {
             if let Some((mb, l)) = self.phys.multibody_joints.get_mut(j.handle) {
                 if let Some(link) = mb.link_mut(l) {
                     let v = qd.map(|v| v[i]).unwrap_or(0.0);
-                    link.joint.data.set_motor_model(j.axis, MotorModel::AccelerationBased);
+                    link.joint
+                        .data
+                        .set_motor_model(j.axis, MotorModel::AccelerationBased);
                     link.joint.data.set_motor(
                         j.axis,
                         q[i] as f32,
@@ -535,10 +550,16 @@ impl World {
         let force = self.grip_force as f32;
         if let Some((mb, l)) = self.phys.multibody_joints.get_mut(j.handle) {
             if let Some(link) = mb.link_mut(l) {
-                link.joint.data.set_motor_model(j.axis, MotorModel::ForceBased);
                 link.joint
                     .data
-                    .set_motor(j.axis, target as f32, 0.0, FINGER_STIFFNESS, FINGER_DAMPING);
+                    .set_motor_model(j.axis, MotorModel::ForceBased);
+                link.joint.data.set_motor(
+                    j.axis,
+                    target as f32,
+                    0.0,
+                    FINGER_STIFFNESS,
+                    FINGER_DAMPING,
+                );
                 link.joint.data.set_motor_max_force(j.axis, force);
             }
         }

@@ -155,7 +155,26 @@ impl TaskModel {
             path: path.to_path_buf(),
             message,
         };
-        let task: TaskModel = serde_json::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+        let task: TaskModel = serde_json::from_str(&text).map_err(|e| {
+            let (line, col) = (e.line(), e.column());
+            let at = text
+                .lines()
+                .nth(line.saturating_sub(1))
+                .map(|l| {
+                    let start = col.saturating_sub(3).min(l.len());
+                    let end = (col + 8).min(l.len());
+                    l.get(start..end).unwrap_or("")
+                })
+                .unwrap_or("");
+            let non_finite = ["NaN", "Infinity", "nan", "inf"].iter().any(|t| at.contains(t));
+            if non_finite {
+                invalid(format!(
+                    "non-finite number (NaN or infinity) at line {line} column {col}: task numbers must be finite"
+                ))
+            } else {
+                invalid(e.to_string())
+            }
+        })?;
         task.check().map_err(invalid)?;
         Ok(task)
     }
@@ -192,7 +211,15 @@ impl TaskModel {
                 _ => {}
             }
             match (s.action, &s.joint) {
-                (Action::OpenByRotate | Action::CloseByRotate, Some(Joint::Revolute { axis, point, radius, angle })) => {
+                (
+                    Action::OpenByRotate | Action::CloseByRotate,
+                    Some(Joint::Revolute {
+                        axis,
+                        point,
+                        radius,
+                        angle,
+                    }),
+                ) => {
                     let nums = axis.iter().chain(point).chain([radius, angle]);
                     if nums.clone().any(|v| !v.is_finite()) {
                         return Err(format!("{at}: the joint has a non-finite number"));
@@ -204,7 +231,10 @@ impl TaskModel {
                 (Action::OpenByRotate | Action::CloseByRotate, _) => {
                     return Err(format!("{at}: needs a revolute joint"));
                 }
-                (Action::OpenBySlide | Action::CloseBySlide, Some(Joint::Prismatic { direction, travel })) => {
+                (
+                    Action::OpenBySlide | Action::CloseBySlide,
+                    Some(Joint::Prismatic { direction, travel }),
+                ) => {
                     if direction.iter().chain([travel]).any(|v| !v.is_finite()) {
                         return Err(format!("{at}: the joint has a non-finite number"));
                     }

@@ -1,0 +1,211 @@
+//! The scene's tasks executed in physics, checked against independent expectations: the
+//! microwave's geometry (from microwave.urdf and its placement), the door's angle, the
+//! expected contact-state sequences written beside the tasks; and the ways a wrong task must
+//! fail: a wrong hinge, a cup put outside the cavity, a dropped cup.
+
+use lfo::geom::Pose;
+use lfo::scene::Scene;
+use lfo::sim::contacts::ContactState;
+use lfo::sim::{simulate, SimOptions, SimRun};
+use lfo::task::{Joint, TaskModel};
+use rapier3d::glamx::DVec3;
+use std::path::Path;
+use std::sync::OnceLock;
+
+fn scene() -> &'static Scene {
+    static SCENE: OnceLock<Scene> = OnceLock::new();
+    SCENE.get_or_init(|| Scene::load(Path::new("scenes/microwave")).expect("scene loads"))
+}
+
+fn task(name: &str) -> TaskModel {
+    TaskModel::load(Path::new(&format!("scenes/microwave/tasks/{name}.json"))).expect("task loads")
+}
+
+fn expected(name: &str) -> Vec<ContactState> {
+    let text = std::fs::read_to_string(format!("scenes/microwave/tasks/{name}.expected.json"))
+        .expect("expected sequence");
+    serde_json::from_str(&text).expect("expected sequence parses")
+}
+
+fn run(t: &TaskModel) -> SimRun {
+    simulate(scene(), t, SimOptions::default()).expect("simulation runs")
+}
+
+fn heat_cup() -> &'static SimRun {
+    static RUN: OnceLock<SimRun> = OnceLock::new();
+    RUN.get_or_init(|| run(&task("heat-cup")))
+}
+
+fn door_angles(r: &SimRun) -> Vec<f64> {
+    let i = r
+        .articulations
+        .iter()
+        .position(|a| a == "door")
+        .expect("door");
+    r.samples.iter().map(|s| s.articulations[i]).collect()
+}
+
+fn report(r: &SimRun) -> String {
+    let mut s = format!("failure: {:?}\n", r.failure);
+    for o in &r.outcomes {
+        s += &format!("  {} {:?} ok={} {}\n", o.index, o.action, o.ok, o.message);
+    }
+    for st in &r.contact_states {
+        s += &format!("  {:.2}-{:.2} {}\n", st.start, st.end, st.state);
+    }
+    s
+}
+
+#[test]
+fn heat_cup_succeeds_with_every_step() {
+    let r = heat_cup();
+    assert!(r.success, "{}", report(r));
+    assert_eq!(r.outcomes.len(), task("heat-cup").steps.len());
+    assert!(r.outcomes.iter().all(|o| o.ok));
+}
+
+#[test]
+fn heat_cup_opens_the_door_past_80_degrees_and_closes_it_below_5() {
+    let r = heat_cup();
+    let angles = door_angles(r);
+    let max = angles.iter().cloned().fold(f64::MIN, f64::max);
+    assert!(
+        max >= 80f64.to_radians(),
+        "door opened to {:.1} degrees",
+        max.to_degrees()
+    );
+    let last = r.final_articulation("door").unwrap();
+    assert!(
+        last <= 5f64.to_radians(),
+        "door ended at {:.1} degrees",
+        last.to_degrees()
+    );
+}
+
+#[test]
+fn heat_cup_leaves_the_cup_upright_on_the_microwave_floor_inside_the_cavity() {
+    let r = heat_cup();
+    let cup = r.final_pose("cup").unwrap().to_dpose();
+    // The cavity of microwave.urdf (x 0..0.34, y -0.16..0.16, floor top z 0.02) placed at
+    // (0.60, 0.03, 0); the cup is 0.066 wide and 0.09 tall.
+    let (x, y, z) = (cup.translation.x, cup.translation.y, cup.translation.z);
+    let r_cup = 0.033;
+    assert!(x > 0.60 + r_cup && x < 0.94 - r_cup, "cup x {x}");
+    assert!(y > -0.13 + r_cup && y < 0.19 - r_cup, "cup y {y}");
+    assert!(
+        (z - (0.02 + 0.045)).abs() < 0.003,
+        "cup centre at z {z}, not resting on the floor"
+    );
+    let up = cup.rotation * DVec3::Z;
+    assert!(up.z > 5f64.to_radians().cos(), "cup tilted: axis {up:?}");
+    let last = &r.contact_states.last().unwrap().state;
+    assert!(
+        last.contacts.contains(&"cup-microwave_floor".to_string()),
+        "{last}"
+    );
+}
+
+#[test]
+fn heat_cup_contact_state_sequence_is_the_expected_one() {
+    let r = heat_cup();
+    assert_eq!(r.sequence(), expected("heat-cup"), "{}", report(r));
+}
+
+#[test]
+fn two_runs_are_bit_identical() {
+    let a = serde_json::to_string(heat_cup()).unwrap();
+    let b = serde_json::to_string(&run(&task("heat-cup"))).unwrap();
+    assert!(a == b, "two runs of heat-cup differ");
+}
+
+#[test]
+fn open_close_door_gives_its_expected_sequence() {
+    let r = run(&task("open-close-door"));
+    assert!(r.success, "{}", report(&r));
+    assert_eq!(r.sequence(), expected("open-close-door"), "{}", report(&r));
+    let max = door_angles(&r).into_iter().fold(f64::MIN, f64::max);
+    assert!(max >= 80f64.to_radians());
+}
+
+#[test]
+fn move_cup_gives_its_expected_sequence_and_moves_the_cup() {
+    let r = run(&task("move-cup"));
+    assert!(r.success, "{}", report(&r));
+    assert_eq!(r.sequence(), expected("move-cup"), "{}", report(&r));
+    let cup = r.final_pose("cup").unwrap();
+    assert!(
+        (cup.position[0] - 0.46).abs() < 0.01 && (cup.position[1] - 0.32).abs() < 0.01,
+        "{cup:?}"
+    );
+    assert!((cup.position[2] - 0.045).abs() < 0.003, "{cup:?}");
+}
+
+fn with_hinge(f: impl Fn(&mut [f64; 3], &mut [f64; 3])) -> TaskModel {
+    let mut t = task("heat-cup");
+    for s in &mut t.steps {
+        if let Some(Joint::Revolute { axis, point, .. }) = &mut s.joint {
+            f(axis, point);
+        }
+    }
+    t
+}
+
+fn assert_hinge_failure(r: &SimRun) {
+    assert!(!r.success, "a wrong hinge went unnoticed:\n{}", report(r));
+    let failed = r.outcomes.iter().find(|o| !o.ok).expect("a failed step");
+    assert_eq!(failed.index, 1, "{}", report(r));
+    assert!(
+        failed.message.contains("slipped") || failed.message.contains("lost its grasp"),
+        "{}",
+        failed.message
+    );
+    assert!(r
+        .failure
+        .as_ref()
+        .unwrap()
+        .contains("step 1 (open_by_rotate)"));
+}
+
+#[test]
+fn hinge_moved_15_cm_fails_with_the_slip_reported() {
+    let r = run(&with_hinge(|_, p| p[0] += 0.15));
+    assert_hinge_failure(&r);
+}
+
+#[test]
+fn hinge_axis_tilted_30_degrees_fails_with_the_slip_reported() {
+    let a = 30f64.to_radians();
+    let r = run(&with_hinge(|axis, _| *axis = [a.sin(), 0.0, a.cos()]));
+    assert_hinge_failure(&r);
+}
+
+#[test]
+fn cup_put_outside_the_cavity_is_reported() {
+    let mut t = task("heat-cup");
+    // Carry the cup to the table in front of the microwave instead of into it.
+    t.steps[8].target = Some(Pose::new([0.42, 0.03, 0.10], [0.0, 0.0, 0.0]));
+    let r = run(&t);
+    assert!(!r.success);
+    let failed = r.outcomes.iter().find(|o| !o.ok).unwrap();
+    assert_eq!(failed.index, 9, "{}", report(&r));
+    assert!(
+        failed.message.contains("did not reach microwave_floor"),
+        "{}",
+        failed.message
+    );
+    assert!(failed.message.contains("table"), "{}", failed.message);
+}
+
+#[test]
+fn dropped_cup_is_reported() {
+    let mut weak = scene().clone();
+    weak.robot_config.grip_force = 0.5;
+    let r = simulate(&weak, &task("move-cup"), SimOptions::default()).unwrap();
+    assert!(!r.success, "{}", report(&r));
+    let failed = r.outcomes.iter().find(|o| !o.ok).unwrap();
+    assert!(
+        failed.message.contains("slipped") || failed.message.contains("lost its grasp"),
+        "{}",
+        report(&r)
+    );
+}
