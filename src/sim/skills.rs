@@ -197,32 +197,39 @@ pub(crate) fn run_step(
             };
             let tool = r.world.tool_pose();
             let down = DVec3::Z * -step.distance.unwrap_or(DESCENT);
-            let touched = r.move_along(
+            let gripper = r.world.entity("gripper");
+            let robot = r.world.entity("robot");
+            // What the object touches besides the hand.
+            let supports = move |w: &World| -> Vec<usize> {
+                w.contacts()
+                    .into_iter()
+                    .filter(|&(a, b)| a == o || b == o)
+                    .map(|(a, b)| if a == o { b } else { a })
+                    .filter(|e| Some(*e) != gripper && Some(*e) != robot)
+                    .collect()
+            };
+            r.move_along(
                 ToolPath::Line {
                     from: tool,
                     to: translated(&tool, down),
                 },
                 CONTACT_SPEED,
-                &|w: &World| w.touching(o, s),
+                &|w: &World| !supports(w).is_empty(),
             )?;
-            if !touched {
-                let others: Vec<String> = r
-                    .world
-                    .contacts()
-                    .into_iter()
-                    .filter(|&(a, b)| a == o || b == o)
-                    .map(|(a, b)| r.world.entities[if a == o { b } else { a }].clone())
-                    .filter(|e| e != "gripper")
-                    .collect();
-                let on = if others.is_empty() {
-                    "nothing".to_string()
+            let on = supports(&r.world);
+            if !on.contains(&s) {
+                let names: Vec<String> = on.iter().map(|e| r.world.entities[*e].clone()).collect();
+                return fail(if names.is_empty() {
+                    format!(
+                        "{object} did not reach {surface} within {:.0} mm of descent",
+                        down.length() * 1000.0
+                    )
                 } else {
-                    others.join(", ")
-                };
-                return fail(format!(
-                    "{object} did not reach {surface} within {:.0} mm of descent; it touches {on}",
-                    down.length() * 1000.0
-                ));
+                    format!(
+                        "{object} did not reach {surface}: it came down on {}",
+                        names.join(", ")
+                    )
+                });
             }
             // Let the object settle on the surface before anything lets go of it.
             r.wait(0.2)?;
