@@ -20,7 +20,7 @@ fn ik_reaches_100_random_reachable_poses() {
         let q: Vec<f64> = chain
             .joints
             .iter()
-            .map(|j| j.lower + rng.next() * (j.upper - j.lower))
+            .map(|j| j.lower + rng.uniform() * (j.upper - j.lower))
             .collect();
         let target = chain.fk(&q);
         let sol = chain

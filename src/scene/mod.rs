@@ -403,7 +403,8 @@ impl Scene {
             )));
         }
         if p.solver_iterations == 0
-            || !(p.debounce_s >= 0.0)
+            || p.debounce_s.is_nan()
+            || p.debounce_s < 0.0
             || p.gravity.iter().any(|g| !g.is_finite())
         {
             return Err(invalid(

@@ -78,7 +78,7 @@ impl Chain {
                 urdf_rs::JointType::Continuous => (false, -1e9, 1e9),
                 _ => (false, j.limit.lower, j.limit.upper),
             };
-            if !(lower <= upper) {
+            if lower.is_nan() || upper.is_nan() || lower > upper {
                 return Err(format!(
                     "joint '{}' has lower limit {lower} above upper limit {upper}",
                     j.name
@@ -267,9 +267,9 @@ impl Chain {
                         let (lo, hi) = (j.lower.max(-3.2), j.upper.min(3.2));
                         if attempt < 8 {
                             // Near the seed first, then anywhere.
-                            (s + (rng.next() - 0.5) * 1.2).clamp(lo, hi)
+                            (s + (rng.uniform() - 0.5) * 1.2).clamp(lo, hi)
                         } else {
-                            lo + rng.next() * (hi - lo)
+                            lo + rng.uniform() * (hi - lo)
                         }
                     })
                     .collect()
@@ -323,7 +323,7 @@ impl Chain {
                     .map(|(j, &r)| {
                         let (lo, hi) = (j.lower.max(-3.2), j.upper.min(3.2));
                         let spread = if k < 16 { 2.0 } else { 6.0 };
-                        (r + (rng.next() - 0.5) * spread).clamp(lo, hi)
+                        (r + (rng.uniform() - 0.5) * spread).clamp(lo, hi)
                     })
                     .collect()
             };
@@ -351,7 +351,7 @@ pub struct SplitMix(pub u64);
 
 impl SplitMix {
     /// A uniform number in [0, 1).
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);

@@ -360,7 +360,7 @@ impl<'a> Runner<'a> {
                 articulations,
             },
         );
-        if w.steps % self.sample_every == 0 {
+        if w.steps.is_multiple_of(self.sample_every) {
             self.samples.push(Sample {
                 time: t,
                 joints: w.arm_positions(),

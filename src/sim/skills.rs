@@ -372,7 +372,9 @@ fn grasp(
             }),
         }
     };
-    let mut best: Option<(bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>)> = None;
+    // (the follow-up can be planned, limit margin, approach plan, final approach plan)
+    type Candidate = (bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    let mut best: Option<Candidate> = None;
     let mut first_err = None;
     'outer: for t in [target, flipped] {
         let approach = t.rotation * DVec3::Z;

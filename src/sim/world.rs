@@ -124,16 +124,29 @@ fn entity_index(entities: &mut Vec<String>, name: &str) -> usize {
 
 /// Inserts a URDF model as one multibody. `entity_of` names the entity of each collider from
 /// its link and collision names; `friction_of` its friction.
+/// Where and how a URDF model goes into the world.
+struct Placement {
+    /// Pose of the root link.
+    base: Iso3,
+    /// Whether the root link is fixed.
+    fixed_root: bool,
+    /// Whether gravity acts on the links (off for the robot: gravity compensation).
+    gravity: bool,
+}
+
 fn insert_urdf(
     phys: &mut PhysicsWorld,
     model: &UrdfModel,
-    base: Iso3,
-    fixed_root: bool,
-    gravity: bool,
+    place: Placement,
     mut collider_for: impl FnMut(&str, &str) -> (String, f64),
     entities: &mut Vec<String>,
     collider_entity: &mut HashMap<ColliderHandle, usize>,
 ) -> Articulated {
+    let Placement {
+        base,
+        fixed_root,
+        gravity,
+    } = place;
     let dir = model.path.parent().unwrap_or(std::path::Path::new("."));
     let options = UrdfLoaderOptions {
         create_colliders_from_collision_shapes: false,
@@ -259,9 +272,11 @@ impl World {
         let robot = insert_urdf(
             &mut phys,
             &scene.robot,
-            rc.base.to_dpose(),
-            true,
-            false,
+            Placement {
+                base: rc.base.to_dpose(),
+                fixed_root: true,
+                gravity: false,
+            },
             |link, _| {
                 if gripper_links.iter().any(|l| l == link) {
                     ("gripper".into(), pad_friction)
@@ -333,9 +348,11 @@ impl World {
                 let art = insert_urdf(
                     &mut phys,
                     model,
-                    pose,
-                    c.fixed,
-                    true,
+                    Placement {
+                        base: pose,
+                        fixed_root: c.fixed,
+                        gravity: true,
+                    },
                     |_, col| (col.to_string(), friction),
                     &mut entities,
                     &mut collider_entity,
