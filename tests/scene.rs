@@ -15,7 +15,10 @@ fn camera_maps_between_pixels_camera_frame_and_world() {
     let cam = s.camera.as_ref().expect("camera");
     // The look-at point lies on the optical axis: it projects to the principal point.
     let px = cam.project([0.5, 0.05, 0.1]).unwrap();
-    assert!((px[0] - 320.0).abs() < 1e-6 && (px[1] - 288.0).abs() < 1e-6, "{px:?}");
+    assert!(
+        (px[0] - 320.0).abs() < 1e-6 && (px[1] - 288.0).abs() < 1e-6,
+        "{px:?}"
+    );
     // The camera centre maps to the camera origin and back.
     let c = cam.to_camera([1.6, -0.2, 1.0]);
     assert!(c.iter().all(|v| v.abs() < 1e-9), "{c:?}");
@@ -34,7 +37,10 @@ fn hinge_objects_grasps_and_surfaces_are_queryable() {
     let s = scene();
     // microwave.urdf: hinge at (-0.02, -0.18, 0) about +z, microwave placed at (0.60, 0.03, 0).
     let h = s.articulation_axis("door").unwrap();
-    assert!((h.point[0] - 0.58).abs() < 1e-9 && (h.point[1] + 0.15).abs() < 1e-9, "{h:?}");
+    assert!(
+        (h.point[0] - 0.58).abs() < 1e-9 && (h.point[1] + 0.15).abs() < 1e-9,
+        "{h:?}"
+    );
     assert_eq!(h.axis, [0.0, 0.0, 1.0]);
     assert!(!h.prismatic);
     let cup = s.object_pose("cup").unwrap();
@@ -47,7 +53,15 @@ fn hinge_objects_grasps_and_surfaces_are_queryable() {
     assert!(approach.z.abs() < 1e-12);
     assert!(s.surface("microwave_floor").is_some() && s.surface("table_top").is_some());
     let names = s.entity_names();
-    for n in ["gripper", "robot", "table", "cup", "microwave_floor", "door", "handle"] {
+    for n in [
+        "gripper",
+        "robot",
+        "table",
+        "cup",
+        "microwave_floor",
+        "door",
+        "handle",
+    ] {
         assert!(names.contains(&n.to_string()), "{n} missing from {names:?}");
     }
     assert!((s.dt() - 1.0 / 240.0).abs() < 1e-12);

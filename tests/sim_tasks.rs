@@ -209,3 +209,61 @@ fn dropped_cup_is_reported() {
         report(&r)
     );
 }
+
+#[test]
+fn slide_moves_the_held_object_along_the_direction_by_the_travel() {
+    let t: TaskModel = serde_json::from_str(
+        r#"{"name": "slide", "steps": [
+            {"action": "grasp_object", "object": "cup"},
+            {"action": "detach_from_plane", "object": "cup", "surfaces": ["table_top"], "distance": 0.05},
+            {"action": "open_by_slide", "object": "cup", "joint": {"prismatic": {"direction": [0, -1, 0], "travel": 0.06}}},
+            {"action": "close_by_slide", "object": "cup", "joint": {"prismatic": {"direction": [0, -1, 0], "travel": 0.02}}}
+        ]}"#,
+    )
+    .unwrap();
+    let r = run(&t);
+    assert!(r.success, "{}", report(&r));
+    let start = scene().object_pose("cup").unwrap().translation;
+    let end = r.final_pose("cup").unwrap().to_dpose().translation;
+    assert!(
+        (end.y - (start.y - 0.04)).abs() < 0.003,
+        "cup y {} from {}",
+        end.y,
+        start.y
+    );
+    assert!(
+        (end.x - start.x).abs() < 0.003,
+        "cup x {} from {}",
+        end.x,
+        start.x
+    );
+}
+
+#[test]
+fn a_slide_without_the_object_in_hand_fails_saying_so() {
+    let t: TaskModel = serde_json::from_str(
+        r#"{"name": "slide", "steps": [
+            {"action": "open_by_slide", "object": "handle", "joint": {"prismatic": {"direction": [1, 0, 0], "travel": 0.1}}}
+        ]}"#,
+    )
+    .unwrap();
+    let r = run(&t);
+    assert!(!r.success);
+    assert!(r
+        .failure
+        .unwrap()
+        .contains("needs handle in the gripper, which is empty"));
+}
+
+#[test]
+fn a_run_round_trips_through_json() {
+    let r = run(&task("move-cup"));
+    let text = serde_json::to_string(&r).unwrap();
+    let back: SimRun = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.sequence(), r.sequence());
+    assert_eq!(back.outcomes.len(), r.outcomes.len());
+    assert!(
+        serde_json::to_string(&back).unwrap() == text,
+        "the run changes through JSON"
+    );
+}
