@@ -4,8 +4,5 @@ use std::path::Path;
 
 /// Reads a demonstration from an MCAP file.
 pub fn read(path: &Path) -> Result<Demonstration, DemoError> {
-    Err(DemoError::Format {
-        path: path.to_owned(),
-        message: "MCAP reading is being written".into(),
-    })
+    Err(DemoError::Format { path: path.to_owned(), message: "MCAP reading is being written".into() })
 }

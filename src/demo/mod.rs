@@ -231,9 +231,7 @@ pub enum InvalidDemo {
         t_ns: TimeNs,
     },
     /// Timestamps are not strictly increasing.
-    #[error(
-        "the {hand} hand's timestamps are {what} at frame {frame} ({prev_ns} ns then {t_ns} ns)"
-    )]
+    #[error("the {hand} hand's timestamps are {what} at frame {frame} ({prev_ns} ns then {t_ns} ns)")]
     Timestamps {
         /// The hand.
         hand: Hand,

@@ -130,11 +130,7 @@ impl Segments {
         points.retain(|p| p.frame > 0 && p.frame + 1 < times.len());
         let mut segments = Vec::with_capacity(points.len() + 1);
         let mut start = 0usize;
-        for p in points
-            .iter()
-            .map(|p| p.frame)
-            .chain(std::iter::once(times.len()))
-        {
+        for p in points.iter().map(|p| p.frame).chain(std::iter::once(times.len())) {
             let end_time = if p < times.len() {
                 times[p]
             } else {

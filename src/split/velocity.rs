@@ -297,7 +297,11 @@ fn minima_with_dips(s: &[f64]) -> Vec<(usize, f64)> {
 
 /// Keeps, of candidates closer than `min_sep`, the one with the lower value; returns frames
 /// in time order.
-fn enforce_separation(mut cands: Vec<(usize, f64)>, t: &[TimeNs], min_sep: TimeNs) -> Vec<usize> {
+fn enforce_separation(
+    mut cands: Vec<(usize, f64)>,
+    t: &[TimeNs],
+    min_sep: TimeNs,
+) -> Vec<usize> {
     cands.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     let mut kept: std::collections::BTreeSet<usize> = std::collections::BTreeSet::new();
     for (f, _) in cands {
