@@ -232,7 +232,7 @@ impl Chain {
                     let mid = 0.5 * (j.lower + j.upper);
                     let goal = self.rest.as_ref().map(|r| r[i]).unwrap_or(mid);
                     let half = 0.5 * (j.upper - j.lower);
-                    z[i] = 0.05 * (goal - q[i]) / half;
+                    z[i] = 0.2 * (goal - q[i]) / half;
                 }
             }
             if let Some(w) = lu.solve(&(&jac * &z)) {
