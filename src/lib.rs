@@ -16,8 +16,12 @@
 //! `serde`-serialisable.
 
 pub mod demo;
+pub mod geom;
 pub mod io;
 pub mod language;
 pub mod matching;
+pub mod scene;
+pub mod sim;
 pub mod split;
 pub mod synth;
+pub mod task;

@@ -1,5 +1,6 @@
 //! `lfo bench ...`: speed and memory figures, printed.
 
+mod sim;
 mod split;
 
 use super::CliResult;
@@ -10,6 +11,8 @@ use clap::Subcommand;
 pub enum BenchCommand {
     /// Splitting a long two-hand demonstration, and reading it from MCAP (time and peak memory).
     Split(split::BenchSplitArgs),
+    /// Simulation speed: steps per second and real-time factor of a task, one thread.
+    Sim(sim::BenchSimArgs),
     /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
     #[command(hide = true)]
     ReadMcap {
@@ -22,6 +25,7 @@ pub enum BenchCommand {
 pub fn run(c: BenchCommand) -> CliResult {
     match c {
         BenchCommand::Split(a) => split::run(a),
+        BenchCommand::Sim(a) => sim::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }
 }

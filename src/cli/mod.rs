@@ -6,6 +6,7 @@ mod eval;
 mod import;
 mod info;
 mod matching;
+mod sim;
 mod split;
 
 use clap::{Parser, Subcommand};
@@ -14,7 +15,6 @@ use std::fmt::Display;
 /// Exit code for bad input (unreadable file, invalid parameter).
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code for a completed run whose result is a failure (e.g. validation failed).
-#[allow(dead_code)]
 pub const EXIT_FAILED: i32 = 1;
 
 /// An error to print as one line, with the exit code to leave with.
@@ -72,6 +72,8 @@ enum Command {
     Bench(bench::BenchCommand),
     /// Match the instructions to descriptions of the segments (DP over Word Mover's Distance).
     Match(matching::MatchArgs),
+    /// Execute a task model on the scene's robot in physics and report the contact states.
+    Sim(sim::SimArgs),
 }
 
 /// Runs the parsed command line.
@@ -83,6 +85,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Eval(c) => eval::run(c),
         Command::Bench(c) => bench::run(c),
         Command::Match(a) => matching::run(a),
+        Command::Sim(a) => sim::run(a),
     }
 }
 

@@ -1,0 +1,538 @@
+//! The skills of the action vocabulary, each a controller over the world: approach and grasp
+//! with a force-limited close, release and retreat, lift off and lower onto a surface, carry,
+//! and turn or slide a held handle.
+
+use super::control::ToolPath;
+use super::execute::{fail, Held, Runner, StepError};
+use super::world::World;
+use super::SimError;
+use crate::geom::angle_between;
+use crate::geom::Iso3;
+use crate::scene::Scene;
+use crate::task::{Action, Joint, Step, TaskModel};
+use rapier3d::glamx::{DQuat, DVec3};
+
+/// Tool speed of free moves (m/s).
+pub const FREE_SPEED: f64 = 0.3;
+/// Tool speed when carrying or turning a handle (m/s).
+pub const CARRY_SPEED: f64 = 0.2;
+/// Tool speed of the last approach and of contact moves (m/s).
+pub const CONTACT_SPEED: f64 = 0.06;
+/// Approach distance before a grasp (m).
+pub const APPROACH: f64 = 0.08;
+/// Default retreat after a release (m).
+pub const RETREAT: f64 = 0.1;
+/// Default lift of detach_from_plane (m).
+pub const LIFT: f64 = 0.08;
+/// Default longest descent of attach_to_plane (m).
+pub const DESCENT: f64 = 0.15;
+
+/// Checks a task against a scene before running: objects are grasps of the scene, surfaces
+/// are its surfaces.
+pub fn check_task(scene: &Scene, task: &TaskModel) -> Result<(), SimError> {
+    task.check().map_err(SimError::Task)?;
+    for (i, s) in task.steps.iter().enumerate() {
+        let at = format!("step {i} ({})", s.action.name());
+        if let Some(o) = &s.object {
+            if scene.grasp(o).is_none() {
+                let known: Vec<&str> = scene
+                    .config
+                    .grasps
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect();
+                return Err(SimError::Task(format!(
+                    "{at}: unknown object '{o}'; the scene has {}",
+                    known.join(", ")
+                )));
+            }
+        }
+        for sf in &s.surfaces {
+            if scene.surface(sf).is_none() {
+                let known: Vec<&str> = scene
+                    .config
+                    .surfaces
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect();
+                return Err(SimError::Task(format!(
+                    "{at}: unknown surface '{sf}'; the scene has {}",
+                    known.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The entity a grasp touches: its name when that is an entity, else its object's name.
+fn grasp_entity(world: &World, scene: &Scene, name: &str) -> Option<usize> {
+    let g = scene.grasp(name)?;
+    world.entity(&g.name).or_else(|| world.entity(&g.object))
+}
+
+/// The entity of a surface.
+fn surface_entity(world: &World, scene: &Scene, name: &str) -> Option<usize> {
+    let s = scene.surface(name)?;
+    world.entity(s.collision.as_deref().unwrap_or(&s.object))
+}
+
+fn translated(p: &Iso3, d: DVec3) -> Iso3 {
+    Iso3::from_parts(p.translation + d, p.rotation)
+}
+
+fn never(_: &World) -> bool {
+    false
+}
+
+/// Runs one step; the message says what happened.
+pub(crate) fn run_step(
+    r: &mut Runner,
+    step: &Step,
+    next: Option<&Step>,
+) -> Result<String, StepError> {
+    let object = step.object.as_deref().unwrap_or("");
+    let holding = r.held.as_ref().map(|h| h.name.clone());
+    let need_held = |what: &str| -> Result<(), StepError> {
+        match &holding {
+            Some(h) if h == object => Ok(()),
+            Some(h) => fail(format!(
+                "{what} needs {object} in the gripper, which holds {h}"
+            )),
+            None => fail(format!(
+                "{what} needs {object} in the gripper, which is empty"
+            )),
+        }
+    };
+    match step.action {
+        Action::MoveHand => {
+            let mut target = step.target.expect("checked").to_dpose();
+            let from = r.world.tool_pose();
+            // The two fingers are alike: a tool pose counts modulo a half turn about the
+            // approach; take the one nearer the hand's orientation.
+            let flipped = target.rotation * DQuat::from_rotation_z(std::f64::consts::PI);
+            if angle_between(from.rotation, flipped) < angle_between(from.rotation, target.rotation)
+            {
+                target.rotation = flipped;
+            }
+            let line = ToolPath::Line { from, to: target };
+            match r.plan(&line, Runner::path_duration(&line, FREE_SPEED)) {
+                Ok(plan) => {
+                    r.follow(&plan, &never)?;
+                }
+                Err(_) => {
+                    // Free motion: a joint-space move when the straight line cannot be followed.
+                    let goal = nearest_roomy(r, &target)?;
+                    let plan = r.plan_joint_move(&r.q.clone(), &goal, 1.0);
+                    r.follow(&plan, &never)?;
+                }
+            }
+            r.wait(0.1)?;
+            let d = (r.world.tool_pose().translation - target.translation).length();
+            Ok(format!("tool at {:.1} mm from the target", d * 1000.0))
+        }
+        Action::GraspObject => grasp(r, step, object, next),
+        Action::ReleaseObject => {
+            need_held("release_object")?;
+            r.world.set_gripper(false);
+            r.held = None;
+            r.wait(0.4)?;
+            let tool = r.world.tool_pose();
+            let back = tool.rotation * DVec3::Z * -step.distance.unwrap_or(RETREAT);
+            r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, back),
+                },
+                FREE_SPEED,
+                &never,
+            )?;
+            Ok(format!("released {object}"))
+        }
+        Action::DetachFromPlane => {
+            need_held("detach_from_plane")?;
+            let surface = &step.surfaces[0];
+            let tool = r.world.tool_pose();
+            let up = DVec3::Z * step.distance.unwrap_or(LIFT);
+            r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, up),
+                },
+                CONTACT_SPEED * 2.0,
+                &never,
+            )?;
+            let (o, s) = (
+                grasp_entity(&r.world, r.scene, object),
+                surface_entity(&r.world, r.scene, surface),
+            );
+            if let (Some(o), Some(s)) = (o, s) {
+                if r.world.touching(o, s) {
+                    return fail(format!("{object} is still on {surface} after the lift"));
+                }
+            }
+            Ok(format!("lifted {object} off {surface}"))
+        }
+        Action::MoveObject => {
+            need_held("move_object")?;
+            let held = r.held.clone().expect("held");
+            let target = step.target.expect("checked").to_dpose();
+            let tool = r.world.tool_pose();
+            let obj = r.world.body_pose(held.body);
+            let tool_in_obj = obj.inverse() * tool;
+            let to = target * tool_in_obj;
+            r.move_along(ToolPath::Line { from: tool, to }, CARRY_SPEED, &never)?;
+            let now = r.world.body_pose(held.body);
+            let d = (now.translation - target.translation).length();
+            Ok(format!("{object} at {:.1} mm from the target", d * 1000.0))
+        }
+        Action::AttachToPlane => {
+            need_held("attach_to_plane")?;
+            let surface = step.surfaces[0].clone();
+            let (Some(o), Some(s)) = (
+                grasp_entity(&r.world, r.scene, object),
+                surface_entity(&r.world, r.scene, &surface),
+            ) else {
+                return fail(format!("{object} or {surface} has no body"));
+            };
+            let tool = r.world.tool_pose();
+            let down = DVec3::Z * -step.distance.unwrap_or(DESCENT);
+            let gripper = r.world.entity("gripper");
+            let robot = r.world.entity("robot");
+            // What the object touches besides the hand.
+            let supports = move |w: &World| -> Vec<usize> {
+                w.contacts()
+                    .into_iter()
+                    .filter(|&(a, b)| a == o || b == o)
+                    .map(|(a, b)| if a == o { b } else { a })
+                    .filter(|e| Some(*e) != gripper && Some(*e) != robot)
+                    .collect()
+            };
+            r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, down),
+                },
+                CONTACT_SPEED,
+                &|w: &World| !supports(w).is_empty(),
+            )?;
+            let on = supports(&r.world);
+            if !on.contains(&s) {
+                let names: Vec<String> = on.iter().map(|e| r.world.entities[*e].clone()).collect();
+                return fail(if names.is_empty() {
+                    format!(
+                        "{object} did not reach {surface} within {:.0} mm of descent",
+                        down.length() * 1000.0
+                    )
+                } else {
+                    format!(
+                        "{object} did not reach {surface}: it came down on {}",
+                        names.join(", ")
+                    )
+                });
+            }
+            // Let the object settle on the surface before anything lets go of it.
+            r.wait(0.2)?;
+            Ok(format!("{object} rests on {surface}"))
+        }
+        Action::OpenByRotate | Action::CloseByRotate => {
+            need_held(step.action.name())?;
+            let Some(Joint::Revolute {
+                axis,
+                point,
+                radius,
+                angle,
+            }) = step.joint
+            else {
+                return fail("needs a revolute joint");
+            };
+            let axis = DVec3::from_array(axis).normalize();
+            let point = DVec3::from_array(point);
+            let sign = if step.action == Action::OpenByRotate {
+                1.0
+            } else {
+                -1.0
+            };
+            let tool = r.world.tool_pose();
+            let rel = tool.translation - point;
+            let actual_radius = (rel - axis * rel.dot(axis)).length();
+            r.move_along(
+                ToolPath::Arc {
+                    from: tool,
+                    point,
+                    axis,
+                    angle: sign * angle,
+                },
+                CARRY_SPEED * 0.75,
+                &never,
+            )?;
+            let mut msg = format!(
+                "turned {object} by {:.1} degrees about the given axis",
+                angle.to_degrees() * sign
+            );
+            if (actual_radius - radius).abs() > 0.02 {
+                msg.push_str(&format!(
+                    "; the handle is {:.0} mm from the axis, not {:.0} mm",
+                    actual_radius * 1000.0,
+                    radius * 1000.0
+                ));
+            }
+            for (i, a) in r.world.articulations.iter().enumerate() {
+                msg.push_str(&format!(
+                    "; {} at {:.1} degrees",
+                    a.name,
+                    r.world.articulation_position(i).to_degrees()
+                ));
+            }
+            Ok(msg)
+        }
+        Action::OpenBySlide | Action::CloseBySlide => {
+            need_held(step.action.name())?;
+            let Some(Joint::Prismatic { direction, travel }) = step.joint else {
+                return fail("needs a prismatic joint");
+            };
+            let sign = if step.action == Action::OpenBySlide {
+                1.0
+            } else {
+                -1.0
+            };
+            let d = DVec3::from_array(direction).normalize() * travel * sign;
+            let tool = r.world.tool_pose();
+            r.move_along(
+                ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, d),
+                },
+                CARRY_SPEED * 0.75,
+                &never,
+            )?;
+            Ok(format!("slid {object} by {:.0} mm", travel * sign * 1000.0))
+        }
+    }
+}
+
+/// Approach, close with the force limit until both fingers touch, and hold.
+fn grasp(
+    r: &mut Runner,
+    step: &Step,
+    object: &str,
+    next: Option<&Step>,
+) -> Result<String, StepError> {
+    if let Some(h) = &r.held {
+        return fail(format!("the gripper already holds {}", h.name));
+    }
+    let g = r.scene.grasp(object).expect("checked").clone();
+    let Some(body) = r.world.object_body(&g.object, g.link.as_deref()) else {
+        return fail(format!("{object} has no body in the world"));
+    };
+    let Some(entity) = grasp_entity(&r.world, r.scene, object) else {
+        return fail(format!("{object} is not an entity of the world"));
+    };
+    let link_pose = r.world.body_pose(body);
+    let (mut target, _) = r.scene.grasp_tool_pose(&g, &link_pose);
+    if let Some(t) = step.target {
+        target = t.to_dpose();
+    }
+    // A parallel gripper is symmetric: of the two grasps turned 180 degrees about the
+    // approach, take the one whose approach can be planned and leaves the arm farthest from
+    // its joint limits.
+    let flipped = Iso3::from_parts(
+        target.translation,
+        target.rotation * DQuat::from_rotation_z(std::f64::consts::PI),
+    );
+    if r.world.gripper_closed() {
+        r.world.set_gripper(false);
+        r.wait(0.3)?;
+    }
+    let from = r.world.tool_pose();
+    // When the next step turns or slides the object, pick a posture from which that motion
+    // can be followed too.
+    let follow_up = |t: &Iso3| -> Option<ToolPath> {
+        let n = next?;
+        if n.object.as_deref() != Some(object) {
+            return None;
+        }
+        let sign = match n.action {
+            Action::OpenByRotate | Action::OpenBySlide => 1.0,
+            Action::CloseByRotate | Action::CloseBySlide => -1.0,
+            _ => return None,
+        };
+        match n.joint? {
+            Joint::Revolute {
+                axis, point, angle, ..
+            } => Some(ToolPath::Arc {
+                from: *t,
+                point: DVec3::from_array(point),
+                axis: DVec3::from_array(axis).normalize(),
+                angle: sign * angle,
+            }),
+            Joint::Prismatic { direction, travel } => Some(ToolPath::Line {
+                from: *t,
+                to: translated(t, DVec3::from_array(direction).normalize() * travel * sign),
+            }),
+        }
+    };
+    // (the follow-up can be planned, limit margin, approach plan, final approach plan)
+    type Candidate = (bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    let mut best: Option<Candidate> = None;
+    let mut first_err = None;
+    'outer: for t in [target, flipped] {
+        let approach = t.rotation * DVec3::Z;
+        let pre = translated(&t, approach * -APPROACH);
+        let l1 = ToolPath::Line { from, to: pre };
+        let l2 = ToolPath::Line { from: pre, to: t };
+        // To the approach pose: a straight line when it can be followed, else free motion in
+        // joint space to a posture with room to move, nearest postures first.
+        let mut firsts: Vec<Vec<Vec<f64>>> = Vec::new();
+        if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
+            firsts.push(p);
+        }
+        match r.world.chain.ik_solutions(&pre, &r.q) {
+            Ok(mut goals) => {
+                goals.truncate(12);
+                let dist = |g: &Vec<f64>| -> f64 {
+                    g.iter()
+                        .zip(&r.q)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                };
+                goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+                for g in goals {
+                    firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
+                }
+            }
+            Err(e) => {
+                first_err.get_or_insert(fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err());
+            }
+        }
+        for p1 in firsts {
+            let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
+            let p2 = match r.plan_from(&goal, &l2, Runner::path_duration(&l2, CONTACT_SPEED * 1.5))
+            {
+                Ok(p) => p,
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                    continue;
+                }
+            };
+            let end = p2.last().cloned().unwrap_or(goal);
+            let margin = r.world.chain.limit_margin(&end);
+            let then_ok = match follow_up(&t) {
+                None => true,
+                Some(path) => r
+                    .plan_from(
+                        &end,
+                        &path,
+                        Runner::path_duration(&path, CARRY_SPEED * 0.75),
+                    )
+                    .is_ok(),
+            };
+            if best.as_ref().is_none_or(|(ok, _, _, _)| then_ok && !*ok) {
+                best = Some((then_ok, margin, p1, p2));
+            }
+            if then_ok {
+                break 'outer;
+            }
+        }
+    }
+    let Some((_, _, p1, p2)) = best else {
+        return Err(first_err
+            .unwrap_or_else(|| StepError::Failed(super::execute::StepFailure("no grasp".into()))));
+    };
+    r.follow(&p1, &never)?;
+    r.wait(0.1)?;
+    r.follow(&p2, &never)?;
+    r.wait(0.1)?;
+    r.world.set_gripper(true);
+    let gripper = r.world.entity("gripper");
+    let dt = r.world.dt;
+    // Both fingers on the object, and the fingers still (within 1 mm) for 0.15 s.
+    let window = (0.15 / dt).ceil() as usize;
+    let mut history: Vec<f64> = Vec::new();
+    let mut settled = false;
+    let mut waited = 0.0;
+    while waited < 1.5 {
+        r.wait(dt)?;
+        waited += dt;
+        if finger_contacts(&r.world, entity) {
+            history.push(r.world.finger_position());
+        } else {
+            history.clear();
+        }
+        if history.len() >= window {
+            let recent = &history[history.len() - window..];
+            let (lo, hi) = recent
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+            if hi - lo < 0.001 {
+                settled = true;
+                break;
+            }
+        }
+    }
+    let finger = r.world.finger_position();
+    if finger <= r.world.finger_range.0 + 0.001 {
+        return fail(format!(
+            "the fingers closed on nothing where {object} should be"
+        ));
+    }
+    if !settled || gripper.is_none() {
+        return fail(format!("the fingers did not both come to rest on {object}"));
+    }
+    let tool = r.world.tool_pose();
+    let obj = r.world.body_pose(body);
+    let point = DVec3::from_array(g.point);
+    r.held = Some(Held {
+        name: object.to_string(),
+        entity,
+        body,
+        point,
+        point_in_tool: tool.inverse_transform_point(obj * point),
+        last_touch: r.world.time(),
+    });
+    let miss = (tool.translation - target.translation).length();
+    Ok(format!(
+        "holding {object} with the fingers {:.1} mm apart, tool {:.1} mm from the grasp pose",
+        2000.0 * finger,
+        miss * 1000.0
+    ))
+}
+
+/// Whether both finger links touch `entity` (solver impulse above zero).
+fn finger_contacts(world: &World, entity: usize) -> bool {
+    let fingers = world.finger_bodies();
+    if fingers.is_empty() {
+        return false;
+    }
+    fingers.iter().all(|b| {
+        world.phys.narrow_phase.contact_pairs().any(|p| {
+            if !super::world::real_contact(p) {
+                return false;
+            }
+            let (c1, c2) = (p.collider1, p.collider2);
+            let parent = |c| world.phys.colliders.get(c).and_then(|c| c.parent());
+            let e = |c| world.collider_entity.get(&c).copied();
+            (parent(c1) == Some(*b) && e(c2) == Some(entity))
+                || (parent(c2) == Some(*b) && e(c1) == Some(entity))
+        })
+    })
+}
+
+/// Among good inverse-kinematics solutions for `target`, the one nearest the arm's commanded
+/// joints.
+fn nearest_roomy(r: &Runner, target: &Iso3) -> Result<Vec<f64>, StepError> {
+    let mut goals = r
+        .world
+        .chain
+        .ik_solutions(target, &r.q)
+        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+    goals.truncate(8);
+    let dist = |g: &Vec<f64>| -> f64 {
+        g.iter()
+            .zip(&r.q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+    Ok(goals.swap_remove(0))
+}
