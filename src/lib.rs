@@ -19,3 +19,4 @@ pub mod demo;
 pub mod io;
 pub mod split;
 pub mod synth;
+pub mod task;

@@ -1,0 +1,3 @@
+//! Task models built from matched sections of a demonstration.
+
+pub mod articulation;
