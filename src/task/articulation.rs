@@ -15,10 +15,10 @@
 //!   the motion; the travel is the projected distance from the first to the last point.
 //! * **Static**: the mean position.
 //!
-//! The end values (angle or projection at the first and last point) are estimated by a
-//! linear regression over time on the first and last few points (at most 7, a tenth of the
-//! path), which reduces the tracker noise on the travel and swept angle without biasing exact
-//! data.
+//! The end values (angle or projection at the first and last point) are estimated from the
+//! first and last few points (a tenth of the path, 3 to 10 points; paths under 30 points use their end points): by a linear regression over
+//! time, or their mean where the hand is at rest there (no significant trend). This reduces
+//! the tracker noise on the travel and swept angle; data linear in time is fitted exactly.
 //!
 //! Each fit is made robust by a few rounds of outlier rejection: a point is an outlier when
 //! its distance to the model exceeds [`FitParams::outlier_threshold`] times the noise
@@ -377,7 +377,10 @@ pub fn fit_prismatic(
 }
 
 /// Fits a static model (the mean position) to a hand path.
-pub fn fit_static(points: &[PathPoint], params: &FitParams) -> Result<StaticFit, ArticulationError> {
+pub fn fit_static(
+    points: &[PathPoint],
+    params: &FitParams,
+) -> Result<StaticFit, ArticulationError> {
     let input = Input::new(points, params)?;
     Ok(stationary(&input, params))
 }
@@ -634,11 +637,18 @@ fn score(kind: ModelKind, dist: &[f64], sigma: f64, extent: f64, params: &FitPar
     }
 }
 
-/// Value of `v` at the first (or last) time, by a linear regression over time on the first
-/// (or last) few inliers; the mean of those when their times coincide.
+/// Value of `v` at the first (or last) time, from the first (or last) few inliers: the value
+/// of a linear regression over time there, or the plain mean of those values when their
+/// trend is not significant (under three standard errors: the hand is at rest, as it is where
+/// a section is split at a speed minimum), which halves the noise; the mean also when their
+/// times coincide.
 fn end_value(t: &[f64], v: &[f64], at_start: bool) -> f64 {
     let n = t.len();
-    let m = (n / 10).clamp(2, 7).min(n);
+    let m = (n / 10).min(10);
+    if m < 3 {
+        // Too short a path to smooth its ends: the end point itself.
+        return if at_start { v[0] } else { v[n - 1] };
+    }
     let idx: Vec<usize> = if at_start {
         (0..m).collect()
     } else {
@@ -653,10 +663,20 @@ fn end_value(t: &[f64], v: &[f64], at_start: bool) -> f64 {
         stv += (t[i] - mt) * (v[i] - mv);
     }
     if stt <= 1e-18 {
-        mv
-    } else {
-        mv + stv / stt * (at - mt)
+        return mv;
     }
+    let slope = stv / stt;
+    {
+        let rss: f64 = idx
+            .iter()
+            .map(|&i| (v[i] - mv - slope * (t[i] - mt)).powi(2))
+            .sum();
+        let se = (rss / (m - 2) as f64 / stt).sqrt();
+        if slope.abs() < 3.0 * se {
+            return mv;
+        }
+    }
+    mv + slope * (at - mt)
 }
 
 fn select(mask: &[bool], v: &[f64]) -> Vec<f64> {
@@ -896,7 +916,11 @@ fn fit_circle(
         for &[x, y] in &xy {
             let (dx, dy) = (x - cx, y - cy);
             let d = (dx * dx + dy * dy).sqrt();
-            let (gx, gy) = if d > 1e-300 { (-dx / d, -dy / d) } else { (0.0, 0.0) };
+            let (gx, gy) = if d > 1e-300 {
+                (-dx / d, -dy / d)
+            } else {
+                (0.0, 0.0)
+            };
             let j = [gx, gy, -1.0];
             let res = d - r;
             for i in 0..3 {
@@ -923,7 +947,8 @@ fn fit_circle(
         let (ncx, ncy, nr) = (cx + step[0], cy + step[1], r + step[2]);
         let ncost = cost_of(ncx, ncy, nr);
         if ncost.is_finite() && ncost <= cost {
-            let small = step.iter().map(|s| s.abs()).fold(0.0, f64::max) <= 1e-12 * (1.0 + nr.abs());
+            let small =
+                step.iter().map(|s| s.abs()).fold(0.0, f64::max) <= 1e-12 * (1.0 + nr.abs());
             (cx, cy, r) = (ncx, ncy, nr);
             cost = ncost;
             mu = (mu * 0.3).max(1e-12);
@@ -1055,18 +1080,18 @@ fn sym_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
     }
     let mut order = [0usize, 1, 2];
     order.sort_by(|&i, &j| a[j][j].total_cmp(&a[i][i]));
-    let vals = [a[order[0]][order[0]], a[order[1]][order[1]], a[order[2]][order[2]]];
+    let vals = [
+        a[order[0]][order[0]],
+        a[order[1]][order[1]],
+        a[order[2]][order[2]],
+    ];
     let col = |j: usize| [v[0][j], v[1][j], v[2][j]];
     (vals, [col(order[0]), col(order[1]), col(order[2])])
 }
 
 /// Solves `a x = b` by Gaussian elimination with partial pivoting; `None` when singular.
 fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
-    let scale = a
-        .iter()
-        .flatten()
-        .map(|v| v.abs())
-        .fold(0.0, f64::max);
+    let scale = a.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
     if !(scale.is_finite() && scale > 0.0) {
         return None;
     }
@@ -1152,12 +1177,19 @@ mod tests {
 
     #[test]
     fn solve3_solves_and_refuses_singular_systems() {
-        let x = solve3([[2.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 4.0]], [3.0, 5.0, 5.0]);
+        let x = solve3(
+            [[2.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 4.0]],
+            [3.0, 5.0, 5.0],
+        );
         let x = x.unwrap();
         for (g, w) in x.iter().zip([1.0, 1.0, 1.0]) {
             assert!((g - w).abs() < 1e-14);
         }
-        assert!(solve3([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]], [1.0; 3]).is_none());
+        assert!(solve3(
+            [[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]],
+            [1.0; 3]
+        )
+        .is_none());
     }
 
     #[test]
@@ -1166,11 +1198,23 @@ mod tests {
         let v: Vec<f64> = t.iter().map(|t| 2.0 + 3.0 * t).collect();
         assert!((end_value(&t, &v, true) - 2.0).abs() < 1e-12);
         assert!((end_value(&t, &v, false) - (2.0 + 3.0 * 2.9)).abs() < 1e-12);
-        let t0 = vec![0.0; 5];
-        let v0 = [1.0, 2.0, 3.0, 4.0, 5.0];
-        // Five points: two at each end, and the same time, so the mean of those two.
-        assert!((end_value(&t0, &v0, true) - 1.5).abs() < 1e-12);
-        assert!((end_value(&t0, &v0, false) - 4.5).abs() < 1e-12);
+        let t0 = vec![0.0; 30];
+        let v0: Vec<f64> = (0..30).map(|i| i as f64).collect();
+        // Thirty points at one time: the mean of the first and last three.
+        assert!((end_value(&t0, &v0, true) - 1.0).abs() < 1e-12);
+        assert!((end_value(&t0, &v0, false) - 28.0).abs() < 1e-12);
+        // Under thirty points: the end points themselves.
+        let v5 = [1.0, 2.0, 4.0, 8.0, 16.0];
+        assert_eq!(end_value(&t0[..5], &v5, true), 1.0);
+        assert_eq!(end_value(&t0[..5], &v5, false), 16.0);
+        // A flat end with noise and no significant trend: the mean, not the extrapolation.
+        let tn: Vec<f64> = (0..30).map(|i| i as f64 / 30.0).collect();
+        let mut vn = vec![0.0; 30];
+        vn[0] = 0.004;
+        vn[1] = -0.003;
+        vn[2] = 0.002;
+        let mean = (0.004 - 0.003 + 0.002) / 3.0;
+        assert!((end_value(&tn, &vn, true) - mean).abs() < 1e-15);
     }
 
     #[test]
