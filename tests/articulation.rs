@@ -193,6 +193,11 @@ fn exact_arcs_give_the_hinge_exactly() {
         assert!(e[3] < 0.25, "{h:?}: {e:?}");
         assert!(f.residuals.max < 1e-8 && f.residuals.outliers.is_empty());
         assert!((f.angle_span - h.swept).abs() < 1e-6);
+        // Exact data does not degenerate: the noise is floored at 1 mm and the BIC is finite.
+        let all = fit_articulation(&arc(&h, n, 0.0, 0), &params()).unwrap();
+        assert_eq!(all.choice, ModelKind::Revolute);
+        assert_eq!(all.revolute.unwrap().residuals.sigma, 0.001);
+        assert!(all.candidates.iter().all(|c| c.bic.unwrap().is_finite()));
     }
 }
 
@@ -453,6 +458,17 @@ fn a_still_hand_is_static() {
         fit_prismatic(&pts, &params()),
         Err(ArticulationError::NoMotion { .. })
     ));
+}
+
+#[test]
+fn a_tracker_glitch_on_a_still_hand_is_an_outlier_not_motion() {
+    let mut pts = line([0.2, 0.3, 1.1], [1.0, 0.0, 0.0], 0.0, 40, 0.0, 0);
+    pts[17].position[2] += 0.25;
+    let fit = fit_articulation(&pts, &params()).unwrap();
+    assert_eq!(fit.choice, ModelKind::Static, "{:?}", fit.candidates);
+    assert_eq!(fit.static_fit.residuals.outliers, vec![17]);
+    assert!(norm(sub(fit.static_fit.position, [0.2, 0.3, 1.1])) < 1e-12);
+    assert!(fit.revolute.is_none());
 }
 
 #[test]

@@ -79,7 +79,7 @@ impl From<&HandSample> for PathPoint {
 /// Settings of the articulation fits.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct FitParams {
-    /// Fewest points a fit accepts.
+    /// Fewest points a fit accepts (5 at least, whatever is set here).
     pub min_points: usize,
     /// Lower bound of the noise standard deviation in the likelihood, in metres.
     pub sigma_floor: f64,
@@ -969,7 +969,9 @@ fn fit_circle(
         });
     }
     let (jtj, _) = normal_eq(cx, cy, r);
-    let cov = inverse3(jtj).unwrap_or([[f64::INFINITY; 3]; 3]);
+    // A singular normal matrix leaves the circle undetermined (the points do not spread
+    // around it).
+    let cov = inverse3(jtj).ok_or(ArticulationError::Collinear { ratio })?;
     Ok(Circle {
         u,
         v,
