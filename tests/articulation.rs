@@ -375,6 +375,30 @@ fn a_drawer_pull_is_prismatic() {
 }
 
 #[test]
+fn a_revolute_fit_of_a_noisy_drawer_pull_finds_no_confident_hinge() {
+    let dir = unit([0.3, -0.9, 0.05]);
+    for seed in 0..10 {
+        let pts = line([0.5, 0.4, 0.7], dir, 0.3, 120, 0.005, seed);
+        match fit_revolute(&pts, &params()) {
+            Err(ArticulationError::RadiusOutOfRange { radius, max }) => assert!(radius > max),
+            Ok(f) => {
+                assert!(
+                    f.radius > 0.5,
+                    "seed {seed}: a {:.3} m hinge in a straight pull",
+                    f.radius
+                );
+                assert!(
+                    f.uncertainty.radius > 0.1 * f.radius,
+                    "seed {seed}: {:?}",
+                    f.uncertainty
+                );
+            }
+            Err(e) => panic!("seed {seed}: {e}"),
+        }
+    }
+}
+
+#[test]
 fn a_hand_worked_line_gives_its_direction_and_travel() {
     // Five points 0.1 m apart along -y: direction -y, travel 0.4, origin the first point.
     let pts: Vec<PathPoint> = (0..5)
