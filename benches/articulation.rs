@@ -87,9 +87,19 @@ fn survey() {
         };
         let [a, d, r, w] = [q(&errs[0]), q(&errs[1]), q(&errs[2]), q(&errs[3])];
         println!(
-            "  r {radius} m, {swept} deg, tilt {tilt} deg: axis {:.2} ({:.2}) deg, hinge {:.2} ({:.2}) cm, \
-             radius {:.2} ({:.2}) cm, swept {:.2} ({:.2}) deg; {}/{} fitted, BIC revolute {revolute}/50",
-            a.0, a.1, d.0, d.1, r.0, r.1, w.0, w.1, errs[0].len(), 50
+            "  r {radius} m, {swept} deg, tilt {tilt} deg: axis {:.2} ({:.2}) deg, \
+             hinge {:.2} ({:.2}) cm, radius {:.2} ({:.2}) cm, swept {:.2} ({:.2}) deg; \
+             {}/{} fitted, BIC revolute {revolute}/50",
+            a.0,
+            a.1,
+            d.0,
+            d.1,
+            r.0,
+            r.1,
+            w.0,
+            w.1,
+            errs[0].len(),
+            50
         );
     }
 }

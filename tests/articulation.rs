@@ -594,11 +594,16 @@ fn rotate(r: &[[f64; 3]; 3], p: [f64; 3]) -> [f64; 3] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn fits_are_equivariant_under_rigid_motions(
-        q in prop::array::uniform4(-1.0f64..1.0).prop_filter("non-zero", |q| q.iter().map(|v| v * v).sum::<f64>() > 0.05),
+        q in prop::array::uniform4(-1.0f64..1.0)
+            .prop_filter("non-zero", |q| q.iter().map(|v| v * v).sum::<f64>() > 0.05),
         t in prop::array::uniform3(-2.0f64..2.0),
         radius in 0.25f64..0.5,
         swept in 30.0f64..150.0,

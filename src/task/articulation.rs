@@ -16,9 +16,11 @@
 //! * **Static**: the mean position.
 //!
 //! The end values (angle or projection at the first and last point) are estimated from the
-//! first and last few points (a tenth of the path, 3 to 10 points; paths under 30 points use their end points): by a linear regression over
-//! time, or their mean where the hand is at rest there (no significant trend). This reduces
-//! the tracker noise on the travel and swept angle; data linear in time is fitted exactly.
+//! first and last tenth of the path (3 to 10 points; a path under 30 points uses its end
+//! points): by a linear regression over time, or their mean where the hand is at rest there
+//! (no trend of three standard errors). This reduces the tracker noise on the travel and the
+//! swept angle; data linear in time is fitted exactly, and a curved start (a minimum-jerk
+//! door opening) biases the swept angle by up to about 0.2 degrees.
 //!
 //! Each fit is made robust by a few rounds of outlier rejection: a point is an outlier when
 //! its distance to the model exceeds [`FitParams::outlier_threshold`] times the noise
@@ -1151,7 +1153,8 @@ mod tests {
 
     #[test]
     fn jacobi_diagonalises_a_known_matrix() {
-        // [[2,1,0],[1,2,0],[0,0,5]] has eigenvalues 5, 3, 1 with vectors z, (x+y)/sqrt2, (x-y)/sqrt2.
+        // [[2,1,0],[1,2,0],[0,0,5]] has eigenvalues 5, 3, 1 with eigenvectors z, (x+y)/sqrt2
+        // and (x-y)/sqrt2.
         let (vals, vecs) = sym_eigen([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
         for (got, want) in vals.iter().zip([5.0, 3.0, 1.0]) {
             assert!((got - want).abs() < 1e-12, "{vals:?}");
