@@ -18,6 +18,8 @@
 pub mod demo;
 pub mod geom;
 pub mod io;
+pub mod language;
+pub mod matching;
 pub mod scene;
 pub mod sim;
 pub mod split;

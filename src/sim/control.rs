@@ -78,7 +78,7 @@ impl Chain {
                 urdf_rs::JointType::Continuous => (false, -1e9, 1e9),
                 _ => (false, j.limit.lower, j.limit.upper),
             };
-            if !(lower <= upper) {
+            if lower.is_nan() || upper.is_nan() || lower > upper {
                 return Err(format!(
                     "joint '{}' has lower limit {lower} above upper limit {upper}",
                     j.name
@@ -232,7 +232,7 @@ impl Chain {
                     let mid = 0.5 * (j.lower + j.upper);
                     let goal = self.rest.as_ref().map(|r| r[i]).unwrap_or(mid);
                     let half = 0.5 * (j.upper - j.lower);
-                    z[i] = 0.05 * (goal - q[i]) / half;
+                    z[i] = 0.2 * (goal - q[i]) / half;
                 }
             }
             if let Some(w) = lu.solve(&(&jac * &z)) {
@@ -267,9 +267,9 @@ impl Chain {
                         let (lo, hi) = (j.lower.max(-3.2), j.upper.min(3.2));
                         if attempt < 8 {
                             // Near the seed first, then anywhere.
-                            (s + (rng.next() - 0.5) * 1.2).clamp(lo, hi)
+                            (s + (rng.uniform() - 0.5) * 1.2).clamp(lo, hi)
                         } else {
-                            lo + rng.next() * (hi - lo)
+                            lo + rng.uniform() * (hi - lo)
                         }
                     })
                     .collect()
@@ -313,7 +313,7 @@ impl Chain {
         let first = self.ik(target, seed)?;
         let mut found = vec![(score(&first), first)];
         let mut rng = SplitMix(0xa11ce);
-        for k in 0..40 {
+        for k in 0..32 {
             let mut q: Vec<f64> = if k == 0 {
                 rest.clone()
             } else {
@@ -322,12 +322,12 @@ impl Chain {
                     .zip(&rest)
                     .map(|(j, &r)| {
                         let (lo, hi) = (j.lower.max(-3.2), j.upper.min(3.2));
-                        let spread = if k < 20 { 2.0 } else { 6.0 };
-                        (r + (rng.next() - 0.5) * spread).clamp(lo, hi)
+                        let spread = if k < 16 { 2.0 } else { 6.0 };
+                        (r + (rng.uniform() - 0.5) * spread).clamp(lo, hi)
                     })
                     .collect()
             };
-            if self.ik_iterate(target, &mut q, 200) {
+            if self.ik_iterate(target, &mut q, 120) {
                 let distinct = found.iter().all(|(_, f)| {
                     f.iter()
                         .zip(&q)
@@ -351,7 +351,7 @@ pub struct SplitMix(pub u64);
 
 impl SplitMix {
     /// A uniform number in [0, 1).
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);

@@ -8,11 +8,11 @@ use super::contacts::{
 use super::control::{min_jerk, ToolPath};
 use super::world::World;
 use super::SimError;
-use crate::geom::Iso3;
 use crate::geom::Pose;
 use crate::scene::Scene;
 use crate::task::{Action, TaskModel};
 use rapier3d::dynamics::RigidBodyHandle;
+use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
 
 /// Handle slip (m) above which a grasp counts as failed.
@@ -157,7 +157,48 @@ pub struct SimRun {
     pub final_articulations: Vec<(String, f64)>,
 }
 
+/// A run without its trajectories and geometry, for printing.
+#[derive(Clone, Debug, Serialize)]
+pub struct SimSummary<'a> {
+    /// Task name.
+    pub task: &'a str,
+    /// Scene name.
+    pub scene: &'a str,
+    /// Time step (s).
+    pub dt: f64,
+    /// Physics steps.
+    pub steps: u64,
+    /// Whether every step succeeded.
+    pub success: bool,
+    /// The first failure.
+    pub failure: &'a Option<String>,
+    /// Step outcomes.
+    pub outcomes: &'a [StepOutcome],
+    /// The contact-state sequence.
+    pub contact_states: &'a [StateSpan],
+    /// Final object poses.
+    pub final_object_poses: &'a [(String, Pose)],
+    /// Final articulation positions.
+    pub final_articulations: &'a [(String, f64)],
+}
+
 impl SimRun {
+    /// The run without trajectories and geometry.
+    pub fn summary(&self) -> SimSummary<'_> {
+        SimSummary {
+            task: &self.task,
+            scene: &self.scene,
+            dt: self.dt,
+            steps: self.steps,
+            success: self.success,
+            failure: &self.failure,
+            outcomes: &self.outcomes,
+            contact_states: &self.contact_states,
+            final_object_poses: &self.final_object_poses,
+            final_articulations: &self.final_articulations,
+        }
+    }
+
     /// The contact-state sequence without time spans.
     pub fn sequence(&self) -> Vec<ContactState> {
         self.contact_states
@@ -192,8 +233,10 @@ pub(crate) struct Held {
     pub entity: usize,
     /// The body held.
     pub body: RigidBodyHandle,
-    /// Object pose in the tool frame at the grasp.
-    pub tool_to_object: Iso3,
+    /// The grasp point in the body frame.
+    pub point: DVec3,
+    /// The grasp point in the tool frame at the grasp; slip is its drift from here.
+    pub point_in_tool: DVec3,
     /// Time the gripper last touched the object.
     pub last_touch: f64,
 }
@@ -234,6 +277,9 @@ pub struct Runner<'a> {
     bodies: Vec<BodyGeometry>,
     pub(crate) step_slip: f64,
     pub(crate) step_label: String,
+    /// Entity pairs in real contact after the last step.
+    contacts_now: Vec<(usize, usize)>,
+    gripper: Option<usize>,
 }
 
 impl<'a> Runner<'a> {
@@ -269,7 +315,10 @@ impl<'a> Runner<'a> {
             bodies,
             step_slip: 0.0,
             step_label: String::new(),
+            contacts_now: Vec::new(),
+            gripper: None,
         };
+        r.gripper = r.world.entity("gripper");
         r.observe();
         Ok(r)
     }
@@ -283,9 +332,11 @@ impl<'a> Runner<'a> {
     fn observe(&mut self) {
         let w = &self.world;
         let t = w.time();
-        let mut contacts: Vec<String> = w
-            .contacts()
-            .into_iter()
+        self.contacts_now = w.contacts();
+        let mut contacts: Vec<String> = self
+            .contacts_now
+            .iter()
+            .copied()
             .map(|(a, b)| pair_name(&w.entities[a], &w.entities[b]))
             .collect();
         contacts.sort();
@@ -309,7 +360,7 @@ impl<'a> Runner<'a> {
                 articulations,
             },
         );
-        if w.steps % self.sample_every == 0 {
+        if w.steps.is_multiple_of(self.sample_every) {
             self.samples.push(Sample {
                 time: t,
                 joints: w.arm_positions(),
@@ -335,13 +386,13 @@ impl<'a> Runner<'a> {
             let t = self.world.time();
             let tool = self.world.tool_pose();
             let obj = self.world.body_pose(h.body);
-            let rel = tool.inverse() * obj;
-            let slip = (rel.translation - h.tool_to_object.translation).length();
+            let p = tool.inverse_transform_point(obj * h.point);
+            let slip = (p - h.point_in_tool).length();
             self.step_slip = self.step_slip.max(slip);
-            let touching = self
-                .world
-                .entity("gripper")
-                .is_some_and(|g| self.world.touching(g, h.entity));
+            let touching = self.gripper.is_some_and(|g| {
+                let p = (g.min(h.entity), g.max(h.entity));
+                self.contacts_now.contains(&p)
+            });
             if touching {
                 h.last_touch = t;
             }
@@ -393,12 +444,6 @@ impl<'a> Runner<'a> {
         for k in 1..=n {
             let pose = path.at(min_jerk(k as f64 / n as f64));
             if !chain.ik_iterate(&pose, &mut q, 60) {
-                if std::env::var("LFO_DEBUG").is_ok() {
-                    eprintln!(
-                        "plan fail at k={k}/{n} q={q:?} err={:?}",
-                        chain.pose_error(&q, &pose)
-                    );
-                }
                 let err = chain.ik(&pose, &q).err();
                 let msg = match err {
                     Some(e) => e.to_string(),

@@ -122,10 +122,7 @@ pub(crate) fn run_step(
                 }
                 Err(_) => {
                     // Free motion: a joint-space move when the straight line cannot be followed.
-                    let goal =
-                        r.world.chain.ik_roomy(&target, &r.q).map_err(|e| {
-                            fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err()
-                        })?;
+                    let goal = nearest_roomy(r, &target)?;
                     let plan = r.plan_joint_move(&r.q.clone(), &goal, 1.0);
                     r.follow(&plan, &never)?;
                 }
@@ -200,33 +197,42 @@ pub(crate) fn run_step(
             };
             let tool = r.world.tool_pose();
             let down = DVec3::Z * -step.distance.unwrap_or(DESCENT);
-            let touched = r.move_along(
+            let gripper = r.world.entity("gripper");
+            let robot = r.world.entity("robot");
+            // What the object touches besides the hand.
+            let supports = move |w: &World| -> Vec<usize> {
+                w.contacts()
+                    .into_iter()
+                    .filter(|&(a, b)| a == o || b == o)
+                    .map(|(a, b)| if a == o { b } else { a })
+                    .filter(|e| Some(*e) != gripper && Some(*e) != robot)
+                    .collect()
+            };
+            r.move_along(
                 ToolPath::Line {
                     from: tool,
                     to: translated(&tool, down),
                 },
                 CONTACT_SPEED,
-                &|w: &World| w.touching(o, s),
+                &|w: &World| !supports(w).is_empty(),
             )?;
-            if !touched {
-                let others: Vec<String> = r
-                    .world
-                    .contacts()
-                    .into_iter()
-                    .filter(|&(a, b)| a == o || b == o)
-                    .map(|(a, b)| r.world.entities[if a == o { b } else { a }].clone())
-                    .filter(|e| e != "gripper")
-                    .collect();
-                let on = if others.is_empty() {
-                    "nothing".to_string()
+            let on = supports(&r.world);
+            if !on.contains(&s) {
+                let names: Vec<String> = on.iter().map(|e| r.world.entities[*e].clone()).collect();
+                return fail(if names.is_empty() {
+                    format!(
+                        "{object} did not reach {surface} within {:.0} mm of descent",
+                        down.length() * 1000.0
+                    )
                 } else {
-                    others.join(", ")
-                };
-                return fail(format!(
-                    "{object} did not reach {surface} within {:.0} mm of descent; it touches {on}",
-                    down.length() * 1000.0
-                ));
+                    format!(
+                        "{object} did not reach {surface}: it came down on {}",
+                        names.join(", ")
+                    )
+                });
             }
+            // Let the object settle on the surface before anything lets go of it.
+            r.wait(0.2)?;
             Ok(format!("{object} rests on {surface}"))
         }
         Action::OpenByRotate | Action::CloseByRotate => {
@@ -366,7 +372,9 @@ fn grasp(
             }),
         }
     };
-    let mut best: Option<(bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>)> = None;
+    // (the follow-up can be planned, limit margin, approach plan, final approach plan)
+    type Candidate = (bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    let mut best: Option<Candidate> = None;
     let mut first_err = None;
     'outer: for t in [target, flipped] {
         let approach = t.rotation * DVec3::Z;
@@ -473,11 +481,13 @@ fn grasp(
     }
     let tool = r.world.tool_pose();
     let obj = r.world.body_pose(body);
+    let point = DVec3::from_array(g.point);
     r.held = Some(Held {
         name: object.to_string(),
         entity,
         body,
-        tool_to_object: tool.inverse() * obj,
+        point,
+        point_in_tool: tool.inverse_transform_point(obj * point),
         last_touch: r.world.time(),
     });
     let miss = (tool.translation - target.translation).length();
@@ -506,4 +516,23 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
                 || (parent(c2) == Some(*b) && e(c1) == Some(entity))
         })
     })
+}
+
+/// Among good inverse-kinematics solutions for `target`, the one nearest the arm's commanded
+/// joints.
+fn nearest_roomy(r: &Runner, target: &Iso3) -> Result<Vec<f64>, StepError> {
+    let mut goals = r
+        .world
+        .chain
+        .ik_solutions(target, &r.q)
+        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+    goals.truncate(8);
+    let dist = |g: &Vec<f64>| -> f64 {
+        g.iter()
+            .zip(&r.q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+    Ok(goals.swap_remove(0))
 }
