@@ -2,6 +2,7 @@
 
 mod sim;
 mod split;
+mod synth;
 
 use super::CliResult;
 use clap::Subcommand;
@@ -13,6 +14,8 @@ pub enum BenchCommand {
     Split(split::BenchSplitArgs),
     /// Simulation speed: steps per second and real-time factor of a task, one thread.
     Sim(sim::BenchSimArgs),
+    /// Synthetic demonstrator speed: generating and writing a demonstration of about 60 s.
+    Synth(synth::BenchSynthArgs),
     /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
     #[command(hide = true)]
     ReadMcap {
@@ -26,6 +29,7 @@ pub fn run(c: BenchCommand) -> CliResult {
     match c {
         BenchCommand::Split(a) => split::run(a),
         BenchCommand::Sim(a) => sim::run(a),
+        BenchCommand::Synth(a) => synth::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }
 }
