@@ -4,8 +4,8 @@
 use lfo::demo::kinect::{read_azure_kinect, read_kinect_v2_csv};
 use lfo::demo::mcap::{read_with_notes, write, WriteOptions};
 use lfo::demo::{
-    load, ContactChange, ContactEvent, DemoError, Demonstration, GroundTruth, HandSample, Metadata,
-    ObjectTrack, PoseSample, Reference, RgbFrame, Section,
+    load, ArticulationEvent, ContactChange, ContactEvent, DemoError, Demonstration, GroundTruth,
+    HandSample, Metadata, ObjectTrack, PoseSample, Reference, RgbFrame, Section,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -69,6 +69,11 @@ fn full_demo() -> Demonstration {
                 change: ContactChange::Begin,
                 a: "hand_right".to_owned(),
                 b: "handle".to_owned(),
+            }],
+            articulation_events: vec![ArticulationEvent {
+                t_ns: 700_000_000,
+                name: "door".to_owned(),
+                state: "open".to_owned(),
             }],
         }),
         objects: vec![
