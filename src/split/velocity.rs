@@ -454,9 +454,15 @@ fn localize_stop(t: &[TimeNs], pos: &[[f64; 3]], f: usize, half: TimeNs) -> usiz
     };
     let cubic = search(t, pos, coarse.1, frame / 4, 1, half, cubic_row).unwrap_or(coarse);
     let mut ts = cubic.1;
-    if let Some(quintic) = search(t, pos, cubic.1, frame / 2, 2, half, quintic_row) {
-        if bic(quintic, 7) < bic(cubic, 3) {
-            ts = quintic.1;
+    // The quintic is searched only when, at the cubic's best stop, it already explains the
+    // data better by BIC (clean data); on jittery data the cubic wins and the search is saved.
+    let promising = search(t, pos, cubic.1, frame, 0, half, quintic_row)
+        .is_some_and(|q| bic(q, 7) < bic(cubic, 3));
+    if promising {
+        if let Some(quintic) = search(t, pos, cubic.1, frame / 2, 2, half, quintic_row) {
+            if bic(quintic, 7) < bic(cubic, 3) {
+                ts = quintic.1;
+            }
         }
     }
     lo + nearest_frame(t, ts)
@@ -597,7 +603,8 @@ pub fn split_velocity(
         let (profile, bridged_pos) = profile(samples, hand, params, false)?;
         let pos: Vec<[f64; 3]> = match bridged_pos {
             Some(p) => p,
-            None => samples.iter().map(|s| s.position).collect(),
+            None if params.localize => samples.iter().map(|s| s.position).collect(),
+            None => Vec::new(),
         };
         let frames = split_frames(&profile, &pos, params);
         gaps.extend(profile.gaps.iter().copied());
