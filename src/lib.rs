@@ -18,8 +18,9 @@
 pub mod demo;
 pub mod geom;
 pub mod io;
+pub mod render;
 pub mod scene;
 pub mod sim;
 pub mod split;
-pub mod task;
 pub mod synth;
+pub mod task;

@@ -1,5 +1,6 @@
 //! `lfo bench ...`: speed and memory figures, printed.
 
+mod render;
 mod split;
 
 use super::CliResult;
@@ -10,6 +11,8 @@ use clap::Subcommand;
 pub enum BenchCommand {
     /// Splitting a long two-hand demonstration, and reading it from MCAP (time and peak memory).
     Split(split::BenchSplitArgs),
+    /// A 640x480 frame of the microwave scene after start-up, and the start-up cost.
+    Render(render::BenchRenderArgs),
     /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
     #[command(hide = true)]
     ReadMcap {
@@ -22,6 +25,7 @@ pub enum BenchCommand {
 pub fn run(c: BenchCommand) -> CliResult {
     match c {
         BenchCommand::Split(a) => split::run(a),
+        BenchCommand::Render(a) => render::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }
 }

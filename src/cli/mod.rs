@@ -5,6 +5,7 @@ mod bench;
 mod eval;
 mod import;
 mod info;
+mod render;
 mod split;
 
 use clap::{Parser, Subcommand};
@@ -66,6 +67,8 @@ enum Command {
     /// Evaluate the pipeline's stages as in the paper.
     #[command(subcommand)]
     Eval(eval::EvalCommand),
+    /// Render a frame of a scene (initial state, a sim run or a demonstration at a time) to PNG.
+    Render(render::RenderArgs),
     /// Measure speed and memory.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -78,6 +81,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Import(a) => import::run(a),
         Command::Info(a) => info::run(a),
         Command::Eval(c) => eval::run(c),
+        Command::Render(a) => render::run(a),
         Command::Bench(c) => bench::run(c),
     }
 }
