@@ -22,5 +22,5 @@ pub mod render;
 pub mod scene;
 pub mod sim;
 pub mod split;
-pub mod synth;
 pub mod task;
+pub mod synth;
