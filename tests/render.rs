@@ -148,27 +148,23 @@ fn opening_the_door_moves_its_pixels() {
     let open_centre = frame.frame.entity_centre("door").unwrap();
     assert!((open_centre - closed_centre).length() > 0.1);
 
+    // From the front, the closed door's face is where it projects; opened, the cavity is there.
     let door = entity_color("door");
-    let (pc, po) = (
-        cam.project(closed_centre).unwrap(),
-        cam.project(open_centre).unwrap(),
-    );
+    let pc = cam.project(closed_centre).unwrap();
     assert_eq!(
-        shade_count(&closed, pc, 2, door),
-        25,
+        shade_count(&closed, pc, 3, door),
+        49,
         "closed door missing at {pc:?}"
     );
     assert_eq!(
-        shade_count(&open, po, 2, door),
-        25,
-        "open door missing at {po:?}"
-    );
-    assert_eq!(
-        shade_count(&open, pc, 2, door),
+        shade_count(&open, pc, 3, door),
         0,
         "the door is still at {pc:?}"
     );
-    assert_eq!(shade_count(&closed, po, 2, door), 0);
+    assert_eq!(
+        shade_count(&open, pc, 3, entity_color("microwave_back")),
+        49
+    );
 
     // Pixels change over the door's sweep, and only there and on the robot's side of it.
     let changed = closed
@@ -179,10 +175,32 @@ fn opening_the_door_moves_its_pixels() {
     assert!(changed > 2000, "only {changed} pixels changed");
     assert!(changed < (w * h / 4) as usize, "{changed} pixels changed");
 
+    // From above, the top edge of the door is on its closed line, then on its open one.
+    let top_cam = frame.camera(&scene, View::Top, w, h).unwrap();
+    let top_open = frame.render(&mut r, &scene, View::Top, w, h).unwrap();
+    let edge = DVec3::Z * 0.14;
+    let (tc, to) = (
+        top_cam.project(closed_centre + edge).unwrap(),
+        top_cam.project(open_centre + edge).unwrap(),
+    );
+    assert_eq!(
+        shade_count(&top_open, to, 1, door),
+        9,
+        "open door missing from above at {to:?}"
+    );
+    assert_eq!(shade_count(&top_open, tc, 1, door), 0);
+
     // Closing it again gives the closed image back, bit for bit.
     frame.set_articulation(&scene, "door", 0.0).unwrap();
     let again = frame.render(&mut r, &scene, View::Front, w, h).unwrap();
     assert!(again == closed);
+    let top_closed = frame.render(&mut r, &scene, View::Top, w, h).unwrap();
+    assert_eq!(
+        shade_count(&top_closed, tc, 1, door),
+        9,
+        "closed door missing from above at {tc:?}"
+    );
+    assert_eq!(shade_count(&top_closed, to, 1, door), 0);
 }
 
 #[test]
@@ -308,8 +326,8 @@ fn a_run_is_drawn_where_the_run_had_its_bodies() {
         .collect();
     let cup_index = bodies.iter().position(|b| b.name == "cup").unwrap();
     let cup0 = scene.object_pose("cup").unwrap().translation;
-    // The cup slides 0.2 m along -y (towards the middle of the table) between 1 s and 3 s.
-    let shift = DVec3::new(0.0, -0.2, 0.0);
+    // The cup slides 0.2 m along +y (towards the table's edge) between 1 s and 3 s.
+    let shift = DVec3::new(0.0, 0.2, 0.0);
     let sample = |time: f64, cup: DVec3| {
         let mut b = poses0.clone();
         b[cup_index].position = cup.to_array();
@@ -411,8 +429,9 @@ fn a_run_is_drawn_where_the_run_had_its_bodies() {
 #[test]
 fn demonstration_hands_are_drawn_through_the_scene_camera() {
     let scene = scene();
-    // The right hand 1.1 m in front of the camera, a little right of and below the axis.
-    let p_cam = [0.08, 0.05, 1.1];
+    // The right hand 0.8 m in front of the camera (above the microwave), a little right of
+    // and below the axis.
+    let p_cam = [0.08, 0.05, 0.8];
     let sample = |t_ns: i64| HandSample {
         t_ns,
         position: p_cam,
@@ -583,6 +602,24 @@ fn no_adapter_says_what_to_install() {
     assert!(
         err.contains("no usable graphics adapter (tried Vulkan)")
             && err.contains("apt-get install mesa-vulkan-drivers"),
+        "{err}"
+    );
+    assert!(!out.exists());
+
+    // No Vulkan driver and no EGL vendor: nothing at all to draw on.
+    let res = lfo()
+        .args(["render", "--scene", "scenes/microwave", "-o"])
+        .arg(&out)
+        .env("VK_ICD_FILENAMES", &missing)
+        .env("VK_DRIVER_FILES", &missing)
+        .env("__EGL_VENDOR_LIBRARY_FILENAMES", &missing)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("no usable graphics adapter (tried Vulkan and GL)")
+            && err.contains("apt-get install mesa-vulkan-drivers libegl1 libgl1-mesa-dri"),
         "{err}"
     );
     assert!(!out.exists());

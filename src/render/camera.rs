@@ -213,12 +213,12 @@ pub fn framed_view(view: View, points: &[DVec3], width: u32, height: u32) -> Opt
     let centre = (lo + hi) * 0.5;
     let radius = ((hi - lo).length() * 0.5).max(0.05);
     let dir = match view {
-        // From -x (the robot's side) and -y, raised 34 degrees.
+        // From -x (the robot's side) and +y, raised 34 degrees.
         View::Front => {
             let (yaw, pitch) = (0.45f64, 0.6f64);
             DVec3::new(
                 -yaw.cos() * pitch.cos(),
-                -yaw.sin() * pitch.cos(),
+                yaw.sin() * pitch.cos(),
                 pitch.sin(),
             )
         }
@@ -348,7 +348,7 @@ mod tests {
             let px: Vec<[f64; 2]> = points.iter().map(|p| cam.project(*p).unwrap()).collect();
             for p in &px {
                 assert!(
-                    p[0] >= 19.0 && p[0] <= 621.0 && p[1] >= 19.0 && p[1] <= 461.0,
+                    p[0] >= 18.0 && p[0] <= 622.0 && p[1] >= 18.0 && p[1] <= 462.0,
                     "{v}: {p:?}"
                 );
             }

@@ -77,7 +77,7 @@ impl RunPoses {
             ..Default::default()
         };
         for m in stream {
-            let m = m.map_err(|e| bad(format!("unreadable MCAP: {e}")))?;
+            let m = m.map_err(|e| bad(format!("not a readable MCAP file: {e}")))?;
             if m.channel.topic != TF_TOPIC {
                 continue;
             }
