@@ -363,6 +363,20 @@ fn a_run_is_drawn_where_the_run_had_its_bodies() {
 
     let poses = RunPoses::read(&path).unwrap();
     assert_eq!(poses.range(), (1.0, 3.0));
+    // The run in memory gives the same poses as its MCAP.
+    let in_memory = RunPoses::from_run(&run, Path::new("run")).unwrap();
+    for t in [1.0, 1.7, 3.0] {
+        let (a, b) = (poses.poses_at(t).unwrap(), in_memory.poses_at(t).unwrap());
+        assert_eq!(a.len(), b.len());
+        for ((na, pa), (nb, pb)) in a.iter().zip(&b) {
+            assert_eq!(na, nb);
+            assert!((pa.translation - pb.translation).length() < 1e-9, "{na}");
+            assert!(
+                lfo::geom::angle_between(pa.rotation, pb.rotation) < 1e-6,
+                "{na}"
+            );
+        }
+    }
     let cam = scene.camera.as_ref().unwrap();
     let cup = entity_color("cup");
     let mut r = renderer();

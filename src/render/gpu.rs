@@ -220,8 +220,9 @@ pub struct Renderer {
     scratch: Vec<Vertex>,
 }
 
-/// Order of preference: GPUs before software rasterisers; on a GPU Vulkan before GL, in
-/// software GL (llvmpipe) before Vulkan (lavapipe), which measured faster here.
+/// Order of preference: GPUs before software rasterisers; on a GPU Vulkan before GL; in
+/// software GL (llvmpipe, present wherever Mesa's GL drivers are) before Vulkan (lavapipe,
+/// which needs `mesa-vulkan-drivers`); the two measured alike here.
 fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
     let kind = match info.device_type {
         wgpu::DeviceType::DiscreteGpu => 0,

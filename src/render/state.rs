@@ -126,6 +126,33 @@ impl RunPoses {
         Ok(run)
     }
 
+    /// The body poses of a run held in memory (the [`SimRun`](crate::sim::SimRun) artifact),
+    /// as its MCAP would give them; `path` names the run in errors.
+    pub fn from_run(run: &crate::sim::SimRun, path: &Path) -> Result<RunPoses, RenderError> {
+        if run.samples.is_empty() {
+            return Err(RenderError::Run {
+                path: path.to_path_buf(),
+                message: "the run has no samples".into(),
+            });
+        }
+        let names: Vec<&str> = run.bodies.iter().map(|b| b.name.as_str()).collect();
+        Ok(RunPoses {
+            path: path.to_path_buf(),
+            times: run.samples.iter().map(|s| s.time).collect(),
+            frames: run
+                .samples
+                .iter()
+                .map(|s| {
+                    names
+                        .iter()
+                        .zip(&s.bodies)
+                        .map(|(n, p)| (n.to_string(), p.to_dpose()))
+                        .collect()
+                })
+                .collect(),
+        })
+    }
+
     /// First and last sample times (s).
     pub fn range(&self) -> (f64, f64) {
         (self.times[0], self.times[self.times.len() - 1])
