@@ -20,6 +20,7 @@ pub mod geom;
 pub mod io;
 pub mod language;
 pub mod matching;
+pub mod render;
 pub mod scene;
 pub mod sim;
 pub mod split;

@@ -1,5 +1,6 @@
 //! `lfo bench ...`: speed and memory figures, printed.
 
+mod render;
 mod sim;
 mod split;
 mod synth;
@@ -16,6 +17,8 @@ pub enum BenchCommand {
     Sim(sim::BenchSimArgs),
     /// Synthetic demonstrator speed: generating and writing a demonstration of about 60 s.
     Synth(synth::BenchSynthArgs),
+    /// A 640x480 frame of the microwave scene after start-up, and the start-up cost.
+    Render(render::BenchRenderArgs),
     /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
     #[command(hide = true)]
     ReadMcap {
@@ -30,6 +33,7 @@ pub fn run(c: BenchCommand) -> CliResult {
         BenchCommand::Split(a) => split::run(a),
         BenchCommand::Sim(a) => sim::run(a),
         BenchCommand::Synth(a) => synth::run(a),
+        BenchCommand::Render(a) => render::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }
 }
