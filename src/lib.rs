@@ -15,7 +15,9 @@
 //! Every arrow is a plain function from one typed artifact to the next, and every artifact is
 //! `serde`-serialisable.
 
+pub mod chain;
 pub mod demo;
+pub mod describe;
 pub mod geom;
 pub mod io;
 pub mod language;
@@ -25,3 +27,4 @@ pub mod sim;
 pub mod split;
 pub mod synth;
 pub mod task;
+pub mod validate;

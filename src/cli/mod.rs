@@ -2,6 +2,7 @@
 //! print results to stdout (a table, or JSON with `--json`) and diagnostics to stderr.
 
 mod bench;
+mod chain;
 mod eval;
 mod import;
 mod info;
@@ -77,6 +78,14 @@ enum Command {
     Match(matching::MatchArgs),
     /// Execute a task model on the scene's robot in physics and report the contact states.
     Sim(sim::SimArgs),
+    /// Describe each segment of a demonstration in words (kinematic describer).
+    Describe(chain::DemoArgs),
+    /// Build the task model of a demonstration (split, describe, match, extract).
+    Task(chain::TaskArgs),
+    /// Build the task model, run it in simulation and compare the contact states.
+    Validate(chain::DemoArgs),
+    /// The whole chain: split, describe, match, task, simulate, validate; all artifacts.
+    Run(chain::RunArgs),
 }
 
 /// Runs the parsed command line.
@@ -90,6 +99,10 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Bench(c) => bench::run(c),
         Command::Match(a) => matching::run(a),
         Command::Sim(a) => sim::run(a),
+        Command::Describe(a) => chain::describe(a),
+        Command::Task(a) => chain::task(a),
+        Command::Validate(a) => chain::validate_cmd(a),
+        Command::Run(a) => chain::run(a),
     }
 }
 

@@ -253,7 +253,7 @@ impl<'a> Builder<'a> {
 }
 
 /// The top of a surface: its centre point and height in the world, and its half extents.
-fn surface_top(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
+pub fn surface_top(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
     let s = scene.surface(name)?;
     let o = scene.object(&s.object)?;
     let base = o.config.pose.to_dpose();
@@ -295,7 +295,7 @@ pub fn surface_entity(scene: &Scene, surface: &str) -> Option<String> {
 }
 
 /// Half height of a free primitive object (cylinder, box, sphere).
-fn half_height(scene: &Scene, object: &str) -> Option<f64> {
+pub fn half_height(scene: &Scene, object: &str) -> Option<f64> {
     let c = &scene.object(object)?.config;
     c.cylinder
         .map(|c| c.height / 2.0)

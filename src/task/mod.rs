@@ -3,6 +3,7 @@
 //! slides) fitted to a demonstrator's hand path.
 
 pub mod articulation;
+pub mod extract;
 pub mod model;
 
 pub use model::{Action, Joint, Origin, Step, TaskError, TaskModel};

@@ -1,0 +1,215 @@
+//! `lfo describe`, `lfo task`, `lfo validate` and `lfo run`: the chain from a demonstration
+//! to a verdict, stage by stage or all at once.
+
+use super::{bad, print_json, CliError, CliResult, EXIT_FAILED};
+use clap::Args;
+use lfo::chain::{default_matcher, run_chain, scene_for, understand, ChainError, Stage};
+use lfo::demo::Demonstration;
+use lfo::describe::{hand_path_world, Describer, KinematicDescriber};
+use lfo::scene::Scene;
+use lfo::split::{split_velocity, VelocityParams};
+use lfo::task::extract::extract;
+use lfo::validate::{describe_state, validate, Verdict};
+use std::path::{Path, PathBuf};
+
+/// The scene used when none is given.
+pub const DEFAULT_SCENE: &str = "scenes/microwave";
+/// The demonstration `lfo run` uses when none is given.
+pub const DEFAULT_DEMO: &str = "scenes/microwave/demos/heat-cup.mcap";
+
+/// A demonstration and its scene.
+#[derive(Args)]
+pub struct DemoArgs {
+    /// The demonstration (MCAP, Azure Kinect JSON or Kinect v2 CSV).
+    pub demo: PathBuf,
+    /// The scene: a folder with scene.toml, or the file itself.
+    #[arg(long, default_value = DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `lfo task`.
+#[derive(Args)]
+pub struct TaskArgs {
+    /// The demonstration and scene.
+    #[command(flatten)]
+    pub input: DemoArgs,
+    /// Write the task model here (JSON) instead of printing it.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+/// Arguments of `lfo run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// The demonstration; default: the embedded heat-cup demonstration.
+    pub demo: Option<PathBuf>,
+    /// The scene.
+    #[arg(long, default_value = DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// The folder for the artifacts.
+    #[arg(long, default_value = "lfo-run")]
+    pub out: PathBuf,
+    /// Print the verdict as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn load(demo: &Path, scene: &Path) -> Result<(Demonstration, Scene), CliError> {
+    let d = lfo::demo::load(demo).map_err(bad)?;
+    let s = scene_for(&d, scene).map_err(|e| bad(format!("{}: {e}", demo.display())))?;
+    Ok((d, s))
+}
+
+fn chain_error(demo: &Path, e: ChainError) -> CliError {
+    let code = if e.stage == Stage::Sim { EXIT_FAILED } else { super::EXIT_BAD_INPUT };
+    CliError {
+        message: format!("{}: {e}", demo.display()),
+        code,
+    }
+}
+
+fn task_name(demo: &Path) -> String {
+    demo.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "task".into())
+}
+
+/// Runs `lfo describe`.
+pub fn describe(a: DemoArgs) -> CliResult {
+    let (demo, scene) = load(&a.demo, &a.scene)?;
+    let at = |e: String| bad(format!("{}: {e}", a.demo.display()));
+    let segs = split_velocity(&demo, &VelocityParams::default()).map_err(|e| at(e.to_string()))?;
+    let path = hand_path_world(&demo, &scene).map_err(at)?;
+    let d = KinematicDescriber::default()
+        .describe(&path, &segs.segments, &scene)
+        .map_err(|e| at(e.to_string()))?;
+    if a.json {
+        return print_json(&d);
+    }
+    for (x, s) in d.iter().zip(&segs.segments) {
+        println!(
+            "{:>3} {:>7.2}-{:<7.2} {}",
+            x.segment,
+            lfo::demo::ns_to_s(s.start_ns),
+            lfo::demo::ns_to_s(s.end_ns),
+            x.text
+        );
+    }
+    Ok(0)
+}
+
+/// Runs `lfo task`.
+pub fn task(a: TaskArgs) -> CliResult {
+    let p = &a.input;
+    let (demo, scene) = load(&p.demo, &p.scene)?;
+    let matcher = default_matcher();
+    let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(|e| chain_error(&p.demo, e))?;
+    let x = extract(&task_name(&p.demo), &m, &d, &segs.segments, &path, &scene)
+        .map_err(|e| bad(format!("{}: task: {e}", p.demo.display())))?;
+    for n in &x.notes {
+        eprintln!("lfo: note: {n}");
+    }
+    for f in &x.fits {
+        if let Some(r) = &f.fit.revolute {
+            eprintln!(
+                "step {} ({}): {} chosen; hinge axis [{:.3}, {:.3}, {:.3}] point [{:.3}, {:.3}, {:.3}] radius {:.3} m angle {:.1} deg, rms residual {:.1} mm",
+                f.step, f.articulation, f.fit.choice.name(), r.axis[0], r.axis[1], r.axis[2],
+                r.point[0], r.point[1], r.point[2], r.radius, r.swept_angle.to_degrees(), r.residuals.rms * 1000.0
+            );
+        }
+    }
+    let text = serde_json::to_string_pretty(&x.task).map_err(bad)?;
+    match &a.output {
+        Some(o) => {
+            lfo::io::write_bytes_atomic(o, text.as_bytes()).map_err(|e| bad(format!("{}: {e}", o.display())))?;
+            eprintln!("wrote {}", o.display());
+        }
+        None => println!("{text}"),
+    }
+    Ok(0)
+}
+
+fn print_verdict(v: &Verdict) {
+    if v.pass {
+        println!("PASS: {} contact states as expected (from the {})", v.got.len(), v.expected_from);
+        return;
+    }
+    println!("FAIL: {}", v.reason.as_deref().unwrap_or(""));
+    if let Some(d) = &v.divergence {
+        let show = |s: &Option<lfo::sim::contacts::ContactState>| s.as_ref().map(describe_state).unwrap_or_else(|| "(none)".into());
+        println!("  first diverging state {}: expected {}", d.index, show(&d.expected));
+        println!("  {:>28} got {}", "", show(&d.got));
+        if let (Some(i), Some(act)) = (d.step, &d.action) {
+            println!("  at step {i} ({act}){}", d.instruction.as_ref().map(|s| format!(" from \"{s}\"")).unwrap_or_default());
+        }
+    }
+}
+
+/// Runs `lfo validate`.
+pub fn validate_cmd(a: DemoArgs) -> CliResult {
+    let (demo, scene) = load(&a.demo, &a.scene)?;
+    let matcher = default_matcher();
+    let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(|e| chain_error(&a.demo, e))?;
+    let x = extract(&task_name(&a.demo), &m, &d, &segs.segments, &path, &scene)
+        .map_err(|e| bad(format!("{}: task: {e}", a.demo.display())))?;
+    let (_, v) = validate(&scene, &x.task, demo.ground_truth.as_ref())
+        .map_err(|e| bad(format!("{}: sim: {e}", a.demo.display())))?;
+    if a.json {
+        print_json(&v)?;
+    } else {
+        print_verdict(&v);
+    }
+    Ok(if v.pass { 0 } else { EXIT_FAILED })
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
+    let p = dir.join(name);
+    lfo::io::write_bytes_atomic(&p, bytes).map_err(|e| bad(format!("{}: {e}", p.display())))
+}
+
+fn json<T: serde::Serialize>(v: &T) -> Result<Vec<u8>, CliError> {
+    serde_json::to_vec_pretty(v).map_err(bad)
+}
+
+/// Runs `lfo run`.
+pub fn run(a: RunArgs) -> CliResult {
+    let demo_path = a.demo.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_DEMO));
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let say = |s: &str| {
+        if progress {
+            eprintln!("lfo run: {s}");
+        }
+    };
+    say(&format!("reading {}", demo_path.display()));
+    let (demo, scene) = load(&demo_path, &a.scene)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
+    say("split, describe, match, task, simulate, validate");
+    let t0 = std::time::Instant::now();
+    let out = run_chain(&demo, &scene, &task_name(&demo_path), &default_matcher())
+        .map_err(|e| chain_error(&demo_path, e))?;
+    say(&format!("chain done in {:.2} s; writing artifacts", t0.elapsed().as_secs_f64()));
+    write(&a.out, "segments.json", &json(&out.segments)?)?;
+    write(&a.out, "descriptions.json", &json(&out.descriptions)?)?;
+    write(&a.out, "matched.json", &json(&out.matched)?)?;
+    write(&a.out, "task.json", &json(&out.extracted.task)?)?;
+    write(&a.out, "fits.json", &json(&out.extracted.fits)?)?;
+    let mcap = lfo::sim::record::mcap_bytes(&out.run).map_err(bad)?;
+    write(&a.out, "run.mcap", &mcap)?;
+    write(&a.out, "verdict.json", &json(&out.verdict)?)?;
+    if a.json {
+        print_json(&out.verdict)?;
+    } else {
+        for d in &out.descriptions {
+            println!("  segment {:>2}: {}", d.segment, d.text);
+        }
+        for s in &out.matched.sections {
+            println!("  \"{}\" <- segments {:?}", s.text, s.segments);
+        }
+        print_verdict(&out.verdict);
+        eprintln!("wrote {}", a.out.display());
+    }
+    Ok(if out.verdict.pass { 0 } else { EXIT_FAILED })
+}

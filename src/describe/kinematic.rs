@@ -1,0 +1,327 @@
+//! A describer that needs no trained model: it follows the hand through the scene, keeps
+//! track of what it holds and where the objects are, and words each segment from a small
+//! grammar ("reach for the cup", "take the cup from the table", "put the cup in the
+//! microwave", "open the microwave door", "nothing"). It reads the hand path and the scene
+//! only, never ground truth.
+
+use super::{segment_points, DescribeError, Describer, Description, Event};
+use crate::scene::Scene;
+use crate::split::Segment;
+use crate::synth::demonstrator::{half_height, surface_top};
+use crate::task::articulation::PathPoint;
+use rapier3d::glamx::DVec3;
+
+/// The describer's thresholds.
+#[derive(Clone, Debug)]
+pub struct KinematicDescriber {
+    /// A hand this close to a grasp point (m) is at it.
+    pub near: f64,
+    /// A hand this close to a grasp point (m) at the end of a segment is reaching for it.
+    pub approach: f64,
+    /// A held handle or object that moves this far (m) in a segment was turned or carried.
+    pub moved: f64,
+    /// A rise of the hand of at least this much (m) lifts a held object.
+    pub lift: f64,
+    /// An object whose bottom is this close (m) above a surface's top rests on it.
+    pub rest: f64,
+}
+
+impl Default for KinematicDescriber {
+    fn default() -> Self {
+        KinematicDescriber {
+            near: 0.08,
+            approach: 0.25,
+            moved: 0.05,
+            lift: 0.03,
+            rest: 0.025,
+        }
+    }
+}
+
+/// A grasp of the scene as the describer tracks it.
+#[derive(Clone, Debug)]
+struct Target {
+    grasp: String,
+    object: String,
+    /// The articulation a handle turns, if it is a handle.
+    articulation: Option<String>,
+    point: DVec3,
+    centre: DVec3,
+    surface: Option<String>,
+    open: bool,
+}
+
+enum Holding {
+    Nothing,
+    Handle { target: usize, turned: bool },
+    Object { target: usize, offset: DVec3, lifted: bool },
+}
+
+fn v(p: &PathPoint) -> DVec3 {
+    DVec3::from_array(p.position)
+}
+
+/// The words for an object: "the cup", "the microwave door".
+fn noun(t: &Target) -> String {
+    match &t.articulation {
+        Some(a) => format!("the {} {a}", t.object),
+        None => format!("the {}", t.object),
+    }
+}
+
+/// The surface on which a point (an object's centre, with the object's half height) rests.
+pub fn resting_surface(scene: &Scene, centre: DVec3, half: f64, tolerance: f64) -> Option<String> {
+    let mut best: Option<(f64, String)> = None;
+    for s in &scene.config.surfaces {
+        let Some((top, extent)) = surface_top(scene, &s.name) else {
+            continue;
+        };
+        let inside = (centre.x - top.x).abs() <= extent[0] + 0.01
+            && (centre.y - top.y).abs() <= extent[1] + 0.01;
+        let gap = centre.z - half - top.z;
+        if inside && gap > -tolerance && gap < tolerance {
+            let better = best.as_ref().is_none_or(|(g, _)| gap.abs() < *g);
+            if better {
+                best = Some((gap.abs(), s.name.clone()));
+            }
+        }
+    }
+    best.map(|(_, s)| s)
+}
+
+/// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
+fn place_words(scene: &Scene, surface: &str) -> String {
+    match scene.surface(surface) {
+        Some(s) if s.collision.is_some() => format!("in the {}", s.object),
+        Some(s) => format!("on the {}", s.object),
+        None => format!("on the {surface}"),
+    }
+}
+
+/// Words for leaving a surface: "out of the microwave", "from the table".
+fn from_words(scene: &Scene, surface: &str) -> String {
+    match scene.surface(surface) {
+        Some(s) if s.collision.is_some() => format!("out of the {}", s.object),
+        Some(s) => format!("from the {}", s.object),
+        None => format!("from the {surface}"),
+    }
+}
+
+fn targets(scene: &Scene, rest: f64) -> Vec<Target> {
+    let mut out = Vec::new();
+    for g in &scene.config.grasps {
+        let Some(link_pose) = scene.link_pose(&g.object, g.link.as_deref()) else {
+            continue;
+        };
+        let point = link_pose * DVec3::from_array(g.point);
+        let articulation = g.link.as_ref().and_then(|_| {
+            scene
+                .config
+                .articulations
+                .iter()
+                .find(|a| a.object == g.object)
+                .map(|a| a.name.clone())
+        });
+        let centre = scene
+            .object_pose(&g.object)
+            .map(|p| p.translation)
+            .unwrap_or(point);
+        let surface = if articulation.is_none() {
+            half_height(scene, &g.object).and_then(|h| resting_surface(scene, centre, h, rest))
+        } else {
+            None
+        };
+        out.push(Target {
+            grasp: g.name.clone(),
+            object: g.object.clone(),
+            articulation,
+            point,
+            centre,
+            surface,
+            open: false,
+        });
+    }
+    out
+}
+
+impl KinematicDescriber {
+    fn nearest(&self, targets: &[Target], p: DVec3) -> Option<(usize, f64)> {
+        targets
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (i, (t.point - p).length()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// Describes a segment with an empty hand.
+    fn free(
+        &self,
+        targets: &[Target],
+        holding: &mut Holding,
+        p0: DVec3,
+        p1: DVec3,
+    ) -> (String, Option<Event>) {
+        let Some((i, d1)) = self.nearest(targets, p1) else {
+            return (crate::demo::NOTHING.into(), None);
+        };
+        let t = &targets[i];
+        let d0 = (t.point - p0).length();
+        if d1 < self.near && d0 >= self.near {
+            *holding = match t.articulation {
+                Some(_) => Holding::Handle {
+                    target: i,
+                    turned: false,
+                },
+                None => Holding::Object {
+                    target: i,
+                    offset: t.centre - p1,
+                    lifted: false,
+                },
+            };
+            let what = match &t.articulation {
+                Some(a) => format!("the handle of the {} {a}", t.object),
+                None => noun(t),
+            };
+            return (
+                format!("reach for {what}"),
+                Some(Event::Reach {
+                    grasp: t.grasp.clone(),
+                }),
+            );
+        }
+        if d1 < self.approach && d1 < d0 - 0.02 {
+            let what = match &t.articulation {
+                Some(a) => format!("the {} {a}", t.object),
+                None => noun(t),
+            };
+            return (format!("reach for {what}"), None);
+        }
+        (crate::demo::NOTHING.into(), None)
+    }
+}
+
+impl Describer for KinematicDescriber {
+    fn describe(
+        &self,
+        path: &[PathPoint],
+        segments: &[Segment],
+        scene: &Scene,
+    ) -> Result<Vec<Description>, DescribeError> {
+        if path.is_empty() {
+            return Err(DescribeError::Input("the hand path is empty".into()));
+        }
+        let mut targets = targets(scene, self.rest);
+        let mut holding = Holding::Nothing;
+        let mut out = Vec::with_capacity(segments.len());
+        for seg in segments {
+            let pts = segment_points(path, seg);
+            let (text, event) = if pts.len() < 2 {
+                (crate::demo::NOTHING.to_string(), None)
+            } else {
+                let p0 = v(&pts[0]);
+                let p1 = v(&pts[pts.len() - 1]);
+                let zmax = pts.iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
+                match holding {
+                    Holding::Nothing => self.free(&targets, &mut holding, p0, p1),
+                    Holding::Handle { target, turned } => {
+                        let moved = (p1 - p0).length() > self.moved;
+                        if !turned && moved {
+                            let t = &mut targets[target];
+                            let art = t.articulation.clone().unwrap_or_default();
+                            let opening = !t.open;
+                            t.open = opening;
+                            t.point = p1;
+                            holding = Holding::Handle {
+                                target,
+                                turned: true,
+                            };
+                            let verb = if opening { "open" } else { "close" };
+                            let text = format!("{verb} the {} {art}", t.object);
+                            let (grasp, articulation) = (t.grasp.clone(), art);
+                            let event = if opening {
+                                Event::Open {
+                                    grasp,
+                                    articulation,
+                                }
+                            } else {
+                                Event::Close {
+                                    grasp,
+                                    articulation,
+                                }
+                            };
+                            (text, Some(event))
+                        } else if (p1 - targets[target].point).length() > self.near {
+                            holding = Holding::Nothing;
+                            self.free(&targets, &mut holding, p0, p1)
+                        } else {
+                            (crate::demo::NOTHING.into(), None)
+                        }
+                    }
+                    Holding::Object {
+                        target,
+                        offset,
+                        lifted,
+                    } => {
+                        let centre = p1 + offset;
+                        let half = half_height(scene, &targets[target].object).unwrap_or(0.0);
+                        let t = &mut targets[target];
+                        if !lifted {
+                            if zmax - p0.z > self.lift || (p1 - p0).length() > self.moved {
+                                let surface = t.surface.take().unwrap_or_default();
+                                holding = Holding::Object {
+                                    target,
+                                    offset,
+                                    lifted: true,
+                                };
+                                let text = format!(
+                                    "take {} {}",
+                                    noun(t),
+                                    from_words(scene, &surface)
+                                );
+                                let event = Event::Take {
+                                    grasp: t.grasp.clone(),
+                                    surface,
+                                };
+                                (text, Some(event))
+                            } else {
+                                (crate::demo::NOTHING.into(), None)
+                            }
+                        } else if let Some(surface) =
+                            resting_surface(scene, centre, half, self.rest)
+                                .filter(|_| zmax - p1.z > 0.01)
+                        {
+                            let resting = DVec3::new(centre.x, centre.y, centre.z);
+                            t.centre = resting;
+                            t.point = p1;
+                            t.surface = Some(surface.clone());
+                            holding = Holding::Nothing;
+                            let text = format!("put {} {}", noun(t), place_words(scene, &surface));
+                            let event = Event::Put {
+                                grasp: t.grasp.clone(),
+                                surface,
+                                position: resting.to_array(),
+                            };
+                            (text, Some(event))
+                        } else if (p1 - p0).length() > self.moved {
+                            let text = format!("carry {}", noun(t));
+                            (
+                                text,
+                                Some(Event::Carry {
+                                    grasp: t.grasp.clone(),
+                                }),
+                            )
+                        } else {
+                            (crate::demo::NOTHING.into(), None)
+                        }
+                    }
+                }
+            };
+            out.push(Description {
+                segment: seg.index,
+                text,
+                event,
+            });
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,164 @@
+//! Describing segments (the paper's pi_theta): one sentence per segment of a split
+//! demonstration, or "nothing" for unintended motion.
+//!
+//! [`kinematic`] describes from the hand trajectory and the scene's objects alone. Every
+//! describer also reports the structured [`Event`] behind its sentence, which task extraction
+//! turns into steps.
+
+pub mod kinematic;
+
+use crate::demo::{Demonstration, Hand, Reference};
+use crate::geom::Iso3;
+use crate::scene::Scene;
+use crate::split::Segment;
+use crate::task::articulation::PathPoint;
+use rapier3d::glamx::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+pub use kinematic::KinematicDescriber;
+
+/// What the hand did in one segment, as inferred by a describer.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Event {
+    /// The hand arrived at a grasp of the scene (e.g. "cup", "handle").
+    Reach {
+        /// The grasp name.
+        grasp: String,
+    },
+    /// The hand lifted a held object off a surface.
+    Take {
+        /// The grasp name of the object.
+        grasp: String,
+        /// The surface it left.
+        surface: String,
+    },
+    /// The hand moved a held object without putting it down.
+    Carry {
+        /// The grasp name of the object.
+        grasp: String,
+    },
+    /// The hand put a held object down on a surface and let go.
+    Put {
+        /// The grasp name of the object.
+        grasp: String,
+        /// The surface it now rests on.
+        surface: String,
+        /// Where the object's centre came to rest (world, m).
+        position: [f64; 3],
+    },
+    /// The hand turned a held handle, opening its articulation.
+    Open {
+        /// The handle's grasp name.
+        grasp: String,
+        /// The articulation.
+        articulation: String,
+    },
+    /// The hand turned a held handle, closing its articulation.
+    Close {
+        /// The handle's grasp name.
+        grasp: String,
+        /// The articulation.
+        articulation: String,
+    },
+}
+
+/// One segment's description.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Description {
+    /// Index of the segment.
+    pub segment: usize,
+    /// The sentence, or "nothing".
+    pub text: String,
+    /// The event behind the sentence, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub event: Option<Event>,
+}
+
+/// A describer could not describe a demonstration.
+#[derive(Debug, thiserror::Error)]
+pub enum DescribeError {
+    /// The hand path or scene is unusable.
+    #[error("{0}")]
+    Input(String),
+}
+
+/// Describes each segment of a split demonstration.
+pub trait Describer {
+    /// One description per segment, in order, from the world-frame hand path.
+    fn describe(
+        &self,
+        path: &[PathPoint],
+        segments: &[Segment],
+        scene: &Scene,
+    ) -> Result<Vec<Description>, DescribeError>;
+}
+
+/// The hand whose path the chain follows: the right hand if tracked, else the left.
+pub fn task_hand(demo: &Demonstration) -> Option<Hand> {
+    if !demo.right.is_empty() {
+        Some(Hand::Right)
+    } else if !demo.left.is_empty() {
+        Some(Hand::Left)
+    } else {
+        None
+    }
+}
+
+/// The camera-to-world transform of a recording: from its metadata
+/// (`extra["camera_to_world"]`), else the scene's camera.
+pub fn camera_to_world(demo: &Demonstration, scene: &Scene) -> Result<Iso3, String> {
+    if let Some(text) = demo.metadata.extra.get("camera_to_world") {
+        #[derive(Deserialize)]
+        struct Extrinsics {
+            position: [f64; 3],
+            orientation_xyzw: [f64; 4],
+        }
+        let e: Extrinsics = serde_json::from_str(text)
+            .map_err(|e| format!("metadata camera_to_world is not a pose: {e}"))?;
+        let [x, y, z, w] = e.orientation_xyzw;
+        let q = DQuat::from_xyzw(x, y, z, w);
+        if !(q.length() > 1e-9 && e.position.iter().all(|v| v.is_finite())) {
+            return Err("metadata camera_to_world has a bad orientation or position".into());
+        }
+        return Ok(Iso3::from_parts(
+            DVec3::from_array(e.position),
+            q.normalize(),
+        ));
+    }
+    scene
+        .camera
+        .as_ref()
+        .map(|c| c.camera_to_world)
+        .ok_or_else(|| {
+            "positions are in the camera frame, but neither the recording nor the scene gives the camera pose".into()
+        })
+}
+
+/// The task hand's path in the world frame (samples with zero confidence are dropped).
+pub fn hand_path_world(demo: &Demonstration, scene: &Scene) -> Result<Vec<PathPoint>, String> {
+    let hand = task_hand(demo).ok_or("the demonstration has no hand samples")?;
+    let to_world = match demo.metadata.reference {
+        Reference::World => None,
+        Reference::Camera => Some(camera_to_world(demo, scene)?),
+    };
+    Ok(demo
+        .hand(hand)
+        .iter()
+        .filter(|s| s.confidence > 0.0 && s.position.iter().all(|v| v.is_finite()))
+        .map(|s| PathPoint {
+            t_ns: s.t_ns,
+            position: match &to_world {
+                Some(t) => (*t * DVec3::from_array(s.position)).to_array(),
+                None => s.position,
+            },
+        })
+        .collect())
+}
+
+/// The points of `path` within a segment's time span.
+pub fn segment_points<'a>(path: &'a [PathPoint], segment: &Segment) -> &'a [PathPoint] {
+    let lo = path.partition_point(|p| p.t_ns < segment.start_ns);
+    let hi = path.partition_point(|p| p.t_ns <= segment.end_ns);
+    &path[lo..hi.max(lo)]
+}

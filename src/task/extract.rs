@@ -1,0 +1,529 @@
+//! Task models from matched sections: the describer's events in each instruction's section
+//! become object-centred steps (grasp, detach from a plane, carry, attach to a plane,
+//! release, turn a handle about the hinge fitted to the hand path), each keeping the
+//! instruction and section it came from. Robot-side via points (a safe height above each
+//! pre-grasp and retreat) come from the scene's geometry, not from the demonstration.
+
+use super::articulation::{fit_articulation, ArticulationFit, FitParams, ModelKind, PathPoint};
+use super::{Action, Joint, Origin, Step, TaskModel};
+use crate::describe::{segment_points, Description, Event};
+use crate::geom::{tool_rotation, Iso3, Pose};
+use crate::matching::MatchedSections;
+use crate::scene::Scene;
+use crate::split::Segment;
+use rapier3d::glamx::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// Height of the robot's free moves between grasps (m above the table top).
+pub const SAFE_Z: f64 = 0.36;
+/// Distance of a pre-grasp point from the grasp point along the approach (m).
+pub const PRE_GRASP: f64 = 0.08;
+/// Retreat after releasing a handle (m).
+pub const HANDLE_RETREAT: f64 = 0.1;
+/// Retreat after putting an object inside another (m): out of the opening.
+pub const INSIDE_RETREAT: f64 = 0.3;
+/// Retreat after putting an object on an open surface (m).
+pub const OPEN_RETREAT: f64 = 0.1;
+/// Lift of detach_from_plane (m).
+pub const LIFT: f64 = 0.06;
+/// Longest descent of attach_to_plane (m).
+pub const DESCENT: f64 = 0.08;
+/// Height above its resting place at which a carried object arrives (m).
+pub const CLEARANCE: f64 = 0.035;
+/// How deep past the front of an opening (the owner object's origin) the arm puts an object (m).
+pub const MAX_INSIDE_DEPTH: f64 = 0.13;
+/// Distance in front of an opening from which an object is carried in (m).
+pub const ENTRY: f64 = 0.3;
+
+/// Object words an instruction may name; each must be in the scene when an instruction uses it.
+const OBJECT_WORDS: &[&str] = &[
+    "cup", "mug", "glass", "bottle", "plate", "bowl", "fridge", "refrigerator", "oven", "drawer",
+    "cabinet", "box", "can", "kettle", "pan", "pot", "spoon", "fork", "knife", "book", "phone",
+    "door", "microwave", "table", "handle", "shelf", "sink", "lid", "jar", "apple", "banana",
+    "toaster", "dishwasher", "sponge", "towel",
+];
+
+/// A hinge or slide fitted to one section's hand path, with its residuals.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FittedArticulation {
+    /// The step it belongs to.
+    pub step: usize,
+    /// The instruction's index.
+    pub instruction: usize,
+    /// The articulation turned.
+    pub articulation: String,
+    /// The segment whose hand path was fitted.
+    pub segment: usize,
+    /// Every model's fit and the BIC choice.
+    pub fit: ArticulationFit,
+}
+
+/// The result of extraction: the task and how its articulations were estimated.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Extracted {
+    /// The task model.
+    pub task: TaskModel,
+    /// The articulation fits, one per turning step.
+    pub fits: Vec<FittedArticulation>,
+    /// Things to know: events outside every section, sections without an action.
+    pub notes: Vec<String>,
+}
+
+/// Why no task model could be built.
+#[derive(Debug, thiserror::Error)]
+pub enum ExtractError {
+    /// An instruction names an object the scene does not have.
+    #[error("instruction {index} \"{text}\" names '{word}', which the scene does not have (it has {known})")]
+    UnknownObject {
+        /// Instruction index.
+        index: usize,
+        /// Instruction text.
+        text: String,
+        /// The word.
+        word: String,
+        /// The scene's objects.
+        known: String,
+    },
+    /// A turning section has too few hand samples to fit a hinge.
+    #[error("instruction {index} \"{text}\": the turning segment has {points} hand samples, too few to fit a hinge (at least {needed})")]
+    TooShort {
+        /// Instruction index.
+        index: usize,
+        /// Instruction text.
+        text: String,
+        /// Samples in the segment.
+        points: usize,
+        /// Samples needed.
+        needed: usize,
+    },
+    /// The hinge fit is degenerate (collinear or motionless hand path).
+    #[error("instruction {index} \"{text}\": no hinge can be fitted to the hand path: {why}")]
+    Degenerate {
+        /// Instruction index.
+        index: usize,
+        /// Instruction text.
+        text: String,
+        /// The fit's reason.
+        why: String,
+    },
+    /// The events do not make a task (nothing to do, or a step on something not held).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Checks that every object word of the instructions is in the scene.
+pub fn check_instruction_objects(instructions: &[String], scene: &Scene) -> Result<(), ExtractError> {
+    let mut known: Vec<String> = Vec::new();
+    let mut add = |s: &str| {
+        for w in s.split(['_', '-', ' ']) {
+            let w = w.to_lowercase();
+            if !w.is_empty() && !known.contains(&w) {
+                known.push(w);
+            }
+        }
+    };
+    for o in &scene.objects {
+        add(&o.config.name);
+    }
+    for g in &scene.config.grasps {
+        add(&g.name);
+    }
+    for s in &scene.config.surfaces {
+        add(&s.name);
+    }
+    for a in &scene.config.articulations {
+        add(&a.name);
+    }
+    for (index, text) in instructions.iter().enumerate() {
+        for w in text.split(|c: char| !c.is_alphanumeric()) {
+            let w = w.to_lowercase();
+            let singular = w.strip_suffix('s').unwrap_or(&w).to_string();
+            let is_object = OBJECT_WORDS.contains(&w.as_str()) || OBJECT_WORDS.contains(&singular.as_str());
+            if is_object && !known.contains(&w) && !known.contains(&singular) {
+                return Err(ExtractError::UnknownObject {
+                    index,
+                    text: text.clone(),
+                    word: w,
+                    known: known.join(", "),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A move of the free hand to `position` raised to the safe height, facing `approach`.
+fn via(position: DVec3, approach: DVec3) -> Step {
+    let a = DVec3::new(approach.x, approach.y, 0.0);
+    let a = if a.length() > 1e-6 { a.normalize() } else { DVec3::X };
+    let pose = Iso3::from_parts(DVec3::new(position.x, position.y, SAFE_Z), tool_rotation(a));
+    Step {
+        action: Action::MoveHand,
+        object: None,
+        surfaces: vec![],
+        target: Some(Pose::from_dpose(&pose)),
+        distance: None,
+        joint: None,
+        origin: None,
+    }
+}
+
+fn step(action: Action, object: &str, origin: &Origin) -> Step {
+    Step {
+        action,
+        object: Some(object.to_string()),
+        surfaces: vec![],
+        target: None,
+        distance: None,
+        joint: None,
+        origin: Some(origin.clone()),
+    }
+}
+
+/// The task's current idea of a grasp: its point and approach in the world.
+#[derive(Clone, Copy)]
+struct GraspState {
+    point: DVec3,
+    approach: DVec3,
+}
+
+/// The angle of a turn: an opening turns by its fitted swept angle; a closing turns back by
+/// what the task has opened (a closed door is the goal), or by its own swept angle when the
+/// task opened nothing.
+fn turn_angle(
+    opened: &std::collections::BTreeMap<String, f64>,
+    articulation: &str,
+    opening: bool,
+    swept: f64,
+) -> f64 {
+    match opened.get(articulation) {
+        Some(&o) if !opening && o > 0.0 => o,
+        _ => swept,
+    }
+}
+
+/// Builds the task model of a demonstration from its matched sections.
+///
+/// `descriptions` and `segments` are in segment order; `path` is the world-frame hand path.
+pub fn extract(
+    name: &str,
+    matched: &MatchedSections,
+    descriptions: &[Description],
+    segments: &[Segment],
+    path: &[PathPoint],
+    scene: &Scene,
+) -> Result<Extracted, ExtractError> {
+    check_instruction_objects(&matched.instructions, scene)?;
+    let params = FitParams::default();
+    // Every turn of the same articulation turns about the same hinge: fit all of their hand
+    // paths together for the hinge line (each turn keeps its own direction and angle).
+    let mut turns: std::collections::BTreeMap<String, Vec<PathPoint>> = Default::default();
+    for d in descriptions {
+        if let Some(Event::Open { articulation, .. } | Event::Close { articulation, .. }) = &d.event {
+            if let Some(seg) = segments.get(d.segment) {
+                turns
+                    .entry(articulation.clone())
+                    .or_default()
+                    .extend_from_slice(segment_points(path, seg));
+            }
+        }
+    }
+    let joint_fits: std::collections::BTreeMap<String, super::articulation::RevoluteFit> = turns
+        .iter()
+        .filter_map(|(a, pts)| {
+            let f = fit_articulation(pts, &params).ok()?;
+            (f.choice == ModelKind::Revolute).then_some(())?;
+            Some((a.clone(), f.revolute?))
+        })
+        .collect();
+    let mut grasps: std::collections::BTreeMap<String, GraspState> = Default::default();
+    for g in &scene.config.grasps {
+        let Some(link_pose) = scene.link_pose(&g.object, g.link.as_deref()) else {
+            continue;
+        };
+        let (tool, approach) = scene.grasp_tool_pose(g, &link_pose);
+        grasps.insert(
+            g.name.clone(),
+            GraspState {
+                point: tool.translation,
+                approach,
+            },
+        );
+    }
+    let mut steps: Vec<Step> = Vec::new();
+    let mut fits = Vec::new();
+    let mut notes = Vec::new();
+    let mut held: Option<String> = None;
+    // How far each articulation has been opened by the task so far (rad).
+    let mut opened: std::collections::BTreeMap<String, f64> = Default::default();
+    let section_of = |seg: usize| matched.sections.iter().find(|s| s.segments.contains(&seg));
+    for d in descriptions {
+        let Some(event) = &d.event else { continue };
+        if matches!(event, Event::Reach { .. } | Event::Carry { .. }) {
+            continue;
+        }
+        let Some(section) = section_of(d.segment) else {
+            notes.push(format!(
+                "segment {} (\"{}\") is in no instruction's section: left out of the task",
+                d.segment, d.text
+            ));
+            continue;
+        };
+        let origin = Origin {
+            instruction: section.text.clone(),
+            section: section.instruction,
+            time_span_ns: [section.start_ns.max(0) as u64, section.end_ns.max(0) as u64],
+        };
+        let grasp_name = match event {
+            Event::Take { grasp, .. }
+            | Event::Put { grasp, .. }
+            | Event::Open { grasp, .. }
+            | Event::Close { grasp, .. }
+            | Event::Reach { grasp }
+            | Event::Carry { grasp } => grasp.clone(),
+        };
+        let Some(g) = grasps.get(&grasp_name).copied() else {
+            return Err(ExtractError::Invalid(format!(
+                "segment {}: the scene has no grasp '{grasp_name}'",
+                d.segment
+            )));
+        };
+        let pre_grasp = |steps: &mut Vec<Step>, g: &GraspState| {
+            if !steps.is_empty() {
+                steps.push(via(g.point - g.approach * PRE_GRASP, g.approach));
+            }
+        };
+        match event {
+            Event::Open { articulation, .. } | Event::Close { articulation, .. } => {
+                let opening = matches!(event, Event::Open { .. });
+                let pts = segment_points(path, &segments[d.segment]);
+                if pts.len() < params.min_points.max(5) {
+                    return Err(ExtractError::TooShort {
+                        index: section.instruction,
+                        text: section.text.clone(),
+                        points: pts.len(),
+                        needed: params.min_points.max(5),
+                    });
+                }
+                let fit = fit_articulation(pts, &params).map_err(|e| ExtractError::Degenerate {
+                    index: section.instruction,
+                    text: section.text.clone(),
+                    why: e.to_string(),
+                })?;
+                let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
+                    (ModelKind::Prismatic, _, Some(p)) => {
+                        let sign = if opening { 1.0 } else { -1.0 };
+                        Joint::Prismatic {
+                            direction: (DVec3::from_array(p.direction) * sign).to_array(),
+                            travel: p.travel,
+                        }
+                    }
+                    (_, Some(r), _) => {
+                        let sign = if opening { 1.0 } else { -1.0 };
+                        let own = DVec3::from_array(r.axis) * sign;
+                        match joint_fits.get(articulation.as_str()) {
+                            Some(all) => {
+                                let a = DVec3::from_array(all.axis);
+                                let a = if a.dot(own) < 0.0 { -a } else { a };
+                                Joint::Revolute {
+                                    axis: a.to_array(),
+                                    point: all.point,
+                                    radius: all.radius,
+                                    angle: turn_angle(&opened, articulation, opening, r.swept_angle),
+                                }
+                            }
+                            None => Joint::Revolute {
+                                axis: own.to_array(),
+                                point: r.point,
+                                radius: r.radius,
+                                angle: turn_angle(&opened, articulation, opening, r.swept_angle),
+                            },
+                        }
+                    }
+                    _ => {
+                        let why = fit
+                            .candidate(ModelKind::Revolute)
+                            .unavailable
+                            .clone()
+                            .unwrap_or_else(|| "the hand did not move".into());
+                        return Err(ExtractError::Degenerate {
+                            index: section.instruction,
+                            text: section.text.clone(),
+                            why,
+                        });
+                    }
+                };
+                if let Some(h) = &held {
+                    return Err(ExtractError::Invalid(format!(
+                        "instruction {} \"{}\": the hand still holds the {h} when it turns the {articulation}",
+                        section.instruction, section.text
+                    )));
+                }
+                pre_grasp(&mut steps, &g);
+                steps.push(step(Action::GraspObject, &grasp_name, &origin));
+                let action = match (&joint, opening) {
+                    (Joint::Revolute { .. }, true) => Action::OpenByRotate,
+                    (Joint::Revolute { .. }, false) => Action::CloseByRotate,
+                    (Joint::Prismatic { .. }, true) => Action::OpenBySlide,
+                    (Joint::Prismatic { .. }, false) => Action::CloseBySlide,
+                };
+                let mut turn = step(action, &grasp_name, &origin);
+                turn.joint = Some(joint);
+                fits.push(FittedArticulation {
+                    step: steps.len(),
+                    instruction: section.instruction,
+                    articulation: articulation.clone(),
+                    segment: d.segment,
+                    fit,
+                });
+                if let Some(Joint::Revolute { angle, .. }) = turn.joint {
+                    let o = opened.entry(articulation.clone()).or_insert(0.0);
+                    *o = if opening { *o + angle } else { (*o - angle).max(0.0) };
+                }
+                steps.push(turn);
+                // Where the handle is now, by the fitted joint.
+                let moved = match joint {
+                    Joint::Revolute {
+                        axis, point, angle, ..
+                    } => {
+                        let sign = if opening { 1.0 } else { -1.0 };
+                        let r = DQuat::from_axis_angle(DVec3::from_array(axis).normalize(), sign * angle);
+                        let p = DVec3::from_array(point);
+                        GraspState {
+                            point: p + r * (g.point - p),
+                            approach: r * g.approach,
+                        }
+                    }
+                    Joint::Prismatic { direction, travel } => {
+                        let sign = if opening { 1.0 } else { -1.0 };
+                        GraspState {
+                            point: g.point + DVec3::from_array(direction).normalize() * travel * sign,
+                            approach: g.approach,
+                        }
+                    }
+                };
+                grasps.insert(grasp_name.clone(), moved);
+                let mut release = step(Action::ReleaseObject, &grasp_name, &origin);
+                release.distance = Some(HANDLE_RETREAT);
+                steps.push(release);
+                steps.push(via(moved.point - moved.approach * HANDLE_RETREAT, moved.approach));
+            }
+            Event::Take { surface, .. } => {
+                if let Some(h) = &held {
+                    return Err(ExtractError::Invalid(format!(
+                        "instruction {} \"{}\": the hand takes the {grasp_name} while it holds the {h}",
+                        section.instruction, section.text
+                    )));
+                }
+                if surface.is_empty() {
+                    return Err(ExtractError::Invalid(format!(
+                        "instruction {} \"{}\": the {grasp_name} rests on no surface of the scene",
+                        section.instruction, section.text
+                    )));
+                }
+                pre_grasp(&mut steps, &g);
+                steps.push(step(Action::GraspObject, &grasp_name, &origin));
+                let mut detach = step(Action::DetachFromPlane, &grasp_name, &origin);
+                detach.surfaces = vec![surface.clone()];
+                detach.distance = Some(LIFT);
+                steps.push(detach);
+                held = Some(grasp_name.clone());
+            }
+            Event::Put {
+                surface, position, ..
+            } => {
+                if held.as_deref() != Some(grasp_name.as_str()) {
+                    return Err(ExtractError::Invalid(format!(
+                        "instruction {} \"{}\": the {grasp_name} is put down but was not taken",
+                        section.instruction, section.text
+                    )));
+                }
+                let mut c = DVec3::from_array(*position);
+                let inside = scene
+                    .surface(surface)
+                    .map(|s| s.collision.is_some())
+                    .unwrap_or(false);
+                if inside {
+                    // The arm reaches only so deep into an opening: a spot deeper than that
+                    // moves out towards the opening (it stays on the same surface).
+                    let owner = scene.surface(surface).map(|s| s.object.clone()).unwrap_or_default();
+                    if let Some(p) = scene.object_pose(&owner) {
+                        let mut into = p.rotation * DVec3::X;
+                        into.z = 0.0;
+                        let into = into.normalize();
+                        let depth = (c - p.translation).dot(into);
+                        if depth > MAX_INSIDE_DEPTH {
+                            c -= into * (depth - MAX_INSIDE_DEPTH);
+                            notes.push(format!(
+                                "segment {}: the {grasp_name} is put {:.0} mm nearer the opening of the {owner} than demonstrated: the arm reaches {:.0} mm in",
+                                d.segment,
+                                (depth - MAX_INSIDE_DEPTH) * 1000.0,
+                                MAX_INSIDE_DEPTH * 1000.0
+                            ));
+                        }
+                    }
+                }
+                let above = c + DVec3::new(0.0, 0.0, CLEARANCE);
+                let carry = |p: DVec3| {
+                    let mut s = step(Action::MoveObject, &grasp_name, &origin);
+                    s.target = Some(Pose::new(p.to_array(), [0.0, 0.0, 0.0]));
+                    s
+                };
+                let mut into = DVec3::X;
+                if inside {
+                    let owner = scene.surface(surface).map(|s| s.object.clone()).unwrap_or_default();
+                    if let Some(p) = scene.object_pose(&owner) {
+                        into = p.rotation * DVec3::X;
+                        into.z = 0.0;
+                        into = into.normalize();
+                    }
+                    steps.push(carry(above - into * ENTRY));
+                }
+                steps.push(carry(above));
+                let mut attach = step(Action::AttachToPlane, &grasp_name, &origin);
+                attach.surfaces = vec![surface.clone()];
+                attach.distance = Some(DESCENT);
+                steps.push(attach);
+                let retreat = if inside { INSIDE_RETREAT } else { OPEN_RETREAT };
+                let mut release = step(Action::ReleaseObject, &grasp_name, &origin);
+                release.distance = Some(retreat);
+                steps.push(release);
+                // The object now rests at `c`, turned as carried (no rotation of the target).
+                let spec = scene.grasp(&grasp_name).expect("grasps come from the scene");
+                let rotation = DQuat::IDENTITY;
+                let approach = rotation * DVec3::from_array(spec.approach).normalize();
+                let point = c + rotation * DVec3::from_array(spec.point);
+                grasps.insert(
+                    grasp_name.clone(),
+                    GraspState { point, approach },
+                );
+                let back = if inside { into } else { approach };
+                steps.push(via(point - back * retreat, back));
+                held = None;
+            }
+            Event::Reach { .. } | Event::Carry { .. } => {}
+        }
+    }
+    if steps.is_empty() {
+        return Err(ExtractError::Invalid(
+            "no section shows an action the robot can do (every segment was described as reaching, carrying or nothing)".into(),
+        ));
+    }
+    for s in &matched.sections {
+        if !steps
+            .iter()
+            .any(|st| st.origin.as_ref().is_some_and(|o| o.section == s.instruction))
+        {
+            notes.push(format!(
+                "instruction {} \"{}\" gave no step: its segments show no action",
+                s.instruction, s.text
+            ));
+        }
+    }
+    let task = TaskModel {
+        name: name.to_string(),
+        steps,
+    };
+    task.check().map_err(ExtractError::Invalid)?;
+    Ok(Extracted { task, fits, notes })
+}

@@ -1,0 +1,358 @@
+//! Validation: run a task model in the scene and compare the simulated contact-state
+//! sequence with the demonstration's (its ground-truth contact and articulation events, or
+//! else the task model's own expected transitions).
+
+use crate::demo::{ContactChange, GroundTruth};
+use crate::scene::Scene;
+use crate::sim::contacts::{pair_name, ContactState};
+use crate::sim::{simulate, SimError, SimOptions, SimRun};
+use crate::task::{Action, TaskModel};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Where the first difference between the expected and simulated sequences lies.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Divergence {
+    /// Index in the sequences.
+    pub index: usize,
+    /// The expected state (none: the simulation had more states).
+    pub expected: Option<ContactState>,
+    /// The simulated state (none: the simulation ended early).
+    pub got: Option<ContactState>,
+    /// The task step running when the simulated state began (or the failed step).
+    pub step: Option<usize>,
+    /// That step's action.
+    pub action: Option<String>,
+    /// That step's instruction, when it came from a demonstration.
+    pub instruction: Option<String>,
+}
+
+/// The verdict on a task model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// Whether the simulation reproduced the expected contact states and every step succeeded.
+    pub pass: bool,
+    /// Why it failed, in words.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Where the expected sequence came from: "ground truth" or "task model".
+    pub expected_from: String,
+    /// The expected sequence.
+    pub expected: Vec<ContactState>,
+    /// The simulated sequence.
+    pub got: Vec<ContactState>,
+    /// The first difference, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub divergence: Option<Divergence>,
+    /// The simulation's first step failure, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sim_failure: Option<String>,
+}
+
+/// The entity a grasp stands for in contact states.
+fn grasp_entity(scene: &Scene, grasp: &str) -> String {
+    scene
+        .grasp(grasp)
+        .map(|g| g.name.clone())
+        .unwrap_or_else(|| grasp.to_string())
+}
+
+/// The entity a surface stands for in contact states (its collision name, or its object).
+pub fn surface_entity(scene: &Scene, surface: &str) -> String {
+    scene
+        .surface(surface)
+        .map(|s| s.collision.clone().unwrap_or_else(|| s.object.clone()))
+        .unwrap_or_else(|| surface.to_string())
+}
+
+fn initial_articulations(scene: &Scene) -> BTreeMap<String, String> {
+    scene
+        .config
+        .articulations
+        .iter()
+        .map(|a| (a.name.clone(), "closed".to_string()))
+        .collect()
+}
+
+/// The demonstration's contact-state sequence from its ground truth, in the simulation's
+/// names: the demonstrator's hands are the "gripper"; contacts of the hand with anything but
+/// a grasp of the scene (a touch of the table) are not part of the task and are left out.
+pub fn expected_from_ground_truth(gt: &GroundTruth, scene: &Scene) -> Vec<ContactState> {
+    let grasps: BTreeSet<String> = scene.config.grasps.iter().map(|g| g.name.clone()).collect();
+    let rename = |e: &str| -> String {
+        if e == "hand_right" || e == "hand_left" {
+            "gripper".into()
+        } else {
+            e.to_string()
+        }
+    };
+    enum Change<'a> {
+        Contact(bool, String),
+        Articulation(&'a str, &'a str),
+    }
+    let mut changes: Vec<(crate::demo::TimeNs, Change)> = Vec::new();
+    for e in &gt.contact_events {
+        let (a, b) = (rename(&e.a), rename(&e.b));
+        let hand = a == "gripper" || b == "gripper";
+        if hand && !(grasps.contains(&a) || grasps.contains(&b)) {
+            continue;
+        }
+        changes.push((
+            e.t_ns,
+            Change::Contact(e.change == ContactChange::Begin, pair_name(&a, &b)),
+        ));
+    }
+    for e in &gt.articulation_events {
+        changes.push((e.t_ns, Change::Articulation(&e.name, &e.state)));
+    }
+    changes.sort_by_key(|c| c.0);
+    let mut contacts: BTreeSet<String> = BTreeSet::new();
+    let mut arts = initial_articulations(scene);
+    let mut out: Vec<ContactState> = Vec::new();
+    let mut i = 0;
+    while i < changes.len() {
+        let t = changes[i].0;
+        while i < changes.len() && changes[i].0 == t {
+            match &changes[i].1 {
+                Change::Contact(true, p) => {
+                    contacts.insert(p.clone());
+                }
+                Change::Contact(false, p) => {
+                    contacts.remove(p);
+                }
+                Change::Articulation(n, s) => {
+                    arts.insert(n.to_string(), s.to_string());
+                }
+            }
+            i += 1;
+        }
+        let state = ContactState {
+            contacts: contacts.iter().cloned().collect(),
+            articulations: arts.clone(),
+        };
+        if out.last() != Some(&state) {
+            out.push(state);
+        }
+    }
+    out
+}
+
+/// The contact-state sequence a task model implies: objects start on the surfaces they are
+/// first detached from, a grasp adds the gripper's contact, a turn flips its articulation.
+pub fn expected_from_task(task: &TaskModel, scene: &Scene) -> Vec<ContactState> {
+    let mut contacts: BTreeSet<String> = BTreeSet::new();
+    let mut seen: BTreeSet<String> = BTreeSet::new();
+    for s in &task.steps {
+        let Some(o) = &s.object else { continue };
+        let o = grasp_entity(scene, o);
+        match s.action {
+            Action::DetachFromPlane if !seen.contains(&o) => {
+                for sf in &s.surfaces {
+                    contacts.insert(pair_name(&o, &surface_entity(scene, sf)));
+                }
+                seen.insert(o);
+            }
+            Action::AttachToPlane => {
+                seen.insert(o);
+            }
+            _ => {}
+        }
+    }
+    let art_of = |grasp: &str| -> Option<String> {
+        let g = scene.grasp(grasp)?;
+        g.link.as_ref()?;
+        scene
+            .config
+            .articulations
+            .iter()
+            .find(|a| a.object == g.object)
+            .map(|a| a.name.clone())
+    };
+    let mut arts = initial_articulations(scene);
+    let mut out = vec![ContactState {
+        contacts: contacts.iter().cloned().collect(),
+        articulations: arts.clone(),
+    }];
+    for s in &task.steps {
+        let Some(o) = &s.object else { continue };
+        let e = grasp_entity(scene, o);
+        match s.action {
+            Action::GraspObject => {
+                contacts.insert(pair_name("gripper", &e));
+            }
+            Action::ReleaseObject => {
+                contacts.remove(&pair_name("gripper", &e));
+            }
+            Action::DetachFromPlane => {
+                for sf in &s.surfaces {
+                    contacts.remove(&pair_name(&e, &surface_entity(scene, sf)));
+                }
+            }
+            Action::AttachToPlane => {
+                for sf in &s.surfaces {
+                    contacts.insert(pair_name(&e, &surface_entity(scene, sf)));
+                }
+            }
+            Action::OpenByRotate | Action::OpenBySlide => {
+                if let Some(a) = art_of(o) {
+                    arts.insert(a, "open".into());
+                }
+            }
+            Action::CloseByRotate | Action::CloseBySlide => {
+                if let Some(a) = art_of(o) {
+                    arts.insert(a, "closed".into());
+                }
+            }
+            _ => {}
+        }
+        let state = ContactState {
+            contacts: contacts.iter().cloned().collect(),
+            articulations: arts.clone(),
+        };
+        if out.last() != Some(&state) {
+            out.push(state);
+        }
+    }
+    out
+}
+
+/// Whether `g` lies between two consecutive expected states: every contact both share is
+/// there, every other one is one of theirs, and each articulation is in one of their states.
+fn between(a: &ContactState, b: &ContactState, g: &ContactState) -> bool {
+    let both = a.contacts.iter().filter(|c| b.contacts.contains(c));
+    let from_either = g
+        .contacts
+        .iter()
+        .all(|c| a.contacts.contains(c) || b.contacts.contains(c));
+    let arts = g
+        .articulations
+        .iter()
+        .all(|(k, v)| a.articulations.get(k) == Some(v) || b.articulations.get(k) == Some(v));
+    both.clone().all(|c| g.contacts.contains(c)) && from_either && arts
+}
+
+/// Number of changes (contacts and articulations) from `a` to `b`.
+fn changes(a: &ContactState, b: &ContactState) -> usize {
+    let c = a.contacts.iter().filter(|c| !b.contacts.contains(c)).count()
+        + b.contacts.iter().filter(|c| !a.contacts.contains(c)).count();
+    let arts = a
+        .articulations
+        .iter()
+        .filter(|(k, v)| b.articulations.get(*k) != Some(*v))
+        .count();
+    c + arts
+}
+
+/// Compares a run's contact states with the expected ones. Where the expected sequence
+/// changes several contacts at once (the demonstration's events share an instant), the
+/// simulation may pass through the states in between.
+pub fn judge(task: &TaskModel, run: &SimRun, expected: Vec<ContactState>, expected_from: &str) -> Verdict {
+    let got = run.sequence();
+    let mut i = 0usize;
+    let mut first: Option<(usize, Option<usize>)> = None;
+    if expected.is_empty() {
+        first = (!got.is_empty()).then_some((0, Some(0)));
+    }
+    for (k, g) in got.iter().enumerate() {
+        if first.is_some() || expected.is_empty() {
+            break;
+        }
+        if k == 0 {
+            if *g != expected[0] {
+                first = Some((0, Some(0)));
+            }
+            continue;
+        }
+        if *g == expected[i] {
+            continue;
+        }
+        if let Some(next) = expected.get(i + 1) {
+            if g == next {
+                i += 1;
+                continue;
+            }
+            if changes(&expected[i], next) > 1 && between(&expected[i], next, g) {
+                continue;
+            }
+        }
+        first = Some((i + 1, Some(k)));
+    }
+    if first.is_none() && !expected.is_empty() && i + 1 < expected.len() {
+        first = Some((i + 1, None));
+    }
+    if first.is_none() && got.is_empty() && !expected.is_empty() {
+        first = Some((0, None));
+    }
+    let failed_step = run.outcomes.iter().find(|o| !o.ok).map(|o| o.index);
+    let divergence = first.map(|(index, at)| {
+        let step = match at.and_then(|k| run.contact_states.get(k)) {
+            Some(span) => run
+                .outcomes
+                .iter()
+                .find(|o| o.start <= span.start + 1e-9 && span.start <= o.end + 1e-9)
+                .map(|o| o.index),
+            None => failed_step.or(run.outcomes.last().map(|o| o.index)),
+        };
+        let s = step.and_then(|i| task.steps.get(i));
+        Divergence {
+            index,
+            expected: expected.get(index).cloned(),
+            got: at.and_then(|k| got.get(k)).cloned(),
+            step,
+            action: s.map(|s| s.action.name().to_string()),
+            instruction: s.and_then(|s| s.origin.as_ref()).map(|o| o.instruction.clone()),
+        }
+    });
+    let show = |s: &Option<ContactState>| match s {
+        Some(s) => describe_state(s),
+        None => "(no state)".into(),
+    };
+    let reason = match (&divergence, &run.failure) {
+        (Some(d), _) => Some(format!(
+            "contact state {} differs: expected {}, got {}{}{}",
+            d.index,
+            show(&d.expected),
+            show(&d.got),
+            d.step
+                .map(|i| format!(" during step {i} ({})", d.action.as_deref().unwrap_or("?")))
+                .unwrap_or_default(),
+            run.failure
+                .as_ref()
+                .map(|f| format!("; the simulation reports: {f}"))
+                .unwrap_or_default()
+        )),
+        (None, Some(f)) => Some(format!("the contact states match but a step failed: {f}")),
+        (None, None) => None,
+    };
+    Verdict {
+        pass: reason.is_none(),
+        reason,
+        expected_from: expected_from.to_string(),
+        expected,
+        got,
+        divergence,
+        sim_failure: run.failure.clone(),
+    }
+}
+
+/// A contact state in words: "{cup-table, gripper-handle} door open".
+pub fn describe_state(s: &ContactState) -> String {
+    let arts: Vec<String> = s.articulations.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    format!("{{{}}} {}", s.contacts.join(", "), arts.join(", "))
+}
+
+/// Simulates a task and judges it against the ground truth when given, else the task's own
+/// transitions. A task the simulation cannot even start is an error.
+pub fn validate(
+    scene: &Scene,
+    task: &TaskModel,
+    ground_truth: Option<&GroundTruth>,
+) -> Result<(SimRun, Verdict), SimError> {
+    let run = simulate(scene, task, SimOptions::default())?;
+    let (expected, from) = match ground_truth.filter(|g| !g.contact_events.is_empty()) {
+        Some(gt) => (expected_from_ground_truth(gt, scene), "ground truth"),
+        None => (expected_from_task(task, scene), "task model"),
+    };
+    let verdict = judge(task, &run, expected, from);
+    Ok((run, verdict))
+}
