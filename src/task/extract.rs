@@ -185,6 +185,8 @@ fn step(action: Action, object: &str, origin: &Origin) -> Step {
 struct GraspState {
     point: DVec3,
     approach: DVec3,
+    /// The object's yaw (rad), for objects that are carried.
+    yaw: f64,
 }
 
 /// The angle of a turn: an opening turns by its fitted swept angle; a closing turns back by
@@ -242,11 +244,13 @@ pub fn extract(
             continue;
         };
         let (tool, approach) = scene.grasp_tool_pose(g, &link_pose);
+        let yaw = Pose::from_dpose(&link_pose).rpy[2];
         grasps.insert(
             g.name.clone(),
             GraspState {
                 point: tool.translation,
                 approach,
+                yaw,
             },
         );
     }
@@ -392,6 +396,7 @@ pub fn extract(
                         GraspState {
                             point: p + r * (g.point - p),
                             approach: r * g.approach,
+                            yaw: g.yaw,
                         }
                     }
                     Joint::Prismatic { direction, travel } => {
@@ -399,6 +404,7 @@ pub fn extract(
                         GraspState {
                             point: g.point + DVec3::from_array(direction).normalize() * travel * sign,
                             approach: g.approach,
+                            yaw: g.yaw,
                         }
                     }
                 };
@@ -464,12 +470,10 @@ pub fn extract(
                     }
                 }
                 let above = c + DVec3::new(0.0, 0.0, CLEARANCE);
-                let carry = |p: DVec3| {
-                    let mut s = step(Action::MoveObject, &grasp_name, &origin);
-                    s.target = Some(Pose::new(p.to_array(), [0.0, 0.0, 0.0]));
-                    s
-                };
                 let mut into = DVec3::X;
+                // Into an opening the object turns to face it (the gripper reaches straight
+                // in); on an open surface it keeps the yaw it was taken with.
+                let mut yaw = g.yaw;
                 if inside {
                     let owner = scene.surface(surface).map(|s| s.object.clone()).unwrap_or_default();
                     if let Some(p) = scene.object_pose(&owner) {
@@ -477,6 +481,14 @@ pub fn extract(
                         into.z = 0.0;
                         into = into.normalize();
                     }
+                    yaw = into.y.atan2(into.x);
+                }
+                let carry = |p: DVec3| {
+                    let mut s = step(Action::MoveObject, &grasp_name, &origin);
+                    s.target = Some(Pose::new(p.to_array(), [0.0, 0.0, yaw]));
+                    s
+                };
+                if inside {
                     steps.push(carry(above - into * ENTRY));
                 }
                 steps.push(carry(above));
@@ -488,14 +500,18 @@ pub fn extract(
                 let mut release = step(Action::ReleaseObject, &grasp_name, &origin);
                 release.distance = Some(retreat);
                 steps.push(release);
-                // The object now rests at `c`, turned as carried (no rotation of the target).
+                // The object now rests at `c`, turned to `yaw`.
                 let spec = scene.grasp(&grasp_name).expect("grasps come from the scene");
-                let rotation = DQuat::IDENTITY;
+                let rotation = DQuat::from_rotation_z(yaw);
                 let approach = rotation * DVec3::from_array(spec.approach).normalize();
                 let point = c + rotation * DVec3::from_array(spec.point);
                 grasps.insert(
                     grasp_name.clone(),
-                    GraspState { point, approach },
+                    GraspState {
+                        point,
+                        approach,
+                        yaw,
+                    },
                 );
                 let back = if inside { into } else { approach };
                 steps.push(via(point - back * retreat, back));
