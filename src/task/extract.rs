@@ -32,6 +32,9 @@ pub const DESCENT: f64 = 0.08;
 pub const CLEARANCE: f64 = 0.035;
 /// How deep past the front of an opening (the owner object's origin) the arm puts an object (m).
 pub const MAX_INSIDE_DEPTH: f64 = 0.13;
+/// How far to the side of an opening's middle line the arm puts an object (m): the hand is
+/// wider than the object and must clear the door's edge.
+pub const MAX_INSIDE_OFFSET: f64 = 0.01;
 /// Distance in front of an opening from which an object is carried in (m).
 pub const ENTRY: f64 = 0.3;
 
@@ -333,14 +336,14 @@ pub fn extract(
                                     axis: a.to_array(),
                                     point: all.point,
                                     radius: all.radius,
-                                    angle: turn_angle(&opened, articulation, opening, r.swept_angle),
+                                    angle: turn_angle(&opened, articulation, opening, r.angle_span.max(r.swept_angle)),
                                 }
                             }
                             None => Joint::Revolute {
                                 axis: own.to_array(),
                                 point: r.point,
                                 radius: r.radius,
-                                angle: turn_angle(&opened, articulation, opening, r.swept_angle),
+                                angle: turn_angle(&opened, articulation, opening, r.angle_span.max(r.swept_angle)),
                             },
                         }
                     }
@@ -457,6 +460,17 @@ pub fn extract(
                         let mut into = p.rotation * DVec3::X;
                         into.z = 0.0;
                         let into = into.normalize();
+                        let side = DVec3::new(-into.y, into.x, 0.0);
+                        let off = (c - p.translation).dot(side);
+                        if off.abs() > MAX_INSIDE_OFFSET {
+                            let shift = off - off.clamp(-MAX_INSIDE_OFFSET, MAX_INSIDE_OFFSET);
+                            c -= side * shift;
+                            notes.push(format!(
+                                "segment {}: the {grasp_name} is put {:.0} mm nearer the middle of the {owner}'s opening than demonstrated, for the gripper's clearance",
+                                d.segment,
+                                shift.abs() * 1000.0
+                            ));
+                        }
                         let depth = (c - p.translation).dot(into);
                         if depth > MAX_INSIDE_DEPTH {
                             c -= into * (depth - MAX_INSIDE_DEPTH);
