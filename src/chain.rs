@@ -84,8 +84,12 @@ pub struct ChainOutput {
 pub fn scene_for(demo: &Demonstration, scene_path: &Path) -> Result<Scene, ChainError> {
     let mut scene = Scene::load(scene_path).map_err(|e| err(Stage::Input, e))?;
     if let Some(text) = demo.metadata.extra.get("layout") {
-        let layout: crate::synth::dataset::Layout = serde_json::from_str(text)
-            .map_err(|e| err(Stage::Input, format!("metadata layout is not a layout: {e}")))?;
+        let layout: crate::synth::dataset::Layout = serde_json::from_str(text).map_err(|e| {
+            err(
+                Stage::Input,
+                format!("metadata layout is not a layout: {e}"),
+            )
+        })?;
         layout.apply(&mut scene).map_err(|e| err(Stage::Input, e))?;
     }
     Ok(scene)
@@ -106,11 +110,20 @@ pub fn understand(
     demo: &Demonstration,
     scene: &Scene,
     matcher: &Matcher,
-) -> Result<(Segments, Vec<Description>, MatchedSections, Vec<crate::task::articulation::PathPoint>), ChainError> {
+) -> Result<
+    (
+        Segments,
+        Vec<Description>,
+        MatchedSections,
+        Vec<crate::task::articulation::PathPoint>,
+    ),
+    ChainError,
+> {
     if demo.instructions.is_empty() {
         return Err(err(Stage::Input, "the demonstration has no instructions"));
     }
-    let segments = split_velocity(demo, &VelocityParams::default()).map_err(|e| err(Stage::Split, e))?;
+    let segments =
+        split_velocity(demo, &VelocityParams::default()).map_err(|e| err(Stage::Split, e))?;
     let path = hand_path_world(demo, scene).map_err(|e| err(Stage::Describe, e))?;
     let descriptions = KinematicDescriber::default()
         .describe(&path, &segments.segments, scene)
@@ -130,8 +143,15 @@ pub fn run_chain(
     matcher: &Matcher,
 ) -> Result<ChainOutput, ChainError> {
     let (segments, descriptions, matched, path) = understand(demo, scene, matcher)?;
-    let extracted = extract(name, &matched, &descriptions, &segments.segments, &path, scene)
-        .map_err(|e| err(Stage::Task, e))?;
+    let extracted = extract(
+        name,
+        &matched,
+        &descriptions,
+        &segments.segments,
+        &path,
+        scene,
+    )
+    .map_err(|e| err(Stage::Task, e))?;
     let (run, verdict) = validate(scene, &extracted.task, demo.ground_truth.as_ref())
         .map_err(|e| err(Stage::Sim, e))?;
     Ok(ChainOutput {

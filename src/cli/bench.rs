@@ -1,5 +1,6 @@
 //! `lfo bench ...`: speed and memory figures, printed.
 
+mod chain;
 mod sim;
 mod split;
 mod synth;
@@ -14,6 +15,8 @@ pub enum BenchCommand {
     Split(split::BenchSplitArgs),
     /// Simulation speed: steps per second and real-time factor of a task, one thread.
     Sim(sim::BenchSimArgs),
+    /// The whole chain without rendering on a generated 60 s demonstration, one thread.
+    Chain(chain::BenchChainArgs),
     /// Synthetic demonstrator speed: generating and writing a demonstration of about 60 s.
     Synth(synth::BenchSynthArgs),
     /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
@@ -29,6 +32,7 @@ pub fn run(c: BenchCommand) -> CliResult {
     match c {
         BenchCommand::Split(a) => split::run(a),
         BenchCommand::Sim(a) => sim::run(a),
+        BenchCommand::Chain(a) => chain::run(a),
         BenchCommand::Synth(a) => synth::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }

@@ -64,7 +64,11 @@ fn load(demo: &Path, scene: &Path) -> Result<(Demonstration, Scene), CliError> {
 }
 
 fn chain_error(demo: &Path, e: ChainError) -> CliError {
-    let code = if e.stage == Stage::Sim { EXIT_FAILED } else { super::EXIT_BAD_INPUT };
+    let code = if e.stage == Stage::Sim {
+        EXIT_FAILED
+    } else {
+        super::EXIT_BAD_INPUT
+    };
     CliError {
         message: format!("{}: {e}", demo.display()),
         code,
@@ -106,7 +110,8 @@ pub fn task(a: TaskArgs) -> CliResult {
     let p = &a.input;
     let (demo, scene) = load(&p.demo, &p.scene)?;
     let matcher = default_matcher();
-    let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(|e| chain_error(&p.demo, e))?;
+    let (segs, d, m, path) =
+        understand(&demo, &scene, &matcher).map_err(|e| chain_error(&p.demo, e))?;
     let x = extract(&task_name(&p.demo), &m, &d, &segs.segments, &path, &scene)
         .map_err(|e| bad(format!("{}: task: {e}", p.demo.display())))?;
     for n in &x.notes {
@@ -124,7 +129,8 @@ pub fn task(a: TaskArgs) -> CliResult {
     let text = serde_json::to_string_pretty(&x.task).map_err(bad)?;
     match &a.output {
         Some(o) => {
-            lfo::io::write_bytes_atomic(o, text.as_bytes()).map_err(|e| bad(format!("{}: {e}", o.display())))?;
+            lfo::io::write_bytes_atomic(o, text.as_bytes())
+                .map_err(|e| bad(format!("{}: {e}", o.display())))?;
             eprintln!("wrote {}", o.display());
         }
         None => println!("{text}"),
@@ -134,16 +140,34 @@ pub fn task(a: TaskArgs) -> CliResult {
 
 fn print_verdict(v: &Verdict) {
     if v.pass {
-        println!("PASS: {} contact states as expected (from the {})", v.got.len(), v.expected_from);
+        println!(
+            "PASS: {} contact states as expected (from the {})",
+            v.got.len(),
+            v.expected_from
+        );
         return;
     }
     println!("FAIL: {}", v.reason.as_deref().unwrap_or(""));
     if let Some(d) = &v.divergence {
-        let show = |s: &Option<lfo::sim::contacts::ContactState>| s.as_ref().map(describe_state).unwrap_or_else(|| "(none)".into());
-        println!("  first diverging state {}: expected {}", d.index, show(&d.expected));
+        let show = |s: &Option<lfo::sim::contacts::ContactState>| {
+            s.as_ref()
+                .map(describe_state)
+                .unwrap_or_else(|| "(none)".into())
+        };
+        println!(
+            "  first diverging state {}: expected {}",
+            d.index,
+            show(&d.expected)
+        );
         println!("  {:>28} got {}", "", show(&d.got));
         if let (Some(i), Some(act)) = (d.step, &d.action) {
-            println!("  at step {i} ({act}){}", d.instruction.as_ref().map(|s| format!(" from \"{s}\"")).unwrap_or_default());
+            println!(
+                "  at step {i} ({act}){}",
+                d.instruction
+                    .as_ref()
+                    .map(|s| format!(" from \"{s}\""))
+                    .unwrap_or_default()
+            );
         }
     }
 }
@@ -152,7 +176,8 @@ fn print_verdict(v: &Verdict) {
 pub fn validate_cmd(a: DemoArgs) -> CliResult {
     let (demo, scene) = load(&a.demo, &a.scene)?;
     let matcher = default_matcher();
-    let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(|e| chain_error(&a.demo, e))?;
+    let (segs, d, m, path) =
+        understand(&demo, &scene, &matcher).map_err(|e| chain_error(&a.demo, e))?;
     let x = extract(&task_name(&a.demo), &m, &d, &segs.segments, &path, &scene)
         .map_err(|e| bad(format!("{}: task: {e}", a.demo.display())))?;
     let (_, v) = validate(&scene, &x.task, demo.ground_truth.as_ref())
@@ -176,7 +201,10 @@ fn json<T: serde::Serialize>(v: &T) -> Result<Vec<u8>, CliError> {
 
 /// Runs `lfo run`.
 pub fn run(a: RunArgs) -> CliResult {
-    let demo_path = a.demo.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_DEMO));
+    let demo_path = a
+        .demo
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_DEMO));
     let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let say = |s: &str| {
         if progress {
@@ -190,7 +218,10 @@ pub fn run(a: RunArgs) -> CliResult {
     let t0 = std::time::Instant::now();
     let out = run_chain(&demo, &scene, &task_name(&demo_path), &default_matcher())
         .map_err(|e| chain_error(&demo_path, e))?;
-    say(&format!("chain done in {:.2} s; writing artifacts", t0.elapsed().as_secs_f64()));
+    say(&format!(
+        "chain done in {:.2} s; writing artifacts",
+        t0.elapsed().as_secs_f64()
+    ));
     write(&a.out, "segments.json", &json(&out.segments)?)?;
     write(&a.out, "descriptions.json", &json(&out.descriptions)?)?;
     write(&a.out, "matched.json", &json(&out.matched)?)?;

@@ -1,5 +1,6 @@
 //! `lfo eval ...`: the paper's evaluations.
 
+mod chain;
 mod matching;
 mod split;
 
@@ -15,6 +16,9 @@ pub enum EvalCommand {
     /// AP of matched sections at IoU 0.5 / 0.75 / 0.95 (the paper's Table II), velocity
     /// against uniform 0.5 s splitting, with ground-truth captions as descriptions.
     Match(matching::EvalMatchArgs),
+    /// The whole chain over a dataset: pass rate, hinge error against the true hinge, and
+    /// where failures come from.
+    Chain(chain::EvalChainArgs),
 }
 
 /// Runs an evaluation.
@@ -22,6 +26,7 @@ pub fn run(c: EvalCommand) -> CliResult {
     match c {
         EvalCommand::Split(a) => split::run(a),
         EvalCommand::Match(a) => matching::run(a),
+        EvalCommand::Chain(a) => chain::run(a),
     }
 }
 

@@ -53,8 +53,15 @@ struct Target {
 
 enum Holding {
     Nothing,
-    Handle { target: usize, turned: bool },
-    Object { target: usize, offset: DVec3, lifted: bool },
+    Handle {
+        target: usize,
+        turned: bool,
+    },
+    Object {
+        target: usize,
+        offset: DVec3,
+        lifted: bool,
+    },
 }
 
 fn v(p: &PathPoint) -> DVec3 {
@@ -98,12 +105,13 @@ fn place_words(scene: &Scene, surface: &str) -> String {
     }
 }
 
-/// Words for leaving a surface: "out of the microwave", "from the table".
+/// Words for leaving a surface: "out of the microwave" for one inside an object; nothing
+/// for an open surface ("take the cup"), whose name would make the sentence as near to
+/// putting the object back on it as to taking it.
 fn from_words(scene: &Scene, surface: &str) -> String {
     match scene.surface(surface) {
-        Some(s) if s.collision.is_some() => format!("out of the {}", s.object),
-        Some(s) => format!("from the {}", s.object),
-        None => format!("from the {surface}"),
+        Some(s) if s.collision.is_some() => format!(" out of the {}", s.object),
+        _ => String::new(),
     }
 }
 
@@ -273,11 +281,8 @@ impl Describer for KinematicDescriber {
                                     offset,
                                     lifted: true,
                                 };
-                                let text = format!(
-                                    "take {} {}",
-                                    noun(t),
-                                    from_words(scene, &surface)
-                                );
+                                let text =
+                                    format!("take {}{}", noun(t), from_words(scene, &surface));
                                 let event = Event::Take {
                                     grasp: t.grasp.clone(),
                                     surface,

@@ -40,10 +40,41 @@ pub const ENTRY: f64 = 0.3;
 
 /// Object words an instruction may name; each must be in the scene when an instruction uses it.
 const OBJECT_WORDS: &[&str] = &[
-    "cup", "mug", "glass", "bottle", "plate", "bowl", "fridge", "refrigerator", "oven", "drawer",
-    "cabinet", "box", "can", "kettle", "pan", "pot", "spoon", "fork", "knife", "book", "phone",
-    "door", "microwave", "table", "handle", "shelf", "sink", "lid", "jar", "apple", "banana",
-    "toaster", "dishwasher", "sponge", "towel",
+    "cup",
+    "mug",
+    "glass",
+    "bottle",
+    "plate",
+    "bowl",
+    "fridge",
+    "refrigerator",
+    "oven",
+    "drawer",
+    "cabinet",
+    "box",
+    "can",
+    "kettle",
+    "pan",
+    "pot",
+    "spoon",
+    "fork",
+    "knife",
+    "book",
+    "phone",
+    "door",
+    "microwave",
+    "table",
+    "handle",
+    "shelf",
+    "sink",
+    "lid",
+    "jar",
+    "apple",
+    "banana",
+    "toaster",
+    "dishwasher",
+    "sponge",
+    "towel",
 ];
 
 /// A hinge or slide fitted to one section's hand path, with its residuals.
@@ -115,7 +146,10 @@ pub enum ExtractError {
 }
 
 /// Checks that every object word of the instructions is in the scene.
-pub fn check_instruction_objects(instructions: &[String], scene: &Scene) -> Result<(), ExtractError> {
+pub fn check_instruction_objects(
+    instructions: &[String],
+    scene: &Scene,
+) -> Result<(), ExtractError> {
     let mut known: Vec<String> = Vec::new();
     let mut add = |s: &str| {
         for w in s.split(['_', '-', ' ']) {
@@ -141,7 +175,8 @@ pub fn check_instruction_objects(instructions: &[String], scene: &Scene) -> Resu
         for w in text.split(|c: char| !c.is_alphanumeric()) {
             let w = w.to_lowercase();
             let singular = w.strip_suffix('s').unwrap_or(&w).to_string();
-            let is_object = OBJECT_WORDS.contains(&w.as_str()) || OBJECT_WORDS.contains(&singular.as_str());
+            let is_object =
+                OBJECT_WORDS.contains(&w.as_str()) || OBJECT_WORDS.contains(&singular.as_str());
             if is_object && !known.contains(&w) && !known.contains(&singular) {
                 return Err(ExtractError::UnknownObject {
                     index,
@@ -158,7 +193,11 @@ pub fn check_instruction_objects(instructions: &[String], scene: &Scene) -> Resu
 /// A move of the free hand to `position` raised to the safe height, facing `approach`.
 fn via(position: DVec3, approach: DVec3) -> Step {
     let a = DVec3::new(approach.x, approach.y, 0.0);
-    let a = if a.length() > 1e-6 { a.normalize() } else { DVec3::X };
+    let a = if a.length() > 1e-6 {
+        a.normalize()
+    } else {
+        DVec3::X
+    };
     let pose = Iso3::from_parts(DVec3::new(position.x, position.y, SAFE_Z), tool_rotation(a));
     Step {
         action: Action::MoveHand,
@@ -224,7 +263,8 @@ pub fn extract(
     // paths together for the hinge line (each turn keeps its own direction and angle).
     let mut turns: std::collections::BTreeMap<String, Vec<PathPoint>> = Default::default();
     for d in descriptions {
-        if let Some(Event::Open { articulation, .. } | Event::Close { articulation, .. }) = &d.event {
+        if let Some(Event::Open { articulation, .. } | Event::Close { articulation, .. }) = &d.event
+        {
             if let Some(seg) = segments.get(d.segment) {
                 turns
                     .entry(articulation.clone())
@@ -317,6 +357,27 @@ pub fn extract(
                     text: section.text.clone(),
                     why: e.to_string(),
                 })?;
+                // The scene says whether the articulation turns or slides; the fit must agree.
+                let hinged = scene.articulation_axis(articulation).map(|a| !a.prismatic);
+                if hinged == Some(true)
+                    && (fit.revolute.is_none() || fit.choice != ModelKind::Revolute)
+                {
+                    let why = fit
+                        .candidate(ModelKind::Revolute)
+                        .unavailable
+                        .clone()
+                        .unwrap_or_else(|| {
+                            format!(
+                                "the hand path fits a {} model better than a hinge",
+                                fit.choice.name()
+                            )
+                        });
+                    return Err(ExtractError::Degenerate {
+                        index: section.instruction,
+                        text: section.text.clone(),
+                        why: format!("the {articulation} turns on a hinge, but {why}"),
+                    });
+                }
                 let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
                     (ModelKind::Prismatic, _, Some(p)) => {
                         let sign = if opening { 1.0 } else { -1.0 };
@@ -336,14 +397,24 @@ pub fn extract(
                                     axis: a.to_array(),
                                     point: all.point,
                                     radius: all.radius,
-                                    angle: turn_angle(&opened, articulation, opening, r.angle_span.max(r.swept_angle)),
+                                    angle: turn_angle(
+                                        &opened,
+                                        articulation,
+                                        opening,
+                                        r.angle_span.max(r.swept_angle),
+                                    ),
                                 }
                             }
                             None => Joint::Revolute {
                                 axis: own.to_array(),
                                 point: r.point,
                                 radius: r.radius,
-                                angle: turn_angle(&opened, articulation, opening, r.angle_span.max(r.swept_angle)),
+                                angle: turn_angle(
+                                    &opened,
+                                    articulation,
+                                    opening,
+                                    r.angle_span.max(r.swept_angle),
+                                ),
                             },
                         }
                     }
@@ -385,7 +456,11 @@ pub fn extract(
                 });
                 if let Some(Joint::Revolute { angle, .. }) = turn.joint {
                     let o = opened.entry(articulation.clone()).or_insert(0.0);
-                    *o = if opening { *o + angle } else { (*o - angle).max(0.0) };
+                    *o = if opening {
+                        *o + angle
+                    } else {
+                        (*o - angle).max(0.0)
+                    };
                 }
                 steps.push(turn);
                 // Where the handle is now, by the fitted joint.
@@ -394,7 +469,10 @@ pub fn extract(
                         axis, point, angle, ..
                     } => {
                         let sign = if opening { 1.0 } else { -1.0 };
-                        let r = DQuat::from_axis_angle(DVec3::from_array(axis).normalize(), sign * angle);
+                        let r = DQuat::from_axis_angle(
+                            DVec3::from_array(axis).normalize(),
+                            sign * angle,
+                        );
                         let p = DVec3::from_array(point);
                         GraspState {
                             point: p + r * (g.point - p),
@@ -405,7 +483,8 @@ pub fn extract(
                     Joint::Prismatic { direction, travel } => {
                         let sign = if opening { 1.0 } else { -1.0 };
                         GraspState {
-                            point: g.point + DVec3::from_array(direction).normalize() * travel * sign,
+                            point: g.point
+                                + DVec3::from_array(direction).normalize() * travel * sign,
                             approach: g.approach,
                             yaw: g.yaw,
                         }
@@ -415,7 +494,10 @@ pub fn extract(
                 let mut release = step(Action::ReleaseObject, &grasp_name, &origin);
                 release.distance = Some(HANDLE_RETREAT);
                 steps.push(release);
-                steps.push(via(moved.point - moved.approach * HANDLE_RETREAT, moved.approach));
+                steps.push(via(
+                    moved.point - moved.approach * HANDLE_RETREAT,
+                    moved.approach,
+                ));
             }
             Event::Take { surface, .. } => {
                 if let Some(h) = &held {
@@ -455,7 +537,10 @@ pub fn extract(
                 if inside {
                     // The arm reaches only so deep into an opening: a spot deeper than that
                     // moves out towards the opening (it stays on the same surface).
-                    let owner = scene.surface(surface).map(|s| s.object.clone()).unwrap_or_default();
+                    let owner = scene
+                        .surface(surface)
+                        .map(|s| s.object.clone())
+                        .unwrap_or_default();
                     if let Some(p) = scene.object_pose(&owner) {
                         let mut into = p.rotation * DVec3::X;
                         into.z = 0.0;
@@ -489,7 +574,10 @@ pub fn extract(
                 // in); on an open surface it keeps the yaw it was taken with.
                 let mut yaw = g.yaw;
                 if inside {
-                    let owner = scene.surface(surface).map(|s| s.object.clone()).unwrap_or_default();
+                    let owner = scene
+                        .surface(surface)
+                        .map(|s| s.object.clone())
+                        .unwrap_or_default();
                     if let Some(p) = scene.object_pose(&owner) {
                         into = p.rotation * DVec3::X;
                         into.z = 0.0;
@@ -515,7 +603,9 @@ pub fn extract(
                 release.distance = Some(retreat);
                 steps.push(release);
                 // The object now rests at `c`, turned to `yaw`.
-                let spec = scene.grasp(&grasp_name).expect("grasps come from the scene");
+                let spec = scene
+                    .grasp(&grasp_name)
+                    .expect("grasps come from the scene");
                 let rotation = DQuat::from_rotation_z(yaw);
                 let approach = rotation * DVec3::from_array(spec.approach).normalize();
                 let point = c + rotation * DVec3::from_array(spec.point);
@@ -540,10 +630,11 @@ pub fn extract(
         ));
     }
     for s in &matched.sections {
-        if !steps
-            .iter()
-            .any(|st| st.origin.as_ref().is_some_and(|o| o.section == s.instruction))
-        {
+        if !steps.iter().any(|st| {
+            st.origin
+                .as_ref()
+                .is_some_and(|o| o.section == s.instruction)
+        }) {
             notes.push(format!(
                 "instruction {} \"{}\" gave no step: its segments show no action",
                 s.instruction, s.text

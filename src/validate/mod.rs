@@ -233,8 +233,15 @@ fn between(a: &ContactState, b: &ContactState, g: &ContactState) -> bool {
 
 /// Number of changes (contacts and articulations) from `a` to `b`.
 fn changes(a: &ContactState, b: &ContactState) -> usize {
-    let c = a.contacts.iter().filter(|c| !b.contacts.contains(c)).count()
-        + b.contacts.iter().filter(|c| !a.contacts.contains(c)).count();
+    let c = a
+        .contacts
+        .iter()
+        .filter(|c| !b.contacts.contains(c))
+        .count()
+        + b.contacts
+            .iter()
+            .filter(|c| !a.contacts.contains(c))
+            .count();
     let arts = a
         .articulations
         .iter()
@@ -246,7 +253,12 @@ fn changes(a: &ContactState, b: &ContactState) -> usize {
 /// Compares a run's contact states with the expected ones. Where the expected sequence
 /// changes several contacts at once (the demonstration's events share an instant), the
 /// simulation may pass through the states in between.
-pub fn judge(task: &TaskModel, run: &SimRun, expected: Vec<ContactState>, expected_from: &str) -> Verdict {
+pub fn judge(
+    task: &TaskModel,
+    run: &SimRun,
+    expected: Vec<ContactState>,
+    expected_from: &str,
+) -> Verdict {
     let got = run.sequence();
     let mut i = 0usize;
     let mut first: Option<(usize, Option<usize>)> = None;
@@ -300,7 +312,9 @@ pub fn judge(task: &TaskModel, run: &SimRun, expected: Vec<ContactState>, expect
             got: at.and_then(|k| got.get(k)).cloned(),
             step,
             action: s.map(|s| s.action.name().to_string()),
-            instruction: s.and_then(|s| s.origin.as_ref()).map(|o| o.instruction.clone()),
+            instruction: s
+                .and_then(|s| s.origin.as_ref())
+                .map(|o| o.instruction.clone()),
         }
     });
     let show = |s: &Option<ContactState>| match s {
@@ -337,7 +351,11 @@ pub fn judge(task: &TaskModel, run: &SimRun, expected: Vec<ContactState>, expect
 
 /// A contact state in words: "{cup-table, gripper-handle} door open".
 pub fn describe_state(s: &ContactState) -> String {
-    let arts: Vec<String> = s.articulations.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    let arts: Vec<String> = s
+        .articulations
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
     format!("{{{}}} {}", s.contacts.join(", "), arts.join(", "))
 }
 

@@ -1,0 +1,123 @@
+//! `lfo bench chain`: the whole chain (split, describe, match, task, simulate, validate),
+//! without rendering, on a generated 60 s demonstration, one thread.
+
+use crate::cli::{bad, print_json, CliResult};
+use clap::Args;
+use lfo::chain::{default_matcher, understand};
+use lfo::scene::Scene;
+use lfo::synth::{generate, Action, Script, SynthParams};
+use lfo::task::extract::extract;
+use lfo::validate::validate;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `lfo bench chain`.
+#[derive(Args)]
+pub struct BenchChainArgs {
+    /// The scene.
+    #[arg(long, default_value = "scenes/microwave")]
+    pub scene: PathBuf,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Figures of `lfo bench chain` (seconds).
+#[derive(Serialize)]
+pub struct ChainBench {
+    /// Length of the demonstration.
+    pub demo_s: f64,
+    /// Segments found.
+    pub segments: usize,
+    /// Steps of the task.
+    pub steps: usize,
+    /// Split, describe and match.
+    pub understand_s: f64,
+    /// Task extraction with the hinge fits.
+    pub task_s: f64,
+    /// Simulation and validation.
+    pub sim_s: f64,
+    /// Everything.
+    pub total_s: f64,
+    /// Simulated seconds.
+    pub simulated_s: f64,
+    /// Whether the verdict was a pass.
+    pub pass: bool,
+}
+
+fn script() -> Script {
+    let open = || Action::Open {
+        articulation: "door".into(),
+        angle_deg: None,
+    };
+    let close = || Action::Close {
+        articulation: "door".into(),
+    };
+    let pick = || Action::Pick {
+        object: "cup".into(),
+    };
+    let place = |s: &str| Action::Place {
+        object: "cup".into(),
+        surface: s.into(),
+        at: None,
+    };
+    let mut actions = Vec::new();
+    for _ in 0..2 {
+        actions.extend([open(), pick(), place("microwave_floor"), close()]);
+        actions.extend([open(), pick(), place("table_top"), close()]);
+    }
+    Script {
+        name: "bench-chain".into(),
+        actions,
+    }
+}
+
+/// Runs `lfo bench chain`.
+pub fn run(a: BenchChainArgs) -> CliResult {
+    let scene = Scene::load(&a.scene).map_err(bad)?;
+    let demo = generate(
+        &scene,
+        &script(),
+        &SynthParams {
+            seed: 1,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| bad(format!("{}: {e}", a.scene.display())))?;
+    let matcher = default_matcher();
+    let t0 = Instant::now();
+    let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(bad)?;
+    let t1 = Instant::now();
+    let x = extract("bench-chain", &m, &d, &segs.segments, &path, &scene).map_err(bad)?;
+    let t2 = Instant::now();
+    let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).map_err(bad)?;
+    let t3 = Instant::now();
+    let b = ChainBench {
+        demo_s: demo.duration_s(),
+        segments: segs.segments.len(),
+        steps: x.task.steps.len(),
+        understand_s: (t1 - t0).as_secs_f64(),
+        task_s: (t2 - t1).as_secs_f64(),
+        sim_s: (t3 - t2).as_secs_f64(),
+        total_s: (t3 - t0).as_secs_f64(),
+        simulated_s: run.steps as f64 * run.dt,
+        pass: v.pass,
+    };
+    if a.json {
+        return print_json(&b);
+    }
+    println!(
+        "chain on a {:.1} s demonstration ({} segments, {} steps): {:.3} s in all (target < 2 s)",
+        b.demo_s, b.segments, b.steps, b.total_s
+    );
+    println!(
+        "  split+describe+match {:.3} s, task {:.3} s, simulate+validate {:.3} s ({:.1} s simulated); verdict {}",
+        b.understand_s,
+        b.task_s,
+        b.sim_s,
+        b.simulated_s,
+        if b.pass { "pass" } else { "FAIL" }
+    );
+    Ok(0)
+}

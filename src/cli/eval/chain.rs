@@ -1,0 +1,277 @@
+//! `lfo eval chain`: the whole chain over a synthetic dataset: pass rate, articulation error
+//! against the generator's true hinge, and the stages failures come from.
+
+use crate::cli::{bad, print_json, CliResult};
+use clap::Args;
+use lfo::chain::{default_matcher, run_chain, scene_for, ChainOutput, Stage};
+use lfo::demo::Demonstration;
+use lfo::describe::{hand_path_world, segment_points};
+use lfo::task::{Action, Joint};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// Arguments of `lfo eval chain`.
+#[derive(Args)]
+pub struct EvalChainArgs {
+    /// A folder of demonstrations (every .mcap below it), or files.
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    /// The scene.
+    #[arg(long, default_value = "scenes/microwave")]
+    pub scene: PathBuf,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The result on one demonstration.
+#[derive(Serialize)]
+pub struct DemoResult {
+    /// The file.
+    pub file: String,
+    /// Whether validation passed.
+    pub pass: bool,
+    /// The stage a failure comes from (split, match, task, sim, or input/describe).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failed_at: Option<String>,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Hinge errors of each turning step against the true hinge.
+    pub hinge_errors: Vec<HingeError>,
+}
+
+/// One fitted hinge against the true one.
+#[derive(Serialize, Clone, Copy)]
+pub struct HingeError {
+    /// Angle between the fitted and the true axis (degrees).
+    pub axis_deg: f64,
+    /// Distance of the fitted point from the true axis line (cm).
+    pub point_cm: f64,
+    /// Fitted radius minus the hand's mean distance from the true axis in that turn (cm).
+    pub radius_cm: f64,
+}
+
+/// The figures of `lfo eval chain`.
+#[derive(Serialize)]
+pub struct ChainEval {
+    /// Demonstrations evaluated.
+    pub demos: usize,
+    /// Fraction that passed validation.
+    pub pass_rate: f64,
+    /// Failures by the stage they come from.
+    pub failures_by_stage: BTreeMap<String, usize>,
+    /// Median axis error (degrees).
+    pub median_axis_deg: Option<f64>,
+    /// Median hinge-point distance (cm).
+    pub median_point_cm: Option<f64>,
+    /// Median absolute radius error (cm).
+    pub median_radius_cm: Option<f64>,
+    /// Per demonstration.
+    pub results: Vec<DemoResult>,
+}
+
+#[derive(Deserialize)]
+struct TrueHinge {
+    point_world: [f64; 3],
+    axis_world: [f64; 3],
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn unit(a: [f64; 3]) -> [f64; 3] {
+    let n = dot(a, a).sqrt();
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+/// Distance of `p` from the line through `q` along unit `u`.
+fn from_line(p: [f64; 3], q: [f64; 3], u: [f64; 3]) -> f64 {
+    let d = sub(p, q);
+    let t = dot(d, u);
+    (dot(d, d) - t * t).max(0.0).sqrt()
+}
+
+fn hinge_errors(
+    demo: &Demonstration,
+    scene: &lfo::scene::Scene,
+    out: &ChainOutput,
+) -> Vec<HingeError> {
+    let Some(truth) = demo
+        .metadata
+        .extra
+        .get("hinge.door")
+        .and_then(|t| serde_json::from_str::<TrueHinge>(t).ok())
+    else {
+        return vec![];
+    };
+    let ta = unit(truth.axis_world);
+    let path = hand_path_world(demo, scene).unwrap_or_default();
+    let mut errs = Vec::new();
+    for f in &out.extracted.fits {
+        let step = &out.extracted.task.steps[f.step];
+        let Some(Joint::Revolute {
+            axis,
+            point,
+            radius,
+            ..
+        }) = step.joint
+        else {
+            continue;
+        };
+        if !matches!(step.action, Action::OpenByRotate | Action::CloseByRotate) {
+            continue;
+        }
+        let pts = segment_points(&path, &out.segments.segments[f.segment]);
+        if pts.is_empty() {
+            continue;
+        }
+        let true_r = pts
+            .iter()
+            .map(|p| from_line(p.position, truth.point_world, ta))
+            .sum::<f64>()
+            / pts.len() as f64;
+        errs.push(HingeError {
+            axis_deg: dot(unit(axis), ta).abs().min(1.0).acos().to_degrees(),
+            point_cm: from_line(point, truth.point_world, ta) * 100.0,
+            radius_cm: (radius - true_r) * 100.0,
+        });
+    }
+    errs
+}
+
+/// Whether the matched sections follow the ground-truth sections (IoU at least 0.5 each).
+fn matched_well(demo: &Demonstration, out: &ChainOutput) -> bool {
+    let Some(gt) = &demo.ground_truth else {
+        return true;
+    };
+    gt.sections
+        .iter()
+        .filter_map(|s| s.instruction.map(|j| (j, s)))
+        .all(|(j, s)| {
+            out.matched
+                .sections
+                .iter()
+                .find(|m| m.instruction == j)
+                .is_some_and(|m| {
+                    let inter = (m.end_ns.min(s.end_ns) - m.start_ns.max(s.start_ns)).max(0) as f64;
+                    let union = (m.end_ns.max(s.end_ns) - m.start_ns.min(s.start_ns)).max(1) as f64;
+                    inter / union >= 0.5
+                })
+        })
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    })
+}
+
+/// Runs `lfo eval chain`.
+pub fn run(a: EvalChainArgs) -> CliResult {
+    let files = super::collect_demos(&a.paths)?;
+    let matcher = default_matcher();
+    let mut results = Vec::new();
+    for (file, _) in &files {
+        let demo = lfo::demo::load(file).map_err(bad)?;
+        let name = file.display().to_string();
+        let scene = match scene_for(&demo, &a.scene) {
+            Ok(s) => s,
+            Err(e) => return Err(bad(format!("{name}: {e}"))),
+        };
+        let r = match run_chain(&demo, &scene, "eval", &matcher) {
+            Ok(out) => {
+                let hinge_errors = hinge_errors(&demo, &scene, &out);
+                let failed_at = (!out.verdict.pass).then(|| {
+                    if matched_well(&demo, &out) {
+                        "sim"
+                    } else {
+                        "match"
+                    }
+                    .to_string()
+                });
+                DemoResult {
+                    file: name,
+                    pass: out.verdict.pass,
+                    failed_at,
+                    reason: out.verdict.reason.clone(),
+                    hinge_errors,
+                }
+            }
+            Err(e) => DemoResult {
+                file: name,
+                pass: false,
+                failed_at: Some(
+                    if e.stage == Stage::Describe {
+                        Stage::Split
+                    } else {
+                        e.stage
+                    }
+                    .name()
+                    .to_string(),
+                ),
+                reason: Some(e.message),
+                hinge_errors: vec![],
+            },
+        };
+        results.push(r);
+    }
+    let n = results.len();
+    let mut by_stage = BTreeMap::new();
+    for r in &results {
+        if let Some(s) = &r.failed_at {
+            *by_stage.entry(s.clone()).or_insert(0) += 1;
+        }
+    }
+    let all: Vec<HingeError> = results
+        .iter()
+        .flat_map(|r| r.hinge_errors.iter().copied())
+        .collect();
+    let e = ChainEval {
+        demos: n,
+        pass_rate: results.iter().filter(|r| r.pass).count() as f64 / n.max(1) as f64,
+        failures_by_stage: by_stage,
+        median_axis_deg: median(all.iter().map(|h| h.axis_deg).collect()),
+        median_point_cm: median(all.iter().map(|h| h.point_cm).collect()),
+        median_radius_cm: median(all.iter().map(|h| h.radius_cm.abs()).collect()),
+        results,
+    };
+    if a.json {
+        return print_json(&e);
+    }
+    for r in &e.results {
+        if !r.pass {
+            println!(
+                "FAIL {} [{}]: {}",
+                r.file,
+                r.failed_at.as_deref().unwrap_or("?"),
+                r.reason.as_deref().unwrap_or("")
+            );
+        }
+    }
+    let f = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "-".into());
+    println!(
+        "{} demonstrations: {:.1}% pass validation (target 95%)",
+        e.demos,
+        e.pass_rate * 100.0
+    );
+    println!("failures by stage: {:?}", e.failures_by_stage);
+    println!(
+        "hinge, median over {} turns: axis {} deg (target < 3), point {} cm (< 1.5), radius {} cm (< 1)",
+        all.len(),
+        f(e.median_axis_deg),
+        f(e.median_point_cm),
+        f(e.median_radius_cm)
+    );
+    Ok(0)
+}

@@ -1,0 +1,299 @@
+//! The whole chain on the committed demonstrations, and validation catching wrong task models.
+
+use lfo::chain::{default_matcher, run_chain, scene_for, understand, Stage};
+use lfo::demo::Demonstration;
+use lfo::scene::Scene;
+use lfo::sim::contacts::ContactState;
+use lfo::task::extract::{extract, ExtractError, Extracted};
+use lfo::task::{Action, Joint, TaskModel};
+use lfo::validate::{expected_from_task, validate, Verdict};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+const SCENE: &str = "scenes/microwave";
+const HEAT_CUP: &str = "scenes/microwave/demos/heat-cup.mcap";
+
+fn load(path: &str) -> (Demonstration, Scene) {
+    let demo = lfo::demo::load(Path::new(path)).unwrap();
+    let scene = scene_for(&demo, Path::new(SCENE)).unwrap();
+    (demo, scene)
+}
+
+fn heat_cup_task() -> (Demonstration, Scene, Extracted) {
+    let (demo, scene) = load(HEAT_CUP);
+    let m = default_matcher();
+    let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
+    let x = extract("heat-cup", &matched, &d, &segs.segments, &path, &scene).unwrap();
+    (demo, scene, x)
+}
+
+fn state(contacts: &[&str], door: &str) -> ContactState {
+    ContactState {
+        contacts: contacts.iter().map(|s| s.to_string()).collect(),
+        articulations: BTreeMap::from([("door".to_string(), door.to_string())]),
+    }
+}
+
+fn run(demo: &Demonstration, scene: &Scene, task: &TaskModel) -> Verdict {
+    validate(scene, task, demo.ground_truth.as_ref()).unwrap().1
+}
+
+fn index_of(task: &TaskModel, action: Action, object: &str) -> usize {
+    task.steps
+        .iter()
+        .position(|s| s.action == action && s.object.as_deref() == Some(object))
+        .unwrap()
+}
+
+#[test]
+fn every_committed_demo_passes_validation() {
+    let mut demos: Vec<PathBuf> = std::fs::read_dir("scenes/microwave/demos")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    demos.sort();
+    assert!(
+        demos.len() >= 4,
+        "expected the committed demos, found {demos:?}"
+    );
+    let matcher = default_matcher();
+    for p in &demos {
+        let (demo, scene) = load(p.to_str().unwrap());
+        let out = run_chain(&demo, &scene, "demo", &matcher).unwrap();
+        let v = &out.verdict;
+        assert!(v.pass, "{}: {:?}", p.display(), v.reason);
+        assert_eq!(v.expected_from, "ground truth", "{}", p.display());
+        // Every instruction gave at least one step, and every step knows its instruction.
+        let task = &out.extracted.task;
+        for s in &out.matched.sections {
+            assert!(
+                task.steps.iter().any(|st| st
+                    .origin
+                    .as_ref()
+                    .is_some_and(|o| o.section == s.instruction)),
+                "{}: instruction {:?} gave no step",
+                p.display(),
+                s.text
+            );
+        }
+    }
+}
+
+#[test]
+fn the_fitted_hinge_is_near_the_scene_hinge() {
+    let (_, scene, x) = heat_cup_task();
+    let truth = scene.articulation_axis("door").unwrap();
+    assert_eq!(x.fits.len(), 2, "one fit for opening and one for closing");
+    for step in x
+        .task
+        .steps
+        .iter()
+        .filter(|s| matches!(s.action, Action::OpenByRotate | Action::CloseByRotate))
+    {
+        let Some(Joint::Revolute {
+            axis, point, angle, ..
+        }) = step.joint
+        else {
+            panic!("a turning step without a hinge: {step:?}");
+        };
+        let cos =
+            (axis[0] * truth.axis[0] + axis[1] * truth.axis[1] + axis[2] * truth.axis[2]).abs();
+        assert!(cos.acos().to_degrees() < 3.0, "axis {axis:?}");
+        // Distance of the fitted point from the true axis line (vertical through the hinge).
+        let d = ((point[0] - truth.point[0]).powi(2) + (point[1] - truth.point[1]).powi(2)).sqrt();
+        assert!(d < 0.015, "hinge point {point:?} is {d} m from the axis");
+        assert!(
+            angle > 60f64.to_radians() && angle < 110f64.to_radians(),
+            "angle {angle}"
+        );
+    }
+}
+
+#[test]
+fn expected_transitions_of_a_task_match_the_committed_expected_sequence() {
+    let scene = Scene::load(Path::new(SCENE)).unwrap();
+    let task = TaskModel::load(Path::new("scenes/microwave/tasks/heat-cup.json")).unwrap();
+    let text = std::fs::read_to_string("scenes/microwave/tasks/heat-cup.expected.json").unwrap();
+    let expected: Vec<ContactState> = serde_json::from_str(&text).unwrap();
+    assert_eq!(expected_from_task(&task, &scene), expected);
+}
+
+fn tilted(axis: [f64; 3], deg: f64) -> [f64; 3] {
+    // Rotate about the world x axis.
+    let (s, c) = deg.to_radians().sin_cos();
+    [
+        axis[0],
+        c * axis[1] - s * axis[2],
+        s * axis[1] + c * axis[2],
+    ]
+}
+
+#[test]
+fn a_tilted_hinge_axis_fails_at_the_door_opening() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let i = index_of(&task, Action::OpenByRotate, "handle");
+    if let Some(Joint::Revolute { axis, .. }) = &mut task.steps[i].joint {
+        *axis = tilted(*axis, 30.0);
+    }
+    let v = run(&demo, &scene, &task);
+    assert!(!v.pass);
+    let d = v.divergence.unwrap();
+    assert_eq!(
+        d.expected,
+        Some(state(&["cup-table", "gripper-handle"], "open"))
+    );
+    assert_eq!(d.step, Some(i), "{d:?}");
+}
+
+#[test]
+fn a_hinge_point_15_cm_off_fails_at_the_door_opening() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let i = index_of(&task, Action::OpenByRotate, "handle");
+    if let Some(Joint::Revolute { point, .. }) = &mut task.steps[i].joint {
+        point[1] += 0.15;
+    }
+    let v = run(&demo, &scene, &task);
+    assert!(!v.pass);
+    let d = v.divergence.unwrap();
+    assert_eq!(
+        d.expected,
+        Some(state(&["cup-table", "gripper-handle"], "open"))
+    );
+    assert_eq!(d.step, Some(i), "{d:?}");
+}
+
+#[test]
+fn two_swapped_steps_fail_where_the_handle_should_be_held() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let i = index_of(&task, Action::GraspObject, "handle");
+    task.steps.swap(i, i + 1);
+    let v = run(&demo, &scene, &task);
+    assert!(!v.pass);
+    let d = v.divergence.unwrap();
+    assert_eq!(
+        d.expected,
+        Some(state(&["cup-table", "gripper-handle"], "closed"))
+    );
+    assert_eq!(d.got, None, "the turn without a grasp stops the run: {d:?}");
+    assert_eq!(task.steps[d.step.unwrap()].action, Action::OpenByRotate);
+}
+
+#[test]
+fn the_wrong_object_fails_where_the_cup_should_be_taken() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let i = index_of(&task, Action::GraspObject, "cup");
+    task.steps[i].object = Some("handle".into());
+    let v = run(&demo, &scene, &task);
+    assert!(!v.pass);
+    let d = v.divergence.unwrap();
+    assert_eq!(d.expected, Some(state(&["cup-gripper"], "open")), "{d:?}");
+    assert_ne!(d.got, d.expected);
+}
+
+#[test]
+fn a_release_above_the_floor_fails_where_the_cup_should_touch_it() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let a = index_of(&task, Action::AttachToPlane, "cup");
+    task.steps.remove(a);
+    if let Some(t) = &mut task.steps[a - 1].target {
+        t.position[2] += 0.05;
+    }
+    let v = run(&demo, &scene, &task);
+    assert!(!v.pass);
+    let d = v.divergence.unwrap();
+    assert_eq!(
+        d.expected,
+        Some(state(&["cup-gripper", "cup-microwave_floor"], "open")),
+        "{d:?}"
+    );
+    assert_eq!(
+        d.got,
+        Some(state(&[], "open")),
+        "the cup falls free first: {d:?}"
+    );
+}
+
+#[test]
+fn an_instruction_naming_an_object_the_scene_lacks_is_an_error() {
+    let (mut demo, scene) = load(HEAT_CUP);
+    demo.instructions[1] = "take the bottle from the fridge".into();
+    let m = default_matcher();
+    let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
+    let e = extract("x", &matched, &d, &segs.segments, &path, &scene).unwrap_err();
+    assert!(
+        matches!(&e, ExtractError::UnknownObject { index: 1, word, .. } if word == "bottle"),
+        "{e}"
+    );
+    let out = run_chain(&demo, &scene, "x", &m).unwrap_err();
+    assert_eq!(out.stage, Stage::Task);
+}
+
+/// The heat-cup demonstration's pieces with the opening turn's hand samples changed by `f`.
+fn with_turn_points(f: impl Fn(&mut Vec<lfo::task::articulation::PathPoint>)) -> ExtractError {
+    let (demo, scene) = load(HEAT_CUP);
+    let m = default_matcher();
+    let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
+    let turn = d
+        .iter()
+        .find(|x| matches!(x.event, Some(lfo::describe::Event::Open { .. })))
+        .unwrap();
+    let s = segs.segments[turn.segment];
+    use lfo::task::articulation::PathPoint;
+    let (before, rest): (Vec<PathPoint>, Vec<PathPoint>) =
+        path.iter().partition(|p| p.t_ns < s.start_ns);
+    let (mut inside, after): (Vec<PathPoint>, Vec<PathPoint>) =
+        rest.into_iter().partition(|p| p.t_ns <= s.end_ns);
+    f(&mut inside);
+    let path: Vec<_> = before.into_iter().chain(inside).chain(after).collect();
+    extract("x", &matched, &d, &segs.segments, &path, &scene).unwrap_err()
+}
+
+#[test]
+fn a_turn_too_short_to_fit_is_an_error() {
+    let e = with_turn_points(|pts| pts.truncate(3));
+    assert!(matches!(e, ExtractError::TooShort { points: 3, .. }), "{e}");
+}
+
+#[test]
+fn a_collinear_turn_is_a_degenerate_fit() {
+    let e = with_turn_points(|pts| {
+        let (a, b) = (pts[0].position, pts[pts.len() - 1].position);
+        let n = pts.len() as f64 - 1.0;
+        for (i, p) in pts.iter_mut().enumerate() {
+            let t = i as f64 / n;
+            p.position = [0, 1, 2].map(|k| a[k] + t * (b[k] - a[k]));
+        }
+    });
+    assert!(matches!(e, ExtractError::Degenerate { .. }), "{e}");
+    assert!(e.to_string().contains("hinge"), "{e}");
+}
+
+#[test]
+fn an_unreachable_task_fails_with_its_reason() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let i = index_of(&task, Action::GraspObject, "cup");
+    // A free move 2 m away, out of the arm's reach, before taking the cup.
+    let mut far = task.steps[i - 1].clone();
+    far.target.as_mut().unwrap().position = [2.5, 0.0, 0.36];
+    task.steps.insert(i, far);
+    let v = run(&demo, &scene, &task);
+    assert!(!v.pass);
+    assert!(
+        v.sim_failure
+            .as_deref()
+            .is_some_and(|f| f.contains(&format!("step {i}"))),
+        "{v:?}"
+    );
+    let d = v.divergence.unwrap();
+    // The demonstration takes the cup next; the run stops before it.
+    assert_eq!(d.expected, Some(state(&["cup-gripper"], "open")));
+    assert_eq!(d.got, None);
+    assert_eq!(d.step, Some(i));
+}
