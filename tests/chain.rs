@@ -297,3 +297,91 @@ fn an_unreachable_task_fails_with_its_reason() {
     assert_eq!(d.got, None);
     assert_eq!(d.step, Some(i));
 }
+
+fn lfo(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_lfo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn lfo_run_writes_every_artifact_and_passes_on_the_default_demo() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = lfo(&["run", "--out", out.to_str().unwrap(), "--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["pass"], true);
+    for f in [
+        "segments.json",
+        "descriptions.json",
+        "matched.json",
+        "task.json",
+        "run.mcap",
+        "verdict.json",
+    ] {
+        let p = out.join(f);
+        assert!(
+            p.metadata().map(|m| m.len() > 0).unwrap_or(false),
+            "{f} missing"
+        );
+    }
+    // The written task model is a valid task file.
+    TaskModel::load(&out.join("task.json")).unwrap();
+}
+
+#[test]
+fn lfo_validate_exit_codes() {
+    let o = lfo(&["validate", HEAT_CUP, "--scene", SCENE]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = lfo(&["validate", "no/such/demo.mcap", "--scene", SCENE]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/demo.mcap"));
+    // A recording whose instructions name something the scene lacks: bad input, named.
+    let dir = tempfile::tempdir().unwrap();
+    let (mut demo, _) = load(HEAT_CUP);
+    demo.instructions[0] = "open the fridge".into();
+    let p = dir.path().join("fridge.mcap");
+    lfo::demo::mcap::write(&demo, &p, &Default::default()).unwrap();
+    let o = lfo(&["validate", p.to_str().unwrap(), "--scene", SCENE]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("fridge.mcap") && err.contains("'fridge'"),
+        "{err}"
+    );
+    // A recording in which the door never opened: the simulated opening diverges (exit 1).
+    let (mut demo, _) = load(HEAT_CUP);
+    demo.ground_truth
+        .as_mut()
+        .unwrap()
+        .articulation_events
+        .clear();
+    let p = dir.path().join("shut.mcap");
+    lfo::demo::mcap::write(&demo, &p, &Default::default()).unwrap();
+    let o = lfo(&["validate", p.to_str().unwrap(), "--scene", SCENE, "--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["pass"], false);
+    assert_eq!(v["divergence"]["got"]["articulations"]["door"], "open");
+    assert_eq!(
+        v["divergence"]["expected"]["articulations"]["door"],
+        "closed"
+    );
+}
