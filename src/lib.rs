@@ -22,6 +22,7 @@ pub mod geom;
 pub mod io;
 pub mod language;
 pub mod matching;
+pub mod render;
 pub mod scene;
 pub mod sim;
 pub mod split;
