@@ -18,6 +18,9 @@ pub struct BenchChainArgs {
     /// The scene.
     #[arg(long, default_value = "scenes/microwave")]
     pub scene: PathBuf,
+    /// Seed of the generated demonstration.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -44,6 +47,8 @@ pub struct ChainBench {
     pub simulated_s: f64,
     /// Whether the verdict was a pass.
     pub pass: bool,
+    /// Why not, when it was not.
+    pub reason: Option<String>,
 }
 
 fn script() -> Script {
@@ -80,7 +85,7 @@ pub fn run(a: BenchChainArgs) -> CliResult {
         &scene,
         &script(),
         &SynthParams {
-            seed: 1,
+            seed: a.seed,
             ..Default::default()
         },
     )
@@ -103,6 +108,7 @@ pub fn run(a: BenchChainArgs) -> CliResult {
         total_s: (t3 - t0).as_secs_f64(),
         simulated_s: run.steps as f64 * run.dt,
         pass: v.pass,
+        reason: v.reason.clone(),
     };
     if a.json {
         return print_json(&b);
@@ -119,5 +125,8 @@ pub fn run(a: BenchChainArgs) -> CliResult {
         b.simulated_s,
         if b.pass { "pass" } else { "FAIL" }
     );
+    if let Some(r) = &b.reason {
+        println!("  {r}");
+    }
     Ok(0)
 }
