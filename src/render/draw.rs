@@ -111,28 +111,8 @@ pub struct DrawScene {
     handles: Vec<RigidBodyHandle>,
 }
 
-/// The bodies of a world in a fixed order with their frame names: robot links by name, then
-/// each object's links by name (an object without links is one body with its own name).
-pub fn world_bodies(world: &World) -> Vec<(String, RigidBodyHandle)> {
-    let mut list = Vec::new();
-    let mut robot: Vec<_> = world.robot.bodies.iter().collect();
-    robot.sort_by(|a, b| a.0.cmp(b.0));
-    for (name, b) in robot {
-        list.push((format!("robot/{name}"), *b));
-    }
-    for o in &world.objects {
-        if o.articulated.bodies.is_empty() {
-            list.push((o.name.clone(), o.body));
-        } else {
-            let mut links: Vec<_> = o.articulated.bodies.iter().collect();
-            links.sort_by(|a, b| a.0.cmp(b.0));
-            for (name, b) in links {
-                list.push((format!("{}/{name}", o.name), *b));
-            }
-        }
-    }
-    list
-}
+/// The bodies of a world in a fixed order with their frame names (those of a run's MCAP).
+pub use crate::sim::record::named_bodies as world_bodies;
 
 impl DrawScene {
     /// An empty frame: nothing but the background.

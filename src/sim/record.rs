@@ -13,10 +13,11 @@ use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The bodies of a world with their shapes, in a fixed order (robot links by name, then each
-/// object's links by name).
-pub fn body_geometry(world: &World) -> (Vec<RigidBodyHandle>, Vec<BodyGeometry>) {
-    let mut list: Vec<(String, RigidBodyHandle)> = Vec::new();
+/// The bodies of a world in a fixed order with their frame names: robot links as
+/// `robot/<link>`, then each object's links as `<object>/<link>` (an object without links is one
+/// body named after the object). These are the frame names of a run's MCAP.
+pub fn named_bodies(world: &World) -> Vec<(String, RigidBodyHandle)> {
+    let mut list = Vec::new();
     let mut robot: Vec<_> = world.robot.bodies.iter().collect();
     robot.sort_by(|a, b| a.0.cmp(b.0));
     for (name, b) in robot {
@@ -33,6 +34,13 @@ pub fn body_geometry(world: &World) -> (Vec<RigidBodyHandle>, Vec<BodyGeometry>)
             }
         }
     }
+    list
+}
+
+/// The bodies of a world with their shapes, in a fixed order (robot links by name, then each
+/// object's links by name).
+pub fn body_geometry(world: &World) -> (Vec<RigidBodyHandle>, Vec<BodyGeometry>) {
+    let list = named_bodies(world);
     let mut handles = Vec::new();
     let mut geometry = Vec::new();
     for (name, b) in list {

@@ -31,34 +31,24 @@ pub const DESCENT: f64 = 0.15;
 /// are its surfaces.
 pub fn check_task(scene: &Scene, task: &TaskModel) -> Result<(), SimError> {
     task.check().map_err(SimError::Task)?;
+    let unknown = |at: &str, what: &str, name: &str, known: Vec<&str>| {
+        SimError::Task(format!(
+            "{at}: unknown {what} '{name}'; the scene has {}",
+            known.join(", ")
+        ))
+    };
     for (i, s) in task.steps.iter().enumerate() {
         let at = format!("step {i} ({})", s.action.name());
         if let Some(o) = &s.object {
             if scene.grasp(o).is_none() {
-                let known: Vec<&str> = scene
-                    .config
-                    .grasps
-                    .iter()
-                    .map(|g| g.name.as_str())
-                    .collect();
-                return Err(SimError::Task(format!(
-                    "{at}: unknown object '{o}'; the scene has {}",
-                    known.join(", ")
-                )));
+                let known = scene.config.grasps.iter().map(|g| g.name.as_str());
+                return Err(unknown(&at, "object", o, known.collect()));
             }
         }
         for sf in &s.surfaces {
             if scene.surface(sf).is_none() {
-                let known: Vec<&str> = scene
-                    .config
-                    .surfaces
-                    .iter()
-                    .map(|g| g.name.as_str())
-                    .collect();
-                return Err(SimError::Task(format!(
-                    "{at}: unknown surface '{sf}'; the scene has {}",
-                    known.join(", ")
-                )));
+                let known = scene.config.surfaces.iter().map(|g| g.name.as_str());
+                return Err(unknown(&at, "surface", sf, known.collect()));
             }
         }
     }
