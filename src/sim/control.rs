@@ -219,13 +219,8 @@ impl Chain {
             let e = na::DVector::from_vec(vec![ep.x, ep.y, ep.z, ew.x, ew.y, ew.z]);
             let err = ep.length() + 0.2 * ew.length();
             let lambda: f64 = (0.05 * err).clamp(1e-4, 0.05);
-            let jjt = &jac * jac.transpose() + na::DMatrix::identity(6, 6) * (lambda * lambda);
-            let lu = jjt.lu();
-            let Some(sol) = lu.solve(&e) else {
-                return false;
-            };
-            let mut dq = jac.transpose() * &sol;
-            // Secondary goal in the null space: stay away from the joint limits.
+            // Secondary goal in the null space: stay near the preferred posture (or the middle
+            // of the ranges), away from the joint limits.
             let mut z = na::DVector::zeros(n);
             for (i, j) in self.joints.iter().enumerate() {
                 if j.upper - j.lower < 1e6 {
@@ -235,12 +230,50 @@ impl Chain {
                     z[i] = 0.2 * (goal - q[i]) / half;
                 }
             }
-            if let Some(w) = lu.solve(&(&jac * &z)) {
-                dq += &z - jac.transpose() * w;
-            }
-            let max = dq.amax();
-            if max > 0.3 {
-                dq *= 0.3 / max;
+            // Joints that would leave their range are held at the limit and the task is
+            // solved again with the others (saturation in the null space), so that a joint
+            // at its limit does not stall the whole solve.
+            let mut locked: Vec<Option<f64>> = vec![None; n];
+            let mut dq = na::DVector::zeros(n);
+            for _ in 0..=n {
+                let mut jw = jac.clone();
+                let mut rem = e.clone();
+                let mut zw = z.clone();
+                for (i, l) in locked.iter().enumerate() {
+                    if let Some(d) = l {
+                        rem -= jac.column(i) * *d;
+                        jw.column_mut(i).fill(0.0);
+                        zw[i] = 0.0;
+                    }
+                }
+                let jjt = &jw * jw.transpose() + na::DMatrix::identity(6, 6) * (lambda * lambda);
+                let lu = jjt.lu();
+                let Some(sol) = lu.solve(&rem) else {
+                    return false;
+                };
+                dq = jw.transpose() * &sol;
+                if let Some(w) = lu.solve(&(&jw * &zw)) {
+                    dq += &zw - jw.transpose() * w;
+                }
+                let max = dq.amax();
+                if max > 0.3 {
+                    dq *= 0.3 / max;
+                }
+                let mut again = false;
+                for (i, j) in self.joints.iter().enumerate() {
+                    if let Some(d) = locked[i] {
+                        dq[i] = d;
+                        continue;
+                    }
+                    let next = q[i] + dq[i];
+                    if next > j.upper || next < j.lower {
+                        locked[i] = Some(next.clamp(j.lower, j.upper) - q[i]);
+                        again = true;
+                    }
+                }
+                if !again {
+                    break;
+                }
             }
             for i in 0..n {
                 q[i] += dq[i];

@@ -447,10 +447,24 @@ impl<'a> Runner<'a> {
                 let err = chain.ik(&pose, &q).err();
                 let msg = match err {
                     Some(e) => e.to_string(),
-                    None => format!(
-                        "tool pose {} needs a jump between arm configurations",
-                        Pose::from_dpose(&pose)
-                    ),
+                    None => {
+                        let at: Vec<&str> = chain
+                            .joints
+                            .iter()
+                            .zip(&q)
+                            .filter(|(j, &v)| v - j.lower < 1e-3 || j.upper - v < 1e-3)
+                            .map(|(j, _)| j.name.as_str())
+                            .collect();
+                        format!(
+                            "tool pose {} needs a jump between arm configurations{}",
+                            Pose::from_dpose(&pose),
+                            if at.is_empty() {
+                                String::new()
+                            } else {
+                                format!(" ({} at the limit)", at.join(", "))
+                            }
+                        )
+                    }
                 };
                 return fail(format!("{}: {msg}", self.step_label));
             }

@@ -6,6 +6,7 @@
 //! [`execute`] runs a task into a [`SimRun`], [`contacts`] debounces contact states and
 //! [`record`] writes a run as MCAP for Foxglove.
 
+pub mod collide;
 pub mod contacts;
 pub mod control;
 pub mod execute;

@@ -26,6 +26,10 @@ pub const RETREAT: f64 = 0.1;
 pub const LIFT: f64 = 0.08;
 /// Default longest descent of attach_to_plane (m).
 pub const DESCENT: f64 = 0.15;
+/// Clearance the planner keeps between the arm and the scene on free moves (m).
+pub const FREE_CLEARANCE: f64 = 0.01;
+/// Every how many configurations a planned path is checked for collisions.
+const CHECK_STRIDE: usize = 4;
 
 /// Checks a task against a scene before running: objects are grasps of the scene, surfaces
 /// are its surfaces.
@@ -106,14 +110,27 @@ pub(crate) fn run_step(
                 target.rotation = flipped;
             }
             let line = ToolPath::Line { from, to: target };
-            match r.plan(&line, Runner::path_duration(&line, FREE_SPEED)) {
-                Ok(plan) => {
+            let straight = r.plan(&line, Runner::path_duration(&line, FREE_SPEED));
+            match straight {
+                Ok(plan)
+                    if r.world
+                        .path_hit(&plan, &[], FREE_CLEARANCE, CHECK_STRIDE)
+                        .is_none() =>
+                {
                     r.follow(&plan, &never)?;
                 }
-                Err(_) => {
-                    // Free motion: a joint-space move when the straight line cannot be followed.
-                    let goal = nearest_roomy(r, &target)?;
-                    let plan = r.plan_joint_move(&r.q.clone(), &goal, 1.0);
+                straight => {
+                    // Free motion: a joint-space move when the straight line cannot be followed
+                    // or sweeps the arm into something.
+                    let plan = free_move(r, &target)?;
+                    let plan = match (plan, straight) {
+                        (Some(p), _) => p,
+                        (None, Ok(p)) => p,
+                        (None, Err(_)) => {
+                            let goal = nearest_roomy(r, &target)?;
+                            r.plan_joint_move(&r.q.clone(), &goal, 1.0)
+                        }
+                    };
                     r.follow(&plan, &never)?;
                 }
             }
@@ -362,8 +379,17 @@ fn grasp(
             }),
         }
     };
-    // (the follow-up can be planned, limit margin, approach plan, final approach plan)
-    type Candidate = (bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    // What the fingers may touch on the final approach: the grasped body's own colliders.
+    let own: Vec<usize> = r
+        .world
+        .collider_entity
+        .iter()
+        .filter(|(h, _)| r.world.phys.colliders.get(**h).and_then(|c| c.parent()) == Some(body))
+        .map(|(_, e)| *e)
+        .collect();
+    // ((collision-free, the follow-up can be planned), limit margin, approach plan, final
+    // approach plan)
+    type Candidate = ((bool, bool), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
     let mut best: Option<Candidate> = None;
     let mut first_err = None;
     'outer: for t in [target, flipped] {
@@ -407,6 +433,19 @@ fn grasp(
             };
             let end = p2.last().cloned().unwrap_or(goal);
             let margin = r.world.chain.limit_margin(&end);
+            let hit = r
+                .world
+                .path_hit(&p1, &[], FREE_CLEARANCE, CHECK_STRIDE)
+                .or_else(|| r.world.path_hit(&p2, &own, 0.0, CHECK_STRIDE));
+            if let Some((_, h)) = &hit {
+                first_err.get_or_insert(
+                    fail::<()>(format!(
+                        "{}: every approach to {object} found puts the arm's {} against {}",
+                        r.step_label, h.link, h.entity
+                    ))
+                    .unwrap_err(),
+                );
+            }
             let then_ok = match follow_up(&t) {
                 None => true,
                 Some(path) => r
@@ -415,12 +454,13 @@ fn grasp(
                         &path,
                         Runner::path_duration(&path, CARRY_SPEED * 0.75),
                     )
-                    .is_ok(),
+                    .is_ok_and(|p| r.world.path_hit(&p, &own, 0.0, CHECK_STRIDE * 2).is_none()),
             };
-            if best.as_ref().is_none_or(|(ok, _, _, _)| then_ok && !*ok) {
-                best = Some((then_ok, margin, p1, p2));
+            let rank = (hit.is_none(), then_ok);
+            if best.as_ref().is_none_or(|(b, _, _, _)| rank > *b) {
+                best = Some((rank, margin, p1, p2));
             }
-            if then_ok {
+            if rank == (true, true) {
                 break 'outer;
             }
         }
@@ -506,6 +546,31 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
                 || (parent(c2) == Some(*b) && e(c1) == Some(entity))
         })
     })
+}
+
+/// A collision-free joint-space move to `target`: to the nearest of the good inverse-kinematics
+/// solutions whose move keeps the arm clear of the scene (None when every one collides).
+fn free_move(r: &Runner, target: &Iso3) -> Result<Option<Vec<Vec<f64>>>, StepError> {
+    let mut goals = r
+        .world
+        .chain
+        .ik_solutions(target, &r.q)
+        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+    goals.truncate(12);
+    let dist = |g: &Vec<f64>| -> f64 {
+        g.iter()
+            .zip(&r.q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+    Ok(goals.into_iter().find_map(|g| {
+        let plan = r.plan_joint_move(&r.q.clone(), &g, 1.0);
+        r.world
+            .path_hit(&plan, &[], FREE_CLEARANCE, CHECK_STRIDE)
+            .is_none()
+            .then_some(plan)
+    }))
 }
 
 /// Among good inverse-kinematics solutions for `target`, the one nearest the arm's commanded

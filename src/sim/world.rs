@@ -102,6 +102,8 @@ pub struct World {
     pub grip_force: f64,
     /// Bodies of the finger links (the driven finger and its mimic followers).
     pub fingers: Vec<RigidBodyHandle>,
+    /// The robot's collision geometry, for checking configurations before moving.
+    pub geometry: super::collide::ArmGeometry,
     gripper_closed: bool,
 }
 
@@ -338,6 +340,8 @@ impl World {
             link = scene.robot.robot.joints[ji].parent.link.clone();
         };
 
+        let arm_names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
+        let geometry = super::collide::ArmGeometry::new(&scene.robot, &arm_names, &rc.finger_joint);
         let mut objects = Vec::new();
         for o in &scene.objects {
             let c = &o.config;
@@ -458,6 +462,7 @@ impl World {
             chain,
             grip_force: rc.grip_force,
             fingers,
+            geometry,
             gripper_closed: false,
         };
         world.set_arm_configuration(&rc.home);
@@ -683,6 +688,72 @@ impl World {
             }
         }
         "a body".into()
+    }
+
+    /// The colliders of everything but the robot, where they are now, leaving out the
+    /// entities in `ignore`.
+    pub fn obstacles(&self, ignore: &[usize]) -> Vec<(Iso3, SharedShape, String)> {
+        let robot = [self.entity("robot"), self.entity("gripper")];
+        let mut out: Vec<(usize, Iso3, SharedShape)> = self
+            .collider_entity
+            .iter()
+            .filter(|(_, e)| !ignore.contains(e) && !robot.contains(&Some(**e)))
+            .filter_map(|(h, e)| {
+                let c = self.phys.colliders.get(*h)?;
+                Some((*e, to_f64(c.position()), c.shared_shape().clone()))
+            })
+            .collect();
+        // A stable order (the map's is not), so that runs are deterministic.
+        out.sort_by(|a, b| {
+            a.0.cmp(&b.0).then(
+                a.1.translation
+                    .to_array()
+                    .partial_cmp(&b.1.translation.to_array())
+                    .unwrap_or(std::cmp::Ordering::Equal),
+            )
+        });
+        out.into_iter()
+            .map(|(e, p, s)| (p, s, self.entities[e].clone()))
+            .collect()
+    }
+
+    /// The first robot link within `margin` (m) of an obstacle at arm joints `q` (fingers as
+    /// they are now), leaving out the entities in `ignore`.
+    pub fn arm_hit(
+        &self,
+        q: &[f64],
+        ignore: &[usize],
+        margin: f64,
+    ) -> Option<super::collide::ArmHit> {
+        let obstacles = self.obstacles(ignore);
+        self.geometry.first_hit(
+            &self.chain.base,
+            q,
+            self.finger_position(),
+            &obstacles,
+            margin,
+        )
+    }
+
+    /// The first configuration of a planned path (checked every `stride` configurations and
+    /// at its end) within `margin` of an obstacle: its index and the hit.
+    pub fn path_hit(
+        &self,
+        plan: &[Vec<f64>],
+        ignore: &[usize],
+        margin: f64,
+        stride: usize,
+    ) -> Option<(usize, super::collide::ArmHit)> {
+        let obstacles = self.obstacles(ignore);
+        let finger = self.finger_position();
+        let n = plan.len();
+        (0..n)
+            .filter(|i| i % stride.max(1) == 0 || *i + 1 == n)
+            .find_map(|i| {
+                self.geometry
+                    .first_hit(&self.chain.base, &plan[i], finger, &obstacles, margin)
+                    .map(|h| (i, h))
+            })
     }
 
     /// World-space position of an entity's first collider (for reports).

@@ -246,6 +246,28 @@ fn turn_angle(
     }
 }
 
+/// The signed angle (rad) the path turns about a fitted hinge, from its first to its last
+/// point, positive by the right-hand rule about the hinge's axis.
+fn signed_turn(points: &[PathPoint], hinge: &super::articulation::RevoluteFit) -> f64 {
+    let axis = DVec3::from_array(hinge.axis).normalize();
+    let centre = DVec3::from_array(hinge.point);
+    let radial = |p: &PathPoint| {
+        let v = DVec3::from_array(p.position) - centre;
+        v - axis * v.dot(axis)
+    };
+    // Accumulate the turn point to point so that a path over more than half a turn keeps its
+    // angle.
+    let mut total = 0.0;
+    for w in points.windows(2) {
+        let (a, b) = (radial(&w[0]), radial(&w[1]));
+        if a.length() < 1e-9 || b.length() < 1e-9 {
+            continue;
+        }
+        total += a.cross(b).dot(axis).atan2(a.dot(b));
+    }
+    total
+}
+
 /// Builds the task model of a demonstration from its matched sections.
 ///
 /// `descriptions` and `segments` are in segment order; `path` is the world-frame hand path.
@@ -359,9 +381,23 @@ pub fn extract(
                 })?;
                 // The scene says whether the articulation turns or slides; the fit must agree.
                 let hinged = scene.articulation_axis(articulation).map(|a| !a.prismatic);
-                if hinged == Some(true)
-                    && (fit.revolute.is_none() || fit.choice != ModelKind::Revolute)
-                {
+                let own_hinge = fit.revolute.is_some() && fit.choice == ModelKind::Revolute;
+                // A turn whose path alone looks straight (a short or shallow arc) still turns
+                // about the hinge fitted to all turns of the same articulation.
+                let shared = (hinged == Some(true) && !own_hinge)
+                    .then(|| joint_fits.get(articulation.as_str()))
+                    .flatten()
+                    .map(|all| {
+                        let swept = signed_turn(pts, all);
+                        notes.push(format!(
+                            "segment {}: the hand path of this turn alone fits a {} model better than a hinge; it turns by {:.1} degrees about the hinge fitted to every turn of the {articulation}",
+                            d.segment,
+                            fit.choice.name(),
+                            swept.abs().to_degrees()
+                        ));
+                        (all, swept)
+                    });
+                if hinged == Some(true) && !own_hinge && shared.is_none() {
                     let why = fit
                         .candidate(ModelKind::Revolute)
                         .unavailable
@@ -379,6 +415,17 @@ pub fn extract(
                     });
                 }
                 let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
+                    _ if shared.is_some() => {
+                        let (all, swept) = shared.expect("checked");
+                        let sign = if opening { 1.0 } else { -1.0 };
+                        let motion = DVec3::from_array(all.axis) * swept.signum();
+                        Joint::Revolute {
+                            axis: (motion * sign).to_array(),
+                            point: all.point,
+                            radius: all.radius,
+                            angle: turn_angle(&opened, articulation, opening, swept.abs()),
+                        }
+                    }
                     (ModelKind::Prismatic, _, Some(p)) => {
                         let sign = if opening { 1.0 } else { -1.0 };
                         Joint::Prismatic {
