@@ -10,8 +10,9 @@ use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::na;
 use rapier3d_urdf::urdf_rs;
 
-/// Position tolerance of inverse kinematics (m).
-pub const IK_POSITION_TOL: f64 = 1e-4;
+/// Position tolerance of inverse kinematics (m): well inside the 1 mm the controller is held
+/// to.
+pub const IK_POSITION_TOL: f64 = 3e-4;
 /// Orientation tolerance of inverse kinematics (rad).
 pub const IK_ANGLE_TOL: f64 = 1e-3;
 

@@ -224,6 +224,10 @@ impl SimRun {
     }
 }
 
+/// The fastest a planned arm joint may turn (rad/s): the Panda's slowest joints (2.175 rad/s)
+/// with a margin.
+pub const MAX_JOINT_SPEED: f64 = 2.5;
+
 /// A held object.
 #[derive(Clone, Debug)]
 pub(crate) struct Held {
@@ -277,6 +281,8 @@ pub struct Runner<'a> {
     bodies: Vec<BodyGeometry>,
     pub(crate) step_slip: f64,
     pub(crate) step_label: String,
+    /// How far the robot has turned each handle so far (rad, opening positive), by grasp.
+    pub(crate) turned: std::collections::BTreeMap<String, f64>,
     /// Entity pairs in real contact after the last step.
     contacts_now: Vec<(usize, usize)>,
     gripper: Option<usize>,
@@ -315,6 +321,7 @@ impl<'a> Runner<'a> {
             bodies,
             step_slip: 0.0,
             step_label: String::new(),
+            turned: Default::default(),
             contacts_now: Vec::new(),
             gripper: None,
         };
@@ -430,17 +437,69 @@ impl<'a> Runner<'a> {
         self.plan_from(&self.q, path, duration)
     }
 
-    /// Plans a tool path starting from arm joints `start`.
+    /// Plans a tool path starting from arm joints `start`. A path that needs a joint faster
+    /// than [`MAX_JOINT_SPEED`] is slowed down; one that needs more than four times that
+    /// (the arm flipping between configurations) fails.
     pub(crate) fn plan_from(
         &self,
         start: &[f64],
         path: &ToolPath,
         duration: f64,
     ) -> Result<Vec<Vec<f64>>, StepError> {
+        let (plan, peak, joint, at) = self.plan_timed(start, path, duration)?;
+        if peak <= MAX_JOINT_SPEED {
+            return Ok(plan);
+        }
+        let name = &self.world.chain.joints[joint].name;
+        if peak > 4.0 * MAX_JOINT_SPEED {
+            return fail(format!(
+                "{}: tool pose {} needs a jump between arm configurations ({name} would turn at {peak:.1} rad/s)",
+                self.step_label,
+                Pose::from_dpose(&path.at(at))
+            ));
+        }
+        let (plan, _, _, _) =
+            self.plan_timed(start, path, duration * peak / MAX_JOINT_SPEED * 1.05)?;
+        Ok(plan)
+    }
+
+    /// How far along `path` (0 to 1) the arm can follow it from joints `start` without a jump
+    /// between configurations.
+    pub(crate) fn reachable_fraction(&self, start: &[f64], path: &ToolPath) -> f64 {
+        const STEPS: usize = 150;
+        let chain = &self.world.chain;
+        let mut q = start.to_vec();
+        for k in 1..=STEPS {
+            let s = k as f64 / STEPS as f64;
+            let prev = q.clone();
+            if !chain.ik_iterate(&path.at(s), &mut q, 60) {
+                return (k - 1) as f64 / STEPS as f64;
+            }
+            let moved = q
+                .iter()
+                .zip(&prev)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            if moved > 0.1 {
+                return (k - 1) as f64 / STEPS as f64;
+            }
+        }
+        1.0
+    }
+
+    /// Plans a tool path in `duration`: the joint positions, the highest joint speed, the
+    /// joint that has it and where along the path (0 to 1).
+    fn plan_timed(
+        &self,
+        start: &[f64],
+        path: &ToolPath,
+        duration: f64,
+    ) -> Result<(Vec<Vec<f64>>, f64, usize, f64), StepError> {
         let chain = &self.world.chain;
         let n = ((duration / self.world.dt).ceil() as usize).max(1);
         let mut q = start.to_vec();
         let mut out = Vec::with_capacity(n);
+        let mut peak = (0.0, 0, 0.0);
         for k in 1..=n {
             let pose = path.at(min_jerk(k as f64 / n as f64));
             if !chain.ik_iterate(&pose, &mut q, 60) {
@@ -468,9 +527,16 @@ impl<'a> Runner<'a> {
                 };
                 return fail(format!("{}: {msg}", self.step_label));
             }
+            let prev = out.last().map(|p: &Vec<f64>| p.as_slice()).unwrap_or(start);
+            for (i, (a, b)) in q.iter().zip(prev).enumerate() {
+                let speed = (a - b).abs() / self.world.dt;
+                if speed > peak.0 {
+                    peak = (speed, i, k as f64 / n as f64);
+                }
+            }
             out.push(q.clone());
         }
-        Ok(out)
+        Ok((out, peak.0, peak.1, peak.2))
     }
 
     /// Follows planned joint positions with velocity feed-forward; stops early when `stop`

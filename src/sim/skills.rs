@@ -28,6 +28,9 @@ pub const LIFT: f64 = 0.08;
 pub const DESCENT: f64 = 0.15;
 /// Clearance the planner keeps between the arm and the scene on free moves (m).
 pub const FREE_CLEARANCE: f64 = 0.01;
+/// The least part of a demonstrated turn the robot must manage when the arm cannot follow the
+/// whole arc: the door is then left less far open than demonstrated, and the step says so.
+pub const MIN_TURN_FRACTION: f64 = 0.55;
 /// Every how many configurations a planned path is checked for collisions.
 const CHECK_STRIDE: usize = 4;
 
@@ -145,16 +148,28 @@ pub(crate) fn run_step(
             r.held = None;
             r.wait(0.4)?;
             let tool = r.world.tool_pose();
-            let back = tool.rotation * DVec3::Z * -step.distance.unwrap_or(RETREAT);
-            r.move_along(
-                ToolPath::Line {
-                    from: tool,
-                    to: translated(&tool, back),
-                },
-                FREE_SPEED,
-                &never,
-            )?;
-            Ok(format!("released {object}"))
+            let distance = step.distance.unwrap_or(RETREAT);
+            let line = |d: f64| ToolPath::Line {
+                from: tool,
+                to: translated(&tool, tool.rotation * DVec3::Z * -d),
+            };
+            // A cramped arm may back off only part of the way; the next move goes on from there.
+            let reach = r.reachable_fraction(&r.q.clone(), &line(distance));
+            let d = if reach < 1.0 && reach >= 0.4 {
+                distance * (reach - 0.05)
+            } else {
+                distance
+            };
+            r.move_along(line(d), FREE_SPEED, &never)?;
+            Ok(if d < distance {
+                format!(
+                    "released {object} and backed off {:.0} of {:.0} mm",
+                    d * 1000.0,
+                    distance * 1000.0
+                )
+            } else {
+                format!("released {object}")
+            })
         }
         Action::DetachFromPlane => {
             need_held("detach_from_plane")?;
@@ -263,18 +278,48 @@ pub(crate) fn run_step(
             let tool = r.world.tool_pose();
             let rel = tool.translation - point;
             let actual_radius = (rel - axis * rel.dot(axis)).length();
-            r.move_along(
-                ToolPath::Arc {
-                    from: tool,
-                    point,
-                    axis,
-                    angle: sign * angle,
-                },
-                CARRY_SPEED * 0.75,
-                &never,
-            )?;
+            // Closing turns back no further than the robot itself opened.
+            let mut angle = angle;
+            let mut notes = String::new();
+            if sign < 0.0 {
+                if let Some(&t) = r.turned.get(object) {
+                    if t > 0.0 && t < angle {
+                        notes.push_str(&format!(
+                            "; turned back by the {:.1} degrees the robot opened, not {:.1}",
+                            t.to_degrees(),
+                            angle.to_degrees()
+                        ));
+                        angle = t;
+                    }
+                }
+            }
+            let arc = |a: f64| ToolPath::Arc {
+                from: tool,
+                point,
+                axis,
+                angle: sign * a,
+            };
+            let reach = r.reachable_fraction(&r.q.clone(), &arc(angle));
+            if reach < 1.0 {
+                // Stop short of where the arm runs out of room, so that it can let go and back
+                // off.
+                let reach = reach - 0.1;
+                if reach < MIN_TURN_FRACTION {
+                    // Let the planner name the pose it cannot reach.
+                    r.move_along(arc(angle), CARRY_SPEED * 0.75, &never)?;
+                }
+                let part = angle * reach;
+                notes.push_str(&format!(
+                    "; the arm follows the arc only {:.1} of the {:.1} degrees",
+                    part.to_degrees(),
+                    angle.to_degrees()
+                ));
+                angle = part;
+            }
+            r.move_along(arc(angle), CARRY_SPEED * 0.75, &never)?;
+            *r.turned.entry(object.to_string()).or_insert(0.0) += sign * angle;
             let mut msg = format!(
-                "turned {object} by {:.1} degrees about the given axis",
+                "turned {object} by {:.1} degrees about the given axis{notes}",
                 angle.to_degrees() * sign
             );
             if (actual_radius - radius).abs() > 0.02 {
@@ -387,9 +432,9 @@ fn grasp(
         .filter(|(h, _)| r.world.phys.colliders.get(**h).and_then(|c| c.parent()) == Some(body))
         .map(|(_, e)| *e)
         .collect();
-    // ((collision-free, the follow-up can be planned), limit margin, approach plan, final
-    // approach plan)
-    type Candidate = ((bool, bool), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    // ((collision-free, the whole follow-up can be followed, the part of it that can), limit
+    // margin, approach plan, final approach plan)
+    type Candidate = ((bool, bool, f64), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
     let mut best: Option<Candidate> = None;
     let mut first_err = None;
     'outer: for t in [target, flipped] {
@@ -446,21 +491,19 @@ fn grasp(
                     .unwrap_err(),
                 );
             }
-            let then_ok = match follow_up(&t) {
-                None => true,
-                Some(path) => r
-                    .plan_from(
-                        &end,
-                        &path,
-                        Runner::path_duration(&path, CARRY_SPEED * 0.75),
-                    )
-                    .is_ok_and(|p| r.world.path_hit(&p, &own, 0.0, CHECK_STRIDE * 2).is_none()),
+            // How much of the follow-up the arm can do from here (all of it when none).
+            let then = match follow_up(&t) {
+                None => 1.0,
+                Some(path) => r.reachable_fraction(&end, &path),
             };
-            let rank = (hit.is_none(), then_ok);
-            if best.as_ref().is_none_or(|(b, _, _, _)| rank > *b) {
+            let rank = (hit.is_none(), then >= 1.0, then);
+            if best
+                .as_ref()
+                .is_none_or(|(b, _, _, _)| rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater))
+            {
                 best = Some((rank, margin, p1, p2));
             }
-            if rank == (true, true) {
+            if rank.0 && rank.1 {
                 break 'outer;
             }
         }

@@ -1,0 +1,50 @@
+//! Runs the whole chain on one demonstration and prints each simulated step (time span, largest
+//! slip, message) and the contact-state spans, to see where and why a run goes wrong. Run:
+//! `cargo run --release --example diag_chain -- DEMO.mcap [SCENE]`.
+use lfo::chain::{default_matcher, run_chain, scene_for};
+use std::path::PathBuf;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let demo_path = PathBuf::from(args.next().ok_or("usage: diag_chain DEMO [SCENE]")?);
+    let scene_path = PathBuf::from(args.next().unwrap_or_else(|| "scenes/microwave".into()));
+    let demo = lfo::demo::load(&demo_path)?;
+    let scene = scene_for(&demo, &scene_path)?;
+    let out = run_chain(&demo, &scene, "diag", &default_matcher())?;
+    for o in &out.run.outcomes {
+        println!(
+            "step {:2} {:<18} {:6.2}-{:6.2} s slip {:4.1} mm {} {}",
+            o.index,
+            o.action.name(),
+            o.start,
+            o.end,
+            o.max_slip_mm,
+            if o.ok { "ok  " } else { "FAIL" },
+            o.message
+        );
+    }
+    // Where the arm moves fast (a reconfiguration inside a Cartesian move shows here).
+    for w in out.run.samples.windows(2) {
+        let dt = w[1].time - w[0].time;
+        if dt <= 0.0 {
+            continue;
+        }
+        let fast = w[0]
+            .joints
+            .iter()
+            .zip(&w[1].joints)
+            .map(|(a, b)| (b - a).abs() / dt)
+            .fold(0.0, f64::max);
+        if fast > 1.2 {
+            println!("  {:6.2} s: a joint moves at {fast:.2} rad/s", w[0].time);
+        }
+    }
+    for s in &out.run.contact_states {
+        println!("{:6.2}-{:6.2} {}", s.start, s.end, s.state);
+    }
+    println!(
+        "verdict: {}",
+        out.verdict.reason.as_deref().unwrap_or("pass")
+    );
+    Ok(())
+}
