@@ -8,7 +8,7 @@ use super::contacts::{
 use super::control::{min_jerk, ToolPath};
 use super::world::World;
 use super::SimError;
-use crate::geom::Pose;
+use crate::geom::{Iso3, Pose};
 use crate::scene::Scene;
 use crate::task::{Action, TaskModel};
 use rapier3d::dynamics::RigidBodyHandle;
@@ -463,28 +463,76 @@ impl<'a> Runner<'a> {
         Ok(plan)
     }
 
+    /// A self-motion of the arm (the tool held where it is) to a posture from which the whole
+    /// of `path` can be followed, if one is found.
+    pub(crate) fn reconfigure_for(&self, path: &ToolPath) -> Option<Vec<Vec<f64>>> {
+        let chain = &self.world.chain;
+        let here = chain.fk(&self.q);
+        let goals = chain.ik_solutions(&here, &self.q).ok()?;
+        goals
+            .iter()
+            .take(12)
+            .filter(|g| self.reachable_fraction(g, path) >= 1.0)
+            .find_map(|g| self.self_motion(&self.q, g, &here))
+    }
+
+    /// Joint positions from `from` to `to` (both with the tool at `pose`) that keep the tool at
+    /// `pose` throughout, or None where that needs a jump.
+    fn self_motion(&self, from: &[f64], to: &[f64], pose: &Iso3) -> Option<Vec<Vec<f64>>> {
+        let chain = &self.world.chain;
+        let far = from
+            .iter()
+            .zip(to)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let duration = (1.875 * far / 0.8).max(0.5);
+        let n = ((duration / self.world.dt).ceil() as usize).max(1);
+        let mut out: Vec<Vec<f64>> = Vec::with_capacity(n);
+        for k in 1..=n {
+            let s = min_jerk(k as f64 / n as f64);
+            let mut q: Vec<f64> = from.iter().zip(to).map(|(a, b)| a + (b - a) * s).collect();
+            if !chain.ik_iterate(pose, &mut q, 40) {
+                return None;
+            }
+            let prev = out.last().map(|p| p.as_slice()).unwrap_or(from);
+            let fastest = q
+                .iter()
+                .zip(prev)
+                .map(|(a, b)| (a - b).abs() / self.world.dt)
+                .fold(0.0, f64::max);
+            if fastest > 2.0 * MAX_JOINT_SPEED {
+                return None;
+            }
+            out.push(q);
+        }
+        Some(out)
+    }
+
     /// How far along `path` (0 to 1) the arm can follow it from joints `start` without a jump
     /// between configurations.
     pub(crate) fn reachable_fraction(&self, start: &[f64], path: &ToolPath) -> f64 {
+        self.reach_from(start, path).0
+    }
+
+    /// How far along `path` the arm gets from `start` (0 to 1) and the joints it ends with.
+    pub(crate) fn reach_from(&self, start: &[f64], path: &ToolPath) -> (f64, Vec<f64>) {
         const STEPS: usize = 150;
         let chain = &self.world.chain;
         let mut q = start.to_vec();
         for k in 1..=STEPS {
             let s = k as f64 / STEPS as f64;
             let prev = q.clone();
-            if !chain.ik_iterate(&path.at(s), &mut q, 60) {
-                return (k - 1) as f64 / STEPS as f64;
-            }
+            let ok = chain.ik_iterate(&path.at(s), &mut q, 60);
             let moved = q
                 .iter()
                 .zip(&prev)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
-            if moved > 0.1 {
-                return (k - 1) as f64 / STEPS as f64;
+            if !ok || moved > 0.1 {
+                return ((k - 1) as f64 / STEPS as f64, prev);
             }
         }
-        1.0
+        (1.0, q)
     }
 
     /// Plans a tool path in `duration`: the joint positions, the highest joint speed, the
@@ -590,7 +638,9 @@ impl<'a> Runner<'a> {
         path.duration(speed, 2.0, 0.25)
     }
 
-    /// Moves the tool along a path at the given speed; returns whether `stop` ended it.
+    /// Moves the tool along a path at the given speed; returns whether `stop` ended it. When
+    /// the arm cannot follow the path from its posture, it first changes posture with the tool
+    /// held still, where another posture can.
     pub(crate) fn move_along(
         &mut self,
         path: ToolPath,
@@ -598,7 +648,16 @@ impl<'a> Runner<'a> {
         stop: &dyn Fn(&World) -> bool,
     ) -> Result<bool, StepError> {
         let duration = Self::path_duration(&path, speed);
-        let plan = self.plan(&path, duration)?;
+        let plan = match self.plan(&path, duration) {
+            Ok(p) => p,
+            Err(e) => match self.reconfigure_for(&path) {
+                Some(motion) => {
+                    self.follow(&motion, &|_| false)?;
+                    self.plan(&path, duration)?
+                }
+                None => return Err(e),
+            },
+        };
         let stopped = self.follow(&plan, stop)?;
         self.wait(0.1)?;
         Ok(stopped)
@@ -617,7 +676,7 @@ impl<'a> Runner<'a> {
             let start = self.world.time();
             self.step_slip = 0.0;
             self.step_label = format!("step {i} ({})", step.action.name());
-            let res = super::skills::run_step(&mut self, step, task.steps.get(i + 1));
+            let res = super::skills::run_step(&mut self, step, &task.steps[i + 1..]);
             let end = self.world.time();
             let (ok, message) = match res {
                 Ok(m) => (true, m),

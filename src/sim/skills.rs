@@ -83,11 +83,7 @@ fn never(_: &World) -> bool {
 }
 
 /// Runs one step; the message says what happened.
-pub(crate) fn run_step(
-    r: &mut Runner,
-    step: &Step,
-    next: Option<&Step>,
-) -> Result<String, StepError> {
+pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<String, StepError> {
     let object = step.object.as_deref().unwrap_or("");
     let holding = r.held.as_ref().map(|h| h.name.clone());
     let need_held = |what: &str| -> Result<(), StepError> {
@@ -141,7 +137,7 @@ pub(crate) fn run_step(
             let d = (r.world.tool_pose().translation - target.translation).length();
             Ok(format!("tool at {:.1} mm from the target", d * 1000.0))
         }
-        Action::GraspObject => grasp(r, step, object, next),
+        Action::GraspObject => grasp(r, step, object, rest),
         Action::ReleaseObject => {
             need_held("release_object")?;
             r.world.set_gripper(false);
@@ -299,7 +295,14 @@ pub(crate) fn run_step(
                 axis,
                 angle: sign * a,
             };
-            let reach = r.reachable_fraction(&r.q.clone(), &arc(angle));
+            let mut reach = r.reachable_fraction(&r.q.clone(), &arc(angle));
+            if reach < 1.0 {
+                // Another posture with the handle held still may follow the whole arc.
+                if let Some(motion) = r.reconfigure_for(&arc(angle)) {
+                    r.follow(&motion, &never)?;
+                    reach = 1.0;
+                }
+            }
             if reach < 1.0 {
                 // Stop short of where the arm runs out of room, so that it can let go and back
                 // off.
@@ -364,12 +367,7 @@ pub(crate) fn run_step(
 }
 
 /// Approach, close with the force limit until both fingers touch, and hold.
-fn grasp(
-    r: &mut Runner,
-    step: &Step,
-    object: &str,
-    next: Option<&Step>,
-) -> Result<String, StepError> {
+fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<String, StepError> {
     if let Some(h) = &r.held {
         return fail(format!("the gripper already holds {}", h.name));
     }
@@ -399,30 +397,70 @@ fn grasp(
     let from = r.world.tool_pose();
     // When the next step turns or slides the object, pick a posture from which that motion
     // can be followed too.
-    let follow_up = |t: &Iso3| -> Option<ToolPath> {
-        let n = next?;
-        if n.object.as_deref() != Some(object) {
-            return None;
+    let object_pose = r.world.body_pose(body);
+    // What the arm must do while it holds the object: lift, carry, lower, turn or slide; a
+    // posture from which all of it can be followed is preferred.
+    let follow_up = |t: &Iso3| -> Vec<ToolPath> {
+        let tool_in_obj = object_pose.inverse() * *t;
+        let mut paths = Vec::new();
+        let mut at = *t;
+        for n in rest {
+            if n.object.as_deref() != Some(object) {
+                break;
+            }
+            let to = match (n.action, n.joint) {
+                (Action::DetachFromPlane, _) => {
+                    translated(&at, DVec3::Z * n.distance.unwrap_or(LIFT))
+                }
+                (Action::AttachToPlane, _) => {
+                    // It stops at the surface: most of the descent is never needed.
+                    translated(&at, DVec3::Z * -0.5 * n.distance.unwrap_or(DESCENT))
+                }
+                (Action::MoveObject, _) => match n.target {
+                    Some(p) => p.to_dpose() * tool_in_obj,
+                    None => break,
+                },
+                (
+                    Action::OpenByRotate | Action::CloseByRotate,
+                    Some(Joint::Revolute {
+                        axis, point, angle, ..
+                    }),
+                ) => {
+                    let sign = if n.action == Action::OpenByRotate {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let arc = ToolPath::Arc {
+                        from: at,
+                        point: DVec3::from_array(point),
+                        axis: DVec3::from_array(axis).normalize(),
+                        angle: sign * angle,
+                    };
+                    at = arc.at(1.0);
+                    paths.push(arc);
+                    continue;
+                }
+                (
+                    Action::OpenBySlide | Action::CloseBySlide,
+                    Some(Joint::Prismatic { direction, travel }),
+                ) => {
+                    let sign = if n.action == Action::OpenBySlide {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    translated(
+                        &at,
+                        DVec3::from_array(direction).normalize() * travel * sign,
+                    )
+                }
+                _ => break,
+            };
+            paths.push(ToolPath::Line { from: at, to });
+            at = to;
         }
-        let sign = match n.action {
-            Action::OpenByRotate | Action::OpenBySlide => 1.0,
-            Action::CloseByRotate | Action::CloseBySlide => -1.0,
-            _ => return None,
-        };
-        match n.joint? {
-            Joint::Revolute {
-                axis, point, angle, ..
-            } => Some(ToolPath::Arc {
-                from: *t,
-                point: DVec3::from_array(point),
-                axis: DVec3::from_array(axis).normalize(),
-                angle: sign * angle,
-            }),
-            Joint::Prismatic { direction, travel } => Some(ToolPath::Line {
-                from: *t,
-                to: translated(t, DVec3::from_array(direction).normalize() * travel * sign),
-            }),
-        }
+        paths
     };
     // What the fingers may touch on the final approach: the grasped body's own colliders.
     let own: Vec<usize> = r
@@ -492,10 +530,17 @@ fn grasp(
                 );
             }
             // How much of the follow-up the arm can do from here (all of it when none).
-            let then = match follow_up(&t) {
-                None => 1.0,
-                Some(path) => r.reachable_fraction(&end, &path),
-            };
+            let paths = follow_up(&t);
+            let mut then = 1.0;
+            let mut q = end.clone();
+            for (k, path) in paths.iter().enumerate() {
+                let (f, q2) = r.reach_from(&q, path);
+                if f < 1.0 {
+                    then = (k as f64 + f) / paths.len() as f64;
+                    break;
+                }
+                q = q2;
+            }
             let rank = (hit.is_none(), then >= 1.0, then);
             if best
                 .as_ref()

@@ -246,6 +246,30 @@ fn turn_angle(
     }
 }
 
+/// The horizontal direction into the opening a surface lies in (a surface that is a collider
+/// of its object, such as the microwave's floor), None for an open surface.
+fn inside_direction(scene: &Scene, surface: &str) -> Option<DVec3> {
+    let s = scene.surface(surface)?;
+    s.collision.as_ref()?;
+    let p = scene.object_pose(&s.object)?;
+    let mut into = p.rotation * DVec3::X;
+    into.z = 0.0;
+    (into.length() > 1e-6).then(|| into.normalize())
+}
+
+/// Whether a grasp's object is round about the vertical (a standing cylinder or a sphere), so
+/// that it can be taken from any side.
+fn round_object(scene: &Scene, grasp: &str) -> bool {
+    let Some(g) = scene.grasp(grasp) else {
+        return false;
+    };
+    scene.object(&g.object).is_some_and(|o| {
+        let r = o.config.pose.rpy;
+        (o.config.cylinder.is_some() && r[0].abs() < 1e-3 && r[1].abs() < 1e-3)
+            || o.config.sphere.is_some()
+    })
+}
+
 /// The signed angle (rad) the path turns about a fitted hinge, from its first to its last
 /// point, positive by the right-hand rule about the hinge's axis.
 fn signed_turn(points: &[PathPoint], hinge: &super::articulation::RevoluteFit) -> f64 {
@@ -559,12 +583,61 @@ pub fn extract(
                         section.instruction, section.text
                     )));
                 }
-                pre_grasp(&mut steps, &g);
-                steps.push(step(Action::GraspObject, &grasp_name, &origin));
-                let mut detach = step(Action::DetachFromPlane, &grasp_name, &origin);
-                detach.surfaces = vec![surface.clone()];
-                detach.distance = Some(LIFT);
-                steps.push(detach);
+                // Out of an opening (a cup in the microwave) the hand reaches in straight
+                // through the opening at the object's height, and carries it straight out.
+                let opening =
+                    inside_direction(scene, surface).filter(|_| round_object(scene, &grasp_name));
+                match opening {
+                    Some(into) => {
+                        let spec = scene
+                            .grasp(&grasp_name)
+                            .expect("grasps come from the scene");
+                        let centre =
+                            g.point - DQuat::from_rotation_z(g.yaw) * DVec3::from_array(spec.point);
+                        let front = g.point - into * ENTRY;
+                        steps.push(via(front, into));
+                        let mut enter = via(front, into);
+                        enter.target = Some(Pose::from_dpose(&Iso3::from_parts(
+                            front,
+                            tool_rotation(into),
+                        )));
+                        steps.push(enter);
+                        let mut grasp = step(Action::GraspObject, &grasp_name, &origin);
+                        grasp.target = Some(Pose::from_dpose(&Iso3::from_parts(
+                            g.point,
+                            tool_rotation(into),
+                        )));
+                        steps.push(grasp);
+                        let mut detach = step(Action::DetachFromPlane, &grasp_name, &origin);
+                        detach.surfaces = vec![surface.clone()];
+                        detach.distance = Some(LIFT);
+                        steps.push(detach);
+                        let mut out = step(Action::MoveObject, &grasp_name, &origin);
+                        let yaw = into.y.atan2(into.x);
+                        out.target = Some(Pose::new(
+                            (centre - into * ENTRY + DVec3::Z * LIFT).to_array(),
+                            [0.0, 0.0, yaw],
+                        ));
+                        steps.push(out);
+                        // Held facing the opening: that is the yaw it has from now on.
+                        grasps.insert(
+                            grasp_name.clone(),
+                            GraspState {
+                                point: g.point,
+                                approach: into,
+                                yaw,
+                            },
+                        );
+                    }
+                    None => {
+                        pre_grasp(&mut steps, &g);
+                        steps.push(step(Action::GraspObject, &grasp_name, &origin));
+                        let mut detach = step(Action::DetachFromPlane, &grasp_name, &origin);
+                        detach.surfaces = vec![surface.clone()];
+                        detach.distance = Some(LIFT);
+                        steps.push(detach);
+                    }
+                }
                 held = Some(grasp_name.clone());
             }
             Event::Put {
