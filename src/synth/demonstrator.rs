@@ -914,6 +914,36 @@ fn pick(
     Ok(())
 }
 
+/// The hinge point of a turning articulation and the farthest its moving link reaches from the
+/// hinge (horizontally, m): the disc a door sweeps.
+fn door_sweep(scene: &Scene, articulation: &str) -> Option<(DVec3, f64)> {
+    let axis = scene.articulation_axis(articulation)?;
+    if axis.prismatic {
+        return None;
+    }
+    let a = scene.articulation(articulation)?;
+    let o = scene.object(&a.object)?;
+    let m = o.model.as_ref()?;
+    let ji = m.joint_index(&a.joint)?;
+    let child = &m.robot.joints[ji].child.link;
+    let li = m.link_index(child)?;
+    let base = o.config.pose.to_dpose() * m.link_pose_at_zero(child)?;
+    let hinge = DVec3::from_array(axis.point);
+    let mut r: f64 = 0.0;
+    for sh in &m.shapes[li] {
+        let aabb = sh
+            .shape
+            .compute_aabb(&crate::geom::to_f32(&(base * sh.local)));
+        for x in [aabb.mins.x, aabb.maxs.x] {
+            for y in [aabb.mins.y, aabb.maxs.y] {
+                let d = DVec3::new(x as f64 - hinge.x, y as f64 - hinge.y, 0.0).length();
+                r = r.max(d);
+            }
+        }
+    }
+    (r > 0.0).then_some((hinge, r))
+}
+
 fn place(
     b: &mut Builder,
     object: &str,
@@ -955,16 +985,70 @@ fn place(
             )
         }
         None => {
-            // A free spot on the table near the object's start.
+            // A free spot on the table near the object's start, clear of the footprints of the
+            // objects with an opening (the microwave): an object taken out of one is put down
+            // in front of it.
             let start = scene.object_pose(object).unwrap().translation;
-            let ang: f64 = b.rng.random_range(0.0..std::f64::consts::TAU);
-            let d = b.rng.random_range(0.12..0.2);
-            let p = DVec3::new(start.x + d * ang.cos(), start.y + d * ang.sin(), top.z);
-            DVec3::new(
-                p.x.clamp(top.x - half[0] + 0.08, top.x + half[0] - 0.08),
-                p.y.clamp(top.y - half[1] + 0.08, top.y + half[1] - 0.08),
-                top.z,
-            )
+            let footprints: Vec<(DVec3, [f64; 2])> = scene
+                .config
+                .surfaces
+                .iter()
+                .filter(|s| s.collision.is_some())
+                .filter_map(|s| surface_top(scene, &s.name))
+                .collect();
+            // Nor where a door sweeps when it turns.
+            let sweeps: Vec<(DVec3, f64)> = scene
+                .config
+                .articulations
+                .iter()
+                .filter_map(|a| door_sweep(scene, &a.name))
+                .collect();
+            let clear = |p: DVec3| {
+                footprints.iter().all(|(c, h)| {
+                    (p.x - c.x).abs() > h[0] + 0.08 || (p.y - c.y).abs() > h[1] + 0.08
+                }) && sweeps.iter().all(|(hinge, r)| {
+                    DVec3::new(p.x - hinge.x, p.y - hinge.y, 0.0).length() > r + 0.08
+                })
+            };
+            let mut spot = None;
+            for _ in 0..200 {
+                let ang: f64 = b.rng.random_range(0.0..std::f64::consts::TAU);
+                let d = b.rng.random_range(0.12..0.2);
+                let p = DVec3::new(start.x + d * ang.cos(), start.y + d * ang.sin(), top.z);
+                let p = DVec3::new(
+                    p.x.clamp(top.x - half[0] + 0.08, top.x + half[0] - 0.08),
+                    p.y.clamp(top.y - half[1] + 0.08, top.y + half[1] - 0.08),
+                    top.z,
+                );
+                if clear(p) {
+                    spot = Some(p);
+                    break;
+                }
+            }
+            if spot.is_none() {
+                // Out in front of the opening the object came out of (towards -x, where the
+                // demonstrator stands), beside the door's sweep.
+                if let Some((c, h)) = footprints
+                    .iter()
+                    .find(|(c, h)| (start.x - c.x).abs() <= h[0] && (start.y - c.y).abs() <= h[1])
+                    .copied()
+                {
+                    for _ in 0..200 {
+                        let p = DVec3::new(
+                            c.x - h[0] - b.rng.random_range(0.05..0.25),
+                            start.y + b.rng.random_range(-0.45..0.45),
+                            top.z,
+                        );
+                        let on_table = (p.x - top.x).abs() < half[0] - 0.08
+                            && (p.y - top.y).abs() < half[1] - 0.08;
+                        if on_table && clear(p) {
+                            spot = Some(p);
+                            break;
+                        }
+                    }
+                }
+            }
+            spot.ok_or_else(|| fail(format!("no free spot on the {surface} near the {object}")))?
         }
     };
     if (spot.x - top.x).abs() > half[0] || (spot.y - top.y).abs() > half[1] {
