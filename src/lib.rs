@@ -23,6 +23,7 @@ pub mod io;
 pub mod language;
 pub mod matching;
 pub mod render;
+pub mod report;
 pub mod scene;
 pub mod sim;
 pub mod split;

@@ -6,6 +6,7 @@ use clap::Args;
 use lfo::chain::{default_matcher, run_chain, scene_for, understand, ChainError, Stage};
 use lfo::demo::Demonstration;
 use lfo::describe::{hand_path_world, Describer, KinematicDescriber};
+use lfo::report;
 use lfo::scene::Scene;
 use lfo::split::{split_velocity, VelocityParams};
 use lfo::task::extract::extract;
@@ -55,6 +56,9 @@ pub struct RunArgs {
     /// Print the verdict as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Do not write report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 fn load(demo: &Path, scene: &Path) -> Result<(Demonstration, Scene), CliError> {
@@ -216,7 +220,8 @@ pub fn run(a: RunArgs) -> CliResult {
     std::fs::create_dir_all(&a.out).map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
     say("split, describe, match, task, simulate, validate");
     let t0 = std::time::Instant::now();
-    let out = run_chain(&demo, &scene, &task_name(&demo_path), &default_matcher())
+    let name = task_name(&demo_path);
+    let out = run_chain(&demo, &scene, &name, &default_matcher())
         .map_err(|e| chain_error(&demo_path, e))?;
     say(&format!(
         "chain done in {:.2} s; writing artifacts",
@@ -230,6 +235,32 @@ pub fn run(a: RunArgs) -> CliResult {
     let mcap = lfo::sim::record::mcap_bytes(&out.run).map_err(bad)?;
     write(&a.out, "run.mcap", &mcap)?;
     write(&a.out, "verdict.json", &json(&out.verdict)?)?;
+    write(
+        &a.out,
+        report::artifacts::SIM,
+        &json(&report::SimRecord::of(&out.run))?,
+    )?;
+    let mut copy = demo.clone();
+    let images = std::mem::take(&mut copy.frames).len();
+    let demo_copy = a.out.join(report::artifacts::DEMO);
+    lfo::demo::mcap::write(&copy, &demo_copy, &Default::default()).map_err(bad)?;
+    let manifest = report::RunManifest::new(&demo_path, &a.scene, &name, images);
+    write(&a.out, report::artifacts::MANIFEST, &json(&manifest)?)?;
+    let report_path = a.out.join(report::artifacts::REPORT);
+    if a.no_report {
+        say("report left out (--no-report)");
+    } else {
+        say("report: rendering keyframes");
+        let artifacts =
+            report::Artifacts::from_chain(&a.out, manifest, &demo, &out).map_err(bad)?;
+        super::report::write_report(
+            &artifacts,
+            Ok(&scene),
+            &report_path,
+            lfo::render::Backend::Auto,
+            false,
+        )?;
+    }
     if a.json {
         print_json(&out.verdict)?;
     } else {
@@ -240,6 +271,9 @@ pub fn run(a: RunArgs) -> CliResult {
             println!("  \"{}\" <- segments {:?}", s.text, s.segments);
         }
         print_verdict(&out.verdict);
+        if !a.no_report {
+            println!("report: {}", report_path.display());
+        }
         eprintln!("wrote {}", a.out.display());
     }
     Ok(if out.verdict.pass { 0 } else { EXIT_FAILED })

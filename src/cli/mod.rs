@@ -8,6 +8,7 @@ mod import;
 mod info;
 mod matching;
 mod render;
+mod report;
 mod sim;
 mod split;
 mod synth;
@@ -87,8 +88,11 @@ enum Command {
     Task(chain::TaskArgs),
     /// Build the task model, run it in simulation and compare the contact states.
     Validate(chain::DemoArgs),
-    /// The whole chain: split, describe, match, task, simulate, validate; all artifacts.
+    /// The whole chain: split, describe, match, task, simulate, validate; all artifacts and
+    /// the report.
     Run(chain::RunArgs),
+    /// Write the HTML report of an artifact folder from lfo run.
+    Report(report::ReportArgs),
 }
 
 /// Runs the parsed command line.
@@ -107,6 +111,7 @@ pub fn run(cli: Cli) -> CliResult {
         Command::Task(a) => chain::task(a),
         Command::Validate(a) => chain::validate_cmd(a),
         Command::Run(a) => chain::run(a),
+        Command::Report(a) => report::run(a),
     }
 }
 
