@@ -13,6 +13,7 @@ use crate::sim::contacts::ContactState;
 use crate::split::{speed_profile, SpeedProfile, SplitMethod, VelocityParams};
 use crate::task::articulation::ModelKind;
 use crate::task::Joint;
+use crate::validate::{align_states, Aligned};
 use base64::Engine;
 use std::fmt::Write;
 
@@ -72,7 +73,8 @@ tr.diverge td { background: #fdeceb; }
 figure { margin: 0; }
 figure img { width: 100%; height: auto; border: 1px solid #e1e3e8; border-radius: 4px; display: block; }
 figcaption { font-size: 12px; color: #444; margin-top: 3px; }
-.fits { display: flex; flex-wrap: wrap; gap: 18px; align-items: flex-start; }
+.fits { display: flex; flex-wrap: wrap; gap: 24px; align-items: flex-start; }
+.fits > div { flex: 0 1 470px; }
 footer { color: #777; font-size: 12px; margin-top: 20px; }
 "#;
 
@@ -514,6 +516,25 @@ fn task_section(html: &mut String, a: &Artifacts, scene: Option<&Scene>) {
                     format!("{:.1} mm", p.residuals.rms * 1000.0),
                 );
             }
+            if let Some(Joint::Revolute {
+                axis,
+                point,
+                radius,
+                ..
+            }) = a.task.steps.get(f.step).and_then(|st| st.joint.as_ref())
+            {
+                row(
+                    html,
+                    "hinge in the task",
+                    format!(
+                        "axis {}, point {} m, radius {:.1} cm (fitted to every turn of the {})",
+                        fmt3(*axis),
+                        fmt3(*point),
+                        radius * 100.0,
+                        escape(&f.articulation)
+                    ),
+                );
+            }
             if let Some(m) = f.fit.margin() {
                 row(html, "BIC", format!("{:.1} below the next model", -m));
             }
@@ -561,39 +582,98 @@ fn contacts_section(html: &mut String, a: &Artifacts) {
     );
     let _ = writeln!(
         html,
-        "<p class=\"caption\">The debounced contact-state sequences side by side: expected (from the {}) and \
-         simulated. Highlighted chips changed from the state before.{}</p>",
+        "<p class=\"caption\">The debounced contact-state sequences side by side, lined up as the validation \
+         compares them: expected (from the {}) and simulated. Where the demonstration changes several contacts \
+         at once, the simulation may pass through the states in between. Highlighted chips changed from the \
+         state before.{}</p>",
         escape(&v.expected_from),
         match &v.divergence {
-            Some(d) => format!(" The first divergence is at state {}.", d.index),
-            None => String::new(),
+            Some(d) => format!(" The first divergence is at expected state {}.", d.index),
+            None => " The sequences agree.".to_string(),
         }
     );
-    html.push_str("<table><tr><th>#</th><th>demonstration (expected)</th><th>simulation</th><th>sim time (s)</th><th>step</th><th></th></tr>\n");
-    let n = v.expected.len().max(v.got.len());
-    let div = v.divergence.as_ref().map(|d| d.index);
-    for i in 0..n {
-        let span = a.sim.contact_states.get(i);
+    html.push_str("<table><tr><th>#</th><th>demonstration (expected)</th><th>#</th><th>simulation</th><th>sim time (s)</th><th>step</th><th></th></tr>\n");
+    let align = align_states(&v.expected, &v.got);
+    let div_index = v.divergence.as_ref().map(|d| d.index);
+    let grey = |t: &str| format!("<span style=\"color:#888\">{}</span>", escape(t));
+    let mut shown: Option<usize> = None;
+    let row = |html: &mut String,
+               exp: Option<usize>,
+               left: Option<String>,
+               k: Option<usize>,
+               diverge: bool| {
+        let e_cell = match (exp, left) {
+            (_, Some(l)) => l,
+            (Some(i), None) => state_cell(
+                v.expected.get(i),
+                i.checked_sub(1).and_then(|j| v.expected.get(j)),
+            ),
+            (None, None) => String::new(),
+        };
+        let g_cell = match k {
+            Some(k) => state_cell(v.got.get(k), k.checked_sub(1).and_then(|j| v.got.get(j))),
+            None => grey("(none)"),
+        };
+        let span = k.and_then(|k| a.sim.contact_states.get(k));
         let step = span.and_then(|sp| {
             a.sim
                 .outcomes
                 .iter()
                 .find(|o| o.start <= sp.start + 1e-9 && sp.start <= o.end + 1e-9)
         });
-        let mark = if div == Some(i) {
-            "<span class=\"mark\">◀ first divergence</span>"
-        } else {
-            ""
-        };
         let _ = writeln!(
             html,
-            "<tr{}><td class=\"num\">{i}</td><td>{}</td><td>{}</td><td class=\"num\">{}</td><td>{}</td><td>{mark}</td></tr>",
-            if div == Some(i) { " class=\"diverge\"" } else { "" },
-            state_cell(v.expected.get(i), i.checked_sub(1).and_then(|k| v.expected.get(k))),
-            state_cell(v.got.get(i), i.checked_sub(1).and_then(|k| v.got.get(k))),
+            "<tr{}><td class=\"num\">{}</td><td>{e_cell}</td><td class=\"num\">{}</td><td>{g_cell}</td><td class=\"num\">{}</td><td>{}</td><td>{}</td></tr>",
+            if diverge { " class=\"diverge\"" } else { "" },
+            exp.map(|i| i.to_string()).unwrap_or_default(),
+            k.map(|k| k.to_string()).unwrap_or_default(),
             span.map(|sp| format!("{:.2}–{:.2}", sp.start, sp.end)).unwrap_or_default(),
             step.map(|o| format!("{} {}", o.index, o.action.name())).unwrap_or_default(),
+            if diverge { "<span class=\"mark\">◀ first divergence</span>" } else { "" },
         );
+    };
+    for (k, al) in align.iter().enumerate() {
+        match *al {
+            Aligned::Matches(i) if shown.is_some_and(|s| s >= i) => row(
+                html,
+                None,
+                Some(grey(&format!("(back in state {i})"))),
+                Some(k),
+                false,
+            ),
+            Aligned::Matches(i) => {
+                shown = Some(i);
+                row(html, Some(i), None, Some(k), false)
+            }
+            Aligned::Between(i) => row(
+                html,
+                None,
+                Some(grey(&format!("between {i} and {}", i + 1))),
+                Some(k),
+                false,
+            ),
+            Aligned::Diverges => {
+                let i = div_index.unwrap_or_else(|| shown.map_or(0, |s| s + 1));
+                let exists = i < v.expected.len();
+                if exists {
+                    shown = Some(i);
+                }
+                row(
+                    html,
+                    exists.then_some(i),
+                    (!exists).then(|| grey("(no more expected states)")),
+                    Some(k),
+                    true,
+                )
+            }
+            Aligned::After => row(html, None, None, Some(k), false),
+        }
+    }
+    let next = shown.map_or(0, |s| s + 1);
+    for i in next..v.expected.len() {
+        let diverge =
+            div_index == Some(i) && v.divergence.as_ref().is_some_and(|d| d.got.is_none());
+        row(html, Some(i), None, None, diverge);
     }
     html.push_str("</table></section>\n");
 }
@@ -649,11 +729,17 @@ fn verdict_banner(html: &mut String, a: &Artifacts) {
         if v.pass { "PASS" } else { "FAIL" }
     );
     if v.pass {
+        let between = v.got.len().saturating_sub(v.expected.len());
         let _ = write!(
             html,
-            "the simulation reproduced the {} contact states expected from the {}",
-            v.got.len(),
-            escape(&v.expected_from)
+            "the simulation reproduced the {} contact states expected from the {}{}",
+            v.expected.len(),
+            escape(&v.expected_from),
+            match between {
+                0 => String::new(),
+                1 => " (passing once through a state between two of them)".into(),
+                n => format!(" (passing through {n} states between them)"),
+            }
         );
     } else {
         html.push_str(&escape(v.reason.as_deref().unwrap_or("failed")));

@@ -341,9 +341,9 @@ pub fn heat_map(m: &HeatMap) -> Result<String, ReportError> {
             let cy = y0 + rows as i32 * cell_h + 12;
             root.draw(&Cross::new((cx, cy), 4, GREY.stroke_width(2)))?;
         }
-        // The DP path: through the centre of every matched cell, in order, and a frame
-        // around each instruction's group.
-        let mut path: Vec<(i32, i32)> = Vec::new();
+        // The DP path: a frame around each instruction's group, and a line from the end of
+        // each group to the start of the next (skipped segments lie between them).
+        let mut prev: Option<(i32, i32)> = None;
         for s in m.sections {
             let (Some(&first), Some(&last)) = (s.segments.first(), s.segments.last()) else {
                 continue;
@@ -354,18 +354,13 @@ pub fn heat_map(m: &HeatMap) -> Result<String, ReportError> {
                 [(xa + 1, y + 1), (xb - 1, y + cell_h - 1)],
                 PATH.stroke_width(3),
             ))?;
-            for &a in &s.segments {
-                path.push((x0 + a as i32 * cell_w + cell_w / 2, y + cell_h / 2));
+            if let Some(p) = prev {
+                root.draw(&PathElement::new(
+                    vec![p, (xa + 1, y + cell_h / 2)],
+                    PATH.stroke_width(2),
+                ))?;
             }
-        }
-        if path.len() > 1 {
-            root.draw(&PathElement::new(
-                path.clone(),
-                PATH.mix(0.85).stroke_width(2),
-            ))?;
-        }
-        for &p in &path {
-            root.draw(&Circle::new(p, 3, PATH.filled()))?;
+            prev = Some((xb - 1, y + cell_h / 2));
         }
         let foot = y0 + rows as i32 * cell_h + 28;
         root.draw(&Text::new(
@@ -396,7 +391,7 @@ pub fn heat_map(m: &HeatMap) -> Result<String, ReportError> {
         }
         root.draw(&Text::new(
             "WMD",
-            (bx, y0 - 10),
+            (bx, y0 - 22),
             text(11.0, GREY, HPos::Left, VPos::Center),
         ))?;
         Ok(())
@@ -676,7 +671,22 @@ pub fn articulation_plot(
     let half = ((xh - xl).max(yh - yl) / 2.0 * 1.15).max(0.02);
     let (cx, cy) = ((xl + xh) / 2.0, (yl + yh) / 2.0);
     let (xr, yr) = ((cx - half)..(cx + half), (cy - half)..(cy + half));
-    let cm = |v: &f64| format!("{:.0}", v * 100.0);
+    let cm = |v: &f64| {
+        let c = (v * 100.0).round();
+        format!("{:.0}", if c == 0.0 { 0.0 } else { c })
+    };
+    let arc: Vec<(f64, f64)> = match (fit.choice, &fit.revolute) {
+        (ModelKind::Revolute, Some(r)) => {
+            let n = 60;
+            (0..=n)
+                .map(|k| {
+                    let th = r.swept_angle * k as f64 / n as f64;
+                    (r.radius * th.cos(), r.radius * th.sin())
+                })
+                .collect()
+        }
+        _ => Vec::new(),
+    };
     svg(w, h, |root| {
         let mut chart = ChartBuilder::on(root)
             .margin(10)
@@ -699,10 +709,19 @@ pub fn articulation_plot(
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     circle.clone(),
-                    FIT.stroke_width(2),
+                    FIT.mix(0.45).stroke_width(1),
                 )))?
                 .label("fitted circle")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], FIT.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], FIT.mix(0.45).stroke_width(1))
+                });
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    arc.clone(),
+                    FIT.stroke_width(3),
+                )))?
+                .label("swept angle")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], FIT.stroke_width(3)));
             chart
                 .draw_series(std::iter::once(Cross::new(
                     (0.0, 0.0),
@@ -738,11 +757,10 @@ pub fn articulation_plot(
             .legend(|(x, y)| Circle::new((x + 9, y), 3, SPLIT.filled()));
         if let (Some(&a), Some(&b)) = (pts.first(), pts.last()) {
             for (p, s) in [(a, "start"), (b, "end")] {
-                chart.draw_series(std::iter::once(Text::new(
-                    s,
-                    p,
-                    text(11.0, INK, HPos::Left, VPos::Bottom),
-                )))?;
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(p)
+                        + Text::new(s, (7, -7), text(11.0, INK, HPos::Left, VPos::Bottom)),
+                ))?;
             }
         }
         chart

@@ -349,6 +349,59 @@ pub fn judge(
     }
 }
 
+/// Where one simulated state falls in the expected sequence, as [`judge`] walks it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aligned {
+    /// It is expected state `i`.
+    Matches(usize),
+    /// It lies between expected states `i` and `i + 1`, which change several contacts at once.
+    Between(usize),
+    /// It is the first state that fits nowhere: the divergence (every later state is
+    /// unaligned too).
+    Diverges,
+    /// It comes after the divergence.
+    After,
+}
+
+/// Lines the simulated states up with the expected ones the way [`judge`] compares them:
+/// one entry per simulated state.
+pub fn align_states(expected: &[ContactState], got: &[ContactState]) -> Vec<Aligned> {
+    let mut out = Vec::with_capacity(got.len());
+    let mut i = 0usize;
+    let mut diverged = false;
+    for (k, g) in got.iter().enumerate() {
+        if diverged {
+            out.push(Aligned::After);
+            continue;
+        }
+        let a = if expected.is_empty() {
+            Aligned::Diverges
+        } else if k == 0 {
+            if *g == expected[0] {
+                Aligned::Matches(0)
+            } else {
+                Aligned::Diverges
+            }
+        } else if *g == expected[i] {
+            Aligned::Matches(i)
+        } else {
+            match expected.get(i + 1) {
+                Some(next) if g == next => {
+                    i += 1;
+                    Aligned::Matches(i)
+                }
+                Some(next) if changes(&expected[i], next) > 1 && between(&expected[i], next, g) => {
+                    Aligned::Between(i)
+                }
+                _ => Aligned::Diverges,
+            }
+        };
+        diverged = a == Aligned::Diverges;
+        out.push(a);
+    }
+    out
+}
+
 /// A contact state in words: "{cup-table, gripper-handle} door open".
 pub fn describe_state(s: &ContactState) -> String {
     let arts: Vec<String> = s
@@ -373,4 +426,53 @@ pub fn validate(
     };
     let verdict = judge(task, &run, expected, from);
     Ok((run, verdict))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(contacts: &[&str], door: &str) -> ContactState {
+        ContactState {
+            contacts: contacts.iter().map(|s| s.to_string()).collect(),
+            articulations: [("door".to_string(), door.to_string())].into(),
+        }
+    }
+
+    #[test]
+    fn states_line_up_as_judged() {
+        let expected = [
+            state(&["cup-table"], "open"),
+            state(&["cup-gripper"], "open"),
+            state(&["cup-gripper", "cup-floor"], "open"),
+        ];
+        // The grasp before the lift: both contacts for a moment, between states 0 and 1.
+        let got = [
+            expected[0].clone(),
+            state(&["cup-gripper", "cup-table"], "open"),
+            expected[1].clone(),
+            expected[2].clone(),
+        ];
+        use Aligned::*;
+        assert_eq!(
+            align_states(&expected, &got),
+            [Matches(0), Between(0), Matches(1), Matches(2)]
+        );
+        let got = [expected[0].clone(), state(&["cup-floor"], "open")];
+        assert_eq!(align_states(&expected, &got), [Matches(0), Diverges]);
+        let got = [
+            expected[0].clone(),
+            state(&["cup-gripper", "robot-table"], "open"),
+            expected[1].clone(),
+        ];
+        assert_eq!(align_states(&expected, &got), [Matches(0), Diverges, After]);
+        // The door state of a between state must be one of its neighbours'.
+        let got = [
+            expected[0].clone(),
+            state(&["cup-gripper", "cup-table"], "closed"),
+        ];
+        assert_eq!(align_states(&expected, &got), [Matches(0), Diverges]);
+        assert_eq!(align_states(&[], &got), [Diverges, After]);
+        assert_eq!(align_states(&expected, &[]), []);
+    }
 }
