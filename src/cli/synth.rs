@@ -60,6 +60,16 @@ struct OneArgs {
     /// Output MCAP file.
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// Also render camera images (`foxglove.CompressedImage`, PNG) of the scene as the
+    /// demonstrator's camera sees it, on /lfo/camera/image.
+    #[arg(long)]
+    render_frames: bool,
+    /// Frame rate of the rendered images (Hz).
+    #[arg(long, default_value_t = lfo::render::video::DEFAULT_FPS, requires = "render_frames")]
+    fps: f64,
+    /// Size of the rendered images, WIDTHxHEIGHT (default: the scene camera's).
+    #[arg(long, requires = "render_frames")]
+    frame_size: Option<String>,
     /// Print a JSON summary instead of a line.
     #[arg(long)]
     json: bool,
@@ -127,8 +137,21 @@ pub fn run(a: SynthArgs) -> CliResult {
         speed: o.speed,
         overlap: o.overlap,
     };
-    let demo =
+    let size = match &o.frame_size {
+        Some(t) => Some(lfo::render::parse_size(t).map_err(bad)?),
+        None => None,
+    };
+    let mut demo =
         generate(&scene, &script, &params).map_err(|e| bad(format!("{script_name}: {e}")))?;
+    if o.render_frames {
+        lfo::render::gpu::quiet_vulkan_device_select();
+        let mut renderer =
+            lfo::render::Renderer::new(lfo::render::RendererOptions::default()).map_err(bad)?;
+        demo.frames = lfo::render::video::render_demo_frames(
+            &scene, &demo, output, &mut renderer, o.fps, size,
+        )
+        .map_err(bad)?;
+    }
     lfo::demo::mcap::write(&demo, output, &Default::default()).map_err(bad)?;
     let gt = demo.ground_truth.as_ref();
     let summary = serde_json::json!({
@@ -138,18 +161,24 @@ pub fn run(a: SynthArgs) -> CliResult {
         "instructions": demo.instructions,
         "change_points": gt.map(|g| g.change_points_ns.len()),
         "sections": gt.map(|g| g.sections.len()),
+        "images": demo.frames.len(),
     });
     if o.json {
         return print_json(&summary);
     }
     println!(
-        "{}: {} in {}, {:.1} s, {} frames per hand, {} change points; said: {}",
+        "{}: {} in {}, {:.1} s, {} frames per hand, {} change points{}; said: {}",
         output.display(),
         script.name,
         scene.config.name,
         demo.duration_s(),
         demo.right.len(),
         gt.map(|g| g.change_points_ns.len()).unwrap_or(0),
+        if demo.frames.is_empty() {
+            String::new()
+        } else {
+            format!(", {} camera images at {} Hz", demo.frames.len(), o.fps)
+        },
         demo.instructions.join("; ")
     );
     Ok(0)

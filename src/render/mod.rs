@@ -6,7 +6,8 @@
 //!
 //! [`mesh`] tessellates collider shapes, [`draw`] holds what a frame shows ([`DrawScene`]),
 //! [`camera`] the pinhole model and the named views, [`state`] the states a frame can show
-//! (a sim run's MCAP at a time, a demonstration's hands at a time), and [`gpu`] the renderer.
+//! (a sim run's MCAP at a time, a demonstration's hands at a time), [`video`] a
+//! demonstration's camera images, and [`gpu`] the renderer.
 //!
 //! ```no_run
 //! use lfo::render::{Renderer, RendererOptions, SceneFrame, View};
@@ -24,6 +25,7 @@ pub mod draw;
 pub mod gpu;
 pub mod mesh;
 pub mod state;
+pub mod video;
 
 pub use camera::{CameraModel, View};
 pub use draw::{DrawScene, Rgb};

@@ -215,7 +215,7 @@ impl RunPoses {
 /// The tracked position of a hand at `t_ns`, linearly interpolated between the tracked
 /// samples around it; `None` where the hand is not tracked then (no confident sample on
 /// both sides, or the nearest ones too far apart).
-fn hand_at(samples: &[HandSample], t_ns: TimeNs, max_gap_ns: TimeNs) -> Option<DVec3> {
+pub(crate) fn hand_at(samples: &[HandSample], t_ns: TimeNs, max_gap_ns: TimeNs) -> Option<DVec3> {
     let tracked = |s: &&HandSample| s.confidence > 0.0;
     let i = samples.partition_point(|s| s.t_ns <= t_ns);
     let before = samples[..i].iter().rev().find(tracked)?;
