@@ -2,6 +2,7 @@
 
 mod chain;
 mod render;
+mod report;
 mod sim;
 mod split;
 mod synth;
@@ -22,6 +23,8 @@ pub enum BenchCommand {
     Synth(synth::BenchSynthArgs),
     /// A 640x480 frame of the microwave scene after start-up, and the start-up cost.
     Render(render::BenchRenderArgs),
+    /// The HTML report of a generated 60 s demonstration, from its artifact folder.
+    Report(report::BenchReportArgs),
     /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
     #[command(hide = true)]
     ReadMcap {
@@ -38,6 +41,7 @@ pub fn run(c: BenchCommand) -> CliResult {
         BenchCommand::Chain(a) => chain::run(a),
         BenchCommand::Synth(a) => synth::run(a),
         BenchCommand::Render(a) => render::run(a),
+        BenchCommand::Report(a) => report::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }
 }

@@ -194,15 +194,6 @@ pub fn validate_cmd(a: DemoArgs) -> CliResult {
     Ok(if v.pass { 0 } else { EXIT_FAILED })
 }
 
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
-    let p = dir.join(name);
-    lfo::io::write_bytes_atomic(&p, bytes).map_err(|e| bad(format!("{}: {e}", p.display())))
-}
-
-fn json<T: serde::Serialize>(v: &T) -> Result<Vec<u8>, CliError> {
-    serde_json::to_vec_pretty(v).map_err(bad)
-}
-
 /// Runs `lfo run`.
 pub fn run(a: RunArgs) -> CliResult {
     let demo_path = a
@@ -227,25 +218,9 @@ pub fn run(a: RunArgs) -> CliResult {
         "chain done in {:.2} s; writing artifacts",
         t0.elapsed().as_secs_f64()
     ));
-    write(&a.out, "segments.json", &json(&out.segments)?)?;
-    write(&a.out, "descriptions.json", &json(&out.descriptions)?)?;
-    write(&a.out, "matched.json", &json(&out.matched)?)?;
-    write(&a.out, "task.json", &json(&out.extracted.task)?)?;
-    write(&a.out, "fits.json", &json(&out.extracted.fits)?)?;
-    let mcap = lfo::sim::record::mcap_bytes(&out.run).map_err(bad)?;
-    write(&a.out, "run.mcap", &mcap)?;
-    write(&a.out, "verdict.json", &json(&out.verdict)?)?;
-    write(
-        &a.out,
-        report::artifacts::SIM,
-        &json(&report::SimRecord::of(&out.run))?,
-    )?;
-    let mut copy = demo.clone();
-    let images = std::mem::take(&mut copy.frames).len();
-    let demo_copy = a.out.join(report::artifacts::DEMO);
-    lfo::demo::mcap::write(&copy, &demo_copy, &Default::default()).map_err(bad)?;
-    let manifest = report::RunManifest::new(&demo_path, &a.scene, &name, images);
-    write(&a.out, report::artifacts::MANIFEST, &json(&manifest)?)?;
+    let manifest =
+        report::artifacts::write_folder(&a.out, &demo_path, &a.scene, &name, &demo, &out)
+            .map_err(bad)?;
     let report_path = a.out.join(report::artifacts::REPORT);
     if a.no_report {
         say("report left out (--no-report)");

@@ -148,7 +148,12 @@ pub fn run(a: SynthArgs) -> CliResult {
         let mut renderer =
             lfo::render::Renderer::new(lfo::render::RendererOptions::default()).map_err(bad)?;
         demo.frames = lfo::render::video::render_demo_frames(
-            &scene, &demo, output, &mut renderer, o.fps, size,
+            &scene,
+            &demo,
+            output,
+            &mut renderer,
+            o.fps,
+            size,
         )
         .map_err(bad)?;
     }

@@ -2,6 +2,7 @@
 //! report: every file named, each one checked, and a missing or damaged file reported by name.
 
 use super::ReportError;
+use crate::chain::ChainOutput;
 use crate::demo::Demonstration;
 use crate::describe::Description;
 use crate::matching::MatchedSections;
@@ -171,6 +172,50 @@ pub struct Artifacts {
     pub poses: RunPoses,
     /// The verdict.
     pub verdict: Verdict,
+}
+
+fn write_json<T: Serialize>(dir: &Path, name: &str, v: &T) -> Result<(), ReportError> {
+    let bytes = serde_json::to_vec_pretty(v).map_err(|e| ReportError::Corrupt {
+        path: dir.join(name),
+        message: format!("cannot encode: {e}"),
+    })?;
+    crate::io::write_bytes_atomic(&dir.join(name), &bytes)?;
+    Ok(())
+}
+
+/// Writes every artifact of a run of the chain on `demo` (read from `demo_path`, in the
+/// scene at `scene_path`) into `dir`, each file atomically; returns the manifest.
+pub fn write_folder(
+    dir: &Path,
+    demo_path: &Path,
+    scene_path: &Path,
+    name: &str,
+    demo: &Demonstration,
+    out: &ChainOutput,
+) -> Result<RunManifest, ReportError> {
+    write_json(dir, SEGMENTS, &out.segments)?;
+    write_json(dir, DESCRIPTIONS, &out.descriptions)?;
+    write_json(dir, MATCHED, &out.matched)?;
+    write_json(dir, TASK, &out.extracted.task)?;
+    write_json(dir, FITS, &out.extracted.fits)?;
+    let mcap = crate::sim::record::mcap_bytes(&out.run).map_err(|e| ReportError::Corrupt {
+        path: dir.join(RUN_MCAP),
+        message: format!("cannot encode: {e}"),
+    })?;
+    crate::io::write_bytes_atomic(&dir.join(RUN_MCAP), &mcap)?;
+    write_json(dir, SIM, &SimRecord::of(&out.run))?;
+    write_json(dir, VERDICT, &out.verdict)?;
+    let mut copy = demo.clone();
+    let images = std::mem::take(&mut copy.frames).len();
+    crate::demo::mcap::write(&copy, &dir.join(DEMO), &Default::default()).map_err(|e| {
+        ReportError::Corrupt {
+            path: dir.join(DEMO),
+            message: strip_path(&e.to_string(), &dir.join(DEMO)),
+        }
+    })?;
+    let manifest = RunManifest::new(demo_path, scene_path, name, images);
+    write_json(dir, MANIFEST, &manifest)?;
+    Ok(manifest)
 }
 
 fn read_bytes(dir: &Path, name: &str) -> Result<Vec<u8>, ReportError> {

@@ -52,6 +52,8 @@ th, td { border-bottom: 1px solid #eceef1; padding: 4px 10px 4px 0; text-align: 
 th { color: #555; font-weight: 600; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 svg { max-width: 100%; height: auto; display: block; }
+.wide { overflow-x: auto; }
+.wide svg { max-width: none; }
 .banner { border-radius: 8px; padding: 12px 20px; margin: 12px 0; border: 2px solid; }
 .banner.pass { background: #e9f6ec; border-color: #2ca02c; }
 .banner.fail { background: #fdeceb; border-color: #d62728; }
@@ -243,6 +245,7 @@ fn matching_section(html: &mut String, a: &Artifacts) {
          total cost is {:.3}.</p>",
         m.params.c_nothing, m.params.c_dist, m.params.c_group, m.params.c_skip, m.total_cost
     );
+    html.push_str("<div class=\"wide\">");
     figure(
         html,
         plots::heat_map(&plots::HeatMap {
@@ -254,6 +257,7 @@ fn matching_section(html: &mut String, a: &Artifacts) {
         }),
         "the heat map",
     );
+    html.push_str("</div>\n");
     if !m.unknown_words.is_empty() {
         note(
             html,
