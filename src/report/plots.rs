@@ -350,8 +350,10 @@ pub fn heat_map(m: &HeatMap) -> Result<String, ReportError> {
             };
             let y = y0 + s.instruction as i32 * cell_h;
             let (xa, xb) = (x0 + first as i32 * cell_w, x0 + (last as i32 + 1) * cell_w);
-            root.draw(&Rectangle::new(
-                [(xa + 1, y + 1), (xb - 1, y + cell_h - 1)],
+            // A closed path, as the SVG backend draws rectangles one pixel wide.
+            let (xa1, xb1, ya1, yb1) = (xa + 1, xb - 1, y + 1, y + cell_h - 1);
+            root.draw(&PathElement::new(
+                vec![(xa1, ya1), (xb1, ya1), (xb1, yb1), (xa1, yb1), (xa1, ya1)],
                 PATH.stroke_width(3),
             ))?;
             if let Some(p) = prev {
