@@ -598,3 +598,69 @@ fn headless_chromium_draws_the_report() {
         assert!(n >= at_least, "{what}: {n} pixels of {c:?}");
     }
 }
+
+#[test]
+fn a_folder_away_from_its_scene_still_reports_and_text_is_escaped() {
+    let dir = copy_of_run("report-moved");
+    // The scene is not where run.json says.
+    let mut m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("run.json")).unwrap()).unwrap();
+    m["scene"] = "scenes/moved-away".into();
+    m["scene_abs"] = serde_json::Value::Null;
+    std::fs::write(dir.join("run.json"), serde_json::to_vec(&m).unwrap()).unwrap();
+    // Markup in an instruction is shown as text, in HTML and in SVG.
+    let mut mt: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("matched.json")).unwrap()).unwrap();
+    let odd = "open <the> \"door\" & 'go'";
+    mt["instructions"][0] = odd.into();
+    mt["sections"][0]["text"] = odd.into();
+    std::fs::write(dir.join("matched.json"), serde_json::to_vec(&mt).unwrap()).unwrap();
+    let out = dir.join("report.html");
+    let res = lfo()
+        .arg("report")
+        .arg(&dir)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(res.status.code(), Some(0), "{}", stderr(&res));
+    assert!(
+        stderr(&res).contains("scenes/moved-away"),
+        "{}",
+        stderr(&res)
+    );
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(section(&html, "keyframes").contains("No keyframes"));
+    assert!(section(&html, "task").contains("needs the scene"));
+    assert!(!html.contains("<the>"));
+    assert!(html.contains("open &lt;the&gt; &quot;door&quot; &amp; &#39;go&#39;"));
+    let hm = svgs(section(&html, "matching"));
+    assert!(svg_texts(hm[0]).iter().any(|t| t.contains("open <the>")));
+}
+
+#[test]
+fn a_demonstration_without_ground_truth_reports_what_it_has() {
+    let dir = copy_of_run("report-no-truth");
+    let mut demo = lfo::demo::load(&dir.join("demo.mcap")).unwrap();
+    demo.ground_truth = None;
+    lfo::demo::mcap::write(&demo, &dir.join("demo.mcap"), &Default::default()).unwrap();
+    let out = dir.join("report.html");
+    let res = lfo()
+        .arg("report")
+        .arg(&dir)
+        .args(["--no-keyframes", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(res.status.code(), Some(0), "{}", stderr(&res));
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(section(&html, "demonstration").contains("<th>ground truth</th><td>none</td>"));
+    let sp = svgs(section(&html, "speed"));
+    assert!(!svg_texts(sp[0])
+        .iter()
+        .any(|t| t == "ground-truth change point"));
+    let t = section(&html, "timeline");
+    assert!(svg_texts(svgs(t)[0]).iter().any(|x| x == "no ground truth"));
+    assert!(!t.contains("<th>mean</th>"), "no IoU without ground truth");
+    assert!(section(&html, "keyframes").contains("left out (--no-keyframes)"));
+}

@@ -78,6 +78,7 @@ figcaption { font-size: 12px; color: #444; margin-top: 3px; }
 .fits { display: flex; flex-wrap: wrap; gap: 24px; align-items: flex-start; }
 .fits > div { flex: 0 1 470px; }
 footer { color: #777; font-size: 12px; margin-top: 20px; }
+ol { margin: 0; padding-left: 22px; }
 "#;
 
 fn s(t: TimeNs) -> String {
@@ -184,6 +185,16 @@ fn demo_section(html: &mut String, a: &Artifacts) {
             ),
         ),
         None => row(html, "ground truth", "none".into()),
+    }
+    if a.manifest.demo_images_dropped > 0 {
+        row(
+            html,
+            "camera images",
+            format!(
+                "{} (in the recording; not copied to the artifact folder)",
+                a.manifest.demo_images_dropped
+            ),
+        );
     }
     row(html, "scene", escape(&a.manifest.scene));
     html.push_str("</table></section>\n");

@@ -51,8 +51,7 @@ pub struct ChainBench {
     pub reason: Option<String>,
 }
 
-/// The generated demonstration's script: the microwave twice, the cup in and out, about 60 s.
-pub(super) fn script() -> Script {
+fn script() -> Script {
     let open = || Action::Open {
         articulation: "door".into(),
         angle_deg: None,
