@@ -50,7 +50,7 @@ p.caption { color: #555; font-size: 13px; margin: 4px 0 10px; }
 table { border-collapse: collapse; font-size: 13px; margin: 6px 0; }
 th, td { border-bottom: 1px solid #eceef1; padding: 4px 10px 4px 0; text-align: left; vertical-align: top; }
 th { color: #555; font-weight: 600; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 svg { max-width: 100%; height: auto; display: block; }
 .wide { overflow-x: auto; }
 .wide svg { max-width: none; }
