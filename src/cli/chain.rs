@@ -6,6 +6,7 @@ use clap::Args;
 use lfo::chain::{default_matcher, run_chain, scene_for, understand, ChainError, Stage};
 use lfo::demo::Demonstration;
 use lfo::describe::{hand_path_world, Describer, KinematicDescriber};
+use lfo::report;
 use lfo::scene::Scene;
 use lfo::split::{split_velocity, VelocityParams};
 use lfo::task::extract::extract;
@@ -55,6 +56,9 @@ pub struct RunArgs {
     /// Print the verdict as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Do not write report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 fn load(demo: &Path, scene: &Path) -> Result<(Demonstration, Scene), CliError> {
@@ -190,15 +194,6 @@ pub fn validate_cmd(a: DemoArgs) -> CliResult {
     Ok(if v.pass { 0 } else { EXIT_FAILED })
 }
 
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
-    let p = dir.join(name);
-    lfo::io::write_bytes_atomic(&p, bytes).map_err(|e| bad(format!("{}: {e}", p.display())))
-}
-
-fn json<T: serde::Serialize>(v: &T) -> Result<Vec<u8>, CliError> {
-    serde_json::to_vec_pretty(v).map_err(bad)
-}
-
 /// Runs `lfo run`.
 pub fn run(a: RunArgs) -> CliResult {
     let demo_path = a
@@ -216,20 +211,31 @@ pub fn run(a: RunArgs) -> CliResult {
     std::fs::create_dir_all(&a.out).map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
     say("split, describe, match, task, simulate, validate");
     let t0 = std::time::Instant::now();
-    let out = run_chain(&demo, &scene, &task_name(&demo_path), &default_matcher())
+    let name = task_name(&demo_path);
+    let out = run_chain(&demo, &scene, &name, &default_matcher())
         .map_err(|e| chain_error(&demo_path, e))?;
     say(&format!(
         "chain done in {:.2} s; writing artifacts",
         t0.elapsed().as_secs_f64()
     ));
-    write(&a.out, "segments.json", &json(&out.segments)?)?;
-    write(&a.out, "descriptions.json", &json(&out.descriptions)?)?;
-    write(&a.out, "matched.json", &json(&out.matched)?)?;
-    write(&a.out, "task.json", &json(&out.extracted.task)?)?;
-    write(&a.out, "fits.json", &json(&out.extracted.fits)?)?;
-    let mcap = lfo::sim::record::mcap_bytes(&out.run).map_err(bad)?;
-    write(&a.out, "run.mcap", &mcap)?;
-    write(&a.out, "verdict.json", &json(&out.verdict)?)?;
+    let manifest =
+        report::artifacts::write_folder(&a.out, &demo_path, &a.scene, &name, &demo, &out)
+            .map_err(bad)?;
+    let report_path = a.out.join(report::artifacts::REPORT);
+    if a.no_report {
+        say("report left out (--no-report)");
+    } else {
+        say("report: rendering keyframes");
+        let artifacts =
+            report::Artifacts::from_chain(&a.out, manifest, &demo, &out).map_err(bad)?;
+        super::report::write_report(
+            &artifacts,
+            Ok(&scene),
+            &report_path,
+            lfo::render::Backend::Auto,
+            false,
+        )?;
+    }
     if a.json {
         print_json(&out.verdict)?;
     } else {
@@ -240,6 +246,9 @@ pub fn run(a: RunArgs) -> CliResult {
             println!("  \"{}\" <- segments {:?}", s.text, s.segments);
         }
         print_verdict(&out.verdict);
+        if !a.no_report {
+            println!("report: {}", report_path.display());
+        }
         eprintln!("wrote {}", a.out.display());
     }
     Ok(if out.verdict.pass { 0 } else { EXIT_FAILED })
