@@ -50,6 +50,10 @@ pub struct RunArgs {
     /// The scene.
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
+    /// Another robot URDF in place of the scene's (it must have the links and joints the
+    /// scene's [robot] settings name).
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// The folder for the artifacts.
     #[arg(long, default_value = "lfo-run")]
     pub out: PathBuf,
@@ -207,7 +211,10 @@ pub fn run(a: RunArgs) -> CliResult {
         }
     };
     say(&format!("reading {}", demo_path.display()));
-    let (demo, scene) = load(&demo_path, &a.scene)?;
+    let (demo, mut scene) = load(&demo_path, &a.scene)?;
+    if let Some(urdf) = &a.robot {
+        scene.set_robot(urdf).map_err(bad)?;
+    }
     std::fs::create_dir_all(&a.out).map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
     say("split, describe, match, task, simulate, validate");
     let t0 = std::time::Instant::now();

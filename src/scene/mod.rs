@@ -412,57 +412,7 @@ impl Scene {
             ));
         }
         let robot = load_urdf(&dir.join(&robot_config.urdf))?;
-        if !robot_config.base.is_finite() {
-            return Err(invalid("robot.base has a non-finite number".into()));
-        }
-        for l in robot_config
-            .gripper_links
-            .iter()
-            .chain(std::iter::once(&robot_config.tool_link))
-        {
-            if robot.link_index(l).is_none() {
-                return Err(invalid(format!(
-                    "robot link '{l}' is not in {}",
-                    robot.path.display()
-                )));
-            }
-        }
-        let fj = robot
-            .joint_index(&robot_config.finger_joint)
-            .ok_or_else(|| {
-                invalid(format!(
-                    "robot.finger_joint '{}' is not a joint of {}",
-                    robot_config.finger_joint,
-                    robot.path.display()
-                ))
-            })?;
-        if robot.robot.joints[fj].joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
-            return Err(invalid(format!(
-                "robot.finger_joint '{}' is not prismatic",
-                robot_config.finger_joint
-            )));
-        }
-        let chain = crate::sim::control::Chain::new(
-            &robot,
-            &robot_config.tool_link,
-            robot_config.base.to_dpose(),
-        )
-        .map_err(invalid)?;
-        if robot_config.home.len() != chain.dof()
-            || robot_config.home.iter().any(|q| !q.is_finite())
-        {
-            return Err(invalid(format!(
-                "robot.home has {} values; the arm has {} joints",
-                robot_config.home.len(),
-                chain.dof()
-            )));
-        }
-        if !chain.within_limits(&robot_config.home) {
-            return Err(invalid("robot.home is outside the joint limits".into()));
-        }
-        if !(robot_config.grip_force > 0.0 && robot_config.pad_friction >= 0.0) {
-            return Err(invalid("robot.grip_force must be positive".into()));
-        }
+        check_robot(&robot, &robot_config).map_err(invalid)?;
         let mut objects = Vec::new();
         let mut names = vec!["gripper".to_string(), "robot".to_string()];
         for o in &config.objects {
@@ -641,6 +591,18 @@ impl Scene {
         (Iso3::from_parts(p, tool_rotation(a)), a)
     }
 
+    /// Puts another robot model in the scene (`lfo run --robot`): it must have the links, the
+    /// finger joint and the arm joints the scene's `[robot]` settings name.
+    pub fn set_robot(&mut self, urdf: &Path) -> Result<(), SceneError> {
+        let robot = load_urdf(urdf)?;
+        check_robot(&robot, &self.robot_config).map_err(|message| SceneError::Invalid {
+            path: urdf.to_path_buf(),
+            message: format!("does not fit the scene's [robot] settings: {message}"),
+        })?;
+        self.robot = robot;
+        Ok(())
+    }
+
     /// The joint axis of an articulation in the world at the start.
     pub fn articulation_axis(&self, name: &str) -> Option<JointAxisWorld> {
         let a = self.articulation(name)?;
@@ -687,4 +649,52 @@ impl Scene {
         }
         names
     }
+}
+
+/// Checks that a robot model fits the scene's robot settings: the named links and finger joint
+/// exist, the home posture has one value per arm joint within the limits.
+fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
+    if !rc.base.is_finite() {
+        return Err("robot.base has a non-finite number".into());
+    }
+    for l in rc
+        .gripper_links
+        .iter()
+        .chain(std::iter::once(&rc.tool_link))
+    {
+        if robot.link_index(l).is_none() {
+            return Err(format!(
+                "robot link '{l}' is not in {}",
+                robot.path.display()
+            ));
+        }
+    }
+    let fj = robot.joint_index(&rc.finger_joint).ok_or_else(|| {
+        format!(
+            "robot.finger_joint '{}' is not a joint of {}",
+            rc.finger_joint,
+            robot.path.display()
+        )
+    })?;
+    if robot.robot.joints[fj].joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
+        return Err(format!(
+            "robot.finger_joint '{}' is not prismatic",
+            rc.finger_joint
+        ));
+    }
+    let chain = crate::sim::control::Chain::new(&robot, &rc.tool_link, rc.base.to_dpose())?;
+    if rc.home.len() != chain.dof() || rc.home.iter().any(|q| !q.is_finite()) {
+        return Err(format!(
+            "robot.home has {} values; the arm has {} joints",
+            rc.home.len(),
+            chain.dof()
+        ));
+    }
+    if !chain.within_limits(&rc.home) {
+        return Err("robot.home is outside the joint limits".into());
+    }
+    if !(rc.grip_force > 0.0 && rc.pad_friction >= 0.0) {
+        return Err("robot.grip_force must be positive".into());
+    }
+    Ok(())
 }

@@ -691,8 +691,18 @@ pub fn extract(
                 let above = c + DVec3::new(0.0, 0.0, CLEARANCE);
                 let mut into = DVec3::X;
                 // Into an opening the object turns to face it (the gripper reaches straight
-                // in); on an open surface it keeps the yaw it was taken with.
+                // in); on an open surface it keeps the yaw it was taken with, or, when it is
+                // round, turns so that the gripper reaches out from the robot's base to it (the
+                // arm's most comfortable grasp).
                 let mut yaw = g.yaw;
+                if round_object(scene, &grasp_name) {
+                    let base = scene.robot_config.base.to_dpose().translation;
+                    let spec = scene
+                        .grasp(&grasp_name)
+                        .expect("grasps come from the scene");
+                    let a = DVec3::from_array(spec.approach);
+                    yaw = (c.y - base.y).atan2(c.x - base.x) - a.y.atan2(a.x);
+                }
                 if inside {
                     let owner = scene
                         .surface(surface)
