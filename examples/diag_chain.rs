@@ -42,6 +42,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for s in &out.run.contact_states {
         println!("{:6.2}-{:6.2} {}", s.start, s.end, s.state);
     }
+    // Where the planner's collision check sees the executed arm touch something.
+    let world = lfo::sim::world::World::new(&scene)?;
+    let mut last = String::new();
+    for smp in &out.run.samples {
+        let hit = world
+            .arm_hit(&smp.joints, &[], 0.0)
+            .map(|h| format!("{} on {}", h.link, h.entity))
+            .unwrap_or_default();
+        if hit != last {
+            println!(
+                "  {:6.2} s: checker sees {}",
+                smp.time,
+                if hit.is_empty() { "nothing" } else { &hit }
+            );
+            last = hit;
+        }
+    }
     println!(
         "verdict: {}",
         out.verdict.reason.as_deref().unwrap_or("pass")

@@ -167,7 +167,7 @@ impl ArmGeometry {
                     }
                     let op = to_f32(op);
                     let near = match query::distance(&at, shape.as_ref(), &op, os.as_ref()) {
-                        Ok(d) => (d.distance as f64) < margin,
+                        Ok(d) => (d.distance as f64) <= margin,
                         Err(_) => query::intersection_test(&at, shape.as_ref(), &op, os.as_ref())
                             .is_ok_and(|h| h.intersecting),
                     };

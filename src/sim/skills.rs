@@ -121,7 +121,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 straight => {
                     // Free motion: a joint-space move when the straight line cannot be followed
                     // or sweeps the arm into something.
-                    let plan = free_move(r, &target)?;
+                    let plan = free_move(r, &target, &[])?;
                     let plan = match (plan, straight) {
                         (Some(p), _) => p,
                         (None, Ok(p)) => p,
@@ -140,6 +140,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
         Action::GraspObject => grasp(r, step, object, rest),
         Action::ReleaseObject => {
             need_held("release_object")?;
+            let released = r.held.as_ref().map(|h| h.entity);
             r.world.set_gripper(false);
             r.held = None;
             r.wait(0.4)?;
@@ -151,21 +152,43 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             };
             // A cramped arm may back off only part of the way; the next move goes on from there.
             let reach = r.reachable_fraction(&r.q.clone(), &line(distance));
-            let d = if reach < 1.0 && reach >= 0.4 {
-                distance * (reach - 0.05)
-            } else {
-                distance
-            };
-            r.move_along(line(d), FREE_SPEED, &never)?;
-            Ok(if d < distance {
-                format!(
+            if reach >= 1.0 {
+                r.move_along(line(distance), FREE_SPEED, &never)?;
+                return Ok(format!("released {object}"));
+            }
+            let d = distance * (reach - 0.05).max(0.0);
+            if d > 0.005 {
+                r.move_along(line(d), FREE_SPEED, &never)?;
+            }
+            if reach >= 0.4 {
+                return Ok(format!(
                     "released {object} and backed off {:.0} of {:.0} mm",
                     d * 1000.0,
                     distance * 1000.0
-                )
-            } else {
-                format!("released {object}")
-            })
+                ));
+            }
+            // Too cramped to back straight off: the rest of the way in joint space, clear of
+            // everything but what was just let go.
+            let own: Vec<usize> = released.into_iter().collect();
+            let to = translated(&tool, tool.rotation * DVec3::Z * -distance);
+            let goals = [
+                to,
+                translated(&to, DVec3::Z * 0.05),
+                translated(&tool, tool.rotation * DVec3::Z * -1.5 * distance),
+            ];
+            for goal in &goals {
+                if let Some(plan) = free_move(r, goal, &own)? {
+                    r.follow(&plan, &never)?;
+                    r.wait(0.1)?;
+                    return Ok(format!(
+                        "released {object}, backed off {:.0} mm and moved off in joint space",
+                        d * 1000.0
+                    ));
+                }
+            }
+            let here = r.world.tool_pose();
+            r.move_along(ToolPath::Line { from: here, to }, FREE_SPEED, &never)?;
+            Ok(format!("released {object}"))
         }
         Action::DetachFromPlane => {
             need_held("detach_from_plane")?;
@@ -289,37 +312,96 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     }
                 }
             }
-            let arc = |a: f64| ToolPath::Arc {
-                from: tool,
-                point,
-                axis,
-                angle: sign * a,
-            };
-            let mut reach = r.reachable_fraction(&r.q.clone(), &arc(angle));
-            if reach < 1.0 {
-                // Another posture with the handle held still may follow the whole arc.
-                if let Some(motion) = r.reconfigure_for(&arc(angle)) {
-                    r.follow(&motion, &never)?;
-                    reach = 1.0;
+            // Turn as far as the arm can follow the arc; where it runs out of room, let go and
+            // take the handle again in a posture that can go on (at most twice).
+            let planned = angle;
+            let mut remaining = angle;
+            let mut done = 0.0;
+            let mut regrasps = 0;
+            let small = 0.5f64.to_radians();
+            loop {
+                let from = r.world.tool_pose();
+                let arc = |a: f64| ToolPath::Arc {
+                    from,
+                    point,
+                    axis,
+                    angle: sign * a,
+                };
+                let mut reach = r.reachable_fraction(&r.q.clone(), &arc(remaining));
+                if reach < 1.0 {
+                    // Another posture with the handle held still may follow the whole arc.
+                    if let Some(motion) = r.reconfigure_for(&arc(remaining)) {
+                        r.follow(&motion, &never)?;
+                        reach = 1.0;
+                    }
+                }
+                // Stop short of where the arm runs out of room, so that it can let go.
+                let part = if reach >= 1.0 {
+                    remaining
+                } else {
+                    remaining * (reach - 0.1).max(0.0)
+                };
+                if part > small {
+                    r.move_along(arc(part), CARRY_SPEED * 0.75, &never)?;
+                    done += part;
+                    remaining -= part;
+                }
+                if remaining <= small {
+                    break;
+                }
+                let enough = sign > 0.0 && done >= MIN_TURN_FRACTION * planned;
+                if regrasps >= 2 {
+                    if enough {
+                        break;
+                    }
+                    // Let the planner name the pose it cannot reach.
+                    r.move_along(arc(remaining), CARRY_SPEED * 0.75, &never)?;
+                    break;
+                }
+                regrasps += 1;
+                r.world.set_gripper(false);
+                r.held = None;
+                r.wait(0.4)?;
+                let tool = r.world.tool_pose();
+                let back = ToolPath::Line {
+                    from: tool,
+                    to: translated(&tool, tool.rotation * DVec3::Z * -0.05),
+                };
+                if r.reachable_fraction(&r.q.clone(), &back) >= 1.0 {
+                    r.move_along(back, FREE_SPEED, &never)?;
+                }
+                let mut again = step.clone();
+                again.action = Action::GraspObject;
+                again.target = None;
+                again.joint = None;
+                let mut rest_of_turn = step.clone();
+                rest_of_turn.joint = Some(Joint::Revolute {
+                    axis: axis.to_array(),
+                    point: point.to_array(),
+                    radius,
+                    angle: remaining,
+                });
+                match grasp(r, &again, object, std::slice::from_ref(&rest_of_turn)) {
+                    Ok(_) => {}
+                    Err(e) if enough => {
+                        notes.push_str("; could not take the handle again to turn further");
+                        let _ = e;
+                        break;
+                    }
+                    Err(e) => return Err(e),
                 }
             }
-            if reach < 1.0 {
-                // Stop short of where the arm runs out of room, so that it can let go and back
-                // off.
-                let reach = reach - 0.1;
-                if reach < MIN_TURN_FRACTION {
-                    // Let the planner name the pose it cannot reach.
-                    r.move_along(arc(angle), CARRY_SPEED * 0.75, &never)?;
-                }
-                let part = angle * reach;
+            if regrasps > 0 {
+                notes.push_str(&format!("; took the handle again {regrasps} time(s)"));
+            }
+            if remaining > small {
                 notes.push_str(&format!(
                     "; the arm follows the arc only {:.1} of the {:.1} degrees",
-                    part.to_degrees(),
-                    angle.to_degrees()
+                    done.to_degrees(),
+                    planned.to_degrees()
                 ));
-                angle = part;
             }
-            r.move_along(arc(angle), CARRY_SPEED * 0.75, &never)?;
+            let angle = done;
             *r.turned.entry(object.to_string()).or_insert(0.0) += sign * angle;
             let mut msg = format!(
                 "turned {object} by {:.1} degrees about the given axis{notes}",
@@ -416,6 +498,15 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                     // It stops at the surface: most of the descent is never needed.
                     translated(&at, DVec3::Z * -0.5 * n.distance.unwrap_or(DESCENT))
                 }
+                (Action::ReleaseObject, _) => {
+                    // Letting go ends the hold: the arm must still be able to back off.
+                    let back = at.rotation * DVec3::Z * -n.distance.unwrap_or(RETREAT);
+                    paths.push(ToolPath::Line {
+                        from: at,
+                        to: translated(&at, back),
+                    });
+                    break;
+                }
                 (Action::MoveObject, _) => match n.target {
                     Some(p) => p.to_dpose() * tool_in_obj,
                     None => break,
@@ -463,13 +554,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         paths
     };
     // What the fingers may touch on the final approach: the grasped body's own colliders.
-    let own: Vec<usize> = r
-        .world
-        .collider_entity
-        .iter()
-        .filter(|(h, _)| r.world.phys.colliders.get(**h).and_then(|c| c.parent()) == Some(body))
-        .map(|(_, e)| *e)
-        .collect();
+    let own = body_entities(&r.world, body);
     // ((collision-free, the whole follow-up can be followed, the part of it that can), limit
     // margin, approach plan, final approach plan)
     type Candidate = ((bool, bool, f64), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
@@ -519,7 +604,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             let hit = r
                 .world
                 .path_hit(&p1, &[], FREE_CLEARANCE, CHECK_STRIDE)
-                .or_else(|| r.world.path_hit(&p2, &own, 0.0, CHECK_STRIDE));
+                .or_else(|| r.world.path_hit(&p2, &own, 0.003, CHECK_STRIDE));
             if let Some((_, h)) = &hit {
                 first_err.get_or_insert(
                     fail::<()>(format!(
@@ -616,6 +701,19 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     ))
 }
 
+/// The entities of a body's colliders.
+fn body_entities(world: &World, body: rapier3d::dynamics::RigidBodyHandle) -> Vec<usize> {
+    let mut out: Vec<usize> = world
+        .collider_entity
+        .iter()
+        .filter(|(h, _)| world.phys.colliders.get(**h).and_then(|c| c.parent()) == Some(body))
+        .map(|(_, e)| *e)
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// Whether both finger links touch `entity` (solver impulse above zero).
 fn finger_contacts(world: &World, entity: usize) -> bool {
     let fingers = world.finger_bodies();
@@ -638,7 +736,11 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
 
 /// A collision-free joint-space move to `target`: to the nearest of the good inverse-kinematics
 /// solutions whose move keeps the arm clear of the scene (None when every one collides).
-fn free_move(r: &Runner, target: &Iso3) -> Result<Option<Vec<Vec<f64>>>, StepError> {
+fn free_move(
+    r: &Runner,
+    target: &Iso3,
+    ignore: &[usize],
+) -> Result<Option<Vec<Vec<f64>>>, StepError> {
     let mut goals = r
         .world
         .chain
@@ -655,7 +757,7 @@ fn free_move(r: &Runner, target: &Iso3) -> Result<Option<Vec<Vec<f64>>>, StepErr
     Ok(goals.into_iter().find_map(|g| {
         let plan = r.plan_joint_move(&r.q.clone(), &g, 1.0);
         r.world
-            .path_hit(&plan, &[], FREE_CLEARANCE, CHECK_STRIDE)
+            .path_hit(&plan, ignore, FREE_CLEARANCE, CHECK_STRIDE)
             .is_none()
             .then_some(plan)
     }))

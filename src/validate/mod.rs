@@ -231,6 +231,26 @@ fn between(a: &ContactState, b: &ContactState, g: &ContactState) -> bool {
     both.clone().all(|c| g.contacts.contains(c)) && from_either && arts
 }
 
+/// Whether `g` is the robot letting go of what it holds in state `a` and taking it again in
+/// the very next state (a regrasp, e.g. to go on turning a handle): `a` without one of its
+/// gripper contacts, nothing else changed, and `after` has that contact back.
+fn regrasp(a: &ContactState, g: &ContactState, after: Option<&ContactState>) -> bool {
+    let missing: Vec<&String> = a
+        .contacts
+        .iter()
+        .filter(|c| !g.contacts.contains(c))
+        .collect();
+    let [pair] = missing.as_slice() else {
+        return false;
+    };
+    let gripper = pair.split('-').any(|e| e == "gripper");
+    let nothing_new = g.contacts.iter().all(|c| a.contacts.contains(c));
+    gripper
+        && nothing_new
+        && g.articulations == a.articulations
+        && after.is_some_and(|n| n.contacts.contains(pair))
+}
+
 /// Number of changes (contacts and articulations) from `a` to `b`.
 fn changes(a: &ContactState, b: &ContactState) -> usize {
     let c = a
@@ -286,6 +306,10 @@ pub fn judge(
             if changes(&expected[i], next) > 1 && between(&expected[i], next, g) {
                 continue;
             }
+        }
+        // Only where the demonstration does not go on this way itself.
+        if regrasp(&expected[i], g, got.get(k + 1)) {
+            continue;
         }
         first = Some((i + 1, Some(k)));
     }
@@ -393,6 +417,7 @@ pub fn align_states(expected: &[ContactState], got: &[ContactState]) -> Vec<Alig
                 Some(next) if changes(&expected[i], next) > 1 && between(&expected[i], next, g) => {
                     Aligned::Between(i)
                 }
+                _ if regrasp(&expected[i], g, got.get(k + 1)) => Aligned::Between(i),
                 _ => Aligned::Diverges,
             }
         };
@@ -437,6 +462,62 @@ mod tests {
             contacts: contacts.iter().map(|s| s.to_string()).collect(),
             articulations: [("door".to_string(), door.to_string())].into(),
         }
+    }
+
+    #[test]
+    fn a_regrasp_of_the_held_handle_is_one_hold() {
+        let expected = [
+            state(&["cup-table"], "open"),
+            state(&["cup-table", "gripper-handle"], "open"),
+            state(&["cup-table", "gripper-handle"], "closed"),
+        ];
+        // Let go of the handle and take it again halfway through the close.
+        let got = [
+            expected[0].clone(),
+            expected[1].clone(),
+            state(&["cup-table"], "open"),
+            expected[1].clone(),
+            expected[2].clone(),
+        ];
+        use Aligned::*;
+        assert_eq!(
+            align_states(&expected, &got),
+            [Matches(0), Matches(1), Between(1), Matches(1), Matches(2)]
+        );
+        // Letting go while something else changes is not a regrasp.
+        let got = [
+            expected[0].clone(),
+            expected[1].clone(),
+            state(&["cup-floor"], "open"),
+            expected[1].clone(),
+        ];
+        assert_eq!(
+            align_states(&expected, &got),
+            [Matches(0), Matches(1), Diverges, After]
+        );
+        // Nor is a let-go the handle is not taken again right after.
+        let got = [
+            expected[0].clone(),
+            expected[1].clone(),
+            state(&["cup-table"], "open"),
+            state(&["cup-table"], "closed"),
+        ];
+        assert_eq!(
+            align_states(&expected, &got),
+            [Matches(0), Matches(1), Diverges, After]
+        );
+        // Where the demonstration itself lets go, that is progress, not a regrasp.
+        let expected = [
+            expected[1].clone(),
+            state(&["cup-table"], "open"),
+            expected[1].clone(),
+            expected[2].clone(),
+        ];
+        let got = expected.clone();
+        assert_eq!(
+            align_states(&expected, &got),
+            [Matches(0), Matches(1), Matches(2), Matches(3)]
+        );
     }
 
     #[test]
