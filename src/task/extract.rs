@@ -312,10 +312,16 @@ pub fn extract(
         if let Some(Event::Open { articulation, .. } | Event::Close { articulation, .. }) = &d.event
         {
             if let Some(seg) = segments.get(d.segment) {
-                turns
-                    .entry(articulation.clone())
-                    .or_default()
-                    .extend_from_slice(segment_points(path, seg));
+                // Only turns that are arcs on their own vouch for the hinge.
+                let pts = segment_points(path, seg);
+                let arc = fit_articulation(pts, &params)
+                    .is_ok_and(|f| f.choice == ModelKind::Revolute && f.revolute.is_some());
+                if arc {
+                    turns
+                        .entry(articulation.clone())
+                        .or_default()
+                        .extend_from_slice(pts);
+                }
             }
         }
     }
@@ -411,6 +417,16 @@ pub fn extract(
                 let shared = (hinged == Some(true) && !own_hinge)
                     .then(|| joint_fits.get(articulation.as_str()))
                     .flatten()
+                    // The turn's points must lie on that hinge's circle (within 1.5 cm rms).
+                    .filter(|all| {
+                        let rms = (pts
+                            .iter()
+                            .map(|p| (all.distance_from_axis(p.position) - all.radius).powi(2))
+                            .sum::<f64>()
+                            / pts.len() as f64)
+                            .sqrt();
+                        rms < 0.015
+                    })
                     .map(|all| {
                         let swept = signed_turn(pts, all);
                         notes.push(format!(
