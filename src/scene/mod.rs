@@ -682,7 +682,7 @@ fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
             rc.finger_joint
         ));
     }
-    let chain = crate::sim::control::Chain::new(&robot, &rc.tool_link, rc.base.to_dpose())?;
+    let chain = crate::sim::control::Chain::new(robot, &rc.tool_link, rc.base.to_dpose())?;
     if rc.home.len() != chain.dof() || rc.home.iter().any(|q| !q.is_finite()) {
         return Err(format!(
             "robot.home has {} values; the arm has {} joints",

@@ -228,6 +228,10 @@ impl SimRun {
 /// with a margin.
 pub const MAX_JOINT_SPEED: f64 = 2.5;
 
+/// A planned path: the joint positions, the highest joint speed (rad/s), the joint that has it
+/// and where along the path (0 to 1).
+type TimedPlan = (Vec<Vec<f64>>, f64, usize, f64);
+
 /// A held object.
 #[derive(Clone, Debug)]
 pub(crate) struct Held {
@@ -542,7 +546,7 @@ impl<'a> Runner<'a> {
         start: &[f64],
         path: &ToolPath,
         duration: f64,
-    ) -> Result<(Vec<Vec<f64>>, f64, usize, f64), StepError> {
+    ) -> Result<TimedPlan, StepError> {
         let chain = &self.world.chain;
         let n = ((duration / self.world.dt).ceil() as usize).max(1);
         let mut q = start.to_vec();

@@ -349,11 +349,12 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 if remaining <= small {
                     break;
                 }
+                // An opening that went far enough stands; a closing must finish.
                 let enough = sign > 0.0 && done >= MIN_TURN_FRACTION * planned;
+                if enough {
+                    break;
+                }
                 if regrasps >= 2 {
-                    if enough {
-                        break;
-                    }
                     // Let the planner name the pose it cannot reach.
                     r.move_along(arc(remaining), CARRY_SPEED * 0.75, &never)?;
                     break;
@@ -381,15 +382,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     radius,
                     angle: remaining,
                 });
-                match grasp(r, &again, object, std::slice::from_ref(&rest_of_turn)) {
-                    Ok(_) => {}
-                    Err(e) if enough => {
-                        notes.push_str("; could not take the handle again to turn further");
-                        let _ = e;
-                        break;
-                    }
-                    Err(e) => return Err(e),
-                }
+                grasp(r, &again, object, std::slice::from_ref(&rest_of_turn))?;
             }
             if regrasps > 0 {
                 notes.push_str(&format!("; took the handle again {regrasps} time(s)"));
