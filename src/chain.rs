@@ -105,27 +105,39 @@ pub fn default_matcher() -> Matcher<'static> {
     Matcher::new(wmd, MatchParams::default())
 }
 
-/// Splits, describes and matches: the artifacts up to the matched sections.
+/// The artifacts up to the matched sections: segments, descriptions, matched sections and
+/// the world-frame hand path.
+pub type Understood = (
+    Segments,
+    Vec<Description>,
+    MatchedSections,
+    Vec<crate::task::articulation::PathPoint>,
+);
+
+/// Splits, describes (kinematic describer) and matches: the artifacts up to the matched
+/// sections.
 pub fn understand(
     demo: &Demonstration,
     scene: &Scene,
     matcher: &Matcher,
-) -> Result<
-    (
-        Segments,
-        Vec<Description>,
-        MatchedSections,
-        Vec<crate::task::articulation::PathPoint>,
-    ),
-    ChainError,
-> {
+) -> Result<Understood, ChainError> {
+    understand_with(demo, scene, matcher, &KinematicDescriber::default())
+}
+
+/// Splits, describes with `describer` and matches.
+pub fn understand_with(
+    demo: &Demonstration,
+    scene: &Scene,
+    matcher: &Matcher,
+    describer: &dyn Describer,
+) -> Result<Understood, ChainError> {
     if demo.instructions.is_empty() {
         return Err(err(Stage::Input, "the demonstration has no instructions"));
     }
     let segments =
         split_velocity(demo, &VelocityParams::default()).map_err(|e| err(Stage::Split, e))?;
     let path = hand_path_world(demo, scene).map_err(|e| err(Stage::Describe, e))?;
-    let descriptions = KinematicDescriber::default()
+    let descriptions = describer
         .describe(&path, &segments.segments, scene)
         .map_err(|e| err(Stage::Describe, e))?;
     let texts: Vec<String> = descriptions.iter().map(|d| d.text.clone()).collect();
@@ -135,14 +147,25 @@ pub fn understand(
     Ok((segments, descriptions, matched, path))
 }
 
-/// Runs the whole chain on a demonstration in its scene.
+/// Runs the whole chain on a demonstration in its scene (kinematic describer).
 pub fn run_chain(
     demo: &Demonstration,
     scene: &Scene,
     name: &str,
     matcher: &Matcher,
 ) -> Result<ChainOutput, ChainError> {
-    let (segments, descriptions, matched, path) = understand(demo, scene, matcher)?;
+    run_chain_with(demo, scene, name, matcher, &KinematicDescriber::default())
+}
+
+/// Runs the whole chain on a demonstration in its scene, describing with `describer`.
+pub fn run_chain_with(
+    demo: &Demonstration,
+    scene: &Scene,
+    name: &str,
+    matcher: &Matcher,
+    describer: &dyn Describer,
+) -> Result<ChainOutput, ChainError> {
+    let (segments, descriptions, matched, path) = understand_with(demo, scene, matcher, describer)?;
     let extracted = extract(
         name,
         &matched,

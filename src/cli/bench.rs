@@ -1,5 +1,6 @@
 //! `lfo bench ...`: speed and memory figures, printed.
 
+mod caption;
 mod chain;
 mod render;
 mod sim;
@@ -16,6 +17,9 @@ pub enum BenchCommand {
     Split(split::BenchSplitArgs),
     /// Simulation speed: steps per second and real-time factor of a task, one thread.
     Sim(sim::BenchSimArgs),
+    /// Describing every segment of a 60 s demonstration with the learned captioner, on
+    /// tract and on ONNX Runtime.
+    Caption(caption::BenchCaptionArgs),
     /// The whole chain without rendering on a generated 60 s demonstration, one thread.
     Chain(chain::BenchChainArgs),
     /// Synthetic demonstrator speed: generating and writing a demonstration of about 60 s.
@@ -36,6 +40,7 @@ pub fn run(c: BenchCommand) -> CliResult {
         BenchCommand::Split(a) => split::run(a),
         BenchCommand::Sim(a) => sim::run(a),
         BenchCommand::Chain(a) => chain::run(a),
+        BenchCommand::Caption(a) => caption::run(a),
         BenchCommand::Synth(a) => synth::run(a),
         BenchCommand::Render(a) => render::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),

@@ -3,9 +3,9 @@
 
 use super::{bad, print_json, CliError, CliResult, EXIT_FAILED};
 use clap::Args;
-use lfo::chain::{default_matcher, run_chain, scene_for, understand, ChainError, Stage};
+use lfo::chain::{default_matcher, run_chain_with, scene_for, understand_with, ChainError, Stage};
 use lfo::demo::Demonstration;
-use lfo::describe::{hand_path_world, Describer, KinematicDescriber};
+use lfo::describe::{hand_path_world, Backend, Describer, KinematicDescriber, OnnxDescriber};
 use lfo::scene::Scene;
 use lfo::split::{split_velocity, VelocityParams};
 use lfo::task::extract::extract;
@@ -16,6 +16,77 @@ use std::path::{Path, PathBuf};
 pub const DEFAULT_SCENE: &str = "scenes/microwave";
 /// The demonstration `lfo run` uses when none is given.
 pub const DEFAULT_DEMO: &str = "scenes/microwave/demos/heat-cup.mcap";
+/// The learned captioner used with `--describer onnx` when no `--model` is given.
+pub const DEFAULT_MODEL: &str = "models/captioner.onnx";
+
+/// Which describer turns segments into words.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DescriberKind {
+    /// From the hand path and the scene's objects (no model).
+    Kinematic,
+    /// A learned captioner (an ONNX model, see models/README.md).
+    Onnx,
+}
+
+/// Which runtime runs ONNX models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendKind {
+    /// tract: pure Rust, built in.
+    Tract,
+    /// ONNX Runtime's shared library, loaded at run time.
+    Onnxruntime,
+}
+
+/// The ONNX runtime options.
+#[derive(Args, Clone, Debug)]
+pub struct BackendArgs {
+    /// Which runtime runs the ONNX model.
+    #[arg(long, value_enum, default_value_t = BackendKind::Tract)]
+    pub backend: BackendKind,
+    /// ONNX Runtime's library (libonnxruntime.so) for --backend onnxruntime; default
+    /// $ORT_DYLIB_PATH, then the one in the onnxruntime Python package.
+    #[arg(long)]
+    pub ort_library: Option<PathBuf>,
+}
+
+impl BackendArgs {
+    /// The backend these options name.
+    pub fn backend(&self) -> Backend {
+        match self.backend {
+            BackendKind::Tract => Backend::Tract,
+            BackendKind::Onnxruntime => Backend::OnnxRuntime(self.ort_library.clone()),
+        }
+    }
+
+    /// Loads an ONNX captioner with this backend.
+    pub fn load(&self, model: &Path) -> Result<OnnxDescriber, CliError> {
+        OnnxDescriber::load(model, &self.backend()).map_err(bad)
+    }
+}
+
+/// The describer options.
+#[derive(Args, Clone, Debug)]
+pub struct DescriberArgs {
+    /// How segments are described.
+    #[arg(long, value_enum, default_value_t = DescriberKind::Kinematic)]
+    pub describer: DescriberKind,
+    /// The ONNX captioner for --describer onnx (its vocabulary beside it).
+    #[arg(long, default_value = DEFAULT_MODEL)]
+    pub model: PathBuf,
+    /// The ONNX runtime.
+    #[command(flatten)]
+    pub runtime: BackendArgs,
+}
+
+impl DescriberArgs {
+    /// The describer these options name.
+    pub fn load(&self) -> Result<Box<dyn Describer>, CliError> {
+        Ok(match self.describer {
+            DescriberKind::Kinematic => Box::new(KinematicDescriber::default()),
+            DescriberKind::Onnx => Box::new(self.runtime.load(&self.model)?),
+        })
+    }
+}
 
 /// A demonstration and its scene.
 #[derive(Args)]
@@ -28,6 +99,9 @@ pub struct DemoArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// The describer.
+    #[command(flatten)]
+    pub describe: DescriberArgs,
 }
 
 /// Arguments of `lfo task`.
@@ -55,6 +129,9 @@ pub struct RunArgs {
     /// Print the verdict as JSON.
     #[arg(long)]
     pub json: bool,
+    /// The describer.
+    #[command(flatten)]
+    pub describe: DescriberArgs,
 }
 
 fn load(demo: &Path, scene: &Path) -> Result<(Demonstration, Scene), CliError> {
@@ -84,10 +161,11 @@ fn task_name(demo: &Path) -> String {
 /// Runs `lfo describe`.
 pub fn describe(a: DemoArgs) -> CliResult {
     let (demo, scene) = load(&a.demo, &a.scene)?;
+    let describer = a.describe.load()?;
     let at = |e: String| bad(format!("{}: {e}", a.demo.display()));
     let segs = split_velocity(&demo, &VelocityParams::default()).map_err(|e| at(e.to_string()))?;
     let path = hand_path_world(&demo, &scene).map_err(at)?;
-    let d = KinematicDescriber::default()
+    let d = describer
         .describe(&path, &segs.segments, &scene)
         .map_err(|e| at(e.to_string()))?;
     if a.json {
@@ -109,9 +187,10 @@ pub fn describe(a: DemoArgs) -> CliResult {
 pub fn task(a: TaskArgs) -> CliResult {
     let p = &a.input;
     let (demo, scene) = load(&p.demo, &p.scene)?;
+    let describer = p.describe.load()?;
     let matcher = default_matcher();
-    let (segs, d, m, path) =
-        understand(&demo, &scene, &matcher).map_err(|e| chain_error(&p.demo, e))?;
+    let (segs, d, m, path) = understand_with(&demo, &scene, &matcher, describer.as_ref())
+        .map_err(|e| chain_error(&p.demo, e))?;
     let x = extract(&task_name(&p.demo), &m, &d, &segs.segments, &path, &scene)
         .map_err(|e| bad(format!("{}: task: {e}", p.demo.display())))?;
     for n in &x.notes {
@@ -175,9 +254,10 @@ fn print_verdict(v: &Verdict) {
 /// Runs `lfo validate`.
 pub fn validate_cmd(a: DemoArgs) -> CliResult {
     let (demo, scene) = load(&a.demo, &a.scene)?;
+    let describer = a.describe.load()?;
     let matcher = default_matcher();
-    let (segs, d, m, path) =
-        understand(&demo, &scene, &matcher).map_err(|e| chain_error(&a.demo, e))?;
+    let (segs, d, m, path) = understand_with(&demo, &scene, &matcher, describer.as_ref())
+        .map_err(|e| chain_error(&a.demo, e))?;
     let x = extract(&task_name(&a.demo), &m, &d, &segs.segments, &path, &scene)
         .map_err(|e| bad(format!("{}: task: {e}", a.demo.display())))?;
     let (_, v) = validate(&scene, &x.task, demo.ground_truth.as_ref())
@@ -213,11 +293,18 @@ pub fn run(a: RunArgs) -> CliResult {
     };
     say(&format!("reading {}", demo_path.display()));
     let (demo, scene) = load(&demo_path, &a.scene)?;
+    let describer = a.describe.load()?;
     std::fs::create_dir_all(&a.out).map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
     say("split, describe, match, task, simulate, validate");
     let t0 = std::time::Instant::now();
-    let out = run_chain(&demo, &scene, &task_name(&demo_path), &default_matcher())
-        .map_err(|e| chain_error(&demo_path, e))?;
+    let out = run_chain_with(
+        &demo,
+        &scene,
+        &task_name(&demo_path),
+        &default_matcher(),
+        describer.as_ref(),
+    )
+    .map_err(|e| chain_error(&demo_path, e))?;
     say(&format!(
         "chain done in {:.2} s; writing artifacts",
         t0.elapsed().as_secs_f64()

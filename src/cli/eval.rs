@@ -1,5 +1,6 @@
 //! `lfo eval ...`: the paper's evaluations.
 
+mod caption;
 mod chain;
 mod matching;
 mod split;
@@ -16,6 +17,9 @@ pub enum EvalCommand {
     /// AP of matched sections at IoU 0.5 / 0.75 / 0.95 (the paper's Table II), velocity
     /// against uniform 0.5 s splitting, with ground-truth captions as descriptions.
     Match(matching::EvalMatchArgs),
+    /// Caption metrics (the paper's Table I: BLEU-4, METEOR, ROUGE-L, CIDEr) with K-fold
+    /// cross-validation: most frequent caption, kinematic describer, learned captioner.
+    Caption(caption::EvalCaptionArgs),
     /// The whole chain over a dataset: pass rate, hinge error against the true hinge, and
     /// where failures come from.
     Chain(chain::EvalChainArgs),
@@ -27,6 +31,7 @@ pub fn run(c: EvalCommand) -> CliResult {
         EvalCommand::Split(a) => split::run(a),
         EvalCommand::Match(a) => matching::run(a),
         EvalCommand::Chain(a) => chain::run(a),
+        EvalCommand::Caption(a) => caption::run(a),
     }
 }
 

@@ -81,7 +81,8 @@ enum Command {
     Match(matching::MatchArgs),
     /// Execute a task model on the scene's robot in physics and report the contact states.
     Sim(sim::SimArgs),
-    /// Describe each segment of a demonstration in words (kinematic describer).
+    /// Describe each segment of a demonstration in words (kinematic describer, or a learned
+    /// captioner with --describer onnx).
     Describe(chain::DemoArgs),
     /// Build the task model of a demonstration (split, describe, match, extract).
     Task(chain::TaskArgs),

@@ -1,11 +1,17 @@
 //! Describing segments (the paper's pi_theta): one sentence per segment of a split
 //! demonstration, or "nothing" for unintended motion.
 //!
-//! [`kinematic`] describes from the hand trajectory and the scene's objects alone. Every
+//! [`kinematic`] describes from the hand trajectory and the scene's objects alone; [`onnx`]
+//! runs a learned captioner (an ONNX model) on the [`features`] of each segment. Every
 //! describer also reports the structured [`Event`] behind its sentence, which task extraction
-//! turns into steps.
+//! turns into steps: the kinematic describer from its own tracking, the learned one by
+//! reading its words with [`grammar`].
 
+pub mod eval;
+pub mod features;
+pub mod grammar;
 pub mod kinematic;
+pub mod onnx;
 
 use crate::demo::{Demonstration, Hand, Reference};
 use crate::geom::Iso3;
@@ -16,6 +22,7 @@ use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 pub use kinematic::KinematicDescriber;
+pub use onnx::{Backend, OnnxDescriber};
 
 /// What the hand did in one segment, as inferred by a describer.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

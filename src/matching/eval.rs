@@ -203,6 +203,14 @@ pub enum EvalError {
         /// What went wrong.
         source: SplitError,
     },
+    /// The describer could not describe the segments.
+    #[error("{demo}: describing: {message}")]
+    Describe {
+        /// The demonstration's name (file).
+        demo: String,
+        /// What went wrong.
+        message: String,
+    },
     /// A coefficient or sentence is invalid.
     #[error("{demo}: {source}")]
     Match {
@@ -292,6 +300,28 @@ pub fn evaluate(
     splitters: &[Splitter],
     matcher: &Matcher,
 ) -> Result<MatchEvaluation, EvalError> {
+    evaluate_with(demos, splitters, matcher, &|demo, segments| {
+        let gt = demo
+            .ground_truth
+            .as_ref()
+            .map(|g| &g.sections[..])
+            .unwrap_or(&[]);
+        Ok(captions_for_segments(gt, segments))
+    })
+}
+
+/// One description per segment of a demonstration (a describer, or the ground truth).
+pub type DescribeFn<'a> =
+    dyn Fn(&Demonstration, &[Segment]) -> Result<Vec<String>, String> + 'a;
+
+/// Scores matching as [`evaluate`] does, with descriptions from `describe` instead of the
+/// ground-truth captions.
+pub fn evaluate_with(
+    demos: &[(String, Demonstration)],
+    splitters: &[Splitter],
+    matcher: &Matcher,
+    describe: &DescribeFn,
+) -> Result<MatchEvaluation, EvalError> {
     let mut truth = Vec::new();
     for (d, (name, demo)) in demos.iter().enumerate() {
         let gt = demo
@@ -321,17 +351,15 @@ pub fn evaluate(
         let mut predictions = Vec::new();
         let mut results = Vec::new();
         for (d, (name, demo)) in demos.iter().enumerate() {
-            let gt = demo
-                .ground_truth
-                .as_ref()
-                .map(|g| &g.sections[..])
-                .unwrap_or(&[]);
             let segments = splitter.split(demo).map_err(|source| EvalError::Split {
                 demo: name.clone(),
                 method: splitter.name(),
                 source,
             })?;
-            let captions = captions_for_segments(gt, &segments);
+            let captions = describe(demo, &segments).map_err(|message| EvalError::Describe {
+                demo: name.clone(),
+                message,
+            })?;
             let spans = instruction_spans(
                 demo.ground_truth
                     .as_ref()

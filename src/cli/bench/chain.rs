@@ -51,7 +51,8 @@ pub struct ChainBench {
     pub reason: Option<String>,
 }
 
-fn script() -> Script {
+/// The benchmark's script: heat the cup and bring it back, twice (about 60 s).
+pub fn script() -> Script {
     let open = || Action::Open {
         articulation: "door".into(),
         angle_deg: None,

@@ -3,7 +3,7 @@
 
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
-use lfo::chain::{default_matcher, run_chain, scene_for, ChainOutput, Stage};
+use lfo::chain::{default_matcher, run_chain_with, scene_for, ChainOutput, Stage};
 use lfo::demo::Demonstration;
 use lfo::describe::{hand_path_world, segment_points};
 use lfo::task::{Action, Joint};
@@ -23,6 +23,9 @@ pub struct EvalChainArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// The describer.
+    #[command(flatten)]
+    pub describe: crate::cli::chain::DescriberArgs,
 }
 
 /// The result on one demonstration.
@@ -180,6 +183,7 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 /// Runs `lfo eval chain`.
 pub fn run(a: EvalChainArgs) -> CliResult {
     let files = super::collect_demos(&a.paths)?;
+    let describer = a.describe.load()?;
     let matcher = default_matcher();
     let mut results = Vec::new();
     for (file, _) in &files {
@@ -189,7 +193,7 @@ pub fn run(a: EvalChainArgs) -> CliResult {
             Ok(s) => s,
             Err(e) => return Err(bad(format!("{name}: {e}"))),
         };
-        let r = match run_chain(&demo, &scene, "eval", &matcher) {
+        let r = match run_chain_with(&demo, &scene, "eval", &matcher, describer.as_ref()) {
             Ok(out) => {
                 let hinge_errors = hinge_errors(&demo, &scene, &out);
                 let failed_at = (!out.verdict.pass).then(|| {

@@ -4,7 +4,7 @@ use crate::cli::matching::LanguageArgs;
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
 use lfo::language::Embeddings;
-use lfo::matching::eval::{evaluate, MatchEvaluation, Splitter};
+use lfo::matching::eval::{evaluate, evaluate_with, MatchEvaluation, Splitter};
 use lfo::split::{HandChoice, UniformParams, VelocityParams};
 use std::path::PathBuf;
 
@@ -23,6 +23,30 @@ pub struct EvalMatchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Where the descriptions come from: the ground-truth captions (the paper's Table II),
+    /// the kinematic describer, or a learned captioner (--model).
+    #[arg(long, value_enum, default_value_t = MatchDescriber::Truth)]
+    pub describer: MatchDescriber,
+    /// The ONNX captioner for --describer onnx.
+    #[arg(long, default_value = crate::cli::chain::DEFAULT_MODEL)]
+    pub model: PathBuf,
+    /// The ONNX runtime.
+    #[command(flatten)]
+    pub runtime: crate::cli::chain::BackendArgs,
+    /// The scene of the demonstrations (for --describer kinematic or onnx).
+    #[arg(long, default_value = crate::cli::chain::DEFAULT_SCENE)]
+    pub scene: PathBuf,
+}
+
+/// Sources of the descriptions `lfo eval match` matches against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MatchDescriber {
+    /// The ground-truth caption of the section each segment overlaps most.
+    Truth,
+    /// The kinematic describer.
+    Kinematic,
+    /// A learned captioner.
+    Onnx,
 }
 
 /// Runs `lfo eval match`.
@@ -57,7 +81,27 @@ pub fn run(a: EvalMatchArgs) -> CliResult {
             ..Default::default()
         }),
     ];
-    let ev = evaluate(&demos, &splitters, &matcher).map_err(bad)?;
+    let ev = match a.describer {
+        MatchDescriber::Truth => evaluate(&demos, &splitters, &matcher).map_err(bad)?,
+        kind => {
+            let describer: Box<dyn lfo::describe::Describer> = match kind {
+                MatchDescriber::Onnx => Box::new(a.runtime.load(&a.model)?),
+                _ => Box::new(lfo::describe::KinematicDescriber::default()),
+            };
+            let describe = |demo: &lfo::demo::Demonstration, segments: &[lfo::split::Segment]| {
+                let scene =
+                    lfo::chain::scene_for(demo, &a.scene).map_err(|e| e.to_string())?;
+                let path = lfo::describe::hand_path_world(demo, &scene)?;
+                Ok(describer
+                    .describe(&path, segments, &scene)
+                    .map_err(|e| e.to_string())?
+                    .into_iter()
+                    .map(|d| d.text)
+                    .collect())
+            };
+            evaluate_with(&demos, &splitters, &matcher, &describe).map_err(bad)?
+        }
+    };
     for m in &ev.methods {
         for d in &m.demos {
             if let Some(f) = &d.failure {
