@@ -6,7 +6,10 @@ use lfo::describe::eval::{bleu, caption_words, meteor_single, score_captions};
 use serde_json::Value;
 
 fn fixture() -> Value {
-    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/caption_metrics.json");
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/caption_metrics.json"
+    );
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
@@ -46,18 +49,42 @@ fn metrics_match_the_reference_implementations() {
             .collect();
         let b = bleu(&hw, &rw);
         for (n, v) in b.iter().enumerate() {
-            close(*v, want["bleu"][n].as_f64().unwrap(), &format!("{name} BLEU-{}", n + 1));
+            close(
+                *v,
+                want["bleu"][n].as_f64().unwrap(),
+                &format!("{name} BLEU-{}", n + 1),
+            );
         }
-        close(s.bleu4, want["bleu"][3].as_f64().unwrap(), &format!("{name} BLEU-4"));
-        close(s.rouge_l, want["rouge_l"].as_f64().unwrap(), &format!("{name} ROUGE-L"));
-        close(s.cider, want["cider"].as_f64().unwrap(), &format!("{name} CIDEr"));
-        close(s.meteor, want["meteor"].as_f64().unwrap(), &format!("{name} METEOR"));
+        close(
+            s.bleu4,
+            want["bleu"][3].as_f64().unwrap(),
+            &format!("{name} BLEU-4"),
+        );
+        close(
+            s.rouge_l,
+            want["rouge_l"].as_f64().unwrap(),
+            &format!("{name} ROUGE-L"),
+        );
+        close(
+            s.cider,
+            want["cider"].as_f64().unwrap(),
+            &format!("{name} CIDEr"),
+        );
+        close(
+            s.meteor,
+            want["meteor"].as_f64().unwrap(),
+            &format!("{name} METEOR"),
+        );
         for (i, m) in want["meteor_each"].as_array().unwrap().iter().enumerate() {
             let best = rw[i]
                 .iter()
                 .map(|r| meteor_single(&hw[i], r))
                 .fold(0.0, f64::max);
-            close(best, m.as_f64().unwrap(), &format!("{name} METEOR of caption {i}"));
+            close(
+                best,
+                m.as_f64().unwrap(),
+                &format!("{name} METEOR of caption {i}"),
+            );
         }
     }
 }

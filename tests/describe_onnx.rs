@@ -70,16 +70,28 @@ fn the_committed_model_describes_a_demonstration_on_tract() {
     // The heat-cup demonstration opens the door, puts the cup in and closes it: the captions
     // say so, and the grammar reads an event from each.
     let texts: Vec<&str> = d.iter().map(|x| x.text.as_str()).collect();
-    for want in ["open the microwave door", "put the cup in the microwave", "close the microwave door"] {
+    for want in [
+        "open the microwave door",
+        "put the cup in the microwave",
+        "close the microwave door",
+    ] {
         assert!(texts.contains(&want), "no '{want}' in {texts:?}");
     }
     let kinds: Vec<String> = d
         .iter()
         .filter_map(|x| x.event.as_ref())
-        .map(|e| serde_json::to_value(e).unwrap()["kind"].as_str().unwrap().to_string())
+        .map(|e| {
+            serde_json::to_value(e).unwrap()["kind"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
         .collect();
     for want in ["open", "take", "put", "close"] {
-        assert!(kinds.iter().any(|k| k == want), "no {want} event in {kinds:?}");
+        assert!(
+            kinds.iter().any(|k| k == want),
+            "no {want} event in {kinds:?}"
+        );
     }
     // Same input, same captions.
     let again = m.describe(&path, &segs.segments, &scene).unwrap();
@@ -89,7 +101,14 @@ fn the_committed_model_describes_a_demonstration_on_tract() {
 fn lfo_describe(demo: &Path, backend: &str) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_lfo"))
         .current_dir(root())
-        .args(["describe", "--json", "--describer", "onnx", "--backend", backend])
+        .args([
+            "describe",
+            "--json",
+            "--describer",
+            "onnx",
+            "--backend",
+            backend,
+        ])
         .arg(demo)
         .output()
         .unwrap()
@@ -107,7 +126,12 @@ fn tract_and_onnxruntime_give_the_same_captions() {
     }
     let demos = root().join("scenes/microwave/demos");
     let mut compared = 0;
-    for name in ["heat-cup.mcap", "heat-cup-pause.mcap", "move-cup.mcap", "open-close.mcap"] {
+    for name in [
+        "heat-cup.mcap",
+        "heat-cup-pause.mcap",
+        "move-cup.mcap",
+        "open-close.mcap",
+    ] {
         let t = lfo_describe(&demos.join(name), "tract");
         let o = lfo_describe(&demos.join(name), "onnxruntime");
         assert!(t.status.success(), "{}", String::from_utf8_lossy(&t.stderr));
@@ -132,13 +156,26 @@ fn tract_and_onnxruntime_give_the_same_captions() {
 fn an_unloadable_onnxruntime_is_a_clear_error() {
     let out = Command::new(env!("CARGO_BIN_EXE_lfo"))
         .current_dir(root())
-        .args(["describe", "scenes/microwave/demos/heat-cup.mcap", "--describer", "onnx"])
-        .args(["--backend", "onnxruntime", "--ort-library", "/nonexistent/libonnxruntime.so"])
+        .args([
+            "describe",
+            "scenes/microwave/demos/heat-cup.mcap",
+            "--describer",
+            "onnx",
+        ])
+        .args([
+            "--backend",
+            "onnxruntime",
+            "--ort-library",
+            "/nonexistent/libonnxruntime.so",
+        ])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("/nonexistent/libonnxruntime.so") && err.lines().count() == 1, "{err}");
+    assert!(
+        err.contains("/nonexistent/libonnxruntime.so") && err.lines().count() == 1,
+        "{err}"
+    );
 }
 
 #[test]
@@ -158,7 +195,10 @@ fn a_wrong_input_rank_is_a_contract_error() {
     let e = load_tract(&p).unwrap_err();
     assert!(matches!(e, OnnxError::Contract { .. }), "{e}");
     let msg = e.to_string();
-    assert!(msg.contains("'features' has rank 2") && msg.contains("rank 3"), "{msg}");
+    assert!(
+        msg.contains("'features' has rank 2") && msg.contains("rank 3"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -167,7 +207,10 @@ fn a_missing_vocabulary_is_an_error() {
     let e = load_tract(&p).unwrap_err();
     assert!(matches!(e, OnnxError::Vocabulary { .. }), "{e}");
     let msg = e.to_string();
-    assert!(msg.contains("captioner.vocab.txt") && msg.contains("cannot read"), "{msg}");
+    assert!(
+        msg.contains("captioner.vocab.txt") && msg.contains("cannot read"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -179,7 +222,10 @@ fn a_vocabulary_of_the_wrong_size_is_an_error() {
     let e = load_tract(&p).unwrap_err();
     assert!(matches!(e, OnnxError::Vocabulary { .. }), "{e}");
     let msg = e.to_string();
-    assert!(msg.contains(&format!("{n} tokens")) && msg.contains(&format!("{}", n - 1)), "{msg}");
+    assert!(
+        msg.contains(&format!("{n} tokens")) && msg.contains(&format!("{}", n - 1)),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -213,11 +259,18 @@ fn the_learned_captioner_beats_the_most_frequent_caption_on_held_out_demos() {
     for i in 0..12 {
         let (_, demo) = lfo::synth::dataset::generate_one(&base, 11, i).unwrap();
         let scene = scene_for(&demo, &root().join("scenes/microwave")).unwrap();
-        let segs = split_velocity(&demo, &VelocityParams::default()).unwrap().segments;
+        let segs = split_velocity(&demo, &VelocityParams::default())
+            .unwrap()
+            .segments;
         let path = hand_path_world(&demo, &scene).unwrap();
         let gt = demo.ground_truth.as_ref().unwrap();
         refs.extend(captions_for_segments(&gt.sections, &segs));
-        hyps.extend(m.describe(&path, &segs, &scene).unwrap().into_iter().map(|d| d.text));
+        hyps.extend(
+            m.describe(&path, &segs, &scene)
+                .unwrap()
+                .into_iter()
+                .map(|d| d.text),
+        );
     }
     let wrapped: Vec<Vec<String>> = refs.iter().map(|r| vec![r.clone()]).collect();
     let learned = score_captions(&hyps, &wrapped);

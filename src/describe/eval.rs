@@ -87,8 +87,8 @@ pub fn bleu(hyps: &[Words], refs: &[Vec<Words>]) -> [f64; 4] {
             .unwrap_or(0);
         testlen += h.len();
         reflen += closest;
-        for k in 0..4 {
-            guess[k] += (h.len() + 1).saturating_sub(k + 1);
+        for (k, g) in guess.iter_mut().enumerate() {
+            *g += (h.len() + 1).saturating_sub(k + 1);
         }
         for (g, c) in ngrams(h, 4) {
             correct[g.len() - 1] += c.min(maxcounts.get(g).copied().unwrap_or(0));
@@ -332,7 +332,10 @@ mod tests {
 
     #[test]
     fn identical_captions_score_full_marks() {
-        let hyps = vec!["open the microwave door".to_string(), "put the cup on the table".into()];
+        let hyps = vec![
+            "open the microwave door".to_string(),
+            "put the cup on the table".into(),
+        ];
         let refs: Vec<Vec<String>> = hyps.iter().map(|h| vec![h.clone()]).collect();
         let s = score_captions(&hyps, &refs);
         assert!((s.bleu4 - 1.0).abs() < 1e-9, "{s:?}");
@@ -362,7 +365,10 @@ mod tests {
 
     #[test]
     fn most_frequent_breaks_ties_by_order() {
-        let c: Vec<String> = ["b", "a", "b", "a", "c"].iter().map(|s| s.to_string()).collect();
+        let c: Vec<String> = ["b", "a", "b", "a", "c"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         assert_eq!(most_frequent(&c).as_deref(), Some("a"));
         assert_eq!(most_frequent(&[]), None);
     }

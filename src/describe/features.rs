@@ -97,7 +97,9 @@ impl FeatureFrame {
                 .grasps
                 .iter()
                 .find(|g| &g.name == name)
-                .ok_or_else(|| format!("the scene has no grasp '{name}' (the model's features need it)"))?;
+                .ok_or_else(|| {
+                    format!("the scene has no grasp '{name}' (the model's features need it)")
+                })?;
             let pose = scene
                 .link_pose(&g.object, g.link.as_deref())
                 .ok_or_else(|| format!("grasp '{name}': the scene has no pose for its object"))?;

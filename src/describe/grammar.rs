@@ -3,20 +3,13 @@
 //! for the cup", "carry the cup", "nothing"), grounded in the scene and the hand path.
 //!
 //! A learned captioner gives words only, and it gives the same words to every segment of an
-//! action (its reach, its motion, its release). [`ground`] turns a run of consecutive
-//! segments with the same caption into one event, placed on the segment where the hand does
-//! what the verb says: the longest hand path for a turn or a carry, the largest rise for a
-//! take, and for a put the segment whose end leaves the held object resting on the surface
-//! the caption names (the object's position is read from the hand there).
+//! action (its reach, its motion, its release). The words say what happened; where and how
+//! (which segment holds the turn, the surface an object left, where it came to rest) comes
+//! from the hand path: [`ground`] keeps, for each run of consecutive segments with the same
+//! caption, the event of the kinematic tracker that does what the caption says.
 
-use super::kinematic::resting_surface;
-use super::{segment_points, Event};
+use super::Event;
 use crate::scene::Scene;
-use crate::split::Segment;
-use crate::synth::demonstrator::half_height;
-use crate::task::articulation::PathPoint;
-use rapier3d::glamx::DVec3;
-use std::collections::BTreeMap;
 
 /// What a caption asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -132,167 +125,49 @@ pub fn parse(text: &str, scene: &Scene) -> Option<Intent> {
     })
 }
 
-fn path_length(pts: &[PathPoint]) -> f64 {
-    pts.windows(2)
-        .map(|w| (DVec3::from_array(w[1].position) - DVec3::from_array(w[0].position)).length())
-        .sum()
+/// Whether an event is what an intent says: the same action on the same grasp.
+fn agrees(intent: &Intent, event: &Event) -> bool {
+    let (verb, grasp) = match event {
+        Event::Reach { grasp } => (Verb::Reach, grasp),
+        Event::Take { grasp, .. } => (Verb::Take, grasp),
+        Event::Carry { grasp } => (Verb::Carry, grasp),
+        Event::Put { grasp, .. } => (Verb::Put, grasp),
+        Event::Open { grasp, .. } => (Verb::Open, grasp),
+        Event::Close { grasp, .. } => (Verb::Close, grasp),
+    };
+    verb == intent.verb && *grasp == intent.grasp
 }
 
-fn rise(pts: &[PathPoint]) -> f64 {
-    match pts.first() {
-        Some(p0) => pts
-            .iter()
-            .map(|p| p.position[2] - p0.position[2])
-            .fold(0.0, f64::max),
-        None => 0.0,
-    }
-}
-
-/// The index in `run` of the segment with the largest score (the first of equals).
-fn best(run: &[usize], score: impl Fn(usize) -> f64) -> usize {
-    let mut at = run[0];
-    let mut top = f64::NEG_INFINITY;
-    for &k in run {
-        let s = score(k);
-        if s > top {
-            top = s;
-            at = k;
-        }
-    }
-    at
-}
-
-/// Events of captioned segments: one per run of consecutive segments with the same caption
-/// the grammar reads, placed on the segment of the run where the hand does it.
-pub fn ground(
-    texts: &[String],
-    path: &[PathPoint],
-    segments: &[Segment],
-    scene: &Scene,
-) -> Vec<Option<Event>> {
-    const REST_TOLERANCE: f64 = 0.05;
-    const NEAR: f64 = 0.08;
+/// Events of captioned segments, confirmed by the hand path: for each run of consecutive
+/// segments with the same caption that the grammar reads, the event of `tracked` (the
+/// kinematic describer's, one per segment) that does what the caption says, within the run
+/// or on a segment next to it. A caption the hand path does not bear out gives no event, and
+/// neither does a tracked event no caption names.
+pub fn ground(texts: &[String], tracked: &[Option<Event>], scene: &Scene) -> Vec<Option<Event>> {
+    let n = texts.len().min(tracked.len());
     let mut events: Vec<Option<Event>> = vec![None; texts.len()];
-    // Where each free object is: its centre, its grasp point and the surface it rests on.
-    let mut objects: BTreeMap<String, (DVec3, DVec3, Option<String>)> = BTreeMap::new();
-    for g in &scene.config.grasps {
-        if g.link.is_some() {
-            continue;
-        }
-        let (Some(pose), Some(half)) = (scene.object_pose(&g.object), half_height(scene, &g.object))
-        else {
-            continue;
-        };
-        let centre = pose.translation;
-        let point = pose * DVec3::from_array(g.point);
-        let surface = resting_surface(scene, centre, half, 0.025);
-        objects.insert(g.name.clone(), (centre, point, surface));
-    }
-    // The held object's centre relative to the hand.
-    let mut offsets: BTreeMap<String, DVec3> = BTreeMap::new();
-    let pts = |k: usize| segment_points(path, &segments[k]);
-    let n = texts.len().min(segments.len());
+    let mut used = vec![false; n];
     let mut i = 0;
     while i < n {
         let mut j = i + 1;
         while j < n && texts[j] == texts[i] {
             j += 1;
         }
-        let run: Vec<usize> = (i..j).collect();
+        let (lo, hi) = (i, j);
         i = j;
-        let Some(intent) = parse(&texts[run[0]], scene) else {
+        let Some(intent) = parse(&texts[lo], scene) else {
             continue;
         };
-        let grasp = intent.grasp.clone();
-        match intent.verb {
-            Verb::Open | Verb::Close => {
-                let k = best(&run, |k| path_length(pts(k)));
-                let articulation = intent.articulation.clone().unwrap_or_default();
-                events[k] = Some(if intent.verb == Verb::Open {
-                    Event::Open {
-                        grasp,
-                        articulation,
-                    }
-                } else {
-                    Event::Close {
-                        grasp,
-                        articulation,
-                    }
-                });
+        // Inside the run first, then its neighbours.
+        let candidates = (lo..hi).chain([lo.wrapping_sub(1), hi]);
+        for k in candidates {
+            if k >= n || used[k] {
+                continue;
             }
-            Verb::Take => {
-                let k = best(&run, |k| rise(pts(k)));
-                let (centre, point, surface) = objects
-                    .get(&grasp)
-                    .cloned()
-                    .unwrap_or((DVec3::ZERO, DVec3::ZERO, None));
-                let hand = pts(k).first().map(|p| DVec3::from_array(p.position));
-                let offset = match hand {
-                    Some(h) if (h - point).length() < NEAR => centre - h,
-                    _ => centre - point,
-                };
-                offsets.insert(grasp.clone(), offset);
-                let surface = surface.or(intent.surface.clone()).unwrap_or_default();
-                events[k] = Some(Event::Take { grasp, surface });
-            }
-            Verb::Put => {
-                let half = objects
-                    .get(&grasp)
-                    .and_then(|_| {
-                        scene
-                            .config
-                            .grasps
-                            .iter()
-                            .find(|g| g.name == grasp)
-                            .and_then(|g| half_height(scene, &g.object))
-                    })
-                    .unwrap_or(0.0);
-                let offset = offsets.get(&grasp).copied().unwrap_or_else(|| {
-                    objects
-                        .get(&grasp)
-                        .map(|(c, p, _)| *c - *p)
-                        .unwrap_or(DVec3::ZERO)
-                });
-                let end = |k: usize| pts(k).last().map(|p| DVec3::from_array(p.position));
-                // (segment, object centre, surface it rests on), for each segment end.
-                let ends: Vec<(usize, DVec3, Option<String>)> = run
-                    .iter()
-                    .filter_map(|&k| {
-                        let c = end(k)? + offset;
-                        Some((k, c, resting_surface(scene, c, half, REST_TOLERANCE)))
-                    })
-                    .collect();
-                let lowest = |list: Vec<&(usize, DVec3, Option<String>)>| {
-                    list.into_iter()
-                        .min_by(|a, b| a.1.z.total_cmp(&b.1.z))
-                        .cloned()
-                };
-                let chosen = lowest(
-                    ends.iter()
-                        .filter(|e| e.2.is_some() && (intent.surface.is_none() || e.2 == intent.surface))
-                        .collect(),
-                )
-                .or_else(|| lowest(ends.iter().filter(|e| e.2.is_some()).collect()))
-                .or_else(|| lowest(ends.iter().collect()));
-                let Some((k, centre, surface)) = chosen else {
-                    continue;
-                };
-                let surface = surface.or(intent.surface.clone()).unwrap_or_default();
-                if let Some(o) = objects.get_mut(&grasp) {
-                    *o = (centre, centre - offset, Some(surface.clone()));
-                }
-                events[k] = Some(Event::Put {
-                    grasp,
-                    surface,
-                    position: centre.to_array(),
-                });
-            }
-            Verb::Reach => {
-                events[run[run.len() - 1]] = Some(Event::Reach { grasp });
-            }
-            Verb::Carry => {
-                let k = best(&run, |k| path_length(pts(k)));
-                events[k] = Some(Event::Carry { grasp });
+            if let Some(e) = tracked[k].as_ref().filter(|e| agrees(&intent, e)) {
+                events[k] = Some(e.clone());
+                used[k] = true;
+                break;
             }
         }
     }
@@ -320,7 +195,10 @@ mod tests {
         assert_eq!((take.verb, take.grasp.as_str()), (Verb::Take, "cup"));
         assert_eq!(take.surface.as_deref(), Some("table_top"));
         let put = p("put the cup in the microwave").unwrap();
-        assert_eq!((put.verb, put.surface.as_deref()), (Verb::Put, Some("microwave_floor")));
+        assert_eq!(
+            (put.verb, put.surface.as_deref()),
+            (Verb::Put, Some("microwave_floor"))
+        );
         let out = p("take the cup out of the microwave").unwrap();
         assert_eq!(out.surface.as_deref(), Some("microwave_floor"));
         let reach = p("reach for the handle of the microwave door").unwrap();
@@ -329,5 +207,34 @@ mod tests {
         assert!(p("nothing").is_none());
         assert!(p("open the cup").is_none(), "a cup has no articulation");
         assert!(p("wave at the camera").is_none());
+    }
+
+    #[test]
+    fn captions_keep_the_tracked_events_they_name() {
+        let s = scene();
+        let t = |x: &str| x.to_string();
+        let texts = vec![
+            t("open the microwave door"),
+            t("open the microwave door"),
+            t("close the microwave door"),
+            t("take the cup from the table"),
+            t("nothing"),
+        ];
+        let open = Event::Open {
+            grasp: "handle".into(),
+            articulation: "door".into(),
+        };
+        let take = Event::Take {
+            grasp: "cup".into(),
+            surface: "table_top".into(),
+        };
+        let reach = Event::Reach {
+            grasp: "cup".into(),
+        };
+        // The turn on the run's second segment; no close in the path; the take tracked one
+        // segment after its caption; a reach no caption names.
+        let tracked = vec![None, Some(open.clone()), None, Some(reach), Some(take.clone())];
+        let e = ground(&texts, &tracked, &s);
+        assert_eq!(e, vec![None, Some(open), None, None, Some(take)]);
     }
 }

@@ -16,10 +16,13 @@
 //! Decoding is greedy and unrolled here (no `Loop` in the graph): the model is run once per
 //! generated token with the prefix so far, all segments of a demonstration in one batch
 //! when the batch dimension is free. A learned captioner gives words only; the events task
-//! extraction needs are read from the words by [`super::grammar`].
+//! extraction needs are those of the kinematic tracker that the words confirm
+//! ([`super::grammar::ground`]).
 
-use super::features::{kinematic_features, FeatureFrame, FeatureSpec, SegmentFeatures, KINEMATIC_V1};
-use super::{Describer, DescribeError, Description};
+use super::features::{
+    kinematic_features, FeatureFrame, FeatureSpec, SegmentFeatures, KINEMATIC_V1,
+};
+use super::{DescribeError, Describer, Description, Event};
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::task::articulation::PathPoint;
@@ -88,27 +91,32 @@ pub enum OnnxError {
 }
 
 /// The backend this process uses: ort takes one per process.
-static BACKEND: OnceLock<Result<&'static str, String>> = OnceLock::new();
+static BACKEND: Mutex<Option<&'static str>> = Mutex::new(None);
 /// The ort environment, made once after the backend.
 static ENVIRONMENT: OnceLock<Result<ort::environment::Environment, String>> = OnceLock::new();
 
-/// Sets up `backend` for this process (once; asking for another one later is an error).
+/// Sets up `backend` for this process (once; asking for another one later is an error, and
+/// a backend that failed to load can be asked for again).
 pub fn init_backend(backend: &Backend) -> Result<(), OnnxError> {
-    let got = BACKEND.get_or_init(|| match backend {
+    let mut chosen = BACKEND.lock().unwrap_or_else(|p| p.into_inner());
+    match *chosen {
+        Some(name) if name == backend.name() => return Ok(()),
+        Some(name) => {
+            return Err(OnnxError::Backend(format!(
+                "this process already runs ONNX models with {name}; ort takes one backend per process, so {} needs a new process",
+                backend.name()
+            )))
+        }
+        None => {}
+    }
+    match backend {
         Backend::Tract => {
             ort::set_api(ort_tract::api());
-            Ok("tract")
         }
-        Backend::OnnxRuntime(path) => load_onnxruntime(path.as_deref()).map(|_| "onnxruntime"),
-    });
-    match got {
-        Ok(name) if *name == backend.name() => Ok(()),
-        Ok(name) => Err(OnnxError::Backend(format!(
-            "this process already runs ONNX models with {name}; ort takes one backend per process, so {} needs a new process",
-            backend.name()
-        ))),
-        Err(e) => Err(OnnxError::Backend(e.clone())),
+        Backend::OnnxRuntime(path) => load_onnxruntime(path.as_deref()).map_err(OnnxError::Backend)?,
     }
+    *chosen = Some(backend.name());
+    Ok(())
 }
 
 fn environment() -> Result<&'static ort::environment::Environment, OnnxError> {
@@ -195,7 +203,10 @@ fn load_onnxruntime(path: Option<&Path>) -> Result<(), String> {
 
 #[cfg(not(feature = "load-dynamic"))]
 fn load_onnxruntime(_path: Option<&Path>) -> Result<(), String> {
-    Err("this build of lfo has no ONNX Runtime backend (build it with the load-dynamic feature)".into())
+    Err(
+        "this build of lfo has no ONNX Runtime backend (build it with the load-dynamic feature)"
+            .into(),
+    )
 }
 
 /// A caption vocabulary: token ids are line numbers of the vocabulary file.
@@ -235,7 +246,11 @@ impl Vocabulary {
                 return Err(format!("line {}: a token is one word, got {t:?}", i + 1));
             }
             if let Some(j) = seen.insert(t.as_str(), i) {
-                return Err(format!("line {}: token {t:?} repeats line {}", i + 1, j + 1));
+                return Err(format!(
+                    "line {}: token {t:?} repeats line {}",
+                    i + 1,
+                    j + 1
+                ));
             }
         }
         let id = |t: &str| {
@@ -385,18 +400,22 @@ impl OnnxDescriber {
                 message: "no such model file".into(),
             });
         }
-        let proto = tract_onnx::onnx()
-            .proto_model_for_path(path)
-            .map_err(|e| OnnxError::Model {
-                path: path.to_path_buf(),
-                message: format!("not an ONNX model: {e}"),
-            })?;
+        let proto =
+            tract_onnx::onnx()
+                .proto_model_for_path(path)
+                .map_err(|e| OnnxError::Model {
+                    path: path.to_path_buf(),
+                    message: format!("not an ONNX model: {e}"),
+                })?;
         let props: BTreeMap<String, String> = proto
             .metadata_props
             .iter()
             .map(|p| (p.key.clone(), p.value.clone()))
             .collect();
-        let graph = proto.graph.as_ref().ok_or_else(|| contract("the model has no graph".into()))?;
+        let graph = proto
+            .graph
+            .as_ref()
+            .ok_or_else(|| contract("the model has no graph".into()))?;
         let initialisers: std::collections::BTreeSet<&str> =
             graph.initializer.iter().map(|t| t.name.as_str()).collect();
         let inputs: Vec<Declared> = declared(&graph.input)
@@ -427,7 +446,12 @@ impl OnnxDescriber {
             Ok(d.clone())
         };
         let features = input("features", 3, ONNX_FLOAT, "[N, T, D] per-segment features")?;
-        input("mask", 2, ONNX_FLOAT, "[N, T], 1 for a frame, 0 for padding")?;
+        input(
+            "mask",
+            2,
+            ONNX_FLOAT,
+            "[N, T], 1 for a frame, 0 for padding",
+        )?;
         let tokens = input("tokens", 2, ONNX_INT64, "[N, L], the caption so far")?;
         if inputs.len() != 3 {
             return Err(contract(format!(
@@ -464,8 +488,12 @@ impl OnnxDescriber {
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite() && *v > 0.0)
-                    .ok_or_else(|| contract(format!("metadata {key} = {s:?} is not a positive number"))),
-                None => default.ok_or_else(|| contract(format!("the model's metadata lacks {key}"))),
+                    .ok_or_else(|| {
+                        contract(format!("metadata {key} = {s:?} is not a positive number"))
+                    }),
+                None => {
+                    default.ok_or_else(|| contract(format!("the model's metadata lacks {key}")))
+                }
             }
         };
         let spec = FeatureSpec {
@@ -652,7 +680,11 @@ impl OnnxDescriber {
                 }
             };
             for i in 0..n {
-                let tok = if done[i] { self.vocabulary.pad } else { next[i] };
+                let tok = if done[i] {
+                    self.vocabulary.pad
+                } else {
+                    next[i]
+                };
                 if tok == self.vocabulary.eos {
                     done[i] = true;
                 }
@@ -701,7 +733,12 @@ impl Describer for OnnxDescriber {
         let texts = self
             .captions(&feats)
             .map_err(|e| DescribeError::Input(e.to_string()))?;
-        let events = super::grammar::ground(&texts, path, segments, scene);
+        let tracked: Vec<Option<Event>> = super::KinematicDescriber::default()
+            .describe(path, segments, scene)?
+            .into_iter()
+            .map(|d| d.event)
+            .collect();
+        let events = super::grammar::ground(&texts, &tracked, scene);
         Ok(segments
             .iter()
             .zip(texts)

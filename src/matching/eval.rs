@@ -311,8 +311,7 @@ pub fn evaluate(
 }
 
 /// One description per segment of a demonstration (a describer, or the ground truth).
-pub type DescribeFn<'a> =
-    dyn Fn(&Demonstration, &[Segment]) -> Result<Vec<String>, String> + 'a;
+pub type DescribeFn<'a> = dyn Fn(&Demonstration, &[Segment]) -> Result<Vec<String>, String> + 'a;
 
 /// Scores matching as [`evaluate`] does, with descriptions from `describe` instead of the
 /// ground-truth captions.

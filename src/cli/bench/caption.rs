@@ -111,7 +111,12 @@ fn child(a: &BenchCaptionArgs, kind: &str) -> Result<CaptionBench, String> {
         .arg(&a.scene)
         .arg("--model")
         .arg(&a.model)
-        .args(["--seed", &a.seed.to_string(), "--repeats", &a.repeats.to_string()]);
+        .args([
+            "--seed",
+            &a.seed.to_string(),
+            "--repeats",
+            &a.repeats.to_string(),
+        ]);
     if let Some(l) = &a.ort_library {
         cmd.arg("--ort-library").arg(l);
     }

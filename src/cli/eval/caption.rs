@@ -6,7 +6,9 @@ use crate::cli::chain::{BackendArgs, DEFAULT_SCENE};
 use crate::cli::{bad, print_json, CliError, CliResult};
 use clap::Args;
 use lfo::chain::scene_for;
-use lfo::describe::eval::{fold_of, mean_var, most_frequent, score_captions, CaptionScores, MeanVar};
+use lfo::describe::eval::{
+    fold_of, mean_var, most_frequent, score_captions, CaptionScores, MeanVar,
+};
 use lfo::describe::features::{kinematic_features, FeatureFrame, FeatureSpec, KINEMATIC_V1};
 use lfo::describe::{hand_path_world, Describer, KinematicDescriber, OnnxDescriber};
 use lfo::matching::eval::captions_for_segments;
@@ -95,9 +97,15 @@ fn prepare(a: &EvalCaptionArgs) -> Result<Vec<Prepared>, CliError> {
     for (p, explicit) in super::collect_demos(&a.demos)? {
         let demo = crate::cli::split::load_demo(&p, None)?;
         let name = p.display().to_string();
-        let Some(gt) = demo.ground_truth.as_ref().filter(|g| !g.sections.is_empty()) else {
+        let Some(gt) = demo
+            .ground_truth
+            .as_ref()
+            .filter(|g| !g.sections.is_empty())
+        else {
             if explicit {
-                return Err(bad(format!("{name}: no ground-truth sections to caption against")));
+                return Err(bad(format!(
+                    "{name}: no ground-truth sections to caption against"
+                )));
             }
             eprintln!("lfo: note: {name}: skipped, no ground-truth sections");
             continue;
@@ -144,7 +152,8 @@ fn export(a: &EvalCaptionArgs, demos: &[Prepared], file: &std::path::Path) -> Cl
     text.push('\n');
     let mut rows = 0;
     for d in demos {
-        let frame = FeatureFrame::new(&spec, &d.scene).map_err(|e| bad(format!("{}: {e}", d.name)))?;
+        let frame =
+            FeatureFrame::new(&spec, &d.scene).map_err(|e| bad(format!("{}: {e}", d.name)))?;
         for (s, caption) in d.segments.iter().zip(&d.references) {
             let f = kinematic_features(&d.path, s, &spec, &frame);
             let row = serde_json::json!({
@@ -172,10 +181,7 @@ fn export(a: &EvalCaptionArgs, demos: &[Prepared], file: &std::path::Path) -> Cl
     Ok(0)
 }
 
-fn describe_all(
-    describer: &dyn Describer,
-    d: &Prepared,
-) -> Result<Vec<String>, CliError> {
+fn describe_all(describer: &dyn Describer, d: &Prepared) -> Result<Vec<String>, CliError> {
     Ok(describer
         .describe(&d.path, &d.segments, &d.scene)
         .map_err(|e| bad(format!("{}: {e}", d.name)))?
@@ -245,7 +251,9 @@ pub fn run(a: EvalCaptionArgs) -> CliResult {
         .collect();
     rows.push(summarise(
         "most frequent caption",
-        per_fold(&demos, a.k, &mut |d| Ok(vec![baseline[d.fold].clone(); d.segments.len()]))?,
+        per_fold(&demos, a.k, &mut |d| {
+            Ok(vec![baseline[d.fold].clone(); d.segments.len()])
+        })?,
     ));
     let kinematic = KinematicDescriber::default();
     rows.push(summarise(

@@ -89,8 +89,7 @@ pub fn run(a: EvalMatchArgs) -> CliResult {
                 _ => Box::new(lfo::describe::KinematicDescriber::default()),
             };
             let describe = |demo: &lfo::demo::Demonstration, segments: &[lfo::split::Segment]| {
-                let scene =
-                    lfo::chain::scene_for(demo, &a.scene).map_err(|e| e.to_string())?;
+                let scene = lfo::chain::scene_for(demo, &a.scene).map_err(|e| e.to_string())?;
                 let path = lfo::describe::hand_path_world(demo, &scene)?;
                 Ok(describer
                     .describe(&path, segments, &scene)
