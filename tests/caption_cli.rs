@@ -20,8 +20,16 @@ fn lfo(args: &[&str]) -> Output {
 fn dataset(dir: &Path, n: usize, seed: u64) -> String {
     let out = dir.join("ds");
     let o = lfo(&[
-        "synth", "dataset", "--scene", "scenes/microwave", "--n", &n.to_string(), "--seed",
-        &seed.to_string(), "-o", out.to_str().unwrap(),
+        "synth",
+        "dataset",
+        "--scene",
+        "scenes/microwave",
+        "--n",
+        &n.to_string(),
+        "--seed",
+        &seed.to_string(),
+        "-o",
+        out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     out.to_string_lossy().into_owned()
@@ -32,7 +40,16 @@ fn eval_caption_reports_every_describer_per_fold() {
     let tmp = tempfile::tempdir().unwrap();
     // Seed 11 is not the committed model's training data (seed 7).
     let ds = dataset(tmp.path(), 6, 11);
-    let o = lfo(&["eval", "caption", &ds, "--k", "3", "--model", "models/captioner.onnx", "--json"]);
+    let o = lfo(&[
+        "eval",
+        "caption",
+        &ds,
+        "--k",
+        "3",
+        "--model",
+        "models/captioner.onnx",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["k"], 3);
@@ -48,14 +65,23 @@ fn eval_caption_reports_every_describer_per_fold() {
             let vals: Vec<f64> = folds.iter().map(|f| f[m].as_f64().unwrap()).collect();
             let mean = vals.iter().sum::<f64>() / 3.0;
             let var = vals.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0;
-            assert!((r[m]["mean"].as_f64().unwrap() - mean).abs() < 1e-12, "{m} mean");
-            assert!((r[m]["variance"].as_f64().unwrap() - var).abs() < 1e-12, "{m} variance");
+            assert!(
+                (r[m]["mean"].as_f64().unwrap() - mean).abs() < 1e-12,
+                "{m} mean"
+            );
+            assert!(
+                (r[m]["variance"].as_f64().unwrap() - var).abs() < 1e-12,
+                "{m} variance"
+            );
         }
     }
     for m in ["bleu4", "meteor", "rouge_l", "cider"] {
         let learned = rows[2][m]["mean"].as_f64().unwrap();
         let baseline = rows[0][m]["mean"].as_f64().unwrap();
-        assert!(learned > baseline, "{m}: learned {learned} vs most frequent {baseline}");
+        assert!(
+            learned > baseline,
+            "{m}: learned {learned} vs most frequent {baseline}"
+        );
     }
 }
 
@@ -64,7 +90,15 @@ fn export_writes_one_row_per_segment_with_its_fold() {
     let tmp = tempfile::tempdir().unwrap();
     let ds = dataset(tmp.path(), 4, 12);
     let file = tmp.path().join("features.jsonl");
-    let o = lfo(&["eval", "caption", &ds, "--k", "2", "--export", file.to_str().unwrap()]);
+    let o = lfo(&[
+        "eval",
+        "caption",
+        &ds,
+        "--k",
+        "2",
+        "--export",
+        file.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&file).unwrap();
     let mut lines = text.lines();
@@ -76,11 +110,17 @@ fn export_writes_one_row_per_segment_with_its_fold() {
     assert_eq!(dim, 25);
     let rows: Vec<Value> = lines.map(|l| serde_json::from_str(l).unwrap()).collect();
     assert!(rows.len() > 4 * 5, "{} rows", rows.len());
-    let mut demos: Vec<String> = rows.iter().map(|r| r["demo"].as_str().unwrap().to_string()).collect();
+    let mut demos: Vec<String> = rows
+        .iter()
+        .map(|r| r["demo"].as_str().unwrap().to_string())
+        .collect();
     demos.dedup();
     assert_eq!(demos.len(), 4);
     for r in &rows {
-        let i = demos.iter().position(|d| d == r["demo"].as_str().unwrap()).unwrap();
+        let i = demos
+            .iter()
+            .position(|d| d == r["demo"].as_str().unwrap())
+            .unwrap();
         assert_eq!(r["fold"].as_u64().unwrap() as usize, i % 2);
         let frames = r["frames"].as_u64().unwrap() as usize;
         assert_eq!(r["features"].as_array().unwrap().len(), frames * dim);
@@ -92,8 +132,22 @@ fn export_writes_one_row_per_segment_with_its_fold() {
 fn bad_captioner_input_is_one_line_and_exit_code_2() {
     let demo = "scenes/microwave/demos/heat-cup.mcap";
     for args in [
-        vec!["describe", demo, "--describer", "onnx", "--model", "/nonexistent/captioner.onnx"],
-        vec!["describe", demo, "--describer", "onnx", "--model", "README.md"],
+        vec![
+            "describe",
+            demo,
+            "--describer",
+            "onnx",
+            "--model",
+            "/nonexistent/captioner.onnx",
+        ],
+        vec![
+            "describe",
+            demo,
+            "--describer",
+            "onnx",
+            "--model",
+            "README.md",
+        ],
         vec!["eval", "caption", "scenes/microwave/demos", "--k", "1"],
     ] {
         let o = lfo(&args);
@@ -102,7 +156,14 @@ fn bad_captioner_input_is_one_line_and_exit_code_2() {
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
         assert!(!err.contains("panicked"));
     }
-    let o = lfo(&["describe", demo, "--describer", "onnx", "--model", "/nonexistent/captioner.onnx"]);
+    let o = lfo(&[
+        "describe",
+        demo,
+        "--describer",
+        "onnx",
+        "--model",
+        "/nonexistent/captioner.onnx",
+    ]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/captioner.onnx"));
 }
 
@@ -110,11 +171,24 @@ fn bad_captioner_input_is_one_line_and_exit_code_2() {
 fn run_with_the_learned_captioner_writes_its_descriptions() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    let o = lfo(&["run", "--describer", "onnx", "--out", out.to_str().unwrap(), "--json"]);
+    let o = lfo(&[
+        "run",
+        "--describer",
+        "onnx",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(matches!(o.status.code(), Some(0) | Some(1)), "{err}");
     let d: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("descriptions.json")).unwrap()).unwrap();
-    let texts: Vec<&str> = d.as_array().unwrap().iter().map(|x| x["text"].as_str().unwrap()).collect();
+        serde_json::from_str(&std::fs::read_to_string(out.join("descriptions.json")).unwrap())
+            .unwrap();
+    let texts: Vec<&str> = d
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["text"].as_str().unwrap())
+        .collect();
     assert!(texts.contains(&"open the microwave door"), "{texts:?}");
 }

@@ -233,7 +233,13 @@ mod tests {
         };
         // The turn on the run's second segment; no close in the path; the take tracked one
         // segment after its caption; a reach no caption names.
-        let tracked = vec![None, Some(open.clone()), None, Some(reach), Some(take.clone())];
+        let tracked = vec![
+            None,
+            Some(open.clone()),
+            None,
+            Some(reach),
+            Some(take.clone()),
+        ];
         let e = ground(&texts, &tracked, &s);
         assert_eq!(e, vec![None, Some(open), None, None, Some(take)]);
     }

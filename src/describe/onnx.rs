@@ -26,6 +26,7 @@ use super::{DescribeError, Describer, Description, Event};
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::task::articulation::PathPoint;
+use ort::session::builder::GraphOptimizationLevel;
 use ort::session::Session;
 use ort::value::Tensor;
 use std::collections::BTreeMap;
@@ -113,7 +114,9 @@ pub fn init_backend(backend: &Backend) -> Result<(), OnnxError> {
         Backend::Tract => {
             ort::set_api(ort_tract::api());
         }
-        Backend::OnnxRuntime(path) => load_onnxruntime(path.as_deref()).map_err(OnnxError::Backend)?,
+        Backend::OnnxRuntime(path) => {
+            load_onnxruntime(path.as_deref()).map_err(OnnxError::Backend)?
+        }
     }
     *chosen = Some(backend.name());
     Ok(())
@@ -543,7 +546,13 @@ impl OnnxDescriber {
         init_backend(backend)?;
         let env = environment()?;
         let session = Session::builder(env)
-            .and_then(|mut b| b.commit_from_file(path))
+            .map_err(|e| e.to_string())
+            .and_then(|b| {
+                // tract optimises the graph only when asked to (ONNX Runtime by default).
+                b.with_optimization_level(GraphOptimizationLevel::Level3)
+                    .map_err(|e| e.to_string())
+            })
+            .and_then(|mut b| b.commit_from_file(path).map_err(|e| e.to_string()))
             .map_err(|e| OnnxError::Model {
                 path: path.to_path_buf(),
                 message: format!("{} cannot load it: {e}", backend.name()),

@@ -1,4 +1,5 @@
-//! `lfo bench caption`: describing every segment of a generated 60 s demonstration with the
+//! `lfo bench caption`: describing every segment of a generated 60 s demonstration (heating
+//! the cup and bringing it back, three times) with the
 //! learned captioner, on tract and on ONNX Runtime (each in its own process: ort takes one
 //! backend per process).
 
@@ -64,7 +65,7 @@ fn measure(a: &BenchCaptionArgs, kind: BackendKind) -> Result<CaptionBench, crat
     let scene = Scene::load(&a.scene).map_err(bad)?;
     let demo = generate(
         &scene,
-        &super::chain::script(),
+        &super::chain::script_rounds(3),
         &SynthParams {
             seed: a.seed,
             ..Default::default()

@@ -51,8 +51,13 @@ pub struct ChainBench {
     pub reason: Option<String>,
 }
 
-/// The benchmark's script: heat the cup and bring it back, twice (about 60 s).
+/// The benchmark's script: heat the cup and bring it back, twice.
 pub fn script() -> Script {
+    script_rounds(2)
+}
+
+/// Heating the cup and bringing it back, `rounds` times (about 20 s a round).
+pub fn script_rounds(rounds: usize) -> Script {
     let open = || Action::Open {
         articulation: "door".into(),
         angle_deg: None,
@@ -69,7 +74,7 @@ pub fn script() -> Script {
         at: None,
     };
     let mut actions = Vec::new();
-    for _ in 0..2 {
+    for _ in 0..rounds {
         actions.extend([open(), pick(), place("microwave_floor"), close()]);
         actions.extend([open(), pick(), place("table_top"), close()]);
     }
