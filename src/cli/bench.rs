@@ -3,6 +3,7 @@
 mod caption;
 mod chain;
 mod render;
+mod report;
 mod sim;
 mod split;
 mod synth;
@@ -26,6 +27,8 @@ pub enum BenchCommand {
     Synth(synth::BenchSynthArgs),
     /// A 640x480 frame of the microwave scene after start-up, and the start-up cost.
     Render(render::BenchRenderArgs),
+    /// The HTML report of a generated 60 s demonstration, from its artifact folder.
+    Report(report::BenchReportArgs),
     /// Reads one MCAP and reports time and peak memory (used by `bench split` in a child process).
     #[command(hide = true)]
     ReadMcap {
@@ -43,6 +46,7 @@ pub fn run(c: BenchCommand) -> CliResult {
         BenchCommand::Caption(a) => caption::run(a),
         BenchCommand::Synth(a) => synth::run(a),
         BenchCommand::Render(a) => render::run(a),
+        BenchCommand::Report(a) => report::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }
 }

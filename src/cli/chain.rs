@@ -6,6 +6,7 @@ use clap::Args;
 use lfo::chain::{default_matcher, run_chain_with, scene_for, understand_with, ChainError, Stage};
 use lfo::demo::Demonstration;
 use lfo::describe::{hand_path_world, Backend, Describer, KinematicDescriber, OnnxDescriber};
+use lfo::report;
 use lfo::scene::Scene;
 use lfo::split::{split_velocity, VelocityParams};
 use lfo::task::extract::extract;
@@ -123,6 +124,10 @@ pub struct RunArgs {
     /// The scene.
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
+    /// Another robot URDF in place of the scene's (it must have the links and joints the
+    /// scene's [robot] settings name).
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// The folder for the artifacts.
     #[arg(long, default_value = "lfo-run")]
     pub out: PathBuf,
@@ -132,6 +137,9 @@ pub struct RunArgs {
     /// The describer.
     #[command(flatten)]
     pub describe: DescriberArgs,
+    /// Do not write report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 fn load(demo: &Path, scene: &Path) -> Result<(Demonstration, Scene), CliError> {
@@ -270,15 +278,6 @@ pub fn validate_cmd(a: DemoArgs) -> CliResult {
     Ok(if v.pass { 0 } else { EXIT_FAILED })
 }
 
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
-    let p = dir.join(name);
-    lfo::io::write_bytes_atomic(&p, bytes).map_err(|e| bad(format!("{}: {e}", p.display())))
-}
-
-fn json<T: serde::Serialize>(v: &T) -> Result<Vec<u8>, CliError> {
-    serde_json::to_vec_pretty(v).map_err(bad)
-}
-
 /// Runs `lfo run`.
 pub fn run(a: RunArgs) -> CliResult {
     let demo_path = a
@@ -292,15 +291,19 @@ pub fn run(a: RunArgs) -> CliResult {
         }
     };
     say(&format!("reading {}", demo_path.display()));
-    let (demo, scene) = load(&demo_path, &a.scene)?;
+    let (demo, mut scene) = load(&demo_path, &a.scene)?;
+    if let Some(urdf) = &a.robot {
+        scene.set_robot(urdf).map_err(bad)?;
+    }
     let describer = a.describe.load()?;
     std::fs::create_dir_all(&a.out).map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
     say("split, describe, match, task, simulate, validate");
     let t0 = std::time::Instant::now();
+    let name = task_name(&demo_path);
     let out = run_chain_with(
         &demo,
         &scene,
-        &task_name(&demo_path),
+        &name,
         &default_matcher(),
         describer.as_ref(),
     )
@@ -309,14 +312,24 @@ pub fn run(a: RunArgs) -> CliResult {
         "chain done in {:.2} s; writing artifacts",
         t0.elapsed().as_secs_f64()
     ));
-    write(&a.out, "segments.json", &json(&out.segments)?)?;
-    write(&a.out, "descriptions.json", &json(&out.descriptions)?)?;
-    write(&a.out, "matched.json", &json(&out.matched)?)?;
-    write(&a.out, "task.json", &json(&out.extracted.task)?)?;
-    write(&a.out, "fits.json", &json(&out.extracted.fits)?)?;
-    let mcap = lfo::sim::record::mcap_bytes(&out.run).map_err(bad)?;
-    write(&a.out, "run.mcap", &mcap)?;
-    write(&a.out, "verdict.json", &json(&out.verdict)?)?;
+    let manifest =
+        report::artifacts::write_folder(&a.out, &demo_path, &a.scene, &name, &demo, &out)
+            .map_err(bad)?;
+    let report_path = a.out.join(report::artifacts::REPORT);
+    if a.no_report {
+        say("report left out (--no-report)");
+    } else {
+        say("report: rendering keyframes");
+        let artifacts =
+            report::Artifacts::from_chain(&a.out, manifest, &demo, &out).map_err(bad)?;
+        super::report::write_report(
+            &artifacts,
+            Ok(&scene),
+            &report_path,
+            lfo::render::Backend::Auto,
+            false,
+        )?;
+    }
     if a.json {
         print_json(&out.verdict)?;
     } else {
@@ -327,6 +340,9 @@ pub fn run(a: RunArgs) -> CliResult {
             println!("  \"{}\" <- segments {:?}", s.text, s.segments);
         }
         print_verdict(&out.verdict);
+        if !a.no_report {
+            println!("report: {}", report_path.display());
+        }
         eprintln!("wrote {}", a.out.display());
     }
     Ok(if out.verdict.pass { 0 } else { EXIT_FAILED })

@@ -26,6 +26,13 @@ pub const RETREAT: f64 = 0.1;
 pub const LIFT: f64 = 0.08;
 /// Default longest descent of attach_to_plane (m).
 pub const DESCENT: f64 = 0.15;
+/// Clearance the planner keeps between the arm and the scene on free moves (m).
+pub const FREE_CLEARANCE: f64 = 0.01;
+/// The least part of a demonstrated turn the robot must manage when the arm cannot follow the
+/// whole arc: the door is then left less far open than demonstrated, and the step says so.
+pub const MIN_TURN_FRACTION: f64 = 0.55;
+/// Every how many configurations a planned path is checked for collisions.
+const CHECK_STRIDE: usize = 4;
 
 /// Checks a task against a scene before running: objects are grasps of the scene, surfaces
 /// are its surfaces.
@@ -76,11 +83,7 @@ fn never(_: &World) -> bool {
 }
 
 /// Runs one step; the message says what happened.
-pub(crate) fn run_step(
-    r: &mut Runner,
-    step: &Step,
-    next: Option<&Step>,
-) -> Result<String, StepError> {
+pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<String, StepError> {
     let object = step.object.as_deref().unwrap_or("");
     let holding = r.held.as_ref().map(|h| h.name.clone());
     let need_held = |what: &str| -> Result<(), StepError> {
@@ -106,14 +109,27 @@ pub(crate) fn run_step(
                 target.rotation = flipped;
             }
             let line = ToolPath::Line { from, to: target };
-            match r.plan(&line, Runner::path_duration(&line, FREE_SPEED)) {
-                Ok(plan) => {
+            let straight = r.plan(&line, Runner::path_duration(&line, FREE_SPEED));
+            match straight {
+                Ok(plan)
+                    if r.world
+                        .path_hit(&plan, &[], FREE_CLEARANCE, CHECK_STRIDE)
+                        .is_none() =>
+                {
                     r.follow(&plan, &never)?;
                 }
-                Err(_) => {
-                    // Free motion: a joint-space move when the straight line cannot be followed.
-                    let goal = nearest_roomy(r, &target)?;
-                    let plan = r.plan_joint_move(&r.q.clone(), &goal, 1.0);
+                straight => {
+                    // Free motion: a joint-space move when the straight line cannot be followed
+                    // or sweeps the arm into something.
+                    let plan = free_move(r, &target)?;
+                    let plan = match (plan, straight) {
+                        (Some(p), _) => p,
+                        (None, Ok(p)) => p,
+                        (None, Err(_)) => {
+                            let goal = nearest_roomy(r, &target)?;
+                            r.plan_joint_move(&r.q.clone(), &goal, 1.0)
+                        }
+                    };
                     r.follow(&plan, &never)?;
                 }
             }
@@ -121,23 +137,35 @@ pub(crate) fn run_step(
             let d = (r.world.tool_pose().translation - target.translation).length();
             Ok(format!("tool at {:.1} mm from the target", d * 1000.0))
         }
-        Action::GraspObject => grasp(r, step, object, next),
+        Action::GraspObject => grasp(r, step, object, rest),
         Action::ReleaseObject => {
             need_held("release_object")?;
             r.world.set_gripper(false);
             r.held = None;
             r.wait(0.4)?;
             let tool = r.world.tool_pose();
-            let back = tool.rotation * DVec3::Z * -step.distance.unwrap_or(RETREAT);
-            r.move_along(
-                ToolPath::Line {
-                    from: tool,
-                    to: translated(&tool, back),
-                },
-                FREE_SPEED,
-                &never,
-            )?;
-            Ok(format!("released {object}"))
+            let distance = step.distance.unwrap_or(RETREAT);
+            let line = |d: f64| ToolPath::Line {
+                from: tool,
+                to: translated(&tool, tool.rotation * DVec3::Z * -d),
+            };
+            // A cramped arm may back off only part of the way; the next move goes on from there.
+            let reach = r.reachable_fraction(&r.q.clone(), &line(distance));
+            let d = if reach < 1.0 && reach >= 0.4 {
+                distance * (reach - 0.05)
+            } else {
+                distance
+            };
+            r.move_along(line(d), FREE_SPEED, &never)?;
+            Ok(if d < distance {
+                format!(
+                    "released {object} and backed off {:.0} of {:.0} mm",
+                    d * 1000.0,
+                    distance * 1000.0
+                )
+            } else {
+                format!("released {object}")
+            })
         }
         Action::DetachFromPlane => {
             need_held("detach_from_plane")?;
@@ -246,18 +274,55 @@ pub(crate) fn run_step(
             let tool = r.world.tool_pose();
             let rel = tool.translation - point;
             let actual_radius = (rel - axis * rel.dot(axis)).length();
-            r.move_along(
-                ToolPath::Arc {
-                    from: tool,
-                    point,
-                    axis,
-                    angle: sign * angle,
-                },
-                CARRY_SPEED * 0.75,
-                &never,
-            )?;
+            // Closing turns back no further than the robot itself opened.
+            let mut angle = angle;
+            let mut notes = String::new();
+            if sign < 0.0 {
+                if let Some(&t) = r.turned.get(object) {
+                    if t > 0.0 && t < angle {
+                        notes.push_str(&format!(
+                            "; turned back by the {:.1} degrees the robot opened, not {:.1}",
+                            t.to_degrees(),
+                            angle.to_degrees()
+                        ));
+                        angle = t;
+                    }
+                }
+            }
+            let arc = |a: f64| ToolPath::Arc {
+                from: tool,
+                point,
+                axis,
+                angle: sign * a,
+            };
+            let mut reach = r.reachable_fraction(&r.q.clone(), &arc(angle));
+            if reach < 1.0 {
+                // Another posture with the handle held still may follow the whole arc.
+                if let Some(motion) = r.reconfigure_for(&arc(angle)) {
+                    r.follow(&motion, &never)?;
+                    reach = 1.0;
+                }
+            }
+            if reach < 1.0 {
+                // Stop short of where the arm runs out of room, so that it can let go and back
+                // off.
+                let reach = reach - 0.1;
+                if reach < MIN_TURN_FRACTION {
+                    // Let the planner name the pose it cannot reach.
+                    r.move_along(arc(angle), CARRY_SPEED * 0.75, &never)?;
+                }
+                let part = angle * reach;
+                notes.push_str(&format!(
+                    "; the arm follows the arc only {:.1} of the {:.1} degrees",
+                    part.to_degrees(),
+                    angle.to_degrees()
+                ));
+                angle = part;
+            }
+            r.move_along(arc(angle), CARRY_SPEED * 0.75, &never)?;
+            *r.turned.entry(object.to_string()).or_insert(0.0) += sign * angle;
             let mut msg = format!(
-                "turned {object} by {:.1} degrees about the given axis",
+                "turned {object} by {:.1} degrees about the given axis{notes}",
                 angle.to_degrees() * sign
             );
             if (actual_radius - radius).abs() > 0.02 {
@@ -302,12 +367,7 @@ pub(crate) fn run_step(
 }
 
 /// Approach, close with the force limit until both fingers touch, and hold.
-fn grasp(
-    r: &mut Runner,
-    step: &Step,
-    object: &str,
-    next: Option<&Step>,
-) -> Result<String, StepError> {
+fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<String, StepError> {
     if let Some(h) = &r.held {
         return fail(format!("the gripper already holds {}", h.name));
     }
@@ -337,33 +397,82 @@ fn grasp(
     let from = r.world.tool_pose();
     // When the next step turns or slides the object, pick a posture from which that motion
     // can be followed too.
-    let follow_up = |t: &Iso3| -> Option<ToolPath> {
-        let n = next?;
-        if n.object.as_deref() != Some(object) {
-            return None;
+    let object_pose = r.world.body_pose(body);
+    // What the arm must do while it holds the object: lift, carry, lower, turn or slide; a
+    // posture from which all of it can be followed is preferred.
+    let follow_up = |t: &Iso3| -> Vec<ToolPath> {
+        let tool_in_obj = object_pose.inverse() * *t;
+        let mut paths = Vec::new();
+        let mut at = *t;
+        for n in rest {
+            if n.object.as_deref() != Some(object) {
+                break;
+            }
+            let to = match (n.action, n.joint) {
+                (Action::DetachFromPlane, _) => {
+                    translated(&at, DVec3::Z * n.distance.unwrap_or(LIFT))
+                }
+                (Action::AttachToPlane, _) => {
+                    // It stops at the surface: most of the descent is never needed.
+                    translated(&at, DVec3::Z * -0.5 * n.distance.unwrap_or(DESCENT))
+                }
+                (Action::MoveObject, _) => match n.target {
+                    Some(p) => p.to_dpose() * tool_in_obj,
+                    None => break,
+                },
+                (
+                    Action::OpenByRotate | Action::CloseByRotate,
+                    Some(Joint::Revolute {
+                        axis, point, angle, ..
+                    }),
+                ) => {
+                    let sign = if n.action == Action::OpenByRotate {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let arc = ToolPath::Arc {
+                        from: at,
+                        point: DVec3::from_array(point),
+                        axis: DVec3::from_array(axis).normalize(),
+                        angle: sign * angle,
+                    };
+                    at = arc.at(1.0);
+                    paths.push(arc);
+                    continue;
+                }
+                (
+                    Action::OpenBySlide | Action::CloseBySlide,
+                    Some(Joint::Prismatic { direction, travel }),
+                ) => {
+                    let sign = if n.action == Action::OpenBySlide {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    translated(
+                        &at,
+                        DVec3::from_array(direction).normalize() * travel * sign,
+                    )
+                }
+                _ => break,
+            };
+            paths.push(ToolPath::Line { from: at, to });
+            at = to;
         }
-        let sign = match n.action {
-            Action::OpenByRotate | Action::OpenBySlide => 1.0,
-            Action::CloseByRotate | Action::CloseBySlide => -1.0,
-            _ => return None,
-        };
-        match n.joint? {
-            Joint::Revolute {
-                axis, point, angle, ..
-            } => Some(ToolPath::Arc {
-                from: *t,
-                point: DVec3::from_array(point),
-                axis: DVec3::from_array(axis).normalize(),
-                angle: sign * angle,
-            }),
-            Joint::Prismatic { direction, travel } => Some(ToolPath::Line {
-                from: *t,
-                to: translated(t, DVec3::from_array(direction).normalize() * travel * sign),
-            }),
-        }
+        paths
     };
-    // (the follow-up can be planned, limit margin, approach plan, final approach plan)
-    type Candidate = (bool, f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    // What the fingers may touch on the final approach: the grasped body's own colliders.
+    let own: Vec<usize> = r
+        .world
+        .collider_entity
+        .iter()
+        .filter(|(h, _)| r.world.phys.colliders.get(**h).and_then(|c| c.parent()) == Some(body))
+        .map(|(_, e)| *e)
+        .collect();
+    // ((collision-free, the whole follow-up can be followed, the part of it that can), limit
+    // margin, approach plan, final approach plan)
+    type Candidate = ((bool, bool, f64), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
     let mut best: Option<Candidate> = None;
     let mut first_err = None;
     'outer: for t in [target, flipped] {
@@ -407,20 +516,39 @@ fn grasp(
             };
             let end = p2.last().cloned().unwrap_or(goal);
             let margin = r.world.chain.limit_margin(&end);
-            let then_ok = match follow_up(&t) {
-                None => true,
-                Some(path) => r
-                    .plan_from(
-                        &end,
-                        &path,
-                        Runner::path_duration(&path, CARRY_SPEED * 0.75),
-                    )
-                    .is_ok(),
-            };
-            if best.as_ref().is_none_or(|(ok, _, _, _)| then_ok && !*ok) {
-                best = Some((then_ok, margin, p1, p2));
+            let hit = r
+                .world
+                .path_hit(&p1, &[], FREE_CLEARANCE, CHECK_STRIDE)
+                .or_else(|| r.world.path_hit(&p2, &own, 0.0, CHECK_STRIDE));
+            if let Some((_, h)) = &hit {
+                first_err.get_or_insert(
+                    fail::<()>(format!(
+                        "{}: every approach to {object} found puts the arm's {} against {}",
+                        r.step_label, h.link, h.entity
+                    ))
+                    .unwrap_err(),
+                );
             }
-            if then_ok {
+            // How much of the follow-up the arm can do from here (all of it when none).
+            let paths = follow_up(&t);
+            let mut then = 1.0;
+            let mut q = end.clone();
+            for (k, path) in paths.iter().enumerate() {
+                let (f, q2) = r.reach_from(&q, path);
+                if f < 1.0 {
+                    then = (k as f64 + f) / paths.len() as f64;
+                    break;
+                }
+                q = q2;
+            }
+            let rank = (hit.is_none(), then >= 1.0, then);
+            if best
+                .as_ref()
+                .is_none_or(|(b, _, _, _)| rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater))
+            {
+                best = Some((rank, margin, p1, p2));
+            }
+            if rank.0 && rank.1 {
                 break 'outer;
             }
         }
@@ -506,6 +634,31 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
                 || (parent(c2) == Some(*b) && e(c1) == Some(entity))
         })
     })
+}
+
+/// A collision-free joint-space move to `target`: to the nearest of the good inverse-kinematics
+/// solutions whose move keeps the arm clear of the scene (None when every one collides).
+fn free_move(r: &Runner, target: &Iso3) -> Result<Option<Vec<Vec<f64>>>, StepError> {
+    let mut goals = r
+        .world
+        .chain
+        .ik_solutions(target, &r.q)
+        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+    goals.truncate(12);
+    let dist = |g: &Vec<f64>| -> f64 {
+        g.iter()
+            .zip(&r.q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+    Ok(goals.into_iter().find_map(|g| {
+        let plan = r.plan_joint_move(&r.q.clone(), &g, 1.0);
+        r.world
+            .path_hit(&plan, &[], FREE_CLEARANCE, CHECK_STRIDE)
+            .is_none()
+            .then_some(plan)
+    }))
 }
 
 /// Among good inverse-kinematics solutions for `target`, the one nearest the arm's commanded

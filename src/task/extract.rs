@@ -246,6 +246,52 @@ fn turn_angle(
     }
 }
 
+/// The horizontal direction into the opening a surface lies in (a surface that is a collider
+/// of its object, such as the microwave's floor), None for an open surface.
+fn inside_direction(scene: &Scene, surface: &str) -> Option<DVec3> {
+    let s = scene.surface(surface)?;
+    s.collision.as_ref()?;
+    let p = scene.object_pose(&s.object)?;
+    let mut into = p.rotation * DVec3::X;
+    into.z = 0.0;
+    (into.length() > 1e-6).then(|| into.normalize())
+}
+
+/// Whether a grasp's object is round about the vertical (a standing cylinder or a sphere), so
+/// that it can be taken from any side.
+fn round_object(scene: &Scene, grasp: &str) -> bool {
+    let Some(g) = scene.grasp(grasp) else {
+        return false;
+    };
+    scene.object(&g.object).is_some_and(|o| {
+        let r = o.config.pose.rpy;
+        (o.config.cylinder.is_some() && r[0].abs() < 1e-3 && r[1].abs() < 1e-3)
+            || o.config.sphere.is_some()
+    })
+}
+
+/// The signed angle (rad) the path turns about a fitted hinge, from its first to its last
+/// point, positive by the right-hand rule about the hinge's axis.
+fn signed_turn(points: &[PathPoint], hinge: &super::articulation::RevoluteFit) -> f64 {
+    let axis = DVec3::from_array(hinge.axis).normalize();
+    let centre = DVec3::from_array(hinge.point);
+    let radial = |p: &PathPoint| {
+        let v = DVec3::from_array(p.position) - centre;
+        v - axis * v.dot(axis)
+    };
+    // Accumulate the turn point to point so that a path over more than half a turn keeps its
+    // angle.
+    let mut total = 0.0;
+    for w in points.windows(2) {
+        let (a, b) = (radial(&w[0]), radial(&w[1]));
+        if a.length() < 1e-9 || b.length() < 1e-9 {
+            continue;
+        }
+        total += a.cross(b).dot(axis).atan2(a.dot(b));
+    }
+    total
+}
+
 /// Builds the task model of a demonstration from its matched sections.
 ///
 /// `descriptions` and `segments` are in segment order; `path` is the world-frame hand path.
@@ -359,9 +405,23 @@ pub fn extract(
                 })?;
                 // The scene says whether the articulation turns or slides; the fit must agree.
                 let hinged = scene.articulation_axis(articulation).map(|a| !a.prismatic);
-                if hinged == Some(true)
-                    && (fit.revolute.is_none() || fit.choice != ModelKind::Revolute)
-                {
+                let own_hinge = fit.revolute.is_some() && fit.choice == ModelKind::Revolute;
+                // A turn whose path alone looks straight (a short or shallow arc) still turns
+                // about the hinge fitted to all turns of the same articulation.
+                let shared = (hinged == Some(true) && !own_hinge)
+                    .then(|| joint_fits.get(articulation.as_str()))
+                    .flatten()
+                    .map(|all| {
+                        let swept = signed_turn(pts, all);
+                        notes.push(format!(
+                            "segment {}: the hand path of this turn alone fits a {} model better than a hinge; it turns by {:.1} degrees about the hinge fitted to every turn of the {articulation}",
+                            d.segment,
+                            fit.choice.name(),
+                            swept.abs().to_degrees()
+                        ));
+                        (all, swept)
+                    });
+                if hinged == Some(true) && !own_hinge && shared.is_none() {
                     let why = fit
                         .candidate(ModelKind::Revolute)
                         .unavailable
@@ -379,6 +439,17 @@ pub fn extract(
                     });
                 }
                 let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
+                    _ if shared.is_some() => {
+                        let (all, swept) = shared.expect("checked");
+                        let sign = if opening { 1.0 } else { -1.0 };
+                        let motion = DVec3::from_array(all.axis) * swept.signum();
+                        Joint::Revolute {
+                            axis: (motion * sign).to_array(),
+                            point: all.point,
+                            radius: all.radius,
+                            angle: turn_angle(&opened, articulation, opening, swept.abs()),
+                        }
+                    }
                     (ModelKind::Prismatic, _, Some(p)) => {
                         let sign = if opening { 1.0 } else { -1.0 };
                         Joint::Prismatic {
@@ -512,12 +583,61 @@ pub fn extract(
                         section.instruction, section.text
                     )));
                 }
-                pre_grasp(&mut steps, &g);
-                steps.push(step(Action::GraspObject, &grasp_name, &origin));
-                let mut detach = step(Action::DetachFromPlane, &grasp_name, &origin);
-                detach.surfaces = vec![surface.clone()];
-                detach.distance = Some(LIFT);
-                steps.push(detach);
+                // Out of an opening (a cup in the microwave) the hand reaches in straight
+                // through the opening at the object's height, and carries it straight out.
+                let opening =
+                    inside_direction(scene, surface).filter(|_| round_object(scene, &grasp_name));
+                match opening {
+                    Some(into) => {
+                        let spec = scene
+                            .grasp(&grasp_name)
+                            .expect("grasps come from the scene");
+                        let centre =
+                            g.point - DQuat::from_rotation_z(g.yaw) * DVec3::from_array(spec.point);
+                        let front = g.point - into * ENTRY;
+                        steps.push(via(front, into));
+                        let mut enter = via(front, into);
+                        enter.target = Some(Pose::from_dpose(&Iso3::from_parts(
+                            front,
+                            tool_rotation(into),
+                        )));
+                        steps.push(enter);
+                        let mut grasp = step(Action::GraspObject, &grasp_name, &origin);
+                        grasp.target = Some(Pose::from_dpose(&Iso3::from_parts(
+                            g.point,
+                            tool_rotation(into),
+                        )));
+                        steps.push(grasp);
+                        let mut detach = step(Action::DetachFromPlane, &grasp_name, &origin);
+                        detach.surfaces = vec![surface.clone()];
+                        detach.distance = Some(LIFT);
+                        steps.push(detach);
+                        let mut out = step(Action::MoveObject, &grasp_name, &origin);
+                        let yaw = into.y.atan2(into.x);
+                        out.target = Some(Pose::new(
+                            (centre - into * ENTRY + DVec3::Z * LIFT).to_array(),
+                            [0.0, 0.0, yaw],
+                        ));
+                        steps.push(out);
+                        // Held facing the opening: that is the yaw it has from now on.
+                        grasps.insert(
+                            grasp_name.clone(),
+                            GraspState {
+                                point: g.point,
+                                approach: into,
+                                yaw,
+                            },
+                        );
+                    }
+                    None => {
+                        pre_grasp(&mut steps, &g);
+                        steps.push(step(Action::GraspObject, &grasp_name, &origin));
+                        let mut detach = step(Action::DetachFromPlane, &grasp_name, &origin);
+                        detach.surfaces = vec![surface.clone()];
+                        detach.distance = Some(LIFT);
+                        steps.push(detach);
+                    }
+                }
                 held = Some(grasp_name.clone());
             }
             Event::Put {
@@ -571,8 +691,18 @@ pub fn extract(
                 let above = c + DVec3::new(0.0, 0.0, CLEARANCE);
                 let mut into = DVec3::X;
                 // Into an opening the object turns to face it (the gripper reaches straight
-                // in); on an open surface it keeps the yaw it was taken with.
+                // in); on an open surface it keeps the yaw it was taken with, or, when it is
+                // round, turns so that the gripper reaches out from the robot's base to it (the
+                // arm's most comfortable grasp).
                 let mut yaw = g.yaw;
+                if round_object(scene, &grasp_name) {
+                    let base = scene.robot_config.base.to_dpose().translation;
+                    let spec = scene
+                        .grasp(&grasp_name)
+                        .expect("grasps come from the scene");
+                    let a = DVec3::from_array(spec.approach);
+                    yaw = (c.y - base.y).atan2(c.x - base.x) - a.y.atan2(a.x);
+                }
                 if inside {
                     let owner = scene
                         .surface(surface)
