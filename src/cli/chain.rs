@@ -300,14 +300,8 @@ pub fn run(a: RunArgs) -> CliResult {
     say("split, describe, match, task, simulate, validate");
     let t0 = std::time::Instant::now();
     let name = task_name(&demo_path);
-    let out = run_chain_with(
-        &demo,
-        &scene,
-        &name,
-        &default_matcher(),
-        describer.as_ref(),
-    )
-    .map_err(|e| chain_error(&demo_path, e))?;
+    let out = run_chain_with(&demo, &scene, &name, &default_matcher(), describer.as_ref())
+        .map_err(|e| chain_error(&demo_path, e))?;
     say(&format!(
         "chain done in {:.2} s; writing artifacts",
         t0.elapsed().as_secs_f64()
