@@ -8,7 +8,7 @@ mod sim;
 mod split;
 mod synth;
 
-use super::CliResult;
+use super::{bad, CliError, CliResult};
 use clap::Subcommand;
 
 /// Benchmarks.
@@ -49,4 +49,24 @@ pub fn run(c: BenchCommand) -> CliResult {
         BenchCommand::Report(a) => report::run(a),
         BenchCommand::ReadMcap { file } => split::read_mcap_child(&file),
     }
+}
+
+/// The scene at `scene` and a synthetic demonstration of `script` in it with seed `seed`: the
+/// input of the benchmarks that time the chain.
+pub(crate) fn synthetic_demo(
+    scene: &std::path::Path,
+    script: &lfo::synth::Script,
+    seed: u64,
+) -> Result<(lfo::scene::Scene, lfo::demo::Demonstration), CliError> {
+    let s = lfo::scene::Scene::load(scene).map_err(bad)?;
+    let demo = lfo::synth::generate(
+        &s,
+        script,
+        &lfo::synth::SynthParams {
+            seed,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| bad(format!("{}: {e}", scene.display())))?;
+    Ok((s, demo))
 }

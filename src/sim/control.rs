@@ -362,13 +362,7 @@ impl Chain {
                     .collect()
             };
             if self.ik_iterate(target, &mut q, 120) {
-                let distinct = found.iter().all(|(_, f)| {
-                    f.iter()
-                        .zip(&q)
-                        .map(|(a, b)| (a - b).abs())
-                        .fold(0.0, f64::max)
-                        > 0.1
-                });
+                let distinct = found.iter().all(|(_, f)| max_joint_delta(f, &q) > 0.1);
                 if distinct {
                     found.push((score(&q), q));
                 }
@@ -377,6 +371,14 @@ impl Chain {
         found.sort_by(|a, b| b.0.total_cmp(&a.0));
         Ok(found.into_iter().map(|f| f.1).collect())
     }
+}
+
+/// The largest difference between two sets of joint positions (rad or m).
+pub fn max_joint_delta(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// A small deterministic random number generator (SplitMix64), for IK restarts and tests.

@@ -5,7 +5,7 @@
 use super::contacts::{
     articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState, StateSpan,
 };
-use super::control::{min_jerk, ToolPath};
+use super::control::{max_joint_delta, min_jerk, ToolPath};
 use super::world::World;
 use super::SimError;
 use crate::geom::{Iso3, Pose};
@@ -484,12 +484,7 @@ impl<'a> Runner<'a> {
     /// `pose` throughout, or None where that needs a jump.
     fn self_motion(&self, from: &[f64], to: &[f64], pose: &Iso3) -> Option<Vec<Vec<f64>>> {
         let chain = &self.world.chain;
-        let far = from
-            .iter()
-            .zip(to)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        let duration = (1.875 * far / 0.8).max(0.5);
+        let duration = (1.875 * max_joint_delta(from, to) / 0.8).max(0.5);
         let n = ((duration / self.world.dt).ceil() as usize).max(1);
         let mut out: Vec<Vec<f64>> = Vec::with_capacity(n);
         for k in 1..=n {
@@ -499,12 +494,7 @@ impl<'a> Runner<'a> {
                 return None;
             }
             let prev = out.last().map(|p| p.as_slice()).unwrap_or(from);
-            let fastest = q
-                .iter()
-                .zip(prev)
-                .map(|(a, b)| (a - b).abs() / self.world.dt)
-                .fold(0.0, f64::max);
-            if fastest > 2.0 * MAX_JOINT_SPEED {
+            if max_joint_delta(&q, prev) / self.world.dt > 2.0 * MAX_JOINT_SPEED {
                 return None;
             }
             out.push(q);
@@ -527,12 +517,7 @@ impl<'a> Runner<'a> {
             let s = k as f64 / STEPS as f64;
             let prev = q.clone();
             let ok = chain.ik_iterate(&path.at(s), &mut q, 60);
-            let moved = q
-                .iter()
-                .zip(&prev)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            if !ok || moved > 0.1 {
+            if !ok || max_joint_delta(&q, &prev) > 0.1 {
                 return ((k - 1) as f64 / STEPS as f64, prev);
             }
         }
@@ -618,12 +603,7 @@ impl<'a> Runner<'a> {
 
     /// Plans a joint-space move (minimum jerk) from `start` to `goal` at `rate` (rad/s).
     pub(crate) fn plan_joint_move(&self, start: &[f64], goal: &[f64], rate: f64) -> Vec<Vec<f64>> {
-        let far = start
-            .iter()
-            .zip(goal)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        let duration = (1.875 * far / rate).max(0.25);
+        let duration = (1.875 * max_joint_delta(start, goal) / rate).max(0.25);
         let n = ((duration / self.world.dt).ceil() as usize).max(1);
         (1..=n)
             .map(|k| {

@@ -2,7 +2,7 @@
 //! with a force-limited close, release and retreat, lift off and lower onto a surface, carry,
 //! and turn or slide a held handle.
 
-use super::control::ToolPath;
+use super::control::{max_joint_delta, ToolPath};
 use super::execute::{fail, Held, Runner, StepError};
 use super::world::World;
 use super::SimError;
@@ -289,11 +289,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             };
             let axis = DVec3::from_array(axis).normalize();
             let point = DVec3::from_array(point);
-            let sign = if step.action == Action::OpenByRotate {
-                1.0
-            } else {
-                -1.0
-            };
+            let sign = step.action.opening_sign();
             let tool = r.world.tool_pose();
             let rel = tool.translation - point;
             let actual_radius = (rel - axis * rel.dot(axis)).length();
@@ -421,11 +417,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let Some(Joint::Prismatic { direction, travel }) = step.joint else {
                 return fail("needs a prismatic joint");
             };
-            let sign = if step.action == Action::OpenBySlide {
-                1.0
-            } else {
-                -1.0
-            };
+            let sign = step.action.opening_sign();
             let d = DVec3::from_array(direction).normalize() * travel * sign;
             let tool = r.world.tool_pose();
             r.move_along(
@@ -510,11 +502,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                         axis, point, angle, ..
                     }),
                 ) => {
-                    let sign = if n.action == Action::OpenByRotate {
-                        1.0
-                    } else {
-                        -1.0
-                    };
+                    let sign = n.action.opening_sign();
                     let arc = ToolPath::Arc {
                         from: at,
                         point: DVec3::from_array(point),
@@ -529,11 +517,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                     Action::OpenBySlide | Action::CloseBySlide,
                     Some(Joint::Prismatic { direction, travel }),
                 ) => {
-                    let sign = if n.action == Action::OpenBySlide {
-                        1.0
-                    } else {
-                        -1.0
-                    };
+                    let sign = n.action.opening_sign();
                     translated(
                         &at,
                         DVec3::from_array(direction).normalize() * travel * sign,
@@ -564,22 +548,14 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
             firsts.push(p);
         }
-        match r.world.chain.ik_solutions(&pre, &r.q) {
-            Ok(mut goals) => {
-                goals.truncate(12);
-                let dist = |g: &Vec<f64>| -> f64 {
-                    g.iter()
-                        .zip(&r.q)
-                        .map(|(a, b)| (a - b).abs())
-                        .fold(0.0, f64::max)
-                };
-                goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+        match nearest_solutions(r, &pre, 12) {
+            Ok(goals) => {
                 for g in goals {
                     firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
                 }
             }
             Err(e) => {
-                first_err.get_or_insert(fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err());
+                first_err.get_or_insert(e);
             }
         }
         for p1 in firsts {
@@ -727,6 +703,19 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
     })
 }
 
+/// The best `n` inverse-kinematics solutions for `target` (far from the joint limits, near the
+/// preferred posture), nearest the arm's commanded joints first.
+fn nearest_solutions(r: &Runner, target: &Iso3, n: usize) -> Result<Vec<Vec<f64>>, StepError> {
+    let mut goals = r
+        .world
+        .chain
+        .ik_solutions(target, &r.q)
+        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+    goals.truncate(n);
+    goals.sort_by(|a, b| max_joint_delta(a, &r.q).total_cmp(&max_joint_delta(b, &r.q)));
+    Ok(goals)
+}
+
 /// A collision-free joint-space move to `target`: to the nearest of the good inverse-kinematics
 /// solutions whose move keeps the arm clear of the scene (None when every one collides).
 fn free_move(
@@ -734,20 +723,7 @@ fn free_move(
     target: &Iso3,
     ignore: &[usize],
 ) -> Result<Option<Vec<Vec<f64>>>, StepError> {
-    let mut goals = r
-        .world
-        .chain
-        .ik_solutions(target, &r.q)
-        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
-    goals.truncate(12);
-    let dist = |g: &Vec<f64>| -> f64 {
-        g.iter()
-            .zip(&r.q)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
-    };
-    goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
-    Ok(goals.into_iter().find_map(|g| {
+    Ok(nearest_solutions(r, target, 12)?.into_iter().find_map(|g| {
         let plan = r.plan_joint_move(&r.q.clone(), &g, 1.0);
         r.world
             .path_hit(&plan, ignore, FREE_CLEARANCE, CHECK_STRIDE)
@@ -759,18 +735,5 @@ fn free_move(
 /// Among good inverse-kinematics solutions for `target`, the one nearest the arm's commanded
 /// joints.
 fn nearest_roomy(r: &Runner, target: &Iso3) -> Result<Vec<f64>, StepError> {
-    let mut goals = r
-        .world
-        .chain
-        .ik_solutions(target, &r.q)
-        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
-    goals.truncate(8);
-    let dist = |g: &Vec<f64>| -> f64 {
-        g.iter()
-            .zip(&r.q)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
-    };
-    goals.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
-    Ok(goals.swap_remove(0))
+    Ok(nearest_solutions(r, target, 8)?.swap_remove(0))
 }

@@ -395,6 +395,7 @@ pub fn extract(
         match event {
             Event::Open { articulation, .. } | Event::Close { articulation, .. } => {
                 let opening = matches!(event, Event::Open { .. });
+                let sign = if opening { 1.0 } else { -1.0 };
                 let pts = segment_points(path, &segments[d.segment]);
                 if pts.len() < params.min_points.max(5) {
                     return Err(ExtractError::TooShort {
@@ -457,7 +458,6 @@ pub fn extract(
                 let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
                     _ if shared.is_some() => {
                         let (all, swept) = shared.expect("checked");
-                        let sign = if opening { 1.0 } else { -1.0 };
                         let motion = DVec3::from_array(all.axis) * swept.signum();
                         Joint::Revolute {
                             axis: (motion * sign).to_array(),
@@ -466,15 +466,11 @@ pub fn extract(
                             angle: turn_angle(&opened, articulation, opening, swept.abs()),
                         }
                     }
-                    (ModelKind::Prismatic, _, Some(p)) => {
-                        let sign = if opening { 1.0 } else { -1.0 };
-                        Joint::Prismatic {
-                            direction: (DVec3::from_array(p.direction) * sign).to_array(),
-                            travel: p.travel,
-                        }
-                    }
+                    (ModelKind::Prismatic, _, Some(p)) => Joint::Prismatic {
+                        direction: (DVec3::from_array(p.direction) * sign).to_array(),
+                        travel: p.travel,
+                    },
                     (_, Some(r), _) => {
-                        let sign = if opening { 1.0 } else { -1.0 };
                         let own = DVec3::from_array(r.axis) * sign;
                         match joint_fits.get(articulation.as_str()) {
                             Some(all) => {
@@ -555,7 +551,6 @@ pub fn extract(
                     Joint::Revolute {
                         axis, point, angle, ..
                     } => {
-                        let sign = if opening { 1.0 } else { -1.0 };
                         let r = DQuat::from_axis_angle(
                             DVec3::from_array(axis).normalize(),
                             sign * angle,
@@ -567,15 +562,11 @@ pub fn extract(
                             yaw: g.yaw,
                         }
                     }
-                    Joint::Prismatic { direction, travel } => {
-                        let sign = if opening { 1.0 } else { -1.0 };
-                        GraspState {
-                            point: g.point
-                                + DVec3::from_array(direction).normalize() * travel * sign,
-                            approach: g.approach,
-                            yaw: g.yaw,
-                        }
-                    }
+                    Joint::Prismatic { direction, travel } => GraspState {
+                        point: g.point + DVec3::from_array(direction).normalize() * travel * sign,
+                        approach: g.approach,
+                        yaw: g.yaw,
+                    },
                 };
                 grasps.insert(grasp_name.clone(), moved);
                 let mut release = step(Action::ReleaseObject, &grasp_name, &origin);
@@ -670,17 +661,15 @@ pub fn extract(
                     .surface(surface)
                     .map(|s| s.collision.is_some())
                     .unwrap_or(false);
+                let owner = scene
+                    .surface(surface)
+                    .map(|s| s.object.clone())
+                    .unwrap_or_default();
+                let into = inside_direction(scene, surface).unwrap_or(DVec3::X);
                 if inside {
                     // The arm reaches only so deep into an opening: a spot deeper than that
                     // moves out towards the opening (it stays on the same surface).
-                    let owner = scene
-                        .surface(surface)
-                        .map(|s| s.object.clone())
-                        .unwrap_or_default();
                     if let Some(p) = scene.object_pose(&owner) {
-                        let mut into = p.rotation * DVec3::X;
-                        into.z = 0.0;
-                        let into = into.normalize();
                         let side = DVec3::new(-into.y, into.x, 0.0);
                         let off = (c - p.translation).dot(side);
                         if off.abs() > MAX_INSIDE_OFFSET {
@@ -705,32 +694,22 @@ pub fn extract(
                     }
                 }
                 let above = c + DVec3::new(0.0, 0.0, CLEARANCE);
-                let mut into = DVec3::X;
                 // Into an opening the object turns to face it (the gripper reaches straight
                 // in); on an open surface it keeps the yaw it was taken with, or, when it is
                 // round, turns so that the gripper reaches out from the robot's base to it (the
                 // arm's most comfortable grasp).
-                let mut yaw = g.yaw;
-                if round_object(scene, &grasp_name) {
+                let yaw = if inside {
+                    into.y.atan2(into.x)
+                } else if round_object(scene, &grasp_name) {
                     let base = scene.robot_config.base.to_dpose().translation;
                     let spec = scene
                         .grasp(&grasp_name)
                         .expect("grasps come from the scene");
                     let a = DVec3::from_array(spec.approach);
-                    yaw = (c.y - base.y).atan2(c.x - base.x) - a.y.atan2(a.x);
-                }
-                if inside {
-                    let owner = scene
-                        .surface(surface)
-                        .map(|s| s.object.clone())
-                        .unwrap_or_default();
-                    if let Some(p) = scene.object_pose(&owner) {
-                        into = p.rotation * DVec3::X;
-                        into.z = 0.0;
-                        into = into.normalize();
-                    }
-                    yaw = into.y.atan2(into.x);
-                }
+                    (c.y - base.y).atan2(c.x - base.x) - a.y.atan2(a.x)
+                } else {
+                    g.yaw
+                };
                 let carry = |p: DVec3| {
                     let mut s = step(Action::MoveObject, &grasp_name, &origin);
                     s.target = Some(Pose::new(p.to_array(), [0.0, 0.0, yaw]));

@@ -32,6 +32,16 @@ pub enum Action {
 }
 
 impl Action {
+    /// Which way a turning or sliding action moves its articulation: 1 opening, -1 closing,
+    /// 0 for every other action.
+    pub fn opening_sign(&self) -> f64 {
+        match self {
+            Action::OpenByRotate | Action::OpenBySlide => 1.0,
+            Action::CloseByRotate | Action::CloseBySlide => -1.0,
+            _ => 0.0,
+        }
+    }
+
     /// The action's name as written in task files.
     pub fn name(&self) -> &'static str {
         match self {

@@ -7,9 +7,8 @@ use crate::cli::chain::{BackendArgs, BackendKind, DEFAULT_MODEL, DEFAULT_SCENE};
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
 use lfo::describe::{hand_path_world, Describer};
-use lfo::scene::Scene;
 use lfo::split::{split_velocity, VelocityParams};
-use lfo::synth::{generate, SynthParams};
+
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -62,16 +61,7 @@ pub struct CaptionBench {
 }
 
 fn measure(a: &BenchCaptionArgs, kind: BackendKind) -> Result<CaptionBench, crate::cli::CliError> {
-    let scene = Scene::load(&a.scene).map_err(bad)?;
-    let demo = generate(
-        &scene,
-        &super::chain::script_rounds(3),
-        &SynthParams {
-            seed: a.seed,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| bad(format!("{}: {e}", a.scene.display())))?;
+    let (scene, demo) = super::synthetic_demo(&a.scene, &super::chain::script_rounds(3), a.seed)?;
     let segs = split_velocity(&demo, &VelocityParams::default()).map_err(bad)?;
     let path = hand_path_world(&demo, &scene).map_err(bad)?;
     let runtime = BackendArgs {

@@ -4,8 +4,7 @@
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
 use lfo::chain::{default_matcher, understand};
-use lfo::scene::Scene;
-use lfo::synth::{generate, Action, Script, SynthParams};
+use lfo::synth::{Action, Script};
 use lfo::task::extract::extract;
 use lfo::validate::validate;
 use serde::Serialize;
@@ -86,16 +85,7 @@ pub fn script_rounds(rounds: usize) -> Script {
 
 /// Runs `lfo bench chain`.
 pub fn run(a: BenchChainArgs) -> CliResult {
-    let scene = Scene::load(&a.scene).map_err(bad)?;
-    let demo = generate(
-        &scene,
-        &script(),
-        &SynthParams {
-            seed: a.seed,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| bad(format!("{}: {e}", a.scene.display())))?;
+    let (scene, demo) = super::synthetic_demo(&a.scene, &script(), a.seed)?;
     let matcher = default_matcher();
     let t0 = Instant::now();
     let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(bad)?;

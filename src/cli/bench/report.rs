@@ -6,8 +6,7 @@ use clap::Args;
 use lfo::chain::{default_matcher, run_chain};
 use lfo::render::{Backend, Renderer, RendererOptions};
 use lfo::report::{self, Artifacts, KeyframeOptions, Keyframes};
-use lfo::scene::Scene;
-use lfo::synth::{generate, Action, Script, SynthParams};
+use lfo::synth::{Action, Script};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -111,16 +110,7 @@ pub fn script() -> Script {
 /// Runs `lfo bench report`.
 pub fn run(a: BenchReportArgs) -> CliResult {
     let backend: Backend = a.backend.parse().map_err(bad)?;
-    let scene = Scene::load(&a.scene).map_err(bad)?;
-    let demo = generate(
-        &scene,
-        &script(),
-        &SynthParams {
-            seed: a.seed,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| bad(format!("{}: {e}", a.scene.display())))?;
+    let (scene, demo) = super::synthetic_demo(&a.scene, &script(), a.seed)?;
     let out = run_chain(&demo, &scene, "bench-report", &default_matcher()).map_err(bad)?;
     let tmp;
     let dir = match &a.keep {
