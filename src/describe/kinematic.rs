@@ -76,24 +76,27 @@ fn noun(t: &Target) -> String {
     }
 }
 
-/// The surface on which a point (an object's centre, with the object's half height) rests.
+/// The surface on which a point (an object's centre, with the object's half height) rests:
+/// of the surfaces under it, the highest not above its bottom (a surface covers the ones
+/// below it, as a microwave's floor covers the table it stands on), if the gap is small.
 pub fn resting_surface(scene: &Scene, centre: DVec3, half: f64, tolerance: f64) -> Option<String> {
-    let mut best: Option<(f64, String)> = None;
+    let mut best: Option<(f64, f64, String)> = None;
     for s in &scene.config.surfaces {
         let Some((top, extent)) = surface_top(scene, &s.name) else {
             continue;
         };
-        let inside = (centre.x - top.x).abs() <= extent[0] + 0.01
+        let under = (centre.x - top.x).abs() <= extent[0] + 0.01
             && (centre.y - top.y).abs() <= extent[1] + 0.01;
         let gap = centre.z - half - top.z;
-        if inside && gap > -tolerance && gap < tolerance {
-            let better = best.as_ref().is_none_or(|(g, _)| gap.abs() < *g);
-            if better {
-                best = Some((gap.abs(), s.name.clone()));
+        if under && gap > -tolerance {
+            let higher = best.as_ref().is_none_or(|(z, _, _)| top.z > *z);
+            if higher {
+                best = Some((top.z, gap, s.name.clone()));
             }
         }
     }
-    best.map(|(_, s)| s)
+    best.filter(|(_, gap, _)| *gap < tolerance)
+        .map(|(_, _, s)| s)
 }
 
 /// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
@@ -328,5 +331,44 @@ impl Describer for KinematicDescriber {
             });
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene() -> Scene {
+        Scene::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenes/microwave"
+        )))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_cup_in_the_microwave_rests_on_its_floor_even_when_seen_low() {
+        let s = scene();
+        // The microwave stands at x 0.60, y 0.03; its floor's top is at z 0.02, the table's at
+        // 0. A cup (half height 0.045) seen 1.5 cm low inside it is still on the floor: the
+        // floor covers the table there.
+        let half = 0.045;
+        for z in [0.02, 0.005, 0.035] {
+            let c = DVec3::new(0.78, 0.03, z + half);
+            assert_eq!(
+                resting_surface(&s, c, half, 0.025).as_deref(),
+                Some("microwave_floor"),
+                "bottom at z = {z}"
+            );
+        }
+        // Beside the microwave the table holds it.
+        let c = DVec3::new(0.35, -0.4, half + 0.005);
+        assert_eq!(
+            resting_surface(&s, c, half, 0.025).as_deref(),
+            Some("table_top")
+        );
+        // Held 5 cm above the floor it rests on nothing.
+        let c = DVec3::new(0.78, 0.03, 0.07 + half);
+        assert_eq!(resting_surface(&s, c, half, 0.025), None);
     }
 }

@@ -482,7 +482,12 @@ impl<'a> Runner<'a> {
 
     /// Joint positions from `from` to `to` (both with the tool at `pose`) that keep the tool at
     /// `pose` throughout, or None where that needs a jump.
-    fn self_motion(&self, from: &[f64], to: &[f64], pose: &Iso3) -> Option<Vec<Vec<f64>>> {
+    pub(crate) fn self_motion(
+        &self,
+        from: &[f64],
+        to: &[f64],
+        pose: &Iso3,
+    ) -> Option<Vec<Vec<f64>>> {
         let chain = &self.world.chain;
         let duration = (1.875 * max_joint_delta(from, to) / 0.8).max(0.5);
         let n = ((duration / self.world.dt).ceil() as usize).max(1);
@@ -510,18 +515,27 @@ impl<'a> Runner<'a> {
 
     /// How far along `path` the arm gets from `start` (0 to 1) and the joints it ends with.
     pub(crate) fn reach_from(&self, start: &[f64], path: &ToolPath) -> (f64, Vec<f64>) {
+        let (f, mut qs) = self.reach_path(start, path);
+        (f, qs.pop().unwrap_or_else(|| start.to_vec()))
+    }
+
+    /// How far along `path` the arm gets from `start` (0 to 1) and the joints on the way there
+    /// (150 samples of the whole path).
+    pub(crate) fn reach_path(&self, start: &[f64], path: &ToolPath) -> (f64, Vec<Vec<f64>>) {
         const STEPS: usize = 150;
         let chain = &self.world.chain;
         let mut q = start.to_vec();
+        let mut out = Vec::with_capacity(STEPS);
         for k in 1..=STEPS {
             let s = k as f64 / STEPS as f64;
             let prev = q.clone();
             let ok = chain.ik_iterate(&path.at(s), &mut q, 60);
             if !ok || max_joint_delta(&q, &prev) > 0.1 {
-                return ((k - 1) as f64 / STEPS as f64, prev);
+                return ((k - 1) as f64 / STEPS as f64, out);
             }
+            out.push(q.clone());
         }
-        (1.0, q)
+        (1.0, out)
     }
 
     /// Plans a tool path in `duration`: the joint positions, the highest joint speed, the

@@ -222,10 +222,13 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let obj = r.world.body_pose(held.body);
             let tool_in_obj = obj.inverse() * tool;
             let to = target * tool_in_obj;
-            r.move_along(ToolPath::Line { from: tool, to }, CARRY_SPEED, &never)?;
+            let detour = carry(r, &held, &tool, &to)?;
             let now = r.world.body_pose(held.body);
             let d = (now.translation - target.translation).length();
-            Ok(format!("{object} at {:.1} mm from the target", d * 1000.0))
+            Ok(format!(
+                "{object} at {:.1} mm from the target{detour}",
+                d * 1000.0
+            ))
         }
         Action::AttachToPlane => {
             need_held("attach_to_plane")?;
@@ -467,7 +470,8 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     let object_pose = r.world.body_pose(body);
     // What the arm must do while it holds the object: lift, carry, lower, turn or slide; a
     // posture from which all of it can be followed is preferred.
-    let follow_up = |t: &Iso3| -> Vec<ToolPath> {
+    // Each path comes with whether the arm must keep clear of the scene along it (carries).
+    let follow_up = |t: &Iso3| -> Vec<(ToolPath, bool)> {
         let tool_in_obj = object_pose.inverse() * *t;
         let mut paths = Vec::new();
         let mut at = *t;
@@ -486,10 +490,13 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                 (Action::ReleaseObject, _) => {
                     // Letting go ends the hold: the arm must still be able to back off.
                     let back = at.rotation * DVec3::Z * -n.distance.unwrap_or(RETREAT);
-                    paths.push(ToolPath::Line {
-                        from: at,
-                        to: translated(&at, back),
-                    });
+                    paths.push((
+                        ToolPath::Line {
+                            from: at,
+                            to: translated(&at, back),
+                        },
+                        false,
+                    ));
                     break;
                 }
                 (Action::MoveObject, _) => match n.target {
@@ -510,7 +517,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                         angle: sign * angle,
                     };
                     at = arc.at(1.0);
-                    paths.push(arc);
+                    paths.push((arc, false));
                     continue;
                 }
                 (
@@ -525,16 +532,19 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                 }
                 _ => break,
             };
-            paths.push(ToolPath::Line { from: at, to });
+            paths.push((
+                ToolPath::Line { from: at, to },
+                n.action == Action::MoveObject,
+            ));
             at = to;
         }
         paths
     };
     // What the fingers may touch on the final approach: the grasped body's own colliders.
     let own = body_entities(&r.world, body);
-    // ((collision-free, the whole follow-up can be followed, the part of it that can), limit
-    // margin, approach plan, final approach plan)
-    type Candidate = ((bool, bool, f64), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    // ((collision-free, the whole follow-up can be followed, its carries keep the arm clear,
+    // the part of it that can be followed), limit margin, approach plan, final approach plan)
+    type Candidate = ((bool, bool, bool, f64), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
     let mut best: Option<Candidate> = None;
     let mut first_err = None;
     'outer: for t in [target, flipped] {
@@ -586,23 +596,30 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             // How much of the follow-up the arm can do from here (all of it when none).
             let paths = follow_up(&t);
             let mut then = 1.0;
+            let mut clear = true;
             let mut q = end.clone();
-            for (k, path) in paths.iter().enumerate() {
-                let (f, q2) = r.reach_from(&q, path);
+            for (k, (path, check)) in paths.iter().enumerate() {
+                let (f, qs) = r.reach_path(&q, path);
+                if *check && clear {
+                    clear = r
+                        .world
+                        .path_hit(&qs, &own, FREE_CLEARANCE, CHECK_STRIDE)
+                        .is_none();
+                }
                 if f < 1.0 {
                     then = (k as f64 + f) / paths.len() as f64;
                     break;
                 }
-                q = q2;
+                q = qs.last().cloned().unwrap_or(q);
             }
-            let rank = (hit.is_none(), then >= 1.0, then);
+            let rank = (hit.is_none(), then >= 1.0, clear, then);
             if best
                 .as_ref()
                 .is_none_or(|(b, _, _, _)| rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater))
             {
                 best = Some((rank, margin, p1, p2));
             }
-            if rank.0 && rank.1 {
+            if rank.0 && rank.1 && rank.2 {
                 break 'outer;
             }
         }
@@ -701,6 +718,116 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
                 || (parent(c2) == Some(*b) && e(c1) == Some(entity))
         })
     })
+}
+
+/// Clearance the planner keeps between the arm or the carried object and the scene (m).
+pub const CARRY_CLEARANCE: f64 = 0.008;
+
+/// Carries the held object with the tool from `from` to `to`: straight where the arm and the
+/// object stay clear of the scene, else by the shortest clear detour (over the top, or around
+/// either side of the straight line); straight when none is clear, for the physics to decide.
+/// Returns a note on the route taken ("" when straight).
+fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, StepError> {
+    let carried = (held.entity, held.body);
+    let line = |a: &Iso3, b: &Iso3| ToolPath::Line { from: *a, to: *b };
+    // Plans a polyline through `via` from the commanded joints; None where the arm cannot
+    // follow it or it comes too near something.
+    let plan_route = |r: &Runner, start: &[f64], via: &[Iso3]| -> Option<Vec<Vec<Vec<f64>>>> {
+        let mut q = start.to_vec();
+        let mut plans = Vec::new();
+        for w in via.windows(2) {
+            let path = line(&w[0], &w[1]);
+            let plan = r
+                .plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED))
+                .ok()?;
+            if r.world
+                .carry_path_hit(&plan, carried, CARRY_CLEARANCE, CHECK_STRIDE)
+                .is_some()
+            {
+                return None;
+            }
+            q = plan.last().cloned().unwrap_or(q);
+            plans.push(plan);
+        }
+        Some(plans)
+    };
+    let q0 = r.q.clone();
+    if let Some(plans) = plan_route(r, &q0, &[*from, *to]) {
+        for p in &plans {
+            r.follow(p, &never)?;
+        }
+        r.wait(0.1)?;
+        return Ok(String::new());
+    }
+    // Another posture of the arm, taken with the object held still, may carry it straight.
+    let here = r.world.chain.fk(&q0);
+    if let Ok(goals) = r.world.chain.ik_solutions(&here, &q0) {
+        for g in goals.iter().take(12) {
+            let Some(motion) = r.self_motion(&q0, g, &here) else {
+                continue;
+            };
+            if r.world
+                .carry_path_hit(&motion, carried, CARRY_CLEARANCE, CHECK_STRIDE)
+                .is_some()
+            {
+                continue;
+            }
+            if let Some(plans) = plan_route(r, g, &[*from, *to]) {
+                r.follow(&motion, &never)?;
+                for p in &plans {
+                    r.follow(p, &never)?;
+                }
+                r.wait(0.1)?;
+                return Ok("; changed the arm's posture to carry it straight".into());
+            }
+        }
+    }
+    // Detours, shortest first.
+    let (a, b) = (from.translation, to.translation);
+    let across = b - a;
+    let side = DVec3::new(-across.y, across.x, 0.0).normalize_or_zero();
+    let mid = Iso3::from_parts((a + b) / 2.0, from.rotation.slerp(to.rotation, 0.5));
+    let shifted = |p: &Iso3, d: DVec3| Iso3::from_parts(p.translation + d, p.rotation);
+    let mut routes: Vec<(String, Vec<Iso3>)> = Vec::new();
+    for h in [0.08, 0.16] {
+        let up = DVec3::Z * h;
+        routes.push((
+            format!("over the top, {:.0} mm up", h * 1000.0),
+            vec![*from, shifted(from, up), shifted(to, up), *to],
+        ));
+    }
+    for d in [0.1, 0.2] {
+        for s in [1.0, -1.0] {
+            for h in [0.0, 0.08] {
+                let off = side * s * d + DVec3::Z * h;
+                routes.push((
+                    format!(
+                        "round the side, {:.0} mm off the straight line and {:.0} mm up",
+                        d * 1000.0,
+                        h * 1000.0
+                    ),
+                    vec![*from, shifted(&mid, off), *to],
+                ));
+            }
+        }
+    }
+    let length = |v: &[Iso3]| {
+        v.windows(2)
+            .map(|w| (w[1].translation - w[0].translation).length())
+            .sum::<f64>()
+    };
+    routes.sort_by(|x, y| length(&x.1).total_cmp(&length(&y.1)));
+    for (what, via) in &routes {
+        if let Some(plans) = plan_route(r, &q0, via) {
+            for p in &plans {
+                r.follow(p, &never)?;
+            }
+            r.wait(0.1)?;
+            return Ok(format!("; carried {what}, the straight line being blocked"));
+        }
+    }
+    r.move_along(line(from, to), CARRY_SPEED, &never)?;
+    Ok("; no clear route was found: carried straight".into())
 }
 
 /// The best `n` inverse-kinematics solutions for `target` (far from the joint limits, near the

@@ -15,6 +15,7 @@ use rapier3d::dynamics::{
 };
 use rapier3d::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
 use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::parry::query;
 use rapier3d::pipeline::PhysicsWorld;
 use rapier3d_urdf::{urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::collections::HashMap;
@@ -753,6 +754,73 @@ impl World {
                 self.geometry
                     .first_hit(&self.chain.base, &plan[i], finger, &obstacles, margin)
                     .map(|h| (i, h))
+            })
+    }
+
+    /// The first configuration of a planned path (checked every `stride` configurations and
+    /// at its end) where the arm, or the body it carries (held as it is now relative to the
+    /// tool), comes within `margin` of an obstacle other than the carried entity.
+    pub fn carry_path_hit(
+        &self,
+        plan: &[Vec<f64>],
+        carried: (usize, RigidBodyHandle),
+        margin: f64,
+        stride: usize,
+    ) -> Option<(usize, super::collide::ArmHit)> {
+        let (entity, body) = carried;
+        let obstacles = self.obstacles(&[entity]);
+        let finger = self.finger_position();
+        let body_in_tool = self.tool_pose().inverse() * self.body_pose(body);
+        // The carried body's colliders in its own frame.
+        let shapes: Vec<(Iso3, SharedShape)> = self
+            .phys
+            .bodies
+            .get(body)
+            .map(|rb| {
+                rb.colliders()
+                    .iter()
+                    .filter_map(|h| self.phys.colliders.get(*h))
+                    .map(|c| {
+                        let local = c.position_wrt_parent().copied().unwrap_or_default();
+                        (to_f64(&local), c.shared_shape().clone())
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        let name = self.entities[entity].clone();
+        let n = plan.len();
+        (0..n)
+            .filter(|i| i % stride.max(1) == 0 || *i + 1 == n)
+            .find_map(|i| {
+                if let Some(h) =
+                    self.geometry
+                        .first_hit(&self.chain.base, &plan[i], finger, &obstacles, margin)
+                {
+                    return Some((i, h));
+                }
+                let at = self.chain.fk(&plan[i]) * body_in_tool;
+                shapes.iter().find_map(|(local, shape)| {
+                    let pose = to_f32(&(at * *local));
+                    obstacles.iter().find_map(|(op, os, other)| {
+                        let op = to_f32(op);
+                        let near = match query::distance(&pose, shape.as_ref(), &op, os.as_ref()) {
+                            Ok(d) => (d.distance as f64) <= margin,
+                            Err(_) => {
+                                query::intersection_test(&pose, shape.as_ref(), &op, os.as_ref())
+                                    .is_ok_and(|h| h.intersecting)
+                            }
+                        };
+                        near.then(|| {
+                            (
+                                i,
+                                super::collide::ArmHit {
+                                    link: name.clone(),
+                                    entity: other.clone(),
+                                },
+                            )
+                        })
+                    })
+                })
             })
     }
 

@@ -418,18 +418,21 @@ pub fn extract(
                 let shared = (hinged == Some(true) && !own_hinge)
                     .then(|| joint_fits.get(articulation.as_str()))
                     .flatten()
-                    // The turn's points must lie on that hinge's circle (within 1.5 cm rms).
-                    .filter(|all| {
-                        let rms = (pts
+                    // Most of the turn's points (60 %) must lie on that hinge's circle, within
+                    // 1.5 cm: the segment may also hold the last of the reach to the handle.
+                    .and_then(|all| {
+                        let on: Vec<PathPoint> = pts
                             .iter()
-                            .map(|p| (all.distance_from_axis(p.position) - all.radius).powi(2))
-                            .sum::<f64>()
-                            / pts.len() as f64)
-                            .sqrt();
-                        rms < 0.015
+                            .filter(|p| {
+                                (all.distance_from_axis(p.position) - all.radius).abs() < 0.015
+                            })
+                            .copied()
+                            .collect();
+                        (on.len() >= 5 && on.len() as f64 >= 0.6 * pts.len() as f64)
+                            .then_some((all, on))
                     })
-                    .map(|all| {
-                        let swept = signed_turn(pts, all);
+                    .map(|(all, on)| {
+                        let swept = signed_turn(&on, all);
                         notes.push(format!(
                             "segment {}: the hand path of this turn alone fits a {} model better than a hinge; it turns by {:.1} degrees about the hinge fitted to every turn of the {articulation}",
                             d.segment,

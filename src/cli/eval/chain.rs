@@ -26,6 +26,9 @@ pub struct EvalChainArgs {
     /// The describer.
     #[command(flatten)]
     pub describe: crate::cli::chain::DescriberArgs,
+    /// Demonstrations run at once, each on its own thread (default: the cores available).
+    #[arg(long, short = 'j')]
+    pub jobs: Option<usize>,
 }
 
 /// The result on one demonstration.
@@ -180,20 +183,18 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
-/// Runs `lfo eval chain`.
-pub fn run(a: EvalChainArgs) -> CliResult {
-    let files = super::collect_demos(&a.paths)?;
-    let describer = a.describe.load()?;
-    let matcher = default_matcher();
-    let mut results = Vec::new();
-    for (file, _) in &files {
-        let demo = lfo::demo::load(file).map_err(bad)?;
-        let name = file.display().to_string();
-        let scene = match scene_for(&demo, &a.scene) {
-            Ok(s) => s,
-            Err(e) => return Err(bad(format!("{name}: {e}"))),
-        };
-        let r = match run_chain_with(&demo, &scene, "eval", &matcher, describer.as_ref()) {
+/// The chain on one demonstration file, as a result (a broken file is an input error).
+fn evaluate(
+    file: &std::path::Path,
+    scene_arg: &std::path::Path,
+    matcher: &lfo::matching::Matcher<'_>,
+    describer: &dyn lfo::describe::Describer,
+) -> Result<DemoResult, crate::cli::CliError> {
+    let demo = lfo::demo::load(file).map_err(bad)?;
+    let name = file.display().to_string();
+    let scene = scene_for(&demo, scene_arg).map_err(|e| bad(format!("{name}: {e}")))?;
+    Ok(
+        match run_chain_with(&demo, &scene, "eval", matcher, describer) {
             Ok(out) => {
                 let hinge_errors = hinge_errors(&demo, &scene, &out);
                 let failed_at = (!out.verdict.pass).then(|| {
@@ -227,8 +228,63 @@ pub fn run(a: EvalChainArgs) -> CliResult {
                 reason: Some(e.message),
                 hinge_errors: vec![],
             },
-        };
-        results.push(r);
+        },
+    )
+}
+
+/// Runs `lfo eval chain`.
+pub fn run(a: EvalChainArgs) -> CliResult {
+    let files = super::collect_demos(&a.paths)?;
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, files.len().max(1));
+    // Each worker takes the next file; results go back to their file's place.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<DemoResult, crate::cli::CliError>>>> =
+        files.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let load_error = std::sync::Mutex::new(None);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            let (next, slots, files, a, load_error) = (&next, &slots, &files, &a, &load_error);
+            scope.spawn(move || {
+                // Describers need not be shareable across threads: one per worker.
+                let describer = match a.describe.load() {
+                    Ok(d) => d,
+                    Err(e) => {
+                        next.store(files.len(), std::sync::atomic::Ordering::Relaxed);
+                        *load_error.lock().expect("error slot") = Some(e);
+                        return;
+                    }
+                };
+                let scene = &a.scene;
+                let matcher = default_matcher();
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some((file, _)) = files.get(i) else {
+                        break;
+                    };
+                    let r = evaluate(file, scene, &matcher, describer.as_ref());
+                    let failed = r.is_err();
+                    *slots[i].lock().expect("result slot") = Some(r);
+                    if failed {
+                        // Stop handing out files: the run ends with this error.
+                        next.store(files.len(), std::sync::atomic::Ordering::Relaxed);
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = load_error.into_inner().expect("error slot") {
+        return Err(e);
+    }
+    let mut results = Vec::new();
+    for s in slots {
+        match s.into_inner().expect("result slot") {
+            Some(Ok(r)) => results.push(r),
+            Some(Err(e)) => return Err(e),
+            None => {}
+        }
     }
     let n = results.len();
     let mut by_stage = BTreeMap::new();
