@@ -42,7 +42,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for s in &out.run.contact_states {
         println!("{:6.2}-{:6.2} {}", s.start, s.end, s.state);
     }
-    // Where the planner's collision check sees the executed arm touch something.
+    // The tool in the frame of the microwave, with the door angle, at each state that
+    // touches the door.
+    if let Some(mw) = scene.object_pose("microwave") {
+        for st in &out.run.contact_states {
+            if !st.state.to_string().contains("door-") {
+                continue;
+            }
+            if let Some(smp) = out.run.samples.iter().find(|s| s.time >= st.start) {
+                let t = mw.inverse() * smp.tool.to_dpose();
+                println!(
+                    "  {:6.2} s: tool at [{:.3} {:.3} {:.3}] in the microwave's frame, door at {:.1} deg",
+                    smp.time,
+                    t.translation.x,
+                    t.translation.y,
+                    t.translation.z,
+                    smp.articulations.first().copied().unwrap_or(0.0).to_degrees()
+                );
+            }
+        }
+    }
+    // Where the planner's collision check sees the executed arm touch something (against
+    // the scene as it starts: the door closed).
     let world = lfo::sim::world::World::new(&scene)?;
     let mut last = String::new();
     for smp in &out.run.samples {

@@ -18,6 +18,14 @@ use serde::{Deserialize, Serialize};
 /// Handle slip (m) above which a grasp counts as failed.
 pub const SLIP_LIMIT: f64 = 0.005;
 
+/// How far (m) the tool yields to where a held handle really goes while it turns or slides it,
+/// as a compliant wrist does: enough for a hinge estimated a centimetre off, not for a wrong
+/// one.
+pub const COMPLIANCE: f64 = 0.015;
+
+/// The part of the handle's drift in the gripper the tool follows each physics step.
+const COMPLIANCE_GAIN: f64 = 0.03;
+
 /// Options of a run.
 #[derive(Clone, Debug)]
 pub struct SimOptions {
@@ -659,6 +667,50 @@ impl<'a> Runner<'a> {
         let stopped = self.follow(&plan, stop)?;
         self.wait(0.1)?;
         Ok(stopped)
+    }
+
+    /// Moves the tool along a path while it holds a handle, yielding to where the handle
+    /// really goes by up to [`COMPLIANCE`]: the tool's target follows the handle's drift in
+    /// the gripper, so that a hinge estimated a few millimetres off does not pull the handle
+    /// out of the fingers, while a wrong one still does.
+    pub(crate) fn move_compliant(&mut self, path: ToolPath, speed: f64) -> Result<(), StepError> {
+        let duration = Self::path_duration(&path, speed);
+        let plan = match self.plan(&path, duration) {
+            Ok(p) => p,
+            Err(e) => match self.reconfigure_for(&path) {
+                Some(motion) => {
+                    self.follow(&motion, &|_| false)?;
+                    self.plan(&path, duration)?
+                }
+                None => return Err(e),
+            },
+        };
+        let dt = self.world.dt;
+        let n = plan.len();
+        let mut offset = DVec3::ZERO;
+        for (k, planned) in plan.iter().enumerate() {
+            if let Some(h) = &self.held {
+                let tool = self.world.tool_pose();
+                let obj = self.world.body_pose(h.body);
+                let drift = obj * h.point - tool * h.point_in_tool;
+                offset += drift * COMPLIANCE_GAIN;
+                if offset.length() > COMPLIANCE {
+                    offset = offset.normalize() * COMPLIANCE;
+                }
+            }
+            let pose = path.at(min_jerk((k + 1) as f64 / n as f64));
+            let target = Iso3::from_parts(pose.translation + offset, pose.rotation);
+            let mut q = planned.clone();
+            if !self.world.chain.ik_iterate(&target, &mut q, 20) {
+                q = planned.clone();
+            }
+            let qd: Vec<f64> = q.iter().zip(&self.q).map(|(a, b)| (a - b) / dt).collect();
+            self.world.set_arm_targets(&q, Some(&qd));
+            self.q = q;
+            self.step()?;
+        }
+        self.world.set_arm_targets(&self.q.clone(), None);
+        self.wait(0.1)
     }
 
     /// Runs the whole task.

@@ -222,7 +222,21 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let obj = r.world.body_pose(held.body);
             let tool_in_obj = obj.inverse() * tool;
             let to = target * tool_in_obj;
-            let detour = carry(r, &held, &tool, &to)?;
+            // A carry that the next one goes on from (into an opening, say) ends in a posture
+            // from which that one is clear too.
+            let next = rest
+                .first()
+                .filter(|n| n.action == Action::MoveObject && n.object == step.object)
+                .and_then(|n| n.target)
+                .map(|t| t.to_dpose() * tool_in_obj);
+            let prepared = match next {
+                Some(then) => carry_into_posture_for(r, &held, &tool, &to, &then)?,
+                None => None,
+            };
+            let detour = match prepared {
+                Some(note) => note,
+                None => carry(r, &held, &tool, &to)?,
+            };
             let now = r.world.body_pose(held.body);
             let d = (now.translation - target.translation).length();
             Ok(format!(
@@ -341,7 +355,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     remaining * (reach - 0.1).max(0.0)
                 };
                 if part > small {
-                    r.move_along(arc(part), CARRY_SPEED * 0.75, &never)?;
+                    r.move_compliant(arc(part), CARRY_SPEED * 0.75)?;
                     done += part;
                     remaining -= part;
                 }
@@ -355,7 +369,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 }
                 if regrasps >= 2 {
                     // Let the planner name the pose it cannot reach.
-                    r.move_along(arc(remaining), CARRY_SPEED * 0.75, &never)?;
+                    r.move_compliant(arc(remaining), CARRY_SPEED * 0.75)?;
                     break;
                 }
                 regrasps += 1;
@@ -423,13 +437,12 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let sign = step.action.opening_sign();
             let d = DVec3::from_array(direction).normalize() * travel * sign;
             let tool = r.world.tool_pose();
-            r.move_along(
+            r.move_compliant(
                 ToolPath::Line {
                     from: tool,
                     to: translated(&tool, d),
                 },
                 CARRY_SPEED * 0.75,
-                &never,
             )?;
             Ok(format!("slid {object} by {:.0} mm", travel * sign * 1000.0))
         }
@@ -547,7 +560,17 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     type Candidate = ((bool, bool, bool, f64), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
     let mut best: Option<Candidate> = None;
     let mut first_err = None;
-    'outer: for t in [target, flipped] {
+    // Postures for the approach pose are tried first as they come (the straight line, the
+    // nearest solutions); where none of them lets the arm do the whole follow-up clear of the
+    // scene, the follow-up is planned backwards from a clear posture at the end of its last
+    // carry, and the posture it comes back to is tried.
+    let passes = [
+        (target, false),
+        (flipped, false),
+        (target, true),
+        (flipped, true),
+    ];
+    'outer: for (t, backwards) in passes {
         let approach = t.rotation * DVec3::Z;
         let pre = translated(&t, approach * -APPROACH);
         let l1 = ToolPath::Line { from, to: pre };
@@ -555,17 +578,44 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         // To the approach pose: a straight line when it can be followed, else free motion in
         // joint space to a posture with room to move, nearest postures first.
         let mut firsts: Vec<Vec<Vec<f64>>> = Vec::new();
-        if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
-            firsts.push(p);
-        }
-        match nearest_solutions(r, &pre, 12) {
-            Ok(goals) => {
-                for g in goals {
-                    firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
+        if backwards {
+            // Straight to each such posture in joint space, or to it raised and then down.
+            let high = translated(&pre, DVec3::Z * 0.15);
+            let descent = ToolPath::Line {
+                from: high,
+                to: pre,
+            };
+            for g in backward_postures(r, &follow_up(&t), &l2, &own) {
+                firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
+                let mut q_high = g.clone();
+                if r.world.chain.ik_iterate(&high, &mut q_high, 100) {
+                    let duration = Runner::path_duration(&descent, FREE_SPEED);
+                    if let Ok(down) = r.plan_from(&q_high, &descent, duration) {
+                        let mut p = r.plan_joint_move(&r.q.clone(), &q_high, 1.0);
+                        p.extend(down.iter().cloned());
+                        firsts.push(p);
+                        // By way of the home posture, where the arm stands clear of it all.
+                        let home = r.scene.robot_config.home.clone();
+                        let mut p = r.plan_joint_move(&r.q.clone(), &home, 1.0);
+                        p.extend(r.plan_joint_move(&home, &q_high, 1.0));
+                        p.extend(down);
+                        firsts.push(p);
+                    }
                 }
             }
-            Err(e) => {
-                first_err.get_or_insert(e);
+        } else {
+            if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
+                firsts.push(p);
+            }
+            match nearest_solutions(r, &pre, 12) {
+                Ok(goals) => {
+                    for g in goals {
+                        firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
+                    }
+                }
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
             }
         }
         for p1 in firsts {
@@ -687,6 +737,66 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     ))
 }
 
+/// The same path run backwards.
+fn reversed(path: &ToolPath) -> ToolPath {
+    match *path {
+        ToolPath::Line { from, to } => ToolPath::Line { from: to, to: from },
+        ToolPath::Arc {
+            point, axis, angle, ..
+        } => ToolPath::Arc {
+            from: path.at(1.0),
+            point,
+            axis,
+            angle: -angle,
+        },
+    }
+}
+
+/// Postures for the start of `approach` (a grasp's final approach) from which the arm can do
+/// the grasp and the whole `follow_up` up to its last carry clear of the scene: found by
+/// following them backwards from clear postures at the end of that carry.
+fn backward_postures(
+    r: &Runner,
+    follow_up: &[(ToolPath, bool)],
+    approach: &ToolPath,
+    own: &[usize],
+) -> Vec<Vec<f64>> {
+    let Some(last) = follow_up.iter().rposition(|(_, carry)| *carry) else {
+        return vec![];
+    };
+    let end = follow_up[last].0.at(1.0);
+    let Ok(ends) = r.world.chain.ik_solutions(&end, &r.q) else {
+        return vec![];
+    };
+    let clear = |qs: &[Vec<f64>]| {
+        r.world
+            .path_hit(qs, own, FREE_CLEARANCE, CHECK_STRIDE)
+            .is_none()
+    };
+    let mut out = Vec::new();
+    'ends: for q_end in ends.into_iter().take(12) {
+        if !clear(std::slice::from_ref(&q_end)) {
+            continue;
+        }
+        let mut q = q_end;
+        for (path, carry) in follow_up[..=last].iter().rev() {
+            let (f, qs) = r.reach_path(&q, &reversed(path));
+            if f < 1.0 || (*carry && !clear(&qs)) {
+                continue 'ends;
+            }
+            q = qs.last().cloned().unwrap_or(q);
+        }
+        let (f, qs) = r.reach_path(&q, &reversed(approach));
+        if f < 1.0 {
+            continue;
+        }
+        if let Some(q_pre) = qs.last() {
+            out.push(q_pre.clone());
+        }
+    }
+    out
+}
+
 /// The entities of a body's colliders.
 fn body_entities(world: &World, body: rapier3d::dynamics::RigidBodyHandle) -> Vec<usize> {
     let mut out: Vec<usize> = world
@@ -722,6 +832,131 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
 
 /// Clearance the planner keeps between the arm or the carried object and the scene (m).
 pub const CARRY_CLEARANCE: f64 = 0.008;
+
+/// Carries the held object from `from` to `to` so that the arm ends in a posture from which
+/// the straight carry on to `then` keeps it and the object clear of the scene: straight when
+/// that posture comes of itself, else in joint space to a posture found by planning the next
+/// carry backwards from a clear one at its end. None when no such posture is found (nothing
+/// moved).
+fn carry_into_posture_for(
+    r: &mut Runner,
+    held: &Held,
+    from: &Iso3,
+    to: &Iso3,
+    then: &Iso3,
+) -> Result<Option<String>, StepError> {
+    let carried = (held.entity, held.body);
+    let clear = |r: &Runner, qs: &[Vec<f64>]| {
+        r.world
+            .carry_path_hit(qs, carried, CARRY_CLEARANCE, CHECK_STRIDE)
+            .is_none()
+    };
+    let next = ToolPath::Line {
+        from: *to,
+        to: *then,
+    };
+    let next_clear_from = |r: &Runner, q: &[f64]| {
+        r.plan_from(q, &next, Runner::path_duration(&next, CARRY_SPEED))
+            .is_ok_and(|p| clear(r, &p))
+    };
+    let line = ToolPath::Line {
+        from: *from,
+        to: *to,
+    };
+    if let Ok(plan) = r.plan(&line, Runner::path_duration(&line, CARRY_SPEED)) {
+        let end = plan.last().cloned().unwrap_or_else(|| r.q.clone());
+        if clear(r, &plan) && next_clear_from(r, &end) {
+            r.follow(&plan, &never)?;
+            r.wait(0.1)?;
+            return Ok(Some(String::new()));
+        }
+    }
+    let back = ToolPath::Line {
+        from: *then,
+        to: *to,
+    };
+    let Ok(ends) = r.world.chain.ik_solutions(then, &r.q) else {
+        return Ok(None);
+    };
+    for end in ends.iter().take(16) {
+        if !clear(r, std::slice::from_ref(end)) {
+            continue;
+        }
+        let (f, qs) = r.reach_path(end, &back);
+        if f < 1.0 || !clear(r, &qs) {
+            continue;
+        }
+        let Some(start) = qs.last() else { continue };
+        if !next_clear_from(r, start) {
+            continue;
+        }
+        // Straight there, then a change of posture with the object held still.
+        if let Ok(plan) = r.plan(&line, Runner::path_duration(&line, CARRY_SPEED)) {
+            let end = plan.last().cloned().unwrap_or_else(|| r.q.clone());
+            if clear(r, &plan) {
+                if let Some(motion) = r.self_motion(&end, start, to) {
+                    if clear(r, &motion) {
+                        r.follow(&plan, &never)?;
+                        r.follow(&motion, &never)?;
+                        r.wait(0.1)?;
+                        return Ok(Some(
+                            "; then changed the arm's posture for the next carry to be clear"
+                                .into(),
+                        ));
+                    }
+                }
+            }
+        }
+        // In joint space to that posture raised a little (straight, or through a posture
+        // with the object higher up between the two ends), then straight down into it.
+        let q0 = r.q.clone();
+        let up = DVec3::Z * 0.06;
+        let above = Iso3::from_parts(to.translation + up, to.rotation);
+        let mut q_up = start.clone();
+        if !r.world.chain.ik_iterate(&above, &mut q_up, 100) {
+            continue;
+        }
+        let down = ToolPath::Line {
+            from: above,
+            to: *to,
+        };
+        let Ok(last) = r.plan_from(&q_up, &down, Runner::path_duration(&down, CARRY_SPEED)) else {
+            continue;
+        };
+        let end = last.last().cloned().unwrap_or_else(|| q_up.clone());
+        if !clear(r, &last) || !next_clear_from(r, &end) {
+            continue;
+        }
+        let mut routes = vec![vec![r.plan_joint_move(&q0, &q_up, 1.0)]];
+        for h in [0.1, 0.2] {
+            let mid = Iso3::from_parts(
+                (from.translation + to.translation) / 2.0 + DVec3::Z * h,
+                from.rotation.slerp(to.rotation, 0.5),
+            );
+            let mut q: Vec<f64> = q0.iter().zip(&q_up).map(|(a, b)| (a + b) / 2.0).collect();
+            if r.world.chain.ik_iterate(&mid, &mut q, 100) {
+                routes.push(vec![
+                    r.plan_joint_move(&q0, &q, 1.0),
+                    r.plan_joint_move(&q, &q_up, 1.0),
+                ]);
+            }
+        }
+        for mut plans in routes {
+            if plans.iter().all(|p| clear(r, p)) {
+                plans.push(last.clone());
+                for p in &plans {
+                    r.follow(p, &never)?;
+                }
+                r.wait(0.1)?;
+                return Ok(Some(
+                    "; carried in joint space, to a posture from which the next carry is clear"
+                        .into(),
+                ));
+            }
+        }
+    }
+    Ok(None)
+}
 
 /// Carries the held object with the tool from `from` to `to`: straight where the arm and the
 /// object stay clear of the scene, else by the shortest clear detour (over the top, or around
