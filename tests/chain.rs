@@ -129,6 +129,26 @@ fn tilted(axis: [f64; 3], deg: f64) -> [f64; 3] {
     ]
 }
 
+/// A wrong hinge fails in the opening step `i`: the door stops following the arm, and the
+/// handle is pulled out of the fingers before the door is open (the compliant wrist yields a
+/// centimetre and a half, no more), or just after it opens, while the hand still holds it.
+fn assert_fails_in_the_opening(v: &Verdict, i: usize) {
+    assert!(!v.pass);
+    let d = v.divergence.as_ref().unwrap();
+    assert_eq!(d.step, Some(i), "{d:?}");
+    let held_open = state(&["cup-table", "gripper-handle"], "open");
+    let let_go_open = state(&["cup-table"], "open");
+    assert!(
+        d.expected == Some(held_open) || (d.expected == Some(let_go_open) && d.got.is_none()),
+        "{d:?}"
+    );
+    let reason = v.reason.as_deref().unwrap_or_default();
+    assert!(
+        reason.contains("handle slipped") || reason.contains("lost its grasp of handle"),
+        "{reason}"
+    );
+}
+
 #[test]
 fn a_tilted_hinge_axis_fails_at_the_door_opening() {
     let (demo, scene, x) = heat_cup_task();
@@ -139,12 +159,7 @@ fn a_tilted_hinge_axis_fails_at_the_door_opening() {
     }
     let v = run(&demo, &scene, &task);
     assert!(!v.pass);
-    let d = v.divergence.unwrap();
-    assert_eq!(
-        d.expected,
-        Some(state(&["cup-table", "gripper-handle"], "open"))
-    );
-    assert_eq!(d.step, Some(i), "{d:?}");
+    assert_fails_in_the_opening(&v, i);
 }
 
 #[test]
@@ -157,12 +172,7 @@ fn a_hinge_point_15_cm_off_fails_at_the_door_opening() {
     }
     let v = run(&demo, &scene, &task);
     assert!(!v.pass);
-    let d = v.divergence.unwrap();
-    assert_eq!(
-        d.expected,
-        Some(state(&["cup-table", "gripper-handle"], "open"))
-    );
-    assert_eq!(d.step, Some(i), "{d:?}");
+    assert_fails_in_the_opening(&v, i);
 }
 
 #[test]

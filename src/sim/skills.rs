@@ -31,6 +31,9 @@ pub const FREE_CLEARANCE: f64 = 0.01;
 /// The least part of a demonstrated turn the robot must manage when the arm cannot follow the
 /// whole arc: the door is then left less far open than demonstrated, and the step says so.
 pub const MIN_TURN_FRACTION: f64 = 0.55;
+/// The least part of a demonstrated opening the robot must manage when it is to reach through
+/// the opening later (put something inside or take it out).
+pub const MIN_PASSAGE_FRACTION: f64 = 0.9;
 /// Every how many configurations a planned path is checked for collisions.
 const CHECK_STRIDE: usize = 4;
 
@@ -362,8 +365,14 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 if remaining <= small {
                     break;
                 }
-                // An opening that went far enough stands; a closing must finish.
-                let enough = sign > 0.0 && done >= MIN_TURN_FRACTION * planned;
+                // An opening that went far enough stands; a closing must finish, and so must
+                // an opening that the arm is to reach through later.
+                let least = if reaches_in_later(r, object, rest) {
+                    MIN_PASSAGE_FRACTION
+                } else {
+                    MIN_TURN_FRACTION
+                };
+                let enough = sign > 0.0 && done >= least * planned;
                 if enough {
                     break;
                 }
@@ -735,6 +744,42 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         2000.0 * finger,
         miss * 1000.0
     ))
+}
+
+/// Whether a later step, before the handle `handle` is taken again, reaches into the object
+/// it belongs to: puts something onto a surface inside it or takes something resting there.
+fn reaches_in_later(r: &Runner, handle: &str, rest: &[Step]) -> bool {
+    let Some(owner) = r.scene.grasp(handle).map(|g| g.object.clone()) else {
+        return false;
+    };
+    let inner: Vec<&str> = r
+        .scene
+        .config
+        .surfaces
+        .iter()
+        .filter(|s| s.object == owner && s.collision.is_some())
+        .map(|s| s.name.as_str())
+        .collect();
+    for n in rest {
+        if n.object.as_deref() == Some(handle) && n.action == Action::GraspObject {
+            break;
+        }
+        let reaches = match n.action {
+            Action::AttachToPlane => n.surfaces.iter().any(|s| inner.contains(&s.as_str())),
+            Action::GraspObject => n.object.as_deref().is_some_and(|o| {
+                grasp_entity(&r.world, r.scene, o).is_some_and(|e| {
+                    inner.iter().any(|s| {
+                        surface_entity(&r.world, r.scene, s).is_some_and(|f| r.world.touching(e, f))
+                    })
+                })
+            }),
+            _ => false,
+        };
+        if reaches {
+            return true;
+        }
+    }
+    false
 }
 
 /// The same path run backwards.
