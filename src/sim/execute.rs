@@ -23,8 +23,10 @@ pub const SLIP_LIMIT: f64 = 0.005;
 /// one.
 pub const COMPLIANCE: f64 = 0.015;
 
-/// The part of the handle's drift in the gripper the tool follows each physics step.
-const COMPLIANCE_GAIN: f64 = 0.03;
+/// How many times the handle's drift in the gripper the tool's target gives way by.
+const COMPLIANCE_GAIN: f64 = 2.0;
+/// The part of the way to its new offset the tool's target moves each physics step.
+const COMPLIANCE_SMOOTHING: f64 = 0.05;
 
 /// Options of a run.
 #[derive(Clone, Debug)]
@@ -670,9 +672,9 @@ impl<'a> Runner<'a> {
     }
 
     /// Moves the tool along a path while it holds a handle, yielding to where the handle
-    /// really goes by up to [`COMPLIANCE`]: the tool's target follows the handle's drift in
-    /// the gripper, so that a hinge estimated a few millimetres off does not pull the handle
-    /// out of the fingers, while a wrong one still does.
+    /// really goes by up to [`COMPLIANCE`]: the target follows the handle's drift in the
+    /// gripper, so that a hinge estimated a few millimetres off does not pull the handle out of
+    /// the fingers, while a wrong one still does.
     pub(crate) fn move_compliant(&mut self, path: ToolPath, speed: f64) -> Result<(), StepError> {
         let duration = Self::path_duration(&path, speed);
         let plan = match self.plan(&path, duration) {
@@ -687,16 +689,20 @@ impl<'a> Runner<'a> {
         };
         let dt = self.world.dt;
         let n = plan.len();
+        // The handle's drift in the gripper since the move began (world frame).
+        let drift =
+            |w: &World, h: &Held| w.body_pose(h.body) * h.point - w.tool_pose() * h.point_in_tool;
+        let drift0 = self.held.as_ref().map(|h| drift(&self.world, h));
         let mut offset = DVec3::ZERO;
         for (k, planned) in plan.iter().enumerate() {
-            if let Some(h) = &self.held {
-                let tool = self.world.tool_pose();
-                let obj = self.world.body_pose(h.body);
-                let drift = obj * h.point - tool * h.point_in_tool;
-                offset += drift * COMPLIANCE_GAIN;
-                if offset.length() > COMPLIANCE {
-                    offset = offset.normalize() * COMPLIANCE;
+            // Where the handle goes elsewhere than the tool, the tool's target follows it
+            // (in proportion, smoothed, bounded): a wrist that gives way to the handle's pull.
+            if let (Some(h), Some(d0)) = (&self.held, drift0) {
+                let mut want = (drift(&self.world, h) - d0) * COMPLIANCE_GAIN;
+                if want.length() > COMPLIANCE {
+                    want = want.normalize() * COMPLIANCE;
                 }
+                offset += (want - offset) * COMPLIANCE_SMOOTHING;
             }
             let pose = path.at(min_jerk((k + 1) as f64 / n as f64));
             let target = Iso3::from_parts(pose.translation + offset, pose.rotation);
