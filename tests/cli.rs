@@ -280,3 +280,51 @@ fn a_failed_write_leaves_an_existing_file_untouched() {
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
 }
+
+#[test]
+fn eval_chain_gives_the_same_results_on_one_thread_and_on_two() {
+    let demos = data("scenes/microwave/demos");
+    let run = |jobs: &str| {
+        let out = lfo(&["eval", "chain", &demos, "--json", "--jobs", jobs]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v
+    };
+    let (one, two) = (run("1"), run("2"));
+    // Every committed demonstration passes, in file order, whatever the number of threads.
+    assert_eq!(one["demos"], 4);
+    assert_eq!(one["pass_rate"], 1.0);
+    assert_eq!(one["results"], two["results"]);
+    let files: Vec<&str> = one["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["file"].as_str().unwrap())
+        .collect();
+    let mut sorted = files.clone();
+    sorted.sort();
+    assert_eq!(files, sorted);
+}
+
+#[test]
+fn eval_chain_names_a_broken_file_among_good_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        data("scenes/microwave/demos/open-close.mcap"),
+        dir.path().join("a.mcap"),
+    )
+    .unwrap();
+    write(dir.path(), "b.mcap", b"not an mcap file");
+    let out = lfo(&[
+        "eval",
+        "chain",
+        &dir.path().to_string_lossy(),
+        "--jobs",
+        "2",
+    ]);
+    assert_bad_input(&out, &["b.mcap"]);
+}
