@@ -13,7 +13,9 @@ use crate::task::{Action, Joint, Step, TaskModel};
 use rapier3d::glamx::{DQuat, DVec3};
 
 /// Tool speed of free moves (m/s).
-pub const FREE_SPEED: f64 = 0.3;
+pub const FREE_SPEED: f64 = 0.5;
+/// Peak joint speed of free moves in joint space (rad/s).
+pub const JOINT_RATE: f64 = 2.0;
 /// Tool speed when carrying or turning a handle (m/s).
 pub const CARRY_SPEED: f64 = 0.2;
 /// Tool speed of the last approach and of contact moves (m/s).
@@ -130,7 +132,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                         (None, Ok(p)) => p,
                         (None, Err(_)) => {
                             let goal = nearest_roomy(r, &target)?;
-                            r.plan_joint_move(&r.q.clone(), &goal, 1.0)
+                            r.plan_joint_move(&r.q.clone(), &goal, JOINT_RATE)
                         }
                     };
                     r.follow(&plan, &never)?;
@@ -595,18 +597,18 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                 to: pre,
             };
             for g in backward_postures(r, &follow_up(&t), &l2, &own) {
-                firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
+                firsts.push(r.plan_joint_move(&r.q.clone(), &g, JOINT_RATE));
                 let mut q_high = g.clone();
                 if r.world.chain.ik_iterate(&high, &mut q_high, 100) {
                     let duration = Runner::path_duration(&descent, FREE_SPEED);
                     if let Ok(down) = r.plan_from(&q_high, &descent, duration) {
-                        let mut p = r.plan_joint_move(&r.q.clone(), &q_high, 1.0);
+                        let mut p = r.plan_joint_move(&r.q.clone(), &q_high, JOINT_RATE);
                         p.extend(down.iter().cloned());
                         firsts.push(p);
                         // By way of the home posture, where the arm stands clear of it all.
                         let home = r.scene.robot_config.home.clone();
-                        let mut p = r.plan_joint_move(&r.q.clone(), &home, 1.0);
-                        p.extend(r.plan_joint_move(&home, &q_high, 1.0));
+                        let mut p = r.plan_joint_move(&r.q.clone(), &home, JOINT_RATE);
+                        p.extend(r.plan_joint_move(&home, &q_high, JOINT_RATE));
                         p.extend(down);
                         firsts.push(p);
                     }
@@ -619,7 +621,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             match nearest_solutions(r, &pre, 12) {
                 Ok(goals) => {
                     for g in goals {
-                        firsts.push(r.plan_joint_move(&r.q.clone(), &g, 1.0));
+                        firsts.push(r.plan_joint_move(&r.q.clone(), &g, JOINT_RATE));
                     }
                 }
                 Err(e) => {
@@ -1131,7 +1133,7 @@ fn free_move(
     ignore: &[usize],
 ) -> Result<Option<Vec<Vec<f64>>>, StepError> {
     Ok(nearest_solutions(r, target, 12)?.into_iter().find_map(|g| {
-        let plan = r.plan_joint_move(&r.q.clone(), &g, 1.0);
+        let plan = r.plan_joint_move(&r.q.clone(), &g, JOINT_RATE);
         r.world
             .path_hit(&plan, ignore, FREE_CLEARANCE, CHECK_STRIDE)
             .is_none()

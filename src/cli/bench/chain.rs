@@ -44,6 +44,8 @@ pub struct ChainBench {
     pub total_s: f64,
     /// Simulated seconds.
     pub simulated_s: f64,
+    /// Simulated seconds by action, longest first.
+    pub simulated_by_action: Vec<(String, f64)>,
     /// Whether the verdict was a pass.
     pub pass: bool,
     /// Why not, when it was not.
@@ -94,6 +96,12 @@ pub fn run(a: BenchChainArgs) -> CliResult {
     let t2 = Instant::now();
     let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).map_err(bad)?;
     let t3 = Instant::now();
+    let mut by_action: std::collections::BTreeMap<String, f64> = Default::default();
+    for o in &run.outcomes {
+        *by_action.entry(o.action.name().to_string()).or_default() += o.end - o.start;
+    }
+    let mut simulated_by_action: Vec<(String, f64)> = by_action.into_iter().collect();
+    simulated_by_action.sort_by(|a, b| b.1.total_cmp(&a.1));
     let b = ChainBench {
         demo_s: demo.duration_s(),
         segments: segs.segments.len(),
@@ -103,6 +111,7 @@ pub fn run(a: BenchChainArgs) -> CliResult {
         sim_s: (t3 - t2).as_secs_f64(),
         total_s: (t3 - t0).as_secs_f64(),
         simulated_s: run.steps as f64 * run.dt,
+        simulated_by_action,
         pass: v.pass,
         reason: v.reason.clone(),
     };
@@ -121,6 +130,12 @@ pub fn run(a: BenchChainArgs) -> CliResult {
         b.simulated_s,
         if b.pass { "pass" } else { "FAIL" }
     );
+    let parts: Vec<String> = b
+        .simulated_by_action
+        .iter()
+        .map(|(a, s)| format!("{a} {s:.1} s"))
+        .collect();
+    println!("  simulated by action: {}", parts.join(", "));
     if let Some(r) = &b.reason {
         println!("  {r}");
     }
