@@ -608,7 +608,7 @@ fn contacts_section(html: &mut String, a: &Artifacts) {
         }
     );
     html.push_str("<table><tr><th>#</th><th>demonstration (expected)</th><th>#</th><th>simulation</th><th>sim time (s)</th><th>step</th><th></th></tr>\n");
-    let align = align_states(&v.expected, &v.got);
+    let align = align_states(&v.expected, &v.got, &v.got_in_turn);
     let div_index = v.divergence.as_ref().map(|d| d.index);
     let grey = |t: &str| format!("<span style=\"color:#888\">{}</span>", escape(t));
     let mut shown: Option<usize> = None;

@@ -297,6 +297,8 @@ pub struct Runner<'a> {
     pub(crate) step_label: String,
     /// How far the robot has turned each handle so far (rad, opening positive), by grasp.
     pub(crate) turned: std::collections::BTreeMap<String, f64>,
+    /// Where the tool held each handle when the robot first turned it open (world).
+    pub(crate) closed_at: std::collections::BTreeMap<String, DVec3>,
     /// Entity pairs in real contact after the last step.
     contacts_now: Vec<(usize, usize)>,
     gripper: Option<usize>,
@@ -336,6 +338,7 @@ impl<'a> Runner<'a> {
             step_slip: 0.0,
             step_label: String::new(),
             turned: Default::default(),
+            closed_at: Default::default(),
             contacts_now: Vec::new(),
             gripper: None,
         };

@@ -315,10 +315,33 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let tool = r.world.tool_pose();
             let rel = tool.translation - point;
             let actual_radius = (rel - axis * rel.dot(axis)).length();
-            // Closing turns back no further than the robot itself opened.
+            // Closing turns the handle back to where the robot took it when it opened it
+            // (a door may swing on a little after it is let go), else no further than the
+            // robot itself turned it open.
             let mut angle = angle;
             let mut notes = String::new();
-            if sign < 0.0 {
+            if sign > 0.0 {
+                r.closed_at
+                    .entry(object.to_string())
+                    .or_insert(tool.translation);
+            }
+            let back_to = r.closed_at.get(object).map(|&c| {
+                let flat = |v: DVec3| v - axis * v.dot(axis);
+                let (a, b) = (flat(tool.translation - point), flat(c - point));
+                // Positive when closing (turning against the opening direction).
+                -a.cross(b).dot(axis).atan2(a.dot(b))
+            });
+            if sign < 0.0 && back_to.is_some_and(|b| b > 0.0) {
+                let b = back_to.expect("checked");
+                if (b - angle).abs() > 1f64.to_radians() {
+                    notes.push_str(&format!(
+                        "; turned back by {:.1} degrees, to where the handle was taken closed, not {:.1}",
+                        b.to_degrees(),
+                        angle.to_degrees()
+                    ));
+                }
+                angle = b;
+            } else if sign < 0.0 {
                 if let Some(&t) = r.turned.get(object) {
                     if t > 0.0 && t < angle {
                         notes.push_str(&format!(
@@ -568,7 +591,13 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     let own = body_entities(&r.world, body);
     // ((collision-free, the whole follow-up can be followed, its carries keep the arm clear,
     // the part of it that can be followed), limit margin, approach plan, final approach plan)
-    type Candidate = ((bool, bool, bool, f64), f64, Vec<Vec<f64>>, Vec<Vec<f64>>);
+    type Candidate = (
+        (bool, bool, bool, f64),
+        f64,
+        Vec<Vec<f64>>,
+        Vec<Vec<f64>>,
+        Iso3,
+    );
     let mut best: Option<Candidate> = None;
     let mut first_err = None;
     // Postures for the approach pose are tried first as they come (the straight line, the
@@ -674,23 +703,39 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                 q = qs.last().cloned().unwrap_or(q);
             }
             let rank = (hit.is_none(), then >= 1.0, clear, then);
-            if best
-                .as_ref()
-                .is_none_or(|(b, _, _, _)| rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater))
-            {
-                best = Some((rank, margin, p1, p2));
+            if best.as_ref().is_none_or(|(b, _, _, _, _)| {
+                rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater)
+            }) {
+                best = Some((rank, margin, p1, p2, t));
             }
             if rank.0 && rank.1 && rank.2 {
                 break 'outer;
             }
         }
     }
-    let Some((_, _, p1, p2)) = best else {
+    let Some((_, _, p1, mut p2, t)) = best else {
         return Err(first_err
             .unwrap_or_else(|| StepError::Failed(super::execute::StepFailure("no grasp".into()))));
     };
     r.follow(&p1, &never)?;
     r.wait(0.1)?;
+    // What is to be taken may have moved meanwhile (a door still swinging a little after it
+    // was let go): the last approach goes to where it is now.
+    let now = r.world.body_pose(body);
+    let moved = now * link_pose.inverse();
+    if (now.translation - link_pose.translation).length() > 0.002
+        || angle_between(now.rotation, link_pose.rotation) > 0.005
+    {
+        let to = moved * t;
+        let line = ToolPath::Line {
+            from: r.world.tool_pose(),
+            to,
+        };
+        if let Ok(p) = r.plan(&line, Runner::path_duration(&line, CONTACT_SPEED * 1.5)) {
+            p2 = p;
+            target = moved * target;
+        }
+    }
     r.follow(&p2, &never)?;
     r.wait(0.1)?;
     r.world.set_gripper(true);

@@ -41,6 +41,10 @@ pub struct Verdict {
     pub expected: Vec<ContactState>,
     /// The simulated sequence.
     pub got: Vec<ContactState>,
+    /// For each simulated state, whether it began while the robot turned or slid a handle
+    /// (where letting go and taking it again is a regrasp).
+    #[serde(default)]
+    pub got_in_turn: Vec<bool>,
     /// The first difference, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub divergence: Option<Divergence>,
@@ -251,6 +255,45 @@ fn regrasp(a: &ContactState, g: &ContactState, after: Option<&ContactState>) -> 
         && after.is_some_and(|n| n.contacts.contains(pair))
 }
 
+/// Whether `g`, though it is the next expected state (the demonstration lets go here too),
+/// is a regrasp: it begins while the robot turns a handle (`in_turn`), the robot takes the
+/// same thing again right after, and the demonstration goes on elsewhere rather than taking
+/// it again itself.
+fn regrasp_not_progress(
+    expected: &[ContactState],
+    i: usize,
+    g: &ContactState,
+    after: Option<&ContactState>,
+    in_turn: bool,
+) -> bool {
+    in_turn
+        && expected.get(i + 1) == Some(g)
+        && after == Some(&expected[i])
+        && expected.get(i + 2) != Some(&expected[i])
+        && regrasp(&expected[i], g, after)
+}
+
+/// For each simulated contact state, whether it began during a step that turns or slides a
+/// handle.
+pub fn turning_states(run: &SimRun) -> Vec<bool> {
+    run.contact_states
+        .iter()
+        .map(|span| {
+            run.outcomes.iter().any(|o| {
+                o.start <= span.start + 1e-9
+                    && span.start <= o.end + 1e-9
+                    && matches!(
+                        o.action,
+                        Action::OpenByRotate
+                            | Action::CloseByRotate
+                            | Action::OpenBySlide
+                            | Action::CloseBySlide
+                    )
+            })
+        })
+        .collect()
+}
+
 /// Number of changes (contacts and articulations) from `a` to `b`.
 fn changes(a: &ContactState, b: &ContactState) -> usize {
     let c = a
@@ -280,6 +323,7 @@ pub fn judge(
     expected_from: &str,
 ) -> Verdict {
     let got = run.sequence();
+    let in_turn = turning_states(run);
     let mut i = 0usize;
     let mut first: Option<(usize, Option<usize>)> = None;
     if expected.is_empty() {
@@ -295,7 +339,7 @@ pub fn judge(
             }
             continue;
         }
-        if *g == expected[i] {
+        if *g == expected[i] || regrasp_not_progress(&expected, i, g, got.get(k + 1), in_turn[k]) {
             continue;
         }
         if let Some(next) = expected.get(i + 1) {
@@ -368,6 +412,7 @@ pub fn judge(
         expected_from: expected_from.to_string(),
         expected,
         got,
+        got_in_turn: in_turn,
         divergence,
         sim_failure: run.failure.clone(),
     }
@@ -389,7 +434,11 @@ pub enum Aligned {
 
 /// Lines the simulated states up with the expected ones the way [`judge`] compares them:
 /// one entry per simulated state.
-pub fn align_states(expected: &[ContactState], got: &[ContactState]) -> Vec<Aligned> {
+pub fn align_states(
+    expected: &[ContactState],
+    got: &[ContactState],
+    got_in_turn: &[bool],
+) -> Vec<Aligned> {
     let mut out = Vec::with_capacity(got.len());
     let mut i = 0usize;
     let mut diverged = false;
@@ -408,6 +457,14 @@ pub fn align_states(expected: &[ContactState], got: &[ContactState]) -> Vec<Alig
             }
         } else if *g == expected[i] {
             Aligned::Matches(i)
+        } else if regrasp_not_progress(
+            expected,
+            i,
+            g,
+            got.get(k + 1),
+            got_in_turn.get(k).copied().unwrap_or(false),
+        ) {
+            Aligned::Between(i)
         } else {
             match expected.get(i + 1) {
                 Some(next) if g == next => {
@@ -481,7 +538,7 @@ mod tests {
         ];
         use Aligned::*;
         assert_eq!(
-            align_states(&expected, &got),
+            align_states(&expected, &got, &vec![true; got.len()]),
             [Matches(0), Matches(1), Between(1), Matches(1), Matches(2)]
         );
         // Letting go while something else changes is not a regrasp.
@@ -492,7 +549,7 @@ mod tests {
             expected[1].clone(),
         ];
         assert_eq!(
-            align_states(&expected, &got),
+            align_states(&expected, &got, &vec![true; got.len()]),
             [Matches(0), Matches(1), Diverges, After]
         );
         // Nor is a let-go the handle is not taken again right after.
@@ -503,7 +560,7 @@ mod tests {
             state(&["cup-table"], "closed"),
         ];
         assert_eq!(
-            align_states(&expected, &got),
+            align_states(&expected, &got, &vec![true; got.len()]),
             [Matches(0), Matches(1), Diverges, After]
         );
         // Where the demonstration itself lets go, that is progress, not a regrasp.
@@ -515,8 +572,33 @@ mod tests {
         ];
         let got = expected.clone();
         assert_eq!(
-            align_states(&expected, &got),
+            align_states(&expected, &got, &vec![true; got.len()]),
             [Matches(0), Matches(1), Matches(2), Matches(3)]
+        );
+        // Where the demonstration lets go and goes on to something else, a robot that lets go
+        // and takes the handle again at once is regrasping, and the let-go after that is the
+        // demonstration's.
+        let expected = [
+            state(&["cup-table", "gripper-handle"], "open"),
+            state(&["cup-table"], "open"),
+            state(&["cup-gripper"], "open"),
+        ];
+        let got = [
+            expected[0].clone(),
+            expected[1].clone(),
+            expected[0].clone(),
+            expected[1].clone(),
+            expected[2].clone(),
+        ];
+        assert_eq!(
+            align_states(&expected, &got, &vec![true; got.len()]),
+            [Matches(0), Between(0), Matches(0), Matches(1), Matches(2)]
+        );
+        // Outside a turn, taking the handle again is a step of its own (the wrong object,
+        // say): the let-go is the demonstration's, and taking the handle again diverges.
+        assert_eq!(
+            align_states(&expected, &got, &[false; 5]),
+            [Matches(0), Matches(1), Diverges, After, After]
         );
     }
 
@@ -536,24 +618,33 @@ mod tests {
         ];
         use Aligned::*;
         assert_eq!(
-            align_states(&expected, &got),
+            align_states(&expected, &got, &vec![true; got.len()]),
             [Matches(0), Between(0), Matches(1), Matches(2)]
         );
         let got = [expected[0].clone(), state(&["cup-floor"], "open")];
-        assert_eq!(align_states(&expected, &got), [Matches(0), Diverges]);
+        assert_eq!(
+            align_states(&expected, &got, &vec![true; got.len()]),
+            [Matches(0), Diverges]
+        );
         let got = [
             expected[0].clone(),
             state(&["cup-gripper", "robot-table"], "open"),
             expected[1].clone(),
         ];
-        assert_eq!(align_states(&expected, &got), [Matches(0), Diverges, After]);
+        assert_eq!(
+            align_states(&expected, &got, &vec![true; got.len()]),
+            [Matches(0), Diverges, After]
+        );
         // The door state of a between state must be one of its neighbours'.
         let got = [
             expected[0].clone(),
             state(&["cup-gripper", "cup-table"], "closed"),
         ];
-        assert_eq!(align_states(&expected, &got), [Matches(0), Diverges]);
-        assert_eq!(align_states(&[], &got), [Diverges, After]);
-        assert_eq!(align_states(&expected, &[]), []);
+        assert_eq!(
+            align_states(&expected, &got, &vec![true; got.len()]),
+            [Matches(0), Diverges]
+        );
+        assert_eq!(align_states(&[], &got, &[]), [Diverges, After]);
+        assert_eq!(align_states(&expected, &[], &[]), []);
     }
 }
