@@ -647,6 +647,20 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
                 firsts.push(p);
             }
+            // A hand that must roll over to this grasp rolls higher up, where its width clears
+            // what it stands over, then goes straight to the approach pose.
+            if angle_between(from.rotation, t.rotation) > std::f64::consts::FRAC_PI_2 {
+                let up = Iso3::from_parts(from.translation + DVec3::Z * 0.1, t.rotation);
+                let roll = ToolPath::Line { from, to: up };
+                let on = ToolPath::Line { from: up, to: pre };
+                if let Ok(mut p) = r.plan(&roll, Runner::path_duration(&roll, FREE_SPEED)) {
+                    let q = p.last().cloned().unwrap_or_else(|| r.q.clone());
+                    if let Ok(p2) = r.plan_from(&q, &on, Runner::path_duration(&on, FREE_SPEED)) {
+                        p.extend(p2);
+                        firsts.push(p);
+                    }
+                }
+            }
             match nearest_solutions(r, &pre, 12) {
                 Ok(goals) => {
                     for g in goals {
