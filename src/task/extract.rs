@@ -420,16 +420,46 @@ pub fn extract(
                     .flatten()
                     // Most of the turn's points (60 %) must lie on that hinge's circle, within
                     // 1.5 cm: the segment may also hold the last of the reach to the handle.
+                    // Where the split cut the turn short, the next or the previous segment, when
+                    // it shows no action of its own, may hold the rest of it.
                     .and_then(|all| {
-                        let on: Vec<PathPoint> = pts
-                            .iter()
-                            .filter(|p| {
-                                (all.distance_from_axis(p.position) - all.radius).abs() < 0.015
+                        let on_circle = |pts: &[PathPoint]| {
+                            let on: Vec<PathPoint> = pts
+                                .iter()
+                                .filter(|p| {
+                                    (all.distance_from_axis(p.position) - all.radius).abs()
+                                        < 0.015
+                                })
+                                .copied()
+                                .collect();
+                            (on.len() >= 5 && on.len() as f64 >= 0.6 * pts.len() as f64)
+                                .then_some(on)
+                        };
+                        // A neighbouring segment that shows no action of its own.
+                        let free = |k: usize| {
+                            descriptions.iter().find(|n| n.segment == k).is_some_and(|n| {
+                                matches!(
+                                    n.event,
+                                    None | Some(Event::Reach { .. } | Event::Carry { .. })
+                                )
                             })
-                            .copied()
-                            .collect();
-                        (on.len() >= 5 && on.len() as f64 >= 0.6 * pts.len() as f64)
-                            .then_some((all, on))
+                        };
+                        let joined = |first: usize, last: usize| {
+                            let (a, b) = (segments.get(first)?, segments.get(last)?);
+                            let mut both = a.clone();
+                            both.end_ns = b.end_ns;
+                            both.end_frame = b.end_frame;
+                            on_circle(segment_points(path, &both))
+                        };
+                        let s = d.segment;
+                        let with_next = || free(s + 1).then(|| joined(s, s + 1)).flatten();
+                        let with_previous = || {
+                            (s > 0 && free(s - 1)).then(|| joined(s - 1, s)).flatten()
+                        };
+                        on_circle(pts)
+                            .or_else(with_next)
+                            .or_else(with_previous)
+                            .map(|on| (all, on))
                     })
                     .map(|(all, on)| {
                         let swept = signed_turn(&on, all);

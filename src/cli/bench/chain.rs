@@ -17,10 +17,8 @@ pub struct BenchChainArgs {
     /// The scene.
     #[arg(long, default_value = "scenes/microwave")]
     pub scene: PathBuf,
-    /// Seed of the generated demonstration (3: the first seed whose three-round demonstration
-    /// gives a task model; the chain's task extraction fails on seeds 1, 2, 4 and 5, where a
-    /// later opening's hand path looks straight).
-    #[arg(long, default_value_t = 3)]
+    /// Seed of the generated demonstration.
+    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Rounds of heating the cup and bringing it back (about 20 s each; three make the
     /// 60 s demonstration the target is set for).
