@@ -446,7 +446,7 @@ pub fn extract(
                         };
                         let joined = |first: usize, last: usize| {
                             let (a, b) = (segments.get(first)?, segments.get(last)?);
-                            let mut both = a.clone();
+                            let mut both = *a;
                             both.end_ns = b.end_ns;
                             both.end_frame = b.end_frame;
                             on_circle(segment_points(path, &both))
