@@ -466,3 +466,50 @@ fn every_turn_of_a_long_demonstration_gets_the_true_hinge() {
         }
     }
 }
+
+#[test]
+fn a_put_on_a_skipped_segment_right_after_a_section_completes_it() {
+    // The matching may leave the segment of a put out of every section (its words said
+    // "nothing"); the put still belongs to the instruction just before it.
+    let (demo, scene) = load(HEAT_CUP);
+    let m = default_matcher();
+    let (segs, d, mut matched, path) = understand(&demo, &scene, &m).unwrap();
+    let put = d
+        .iter()
+        .find(|x| matches!(x.event, Some(lfo::describe::Event::Put { .. })))
+        .map(|x| x.segment)
+        .expect("the heat-cup demonstration puts the cup down");
+    let section = matched
+        .sections
+        .iter_mut()
+        .find(|s| s.segments.contains(&put))
+        .unwrap();
+    assert_eq!(
+        section.segments.last(),
+        Some(&put),
+        "the put ends its section"
+    );
+    section.segments.pop();
+    matched.skipped.push(put);
+    // The section the segment before it is in.
+    let instruction = matched
+        .sections
+        .iter()
+        .find(|s| s.segments.contains(&(put - 1)))
+        .map(|s| s.instruction)
+        .expect("the segment before the put is matched");
+    let x = extract("heat-cup", &matched, &d, &segs.segments, &path, &scene).unwrap();
+    let attach = x
+        .task
+        .steps
+        .iter()
+        .find(|s| s.action == Action::AttachToPlane)
+        .expect("the put is still in the task");
+    assert_eq!(attach.surfaces, vec!["microwave_floor".to_string()]);
+    assert_eq!(attach.origin.as_ref().map(|o| o.section), Some(instruction));
+    assert!(
+        x.notes.iter().any(|n| n.contains("joins instruction")),
+        "{:?}",
+        x.notes
+    );
+}

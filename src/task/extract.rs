@@ -361,7 +361,29 @@ pub fn extract(
         if matches!(event, Event::Reach { .. } | Event::Carry { .. }) {
             continue;
         }
-        let Some(section) = section_of(d.segment) else {
+        // An event on a segment the matching skipped, right after a matched section (a put
+        // whose words were "nothing"), completes that section.
+        let Some(section) = section_of(d.segment).or_else(|| {
+            d.segment
+                .checked_sub(1)
+                .and_then(section_of)
+                .inspect(|s| {
+                    notes.push(format!(
+                        "segment {} (\"{}\") is in no instruction's section: its {} joins instruction {} \"{}\" before it",
+                        d.segment,
+                        d.text,
+                        match event {
+                            Event::Take { .. } => "take",
+                            Event::Put { .. } => "put",
+                            Event::Open { .. } => "opening",
+                            Event::Close { .. } => "closing",
+                            Event::Reach { .. } | Event::Carry { .. } => "motion",
+                        },
+                        s.instruction,
+                        s.text
+                    ))
+                })
+        }) else {
             notes.push(format!(
                 "segment {} (\"{}\") is in no instruction's section: left out of the task",
                 d.segment, d.text
