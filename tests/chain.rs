@@ -396,35 +396,6 @@ fn lfo_validate_exit_codes() {
     );
 }
 
-/// Three rounds of opening the microwave, moving the cup and closing it again (about 60 s).
-fn three_rounds() -> lfo::synth::Script {
-    use lfo::synth::Action as A;
-    let open = || A::Open {
-        articulation: "door".into(),
-        angle_deg: None,
-    };
-    let close = || A::Close {
-        articulation: "door".into(),
-    };
-    let pick = || A::Pick {
-        object: "cup".into(),
-    };
-    let place = |s: &str| A::Place {
-        object: "cup".into(),
-        surface: s.into(),
-        at: None,
-    };
-    let mut actions = Vec::new();
-    for _ in 0..3 {
-        actions.extend([open(), pick(), place("microwave_floor"), close()]);
-        actions.extend([open(), pick(), place("table_top"), close()]);
-    }
-    lfo::synth::Script {
-        name: "three-rounds".into(),
-        actions,
-    }
-}
-
 #[test]
 fn every_turn_of_a_long_demonstration_gets_the_true_hinge() {
     // Where the split cuts a turn short, the rest of it in a neighbouring segment with no
@@ -437,7 +408,8 @@ fn every_turn_of_a_long_demonstration_gets_the_true_hinge() {
             seed,
             ..Default::default()
         };
-        let demo = lfo::synth::generate(&scene, &three_rounds(), &params).unwrap();
+        let demo =
+            lfo::synth::generate(&scene, &lfo::synth::Script::heat_and_return(3), &params).unwrap();
         let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
         let x = extract("long", &matched, &d, &segs.segments, &path, &scene)
             .unwrap_or_else(|e| panic!("seed {seed}: {e}"));

@@ -165,13 +165,7 @@ impl ArmGeometry {
                     if !aabb.intersects(ob) {
                         continue;
                     }
-                    let op = to_f32(op);
-                    let near = match query::distance(&at, shape.as_ref(), &op, os.as_ref()) {
-                        Ok(d) => (d.distance as f64) <= margin,
-                        Err(_) => query::intersection_test(&at, shape.as_ref(), &op, os.as_ref())
-                            .is_ok_and(|h| h.intersecting),
-                    };
-                    if near {
+                    if within(&at, shape, &to_f32(op), os, margin) {
                         return Some(ArmHit {
                             link: l.name.clone(),
                             entity: name.clone(),
@@ -181,5 +175,22 @@ impl ArmGeometry {
             }
         }
         None
+    }
+}
+
+/// Whether two placed shapes are within `margin` (m) of each other (or overlap, for shapes
+/// the distance query does not handle).
+pub(crate) fn within(
+    a: &rapier3d::math::Pose,
+    sa: &SharedShape,
+    b: &rapier3d::math::Pose,
+    sb: &SharedShape,
+    margin: f64,
+) -> bool {
+    match query::distance(a, sa.as_ref(), b, sb.as_ref()) {
+        Ok(d) => (d.distance as f64) <= margin,
+        Err(_) => {
+            query::intersection_test(a, sa.as_ref(), b, sb.as_ref()).is_ok_and(|h| h.intersecting)
+        }
     }
 }

@@ -649,6 +649,27 @@ impl<'a> Runner<'a> {
         path.duration(speed, 2.0, 0.25)
     }
 
+    /// Plans `path` at `speed`; where the arm cannot follow it from its posture, it first
+    /// changes posture with the tool held still (that motion is carried out), where another
+    /// posture can.
+    fn plan_or_reconfigure(
+        &mut self,
+        path: &ToolPath,
+        speed: f64,
+    ) -> Result<Vec<Vec<f64>>, StepError> {
+        let duration = Self::path_duration(path, speed);
+        match self.plan(path, duration) {
+            Ok(p) => Ok(p),
+            Err(e) => match self.reconfigure_for(path) {
+                Some(motion) => {
+                    self.follow(&motion, &|_| false)?;
+                    self.plan(path, duration)
+                }
+                None => Err(e),
+            },
+        }
+    }
+
     /// Moves the tool along a path at the given speed; returns whether `stop` ended it. When
     /// the arm cannot follow the path from its posture, it first changes posture with the tool
     /// held still, where another posture can.
@@ -658,17 +679,7 @@ impl<'a> Runner<'a> {
         speed: f64,
         stop: &dyn Fn(&World) -> bool,
     ) -> Result<bool, StepError> {
-        let duration = Self::path_duration(&path, speed);
-        let plan = match self.plan(&path, duration) {
-            Ok(p) => p,
-            Err(e) => match self.reconfigure_for(&path) {
-                Some(motion) => {
-                    self.follow(&motion, &|_| false)?;
-                    self.plan(&path, duration)?
-                }
-                None => return Err(e),
-            },
-        };
+        let plan = self.plan_or_reconfigure(&path, speed)?;
         let stopped = self.follow(&plan, stop)?;
         self.wait(0.1)?;
         Ok(stopped)
@@ -679,17 +690,7 @@ impl<'a> Runner<'a> {
     /// gripper, so that a hinge estimated a few millimetres off does not pull the handle out of
     /// the fingers, while a wrong one still does.
     pub(crate) fn move_compliant(&mut self, path: ToolPath, speed: f64) -> Result<(), StepError> {
-        let duration = Self::path_duration(&path, speed);
-        let plan = match self.plan(&path, duration) {
-            Ok(p) => p,
-            Err(e) => match self.reconfigure_for(&path) {
-                Some(motion) => {
-                    self.follow(&motion, &|_| false)?;
-                    self.plan(&path, duration)?
-                }
-                None => return Err(e),
-            },
-        };
+        let plan = self.plan_or_reconfigure(&path, speed)?;
         let dt = self.world.dt;
         let n = plan.len();
         // The handle's drift in the gripper since the move began (world frame).

@@ -939,6 +939,21 @@ fn finger_contacts(world: &World, entity: usize) -> bool {
 /// Clearance the planner keeps between the arm or the carried object and the scene (m).
 pub const CARRY_CLEARANCE: f64 = 0.008;
 
+/// Whether the arm and the object it holds keep clear of the scene along `qs`.
+fn carry_clear(r: &Runner, held: &Held, qs: &[Vec<f64>]) -> bool {
+    r.world
+        .carry_path_hit(qs, (held.entity, held.body), CARRY_CLEARANCE, CHECK_STRIDE)
+        .is_none()
+}
+
+/// Follows planned joint positions one plan after another, then holds for a moment.
+fn follow_all(r: &mut Runner, plans: &[Vec<Vec<f64>>]) -> Result<(), StepError> {
+    for p in plans {
+        r.follow(p, &never)?;
+    }
+    r.wait(0.1)
+}
+
 /// Carries the held object from `from` to `to` so that the arm ends in a posture from which
 /// the straight carry on to `then` keeps it and the object clear of the scene: straight when
 /// that posture comes of itself, else in joint space to a posture found by planning the next
@@ -951,12 +966,7 @@ fn carry_into_posture_for(
     to: &Iso3,
     then: &Iso3,
 ) -> Result<Option<String>, StepError> {
-    let carried = (held.entity, held.body);
-    let clear = |r: &Runner, qs: &[Vec<f64>]| {
-        r.world
-            .carry_path_hit(qs, carried, CARRY_CLEARANCE, CHECK_STRIDE)
-            .is_none()
-    };
+    let clear = |r: &Runner, qs: &[Vec<f64>]| carry_clear(r, held, qs);
     let next = ToolPath::Line {
         from: *to,
         to: *then,
@@ -969,11 +979,15 @@ fn carry_into_posture_for(
         from: *from,
         to: *to,
     };
-    if let Ok(plan) = r.plan(&line, Runner::path_duration(&line, CARRY_SPEED)) {
+    // The straight carry, where it is clear.
+    let straight = r
+        .plan(&line, Runner::path_duration(&line, CARRY_SPEED))
+        .ok()
+        .filter(|p| clear(r, p));
+    if let Some(plan) = &straight {
         let end = plan.last().cloned().unwrap_or_else(|| r.q.clone());
-        if clear(r, &plan) && next_clear_from(r, &end) {
-            r.follow(&plan, &never)?;
-            r.wait(0.1)?;
+        if next_clear_from(r, &end) {
+            follow_all(r, std::slice::from_ref(plan))?;
             return Ok(Some(String::new()));
         }
     }
@@ -997,20 +1011,13 @@ fn carry_into_posture_for(
             continue;
         }
         // Straight there, then a change of posture with the object held still.
-        if let Ok(plan) = r.plan(&line, Runner::path_duration(&line, CARRY_SPEED)) {
+        if let Some(plan) = &straight {
             let end = plan.last().cloned().unwrap_or_else(|| r.q.clone());
-            if clear(r, &plan) {
-                if let Some(motion) = r.self_motion(&end, start, to) {
-                    if clear(r, &motion) {
-                        r.follow(&plan, &never)?;
-                        r.follow(&motion, &never)?;
-                        r.wait(0.1)?;
-                        return Ok(Some(
-                            "; then changed the arm's posture for the next carry to be clear"
-                                .into(),
-                        ));
-                    }
-                }
+            if let Some(motion) = r.self_motion(&end, start, to).filter(|m| clear(r, m)) {
+                follow_all(r, &[plan.clone(), motion])?;
+                return Ok(Some(
+                    "; then changed the arm's posture for the next carry to be clear".into(),
+                ));
             }
         }
         // In joint space to that posture raised a little (straight, or through a posture
@@ -1050,10 +1057,7 @@ fn carry_into_posture_for(
         for mut plans in routes {
             if plans.iter().all(|p| clear(r, p)) {
                 plans.push(last.clone());
-                for p in &plans {
-                    r.follow(p, &never)?;
-                }
-                r.wait(0.1)?;
+                follow_all(r, &plans)?;
                 return Ok(Some(
                     "; carried in joint space, to a posture from which the next carry is clear"
                         .into(),
@@ -1069,7 +1073,6 @@ fn carry_into_posture_for(
 /// either side of the straight line); straight when none is clear, for the physics to decide.
 /// Returns a note on the route taken ("" when straight).
 fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, StepError> {
-    let carried = (held.entity, held.body);
     let line = |a: &Iso3, b: &Iso3| ToolPath::Line { from: *a, to: *b };
     // Plans a polyline through `via` from the commanded joints; None where the arm cannot
     // follow it or it comes too near something.
@@ -1081,10 +1084,7 @@ fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, 
             let plan = r
                 .plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED))
                 .ok()?;
-            if r.world
-                .carry_path_hit(&plan, carried, CARRY_CLEARANCE, CHECK_STRIDE)
-                .is_some()
-            {
+            if !carry_clear(r, held, &plan) {
                 return None;
             }
             q = plan.last().cloned().unwrap_or(q);
@@ -1094,10 +1094,7 @@ fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, 
     };
     let q0 = r.q.clone();
     if let Some(plans) = plan_route(r, &q0, &[*from, *to]) {
-        for p in &plans {
-            r.follow(p, &never)?;
-        }
-        r.wait(0.1)?;
+        follow_all(r, &plans)?;
         return Ok(String::new());
     }
     // Another posture of the arm, taken with the object held still, may carry it straight.
@@ -1107,18 +1104,11 @@ fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, 
             let Some(motion) = r.self_motion(&q0, g, &here) else {
                 continue;
             };
-            if r.world
-                .carry_path_hit(&motion, carried, CARRY_CLEARANCE, CHECK_STRIDE)
-                .is_some()
-            {
+            if !carry_clear(r, held, &motion) {
                 continue;
             }
             if let Some(plans) = plan_route(r, g, &[*from, *to]) {
-                r.follow(&motion, &never)?;
-                for p in &plans {
-                    r.follow(p, &never)?;
-                }
-                r.wait(0.1)?;
+                follow_all(r, &[vec![motion], plans].concat())?;
                 return Ok("; changed the arm's posture to carry it straight".into());
             }
         }
@@ -1160,10 +1150,7 @@ fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, 
     routes.sort_by(|x, y| length(&x.1).total_cmp(&length(&y.1)));
     for (what, via) in &routes {
         if let Some(plans) = plan_route(r, &q0, via) {
-            for p in &plans {
-                r.follow(p, &never)?;
-            }
-            r.wait(0.1)?;
+            follow_all(r, &plans)?;
             return Ok(format!("; carried {what}, the straight line being blocked"));
         }
     }

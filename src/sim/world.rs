@@ -15,7 +15,6 @@ use rapier3d::dynamics::{
 };
 use rapier3d::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
 use rapier3d::glamx::{DQuat, DVec3};
-use rapier3d::parry::query;
 use rapier3d::pipeline::PhysicsWorld;
 use rapier3d_urdf::{urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::collections::HashMap;
@@ -802,15 +801,7 @@ impl World {
                 shapes.iter().find_map(|(local, shape)| {
                     let pose = to_f32(&(at * *local));
                     obstacles.iter().find_map(|(op, os, other)| {
-                        let op = to_f32(op);
-                        let near = match query::distance(&pose, shape.as_ref(), &op, os.as_ref()) {
-                            Ok(d) => (d.distance as f64) <= margin,
-                            Err(_) => {
-                                query::intersection_test(&pose, shape.as_ref(), &op, os.as_ref())
-                                    .is_ok_and(|h| h.intersecting)
-                            }
-                        };
-                        near.then(|| {
+                        super::collide::within(&pose, shape, &to_f32(op), os, margin).then(|| {
                             (
                                 i,
                                 super::collide::ArmHit {

@@ -134,6 +134,26 @@ fn place(o: &str, s: &str) -> Action {
 pub const BUILTIN: [&str; 4] = ["heat-cup", "take-out", "open-close", "move-cup"];
 
 impl Script {
+    /// Heating the cup in the microwave and bringing it back to the table, `rounds` times
+    /// (about 20 s of demonstration a round): a long demonstration for benchmarks and tests.
+    pub fn heat_and_return(rounds: usize) -> Script {
+        let mut actions = Vec::new();
+        for _ in 0..rounds {
+            for surface in ["microwave_floor", "table_top"] {
+                actions.extend([
+                    open("door"),
+                    pick("cup"),
+                    place("cup", surface),
+                    close("door"),
+                ]);
+            }
+        }
+        Script {
+            name: format!("heat-and-return-{rounds}"),
+            actions,
+        }
+    }
+
     /// A built-in script of the microwave scene by name.
     pub fn builtin(name: &str) -> Option<Script> {
         let actions = match name {

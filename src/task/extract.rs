@@ -270,6 +270,54 @@ fn round_object(scene: &Scene, grasp: &str) -> bool {
     })
 }
 
+/// The points of a turn that lie on a hinge's circle (within 1.5 cm), where they are most of
+/// them (60 %, at least 5): the segment may also hold the last of the reach to the handle.
+fn on_circle(
+    hinge: &super::articulation::RevoluteFit,
+    pts: &[PathPoint],
+) -> Option<Vec<PathPoint>> {
+    let on: Vec<PathPoint> = pts
+        .iter()
+        .filter(|p| (hinge.distance_from_axis(p.position) - hinge.radius).abs() < 0.015)
+        .copied()
+        .collect();
+    (on.len() >= 5 && on.len() as f64 >= 0.6 * pts.len() as f64).then_some(on)
+}
+
+/// The points of the turn in `segment` that lie on `hinge`'s circle ([`on_circle`]). Where the
+/// split cut the turn short, the next or the previous segment, when it shows no action of its
+/// own, may hold the rest of it.
+fn turn_on_hinge(
+    hinge: &super::articulation::RevoluteFit,
+    segment: usize,
+    descriptions: &[Description],
+    segments: &[Segment],
+    path: &[PathPoint],
+) -> Option<Vec<PathPoint>> {
+    let free = |k: usize| {
+        descriptions
+            .iter()
+            .find(|n| n.segment == k)
+            .is_some_and(|n| {
+                matches!(
+                    n.event,
+                    None | Some(Event::Reach { .. } | Event::Carry { .. })
+                )
+            })
+    };
+    let joined = |first: usize, last: usize| {
+        let (a, b) = (segments.get(first)?, segments.get(last)?);
+        let mut both = *a;
+        both.end_ns = b.end_ns;
+        both.end_frame = b.end_frame;
+        on_circle(hinge, segment_points(path, &both))
+    };
+    let s = segment;
+    on_circle(hinge, segment_points(path, segments.get(s)?))
+        .or_else(|| free(s + 1).then(|| joined(s, s + 1)).flatten())
+        .or_else(|| (s > 0 && free(s - 1)).then(|| joined(s - 1, s)).flatten())
+}
+
 /// The signed angle (rad) the path turns about a fitted hinge, from its first to its last
 /// point, positive by the right-hand rule about the hinge's axis.
 fn signed_turn(points: &[PathPoint], hinge: &super::articulation::RevoluteFit) -> f64 {
@@ -440,47 +488,8 @@ pub fn extract(
                 let shared = (hinged == Some(true) && !own_hinge)
                     .then(|| joint_fits.get(articulation.as_str()))
                     .flatten()
-                    // Most of the turn's points (60 %) must lie on that hinge's circle, within
-                    // 1.5 cm: the segment may also hold the last of the reach to the handle.
-                    // Where the split cut the turn short, the next or the previous segment, when
-                    // it shows no action of its own, may hold the rest of it.
                     .and_then(|all| {
-                        let on_circle = |pts: &[PathPoint]| {
-                            let on: Vec<PathPoint> = pts
-                                .iter()
-                                .filter(|p| {
-                                    (all.distance_from_axis(p.position) - all.radius).abs()
-                                        < 0.015
-                                })
-                                .copied()
-                                .collect();
-                            (on.len() >= 5 && on.len() as f64 >= 0.6 * pts.len() as f64)
-                                .then_some(on)
-                        };
-                        // A neighbouring segment that shows no action of its own.
-                        let free = |k: usize| {
-                            descriptions.iter().find(|n| n.segment == k).is_some_and(|n| {
-                                matches!(
-                                    n.event,
-                                    None | Some(Event::Reach { .. } | Event::Carry { .. })
-                                )
-                            })
-                        };
-                        let joined = |first: usize, last: usize| {
-                            let (a, b) = (segments.get(first)?, segments.get(last)?);
-                            let mut both = *a;
-                            both.end_ns = b.end_ns;
-                            both.end_frame = b.end_frame;
-                            on_circle(segment_points(path, &both))
-                        };
-                        let s = d.segment;
-                        let with_next = || free(s + 1).then(|| joined(s, s + 1)).flatten();
-                        let with_previous = || {
-                            (s > 0 && free(s - 1)).then(|| joined(s - 1, s)).flatten()
-                        };
-                        on_circle(pts)
-                            .or_else(with_next)
-                            .or_else(with_previous)
+                        turn_on_hinge(all, d.segment, descriptions, segments, path)
                             .map(|on| (all, on))
                     })
                     .map(|(all, on)| {

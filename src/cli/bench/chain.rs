@@ -4,7 +4,7 @@
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
 use lfo::chain::{default_matcher, understand};
-use lfo::synth::{Action, Script};
+use lfo::synth::Script;
 use lfo::task::extract::extract;
 use lfo::validate::validate;
 use serde::Serialize;
@@ -56,37 +56,10 @@ pub struct ChainBench {
     pub reason: Option<String>,
 }
 
-/// Heating the cup and bringing it back, `rounds` times (about 20 s a round).
-pub fn script_rounds(rounds: usize) -> Script {
-    let open = || Action::Open {
-        articulation: "door".into(),
-        angle_deg: None,
-    };
-    let close = || Action::Close {
-        articulation: "door".into(),
-    };
-    let pick = || Action::Pick {
-        object: "cup".into(),
-    };
-    let place = |s: &str| Action::Place {
-        object: "cup".into(),
-        surface: s.into(),
-        at: None,
-    };
-    let mut actions = Vec::new();
-    for _ in 0..rounds {
-        actions.extend([open(), pick(), place("microwave_floor"), close()]);
-        actions.extend([open(), pick(), place("table_top"), close()]);
-    }
-    Script {
-        name: "bench-chain".into(),
-        actions,
-    }
-}
-
 /// Runs `lfo bench chain`.
 pub fn run(a: BenchChainArgs) -> CliResult {
-    let (scene, demo) = super::synthetic_demo(&a.scene, &script_rounds(a.rounds.max(1)), a.seed)?;
+    let (scene, demo) =
+        super::synthetic_demo(&a.scene, &Script::heat_and_return(a.rounds.max(1)), a.seed)?;
     let matcher = default_matcher();
     let t0 = Instant::now();
     let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(bad)?;

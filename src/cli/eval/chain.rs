@@ -239,53 +239,49 @@ pub fn run(a: EvalChainArgs) -> CliResult {
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .clamp(1, files.len().max(1));
-    // Each worker takes the next file; results go back to their file's place.
+    // Each worker takes the next file and returns what it found, by file index; the first
+    // error (a describer that does not load, a broken file) ends the run.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<Result<DemoResult, crate::cli::CliError>>>> =
-        files.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    let load_error = std::sync::Mutex::new(None);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            let (next, slots, files, a, load_error) = (&next, &slots, &files, &a, &load_error);
-            scope.spawn(move || {
-                // Describers need not be shareable across threads: one per worker.
-                let describer = match a.describe.load() {
-                    Ok(d) => d,
-                    Err(e) => {
-                        next.store(files.len(), std::sync::atomic::Ordering::Relaxed);
-                        *load_error.lock().expect("error slot") = Some(e);
-                        return;
-                    }
-                };
-                let scene = &a.scene;
-                let matcher = default_matcher();
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some((file, _)) = files.get(i) else {
-                        break;
+    let stop = || next.store(files.len(), std::sync::atomic::Ordering::Relaxed);
+    type Found = Vec<(usize, Result<DemoResult, crate::cli::CliError>)>;
+    let mut found: Found = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|_| {
+                scope.spawn(|| -> Found {
+                    // Describers need not be shareable across threads: one per worker.
+                    let describer = match a.describe.load() {
+                        Ok(d) => d,
+                        Err(e) => {
+                            stop();
+                            return vec![(0, Err(e))];
+                        }
                     };
-                    let r = evaluate(file, scene, &matcher, describer.as_ref());
-                    let failed = r.is_err();
-                    *slots[i].lock().expect("result slot") = Some(r);
-                    if failed {
-                        // Stop handing out files: the run ends with this error.
-                        next.store(files.len(), std::sync::atomic::Ordering::Relaxed);
+                    let matcher = default_matcher();
+                    let mut out = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some((file, _)) = files.get(i) else {
+                            return out;
+                        };
+                        let r = evaluate(file, &a.scene, &matcher, describer.as_ref());
+                        if r.is_err() {
+                            stop();
+                        }
+                        out.push((i, r));
                     }
-                }
-            });
-        }
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("an evaluation thread panicked"))
+            .collect()
     });
-    if let Some(e) = load_error.into_inner().expect("error slot") {
-        return Err(e);
-    }
-    let mut results = Vec::new();
-    for s in slots {
-        match s.into_inner().expect("result slot") {
-            Some(Ok(r)) => results.push(r),
-            Some(Err(e)) => return Err(e),
-            None => {}
-        }
-    }
+    found.sort_by_key(|(i, r)| (r.is_ok(), *i));
+    let results = found
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect::<Result<Vec<DemoResult>, _>>()?;
     let n = results.len();
     let mut by_stage = BTreeMap::new();
     for r in &results {
