@@ -222,10 +222,11 @@ fn a_release_above_the_floor_fails_where_the_cup_should_touch_it() {
         Some(state(&["cup-gripper", "cup-microwave_floor"], "open")),
         "{d:?}"
     );
-    assert_eq!(
-        d.got,
-        Some(state(&[], "open")),
-        "the cup falls free first: {d:?}"
+    // The cup was let go before it touched the floor: it falls free, then lies there.
+    let got = d.got.expect("a state where the cup should rest held");
+    assert!(
+        !got.contacts.iter().any(|c| c == "cup-gripper"),
+        "the cup falls free first: {got:?}"
     );
 }
 

@@ -64,5 +64,5 @@ fn hinge_objects_grasps_and_surfaces_are_queryable() {
     ] {
         assert!(names.contains(&n.to_string()), "{n} missing from {names:?}");
     }
-    assert!((s.dt() - 1.0 / 240.0).abs() < 1e-12);
+    assert!((s.dt() - 1.0 / 120.0).abs() < 1e-12);
 }

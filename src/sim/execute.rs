@@ -17,6 +17,8 @@ use serde::{Deserialize, Serialize};
 
 /// Handle slip (m) above which a grasp counts as failed.
 pub const SLIP_LIMIT: f64 = 0.005;
+/// How much further each finger opens than it held before the hand moves off (m).
+pub const LET_GO_OPENING: f64 = 0.008;
 
 /// How far (m) the tool yields to where a held handle really goes while it turns or slides it,
 /// as a compliant wrist does: enough for a hinge estimated a centimetre off, not for a wrong
@@ -432,6 +434,27 @@ impl<'a> Runner<'a> {
                 return fail(format!(
                     "the gripper lost its grasp of {name} at t = {t:.2} s"
                 ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Opens the gripper and holds still until the fingers stand [`LET_GO_OPENING`] further
+    /// apart than they held, or fully open (at most 0.4 s).
+    pub(crate) fn let_go(&mut self) -> Result<(), StepError> {
+        self.world.set_gripper(false);
+        let held_at = self.world.finger_position();
+        let open = self.world.finger_range.1 - 0.001;
+        let q = self.q.clone();
+        self.world.set_arm_targets(&q, None);
+        let dt = self.world.dt;
+        let mut waited = 0.0;
+        while waited < 0.4 {
+            self.step()?;
+            waited += dt;
+            let f = self.world.finger_position();
+            if waited >= 0.05 && (f >= open || f - held_at >= LET_GO_OPENING) {
+                break;
             }
         }
         Ok(())

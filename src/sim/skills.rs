@@ -146,9 +146,8 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
         Action::ReleaseObject => {
             need_held("release_object")?;
             let released = r.held.as_ref().map(|h| h.entity);
-            r.world.set_gripper(false);
             r.held = None;
-            r.wait(0.4)?;
+            r.let_go()?;
             let tool = r.world.tool_pose();
             let distance = step.distance.unwrap_or(RETREAT);
             let line = |d: f64| ToolPath::Line {
@@ -407,9 +406,8 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     break;
                 }
                 regrasps += 1;
-                r.world.set_gripper(false);
                 r.held = None;
-                r.wait(0.4)?;
+                r.let_go()?;
                 let tool = r.world.tool_pose();
                 let back = ToolPath::Line {
                     from: tool,
