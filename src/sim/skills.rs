@@ -382,7 +382,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     remaining * (reach - 0.1).max(0.0)
                 };
                 if part > small {
-                    r.move_compliant(arc(part), CARRY_SPEED * 0.75)?;
+                    r.move_compliant(arc(part), CARRY_SPEED)?;
                     done += part;
                     remaining -= part;
                 }
@@ -402,7 +402,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 }
                 if regrasps >= 2 {
                     // Let the planner name the pose it cannot reach.
-                    r.move_compliant(arc(remaining), CARRY_SPEED * 0.75)?;
+                    r.move_compliant(arc(remaining), CARRY_SPEED)?;
                     break;
                 }
                 regrasps += 1;
@@ -474,7 +474,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     from: tool,
                     to: translated(&tool, d),
                 },
-                CARRY_SPEED * 0.75,
+                CARRY_SPEED,
             )?;
             Ok(format!("slid {object} by {:.0} mm", travel * sign * 1000.0))
         }
