@@ -133,29 +133,45 @@ impl Chain {
 
     /// The tool pose and the 6 x n geometric Jacobian (linear rows first) for `q`.
     pub fn fk_jacobian(&self, q: &[f64]) -> (Iso3, na::DMatrix<f64>) {
-        let n = self.dof();
-        let mut frames = Vec::with_capacity(n);
+        let mut cols = vec![[0.0; 6]; self.dof()];
+        let tool = self.jacobian_columns(q, &mut cols);
+        let jac = na::DMatrix::from_fn(6, cols.len(), |r, c| cols[c][r]);
+        (tool, jac)
+    }
+
+    /// The tool pose for `q`, with the Jacobian's columns (linear part first) written to
+    /// `cols` (one per joint).
+    fn jacobian_columns(&self, q: &[f64], cols: &mut [[f64; 6]]) -> Iso3 {
+        let mut frames = [(DVec3::ZERO, DVec3::ZERO); 16];
+        let long = self.dof() > frames.len();
+        let mut spill = Vec::new();
         let mut t = self.base;
-        for (j, &qi) in self.joints.iter().zip(q) {
+        for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
             t = t * j.origin;
-            frames.push((t.translation, t.rotation * j.axis));
+            let f = (t.translation, t.rotation * j.axis);
+            if long {
+                spill.push(f);
+            } else {
+                frames[i] = f;
+            }
             t = t * Self::joint_motion(j, qi);
         }
         let tool = t * self.tool;
         let p = tool.translation;
-        let mut jac = na::DMatrix::zeros(6, n);
-        for (i, ((o, z), j)) in frames.iter().zip(&self.joints).enumerate() {
+        let frames = if long {
+            &spill[..]
+        } else {
+            &frames[..self.dof()]
+        };
+        for ((col, (o, z)), j) in cols.iter_mut().zip(frames).zip(&self.joints) {
             let (lin, ang) = if j.prismatic {
                 (*z, DVec3::ZERO)
             } else {
                 (z.cross(p - *o), *z)
             };
-            for r in 0..3 {
-                jac[(r, i)] = lin[r];
-                jac[(r + 3, i)] = ang[r];
-            }
+            *col = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
         }
-        (tool, jac)
+        tool
     }
 
     /// Clamps joint positions to their limits.
@@ -202,9 +218,15 @@ impl Chain {
     /// Damped least-squares iterations from `q`, at most `iters`; returns whether the
     /// tolerances were reached. `q` stays within the joint limits.
     pub fn ik_iterate(&self, target: &Iso3, q: &mut [f64], iters: usize) -> bool {
+        type V6 = na::SVector<f64, 6>;
         let n = self.dof();
+        let mut cols = vec![[0.0; 6]; n];
+        let mut z = vec![0.0; n];
+        let mut dq = vec![0.0; n];
+        let mut locked: Vec<Option<f64>> = vec![None; n];
+        let col = |c: &[f64; 6]| V6::from_column_slice(c);
         for _ in 0..iters {
-            let (t, jac) = self.fk_jacobian(q);
+            let t = self.jacobian_columns(q, &mut cols);
             let ep = target.translation - t.translation;
             let er = (target.rotation * t.rotation.inverse()).normalize();
             let er = if er.w < 0.0 { -er } else { er };
@@ -217,13 +239,13 @@ impl Chain {
             if ep.length() < IK_POSITION_TOL * 0.1 && ew.length() < IK_ANGLE_TOL * 0.1 {
                 return true;
             }
-            let e = na::DVector::from_vec(vec![ep.x, ep.y, ep.z, ew.x, ew.y, ew.z]);
+            let e = V6::new(ep.x, ep.y, ep.z, ew.x, ew.y, ew.z);
             let err = ep.length() + 0.2 * ew.length();
             let lambda: f64 = (0.05 * err).clamp(1e-4, 0.05);
             // Secondary goal in the null space: stay near the preferred posture (or the middle
             // of the ranges), away from the joint limits.
-            let mut z = na::DVector::zeros(n);
             for (i, j) in self.joints.iter().enumerate() {
+                z[i] = 0.0;
                 if j.upper - j.lower < 1e6 {
                     let mid = 0.5 * (j.lower + j.upper);
                     let goal = self.rest.as_ref().map(|r| r[i]).unwrap_or(mid);
@@ -234,31 +256,39 @@ impl Chain {
             // Joints that would leave their range are held at the limit and the task is
             // solved again with the others (saturation in the null space), so that a joint
             // at its limit does not stall the whole solve.
-            let mut locked: Vec<Option<f64>> = vec![None; n];
-            let mut dq = na::DVector::zeros(n);
+            locked.fill(None);
             for _ in 0..=n {
-                let mut jw = jac.clone();
-                let mut rem = e.clone();
-                let mut zw = z.clone();
-                for (i, l) in locked.iter().enumerate() {
-                    if let Some(d) = l {
-                        rem -= jac.column(i) * *d;
-                        jw.column_mut(i).fill(0.0);
-                        zw[i] = 0.0;
+                let mut rem = e;
+                let mut jz = V6::zeros();
+                let mut jjt = na::SMatrix::<f64, 6, 6>::identity() * (lambda * lambda);
+                for (i, c) in cols.iter().enumerate() {
+                    let c = col(c);
+                    match locked[i] {
+                        Some(d) => rem -= c * d,
+                        None => {
+                            jjt += c * c.transpose();
+                            jz += c * z[i];
+                        }
                     }
                 }
-                let jjt = &jw * jw.transpose() + na::DMatrix::identity(6, 6) * (lambda * lambda);
-                let lu = jjt.lu();
-                let Some(sol) = lu.solve(&rem) else {
+                // Damping keeps J J^T + lambda^2 I positive definite.
+                let Some(chol) = jjt.cholesky() else {
                     return false;
                 };
-                dq = jw.transpose() * &sol;
-                if let Some(w) = lu.solve(&(&jw * &zw)) {
-                    dq += &zw - jw.transpose() * w;
+                let sol = chol.solve(&rem);
+                let w = chol.solve(&jz);
+                let mut max: f64 = 0.0;
+                for (i, c) in cols.iter().enumerate() {
+                    dq[i] = if locked[i].is_some() {
+                        0.0
+                    } else {
+                        let c = col(c);
+                        c.dot(&sol) + z[i] - c.dot(&w)
+                    };
+                    max = max.max(dq[i].abs());
                 }
-                let max = dq.amax();
                 if max > 0.3 {
-                    dq *= 0.3 / max;
+                    dq.iter_mut().for_each(|d| *d *= 0.3 / max);
                 }
                 let mut again = false;
                 for (i, j) in self.joints.iter().enumerate() {
