@@ -304,6 +304,9 @@ pub struct Runner<'a> {
     /// Entity pairs in real contact after the last step.
     contacts_now: Vec<(usize, usize)>,
     gripper: Option<usize>,
+    robot_entity: Option<usize>,
+    /// The scene's substeps per step.
+    substeps: usize,
 }
 
 impl<'a> Runner<'a> {
@@ -343,8 +346,11 @@ impl<'a> Runner<'a> {
             closed_at: Default::default(),
             contacts_now: Vec::new(),
             gripper: None,
+            robot_entity: None,
+            substeps: scene.config.physics.solver_iterations,
         };
         r.gripper = r.world.entity("gripper");
+        r.robot_entity = r.world.entity("robot");
         r.observe();
         Ok(r)
     }
@@ -404,8 +410,14 @@ impl<'a> Runner<'a> {
         }
     }
 
-    /// One physics step with the grasp watched.
+    /// One physics step with the grasp watched. While the robot holds nothing and touches
+    /// nothing, the step is taken in one substep: free motion needs no more.
     pub(crate) fn step(&mut self) -> Result<(), StepError> {
+        let robot = |e: usize| Some(e) == self.gripper || Some(e) == self.robot_entity;
+        let free =
+            self.held.is_none() && !self.contacts_now.iter().any(|&(a, b)| robot(a) || robot(b));
+        self.world
+            .set_substeps(if free { 1 } else { self.substeps });
         self.world.step()?;
         self.observe();
         if let Some(h) = &mut self.held {

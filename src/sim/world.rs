@@ -661,6 +661,11 @@ impl World {
         self.contacts().contains(&p)
     }
 
+    /// Sets the substeps of the next steps (at least one).
+    pub fn set_substeps(&mut self, n: usize) {
+        self.phys.integration_parameters.num_solver_iterations = n.max(1);
+    }
+
     /// Advances one step; a non-finite state is an error.
     pub fn step(&mut self) -> Result<(), SimError> {
         self.phys.step();
