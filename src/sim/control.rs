@@ -114,21 +114,30 @@ impl Chain {
         self.joints.len()
     }
 
-    fn joint_motion(j: &ChainJoint, q: f64) -> Iso3 {
-        if j.prismatic {
-            Iso3::from_translation(j.axis * q)
-        } else {
-            Iso3::from_rotation(DQuat::from_axis_angle(j.axis, q))
-        }
-    }
-
     /// The tool pose for joint positions `q`.
     pub fn fk(&self, q: &[f64]) -> Iso3 {
         let mut t = self.base;
         for (j, &qi) in self.joints.iter().zip(q) {
-            t = t * j.origin * Self::joint_motion(j, qi);
+            t = Self::through_joint(&t, j, qi).0;
         }
         t * self.tool
+    }
+
+    /// The frame after joint `j` at position `q` from the frame `t` before it, and the
+    /// joint's axis in the world (unit quaternions multiplied without renormalising: the chain
+    /// is short).
+    fn through_joint(t: &Iso3, j: &ChainJoint, q: f64) -> (Iso3, DVec3) {
+        let rot = t.rotation * j.origin.rotation;
+        let pos = t.translation + t.rotation * j.origin.translation;
+        let z = rot * j.axis;
+        if j.prismatic {
+            (Iso3::from_parts(pos + z * q, rot), z)
+        } else {
+            (
+                Iso3::from_parts(pos, rot * DQuat::from_axis_angle(j.axis, q)),
+                z,
+            )
+        }
     }
 
     /// The tool pose and the 6 x n geometric Jacobian (linear rows first) for `q`.
@@ -147,14 +156,14 @@ impl Chain {
         let mut spill = Vec::new();
         let mut t = self.base;
         for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
-            t = t * j.origin;
-            let f = (t.translation, t.rotation * j.axis);
+            let o = t.translation + t.rotation * j.origin.translation;
+            let (next, z) = Self::through_joint(&t, j, qi);
             if long {
-                spill.push(f);
+                spill.push((o, z));
             } else {
-                frames[i] = f;
+                frames[i] = (o, z);
             }
-            t = t * Self::joint_motion(j, qi);
+            t = next;
         }
         let tool = t * self.tool;
         let p = tool.translation;
