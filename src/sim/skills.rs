@@ -16,8 +16,10 @@ use rapier3d::glamx::{DQuat, DVec3};
 pub const FREE_SPEED: f64 = 0.5;
 /// Peak joint speed of free moves in joint space (rad/s).
 pub const JOINT_RATE: f64 = 2.0;
-/// Tool speed when carrying or turning a handle (m/s).
+/// Peak tool speed when carrying an object (m/s).
 pub const CARRY_SPEED: f64 = 0.2;
+/// Peak tool speed when turning or sliding a handle (m/s).
+pub const TURN_SPEED: f64 = 0.3;
 /// Tool speed of the last approach and of contact moves (m/s).
 pub const CONTACT_SPEED: f64 = 0.06;
 /// Approach distance before a grasp (m).
@@ -382,7 +384,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     remaining * (reach - 0.1).max(0.0)
                 };
                 if part > small {
-                    r.move_compliant(arc(part), CARRY_SPEED)?;
+                    r.move_compliant(arc(part), TURN_SPEED)?;
                     done += part;
                     remaining -= part;
                 }
@@ -402,7 +404,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 }
                 if regrasps >= 2 {
                     // Let the planner name the pose it cannot reach.
-                    r.move_compliant(arc(remaining), CARRY_SPEED)?;
+                    r.move_compliant(arc(remaining), TURN_SPEED)?;
                     break;
                 }
                 regrasps += 1;
@@ -474,7 +476,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     from: tool,
                     to: translated(&tool, d),
                 },
-                CARRY_SPEED,
+                TURN_SPEED,
             )?;
             Ok(format!("slid {object} by {:.0} mm", travel * sign * 1000.0))
         }
