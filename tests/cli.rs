@@ -328,3 +328,44 @@ fn eval_chain_names_a_broken_file_among_good_ones() {
     ]);
     assert_bad_input(&out, &["b.mcap"]);
 }
+
+#[test]
+fn bench_chain_reports_the_median_of_its_runs() {
+    let out = lfo(&[
+        "bench",
+        "chain",
+        "--scene",
+        &data("scenes/microwave"),
+        "--rounds",
+        "1",
+        "--repeat",
+        "3",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut runs: Vec<f64> = v["runs_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    assert_eq!(runs.len(), 3);
+    runs.sort_by(f64::total_cmp);
+    assert_eq!(v["total_s"].as_f64().unwrap(), runs[1]);
+    // One round heats the cup and brings it back: about 20 s shown, longer for the robot.
+    let shown = v["demo_s"].as_f64().unwrap();
+    assert!((10.0..40.0).contains(&shown), "{shown}");
+    assert!(v["simulated_s"].as_f64().unwrap() > shown);
+    let by_action: f64 = v["simulated_by_action"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[1].as_f64().unwrap())
+        .sum();
+    assert!(by_action <= v["simulated_s"].as_f64().unwrap() + 1e-9);
+}
