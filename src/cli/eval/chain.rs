@@ -150,6 +150,17 @@ fn hinge_errors(
 }
 
 /// Whether the matched sections follow the ground-truth sections (IoU at least 0.5 each).
+/// Whether the simulated state where the verdict diverges has a contact that no expected
+/// state has.
+fn stray_contact(v: &lfo::validate::Verdict) -> bool {
+    let Some(got) = v.divergence.as_ref().and_then(|d| d.got.as_ref()) else {
+        return false;
+    };
+    got.contacts
+        .iter()
+        .any(|c| !v.expected.iter().any(|e| e.contacts.contains(c)))
+}
+
 fn matched_well(demo: &Demonstration, out: &ChainOutput) -> bool {
     let Some(gt) = &demo.ground_truth else {
         return true;
@@ -197,8 +208,15 @@ fn evaluate(
         match run_chain_with(&demo, &scene, "eval", matcher, describer) {
             Ok(out) => {
                 let hinge_errors = hinge_errors(&demo, &scene, &out);
+                // A step the robot could not do, or a contact the demonstration never has (the
+                // arm against the door or the table), is the simulation's; other contact
+                // states that differ after sections matched far from the true ones are the
+                // matching's.
                 let failed_at = (!out.verdict.pass).then(|| {
-                    if matched_well(&demo, &out) {
+                    if out.verdict.sim_failure.is_some()
+                        || stray_contact(&out.verdict)
+                        || matched_well(&demo, &out)
+                    {
                         "sim"
                     } else {
                         "match"
@@ -330,4 +348,55 @@ pub fn run(a: EvalChainArgs) -> CliResult {
         f(e.median_radius_cm)
     );
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::stray_contact;
+    use lfo::sim::contacts::ContactState;
+    use lfo::validate::{Divergence, Verdict};
+
+    fn state(pairs: &[&str]) -> ContactState {
+        ContactState {
+            contacts: pairs.iter().map(|p| p.to_string()).collect(),
+            articulations: Default::default(),
+        }
+    }
+
+    fn verdict(expected: &[&[&str]], got: &[&str]) -> Verdict {
+        Verdict {
+            pass: false,
+            reason: None,
+            expected_from: "ground truth".into(),
+            expected: expected.iter().map(|s| state(s)).collect(),
+            got: vec![],
+            got_in_turn: vec![],
+            divergence: Some(Divergence {
+                index: 1,
+                expected: Some(state(expected[1])),
+                got: Some(state(got)),
+                step: Some(3),
+                action: None,
+                instruction: None,
+            }),
+            sim_failure: None,
+        }
+    }
+
+    #[test]
+    fn a_contact_no_expected_state_has_is_stray() {
+        let expected: &[&[&str]] = &[
+            &["cup-table"],
+            &["cup-gripper", "cup-table"],
+            &["cup-gripper"],
+        ];
+        // The arm against the table: the robot's doing.
+        assert!(stray_contact(&verdict(
+            expected,
+            &["cup-table", "robot-table"]
+        )));
+        // Holding the cup too early or too long: a contact the demonstration has, elsewhere.
+        assert!(!stray_contact(&verdict(expected, &["cup-gripper"])));
+        assert!(!stray_contact(&verdict(expected, &["cup-table"])));
+    }
 }
