@@ -486,3 +486,31 @@ fn a_put_on_a_skipped_segment_right_after_a_section_completes_it() {
         x.notes
     );
 }
+
+#[test]
+fn a_put_the_arm_cannot_reach_clear_is_set_down_short_on_the_same_surface() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let a = index_of(&task, Action::AttachToPlane, "cup");
+    assert_eq!(task.steps[a].surfaces, vec!["microwave_floor".to_string()]);
+    // The carry into the microwave asked to end 10 cm deeper than the demonstration's spot,
+    // near the back wall, where the arm's elbow would have to pass through the table's edge.
+    let carry = a - 1;
+    assert_eq!(task.steps[carry].action, Action::MoveObject);
+    let target = task.steps[carry].target.as_mut().unwrap();
+    target.position[0] += 0.1;
+    let asked = target.position;
+    let (run, v) = validate(&scene, &task, demo.ground_truth.as_ref()).unwrap();
+    let note = &run.outcomes[carry].message;
+    assert!(note.contains("short of the target"), "{note}");
+    assert!(v.pass, "{v:?}");
+    // Where the cup ended: on the microwave's floor (its top at 2 cm, cavity x 0.60-0.94 m in
+    // the world, y -0.14..0.20 m inside the side walls), short of the asked spot by at most the
+    // largest step, along the carry.
+    let cup = run.final_pose("cup").unwrap().position;
+    assert!((cup[2] - (0.02 + 0.045)).abs() < 0.005, "{cup:?}");
+    assert!(cup[0] > 0.60 + 0.033 && cup[0] < 0.94 - 0.033, "{cup:?}");
+    assert!(cup[1] > -0.14 + 0.033 && cup[1] < 0.20 - 0.033, "{cup:?}");
+    let short = asked[0] - cup[0];
+    assert!(short > 0.01 && short < 0.13, "{short} short of {asked:?}");
+}

@@ -241,7 +241,19 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             };
             let detour = match prepared {
                 Some(note) => note,
-                None => carry(r, &held, &tool, &to)?,
+                None => match carry_route(r, &held, &tool, &to) {
+                    Some((plans, note)) => {
+                        follow_all(r, &plans)?;
+                        note
+                    }
+                    None => match short_of(r, &held, object, &tool, &to, rest) {
+                        Some((plans, note)) => {
+                            follow_all(r, &plans)?;
+                            note
+                        }
+                        None => carry(r, &held, &tool, &to)?,
+                    },
+                },
             };
             let now = r.world.body_pose(held.body);
             let d = (now.translation - target.translation).length();
@@ -498,7 +510,17 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     let link_pose = r.world.body_pose(body);
     let (mut target, _) = r.scene.grasp_tool_pose(&g, &link_pose);
     if let Some(t) = step.target {
-        target = t.to_dpose();
+        let t = t.to_dpose();
+        // A grasp on an upright object's axis (a cup) takes the approach the task gives at the
+        // point where the object is now, which the robot may have set down a little away
+        // from where the demonstration had it.
+        let on_axis = g.link.is_none() && g.point[0].abs() < 1e-9 && g.point[1].abs() < 1e-9;
+        let upright = (link_pose.rotation * DVec3::Z).z > 0.99;
+        target = if on_axis && upright {
+            Iso3::from_parts(target.translation, t.rotation)
+        } else {
+            t
+        };
     }
     // A parallel gripper is symmetric: of the two grasps turned 180 degrees about the
     // approach, take the one whose approach can be planned and leaves the arm farthest from
@@ -954,6 +976,78 @@ fn follow_all(r: &mut Runner, plans: &[Vec<Vec<f64>>]) -> Result<(), StepError> 
     r.wait(0.1)
 }
 
+/// How far short of a blocked put the arm may set the object down, in steps (m).
+pub const SHORT_PUT_STEPS: [f64; 6] = [0.02, 0.04, 0.06, 0.08, 0.1, 0.12];
+
+/// Where a carry onto a surface (the next step lowers the object onto it) is blocked all the
+/// way, a clear route to a spot short of the target along the carry, where the object still
+/// stands wholly over that surface: the contact states the task asks for do not depend on the
+/// last few centimetres, the arm's reach does.
+fn short_of(
+    r: &Runner,
+    held: &Held,
+    object: &str,
+    from: &Iso3,
+    to: &Iso3,
+    rest: &[Step],
+) -> Option<Route> {
+    let surface = rest
+        .first()
+        .filter(|n| n.action == Action::AttachToPlane)
+        .and_then(|n| n.surfaces.first())?;
+    let (top, half) = crate::synth::demonstrator::surface_top(r.scene, surface)?;
+    let radius = footprint_radius(r.scene, object)?;
+    let obj_in_tool = r.world.tool_pose().inverse() * r.world.body_pose(held.body);
+    let along = DVec3::new(
+        to.translation.x - from.translation.x,
+        to.translation.y - from.translation.y,
+        0.0,
+    )
+    .normalize_or_zero();
+    SHORT_PUT_STEPS.iter().find_map(|&d| {
+        let tool = translated(to, -along * d);
+        let c = (tool * obj_in_tool).translation;
+        let inside = (c.x - top.x).abs() + radius + 0.005 <= half[0]
+            && (c.y - top.y).abs() + radius + 0.005 <= half[1];
+        if !inside {
+            return None;
+        }
+        let (plans, note) = carry_route(r, held, from, &tool)?;
+        // The lowering onto the surface from there must keep the arm clear too (checked down
+        // to just above the surface, which the object then touches).
+        let bottom = c.z - crate::synth::demonstrator::half_height(r.scene, object)?;
+        let drop = (bottom - top.z - 1.5 * CARRY_CLEARANCE).max(0.0);
+        let down = ToolPath::Line {
+            from: tool,
+            to: translated(&tool, DVec3::Z * -drop),
+        };
+        let end = plans.last().and_then(|p| p.last())?;
+        let lower = r
+            .plan_from(end, &down, Runner::path_duration(&down, CONTACT_SPEED))
+            .ok()?;
+        if !carry_clear(r, held, &lower) {
+            return None;
+        }
+        Some((
+            plans,
+            format!(
+                "{note}; set down {:.0} mm short of the target, the way there being blocked",
+                d * 1000.0
+            ),
+        ))
+    })
+}
+
+/// The radius of an object's footprint on a surface (primitive objects).
+fn footprint_radius(scene: &Scene, object: &str) -> Option<f64> {
+    let c = &scene.object(object)?.config;
+    c.cylinder
+        .as_ref()
+        .map(|cy| cy.radius)
+        .or(c.sphere)
+        .or(c.box_size.map(|b| 0.5 * b[0].hypot(b[1])))
+}
+
 /// Carries the held object from `from` to `to` so that the arm ends in a posture from which
 /// the straight carry on to `then` keeps it and the object clear of the scene: straight when
 /// that posture comes of itself, else in joint space to a posture found by planning the next
@@ -1073,6 +1167,26 @@ fn carry_into_posture_for(
 /// either side of the straight line); straight when none is clear, for the physics to decide.
 /// Returns a note on the route taken ("" when straight).
 fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, StepError> {
+    if let Some((plans, note)) = carry_route(r, held, from, to) {
+        follow_all(r, &plans)?;
+        return Ok(note);
+    }
+    r.move_along(
+        ToolPath::Line {
+            from: *from,
+            to: *to,
+        },
+        CARRY_SPEED,
+        &never,
+    )?;
+    Ok("; no clear route was found: carried straight".into())
+}
+
+/// A clear route for carrying the held object from `from` to `to`, with what it is in words:
+/// straight, after a change of posture, or the shortest clear detour (None when there is
+/// none).
+type Route = (Vec<Vec<Vec<f64>>>, String);
+fn carry_route(r: &Runner, held: &Held, from: &Iso3, to: &Iso3) -> Option<Route> {
     let line = |a: &Iso3, b: &Iso3| ToolPath::Line { from: *a, to: *b };
     // Plans a polyline through `via` from the commanded joints; None where the arm cannot
     // follow it or it comes too near something.
@@ -1094,8 +1208,7 @@ fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, 
     };
     let q0 = r.q.clone();
     if let Some(plans) = plan_route(r, &q0, &[*from, *to]) {
-        follow_all(r, &plans)?;
-        return Ok(String::new());
+        return Some((plans, String::new()));
     }
     // Another posture of the arm, taken with the object held still, may carry it straight.
     let here = r.world.chain.fk(&q0);
@@ -1108,8 +1221,10 @@ fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, 
                 continue;
             }
             if let Some(plans) = plan_route(r, g, &[*from, *to]) {
-                follow_all(r, &[vec![motion], plans].concat())?;
-                return Ok("; changed the arm's posture to carry it straight".into());
+                return Some((
+                    [vec![motion], plans].concat(),
+                    "; changed the arm's posture to carry it straight".into(),
+                ));
             }
         }
     }
@@ -1148,14 +1263,14 @@ fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, 
             .sum::<f64>()
     };
     routes.sort_by(|x, y| length(&x.1).total_cmp(&length(&y.1)));
-    for (what, via) in &routes {
-        if let Some(plans) = plan_route(r, &q0, via) {
-            follow_all(r, &plans)?;
-            return Ok(format!("; carried {what}, the straight line being blocked"));
-        }
-    }
-    r.move_along(line(from, to), CARRY_SPEED, &never)?;
-    Ok("; no clear route was found: carried straight".into())
+    routes.into_iter().find_map(|(what, via)| {
+        plan_route(r, &q0, &via).map(|plans| {
+            (
+                plans,
+                format!("; carried {what}, the straight line being blocked"),
+            )
+        })
+    })
 }
 
 /// The best `n` inverse-kinematics solutions for `target` (far from the joint limits, near the
