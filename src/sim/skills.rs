@@ -89,6 +89,25 @@ fn never(_: &World) -> bool {
     false
 }
 
+/// The orientation of the grasp that the free moves at the head of `rest` lead to.
+fn grasp_ahead(r: &Runner, rest: &[Step]) -> Option<DQuat> {
+    let step = rest.iter().find(|s| s.action != Action::MoveHand)?;
+    if step.action != Action::GraspObject {
+        return None;
+    }
+    if let Some(t) = step.target {
+        return Some(t.to_dpose().rotation);
+    }
+    let g = r.scene.grasp(step.object.as_deref()?)?;
+    let body = r.world.object_body(&g.object, g.link.as_deref())?;
+    Some(
+        r.scene
+            .grasp_tool_pose(g, &r.world.body_pose(body))
+            .0
+            .rotation,
+    )
+}
+
 /// Runs one step; the message says what happened.
 pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<String, StepError> {
     let object = step.object.as_deref().unwrap_or("");
@@ -111,8 +130,10 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             // The two fingers are alike: a tool pose counts modulo a half turn about the
             // approach; take the one nearer the hand's orientation.
             let flipped = target.rotation * DQuat::from_rotation_z(std::f64::consts::PI);
-            if angle_between(from.rotation, flipped) < angle_between(from.rotation, target.rotation)
-            {
+            // Free moves that lead to a grasp come in turned as the grasp is, so that the hand
+            // does not roll over low down, close to what it takes.
+            let nearer = grasp_ahead(r, rest).unwrap_or(from.rotation);
+            if angle_between(nearer, flipped) < angle_between(nearer, target.rotation) {
                 target.rotation = flipped;
             }
             let line = ToolPath::Line { from, to: target };
