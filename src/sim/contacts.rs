@@ -75,6 +75,18 @@ pub struct ContactRecorder {
 }
 
 impl ContactRecorder {
+    /// Records at `time` (s) that the state is still the last one recorded (returns false,
+    /// recording nothing, when there is none).
+    pub fn extend(&mut self, time: f64) -> bool {
+        match self.spans.last_mut() {
+            Some(last) => {
+                last.end = time;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Records the state at `time` (s).
     pub fn record(&mut self, time: f64, state: ContactState) {
         let prev = self.spans.last().map(|s| s.state.contacts.clone());

@@ -364,7 +364,44 @@ impl<'a> Runner<'a> {
     fn observe(&mut self) {
         let w = &self.world;
         let t = w.time();
-        self.contacts_now = w.contacts();
+        let previous = std::mem::replace(&mut self.contacts_now, w.contacts());
+        let mut same = previous == self.contacts_now;
+        for i in 0..w.articulations.len() {
+            let a = &w.articulations[i];
+            let s = articulation_state(
+                w.articulation_position(i),
+                a.closed_max,
+                a.open_min,
+                Some(&self.art_states[i]),
+            );
+            same &= s == self.art_states[i];
+        }
+        // Unchanged since the last step: the state goes on (no names to build).
+        if !(same && self.recorder.extend(t)) {
+            self.record_state(t);
+        }
+        let w = &self.world;
+        if w.steps.is_multiple_of(self.sample_every) {
+            self.samples.push(Sample {
+                time: t,
+                joints: w.arm_positions(),
+                finger: w.finger_position(),
+                tool: Pose::from_dpose(&w.tool_pose()),
+                bodies: self
+                    .body_handles
+                    .iter()
+                    .map(|b| Pose::from_dpose(&w.body_pose(*b)))
+                    .collect(),
+                articulations: (0..w.articulations.len())
+                    .map(|i| w.articulation_position(i))
+                    .collect(),
+            });
+        }
+    }
+
+    /// Records the contact state of now, by name.
+    fn record_state(&mut self, t: f64) {
+        let w = &self.world;
         let mut contacts: Vec<String> = self
             .contacts_now
             .iter()
@@ -392,22 +429,6 @@ impl<'a> Runner<'a> {
                 articulations,
             },
         );
-        if w.steps.is_multiple_of(self.sample_every) {
-            self.samples.push(Sample {
-                time: t,
-                joints: w.arm_positions(),
-                finger: w.finger_position(),
-                tool: Pose::from_dpose(&w.tool_pose()),
-                bodies: self
-                    .body_handles
-                    .iter()
-                    .map(|b| Pose::from_dpose(&w.body_pose(*b)))
-                    .collect(),
-                articulations: (0..w.articulations.len())
-                    .map(|i| w.articulation_position(i))
-                    .collect(),
-            });
-        }
     }
 
     /// One physics step with the grasp watched. While the robot holds nothing and touches
