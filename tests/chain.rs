@@ -514,3 +514,42 @@ fn a_put_the_arm_cannot_reach_clear_is_set_down_short_on_the_same_surface() {
     let short = asked[0] - cup[0];
     assert!(short > 0.01 && short < 0.13, "{short} short of {asked:?}");
 }
+
+#[test]
+fn a_closing_described_as_an_opening_is_still_a_closing() {
+    let (demo, scene) = load(HEAT_CUP);
+    let m = default_matcher();
+    let (segs, mut d, matched, path) = understand(&demo, &scene, &m).unwrap();
+    // The description of the closing turn says "open", as one that lost track of the door's
+    // state would.
+    let close = d
+        .iter()
+        .position(|x| matches!(x.event, Some(lfo::describe::Event::Close { .. })))
+        .expect("the demonstration closes the door");
+    if let Some(lfo::describe::Event::Close {
+        grasp,
+        articulation,
+    }) = d[close].event.clone()
+    {
+        d[close].event = Some(lfo::describe::Event::Open {
+            grasp,
+            articulation,
+        });
+    }
+    let x = extract("heat-cup", &matched, &d, &segs.segments, &path, &scene).unwrap();
+    let turns: Vec<Action> = x
+        .task
+        .steps
+        .iter()
+        .map(|s| s.action)
+        .filter(|a| matches!(a, Action::OpenByRotate | Action::CloseByRotate))
+        .collect();
+    // The hand turned the door shut about the scene's hinge: the second turn closes it.
+    assert_eq!(turns, vec![Action::OpenByRotate, Action::CloseByRotate]);
+    assert!(
+        x.notes.iter().any(|n| n.contains("described as opening")),
+        "{:?}",
+        x.notes
+    );
+    assert!(run(&demo, &scene, &x.task).pass);
+}

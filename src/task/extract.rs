@@ -464,8 +464,7 @@ pub fn extract(
         };
         match event {
             Event::Open { articulation, .. } | Event::Close { articulation, .. } => {
-                let opening = matches!(event, Event::Open { .. });
-                let sign = if opening { 1.0 } else { -1.0 };
+                let said_opening = matches!(event, Event::Open { .. });
                 let pts = segment_points(path, &segments[d.segment]);
                 if pts.len() < params.min_points.max(5) {
                     return Err(ExtractError::TooShort {
@@ -502,6 +501,34 @@ pub fn extract(
                         ));
                         (all, swept)
                     });
+                // Which way the hand turned about the scene's hinge decides opening or closing
+                // (a joint opens in its positive direction), whatever the words said: a
+                // description that lost track of the door's state says "open" for a closing.
+                let motion = match (&shared, &fit.revolute) {
+                    (Some((all, swept)), _) => Some(DVec3::from_array(all.axis) * swept.signum()),
+                    (None, Some(r)) if own_hinge => Some(DVec3::from_array(r.axis)),
+                    _ => None,
+                };
+                let hinge = scene
+                    .articulation_axis(articulation)
+                    .filter(|a| !a.prismatic)
+                    .map(|a| DVec3::from_array(a.axis));
+                let opening = match (motion, hinge) {
+                    (Some(m), Some(h)) if m.normalize_or_zero().dot(h).abs() > 0.5 => {
+                        let turned_open = m.dot(h) > 0.0;
+                        if turned_open != said_opening {
+                            notes.push(format!(
+                                "segment {}: described as {}, but the hand turned the {articulation} {}",
+                                d.segment,
+                                if said_opening { "opening" } else { "closing" },
+                                if turned_open { "open" } else { "closed" }
+                            ));
+                        }
+                        turned_open
+                    }
+                    _ => said_opening,
+                };
+                let sign = if opening { 1.0 } else { -1.0 };
                 if hinged == Some(true) && !own_hinge && shared.is_none() {
                     let why = fit
                         .candidate(ModelKind::Revolute)
