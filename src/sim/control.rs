@@ -140,43 +140,27 @@ impl Chain {
         }
     }
 
-    /// The tool pose and the 6 x n geometric Jacobian (linear rows first) for `q`.
-    pub fn fk_jacobian(&self, q: &[f64]) -> (Iso3, na::DMatrix<f64>) {
-        let mut cols = vec![[0.0; 6]; self.dof()];
-        let tool = self.jacobian_columns(q, &mut cols);
-        let jac = na::DMatrix::from_fn(6, cols.len(), |r, c| cols[c][r]);
-        (tool, jac)
-    }
-
-    /// The tool pose for `q`, with the Jacobian's columns (linear part first) written to
-    /// `cols` (one per joint).
+    /// The tool pose for `q`, with the columns of the geometric Jacobian (linear part first)
+    /// written to `cols` (one per joint).
     fn jacobian_columns(&self, q: &[f64], cols: &mut [[f64; 6]]) -> Iso3 {
-        let mut frames = [(DVec3::ZERO, DVec3::ZERO); 16];
-        let long = self.dof() > frames.len();
-        let mut spill = Vec::new();
+        // Each column first holds its joint's origin and axis, then, once the tool's position
+        // is known, the joint's linear and angular velocity at the tool.
         let mut t = self.base;
-        for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
+        for ((col, j), &qi) in cols.iter_mut().zip(&self.joints).zip(q) {
             let o = t.translation + t.rotation * j.origin.translation;
             let (next, z) = Self::through_joint(&t, j, qi);
-            if long {
-                spill.push((o, z));
-            } else {
-                frames[i] = (o, z);
-            }
+            *col = [o.x, o.y, o.z, z.x, z.y, z.z];
             t = next;
         }
         let tool = t * self.tool;
         let p = tool.translation;
-        let frames = if long {
-            &spill[..]
-        } else {
-            &frames[..self.dof()]
-        };
-        for ((col, (o, z)), j) in cols.iter_mut().zip(frames).zip(&self.joints) {
+        for (col, j) in cols.iter_mut().zip(&self.joints) {
+            let o = DVec3::new(col[0], col[1], col[2]);
+            let z = DVec3::new(col[3], col[4], col[5]);
             let (lin, ang) = if j.prismatic {
-                (*z, DVec3::ZERO)
+                (z, DVec3::ZERO)
             } else {
-                (z.cross(p - *o), *z)
+                (z.cross(p - o), z)
             };
             *col = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
         }

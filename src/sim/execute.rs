@@ -290,7 +290,7 @@ pub struct Runner<'a> {
     pub(crate) held: Option<Held>,
     pub(crate) options: SimOptions,
     recorder: ContactRecorder,
-    art_states: Vec<String>,
+    art_states: Vec<&'static str>,
     samples: Vec<Sample>,
     sample_every: u64,
     body_handles: Vec<RigidBodyHandle>,
@@ -305,8 +305,6 @@ pub struct Runner<'a> {
     contacts_now: Vec<(usize, usize)>,
     gripper: Option<usize>,
     robot_entity: Option<usize>,
-    /// The scene's substeps per step.
-    substeps: usize,
 }
 
 impl<'a> Runner<'a> {
@@ -325,7 +323,6 @@ impl<'a> Runner<'a> {
                     a.open_min,
                     None,
                 )
-                .to_string()
             })
             .collect();
         let mut r = Runner {
@@ -347,7 +344,6 @@ impl<'a> Runner<'a> {
             contacts_now: Vec::new(),
             gripper: None,
             robot_entity: None,
-            substeps: scene.config.physics.solver_iterations,
         };
         r.gripper = r.world.entity("gripper");
         r.robot_entity = r.world.entity("robot");
@@ -365,19 +361,21 @@ impl<'a> Runner<'a> {
         let w = &self.world;
         let t = w.time();
         let previous = std::mem::replace(&mut self.contacts_now, w.contacts());
-        let mut same = previous == self.contacts_now;
-        for i in 0..w.articulations.len() {
-            let a = &w.articulations[i];
-            let s = articulation_state(
-                w.articulation_position(i),
-                a.closed_max,
-                a.open_min,
-                Some(&self.art_states[i]),
-            );
-            same &= s == self.art_states[i];
-        }
+        let states: Vec<&'static str> = (0..w.articulations.len())
+            .map(|i| {
+                let a = &w.articulations[i];
+                articulation_state(
+                    w.articulation_position(i),
+                    a.closed_max,
+                    a.open_min,
+                    Some(self.art_states[i]),
+                )
+            })
+            .collect();
         // Unchanged since the last step: the state goes on (no names to build).
+        let same = previous == self.contacts_now && states == self.art_states;
         if !(same && self.recorder.extend(t)) {
+            self.art_states = states;
             self.record_state(t);
         }
         let w = &self.world;
@@ -399,7 +397,7 @@ impl<'a> Runner<'a> {
         }
     }
 
-    /// Records the contact state of now, by name.
+    /// Records the contact state of now (contacts and articulation states), by name.
     fn record_state(&mut self, t: f64) {
         let w = &self.world;
         let mut contacts: Vec<String> = self
@@ -410,18 +408,12 @@ impl<'a> Runner<'a> {
             .collect();
         contacts.sort();
         contacts.dedup();
-        let mut articulations = std::collections::BTreeMap::new();
-        for i in 0..w.articulations.len() {
-            let a = &w.articulations[i];
-            let s = articulation_state(
-                w.articulation_position(i),
-                a.closed_max,
-                a.open_min,
-                Some(&self.art_states[i]),
-            );
-            self.art_states[i] = s.to_string();
-            articulations.insert(a.name.clone(), s.to_string());
-        }
+        let articulations = w
+            .articulations
+            .iter()
+            .zip(&self.art_states)
+            .map(|(a, s)| (a.name.clone(), s.to_string()))
+            .collect();
         self.recorder.record(
             t,
             ContactState {
@@ -437,8 +429,11 @@ impl<'a> Runner<'a> {
         let robot = |e: usize| Some(e) == self.gripper || Some(e) == self.robot_entity;
         let free =
             self.held.is_none() && !self.contacts_now.iter().any(|&(a, b)| robot(a) || robot(b));
-        self.world
-            .set_substeps(if free { 1 } else { self.substeps });
+        self.world.set_substeps(if free {
+            1
+        } else {
+            self.scene.config.physics.solver_iterations
+        });
         self.world.step()?;
         self.observe();
         if let Some(h) = &mut self.held {
@@ -478,19 +473,32 @@ impl<'a> Runner<'a> {
         self.world.set_gripper(false);
         let held_at = self.world.finger_position();
         let open = self.world.finger_range.1 - 0.001;
+        self.hold_until(0.4, |w, waited| {
+            let f = w.finger_position();
+            waited >= 0.05 && (f >= open || f - held_at >= LET_GO_OPENING)
+        })?;
+        Ok(())
+    }
+
+    /// Holds the current targets, step by step, until `done` (given the world and the time
+    /// waited so far) says so or `seconds` have passed; returns whether `done` ended it.
+    pub(crate) fn hold_until(
+        &mut self,
+        seconds: f64,
+        mut done: impl FnMut(&World, f64) -> bool,
+    ) -> Result<bool, StepError> {
         let q = self.q.clone();
         self.world.set_arm_targets(&q, None);
         let dt = self.world.dt;
         let mut waited = 0.0;
-        while waited < 0.4 {
+        while waited < seconds {
             self.step()?;
             waited += dt;
-            let f = self.world.finger_position();
-            if waited >= 0.05 && (f >= open || f - held_at >= LET_GO_OPENING) {
-                break;
+            if done(&self.world, waited) {
+                return Ok(true);
             }
         }
-        Ok(())
+        Ok(false)
     }
 
     /// Holds the current targets for `seconds`.

@@ -89,23 +89,40 @@ fn never(_: &World) -> bool {
     false
 }
 
+/// The straight tool path from `a` to `b`.
+fn line(a: &Iso3, b: &Iso3) -> ToolPath {
+    ToolPath::Line { from: *a, to: *b }
+}
+
 /// The orientation of the grasp that the free moves at the head of `rest` lead to.
 fn grasp_ahead(r: &Runner, rest: &[Step]) -> Option<DQuat> {
     let step = rest.iter().find(|s| s.action != Action::MoveHand)?;
     if step.action != Action::GraspObject {
         return None;
     }
-    if let Some(t) = step.target {
-        return Some(t.to_dpose().rotation);
-    }
+    grasp_target(r, step).map(|t| t.rotation)
+}
+
+/// The tool pose a grasp step aims at: the scene's grasp of the object where it is now, or the
+/// step's own target. A grasp on an upright object's axis (a cup) takes the approach the task
+/// gives at the point where the object is now, which the robot may have set down a little
+/// away from where the demonstration had it.
+fn grasp_target(r: &Runner, step: &Step) -> Option<Iso3> {
     let g = r.scene.grasp(step.object.as_deref()?)?;
     let body = r.world.object_body(&g.object, g.link.as_deref())?;
-    Some(
-        r.scene
-            .grasp_tool_pose(g, &r.world.body_pose(body))
-            .0
-            .rotation,
-    )
+    let link_pose = r.world.body_pose(body);
+    let (at_object, _) = r.scene.grasp_tool_pose(g, &link_pose);
+    let Some(t) = step.target else {
+        return Some(at_object);
+    };
+    let t = t.to_dpose();
+    let on_axis = g.link.is_none() && g.point[0].abs() < 1e-9 && g.point[1].abs() < 1e-9;
+    let upright = (link_pose.rotation * DVec3::Z).z > 0.99;
+    Some(if on_axis && upright {
+        Iso3::from_parts(at_object.translation, t.rotation)
+    } else {
+        t
+    })
 }
 
 /// Runs one step; the message says what happened.
@@ -262,18 +279,18 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             };
             let detour = match prepared {
                 Some(note) => note,
-                None => match carry_route(r, &held, &tool, &to) {
+                None => match carry_route(r, &held, &tool, &to)
+                    .or_else(|| short_of(r, &held, object, &tool, &to, rest))
+                {
                     Some((plans, note)) => {
                         follow_all(r, &plans)?;
                         note
                     }
-                    None => match short_of(r, &held, object, &tool, &to, rest) {
-                        Some((plans, note)) => {
-                            follow_all(r, &plans)?;
-                            note
-                        }
-                        None => carry(r, &held, &tool, &to)?,
-                    },
+                    // For the physics to decide.
+                    None => {
+                        r.move_along(line(&tool, &to), CARRY_SPEED, &never)?;
+                        "; no clear route was found: carried straight".into()
+                    }
                 },
             };
             let now = r.world.body_pose(held.body);
@@ -529,20 +546,9 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         return fail(format!("{object} is not an entity of the world"));
     };
     let link_pose = r.world.body_pose(body);
-    let (mut target, _) = r.scene.grasp_tool_pose(&g, &link_pose);
-    if let Some(t) = step.target {
-        let t = t.to_dpose();
-        // A grasp on an upright object's axis (a cup) takes the approach the task gives at the
-        // point where the object is now, which the robot may have set down a little away
-        // from where the demonstration had it.
-        let on_axis = g.link.is_none() && g.point[0].abs() < 1e-9 && g.point[1].abs() < 1e-9;
-        let upright = (link_pose.rotation * DVec3::Z).z > 0.99;
-        target = if on_axis && upright {
-            Iso3::from_parts(target.translation, t.rotation)
-        } else {
-            t
-        };
-    }
+    let Some(mut target) = grasp_target(r, step) else {
+        return fail(format!("{object} has no grasp pose"));
+    };
     // A parallel gripper is symmetric: of the two grasps turned 180 degrees about the
     // approach, take the one whose approach can be planned and leaves the arm farthest from
     // its joint limits.
@@ -801,27 +807,20 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     // Both fingers on the object, and the fingers still (within 1 mm) for 0.15 s.
     let window = (0.15 / dt).ceil() as usize;
     let mut history: Vec<f64> = Vec::new();
-    let mut settled = false;
-    let mut waited = 0.0;
-    while waited < 1.5 {
-        r.wait(dt)?;
-        waited += dt;
-        if finger_contacts(&r.world, entity) {
-            history.push(r.world.finger_position());
+    let settled = r.hold_until(1.5, |w, _| {
+        if finger_contacts(w, entity) {
+            history.push(w.finger_position());
         } else {
             history.clear();
         }
-        if history.len() >= window {
+        history.len() >= window && {
             let recent = &history[history.len() - window..];
             let (lo, hi) = recent
                 .iter()
                 .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-            if hi - lo < 0.001 {
-                settled = true;
-                break;
-            }
+            hi - lo < 0.001
         }
-    }
+    })?;
     let finger = r.world.finger_position();
     if finger <= r.world.finger_range.0 + 0.001 {
         return fail(format!(
@@ -1017,7 +1016,7 @@ fn short_of(
         .filter(|n| n.action == Action::AttachToPlane)
         .and_then(|n| n.surfaces.first())?;
     let (top, half) = crate::synth::demonstrator::surface_top(r.scene, surface)?;
-    let radius = footprint_radius(r.scene, object)?;
+    let radius = crate::synth::demonstrator::footprint_radius(r.scene, object)?;
     let obj_in_tool = r.world.tool_pose().inverse() * r.world.body_pose(held.body);
     let along = DVec3::new(
         to.translation.x - from.translation.x,
@@ -1057,16 +1056,6 @@ fn short_of(
             ),
         ))
     })
-}
-
-/// The radius of an object's footprint on a surface (primitive objects).
-fn footprint_radius(scene: &Scene, object: &str) -> Option<f64> {
-    let c = &scene.object(object)?.config;
-    c.cylinder
-        .as_ref()
-        .map(|cy| cy.radius)
-        .or(c.sphere)
-        .or(c.box_size.map(|b| 0.5 * b[0].hypot(b[1])))
 }
 
 /// Carries the held object from `from` to `to` so that the arm ends in a posture from which
@@ -1183,32 +1172,13 @@ fn carry_into_posture_for(
     Ok(None)
 }
 
-/// Carries the held object with the tool from `from` to `to`: straight where the arm and the
-/// object stay clear of the scene, else by the shortest clear detour (over the top, or around
-/// either side of the straight line); straight when none is clear, for the physics to decide.
-/// Returns a note on the route taken ("" when straight).
-fn carry(r: &mut Runner, held: &Held, from: &Iso3, to: &Iso3) -> Result<String, StepError> {
-    if let Some((plans, note)) = carry_route(r, held, from, to) {
-        follow_all(r, &plans)?;
-        return Ok(note);
-    }
-    r.move_along(
-        ToolPath::Line {
-            from: *from,
-            to: *to,
-        },
-        CARRY_SPEED,
-        &never,
-    )?;
-    Ok("; no clear route was found: carried straight".into())
-}
-
-/// A clear route for carrying the held object from `from` to `to`, with what it is in words:
-/// straight, after a change of posture, or the shortest clear detour (None when there is
-/// none).
+/// Joint plans to follow one after another, and what they do in words.
 type Route = (Vec<Vec<Vec<f64>>>, String);
+
+/// A clear route for carrying the held object from `from` to `to`: straight, after a change
+/// of posture, or the shortest clear detour, over the top or round either side (None when
+/// there is none; the note is "" when straight).
 fn carry_route(r: &Runner, held: &Held, from: &Iso3, to: &Iso3) -> Option<Route> {
-    let line = |a: &Iso3, b: &Iso3| ToolPath::Line { from: *a, to: *b };
     // Plans a polyline through `via` from the commanded joints; None where the arm cannot
     // follow it or it comes too near something.
     let plan_route = |r: &Runner, start: &[f64], via: &[Iso3]| -> Option<Vec<Vec<Vec<f64>>>> {

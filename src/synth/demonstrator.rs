@@ -303,6 +303,16 @@ pub fn half_height(scene: &Scene, object: &str) -> Option<f64> {
         .or(c.sphere)
 }
 
+/// Radius of the footprint of a free primitive object on a surface (cylinder, sphere, box).
+pub fn footprint_radius(scene: &Scene, object: &str) -> Option<f64> {
+    let c = &scene.object(object)?.config;
+    c.cylinder
+        .as_ref()
+        .map(|cy| cy.radius)
+        .or(c.sphere)
+        .or(c.box_size.map(|b| 0.5 * b[0].hypot(b[1])))
+}
+
 /// Captions of each kind of action, as a describer would say them (third person).
 fn caption(action: &Action, scene: &Scene) -> String {
     let thing = |o: &str| o.replace('_', " ");

@@ -324,45 +324,33 @@ pub fn judge(
 ) -> Verdict {
     let got = run.sequence();
     let in_turn = turning_states(run);
-    let mut i = 0usize;
-    let mut first: Option<(usize, Option<usize>)> = None;
-    if expected.is_empty() {
-        first = (!got.is_empty()).then_some((0, Some(0)));
-    }
-    for (k, g) in got.iter().enumerate() {
-        if first.is_some() || expected.is_empty() {
-            break;
-        }
-        if k == 0 {
-            if *g != expected[0] {
-                first = Some((0, Some(0)));
+    let aligned = align_states(&expected, &got, &in_turn);
+    // The expected state reached so far, before any divergence.
+    let reached = |upto: usize| {
+        aligned[..upto]
+            .iter()
+            .rev()
+            .find_map(|a| match a {
+                Aligned::Matches(i) | Aligned::Between(i) => Some(*i),
+                _ => None,
+            })
+            .unwrap_or(0)
+    };
+    let first: Option<(usize, Option<usize>)> =
+        match aligned.iter().position(|a| *a == Aligned::Diverges) {
+            Some(0) => Some((0, Some(0))),
+            Some(k) => Some((reached(k) + 1, Some(k))),
+            None => {
+                let i = reached(aligned.len());
+                if !expected.is_empty() && i + 1 < expected.len() {
+                    Some((i + 1, None))
+                } else if got.is_empty() && !expected.is_empty() {
+                    Some((0, None))
+                } else {
+                    None
+                }
             }
-            continue;
-        }
-        if *g == expected[i] || regrasp_not_progress(&expected, i, g, got.get(k + 1), in_turn[k]) {
-            continue;
-        }
-        if let Some(next) = expected.get(i + 1) {
-            if g == next {
-                i += 1;
-                continue;
-            }
-            if changes(&expected[i], next) > 1 && between(&expected[i], next, g) {
-                continue;
-            }
-        }
-        // Only where the demonstration does not go on this way itself.
-        if regrasp(&expected[i], g, got.get(k + 1)) {
-            continue;
-        }
-        first = Some((i + 1, Some(k)));
-    }
-    if first.is_none() && !expected.is_empty() && i + 1 < expected.len() {
-        first = Some((i + 1, None));
-    }
-    if first.is_none() && got.is_empty() && !expected.is_empty() {
-        first = Some((0, None));
-    }
+        };
     let failed_step = run.outcomes.iter().find(|o| !o.ok).map(|o| o.index);
     let divergence = first.map(|(index, at)| {
         let step = match at.and_then(|k| run.contact_states.get(k)) {
@@ -432,8 +420,8 @@ pub enum Aligned {
     After,
 }
 
-/// Lines the simulated states up with the expected ones the way [`judge`] compares them:
-/// one entry per simulated state.
+/// Lines the simulated states up with the expected ones, one entry per simulated state: the
+/// comparison [`judge`] makes.
 pub fn align_states(
     expected: &[ContactState],
     got: &[ContactState],

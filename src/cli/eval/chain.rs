@@ -149,7 +149,6 @@ fn hinge_errors(
     errs
 }
 
-/// Whether the matched sections follow the ground-truth sections (IoU at least 0.5 each).
 /// Whether the simulated state where the verdict diverges has a contact that no expected
 /// state has.
 fn stray_contact(v: &lfo::validate::Verdict) -> bool {
@@ -161,6 +160,7 @@ fn stray_contact(v: &lfo::validate::Verdict) -> bool {
         .any(|c| !v.expected.iter().any(|e| e.contacts.contains(c)))
 }
 
+/// Whether the matched sections follow the ground-truth sections (IoU at least 0.5 each).
 fn matched_well(demo: &Demonstration, out: &ChainOutput) -> bool {
     let Some(gt) = &demo.ground_truth else {
         return true;
