@@ -208,6 +208,60 @@ impl Chain {
         )
     }
 
+    /// The angle (rad) between `axis` (in the tool frame) and `up` (world) at joints `q`.
+    pub fn axis_tilt(&self, q: &[f64], axis: DVec3, up: DVec3) -> f64 {
+        (self.fk(q).rotation * axis).angle_between(up)
+    }
+
+    /// Turns the arm from `q`, in place and within the joint limits, until `axis` (in the tool
+    /// frame) points along `up` (world) within `tol` (rad), leaving the tool's position and
+    /// its turn about `up` free; false where that is not reached in `iters` iterations.
+    pub fn project_axis(
+        &self,
+        q: &mut [f64],
+        axis: DVec3,
+        up: DVec3,
+        tol: f64,
+        iters: usize,
+    ) -> bool {
+        type M3 = na::SMatrix<f64, 3, 3>;
+        let n = self.dof();
+        let mut cols = vec![[0.0; 6]; n];
+        for _ in 0..iters {
+            let t = self.jacobian_columns(q, &mut cols);
+            let u = t.rotation * axis;
+            let angle = u.angle_between(up);
+            if angle <= tol {
+                return true;
+            }
+            let w = u.cross(up).normalize_or_zero() * angle;
+            let mut jjt = M3::identity() * 1e-4;
+            for c in &cols {
+                let a = na::Vector3::new(c[3], c[4], c[5]);
+                jjt += a * a.transpose();
+            }
+            let Some(chol) = jjt.cholesky() else {
+                return false;
+            };
+            let y = chol.solve(&na::Vector3::new(w.x, w.y, w.z));
+            let mut max: f64 = 0.0;
+            let dq: Vec<f64> = cols
+                .iter()
+                .map(|c| {
+                    let d = c[3] * y.x + c[4] * y.y + c[5] * y.z;
+                    max = max.max(d.abs());
+                    d
+                })
+                .collect();
+            let scale = if max > 0.3 { 0.3 / max } else { 1.0 };
+            for (qi, d) in q.iter_mut().zip(&dq) {
+                *qi += d * scale;
+            }
+            self.clamp(q);
+        }
+        self.axis_tilt(q, axis, up) <= tol
+    }
+
     /// Damped least-squares iterations from `q`, at most `iters`; returns whether the
     /// tolerances were reached. `q` stays within the joint limits.
     pub fn ik_iterate(&self, target: &Iso3, q: &mut [f64], iters: usize) -> bool {

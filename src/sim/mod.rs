@@ -13,6 +13,7 @@ pub mod execute;
 pub mod record;
 pub mod robot;
 pub mod skills;
+pub mod plan;
 pub mod world;
 
 pub use execute::{simulate, SimOptions, SimRun, StepOutcome};

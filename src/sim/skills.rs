@@ -166,7 +166,10 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 straight => {
                     // Free motion: a joint-space move when the straight line cannot be followed
                     // or sweeps the arm into something.
-                    let plan = free_move(r, &target, &[])?;
+                    let plan = match free_move(r, &target, &[])? {
+                        Some(p) => Some(p),
+                        None => sampled_move(r, &target, &[]).map(|plans| plans.concat()),
+                    };
                     let plan = match (plan, straight) {
                         (Some(p), _) => p,
                         (None, Ok(p)) => p,
@@ -281,6 +284,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 Some(note) => note,
                 None => match carry_route(r, &held, &tool, &to)
                     .or_else(|| short_of(r, &held, object, &tool, &to, rest))
+                    .or_else(|| touching_carry(r, &held, &tool, &to, rest))
                 {
                     Some((plans, note)) => {
                         follow_all(r, &plans)?;
@@ -638,6 +642,27 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     };
     // What the fingers may touch on the final approach: the grasped body's own colliders.
     let own = body_entities(&r.world, body);
+    // How much of the follow-up of grasp `t` the arm can do from joints `end` (all of it when
+    // none), and whether its carries keep clear.
+    let follow_reach = |t: &Iso3, end: &[f64]| -> (f64, bool) {
+        let paths = follow_up(t);
+        let mut clear = true;
+        let mut q = end.to_vec();
+        for (k, (path, check)) in paths.iter().enumerate() {
+            let (f, qs) = r.reach_path(&q, path);
+            if *check && clear {
+                clear = r
+                    .world
+                    .path_hit(&qs, &own, FREE_CLEARANCE, CHECK_STRIDE)
+                    .is_none();
+            }
+            if f < 1.0 {
+                return ((k as f64 + f) / paths.len() as f64, clear);
+            }
+            q = qs.last().cloned().unwrap_or(q);
+        }
+        (1.0, clear)
+    };
     // ((collision-free, the whole follow-up can be followed, its carries keep the arm clear,
     // the part of it that can be followed), limit margin, approach plan, final approach plan)
     type Candidate = (
@@ -653,13 +678,16 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     // nearest solutions); where none of them lets the arm do the whole follow-up clear of the
     // scene, the follow-up is planned backwards from a clear posture at the end of its last
     // carry, and the posture it comes back to is tried.
+    // Last, where still none is clear, sampled joint-space routes to the approach pose.
     let passes = [
-        (target, false),
-        (flipped, false),
-        (target, true),
-        (flipped, true),
+        (target, Pass::Direct),
+        (flipped, Pass::Direct),
+        (target, Pass::Backwards),
+        (flipped, Pass::Backwards),
+        (target, Pass::Sampled),
+        (flipped, Pass::Sampled),
     ];
-    'outer: for (t, backwards) in passes {
+    'outer: for (t, pass) in passes {
         let approach = t.rotation * DVec3::Z;
         let pre = translated(&t, approach * -APPROACH);
         let l1 = ToolPath::Line { from, to: pre };
@@ -667,7 +695,28 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         // To the approach pose: a straight line when it can be followed, else free motion in
         // joint space to a posture with room to move, nearest postures first.
         let mut firsts: Vec<Vec<Vec<f64>>> = Vec::new();
-        if backwards {
+        if pass == Pass::Sampled {
+            if best.as_ref().is_some_and(|(b, _, _, _, _)| b.0) {
+                break;
+            }
+            // To the postures of the approach pose from which the approach and the whole
+            // follow-up can be done, where there are such.
+            let Ok(goals) = r.world.chain.ik_solutions(&pre, &r.q) else {
+                continue;
+            };
+            let good: Vec<Vec<f64>> = goals
+                .iter()
+                .filter(|g| {
+                    let (f, qs) = r.reach_path(g, &l2);
+                    f >= 1.0 && qs.last().is_some_and(|e| follow_reach(&t, e) == (1.0, true))
+                })
+                .cloned()
+                .collect();
+            let goals = if good.is_empty() { goals } else { good };
+            if let Some(plans) = sampled_route(r, &goals, None, &[], SAMPLED_JOINT_RATE) {
+                firsts.push(plans.concat());
+            }
+        } else if pass == Pass::Backwards {
             // Straight to each such posture in joint space, or to it raised and then down.
             let high = translated(&pre, DVec3::Z * 0.15);
             let descent = ToolPath::Line {
@@ -746,26 +795,9 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                     .unwrap_err(),
                 );
             }
-            // How much of the follow-up the arm can do from here (all of it when none).
-            let paths = follow_up(&t);
-            let mut then = 1.0;
-            let mut clear = true;
-            let mut q = end.clone();
-            for (k, (path, check)) in paths.iter().enumerate() {
-                let (f, qs) = r.reach_path(&q, path);
-                if *check && clear {
-                    clear = r
-                        .world
-                        .path_hit(&qs, &own, FREE_CLEARANCE, CHECK_STRIDE)
-                        .is_none();
-                }
-                if f < 1.0 {
-                    then = (k as f64 + f) / paths.len() as f64;
-                    break;
-                }
-                q = qs.last().cloned().unwrap_or(q);
-            }
+            let (then, clear) = follow_reach(&t, &end);
             let rank = (hit.is_none(), then >= 1.0, clear, then);
+            if std::env::var("LFO_DEBUG").is_ok() { eprintln!("DBG grasp {object} rank {rank:?} hit {:?} p1 {}", hit.as_ref().map(|(i,h)| (i, h.link.clone(), h.entity.clone())), p1.len()); }
             if best.as_ref().is_none_or(|(b, _, _, _, _)| {
                 rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater)
             }) {
@@ -847,6 +879,17 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         2000.0 * finger,
         miss * 1000.0
     ))
+}
+
+/// How a grasp's approach is looked for.
+#[derive(Clone, Copy, PartialEq)]
+enum Pass {
+    /// Straight to the approach pose, or in joint space to one of its nearest postures.
+    Direct,
+    /// To a posture found by planning the follow-up backwards from its end.
+    Backwards,
+    /// By a sampled joint-space route clear of the scene.
+    Sampled,
 }
 
 /// Whether a later step, before the handle `handle` is taken again, reaches into the object
@@ -1102,12 +1145,16 @@ fn carry_into_posture_for(
     let Ok(ends) = r.world.chain.ik_solutions(then, &r.q) else {
         return Ok(None);
     };
+    let dbg = std::env::var("LFO_DEBUG").is_ok();
+    if dbg { eprintln!("DBG cipf {} ends", ends.len()); }
     for end in ends.iter().take(16) {
-        if !clear(r, std::slice::from_ref(end)) {
+        if let Some((_, h)) = r.world.carry_path_hit(std::slice::from_ref(end), (held.entity, held.body), CARRY_CLEARANCE, 1) {
+            if dbg { eprintln!("DBG cipf end hit {} on {} q {:?}", h.link, h.entity, end.iter().map(|x| (x*100.0).round()/100.0).collect::<Vec<_>>()); }
             continue;
         }
         let (f, qs) = r.reach_path(end, &back);
         if f < 1.0 || !clear(r, &qs) {
+            if dbg { eprintln!("DBG cipf back f {f:.2} clear {}", clear(r,&qs)); }
             continue;
         }
         let Some(start) = qs.last() else { continue };
@@ -1186,10 +1233,18 @@ fn carry_route(r: &Runner, held: &Held, from: &Iso3, to: &Iso3) -> Option<Route>
         let mut plans = Vec::new();
         for w in via.windows(2) {
             let path = line(&w[0], &w[1]);
-            let plan = r
-                .plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED))
-                .ok()?;
-            if !carry_clear(r, held, &plan) {
+            let plan = match r.plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED)) {
+                Ok(p) => p,
+                Err(e) => {
+                    if std::env::var("LFO_DEBUG").is_ok() { let _ = &e; eprintln!("DBG route plan err"); }
+                    return None;
+                }
+            };
+            if let Some((i, h)) = r.world.carry_path_hit(&plan, (held.entity, held.body), CARRY_CLEARANCE, CHECK_STRIDE) {
+                if std::env::var("LFO_DEBUG").is_ok() {
+                    let t = r.world.chain.fk(&plan[i]).translation;
+                    eprintln!("DBG route hit {} on {} at {i}/{} tool {:.3} {:.3} {:.3}", h.link, h.entity, plan.len(), t.x, t.y, t.z);
+                }
                 return None;
             }
             q = plan.last().cloned().unwrap_or(q);
@@ -1297,4 +1352,134 @@ fn free_move(
 /// joints.
 fn nearest_roomy(r: &Runner, target: &Iso3) -> Result<Vec<f64>, StepError> {
     Ok(nearest_solutions(r, target, 8)?.swap_remove(0))
+}
+
+/// Largest tilt (rad) of a carried object from its posture at the start of a sampled carry.
+pub const CARRY_TILT: f64 = 0.06;
+/// Joint speed (rad/s) of sampled free moves, which may pass close to things.
+pub const SAMPLED_JOINT_RATE: f64 = 1.0;
+/// Joint speed (rad/s) of sampled carries.
+pub const CARRY_JOINT_RATE: f64 = 0.6;
+
+/// A clear joint-space path from the commanded joints to one of `goals`, found by sampling
+/// (see [`super::plan`]) and timed at `rate`: one plan per straight segment. With `held`, the
+/// held object moves with the tool, clear of the scene, and stays as upright as it is now.
+fn sampled_route(
+    r: &Runner,
+    goals: &[Vec<f64>],
+    held: Option<&Held>,
+    ignore: &[usize],
+    rate: f64,
+) -> Option<Vec<Vec<Vec<f64>>>> {
+    let chain = &r.world.chain;
+    let start = r.q.clone();
+    let tool = chain.fk(&start);
+    // The world's up in the tool frame, to be kept up while carrying.
+    let axis = tool.rotation.inverse() * DVec3::Z;
+    let tilt0 = chain.axis_tilt(&start, axis, DVec3::Z);
+    let project = |q: &mut [f64]| chain.project_axis(q, axis, DVec3::Z, 0.01, 30);
+    // A start already close to something may leave it, at a smaller clearance.
+    let margins = match held {
+        Some(_) => [CARRY_CLEARANCE, 0.002],
+        None => [2.0 * FREE_CLEARANCE, FREE_CLEARANCE],
+    };
+    for margin in margins {
+        let check = match held {
+            Some(h) => {
+                let mut ig = ignore.to_vec();
+                ig.push(h.entity);
+                r.world.clearance(&ig, Some((h.entity, h.body)), margin)
+            }
+            None => r.world.clearance(ignore, None, margin),
+        };
+        let valid = |q: &[f64]| {
+            (held.is_none() || chain.axis_tilt(q, axis, DVec3::Z) <= tilt0 + CARRY_TILT)
+                && check.hit(q).is_none()
+        };
+        if !valid(&start) {
+            continue;
+        }
+        let query = super::plan::Query {
+            chain,
+            valid: &valid,
+            project: held.map(|_| &project as &dyn Fn(&mut [f64]) -> bool),
+            resolution: 0.025,
+            step: 0.25,
+            max_samples: 1500,
+            seed: 0x1f0,
+        };
+        let Some(path) = query.connect_goals(&start, goals) else {
+            continue;
+        };
+        let raw = path.len();
+        let path = query.shortcut(path, 60);
+        if std::env::var("LFO_DEBUG").is_ok() {
+            let len: f64 = path.windows(2).map(|w| max_joint_delta(&w[0], &w[1])).sum();
+            eprintln!("DBG sampled {} -> {} waypoints, {len:.2} rad, margin {margin}, held {}", raw, path.len(), held.is_some());
+        }
+        return Some(
+            path.windows(2)
+                .map(|w| r.plan_joint_move(&w[0], &w[1], rate))
+                .collect(),
+        );
+    }
+    None
+}
+
+/// A sampled carry of the held object to tool pose `to` (see [`sampled_route`]).
+fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Route> {
+    let goals = r.world.chain.ik_solutions(to, &r.q).ok()?;
+    // A carry onto a surface ends in a posture from which the object can be lowered.
+    let goals = match rest.first() {
+        Some(n) if n.action == Action::AttachToPlane => {
+            let down = DVec3::Z * -0.5 * n.distance.unwrap_or(DESCENT);
+            let lower = line(to, &translated(to, down));
+            let good: Vec<Vec<f64>> = goals
+                .iter()
+                .filter(|g| r.reachable_fraction(g, &lower) >= 1.0)
+                .cloned()
+                .collect();
+            if good.is_empty() {
+                goals
+            } else {
+                good
+            }
+        }
+        _ => goals,
+    };
+    let plans = sampled_route(r, &goals, Some(held), &[], CARRY_JOINT_RATE)?;
+    let n = plans.len();
+    Some((
+        plans,
+        format!("; carried in joint space by a sampled route of {n} segment(s), the tool paths being blocked"),
+    ))
+}
+
+/// Where no clear route is found: the straight carry when it only comes nearer to something
+/// than the planner's clearance, else a sampled carry when one is found, else None (the
+/// straight carry, for the physics to decide).
+fn touching_carry(r: &Runner, held: &Held, from: &Iso3, to: &Iso3, rest: &[Step]) -> Option<Route> {
+    let path = line(from, to);
+    let straight = r
+        .plan(&path, Runner::path_duration(&path, CARRY_SPEED))
+        .ok();
+    if let Some(plan) = &straight {
+        let touches = r
+            .world
+            .carry_path_hit(plan, (held.entity, held.body), 0.0, 1)
+            .is_some();
+        if !touches {
+            return Some((
+                vec![plan.clone()],
+                "; carried straight, nearer to the scene than the planner's clearance".into(),
+            ));
+        }
+    }
+    sampled_carry(r, held, to, rest)
+}
+
+/// A sampled free move to tool pose `target` (see [`sampled_route`]).
+fn sampled_move(r: &Runner, target: &Iso3, ignore: &[usize]) -> Option<Vec<Vec<Vec<f64>>>> {
+    let goals = r.world.chain.ik_solutions(target, &r.q).ok()?;
+    sampled_route(r, &goals, None, ignore, SAMPLED_JOINT_RATE)
 }

@@ -749,16 +749,7 @@ impl World {
         margin: f64,
         stride: usize,
     ) -> Option<(usize, super::collide::ArmHit)> {
-        let obstacles = self.obstacles(ignore);
-        let finger = self.finger_position();
-        let n = plan.len();
-        (0..n)
-            .filter(|i| i % stride.max(1) == 0 || *i + 1 == n)
-            .find_map(|i| {
-                self.geometry
-                    .first_hit(&self.chain.base, &plan[i], finger, &obstacles, margin)
-                    .map(|h| (i, h))
-            })
+        self.clearance(ignore, None, margin).path_hit(plan, stride)
     }
 
     /// The first configuration of a planned path (checked every `stride` configurations and
@@ -771,53 +762,45 @@ impl World {
         margin: f64,
         stride: usize,
     ) -> Option<(usize, super::collide::ArmHit)> {
-        let (entity, body) = carried;
-        let obstacles = self.obstacles(&[entity]);
-        let finger = self.finger_position();
-        let body_in_tool = self.tool_pose().inverse() * self.body_pose(body);
-        // The carried body's colliders in its own frame.
-        let shapes: Vec<(Iso3, SharedShape)> = self
-            .phys
-            .bodies
-            .get(body)
-            .map(|rb| {
-                rb.colliders()
-                    .iter()
-                    .filter_map(|h| self.phys.colliders.get(*h))
-                    .map(|c| {
-                        let local = c.position_wrt_parent().copied().unwrap_or_default();
-                        (to_f64(&local), c.shared_shape().clone())
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        let name = self.entities[entity].clone();
-        let n = plan.len();
-        (0..n)
-            .filter(|i| i % stride.max(1) == 0 || *i + 1 == n)
-            .find_map(|i| {
-                if let Some(h) =
-                    self.geometry
-                        .first_hit(&self.chain.base, &plan[i], finger, &obstacles, margin)
-                {
-                    return Some((i, h));
-                }
-                let at = self.chain.fk(&plan[i]) * body_in_tool;
-                shapes.iter().find_map(|(local, shape)| {
-                    let pose = to_f32(&(at * *local));
-                    obstacles.iter().find_map(|(op, os, other)| {
-                        super::collide::within(&pose, shape, &to_f32(op), os, margin).then(|| {
-                            (
-                                i,
-                                super::collide::ArmHit {
-                                    link: name.clone(),
-                                    entity: other.clone(),
-                                },
-                            )
+        self.clearance(&[carried.0], Some(carried), margin)
+            .path_hit(plan, stride)
+    }
+
+    /// A collision check of arm configurations against the scene as it is now, leaving out
+    /// `ignore`, with the body `carried` (entity, body) moving with the tool as it is held now.
+    pub fn clearance(
+        &self,
+        ignore: &[usize],
+        carried: Option<(usize, RigidBodyHandle)>,
+        margin: f64,
+    ) -> Clearance<'_> {
+        let carried = carried.map(|(entity, body)| {
+            let body_in_tool = self.tool_pose().inverse() * self.body_pose(body);
+            // The carried body's colliders in its own frame.
+            let shapes: Vec<(Iso3, SharedShape)> = self
+                .phys
+                .bodies
+                .get(body)
+                .map(|rb| {
+                    rb.colliders()
+                        .iter()
+                        .filter_map(|h| self.phys.colliders.get(*h))
+                        .map(|c| {
+                            let local = c.position_wrt_parent().copied().unwrap_or_default();
+                            (to_f64(&local), c.shared_shape().clone())
                         })
-                    })
+                        .collect()
                 })
-            })
+                .unwrap_or_default();
+            (body_in_tool, shapes, self.entities[entity].clone())
+        });
+        Clearance {
+            world: self,
+            obstacles: self.obstacles(ignore),
+            finger: self.finger_position(),
+            carried,
+            margin,
+        }
     }
 
     /// World-space position of an entity's first collider (for reports).
@@ -827,5 +810,57 @@ impl World {
             .colliders
             .get(*c)
             .map(|c| to_f64(c.position()).translation)
+    }
+}
+
+/// A collision check of arm configurations (and of a carried body) against the scene's
+/// colliders as they were when it was made; see [`World::clearance`].
+pub struct Clearance<'a> {
+    world: &'a World,
+    obstacles: Vec<(Iso3, SharedShape, String)>,
+    finger: f64,
+    /// The carried body: its pose in the tool frame, its colliders in its frame, its name.
+    carried: Option<(Iso3, Vec<(Iso3, SharedShape)>, String)>,
+    margin: f64,
+}
+
+impl Clearance<'_> {
+    /// The first robot link, or the carried body, within the margin of an obstacle at arm
+    /// joints `q`.
+    pub fn hit(&self, q: &[f64]) -> Option<super::collide::ArmHit> {
+        let w = self.world;
+        if let Some(h) =
+            w.geometry
+                .first_hit(&w.chain.base, q, self.finger, &self.obstacles, self.margin)
+        {
+            return Some(h);
+        }
+        let (body_in_tool, shapes, name) = self.carried.as_ref()?;
+        let at = w.chain.fk(q) * *body_in_tool;
+        shapes.iter().find_map(|(local, shape)| {
+            let pose = to_f32(&(at * *local));
+            self.obstacles.iter().find_map(|(op, os, other)| {
+                super::collide::within(&pose, shape, &to_f32(op), os, self.margin).then(|| {
+                    super::collide::ArmHit {
+                        link: name.clone(),
+                        entity: other.clone(),
+                    }
+                })
+            })
+        })
+    }
+
+    /// The first configuration of `plan` (every `stride`-th and the last) that [`hit`]s.
+    ///
+    /// [`hit`]: Clearance::hit
+    pub fn path_hit(
+        &self,
+        plan: &[Vec<f64>],
+        stride: usize,
+    ) -> Option<(usize, super::collide::ArmHit)> {
+        let n = plan.len();
+        (0..n)
+            .filter(|i| i % stride.max(1) == 0 || *i + 1 == n)
+            .find_map(|i| self.hit(&plan[i]).map(|h| (i, h)))
     }
 }
