@@ -696,7 +696,16 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         // joint space to a posture with room to move, nearest postures first.
         let mut firsts: Vec<Vec<Vec<f64>>> = Vec::new();
         if pass == Pass::Sampled {
-            if best.as_ref().is_some_and(|(b, _, _, _, _)| b.0) {
+            // Only where the best approach so far would run into something, not merely come
+            // nearer than the clearance.
+            let touches = |p1: &[Vec<f64>], p2: &[Vec<f64>]| {
+                r.world.path_hit(p1, &[], 0.0, 1).is_some()
+                    || r.world.path_hit(p2, &own, 0.0, 1).is_some()
+            };
+            if best
+                .as_ref()
+                .is_some_and(|(b, _, p1, p2, _)| b.0 || !touches(p1, p2))
+            {
                 break;
             }
             // To the postures of the approach pose from which the approach and the whole
