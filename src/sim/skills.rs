@@ -150,7 +150,19 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             // Free moves that lead to a grasp come in turned as the grasp is, so that the hand
             // does not roll over low down, close to what it takes.
             let nearer = grasp_ahead(r, rest).unwrap_or(from.rotation);
-            if angle_between(nearer, flipped) < angle_between(nearer, target.rotation) {
+            let reachable = |rot: DQuat| {
+                let t = Iso3::from_parts(target.translation, rot);
+                r.world.chain.ik(&t, &r.q).err()
+            };
+            let (miss, miss_flipped) = (reachable(target.rotation), reachable(flipped));
+            if let (Some(e), Some(_)) = (&miss, &miss_flipped) {
+                if let Some(note) = skip_via(e, rest) {
+                    return Ok(note);
+                }
+            }
+            let prefer_flipped =
+                angle_between(nearer, flipped) < angle_between(nearer, target.rotation);
+            if (prefer_flipped && miss_flipped.is_none()) || (miss.is_some() && miss_flipped.is_none()) {
                 target.rotation = flipped;
             }
             let line = ToolPath::Line { from, to: target };
@@ -198,14 +210,22 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 to: translated(&tool, tool.rotation * DVec3::Z * -d),
             };
             // A cramped arm may back off only part of the way; the next move goes on from there.
-            let reach = r.reachable_fraction(&r.q.clone(), &line(distance));
+            let mut reach = r.reachable_fraction(&r.q.clone(), &line(distance));
             if reach >= 1.0 {
-                r.move_along(line(distance), FREE_SPEED, &never)?;
-                return Ok(format!("released {object}"));
+                match r.move_along(line(distance), FREE_SPEED, &never) {
+                    Ok(_) => return Ok(format!("released {object}")),
+                    // A line that cannot be timed (a wrist near its limits): in joint space.
+                    Err(StepError::Failed(_)) => reach = 0.0,
+                    Err(e) => return Err(e),
+                }
             }
-            let d = distance * (reach - 0.05).max(0.0);
+            let mut d = distance * (reach - 0.05).max(0.0);
             if d > 0.005 {
-                r.move_along(line(d), FREE_SPEED, &never)?;
+                match r.move_along(line(d), FREE_SPEED, &never) {
+                    Ok(_) => {}
+                    Err(StepError::Failed(_)) => (reach, d) = (0.0, 0.0),
+                    Err(e) => return Err(e),
+                }
             }
             if reach >= 0.4 {
                 return Ok(format!(
@@ -888,6 +908,21 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         2000.0 * finger,
         miss * 1000.0
     ))
+}
+
+/// How far (m) a free move's target may be out of reach for the move to be left out when
+/// another motion follows it.
+pub const VIA_SKIP_DISTANCE: f64 = 0.03;
+
+/// Where a free move's target is a little out of the arm's reach (`miss`, either way round
+/// the approach) and a motion step follows that plans its own way from wherever the arm is:
+/// why the move is left out. None when it must be made (and fail).
+fn skip_via(miss: &super::control::IkError, rest: &[Step]) -> Option<String> {
+    let next_moves = rest
+        .first()
+        .is_some_and(|n| matches!(n.action, Action::MoveHand | Action::GraspObject));
+    (next_moves && miss.position_error_mm < VIA_SKIP_DISTANCE * 1000.0)
+        .then(|| format!("left out, the way on being planned from here: {miss}"))
 }
 
 /// How a grasp's approach is looked for.
