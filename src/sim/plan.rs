@@ -198,8 +198,9 @@ impl Query<'_> {
         None
     }
 
-    /// A shorter path through the same free space: random pairs of points on the path joined
-    /// straight where that segment is valid, then waypoints that can be skipped left out.
+    /// A shorter path through the same free space: random pairs of points along the path
+    /// joined straight where that segment is valid, then waypoints that can be skipped left
+    /// out.
     pub fn shortcut(&self, path: Vec<Vec<f64>>, rounds: usize) -> Vec<Vec<f64>> {
         let mut path = path;
         let mut rng = SplitMix(self.seed ^ 0x5c0f);
@@ -207,11 +208,41 @@ impl Query<'_> {
             if path.len() < 3 {
                 break;
             }
-            let n = path.len();
-            let i = (rng.uniform() * (n - 2) as f64) as usize;
-            let j = (i + 2 + (rng.uniform() * (n - i - 2) as f64) as usize).min(n - 1);
-            if self.segment_valid(&path[i], &path[j]) {
-                path.drain(i + 1..j);
+            let lengths: Vec<f64> = path.windows(2).map(|w| distance(&w[0], &w[1])).collect();
+            let total: f64 = lengths.iter().sum();
+            // The segment and the point on it at arc length `s`.
+            let at = |s: f64| -> (usize, Vec<f64>) {
+                let mut s = s;
+                for (i, l) in lengths.iter().enumerate() {
+                    if s <= *l || i + 1 == lengths.len() {
+                        let f = if *l > 0.0 { (s / l).clamp(0.0, 1.0) } else { 0.0 };
+                        let q = path[i]
+                            .iter()
+                            .zip(&path[i + 1])
+                            .map(|(a, b)| a + (b - a) * f)
+                            .collect();
+                        return (i, q);
+                    }
+                    s -= l;
+                }
+                (0, path[0].clone())
+            };
+            let (mut a, mut b) = (rng.uniform() * total, rng.uniform() * total);
+            if a > b {
+                std::mem::swap(&mut a, &mut b);
+            }
+            let ((i, qa), (j, qb)) = (at(a), at(b));
+            if i == j {
+                continue;
+            }
+            let on = |q: &[f64]| self.project.is_none() || (self.valid)(q);
+            if on(&qa) && on(&qb) && self.segment_valid(&qa, &qb) {
+                // path[..=i], qa, qb, path[j + 1..]
+                let mut next: Vec<Vec<f64>> = path[..=i].to_vec();
+                next.push(qa);
+                next.push(qb);
+                next.extend_from_slice(&path[j + 1..]);
+                path = next;
             }
         }
         // Greedy pass: from each waypoint, straight to the farthest one reachable.

@@ -253,6 +253,13 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     ));
                 }
             }
+            if let Some(plans) = sampled_move(r, &to, &[]) {
+                follow_all(r, &plans)?;
+                return Ok(format!(
+                    "released {object}, backed off {:.0} mm and moved off by a sampled route",
+                    d * 1000.0
+                ));
+            }
             let here = r.world.tool_pose();
             r.move_along(ToolPath::Line { from: here, to }, FREE_SPEED, &never)?;
             Ok(format!("released {object}"))
@@ -1456,7 +1463,7 @@ fn sampled_route(
             continue;
         };
         let raw = path.len();
-        let path = query.shortcut(path, 60);
+        let path = query.shortcut(path, 100);
         if std::env::var("LFO_DEBUG").is_ok() {
             let len: f64 = path.windows(2).map(|w| max_joint_delta(&w[0], &w[1])).sum();
             eprintln!("DBG sampled {} -> {} waypoints, {len:.2} rad, margin {margin}, held {}", raw, path.len(), held.is_some());
