@@ -53,6 +53,10 @@ struct Target {
 
 enum Holding {
     Nothing,
+    /// Nothing, the hand having stopped on its way to a target.
+    Approaching {
+        target: usize,
+    },
     Handle {
         target: usize,
         turned: bool,
@@ -167,17 +171,51 @@ impl KinematicDescriber {
     /// Describes a segment with an empty hand.
     fn free(
         &self,
-        targets: &[Target],
+        scene: &Scene,
+        targets: &mut [Target],
         holding: &mut Holding,
-        p0: DVec3,
-        p1: DVec3,
+        pts: &[PathPoint],
     ) -> (String, Option<Event>) {
+        let (p0, p1) = (v(&pts[0]), v(&pts[pts.len() - 1]));
+        // A hand that stopped on its way to an object and then, without stopping at it,
+        // took it and lifted it (the grasp blended into the lift): its closest approach in
+        // this segment, which must come right to the grasp point, is the grasp. A hand that
+        // only passes the object comes less near and does not rise from there.
+        if let Holding::Approaching { target } = *holding {
+            let t = &mut targets[target];
+            let closest = pts
+                .iter()
+                .enumerate()
+                .map(|(k, p)| (k, (v(p) - t.point).length()))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let (None, Some((k, d))) = (&t.articulation, closest) {
+                let at = v(&pts[k]);
+                let zmax = pts[k..].iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
+                if d < 0.5 * self.near && k + 1 < pts.len() && zmax - at.z > self.lift {
+                    let surface = t.surface.take().unwrap_or_default();
+                    *holding = Holding::Object {
+                        target,
+                        offset: t.centre - at,
+                        lifted: true,
+                    };
+                    let text = format!("take {}{}", noun(t), from_words(scene, &surface));
+                    let event = Event::Take {
+                        grasp: t.grasp.clone(),
+                        surface,
+                    };
+                    return (text, Some(event));
+                }
+            }
+        }
         let Some((i, d1)) = self.nearest(targets, p1) else {
             return (crate::demo::NOTHING.into(), None);
         };
         let t = &targets[i];
         let d0 = (t.point - p0).length();
-        if d1 < self.near && d0 >= self.near {
+        // A hand that came to rest near something, short of taking it, and now closes in
+        // on it takes it, however near it already was.
+        let closing_in = matches!(*holding, Holding::Approaching { target } if target == i);
+        if d1 < self.near && (d0 >= self.near || closing_in) {
             *holding = match t.articulation {
                 Some(_) => Holding::Handle {
                     target: i,
@@ -201,11 +239,15 @@ impl KinematicDescriber {
             );
         }
         if d1 < self.approach && d1 < d0 - 0.02 {
+            *holding = Holding::Approaching { target: i };
             let what = match &t.articulation {
                 Some(a) => format!("the {} {a}", t.object),
                 None => noun(t),
             };
             return (format!("reach for {what}"), None);
+        }
+        if d1 >= self.approach {
+            *holding = Holding::Nothing;
         }
         (crate::demo::NOTHING.into(), None)
     }
@@ -233,7 +275,9 @@ impl Describer for KinematicDescriber {
                 let p1 = v(&pts[pts.len() - 1]);
                 let zmax = pts.iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
                 match holding {
-                    Holding::Nothing => self.free(&targets, &mut holding, p0, p1),
+                    Holding::Nothing | Holding::Approaching { .. } => {
+                        self.free(scene, &mut targets, &mut holding, &pts)
+                    }
                     Holding::Handle { target, turned } => {
                         let moved = (p1 - p0).length() > self.moved;
                         if !turned && moved {
@@ -263,7 +307,7 @@ impl Describer for KinematicDescriber {
                             (text, Some(event))
                         } else if (p1 - targets[target].point).length() > self.near {
                             holding = Holding::Nothing;
-                            self.free(&targets, &mut holding, p0, p1)
+                            self.free(scene, &mut targets, &mut holding, &pts)
                         } else {
                             (crate::demo::NOTHING.into(), None)
                         }
@@ -296,7 +340,9 @@ impl Describer for KinematicDescriber {
                             }
                         } else if let Some(surface) =
                             resting_surface(scene, centre, half, self.rest)
-                                .filter(|_| zmax - p1.z > 0.01)
+                                // Set down in this segment, or already lowered in the one
+                                // before and held still at rest in this one.
+                                .filter(|_| zmax - p1.z > 0.01 || (p1 - p0).length() < 0.02)
                         {
                             let resting = DVec3::new(centre.x, centre.y, centre.z);
                             t.centre = resting;
