@@ -24,6 +24,9 @@ pub struct KinematicDescriber {
     pub lift: f64,
     /// An object whose bottom is this close (m) above a surface's top rests on it.
     pub rest: f64,
+    /// A held object lowered by at least this much (m) in a segment rests on a surface a
+    /// little farther off (1.6 times `rest`).
+    pub lowered: f64,
 }
 
 impl Default for KinematicDescriber {
@@ -34,6 +37,7 @@ impl Default for KinematicDescriber {
             moved: 0.05,
             lift: 0.03,
             rest: 0.025,
+            lowered: 0.06,
         }
     }
 }
@@ -338,11 +342,16 @@ impl Describer for KinematicDescriber {
                             } else {
                                 (crate::demo::NOTHING.into(), None)
                             }
-                        } else if let Some(surface) =
-                            resting_surface(scene, centre, half, self.rest)
-                                // Set down in this segment, or already lowered in the one
-                                // before and held still at rest in this one.
-                                .filter(|_| zmax - p1.z > 0.01 || (p1 - p0).length() < 0.02)
+                        } else if let Some(surface) = resting_surface(scene, centre, half, {
+                            // A hand that came down a long way to where it stops set the
+                            // object down, though the grasp offset seen may be a little off.
+                            if zmax - p1.z > self.lowered {
+                                self.rest * 1.6
+                            } else {
+                                self.rest
+                            }
+                        })
+                        .filter(|_| zmax - p1.z > 0.01)
                         {
                             let resting = DVec3::new(centre.x, centre.y, centre.z);
                             t.centre = resting;
