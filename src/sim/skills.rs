@@ -260,9 +260,12 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     d * 1000.0
                 ));
             }
-            let here = r.world.tool_pose();
-            r.move_along(ToolPath::Line { from: here, to }, FREE_SPEED, &never)?;
-            Ok(format!("released {object}"))
+            // Let go where it stands: the next move plans its own way from here.
+            Ok(format!(
+                "released {object}; backed off {:.0} of {:.0} mm, no clear way farther being found",
+                d * 1000.0,
+                distance * 1000.0
+            ))
         }
         Action::DetachFromPlane => {
             need_held("detach_from_plane")?;
