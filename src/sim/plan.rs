@@ -10,6 +10,7 @@
 
 use super::control::{max_joint_delta, Chain, SplitMix};
 
+thread_local! { pub static STATS: std::cell::RefCell<[usize; 4]> = const { std::cell::RefCell::new([0; 4]) }; }
 /// The settings of one planning query.
 pub struct Query<'a> {
     /// The arm's chain (joint limits for sampling).
@@ -98,18 +99,22 @@ impl Query<'_> {
         if let Some(project) = self.project {
             if !reached {
                 if !project(&mut q) {
+                    STATS.with(|c| c.borrow_mut()[0] += 1);
                     return Extend::Trapped;
                 }
                 self.chain.clamp(&mut q);
                 // A projection that ran far off stays out of the tree.
                 if distance(&from, &q) > 2.0 * self.step {
+                    STATS.with(|c| c.borrow_mut()[1] += 1);
                     return Extend::Trapped;
                 }
             }
         }
         if !self.chain.within_limits(&q) || !self.segment_valid(&from, &q) {
+            STATS.with(|c| c.borrow_mut()[2] += 1);
             return Extend::Trapped;
         }
+        STATS.with(|c| c.borrow_mut()[3] += 1);
         tree.push(Node {
             q,
             parent: Some(near),
@@ -198,9 +203,44 @@ impl Query<'_> {
         None
     }
 
+    /// The way from `a` to `b` as configurations after `a` (`b` last) whose straight segments
+    /// are valid: the straight segment itself, or under a constraint, steps towards `b` each
+    /// projected onto it. None where that is blocked.
+    pub fn join(&self, a: &[f64], b: &[f64]) -> Option<Vec<Vec<f64>>> {
+        let Some(project) = self.project else {
+            return self.segment_valid(a, b).then(|| vec![b.to_vec()]);
+        };
+        let mut out: Vec<Vec<f64>> = Vec::new();
+        let mut q = a.to_vec();
+        let limit = (3.0 * distance(a, b) / self.step).ceil() as usize + 2;
+        for _ in 0..limit {
+            let d = distance(&q, b);
+            if d <= self.step {
+                if !self.segment_valid(&q, b) {
+                    return None;
+                }
+                out.push(b.to_vec());
+                return Some(out);
+            }
+            let s = self.step / d;
+            let mut next: Vec<f64> = q.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect();
+            if !project(&mut next) {
+                return None;
+            }
+            self.chain.clamp(&mut next);
+            // Each step must bring the way nearer to `b`.
+            if distance(&next, b) >= d || !self.segment_valid(&q, &next) {
+                return None;
+            }
+            out.push(next.clone());
+            q = next;
+        }
+        None
+    }
+
     /// A shorter path through the same free space: random pairs of points along the path
-    /// joined straight where that segment is valid, then waypoints that can be skipped left
-    /// out.
+    /// joined (see [`Query::join`]) where that is clear, then, from each waypoint, a join to
+    /// the farthest later one that can be joined.
     pub fn shortcut(&self, path: Vec<Vec<f64>>, rounds: usize) -> Vec<Vec<f64>> {
         let mut path = path;
         let mut rng = SplitMix(self.seed ^ 0x5c0f);
@@ -235,29 +275,87 @@ impl Query<'_> {
             if i == j {
                 continue;
             }
-            let on = |q: &[f64]| self.project.is_none() || (self.valid)(q);
-            if on(&qa) && on(&qb) && self.segment_valid(&qa, &qb) {
-                // path[..=i], qa, qb, path[j + 1..]
-                let mut next: Vec<Vec<f64>> = path[..=i].to_vec();
-                next.push(qa);
-                next.push(qb);
-                next.extend_from_slice(&path[j + 1..]);
-                path = next;
+            // Points between waypoints lie on the constraint only approximately.
+            let (qa, qb) = if self.project.is_some() {
+                (path[i].clone(), path[j + 1].clone())
+            } else {
+                (qa, qb)
+            };
+            let Some(way) = self.join(&qa, &qb) else {
+                continue;
+            };
+            let old: f64 = lengths[i..=j].iter().sum();
+            let mut new = distance(&path[i], &qa);
+            let mut prev = qa.clone();
+            for q in &way {
+                new += distance(&prev, q);
+                prev = q.clone();
             }
+            if new >= old - 1e-9 {
+                continue;
+            }
+            let mut next: Vec<Vec<f64>> = path[..=i].to_vec();
+            if self.project.is_none() {
+                next.push(qa);
+            }
+            next.extend(way);
+            let tail = if self.project.is_some() { j + 2 } else { j + 1 };
+            next.extend_from_slice(&path[tail.min(path.len())..]);
+            next.dedup();
+            path = next;
         }
-        // Greedy pass: from each waypoint, straight to the farthest one reachable.
+        // Greedy pass: from each waypoint, straight to the farthest one that can be joined.
         let mut out = vec![path[0].clone()];
         let mut i = 0;
         while i + 1 < path.len() {
             let mut j = path.len() - 1;
-            while j > i + 1 && !self.segment_valid(&path[i], &path[j]) {
+            let way = loop {
+                if j == i + 1 {
+                    break vec![path[j].clone()];
+                }
+                if let Some(w) = self.join(&path[i], &path[j]) {
+                    break w;
+                }
                 j -= 1;
-            }
-            out.push(path[j].clone());
+            };
+            out.extend(way);
             i = j;
         }
         out
     }
+}
+
+/// Joint positions every `dt` along the polyline `path`, in one minimum-jerk motion whose
+/// peak joint speed is `rate` (rad/s): the arc length is measured in the largest joint change,
+/// so that no joint goes faster than the path parameter.
+pub fn timed(path: &[Vec<f64>], rate: f64, dt: f64) -> Vec<Vec<f64>> {
+    let lengths: Vec<f64> = path.windows(2).map(|w| max_joint_delta(&w[0], &w[1])).collect();
+    let total: f64 = lengths.iter().sum();
+    let duration = (1.875 * total / rate).max(0.25);
+    let n = ((duration / dt).ceil() as usize).max(1);
+    let mut out = Vec::with_capacity(n);
+    let mut seg = 0;
+    let mut before = 0.0;
+    for k in 1..=n {
+        let s = super::control::min_jerk(k as f64 / n as f64) * total;
+        while seg + 1 < lengths.len() && s > before + lengths[seg] {
+            before += lengths[seg];
+            seg += 1;
+        }
+        let Some(l) = lengths.get(seg) else {
+            out.push(path[0].clone());
+            continue;
+        };
+        let f = if *l > 0.0 { ((s - before) / l).clamp(0.0, 1.0) } else { 1.0 };
+        out.push(
+            path[seg]
+                .iter()
+                .zip(&path[seg + 1])
+                .map(|(a, b)| a + (b - a) * f)
+                .collect(),
+        );
+    }
+    out
 }
 
 #[cfg(test)]

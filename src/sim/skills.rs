@@ -1451,18 +1451,23 @@ fn sampled_route(
                 && check.hit(q).is_none()
         };
         if !valid(&start) {
+            if std::env::var("LFO_DEBUG").is_ok() { eprintln!("DBG sampled start invalid at {margin}: {:?} tilt {:.3}", check.hit(&start).map(|h| (h.link, h.entity)), chain.axis_tilt(&start, axis, DVec3::Z)); }
             continue;
         }
+        if std::env::var("LFO_DEBUG").is_ok() { eprintln!("DBG sampled goals {} valid {}", goals.len(), goals.iter().filter(|g| valid(g)).count()); }
         let query = super::plan::Query {
             chain,
             valid: &valid,
             project: held.map(|_| &project as &dyn Fn(&mut [f64]) -> bool),
             resolution: 0.025,
-            step: 0.25,
-            max_samples: 1500,
+            step: 0.1,
+            max_samples: 20000,
             seed: 0x1f0,
         };
-        let Some(path) = query.connect_goals(&start, goals) else {
+        super::plan::STATS.with(|c| *c.borrow_mut() = [0; 4]);
+        let found = query.connect_goals(&start, goals);
+        if std::env::var("LFO_DEBUG").is_ok() { super::plan::STATS.with(|c| eprintln!("DBG rrt stats proj-fail {:?}", c.borrow())); }
+        let Some(path) = found else {
             continue;
         };
         let raw = path.len();
@@ -1471,11 +1476,7 @@ fn sampled_route(
             let len: f64 = path.windows(2).map(|w| max_joint_delta(&w[0], &w[1])).sum();
             eprintln!("DBG sampled {} -> {} waypoints, {len:.2} rad, margin {margin}, held {}", raw, path.len(), held.is_some());
         }
-        return Some(
-            path.windows(2)
-                .map(|w| r.plan_joint_move(&w[0], &w[1], rate))
-                .collect(),
-        );
+        return Some(vec![super::plan::timed(&path, rate, r.world.dt)]);
     }
     None
 }
@@ -1502,10 +1503,10 @@ fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Ro
         _ => goals,
     };
     let plans = sampled_route(r, &goals, Some(held), &[], CARRY_JOINT_RATE)?;
-    let n = plans.len();
+    let seconds = plans.iter().map(Vec::len).sum::<usize>() as f64 * r.world.dt;
     Some((
         plans,
-        format!("; carried in joint space by a sampled route of {n} segment(s), the tool paths being blocked"),
+        format!("; carried in joint space by a sampled route ({seconds:.1} s), the tool paths being blocked"),
     ))
 }
 
