@@ -468,9 +468,24 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     remaining * (reach - 0.1).max(0.0)
                 };
                 if part > small {
-                    r.move_compliant(arc(part), TURN_SPEED)?;
-                    done += part;
-                    remaining -= part;
+                    let mut turned = r.move_compliant(arc(part), TURN_SPEED);
+                    if matches!(turned, Err(StepError::Failed(_))) {
+                        // The arc cannot be timed from this posture (a wrist that would flip
+                        // on the way; nothing has moved): from another posture with the handle
+                        // held still, else after taking the handle again.
+                        if let Some(motion) = r.reconfigure_for(&arc(part)) {
+                            r.follow(&motion, &never)?;
+                            turned = r.move_compliant(arc(part), TURN_SPEED);
+                        }
+                    }
+                    match turned {
+                        Ok(()) => {
+                            done += part;
+                            remaining -= part;
+                        }
+                        Err(StepError::Failed(_)) if regrasps < 2 => {}
+                        Err(e) => return Err(e),
+                    }
                 }
                 if remaining <= small {
                     break;
