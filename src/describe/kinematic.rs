@@ -194,7 +194,10 @@ impl KinematicDescriber {
                 .min_by(|a, b| a.1.total_cmp(&b.1));
             if let (None, Some((k, d))) = (&t.articulation, closest) {
                 let at = v(&pts[k]);
-                let zmax = pts[k..].iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
+                let zmax = pts[k..]
+                    .iter()
+                    .map(|p| p.position[2])
+                    .fold(f64::MIN, f64::max);
                 if d < 0.5 * self.near && k + 1 < pts.len() && zmax - at.z > self.lift {
                     let surface = t.surface.take().unwrap_or_default();
                     *holding = Holding::Object {

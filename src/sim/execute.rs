@@ -305,6 +305,8 @@ pub struct Runner<'a> {
     contacts_now: Vec<(usize, usize)>,
     gripper: Option<usize>,
     robot_entity: Option<usize>,
+    /// Whether the held object slipped or was lost (a failure no other motion undoes).
+    pub(crate) grasp_failed: bool,
 }
 
 impl<'a> Runner<'a> {
@@ -344,6 +346,7 @@ impl<'a> Runner<'a> {
             contacts_now: Vec::new(),
             gripper: None,
             robot_entity: None,
+            grasp_failed: false,
         };
         r.gripper = r.world.entity("gripper");
         r.robot_entity = r.world.entity("robot");
@@ -452,6 +455,7 @@ impl<'a> Runner<'a> {
             }
             let name = h.name.clone();
             if slip > self.options.slip_limit {
+                self.grasp_failed = true;
                 return fail(format!(
                     "{name} slipped {:.1} mm in the gripper at t = {t:.2} s (limit {:.1} mm)",
                     slip * 1000.0,
@@ -459,6 +463,7 @@ impl<'a> Runner<'a> {
                 ));
             }
             if t - h.last_touch > 0.1 {
+                self.grasp_failed = true;
                 return fail(format!(
                     "the gripper lost its grasp of {name} at t = {t:.2} s"
                 ));

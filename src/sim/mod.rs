@@ -10,10 +10,10 @@ pub mod collide;
 pub mod contacts;
 pub mod control;
 pub mod execute;
+pub mod plan;
 pub mod record;
 pub mod robot;
 pub mod skills;
-pub mod plan;
 pub mod world;
 
 pub use execute::{simulate, SimOptions, SimRun, StepOutcome};

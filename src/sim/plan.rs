@@ -10,7 +10,6 @@
 
 use super::control::{max_joint_delta, Chain, SplitMix};
 
-thread_local! { pub static STATS: std::cell::RefCell<[usize; 4]> = const { std::cell::RefCell::new([0; 4]) }; }
 /// The settings of one planning query.
 pub struct Query<'a> {
     /// The arm's chain (joint limits for sampling).
@@ -44,7 +43,11 @@ enum Extend {
 }
 
 fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
 }
 
 impl Query<'_> {
@@ -67,7 +70,10 @@ impl Query<'_> {
             .joints
             .iter()
             .map(|j| {
-                let (lo, hi) = (j.lower.max(-std::f64::consts::PI), j.upper.min(std::f64::consts::PI));
+                let (lo, hi) = (
+                    j.lower.max(-std::f64::consts::PI),
+                    j.upper.min(std::f64::consts::PI),
+                );
                 lo + rng.uniform() * (hi - lo)
             })
             .collect()
@@ -94,27 +100,26 @@ impl Query<'_> {
             target.to_vec()
         } else {
             let s = self.step / d;
-            from.iter().zip(target).map(|(a, b)| a + (b - a) * s).collect()
+            from.iter()
+                .zip(target)
+                .map(|(a, b)| a + (b - a) * s)
+                .collect()
         };
         if let Some(project) = self.project {
             if !reached {
                 if !project(&mut q) {
-                    STATS.with(|c| c.borrow_mut()[0] += 1);
                     return Extend::Trapped;
                 }
                 self.chain.clamp(&mut q);
                 // A projection that ran far off stays out of the tree.
                 if distance(&from, &q) > 2.0 * self.step {
-                    STATS.with(|c| c.borrow_mut()[1] += 1);
                     return Extend::Trapped;
                 }
             }
         }
         if !self.chain.within_limits(&q) || !self.segment_valid(&from, &q) {
-            STATS.with(|c| c.borrow_mut()[2] += 1);
             return Extend::Trapped;
         }
-        STATS.with(|c| c.borrow_mut()[3] += 1);
         tree.push(Node {
             q,
             parent: Some(near),
@@ -255,7 +260,11 @@ impl Query<'_> {
                 let mut s = s;
                 for (i, l) in lengths.iter().enumerate() {
                     if s <= *l || i + 1 == lengths.len() {
-                        let f = if *l > 0.0 { (s / l).clamp(0.0, 1.0) } else { 0.0 };
+                        let f = if *l > 0.0 {
+                            (s / l).clamp(0.0, 1.0)
+                        } else {
+                            0.0
+                        };
                         let q = path[i]
                             .iter()
                             .zip(&path[i + 1])
@@ -329,7 +338,10 @@ impl Query<'_> {
 /// peak joint speed is `rate` (rad/s): the arc length is measured in the largest joint change,
 /// so that no joint goes faster than the path parameter.
 pub fn timed(path: &[Vec<f64>], rate: f64, dt: f64) -> Vec<Vec<f64>> {
-    let lengths: Vec<f64> = path.windows(2).map(|w| max_joint_delta(&w[0], &w[1])).collect();
+    let lengths: Vec<f64> = path
+        .windows(2)
+        .map(|w| max_joint_delta(&w[0], &w[1]))
+        .collect();
     let total: f64 = lengths.iter().sum();
     let duration = (1.875 * total / rate).max(0.25);
     let n = ((duration / dt).ceil() as usize).max(1);
@@ -346,7 +358,11 @@ pub fn timed(path: &[Vec<f64>], rate: f64, dt: f64) -> Vec<Vec<f64>> {
             out.push(path[0].clone());
             continue;
         };
-        let f = if *l > 0.0 { ((s - before) / l).clamp(0.0, 1.0) } else { 1.0 };
+        let f = if *l > 0.0 {
+            ((s - before) / l).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
         out.push(
             path[seg]
                 .iter()
@@ -426,7 +442,9 @@ mod tests {
     #[test]
     fn no_path_where_the_goal_is_walled_in() {
         let chain = planar();
-        let boxed = |q: &[f64]| !((q[0] - 1.0).abs() < 0.5 && (q[1]).abs() < 0.5) || distance(q, &[1.0, 0.0]) < 0.2;
+        let boxed = |q: &[f64]| {
+            !((q[0] - 1.0).abs() < 0.5 && (q[1]).abs() < 0.5) || distance(q, &[1.0, 0.0]) < 0.2
+        };
         let q = query(&chain, &boxed);
         let path = q.connect_goals(&[-1.0, 0.0], &[vec![1.0, 0.0]]);
         assert!(path.is_none());

@@ -38,6 +38,8 @@ pub const MIN_TURN_FRACTION: f64 = 0.55;
 /// The least part of a demonstrated opening the robot must manage when it is to reach through
 /// the opening later (put something inside or take it out).
 pub const MIN_PASSAGE_FRACTION: f64 = 0.9;
+/// How many times a turn may let go of the handle and take it again to go on.
+pub const MAX_REGRASPS: usize = 2;
 /// Every how many configurations a planned path is checked for collisions.
 const CHECK_STRIDE: usize = 4;
 
@@ -162,7 +164,9 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             }
             let prefer_flipped =
                 angle_between(nearer, flipped) < angle_between(nearer, target.rotation);
-            if (prefer_flipped && miss_flipped.is_none()) || (miss.is_some() && miss_flipped.is_none()) {
+            if (prefer_flipped && miss_flipped.is_none())
+                || (miss.is_some() && miss_flipped.is_none())
+            {
                 target.rotation = flipped;
             }
             let line = ToolPath::Line { from, to: target };
@@ -312,7 +316,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             };
             let detour = match prepared {
                 Some(note) => note,
-                None => match carry_route(r, &held, &tool, &to)
+                None => match carry_route(r, &held, &tool, &to, lowering(rest))
                     .or_else(|| short_of(r, &held, object, &tool, &to, rest))
                     .or_else(|| touching_carry(r, &held, &tool, &to, rest))
                 {
@@ -356,14 +360,8 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     .filter(|e| Some(*e) != gripper && Some(*e) != robot)
                     .collect()
             };
-            r.move_along(
-                ToolPath::Line {
-                    from: tool,
-                    to: translated(&tool, down),
-                },
-                CONTACT_SPEED,
-                &|w: &World| !supports(w).is_empty(),
-            )?;
+            let stop = |w: &World| !supports(w).is_empty();
+            r.move_along(line(&tool, &translated(&tool, down)), CONTACT_SPEED, &stop)?;
             let on = supports(&r.world);
             if !on.contains(&s) {
                 let names: Vec<String> = on.iter().map(|e| r.world.entities[*e].clone()).collect();
@@ -438,8 +436,9 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     }
                 }
             }
+            let speed = TURN_SPEED;
             // Turn as far as the arm can follow the arc; where it runs out of room, let go and
-            // take the handle again in a posture that can go on (at most twice).
+            // take the handle again in a posture that can go on (at most [`MAX_REGRASPS`] times).
             let planned = angle;
             let mut remaining = angle;
             let mut done = 0.0;
@@ -468,14 +467,14 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     remaining * (reach - 0.1).max(0.0)
                 };
                 if part > small {
-                    let mut turned = r.move_compliant(arc(part), TURN_SPEED);
-                    if matches!(turned, Err(StepError::Failed(_))) {
+                    let mut turned = r.move_compliant(arc(part), speed);
+                    if matches!(turned, Err(StepError::Failed(_))) && !r.grasp_failed {
                         // The arc cannot be timed from this posture (a wrist that would flip
-                        // on the way; nothing has moved): from another posture with the handle
-                        // held still, else after taking the handle again.
+                        // on the way): from another posture with the handle held still, else
+                        // after taking the handle again.
                         if let Some(motion) = r.reconfigure_for(&arc(part)) {
                             r.follow(&motion, &never)?;
-                            turned = r.move_compliant(arc(part), TURN_SPEED);
+                            turned = r.move_compliant(arc(part), speed);
                         }
                     }
                     match turned {
@@ -483,7 +482,9 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                             done += part;
                             remaining -= part;
                         }
-                        Err(StepError::Failed(_)) if regrasps < 2 => {}
+                        // Not where the handle slipped or was lost: that fails the step.
+                        Err(StepError::Failed(_)) if !r.grasp_failed && regrasps < MAX_REGRASPS => {
+                        }
                         Err(e) => return Err(e),
                     }
                 }
@@ -501,9 +502,9 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 if enough {
                     break;
                 }
-                if regrasps >= 2 {
+                if regrasps >= MAX_REGRASPS {
                     // Let the planner name the pose it cannot reach.
-                    r.move_compliant(arc(remaining), TURN_SPEED)?;
+                    r.move_compliant(arc(remaining), speed)?;
                     break;
                 }
                 regrasps += 1;
@@ -762,7 +763,10 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                 .iter()
                 .filter(|g| {
                     let (f, qs) = r.reach_path(g, &l2);
-                    f >= 1.0 && qs.last().is_some_and(|e| follow_reach(&t, e) == (1.0, true))
+                    f >= 1.0
+                        && qs
+                            .last()
+                            .is_some_and(|e| follow_reach(&t, e) == (1.0, true))
                 })
                 .cloned()
                 .collect();
@@ -851,7 +855,6 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             }
             let (then, clear) = follow_reach(&t, &end);
             let rank = (hit.is_none(), then >= 1.0, clear, then);
-            if std::env::var("LFO_DEBUG").is_ok() { eprintln!("DBG grasp {object} rank {rank:?} hit {:?} p1 {}", hit.as_ref().map(|(i,h)| (i, h.link.clone(), h.entity.clone())), p1.len()); }
             if best.as_ref().is_none_or(|(b, _, _, _, _)| {
                 rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater)
             }) {
@@ -1144,7 +1147,7 @@ fn short_of(
         if !inside {
             return None;
         }
-        let (plans, note) = carry_route(r, held, from, &tool)?;
+        let (plans, note) = carry_route(r, held, from, &tool, None)?;
         // The lowering onto the surface from there must keep the arm clear too (checked down
         // to just above the surface, which the object then touches).
         let bottom = c.z - crate::synth::demonstrator::half_height(r.scene, object)?;
@@ -1214,16 +1217,12 @@ fn carry_into_posture_for(
     let Ok(ends) = r.world.chain.ik_solutions(then, &r.q) else {
         return Ok(None);
     };
-    let dbg = std::env::var("LFO_DEBUG").is_ok();
-    if dbg { eprintln!("DBG cipf {} ends", ends.len()); }
     for end in ends.iter().take(16) {
-        if let Some((_, h)) = r.world.carry_path_hit(std::slice::from_ref(end), (held.entity, held.body), CARRY_CLEARANCE, 1) {
-            if dbg { eprintln!("DBG cipf end hit {} on {} q {:?}", h.link, h.entity, end.iter().map(|x| (x*100.0).round()/100.0).collect::<Vec<_>>()); }
+        if !clear(r, std::slice::from_ref(end)) {
             continue;
         }
         let (f, qs) = r.reach_path(end, &back);
         if f < 1.0 || !clear(r, &qs) {
-            if dbg { eprintln!("DBG cipf back f {f:.2} clear {}", clear(r,&qs)); }
             continue;
         }
         let Some(start) = qs.last() else { continue };
@@ -1294,30 +1293,42 @@ type Route = (Vec<Vec<Vec<f64>>>, String);
 /// A clear route for carrying the held object from `from` to `to`: straight, after a change
 /// of posture, or the shortest clear detour, over the top or round either side (None when
 /// there is none; the note is "" when straight).
-fn carry_route(r: &Runner, held: &Held, from: &Iso3, to: &Iso3) -> Option<Route> {
+/// When the next step lowers the held object onto a surface, how far the arm must be able to
+/// lower it at the end of a carry (m): half the longest descent, as the object stops at the
+/// surface.
+fn lowering(rest: &[Step]) -> Option<f64> {
+    rest.first()
+        .filter(|n| n.action == Action::AttachToPlane)
+        .map(|n| 0.5 * n.distance.unwrap_or(DESCENT))
+}
+
+fn carry_route(
+    r: &Runner,
+    held: &Held,
+    from: &Iso3,
+    to: &Iso3,
+    lower: Option<f64>,
+) -> Option<Route> {
+    let down = lower.map(|d| line(to, &translated(to, DVec3::Z * -d)));
     // Plans a polyline through `via` from the commanded joints; None where the arm cannot
-    // follow it or it comes too near something.
+    // follow it, it comes too near something, or the arm cannot lower the object at its end.
     let plan_route = |r: &Runner, start: &[f64], via: &[Iso3]| -> Option<Vec<Vec<Vec<f64>>>> {
         let mut q = start.to_vec();
         let mut plans = Vec::new();
         for w in via.windows(2) {
             let path = line(&w[0], &w[1]);
-            let plan = match r.plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED)) {
-                Ok(p) => p,
-                Err(e) => {
-                    if std::env::var("LFO_DEBUG").is_ok() { let _ = &e; eprintln!("DBG route plan err"); }
-                    return None;
-                }
-            };
-            if let Some((i, h)) = r.world.carry_path_hit(&plan, (held.entity, held.body), CARRY_CLEARANCE, CHECK_STRIDE) {
-                if std::env::var("LFO_DEBUG").is_ok() {
-                    let t = r.world.chain.fk(&plan[i]).translation;
-                    eprintln!("DBG route hit {} on {} at {i}/{} tool {:.3} {:.3} {:.3}", h.link, h.entity, plan.len(), t.x, t.y, t.z);
-                }
+            let plan = r
+                .plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED))
+                .ok()?;
+            if !carry_clear(r, held, &plan) {
                 return None;
             }
             q = plan.last().cloned().unwrap_or(q);
             plans.push(plan);
+        }
+        if let Some(down) = &down {
+            r.plan_from(&q, down, Runner::path_duration(down, CONTACT_SPEED))
+                .ok()?;
         }
         Some(plans)
     };
@@ -1466,10 +1477,8 @@ fn sampled_route(
                 && check.hit(q).is_none()
         };
         if !valid(&start) {
-            if std::env::var("LFO_DEBUG").is_ok() { eprintln!("DBG sampled start invalid at {margin}: {:?} tilt {:.3}", check.hit(&start).map(|h| (h.link, h.entity)), chain.axis_tilt(&start, axis, DVec3::Z)); }
             continue;
         }
-        if std::env::var("LFO_DEBUG").is_ok() { eprintln!("DBG sampled goals {} valid {}", goals.len(), goals.iter().filter(|g| valid(g)).count()); }
         let query = super::plan::Query {
             chain,
             valid: &valid,
@@ -1479,18 +1488,10 @@ fn sampled_route(
             max_samples: 20000,
             seed: 0x1f0,
         };
-        super::plan::STATS.with(|c| *c.borrow_mut() = [0; 4]);
-        let found = query.connect_goals(&start, goals);
-        if std::env::var("LFO_DEBUG").is_ok() { super::plan::STATS.with(|c| eprintln!("DBG rrt stats proj-fail {:?}", c.borrow())); }
-        let Some(path) = found else {
+        let Some(path) = query.connect_goals(&start, goals) else {
             continue;
         };
-        let raw = path.len();
         let path = query.shortcut(path, 100);
-        if std::env::var("LFO_DEBUG").is_ok() {
-            let len: f64 = path.windows(2).map(|w| max_joint_delta(&w[0], &w[1])).sum();
-            eprintln!("DBG sampled {} -> {} waypoints, {len:.2} rad, margin {margin}, held {}", raw, path.len(), held.is_some());
-        }
         return Some(vec![super::plan::timed(&path, rate, r.world.dt)]);
     }
     None
@@ -1500,10 +1501,9 @@ fn sampled_route(
 fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Route> {
     let goals = r.world.chain.ik_solutions(to, &r.q).ok()?;
     // A carry onto a surface ends in a posture from which the object can be lowered.
-    let goals = match rest.first() {
-        Some(n) if n.action == Action::AttachToPlane => {
-            let down = DVec3::Z * -0.5 * n.distance.unwrap_or(DESCENT);
-            let lower = line(to, &translated(to, down));
+    let goals = match lowering(rest) {
+        Some(d) => {
+            let lower = line(to, &translated(to, DVec3::Z * -d));
             let good: Vec<Vec<f64>> = goals
                 .iter()
                 .filter(|g| r.reachable_fraction(g, &lower) >= 1.0)
@@ -1515,7 +1515,7 @@ fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Ro
                 good
             }
         }
-        _ => goals,
+        None => goals,
     };
     let plans = sampled_route(r, &goals, Some(held), &[], CARRY_JOINT_RATE)?;
     let seconds = plans.iter().map(Vec::len).sum::<usize>() as f64 * r.world.dt;
