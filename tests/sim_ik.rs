@@ -57,3 +57,37 @@ fn unreachable_pose_is_an_error_naming_the_pose() {
     );
     assert!(err.position_error_mm > 300.0, "{msg}");
 }
+
+#[test]
+fn projection_turns_the_tool_upright_within_the_limits() {
+    // The carry constraint: the direction that is world-up at the home posture, in the tool
+    // frame, is brought back to world-up from postures 0.3 rad (each joint) off home.
+    let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let chain = scene.chain();
+    let home = scene.robot_config.home.clone();
+    let axis = chain.fk(&home).rotation.inverse() * DVec3::Z;
+    assert!(chain.axis_tilt(&home, axis, DVec3::Z) < 1e-9);
+    let mut rng = SplitMix(7);
+    for i in 0..50 {
+        let mut q: Vec<f64> = home
+            .iter()
+            .map(|h| h + (rng.uniform() - 0.5) * 0.6)
+            .collect();
+        chain.clamp(&mut q);
+        let before = q.clone();
+        let tilt0 = chain.axis_tilt(&q, axis, DVec3::Z);
+        assert!(
+            chain.project_axis(&mut q, axis, DVec3::Z, 0.01, 30),
+            "posture {i}: not projected (tilt {tilt0:.3} rad)"
+        );
+        let tilt = chain.axis_tilt(&q, axis, DVec3::Z);
+        assert!(tilt <= 0.01, "posture {i}: tilt {tilt}");
+        assert!(chain.within_limits(&q), "posture {i}");
+        // The projection moves only as far as the tilt needs (within a few times its angle).
+        let moved = lfo::sim::control::max_joint_delta(&q, &before);
+        assert!(
+            moved <= 3.0 * tilt0 + 0.05,
+            "posture {i}: moved {moved} for {tilt0}"
+        );
+    }
+}

@@ -267,3 +267,59 @@ fn a_run_round_trips_through_json() {
         "the run changes through JSON"
     );
 }
+
+/// A free-move target 1-3 cm beyond the arm's reach either way round the approach (made for
+/// this arm: the tool pointing down, far out to the right of the base).
+fn just_out_of_reach() -> Pose {
+    use lfo::geom::Iso3;
+    use rapier3d::glamx::DQuat;
+    let p = Pose {
+        position: [0.241, -0.425, 0.36],
+        rpy: [0.0, std::f64::consts::FRAC_PI_2, 1.163],
+    };
+    let chain = scene().chain();
+    let t = p.to_dpose();
+    let flipped = Iso3::from_parts(
+        t.translation,
+        t.rotation * DQuat::from_rotation_z(std::f64::consts::PI),
+    );
+    for pose in [t, flipped] {
+        let err = chain
+            .ik(&pose, &scene().robot_config.home)
+            .expect_err("the pose must be out of reach for this test");
+        assert!(err.position_error_mm < 30.0, "{err}");
+    }
+    p
+}
+
+fn free_moves(targets: &[Pose]) -> TaskModel {
+    let steps: Vec<serde_json::Value> = targets
+        .iter()
+        .map(|p| serde_json::json!({"action": "move_hand", "target": p}))
+        .collect();
+    serde_json::from_value(serde_json::json!({"name": "via", "steps": steps})).expect("task")
+}
+
+#[test]
+fn a_via_point_a_little_out_of_reach_is_left_out_when_a_move_follows() {
+    let reachable = Pose {
+        position: [0.35, -0.2, 0.36],
+        rpy: [0.0, std::f64::consts::FRAC_PI_2, 1.163],
+    };
+    let r = run(&free_moves(&[just_out_of_reach(), reachable]));
+    assert!(r.success, "{}", report(&r));
+    assert!(r.outcomes[0].message.contains("left out"), "{}", report(&r));
+    assert!(
+        r.outcomes[1].message.contains("from the target"),
+        "{}",
+        report(&r)
+    );
+}
+
+#[test]
+fn a_last_move_out_of_reach_fails_naming_the_pose() {
+    let r = run(&free_moves(&[just_out_of_reach()]));
+    assert!(!r.success);
+    let f = r.failure.clone().unwrap_or_default();
+    assert!(f.contains("unreachable") && f.contains("0.241"), "{f}");
+}

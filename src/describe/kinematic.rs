@@ -283,7 +283,7 @@ impl Describer for KinematicDescriber {
                 let zmax = pts.iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
                 match holding {
                     Holding::Nothing | Holding::Approaching { .. } => {
-                        self.free(scene, &mut targets, &mut holding, &pts)
+                        self.free(scene, &mut targets, &mut holding, pts)
                     }
                     Holding::Handle { target, turned } => {
                         let moved = (p1 - p0).length() > self.moved;
@@ -314,7 +314,7 @@ impl Describer for KinematicDescriber {
                             (text, Some(event))
                         } else if (p1 - targets[target].point).length() > self.near {
                             holding = Holding::Nothing;
-                            self.free(scene, &mut targets, &mut holding, &pts)
+                            self.free(scene, &mut targets, &mut holding, pts)
                         } else {
                             (crate::demo::NOTHING.into(), None)
                         }
@@ -402,6 +402,93 @@ mod tests {
             "/scenes/microwave"
         )))
         .unwrap()
+    }
+
+    /// A hand path through `waypoints` (straight between them, 30 points a segment, 1/30 s
+    /// apart), one segment per leg.
+    fn legs(waypoints: &[DVec3]) -> (Vec<PathPoint>, Vec<Segment>) {
+        let mut path = Vec::new();
+        let mut segments = Vec::new();
+        let dt: i64 = 33_333_333;
+        for (i, w) in waypoints.windows(2).enumerate() {
+            let start = path.len();
+            for k in 0..30 {
+                let s = k as f64 / 29.0;
+                let p = w[0] + (w[1] - w[0]) * s;
+                path.push(PathPoint {
+                    t_ns: (start + k) as i64 * dt,
+                    position: p.to_array(),
+                });
+            }
+            segments.push(Segment {
+                index: i,
+                start_frame: start,
+                end_frame: path.len(),
+                start_ns: start as i64 * dt,
+                end_ns: (path.len() - 1) as i64 * dt,
+            });
+        }
+        (path, segments)
+    }
+
+    fn texts(path: &[PathPoint], segments: &[Segment]) -> Vec<String> {
+        KinematicDescriber::default()
+            .describe(path, segments, &scene())
+            .unwrap()
+            .into_iter()
+            .map(|d| d.text)
+            .collect()
+    }
+
+    #[test]
+    fn a_take_that_blends_into_the_lift_after_stopping_short_is_a_take() {
+        // The scene's cup stands at (0.38, 0.42), its grasp point 3 cm above its centre
+        // (z 0.075). The hand stops 9 cm short of it (farther than `near`, 8 cm), then in one
+        // motion comes to 1 cm from the grasp point and rises 10 cm towards the microwave.
+        let grasp = DVec3::new(0.38, 0.42, 0.075);
+        let short = grasp + DVec3::new(-0.09, 0.0, 0.0);
+        let at = grasp + DVec3::new(-0.01, 0.0, 0.0);
+        let start = DVec3::new(0.1, 0.0, 0.3);
+        let (path, segments) = legs(&[start, short, at, at + DVec3::new(0.1, -0.2, 0.1)]);
+        // The last two legs are one segment: the grasp blended into the lift.
+        let merged = vec![
+            segments[0].clone(),
+            Segment {
+                index: 1,
+                start_frame: segments[1].start_frame,
+                end_frame: segments[2].end_frame,
+                start_ns: segments[1].start_ns,
+                end_ns: segments[2].end_ns,
+            },
+        ];
+        assert_eq!(texts(&path, &merged), ["reach for the cup", "take the cup"]);
+    }
+
+    #[test]
+    fn a_hand_that_stops_short_and_only_passes_the_cup_takes_nothing() {
+        // As above, but the hand passes 6 cm from the grasp point and does not rise: no take.
+        let grasp = DVec3::new(0.38, 0.42, 0.075);
+        let short = grasp + DVec3::new(-0.09, 0.0, 0.0);
+        let by = grasp + DVec3::new(-0.02, -0.057, 0.0);
+        let (path, segments) = legs(&[
+            DVec3::new(0.1, 0.0, 0.3),
+            short,
+            by,
+            by + DVec3::new(0.1, -0.3, 0.0),
+        ]);
+        let merged = vec![
+            segments[0].clone(),
+            Segment {
+                index: 1,
+                start_frame: segments[1].start_frame,
+                end_frame: segments[2].end_frame,
+                start_ns: segments[1].start_ns,
+                end_ns: segments[2].end_ns,
+            },
+        ];
+        let t = texts(&path, &merged);
+        assert_eq!(t[0], "reach for the cup");
+        assert!(!t[1].starts_with("take"), "{t:?}");
     }
 
     #[test]

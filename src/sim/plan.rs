@@ -10,6 +10,9 @@
 
 use super::control::{max_joint_delta, Chain, SplitMix};
 
+/// Moves a configuration onto a constraint in place; false where it cannot.
+pub type Projection<'a> = &'a dyn Fn(&mut [f64]) -> bool;
+
 /// The settings of one planning query.
 pub struct Query<'a> {
     /// The arm's chain (joint limits for sampling).
@@ -17,7 +20,7 @@ pub struct Query<'a> {
     /// Whether a configuration is allowed (clear of the scene, within the constraint).
     pub valid: &'a dyn Fn(&[f64]) -> bool,
     /// Moves a configuration onto the constraint in place; false where it cannot.
-    pub project: Option<&'a dyn Fn(&mut [f64]) -> bool>,
+    pub project: Option<Projection<'a>>,
     /// Largest joint change (rad) between configurations checked along a segment.
     pub resolution: f64,
     /// Length (rad, Euclidean in joint space) of one extension of a tree.
@@ -425,7 +428,9 @@ mod tests {
         let q = query(&chain, &walled);
         let (start, goal) = (vec![-1.0, 0.0], vec![1.0, 0.0]);
         assert!(!q.segment_valid(&start, &goal));
-        let path = q.connect_goals(&start, &[goal.clone()]).expect("a path");
+        let path = q
+            .connect_goals(&start, std::slice::from_ref(&goal))
+            .expect("a path");
         assert_eq!(path.first(), Some(&start));
         assert_eq!(path.last(), Some(&goal));
         let short = q.shortcut(path, 100);
@@ -437,6 +442,26 @@ mod tests {
         // It must pass through the gap: some waypoint beyond q1 = 2.5 (by hand: the only
         // way from q0 < 0 to q0 > 0).
         assert!(short.iter().any(|p| p[1] >= 2.5 - 1e-9));
+    }
+
+    #[test]
+    fn a_timed_route_passes_its_waypoints_and_keeps_to_the_joint_rate() {
+        // Two legs of 0.6 and 0.4 rad (largest joint change) at 1 rad/s: one minimum-jerk
+        // motion of 1.875 * 1.0 / 1.0 s whose peak speed is the rate (by hand: 1.875 L / T).
+        let path = vec![vec![0.0, 0.0], vec![0.6, 0.3], vec![0.6, -0.1]];
+        let dt = 1.0 / 120.0;
+        let plan = timed(&path, 1.0, dt);
+        assert_eq!(plan.len(), (1.875f64 / dt).ceil() as usize);
+        assert!(max_joint_delta(plan.last().unwrap(), &path[2]) < 1e-12);
+        let mut prev = path[0].clone();
+        let mut peak: f64 = 0.0;
+        for q in &plan {
+            peak = peak.max(max_joint_delta(q, &prev) / dt);
+            prev = q.clone();
+        }
+        assert!(peak <= 1.0 + 1e-6 && peak > 0.95, "peak {peak}");
+        // It goes through the corner: some configuration lies on it.
+        assert!(plan.iter().any(|q| max_joint_delta(q, &path[1]) < 0.02));
     }
 
     #[test]
@@ -464,7 +489,7 @@ mod tests {
         let mut q = query(&chain, &valid);
         q.project = Some(&project);
         let (start, goal) = (vec![-1.0, 1.5], vec![1.0, -0.5]);
-        let path = q.connect_goals(&start, &[goal.clone()]);
+        let path = q.connect_goals(&start, std::slice::from_ref(&goal));
         // The constraint line crosses the wall at q1 = 0.5 - q0 < 2.5: no way through.
         assert!(path.is_none());
         // Without the wall, the path lies on the line.

@@ -813,6 +813,9 @@ impl World {
     }
 }
 
+/// A carried body: its pose in the tool frame, its colliders in its own frame, its name.
+type Carried = (Iso3, Vec<(Iso3, SharedShape)>, String);
+
 /// A collision check of arm configurations (and of a carried body) against the scene's
 /// colliders as they were when it was made; see [`World::clearance`].
 pub struct Clearance<'a> {
@@ -820,7 +823,7 @@ pub struct Clearance<'a> {
     obstacles: Vec<(Iso3, SharedShape, String)>,
     finger: f64,
     /// The carried body: its pose in the tool frame, its colliders in its frame, its name.
-    carried: Option<(Iso3, Vec<(Iso3, SharedShape)>, String)>,
+    carried: Option<Carried>,
     margin: f64,
 }
 
