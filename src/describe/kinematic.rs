@@ -452,7 +452,7 @@ mod tests {
         let (path, segments) = legs(&[start, short, at, at + DVec3::new(0.1, -0.2, 0.1)]);
         // The last two legs are one segment: the grasp blended into the lift.
         let merged = vec![
-            segments[0].clone(),
+            segments[0],
             Segment {
                 index: 1,
                 start_frame: segments[1].start_frame,
@@ -477,7 +477,7 @@ mod tests {
             by + DVec3::new(0.1, -0.3, 0.0),
         ]);
         let merged = vec![
-            segments[0].clone(),
+            segments[0],
             Segment {
                 index: 1,
                 start_frame: segments[1].start_frame,
