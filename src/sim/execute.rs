@@ -536,16 +536,24 @@ impl<'a> Runner<'a> {
         if peak <= MAX_JOINT_SPEED {
             return Ok(plan);
         }
-        let name = &self.world.chain.joints[joint].name;
-        if peak > 4.0 * MAX_JOINT_SPEED {
-            return fail(format!(
+        let jump = |peak: f64, joint: usize, at: f64| {
+            let name = &self.world.chain.joints[joint].name;
+            fail(format!(
                 "{}: tool pose {} needs a jump between arm configurations ({name} would turn at {peak:.1} rad/s)",
                 self.step_label,
                 Pose::from_dpose(&path.at(at))
-            ));
+            ))
+        };
+        if peak > 4.0 * MAX_JOINT_SPEED {
+            return jump(peak, joint, at);
         }
-        let (plan, _, _, _) =
+        let (plan, peak, joint, at) =
             self.plan_timed(start, path, duration * peak / MAX_JOINT_SPEED * 1.05)?;
+        // Slowed down, a path that still needs a fast joint flips the arm over (a wrist
+        // crossing its singularity), however slowly it is run.
+        if peak > 4.0 * MAX_JOINT_SPEED {
+            return jump(peak, joint, at);
+        }
         Ok(plan)
     }
 
