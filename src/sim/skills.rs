@@ -1290,9 +1290,6 @@ fn carry_into_posture_for(
 /// Joint plans to follow one after another, and what they do in words.
 type Route = (Vec<Vec<Vec<f64>>>, String);
 
-/// A clear route for carrying the held object from `from` to `to`: straight, after a change
-/// of posture, or the shortest clear detour, over the top or round either side (None when
-/// there is none; the note is "" when straight).
 /// When the next step lowers the held object onto a surface, how far the arm must be able to
 /// lower it at the end of a carry (m): half the longest descent, as the object stops at the
 /// surface.
@@ -1302,6 +1299,10 @@ fn lowering(rest: &[Step]) -> Option<f64> {
         .map(|n| 0.5 * n.distance.unwrap_or(DESCENT))
 }
 
+/// A clear route for carrying the held object from `from` to `to`: straight, after a change
+/// of posture, or the shortest clear detour, over the top or round either side, ending, with
+/// `lower`, where the arm can go on to lower the object that far (None when there is none;
+/// the note is "" when straight).
 fn carry_route(
     r: &Runner,
     held: &Held,
@@ -1442,7 +1443,7 @@ pub const SAMPLED_JOINT_RATE: f64 = 1.0;
 pub const CARRY_JOINT_RATE: f64 = 0.6;
 
 /// A clear joint-space path from the commanded joints to one of `goals`, found by sampling
-/// (see [`super::plan`]) and timed at `rate`: one plan per straight segment. With `held`, the
+/// (see [`super::plan`]) and timed as one motion at `rate` (a single plan). With `held`, the
 /// held object moves with the tool, clear of the scene, and stays as upright as it is now.
 fn sampled_route(
     r: &Runner,
