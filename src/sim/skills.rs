@@ -1290,13 +1290,12 @@ fn carry_into_posture_for(
 /// Joint plans to follow one after another, and what they do in words.
 type Route = (Vec<Vec<Vec<f64>>>, String);
 
-/// When the next step lowers the held object onto a surface, how far the arm must be able to
-/// lower it at the end of a carry (m): half the longest descent, as the object stops at the
-/// surface.
+/// When the next step lowers the held object onto a surface, the descent it plans (m): the
+/// arm must be able to plan it from the end of a carry, though the object stops at the surface.
 fn lowering(rest: &[Step]) -> Option<f64> {
     rest.first()
         .filter(|n| n.action == Action::AttachToPlane)
-        .map(|n| 0.5 * n.distance.unwrap_or(DESCENT))
+        .map(|n| n.distance.unwrap_or(DESCENT))
 }
 
 /// A clear route for carrying the held object from `from` to `to`: straight, after a change
