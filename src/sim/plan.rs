@@ -341,6 +341,9 @@ impl Query<'_> {
 /// peak joint speed is `rate` (rad/s): the arc length is measured in the largest joint change,
 /// so that no joint goes faster than the path parameter.
 pub fn timed(path: &[Vec<f64>], rate: f64, dt: f64) -> Vec<Vec<f64>> {
+    if path.is_empty() {
+        return Vec::new();
+    }
     let lengths: Vec<f64> = path
         .windows(2)
         .map(|w| max_joint_delta(&w[0], &w[1]))
@@ -462,6 +465,9 @@ mod tests {
         assert!(peak <= 1.0 + 1e-6 && peak > 0.95, "peak {peak}");
         // It goes through the corner: some configuration lies on it.
         assert!(plan.iter().any(|q| max_joint_delta(q, &path[1]) < 0.02));
+        // A single configuration is held; no configuration, no plan.
+        assert!(timed(&path[..1], 1.0, dt).iter().all(|q| q == &path[0]));
+        assert!(timed(&[], 1.0, dt).is_empty());
     }
 
     #[test]
