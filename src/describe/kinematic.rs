@@ -326,6 +326,13 @@ impl Describer for KinematicDescriber {
                     } => {
                         let centre = p1 + offset;
                         let half = half_height(scene, &targets[target].object).unwrap_or(0.0);
+                        // A hand that came down a long way to where it stops set the object
+                        // down, though the grasp offset seen may be a little off.
+                        let rest_tolerance = if zmax - p1.z > self.lowered {
+                            self.rest * 1.6
+                        } else {
+                            self.rest
+                        };
                         let t = &mut targets[target];
                         if !lifted {
                             if zmax - p0.z > self.lift || (p1 - p0).length() > self.moved {
@@ -345,16 +352,9 @@ impl Describer for KinematicDescriber {
                             } else {
                                 (crate::demo::NOTHING.into(), None)
                             }
-                        } else if let Some(surface) = resting_surface(scene, centre, half, {
-                            // A hand that came down a long way to where it stops set the
-                            // object down, though the grasp offset seen may be a little off.
-                            if zmax - p1.z > self.lowered {
-                                self.rest * 1.6
-                            } else {
-                                self.rest
-                            }
-                        })
-                        .filter(|_| zmax - p1.z > 0.01)
+                        } else if let Some(surface) =
+                            resting_surface(scene, centre, half, rest_tolerance)
+                                .filter(|_| zmax - p1.z > 0.01)
                         {
                             let resting = DVec3::new(centre.x, centre.y, centre.z);
                             t.centre = resting;
@@ -431,6 +431,20 @@ mod tests {
         (path, segments)
     }
 
+    /// Three legs as two segments, the last two legs one: the grasp blended into what follows.
+    fn last_two_as_one(segments: &[Segment]) -> Vec<Segment> {
+        vec![
+            segments[0],
+            Segment {
+                index: 1,
+                start_frame: segments[1].start_frame,
+                end_frame: segments[2].end_frame,
+                start_ns: segments[1].start_ns,
+                end_ns: segments[2].end_ns,
+            },
+        ]
+    }
+
     fn texts(path: &[PathPoint], segments: &[Segment]) -> Vec<String> {
         KinematicDescriber::default()
             .describe(path, segments, &scene())
@@ -450,17 +464,7 @@ mod tests {
         let at = grasp + DVec3::new(-0.01, 0.0, 0.0);
         let start = DVec3::new(0.1, 0.0, 0.3);
         let (path, segments) = legs(&[start, short, at, at + DVec3::new(0.1, -0.2, 0.1)]);
-        // The last two legs are one segment: the grasp blended into the lift.
-        let merged = vec![
-            segments[0],
-            Segment {
-                index: 1,
-                start_frame: segments[1].start_frame,
-                end_frame: segments[2].end_frame,
-                start_ns: segments[1].start_ns,
-                end_ns: segments[2].end_ns,
-            },
-        ];
+        let merged = last_two_as_one(&segments);
         assert_eq!(texts(&path, &merged), ["reach for the cup", "take the cup"]);
     }
 
@@ -476,16 +480,7 @@ mod tests {
             by,
             by + DVec3::new(0.1, -0.3, 0.0),
         ]);
-        let merged = vec![
-            segments[0],
-            Segment {
-                index: 1,
-                start_frame: segments[1].start_frame,
-                end_frame: segments[2].end_frame,
-                start_ns: segments[1].start_ns,
-                end_ns: segments[2].end_ns,
-            },
-        ];
+        let merged = last_two_as_one(&segments);
         let t = texts(&path, &merged);
         assert_eq!(t[0], "reach for the cup");
         assert!(!t[1].starts_with("take"), "{t:?}");

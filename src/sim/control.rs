@@ -244,18 +244,11 @@ impl Chain {
                 return false;
             };
             let y = chol.solve(&na::Vector3::new(w.x, w.y, w.z));
-            let mut max: f64 = 0.0;
-            let dq: Vec<f64> = cols
-                .iter()
-                .map(|c| {
-                    let d = c[3] * y.x + c[4] * y.y + c[5] * y.z;
-                    max = max.max(d.abs());
-                    d
-                })
-                .collect();
+            let dq = |c: &[f64; 6]| c[3] * y.x + c[4] * y.y + c[5] * y.z;
+            let max = cols.iter().map(|c| dq(c).abs()).fold(0.0, f64::max);
             let scale = if max > 0.3 { 0.3 / max } else { 1.0 };
-            for (qi, d) in q.iter_mut().zip(&dq) {
-                *qi += d * scale;
+            for (qi, c) in q.iter_mut().zip(&cols) {
+                *qi += dq(c) * scale;
             }
             self.clamp(q);
         }

@@ -93,32 +93,40 @@ impl Query<'_> {
         best.1
     }
 
+    /// Moves `q` onto the constraint (within the joint limits), where there is one; false
+    /// where the projection fails.
+    fn constrain(&self, q: &mut [f64]) -> bool {
+        if let Some(project) = self.project {
+            if !project(q) {
+                return false;
+            }
+            self.chain.clamp(q);
+        }
+        true
+    }
+
+    /// The configuration one step from `from` towards `to`, on the constraint, or `to` itself
+    /// when it is within a step (then true); None where the projection fails.
+    fn towards(&self, from: &[f64], to: &[f64]) -> Option<(Vec<f64>, bool)> {
+        let d = distance(from, to);
+        if d <= self.step {
+            return Some((to.to_vec(), true));
+        }
+        let s = self.step / d;
+        let mut q: Vec<f64> = from.iter().zip(to).map(|(a, b)| a + (b - a) * s).collect();
+        self.constrain(&mut q).then_some((q, false))
+    }
+
     /// One step of `tree` from its node nearest `target` towards it.
     fn extend(&self, tree: &mut Vec<Node>, target: &[f64]) -> Extend {
         let near = Self::nearest(tree, target);
         let from = tree[near].q.clone();
-        let d = distance(&from, target);
-        let reached = d <= self.step;
-        let mut q: Vec<f64> = if reached {
-            target.to_vec()
-        } else {
-            let s = self.step / d;
-            from.iter()
-                .zip(target)
-                .map(|(a, b)| a + (b - a) * s)
-                .collect()
+        let Some((q, reached)) = self.towards(&from, target) else {
+            return Extend::Trapped;
         };
-        if let Some(project) = self.project {
-            if !reached {
-                if !project(&mut q) {
-                    return Extend::Trapped;
-                }
-                self.chain.clamp(&mut q);
-                // A projection that ran far off stays out of the tree.
-                if distance(&from, &q) > 2.0 * self.step {
-                    return Extend::Trapped;
-                }
-            }
+        // A projection that ran far off stays out of the tree.
+        if !reached && self.project.is_some() && distance(&from, &q) > 2.0 * self.step {
+            return Extend::Trapped;
         }
         if !self.chain.within_limits(&q) || !self.segment_valid(&from, &q) {
             return Extend::Trapped;
@@ -184,11 +192,8 @@ impl Query<'_> {
         let mut a_is_start = true;
         for _ in 0..self.max_samples {
             let mut s = self.sample(&mut rng);
-            if let Some(project) = self.project {
-                if !project(&mut s) {
-                    continue;
-                }
-                self.chain.clamp(&mut s);
+            if !self.constrain(&mut s) {
+                continue;
             }
             if self.extend(&mut a, &s) != Extend::Trapped {
                 let new = a.last().expect("pushed").q.clone();
@@ -215,32 +220,23 @@ impl Query<'_> {
     /// are valid: the straight segment itself, or under a constraint, steps towards `b` each
     /// projected onto it. None where that is blocked.
     pub fn join(&self, a: &[f64], b: &[f64]) -> Option<Vec<Vec<f64>>> {
-        let Some(project) = self.project else {
+        if self.project.is_none() {
             return self.segment_valid(a, b).then(|| vec![b.to_vec()]);
-        };
+        }
         let mut out: Vec<Vec<f64>> = Vec::new();
         let mut q = a.to_vec();
         let limit = (3.0 * distance(a, b) / self.step).ceil() as usize + 2;
         for _ in 0..limit {
-            let d = distance(&q, b);
-            if d <= self.step {
-                if !self.segment_valid(&q, b) {
-                    return None;
-                }
-                out.push(b.to_vec());
-                return Some(out);
-            }
-            let s = self.step / d;
-            let mut next: Vec<f64> = q.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect();
-            if !project(&mut next) {
-                return None;
-            }
-            self.chain.clamp(&mut next);
+            let (next, reached) = self.towards(&q, b)?;
             // Each step must bring the way nearer to `b`.
-            if distance(&next, b) >= d || !self.segment_valid(&q, &next) {
+            let nearer = reached || distance(&next, b) < distance(&q, b);
+            if !nearer || !self.segment_valid(&q, &next) {
                 return None;
             }
             out.push(next.clone());
+            if reached {
+                return Some(out);
+            }
             q = next;
         }
         None
@@ -306,13 +302,12 @@ impl Query<'_> {
             if new >= old - 1e-9 {
                 continue;
             }
+            // path[..=i], qa, the way to qb, path[j + 1..]; under a constraint qa and qb are
+            // path[i] and path[j + 1] themselves, which dedup leaves once.
             let mut next: Vec<Vec<f64>> = path[..=i].to_vec();
-            if self.project.is_none() {
-                next.push(qa);
-            }
+            next.push(qa);
             next.extend(way);
-            let tail = if self.project.is_some() { j + 2 } else { j + 1 };
-            next.extend_from_slice(&path[tail.min(path.len())..]);
+            next.extend_from_slice(&path[j + 1..]);
             next.dedup();
             path = next;
         }

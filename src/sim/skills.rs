@@ -152,22 +152,33 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             // Free moves that lead to a grasp come in turned as the grasp is, so that the hand
             // does not roll over low down, close to what it takes.
             let nearer = grasp_ahead(r, rest).unwrap_or(from.rotation);
-            let reachable = |rot: DQuat| {
+            let miss = |rot: DQuat| {
                 let t = Iso3::from_parts(target.translation, rot);
                 r.world.chain.ik(&t, &r.q).err()
             };
-            let (miss, miss_flipped) = (reachable(target.rotation), reachable(flipped));
-            if let (Some(e), Some(_)) = (&miss, &miss_flipped) {
-                if let Some(note) = skip_via(e, rest) {
-                    return Ok(note);
-                }
-            }
-            let prefer_flipped =
-                angle_between(nearer, flipped) < angle_between(nearer, target.rotation);
-            if (prefer_flipped && miss_flipped.is_none())
-                || (miss.is_some() && miss_flipped.is_none())
-            {
-                target.rotation = flipped;
+            // The preferred way round where it is reachable, else the other; where neither
+            // is, the target as given (its miss says by how much).
+            let (first, second) =
+                if angle_between(nearer, flipped) < angle_between(nearer, target.rotation) {
+                    (flipped, target.rotation)
+                } else {
+                    (target.rotation, flipped)
+                };
+            match miss(first) {
+                None => target.rotation = first,
+                Some(first_miss) => match miss(second) {
+                    None => target.rotation = second,
+                    Some(second_miss) => {
+                        let e = if first == target.rotation {
+                            first_miss
+                        } else {
+                            second_miss
+                        };
+                        if let Some(note) = skip_via(&e, rest) {
+                            return Ok(note);
+                        }
+                    }
+                },
             }
             let line = ToolPath::Line { from, to: target };
             let straight = r.plan(&line, Runner::path_duration(&line, FREE_SPEED));
@@ -184,7 +195,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     // or sweeps the arm into something.
                     let plan = match free_move(r, &target, &[])? {
                         Some(p) => Some(p),
-                        None => sampled_move(r, &target, &[]).map(|plans| plans.concat()),
+                        None => sampled_move(r, &target, &[]),
                     };
                     let plan = match (plan, straight) {
                         (Some(p), _) => p,
@@ -257,8 +268,8 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     ));
                 }
             }
-            if let Some(plans) = sampled_move(r, &to, &[]) {
-                follow_all(r, &plans)?;
+            if let Some(plan) = sampled_move(r, &to, &[]) {
+                follow_all(r, &[plan])?;
                 return Ok(format!(
                     "released {object}, backed off {:.0} mm and moved off by a sampled route",
                     d * 1000.0
@@ -759,21 +770,14 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             let Ok(goals) = r.world.chain.ik_solutions(&pre, &r.q) else {
                 continue;
             };
-            let good: Vec<Vec<f64>> = goals
-                .iter()
-                .filter(|g| {
-                    let (f, qs) = r.reach_path(g, &l2);
-                    f >= 1.0
-                        && qs
-                            .last()
-                            .is_some_and(|e| follow_reach(&t, e) == (1.0, true))
-                })
-                .cloned()
-                .collect();
-            let goals = if good.is_empty() { goals } else { good };
-            if let Some(plans) = sampled_route(r, &goals, None, &[], SAMPLED_JOINT_RATE) {
-                firsts.push(plans.concat());
-            }
+            let goals = preferred(goals, |g| {
+                let (f, qs) = r.reach_path(g, &l2);
+                f >= 1.0
+                    && qs
+                        .last()
+                        .is_some_and(|e| follow_reach(&t, e) == (1.0, true))
+            });
+            firsts.extend(sampled_route(r, &goals, None, &[], SAMPLED_JOINT_RATE));
         } else if pass == Pass::Backwards {
             // Straight to each such posture in joint space, or to it raised and then down.
             let high = translated(&pre, DVec3::Z * 0.15);
@@ -1442,15 +1446,15 @@ pub const SAMPLED_JOINT_RATE: f64 = 1.0;
 pub const CARRY_JOINT_RATE: f64 = 0.6;
 
 /// A clear joint-space path from the commanded joints to one of `goals`, found by sampling
-/// (see [`super::plan`]) and timed as one motion at `rate` (a single plan). With `held`, the
-/// held object moves with the tool, clear of the scene, and stays as upright as it is now.
+/// (see [`super::plan`]) and timed as one motion at `rate`. With `held`, the held object moves
+/// with the tool, clear of the scene, and stays as upright as it is now.
 fn sampled_route(
     r: &Runner,
     goals: &[Vec<f64>],
     held: Option<&Held>,
     ignore: &[usize],
     rate: f64,
-) -> Option<Vec<Vec<Vec<f64>>>> {
+) -> Option<Vec<Vec<f64>>> {
     let chain = &r.world.chain;
     let start = r.q.clone();
     let tool = chain.fk(&start);
@@ -1464,14 +1468,9 @@ fn sampled_route(
         None => [2.0 * FREE_CLEARANCE, FREE_CLEARANCE],
     };
     for margin in margins {
-        let check = match held {
-            Some(h) => {
-                let mut ig = ignore.to_vec();
-                ig.push(h.entity);
-                r.world.clearance(&ig, Some((h.entity, h.body)), margin)
-            }
-            None => r.world.clearance(ignore, None, margin),
-        };
+        let check = r
+            .world
+            .clearance(ignore, held.map(|h| (h.entity, h.body)), margin);
         let valid = |q: &[f64]| {
             (held.is_none() || chain.axis_tilt(q, axis, DVec3::Z) <= tilt0 + CARRY_TILT)
                 && check.hit(q).is_none()
@@ -1492,35 +1491,23 @@ fn sampled_route(
             continue;
         };
         let path = query.shortcut(path, 100);
-        return Some(vec![super::plan::timed(&path, rate, r.world.dt)]);
+        return Some(super::plan::timed(&path, rate, r.world.dt));
     }
     None
 }
 
 /// A sampled carry of the held object to tool pose `to` (see [`sampled_route`]).
 fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Route> {
-    let goals = r.world.chain.ik_solutions(to, &r.q).ok()?;
+    let mut goals = r.world.chain.ik_solutions(to, &r.q).ok()?;
     // A carry onto a surface ends in a posture from which the object can be lowered.
-    let goals = match lowering(rest) {
-        Some(d) => {
-            let lower = line(to, &translated(to, DVec3::Z * -d));
-            let good: Vec<Vec<f64>> = goals
-                .iter()
-                .filter(|g| r.reachable_fraction(g, &lower) >= 1.0)
-                .cloned()
-                .collect();
-            if good.is_empty() {
-                goals
-            } else {
-                good
-            }
-        }
-        None => goals,
-    };
-    let plans = sampled_route(r, &goals, Some(held), &[], CARRY_JOINT_RATE)?;
-    let seconds = plans.iter().map(Vec::len).sum::<usize>() as f64 * r.world.dt;
+    if let Some(d) = lowering(rest) {
+        let lower = line(to, &translated(to, DVec3::Z * -d));
+        goals = preferred(goals, |g| r.reachable_fraction(g, &lower) >= 1.0);
+    }
+    let plan = sampled_route(r, &goals, Some(held), &[], CARRY_JOINT_RATE)?;
+    let seconds = plan.len() as f64 * r.world.dt;
     Some((
-        plans,
+        vec![plan],
         format!("; carried in joint space by a sampled route ({seconds:.1} s), the tool paths being blocked"),
     ))
 }
@@ -1530,17 +1517,14 @@ fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Ro
 /// straight carry, for the physics to decide).
 fn touching_carry(r: &Runner, held: &Held, from: &Iso3, to: &Iso3, rest: &[Step]) -> Option<Route> {
     let path = line(from, to);
-    let straight = r
-        .plan(&path, Runner::path_duration(&path, CARRY_SPEED))
-        .ok();
-    if let Some(plan) = &straight {
+    if let Ok(plan) = r.plan(&path, Runner::path_duration(&path, CARRY_SPEED)) {
         let touches = r
             .world
-            .carry_path_hit(plan, (held.entity, held.body), 0.0, 1)
+            .carry_path_hit(&plan, (held.entity, held.body), 0.0, 1)
             .is_some();
         if !touches {
             return Some((
-                vec![plan.clone()],
+                vec![plan],
                 "; carried straight, nearer to the scene than the planner's clearance".into(),
             ));
         }
@@ -1548,8 +1532,18 @@ fn touching_carry(r: &Runner, held: &Held, from: &Iso3, to: &Iso3, rest: &[Step]
     sampled_carry(r, held, to, rest)
 }
 
+/// The goal postures that `keep` accepts, or all of them where it accepts none.
+fn preferred(goals: Vec<Vec<f64>>, keep: impl Fn(&[f64]) -> bool) -> Vec<Vec<f64>> {
+    let good: Vec<Vec<f64>> = goals.iter().filter(|g| keep(g)).cloned().collect();
+    if good.is_empty() {
+        goals
+    } else {
+        good
+    }
+}
+
 /// A sampled free move to tool pose `target` (see [`sampled_route`]).
-fn sampled_move(r: &Runner, target: &Iso3, ignore: &[usize]) -> Option<Vec<Vec<Vec<f64>>>> {
+fn sampled_move(r: &Runner, target: &Iso3, ignore: &[usize]) -> Option<Vec<Vec<f64>>> {
     let goals = r.world.chain.ik_solutions(target, &r.q).ok()?;
     sampled_route(r, &goals, None, ignore, SAMPLED_JOINT_RATE)
 }

@@ -762,18 +762,21 @@ impl World {
         margin: f64,
         stride: usize,
     ) -> Option<(usize, super::collide::ArmHit)> {
-        self.clearance(&[carried.0], Some(carried), margin)
+        self.clearance(&[], Some(carried), margin)
             .path_hit(plan, stride)
     }
 
     /// A collision check of arm configurations against the scene as it is now, leaving out
-    /// `ignore`, with the body `carried` (entity, body) moving with the tool as it is held now.
+    /// `ignore`, with the body `carried` (entity, body) moving with the tool as it is held now
+    /// (and left out of the obstacles).
     pub fn clearance(
         &self,
         ignore: &[usize],
         carried: Option<(usize, RigidBodyHandle)>,
         margin: f64,
     ) -> Clearance<'_> {
+        let mut left_out = ignore.to_vec();
+        left_out.extend(carried.map(|(entity, _)| entity));
         let carried = carried.map(|(entity, body)| {
             let body_in_tool = self.tool_pose().inverse() * self.body_pose(body);
             // The carried body's colliders in its own frame.
@@ -796,7 +799,7 @@ impl World {
         });
         Clearance {
             world: self,
-            obstacles: self.obstacles(ignore),
+            obstacles: self.obstacles(&left_out),
             finger: self.finger_position(),
             carried,
             margin,
