@@ -489,7 +489,11 @@ fn a_put_on_a_skipped_segment_right_after_a_section_completes_it() {
 
 #[test]
 fn a_put_the_arm_cannot_reach_clear_is_set_down_short_on_the_same_surface() {
-    let (demo, scene, x) = heat_cup_task();
+    let (demo, mut scene, x) = heat_cup_task();
+    // The cup taken only as the scene gives its grasp (a turned grasp reaches the back wall).
+    for g in scene.config.grasps.iter_mut().filter(|g| g.name == "cup") {
+        g.turn_deg = 0.0;
+    }
     let mut task = x.task.clone();
     let a = index_of(&task, Action::AttachToPlane, "cup");
     assert_eq!(task.steps[a].surfaces, vec!["microwave_floor".to_string()]);
@@ -513,6 +517,26 @@ fn a_put_the_arm_cannot_reach_clear_is_set_down_short_on_the_same_surface() {
     assert!(cup[1] > -0.14 + 0.033 && cup[1] < 0.20 - 0.033, "{cup:?}");
     let short = asked[0] - cup[0];
     assert!(short > 0.01 && short < 0.13, "{short} short of {asked:?}");
+}
+
+#[test]
+fn a_put_at_the_back_of_the_microwave_is_reached_with_a_turned_grasp() {
+    let (demo, scene, x) = heat_cup_task();
+    let mut task = x.task.clone();
+    let a = index_of(&task, Action::AttachToPlane, "cup");
+    let carry = a - 1;
+    // 10 cm deeper than the demonstration's spot: the scene's grasp of the cup cannot carry it
+    // there clear of the table's edge (the test above), the grasp turned about the fingers'
+    // closing axis can.
+    let target = task.steps[carry].target.as_mut().unwrap();
+    target.position[0] += 0.1;
+    let asked = target.position;
+    let (run, v) = validate(&scene, &task, demo.ground_truth.as_ref()).unwrap();
+    assert!(v.pass, "{v:?}");
+    let cup = run.final_pose("cup").unwrap().position;
+    assert!((cup[2] - (0.02 + 0.045)).abs() < 0.005, "{cup:?}");
+    let off = ((cup[0] - asked[0]).powi(2) + (cup[1] - asked[1]).powi(2)).sqrt();
+    assert!(off < 0.01, "cup at {cup:?}, asked {asked:?}");
 }
 
 #[test]

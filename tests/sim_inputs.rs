@@ -153,6 +153,23 @@ fn scene_with_a_nan_pose_is_an_error() {
 }
 
 #[test]
+fn grasp_turn_out_of_range_is_an_error() {
+    let d = tempfile::tempdir().unwrap();
+    let cup = "[[objects]]\nname = \"cup\"\nsphere = 0.03\nmass = 0.1\npose = { position = [0.5, 0.0, 0.1] }\n";
+    for turn in ["120.0", "-5.0", "nan"] {
+        let text = scene_text(&panda())
+            + cup
+            + &format!("[[grasps]]\nname = \"cup\"\nobject = \"cup\"\npoint = [0.0, 0.0, 0.0]\napproach = [1.0, 0.0, 0.0]\nturn_deg = {turn}\n");
+        let p = write(d.path(), "scene.toml", &text);
+        let e = Scene::load(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("scene.toml") && e.contains("grasp 'cup' has turn_deg"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn task_with_unknown_object_or_action_is_an_error() {
     let d = tempfile::tempdir().unwrap();
     let scene = Scene::load(Path::new("scenes/microwave")).unwrap();

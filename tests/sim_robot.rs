@@ -70,6 +70,28 @@ fn mimic_finger_follows_the_driven_finger() {
 }
 
 #[test]
+fn closing_axis_is_the_line_the_open_fingers_stand_apart_on() {
+    let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let mut w = World::new(&scene).unwrap();
+    w.set_gripper(false);
+    for _ in 0..120 {
+        w.step().unwrap();
+    }
+    let body = |link: &str| {
+        w.body_pose(*w.robot.bodies.get(link).expect(link))
+            .translation
+    };
+    let apart = body("panda_leftfinger") - body("panda_rightfinger");
+    assert!(apart.length() > 0.05, "fingers {apart:?} apart");
+    let in_tool = (w.tool_pose().rotation.inverse() * apart).normalize();
+    let axis = w.closing_axis;
+    assert!((axis.length() - 1.0).abs() < 1e-9);
+    assert!(in_tool.dot(axis).abs() > 0.999, "{in_tool:?} vs {axis:?}");
+    // The Panda's fingers slide along its hand's y axis; the tool frame is the hand's, moved.
+    assert!(axis.y.abs() > 0.999, "{axis:?}");
+}
+
+#[test]
 fn diverged_simulation_is_an_error() {
     let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
     let mut w = World::new(&scene).unwrap();

@@ -323,3 +323,49 @@ fn a_last_move_out_of_reach_fails_naming_the_pose() {
     let f = r.failure.clone().unwrap_or_default();
     assert!(f.contains("unreachable") && f.contains("0.241"), "{f}");
 }
+
+/// The scene with the microwave and the cup placed as `close-door-past-cup.json` expects
+/// them: the cup starts inside the microwave and is set down in front of its door.
+fn scene_for_close_past_cup() -> Scene {
+    let mut s = scene().clone();
+    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+        r#"{"poses": {
+            "cup": {"position": [0.8027, 0.0293, 0.065], "rpy": [0.0, 0.0, 0.7119]},
+            "microwave": {"position": [0.6333, 0.0152, 0.0], "rpy": [0.0, 0.0, 0.0835]}
+        }}"#,
+    )
+    .expect("layout parses");
+    layout.apply(&mut s).expect("objects exist");
+    s
+}
+
+#[test]
+fn a_door_closes_past_a_cup_set_down_in_front_of_it_without_touching_it() {
+    // Taking the given handle grasp, the wrist sweeps through where the cup stands as the
+    // door comes shut; a grasp turned about the fingers' closing axis keeps it clear.
+    let t = TaskModel::load(Path::new("tests/fixtures/close-door-past-cup.json")).expect("task");
+    let s = scene_for_close_past_cup();
+    let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
+    assert!(r.success, "{}", report(&r));
+    for st in &r.contact_states {
+        assert!(
+            !st.state.contacts.iter().any(|c| c == "cup-robot"),
+            "the arm touched the cup: {}",
+            report(&r)
+        );
+    }
+    let last = *door_angles(&r).last().expect("samples");
+    assert!(
+        last < 5f64.to_radians(),
+        "door at {:.1} deg",
+        last.to_degrees()
+    );
+    // The cup stands where it was set down (in front of the door, on the table).
+    let cup = r.final_pose("cup").expect("cup");
+    let put = DVec3::new(0.3609, 0.2143, 0.0711);
+    let p = DVec3::from_array(cup.position);
+    assert!(
+        (p.truncate() - put.truncate()).length() < 0.03,
+        "cup at {p:?}, set down at {put:?}"
+    );
+}

@@ -170,6 +170,15 @@ pub struct GraspConfig {
     pub point: [f64; 3],
     /// Approach direction of the tool in the link frame.
     pub approach: [f64; 3],
+    /// How far (degrees, either way) the grasp may be turned about the fingers' closing axis,
+    /// where the given pose leaves the arm no clear way: pads on a bar or on two parallel faces
+    /// keep their contacts when so turned. 0 keeps the given approach.
+    #[serde(default = "default_grasp_turn")]
+    pub turn_deg: f64,
+}
+
+fn default_grasp_turn() -> f64 {
+    40.0
 }
 
 /// An articulation with discrete states.
@@ -482,6 +491,12 @@ impl Scene {
             }
             if DVec3::from_array(g.approach).length() < 1e-9 {
                 return Err(invalid(format!("grasp '{}' has a zero approach", g.name)));
+            }
+            if !(0.0..=90.0).contains(&g.turn_deg) {
+                return Err(invalid(format!(
+                    "grasp '{}' has turn_deg = {}; it must be between 0 and 90 degrees",
+                    g.name, g.turn_deg
+                )));
             }
         }
         for a in &config.articulations {

@@ -627,7 +627,8 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     let object_pose = r.world.body_pose(body);
     // What the arm must do while it holds the object: lift, carry, lower, turn or slide; a
     // posture from which all of it can be followed is preferred.
-    // Each path comes with whether the arm must keep clear of the scene along it (carries).
+    // Each path comes with whether the arm must keep clear of the scene along it (carries and
+    // turns: a wrist swept over what stands in front of a door as it closes).
     let follow_up = |t: &Iso3| -> Vec<(ToolPath, bool)> {
         let tool_in_obj = object_pose.inverse() * *t;
         let mut paths = Vec::new();
@@ -674,7 +675,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                         angle: sign * angle,
                     };
                     at = arc.at(1.0);
-                    paths.push((arc, false));
+                    paths.push((arc, true));
                     continue;
                 }
                 (
@@ -735,15 +736,32 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     // nearest solutions); where none of them lets the arm do the whole follow-up clear of the
     // scene, the follow-up is planned backwards from a clear posture at the end of its last
     // carry, and the posture it comes back to is tried.
+    // Then the same grasp turned about the line between the finger pads (an antipodal grasp
+    // keeps both contacts when turned about it), half and all of the scene's `turn_deg` either
+    // way, which stands the wrist higher or lower.
     // Last, where still none is clear, sampled joint-space routes to the approach pose.
-    let passes = [
+    let closing = r.world.closing_axis;
+    let pitched = |t: &Iso3, a: f64| {
+        Iso3::from_parts(
+            t.translation,
+            t.rotation * DQuat::from_axis_angle(closing, a),
+        )
+    };
+    let mut passes = vec![
         (target, Pass::Direct),
         (flipped, Pass::Direct),
         (target, Pass::Backwards),
         (flipped, Pass::Backwards),
-        (target, Pass::Sampled),
-        (flipped, Pass::Sampled),
     ];
+    let turn = g.turn_deg.to_radians();
+    if turn > 0.0 {
+        for a in [0.5 * turn, -0.5 * turn, turn, -turn] {
+            passes.push((pitched(&target, a), Pass::Pitched));
+            passes.push((pitched(&flipped, a), Pass::Pitched));
+        }
+    }
+    passes.push((target, Pass::Sampled));
+    passes.push((flipped, Pass::Sampled));
     'outer: for (t, pass) in passes {
         let approach = t.rotation * DVec3::Z;
         let pre = translated(&t, approach * -APPROACH);
@@ -859,6 +877,10 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             }
             let (then, clear) = follow_reach(&t, &end);
             let rank = (hit.is_none(), then >= 1.0, clear, then);
+            // A turned grasp is only worth it where it does all the given one could not.
+            if pass == Pass::Pitched && !(rank.0 && rank.1 && rank.2) {
+                continue;
+            }
             if best.as_ref().is_none_or(|(b, _, _, _, _)| {
                 rank.partial_cmp(b) == Some(std::cmp::Ordering::Greater)
             }) {
@@ -964,6 +986,9 @@ enum Pass {
     Direct,
     /// To a posture found by planning the follow-up backwards from its end.
     Backwards,
+    /// As `Direct`, for the grasp turned about the fingers' closing axis; taken only where
+    /// the whole follow-up is then clear.
+    Pitched,
     /// By a sampled joint-space route clear of the scene.
     Sampled,
 }

@@ -92,6 +92,8 @@ pub struct World {
     pub finger_range: (f64, f64),
     /// Body carrying the tool frame and the tool frame's pose in it.
     pub tool: (RigidBodyHandle, Iso3),
+    /// The direction in which the fingers close, in the tool frame (unit).
+    pub closing_axis: DVec3,
     /// Objects, in scene order.
     pub objects: Vec<WorldObject>,
     /// Articulations, in scene order.
@@ -303,7 +305,8 @@ impl World {
                 rc.finger_joint
             ))
         })?;
-        let fj = &scene.robot.robot.joints[scene.robot.joint_index(&rc.finger_joint).unwrap_or(0)];
+        let fj_index = scene.robot.joint_index(&rc.finger_joint).unwrap_or(0);
+        let fj = &scene.robot.robot.joints[fj_index];
         let finger_range = (fj.limit.lower, fj.limit.upper);
         let fingers: Vec<RigidBodyHandle> = scene
             .robot
@@ -317,27 +320,46 @@ impl World {
             .filter_map(|j| robot.bodies.get(&j.child.link).copied())
             .collect();
 
-        // The tool frame rides on the nearest ancestor link that has a body.
-        let mut link = rc.tool_link.clone();
-        let mut offset = Iso3::IDENTITY;
-        let tool_body = loop {
-            if let Some(b) = robot.bodies.get(&link) {
-                break *b;
+        // A link's frame rides on its nearest ancestor link that has a body.
+        let on_body = |link: &str| -> Option<(RigidBodyHandle, Iso3)> {
+            let mut link = link.to_string();
+            let mut offset = Iso3::IDENTITY;
+            loop {
+                if let Some(b) = robot.bodies.get(&link) {
+                    return Some((*b, offset));
+                }
+                let ji = scene
+                    .robot
+                    .robot
+                    .joints
+                    .iter()
+                    .position(|j| j.child.link == link)?;
+                offset = scene.robot.joint_frame(ji).0 * offset;
+                link = scene.robot.robot.joints[ji].parent.link.clone();
             }
-            let Some(ji) = scene
-                .robot
-                .robot
-                .joints
-                .iter()
-                .position(|j| j.child.link == link)
-            else {
-                return Err(SimError::Setup(format!(
-                    "tool link '{}' is not attached to a body",
-                    rc.tool_link
-                )));
+        };
+        let (tool_body, offset) = on_body(&rc.tool_link).ok_or_else(|| {
+            SimError::Setup(format!(
+                "tool link '{}' is not attached to a body",
+                rc.tool_link
+            ))
+        })?;
+        // The fingers' closing axis in the tool frame (the hand as it stands at the start).
+        let closing_axis = {
+            let (origin, axis) = scene.robot.joint_frame(fj_index);
+            let pose_of = |b: RigidBodyHandle| {
+                phys.bodies
+                    .get(b)
+                    .map(|rb| to_f64(rb.position()))
+                    .unwrap_or(Iso3::IDENTITY)
             };
-            offset = scene.robot.joint_frame(ji).0 * offset;
-            link = scene.robot.robot.joints[ji].parent.link.clone();
+            on_body(&fj.parent.link)
+                .map(|(b, o)| {
+                    let joint = pose_of(b) * o * origin;
+                    let tool = pose_of(tool_body) * offset;
+                    (tool.rotation.inverse() * (joint.rotation * axis)).normalize_or(DVec3::Y)
+                })
+                .unwrap_or(DVec3::Y)
         };
 
         let arm_names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
@@ -457,6 +479,7 @@ impl World {
             finger,
             finger_range,
             tool: (tool_body, offset),
+            closing_axis,
             objects,
             articulations,
             chain,
