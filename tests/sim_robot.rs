@@ -147,3 +147,59 @@ fn pybullet_panda_with_obj_meshes_loads() {
     let b = w.robot_joint_position("panda_finger_joint2").unwrap();
     assert!(a < 0.01 && (a - b).abs() < 1e-3, "fingers at {a} and {b}");
 }
+
+#[test]
+fn merging_a_fixed_link_keeps_the_assembly_mass_inertia_and_frames() {
+    // Link a (1 kg, unit inertia) with b fixed 1 m along x, turned 90 degrees about z (1 kg,
+    // inertia diag(1, 2, 3) in b's frame), and c hanging from b by a revolute joint 1 m above b.
+    let urdf = r#"<robot name="m">
+  <link name="a">
+    <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+    <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+  </link>
+  <link name="b">
+    <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="3"/></inertial>
+    <collision name="pad"><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+  </link>
+  <link name="c">
+    <inertial><mass value="0.5"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+    <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+  </link>
+  <joint name="ab" type="fixed"><parent link="a"/><child link="b"/>
+    <origin xyz="1 0 0" rpy="0 0 1.5707963267948966"/></joint>
+  <joint name="bc" type="revolute"><parent link="b"/><child link="c"/>
+    <origin xyz="0 0 1" rpy="0 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let d = tempfile::tempdir().unwrap();
+    let path = d.path().join("m.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    let m = load_urdf(&path).unwrap().merged();
+    let names: Vec<&str> = m.robot.links.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["a", "c"]);
+    // Mass 2 kg with the centre of mass halfway; b's inertia turned into a's frame is
+    // diag(2, 1, 3); each part 0.5 m off the centre adds 1 kg x 0.25 m^2 about y and z.
+    let i = &m.robot.links[0].inertial;
+    assert!((i.mass.value - 2.0).abs() < 1e-12);
+    let com = i.origin.xyz.0;
+    assert!((com[0] - 0.5).abs() < 1e-12 && com[1].abs() < 1e-12 && com[2].abs() < 1e-12);
+    let t = &i.inertia;
+    for (got, want) in [(t.ixx, 3.0), (t.iyy, 2.5), (t.izz, 4.5)] {
+        assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+    }
+    assert!(t.ixy.abs() < 1e-9 && t.ixz.abs() < 1e-9 && t.iyz.abs() < 1e-9);
+    // c now hangs from a, where b's frame put it: 1 m along x, 1 m up, turned as b is.
+    assert_eq!(m.robot.joints.len(), 1);
+    let j = &m.robot.joints[0];
+    assert_eq!(j.parent.link, "a");
+    let o = j.origin.xyz.0;
+    assert!((o[0] - 1.0).abs() < 1e-12 && o[1].abs() < 1e-12 && (o[2] - 1.0).abs() < 1e-12);
+    assert!((j.origin.rpy.0[2] - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+    // b's shape rides on a at b's place, still named for b's link.
+    let pad = m.shapes[0]
+        .iter()
+        .find(|s| s.link == "b")
+        .expect("b's shape");
+    assert!((pad.shape.local.translation - rapier3d::glamx::DVec3::X).length() < 1e-12);
+    assert_eq!(pad.shape.name, "pad");
+}

@@ -2,10 +2,10 @@
 //! and absolute paths), building collision shapes from its primitives and meshes, and the
 //! kinematic chain from the root to a named link.
 
-use crate::geom::rpy_to_quat;
 use crate::geom::Iso3;
+use crate::geom::{rpy_to_quat, Pose};
 use rapier3d::geometry::{MeshConverter, SharedShape};
-use rapier3d::glamx::DVec3;
+use rapier3d::glamx::{DMat3, DVec3};
 use rapier3d_urdf::urdf_rs;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -454,5 +454,151 @@ impl UrdfModel {
         let j = &self.robot.joints[joint];
         let axis = DVec3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]).normalize_or_zero();
         (urdf_pose(&j.origin), axis)
+    }
+}
+
+/// A collision shape of a model whose fixed joints were merged, with the link it came from.
+#[derive(Clone)]
+pub struct MergedShape {
+    /// The link the shape belongs to in the URDF file.
+    pub link: String,
+    /// The shape, posed in the frame of the link it was merged into.
+    pub shape: LinkShape,
+}
+
+/// A model with every fixed joint folded away: a link fixed to its parent becomes part of it
+/// (mass, centre of mass, inertia and shapes), and joints below it hang from the parent. The
+/// physics is that of the same rigid assembly with fewer bodies to integrate.
+pub struct MergedModel {
+    /// The description without fixed joints (links in the file's order, merged ones left out).
+    pub robot: urdf_rs::Robot,
+    /// Collision shapes of each link of `robot`, in its order.
+    pub shapes: Vec<Vec<MergedShape>>,
+}
+
+/// The inertia tensor of an inertial in the link frame, with its mass and centre of mass.
+fn inertia_in_link(i: &urdf_rs::Inertial) -> (f64, DVec3, DMat3) {
+    let frame = urdf_pose(&i.origin);
+    let t = &i.inertia;
+    let local = DMat3::from_cols(
+        DVec3::new(t.ixx, t.ixy, t.ixz),
+        DVec3::new(t.ixy, t.iyy, t.iyz),
+        DVec3::new(t.ixz, t.iyz, t.izz),
+    );
+    let r = DMat3::from_quat(frame.rotation);
+    (i.mass.value, frame.translation, r * local * r.transpose())
+}
+
+/// Mass, centre of mass and inertia about it of parts given in one frame (parallel axes).
+fn combine_inertia(parts: &[(f64, DVec3, DMat3)]) -> (f64, DVec3, DMat3) {
+    let mass: f64 = parts.iter().map(|p| p.0).sum();
+    if mass <= 0.0 {
+        return (0.0, DVec3::ZERO, DMat3::ZERO);
+    }
+    let com = parts.iter().map(|p| p.1 * p.0).sum::<DVec3>() / mass;
+    let mut inertia = DMat3::ZERO;
+    for (m, c, i) in parts {
+        let d = *c - com;
+        let shift = DMat3::from_diagonal(DVec3::splat(d.length_squared()))
+            - DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+        inertia += *i + shift * *m;
+    }
+    (mass, com, inertia)
+}
+
+fn to_urdf_pose(p: &Iso3) -> urdf_rs::Pose {
+    let pose = Pose::from_dpose(p);
+    urdf_rs::Pose {
+        xyz: urdf_rs::Vec3(pose.position),
+        rpy: urdf_rs::Vec3(pose.rpy),
+    }
+}
+
+impl UrdfModel {
+    /// The model with its fixed joints merged away (see [`MergedModel`]).
+    pub fn merged(&self) -> MergedModel {
+        let links = &self.robot.links;
+        let joints = &self.robot.joints;
+        let parent_joint = |link: &str| joints.iter().position(|j| j.child.link == link);
+        // Each link's host (itself, or the nearest ancestor not fixed to its parent) and its
+        // pose in the host's frame.
+        let host_of = |link: &str| -> (String, Iso3) {
+            let mut cur = link.to_string();
+            let mut pose = Iso3::IDENTITY;
+            while let Some(ji) = parent_joint(&cur) {
+                let j = &joints[ji];
+                if !matches!(j.joint_type, urdf_rs::JointType::Fixed) {
+                    break;
+                }
+                pose = urdf_pose(&j.origin) * pose;
+                cur = j.parent.link.clone();
+            }
+            (cur, pose)
+        };
+        let hosts: Vec<(String, Iso3)> = links.iter().map(|l| host_of(&l.name)).collect();
+        let mut robot = self.robot.clone();
+        robot.links.clear();
+        let mut shapes = Vec::new();
+        for (li, link) in links.iter().enumerate() {
+            if hosts[li].0 != link.name {
+                continue;
+            }
+            let members: Vec<usize> = (0..links.len())
+                .filter(|&k| hosts[k].0 == link.name)
+                .collect();
+            let parts: Vec<(f64, DVec3, DMat3)> = members
+                .iter()
+                .map(|&k| {
+                    let (m, c, i) = inertia_in_link(&links[k].inertial);
+                    let r = DMat3::from_quat(hosts[k].1.rotation);
+                    (m, hosts[k].1 * c, r * i * r.transpose())
+                })
+                .collect();
+            let mut merged = link.clone();
+            if members.len() > 1 {
+                let (mass, com, i) = combine_inertia(&parts);
+                merged.inertial = urdf_rs::Inertial {
+                    origin: to_urdf_pose(&Iso3::from_translation(com)),
+                    mass: urdf_rs::Mass { value: mass },
+                    inertia: urdf_rs::Inertia {
+                        ixx: i.x_axis.x,
+                        ixy: i.y_axis.x,
+                        ixz: i.z_axis.x,
+                        iyy: i.y_axis.y,
+                        iyz: i.z_axis.y,
+                        izz: i.z_axis.z,
+                    },
+                };
+            }
+            robot.links.push(merged);
+            shapes.push(
+                members
+                    .iter()
+                    .flat_map(|&k| {
+                        let (name, at) = (&links[k].name, hosts[k].1);
+                        self.shapes[k].iter().map(move |s| MergedShape {
+                            link: name.clone(),
+                            shape: LinkShape {
+                                name: s.name.clone(),
+                                local: at * s.local,
+                                shape: s.shape.clone(),
+                            },
+                        })
+                    })
+                    .collect(),
+            );
+        }
+        robot.joints = joints
+            .iter()
+            .filter(|j| !matches!(j.joint_type, urdf_rs::JointType::Fixed))
+            .map(|j| {
+                let mut j = j.clone();
+                let (host, pose) = host_of(&j.parent.link);
+                j.origin = to_urdf_pose(&(pose * urdf_pose(&j.origin)));
+                j.parent.link = host;
+                j
+            })
+            .collect();
+        MergedModel { robot, shapes }
     }
 }

@@ -163,14 +163,16 @@ fn insert_urdf(
             .can_sleep(gravity),
         ..Default::default()
     };
-    let mut urdf = UrdfRobot::from_robot(&model.robot, options, dir);
+    // Links fixed to their parents become part of them: fewer bodies for the multibody solver.
+    let merged = model.merged();
+    let mut urdf = UrdfRobot::from_robot(&merged.robot, options, dir);
     let mut link_entities: Vec<Vec<usize>> = Vec::new();
     for link in urdf.links.iter_mut() {
         let li = link.urdf_link_index;
-        let lname = &model.robot.links[li].name;
         let mut ents = Vec::new();
-        for s in &model.shapes[li] {
-            let (entity, friction) = collider_for(lname, &s.name);
+        for m in &merged.shapes[li] {
+            let s = &m.shape;
+            let (entity, friction) = collider_for(&m.link, &s.name);
             let collider = ColliderBuilder::new(s.shape.clone())
                 .position(to_f32(&s.local))
                 .density(0.0)
@@ -188,7 +190,7 @@ fn insert_urdf(
     let link_names: Vec<String> = urdf
         .links
         .iter()
-        .map(|l| model.robot.links[l.urdf_link_index].name.clone())
+        .map(|l| merged.robot.links[l.urdf_link_index].name.clone())
         .collect();
     let joint_sources: Vec<usize> = urdf
         .joints
@@ -209,7 +211,7 @@ fn insert_urdf(
         }
     }
     for (jh, &src) in handles.joints.iter().zip(&joint_sources) {
-        let j = &model.robot.joints[src];
+        let j = &merged.robot.joints[src];
         let axis = match j.joint_type {
             urdf_rs::JointType::Prismatic => JointAxis::LinX,
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointAxis::AngX,
