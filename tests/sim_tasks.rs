@@ -199,7 +199,7 @@ fn cup_put_outside_the_cavity_is_reported() {
 #[test]
 fn dropped_cup_is_reported() {
     let mut weak = scene().clone();
-    weak.robot_config.grip_force = 0.5;
+    weak.robot_config.grip_force = 1.0;
     let r = simulate(&weak, &task("move-cup"), SimOptions::default()).unwrap();
     assert!(!r.success, "{}", report(&r));
     let failed = r.outcomes.iter().find(|o| !o.ok).unwrap();

@@ -240,6 +240,16 @@ impl SimRun {
 /// with a margin.
 pub const MAX_JOINT_SPEED: f64 = 2.5;
 
+/// How far a held object has slipped out of (or across) the grasp, from its displacement in
+/// the tool frame since it was taken: sliding deeper between the fingers (towards the palm,
+/// against the approach) keeps the grasp, and the palm bounds it, so it does not count.
+pub fn grasp_slip(d: DVec3) -> f64 {
+    DVec3::new(d.x, d.y, d.z.max(0.0)).length()
+}
+
+/// Time steps taken as one while the robot moves free (holding nothing, touching nothing).
+pub const FREE_SPAN: usize = 2;
+
 /// A planned path: the joint positions, the highest joint speed (rad/s), the joint that has it
 /// and where along the path (0 to 1).
 type TimedPlan = (Vec<Vec<f64>>, f64, usize, f64);
@@ -293,6 +303,8 @@ pub struct Runner<'a> {
     art_states: Vec<&'static str>,
     samples: Vec<Sample>,
     sample_every: u64,
+    /// `steps / sample_every` at the last sample.
+    sampled_at: u64,
     body_handles: Vec<RigidBodyHandle>,
     bodies: Vec<BodyGeometry>,
     pub(crate) step_slip: f64,
@@ -337,6 +349,7 @@ impl<'a> Runner<'a> {
             art_states,
             samples: Vec::new(),
             sample_every,
+            sampled_at: 0,
             body_handles,
             bodies,
             step_slip: 0.0,
@@ -382,7 +395,8 @@ impl<'a> Runner<'a> {
             self.record_state(t);
         }
         let w = &self.world;
-        if w.steps.is_multiple_of(self.sample_every) {
+        if w.steps / self.sample_every != self.sampled_at {
+            self.sampled_at = w.steps / self.sample_every;
             self.samples.push(Sample {
                 time: t,
                 joints: w.arm_positions(),
@@ -429,22 +443,31 @@ impl<'a> Runner<'a> {
     /// One physics step with the grasp watched. While the robot holds nothing and touches
     /// nothing, the step is taken in one substep: free motion needs no more.
     pub(crate) fn step(&mut self) -> Result<(), StepError> {
+        self.step_span(1)
+    }
+
+    /// Whether the robot holds nothing and touches nothing.
+    fn free(&self) -> bool {
         let robot = |e: usize| Some(e) == self.gripper || Some(e) == self.robot_entity;
-        let free =
-            self.held.is_none() && !self.contacts_now.iter().any(|&(a, b)| robot(a) || robot(b));
+        self.held.is_none() && !self.contacts_now.iter().any(|&(a, b)| robot(a) || robot(b))
+    }
+
+    /// One physics step `span` time steps long (free motion only; else one time step).
+    fn step_span(&mut self, span: u64) -> Result<(), StepError> {
+        let free = self.free();
         self.world.set_substeps(if free {
             1
         } else {
             self.scene.config.physics.solver_iterations
         });
-        self.world.step()?;
+        self.world.step_span(if free { span } else { 1 })?;
         self.observe();
         if let Some(h) = &mut self.held {
             let t = self.world.time();
             let tool = self.world.tool_pose();
             let obj = self.world.body_pose(h.body);
             let p = tool.inverse_transform_point(obj * h.point);
-            let slip = (p - h.point_in_tool).length();
+            let slip = grasp_slip(p - h.point_in_tool);
             self.step_slip = self.step_slip.max(slip);
             let touching = self.gripper.is_some_and(|g| {
                 let p = (g.min(h.entity), g.max(h.entity));
@@ -687,12 +710,39 @@ impl<'a> Runner<'a> {
         plan: &[Vec<f64>],
         stop: &dyn Fn(&World) -> bool,
     ) -> Result<bool, StepError> {
+        self.follow_spanned(plan, stop, 1)
+    }
+
+    /// Follows a move through free space (away from what it will touch): while the robot
+    /// holds and touches nothing, [`FREE_SPAN`] samples at a time in one step that long.
+    pub(crate) fn follow_free(&mut self, plan: &[Vec<f64>]) -> Result<(), StepError> {
+        self.follow_spanned(plan, &|_| false, FREE_SPAN).map(|_| ())
+    }
+
+    fn follow_spanned(
+        &mut self,
+        plan: &[Vec<f64>],
+        stop: &dyn Fn(&World) -> bool,
+        free_span: usize,
+    ) -> Result<bool, StepError> {
         let dt = self.world.dt;
-        for q in plan {
-            let qd: Vec<f64> = q.iter().zip(&self.q).map(|(a, b)| (a - b) / dt).collect();
+        let mut k = 0;
+        while k < plan.len() {
+            let span = if free_span > 1 && self.free() && k + free_span <= plan.len() {
+                free_span
+            } else {
+                1
+            };
+            let q = &plan[k + span - 1];
+            k += span;
+            let qd: Vec<f64> = q
+                .iter()
+                .zip(&self.q)
+                .map(|(a, b)| (a - b) / (dt * span as f64))
+                .collect();
             self.world.set_arm_targets(q, Some(&qd));
             self.q = q.clone();
-            self.step()?;
+            self.step_span(span as u64)?;
             if stop(&self.world) {
                 // Hold where the arm is now.
                 self.q = self.world.arm_positions();
@@ -880,4 +930,21 @@ impl<'a> Runner<'a> {
 /// Runs `task` in `scene` and returns what happened.
 pub fn simulate(scene: &Scene, task: &TaskModel, options: SimOptions) -> Result<SimRun, SimError> {
     Runner::new(scene, options)?.run(task)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::grasp_slip;
+    use rapier3d::glamx::DVec3;
+
+    #[test]
+    fn sliding_deeper_into_the_grasp_is_no_slip_and_every_other_way_is() {
+        // Towards the palm (against the approach, tool -z): held all the same.
+        assert_eq!(grasp_slip(DVec3::new(0.0, 0.0, -0.004)), 0.0);
+        // Towards the fingertips, out of the grasp: all of it.
+        assert!((grasp_slip(DVec3::new(0.0, 0.0, 0.004)) - 0.004).abs() < 1e-15);
+        // Across the fingers and along them, a 3-4-5 triangle; the part towards the palm
+        // leaves it.
+        assert!((grasp_slip(DVec3::new(0.003, 0.004, -0.01)) - 0.005).abs() < 1e-15);
+    }
 }

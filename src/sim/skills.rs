@@ -188,7 +188,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                         .path_hit(&plan, &[], FREE_CLEARANCE, CHECK_STRIDE)
                         .is_none() =>
                 {
-                    r.follow(&plan, &never)?;
+                    r.follow_free(&plan)?;
                 }
                 straight => {
                     // Free motion: a joint-space move when the straight line cannot be followed
@@ -205,7 +205,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                             r.plan_joint_move(&r.q.clone(), &goal, JOINT_RATE)
                         }
                     };
-                    r.follow(&plan, &never)?;
+                    r.follow_free(&plan)?;
                 }
             }
             r.wait(0.1)?;
@@ -895,7 +895,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         return Err(first_err
             .unwrap_or_else(|| StepError::Failed(super::execute::StepFailure("no grasp".into()))));
     };
-    r.follow(&p1, &never)?;
+    r.follow_free(&p1)?;
     r.wait(0.1)?;
     // What is to be taken may have moved meanwhile (a door still swinging a little after it
     // was let go): the last approach goes to where it is now.

@@ -693,8 +693,16 @@ impl World {
 
     /// Advances one step; a non-finite state is an error.
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.step_span(1)
+    }
+
+    /// Advances `span` time steps in one step of that length; a non-finite state is an error.
+    pub fn step_span(&mut self, span: u64) -> Result<(), SimError> {
+        let span = span.max(1);
+        self.phys.integration_parameters.dt = (self.dt * span as f64) as f32;
         self.phys.step();
-        self.steps += 1;
+        self.phys.integration_parameters.dt = self.dt as f32;
+        self.steps += span;
         for (_, rb) in self.phys.bodies.iter() {
             if rb.body_type() != RigidBodyType::Dynamic {
                 continue;
