@@ -534,8 +534,16 @@ impl<'a> Runner<'a> {
         let q = self.q.clone();
         self.world.set_arm_targets(&q, None);
         let n = (seconds / self.world.dt).ceil() as usize;
-        for _ in 0..n {
-            self.step()?;
+        let mut k = 0;
+        while k < n {
+            // Standing free, FREE_SPAN time steps at once.
+            let span = if self.free() && k + FREE_SPAN <= n {
+                FREE_SPAN
+            } else {
+                1
+            };
+            self.step_span(span as u64)?;
+            k += span;
         }
         Ok(())
     }
