@@ -203,3 +203,69 @@ fn merging_a_fixed_link_keeps_the_assembly_mass_inertia_and_frames() {
     assert!((pad.shape.local.translation - rapier3d::glamx::DVec3::X).length() < 1e-12);
     assert_eq!(pad.shape.name, "pad");
 }
+
+#[test]
+fn an_object_link_fixed_to_its_parent_keeps_its_own_body_for_grasps_to_name() {
+    // Only the robot's fixed links are merged: a scene's grasp may name an object's link that
+    // is fixed to another (a handle on a door), and its frame must stay where the URDF puts it.
+    let d = tempfile::tempdir().unwrap();
+    let urdf = r#"<robot name="cabinet">
+  <link name="body"><collision><geometry><box size="0.3 0.3 0.3"/></geometry></collision></link>
+  <link name="door">
+    <inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <collision><geometry><box size="0.02 0.3 0.3"/></geometry></collision>
+  </link>
+  <link name="knob">
+    <inertial><mass value="0.1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
+    <collision><geometry><sphere radius="0.01"/></geometry></collision>
+  </link>
+  <joint name="hinge" type="revolute"><parent link="body"/><child link="door"/>
+    <origin xyz="-0.16 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>
+  <joint name="knob_mount" type="fixed"><parent link="door"/><child link="knob"/>
+    <origin xyz="-0.03 0.1 0"/></joint>
+</robot>"#;
+    std::fs::write(d.path().join("cabinet.urdf"), urdf).unwrap();
+    let panda = Path::new("robots/panda/panda.urdf").canonicalize().unwrap();
+    let scene = format!(
+        r#"name = "t"
+[robot]
+urdf = "{}"
+tool_link = "panda_tcp"
+gripper_links = ["panda_hand", "panda_leftfinger", "panda_rightfinger"]
+finger_joint = "panda_finger_joint1"
+home = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+
+[[objects]]
+name = "cabinet"
+urdf = "cabinet.urdf"
+pose = {{ position = [0.6, 0.0, 0.2] }}
+fixed = true
+
+[[grasps]]
+name = "knob"
+object = "cabinet"
+link = "knob"
+point = [0.0, 0.0, 0.0]
+approach = [1.0, 0.0, 0.0]
+"#,
+        panda.display()
+    );
+    std::fs::write(d.path().join("scene.toml"), scene).unwrap();
+    let scene = Scene::load(&d.path().join("scene.toml")).unwrap();
+    let w = World::new(&scene).unwrap();
+    let knob = w
+        .object_body("cabinet", Some("knob"))
+        .expect("the knob has a body");
+    let door = w
+        .object_body("cabinet", Some("door"))
+        .expect("the door has a body");
+    assert_ne!(knob, door);
+    // At the door's closed position the knob stands where the URDF's origins put it.
+    let p = w.body_pose(knob).translation;
+    let want = rapier3d::glamx::DVec3::new(0.6 - 0.16 - 0.03, 0.1, 0.2);
+    assert!((p - want).length() < 1e-3, "knob at {p:?}, want {want:?}");
+    // The robot's hand, fixed to link 7, is part of link 7's body.
+    assert!(!w.robot.bodies.contains_key("panda_hand"));
+    assert!(w.robot.bodies.contains_key("panda_link7"));
+}

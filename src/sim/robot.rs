@@ -515,6 +515,28 @@ fn to_urdf_pose(p: &Iso3) -> urdf_rs::Pose {
 }
 
 impl UrdfModel {
+    /// The model as it is, in the form of a merged one (every link its own).
+    pub fn unmerged(&self) -> MergedModel {
+        MergedModel {
+            robot: self.robot.clone(),
+            shapes: self
+                .robot
+                .links
+                .iter()
+                .zip(&self.shapes)
+                .map(|(l, shapes)| {
+                    shapes
+                        .iter()
+                        .map(|s| MergedShape {
+                            link: l.name.clone(),
+                            shape: s.clone(),
+                        })
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
     /// The model with its fixed joints merged away (see [`MergedModel`]).
     pub fn merged(&self) -> MergedModel {
         let links = &self.robot.links;

@@ -136,6 +136,9 @@ struct Placement {
     fixed_root: bool,
     /// Whether gravity acts on the links (off for the robot: gravity compensation).
     gravity: bool,
+    /// Whether links fixed to their parents are merged into them (the robot: fewer multibody
+    /// links). An object keeps its links, which grasps may name.
+    merge_fixed: bool,
 }
 
 fn insert_urdf(
@@ -150,6 +153,7 @@ fn insert_urdf(
         base,
         fixed_root,
         gravity,
+        merge_fixed,
     } = place;
     let dir = model.path.parent().unwrap_or(std::path::Path::new("."));
     let options = UrdfLoaderOptions {
@@ -164,7 +168,11 @@ fn insert_urdf(
         ..Default::default()
     };
     // Links fixed to their parents become part of them: fewer bodies for the multibody solver.
-    let merged = model.merged();
+    let merged = if merge_fixed {
+        model.merged()
+    } else {
+        model.unmerged()
+    };
     let mut urdf = UrdfRobot::from_robot(&merged.robot, options, dir);
     let mut link_entities: Vec<Vec<usize>> = Vec::new();
     for link in urdf.links.iter_mut() {
@@ -282,6 +290,7 @@ impl World {
                 base: rc.base.to_dpose(),
                 fixed_root: true,
                 gravity: false,
+                merge_fixed: true,
             },
             |link, _| {
                 if gripper_links.iter().any(|l| l == link) {
@@ -380,6 +389,7 @@ impl World {
                         base: pose,
                         fixed_root: c.fixed,
                         gravity: true,
+                        merge_fixed: false,
                     },
                     |_, col| (col.to_string(), friction),
                     &mut entities,
