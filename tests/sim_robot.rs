@@ -55,14 +55,20 @@ fn simulated_tool_frame_matches_forward_kinematics_and_the_arm_holds_its_pose() 
     }
 }
 
-#[test]
-fn mimic_finger_follows_the_driven_finger() {
+/// The default scene's world after a second with the gripper commanded closed or open.
+fn with_gripper(closed: bool) -> World {
     let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
     let mut w = World::new(&scene).unwrap();
-    w.set_gripper(true);
+    w.set_gripper(closed);
     for _ in 0..120 {
         w.step().unwrap();
     }
+    w
+}
+
+#[test]
+fn mimic_finger_follows_the_driven_finger() {
+    let w = with_gripper(true);
     let a = w.robot_joint_position("panda_finger_joint1").unwrap();
     let b = w.robot_joint_position("panda_finger_joint2").unwrap();
     assert!(a < 0.01, "driven finger at {a}");
@@ -71,12 +77,7 @@ fn mimic_finger_follows_the_driven_finger() {
 
 #[test]
 fn closing_axis_is_the_line_the_open_fingers_stand_apart_on() {
-    let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
-    let mut w = World::new(&scene).unwrap();
-    w.set_gripper(false);
-    for _ in 0..120 {
-        w.step().unwrap();
-    }
+    let w = with_gripper(false);
     let body = |link: &str| {
         w.body_pose(*w.robot.bodies.get(link).expect(link))
             .translation

@@ -440,8 +440,7 @@ impl<'a> Runner<'a> {
         );
     }
 
-    /// One physics step with the grasp watched. While the robot holds nothing and touches
-    /// nothing, the step is taken in one substep: free motion needs no more.
+    /// One physics step with the grasp watched.
     pub(crate) fn step(&mut self) -> Result<(), StepError> {
         self.step_span(1)
     }
@@ -452,7 +451,19 @@ impl<'a> Runner<'a> {
         self.held.is_none() && !self.contacts_now.iter().any(|&(a, b)| robot(a) || robot(b))
     }
 
-    /// One physics step `span` time steps long (free motion only; else one time step).
+    /// How many of the `left` time steps still to go the next step takes: `span` while the
+    /// robot is free and they fit, else one.
+    fn next_span(&self, span: usize, left: usize) -> usize {
+        if span > 1 && span <= left && self.free() {
+            span
+        } else {
+            1
+        }
+    }
+
+    /// One physics step `span` time steps long (free motion only; else one time step), with
+    /// the grasp watched. While the robot holds nothing and touches nothing, the step is taken
+    /// in one substep: free motion needs no more.
     fn step_span(&mut self, span: u64) -> Result<(), StepError> {
         let free = self.free();
         self.world.set_substeps(if free {
@@ -537,11 +548,7 @@ impl<'a> Runner<'a> {
         let mut k = 0;
         while k < n {
             // Standing free, FREE_SPAN time steps at once.
-            let span = if self.free() && k + FREE_SPAN <= n {
-                FREE_SPAN
-            } else {
-                1
-            };
+            let span = self.next_span(FREE_SPAN, n - k);
             self.step_span(span as u64)?;
             k += span;
         }
@@ -736,11 +743,7 @@ impl<'a> Runner<'a> {
         let dt = self.world.dt;
         let mut k = 0;
         while k < plan.len() {
-            let span = if free_span > 1 && self.free() && k + free_span <= plan.len() {
-                free_span
-            } else {
-                1
-            };
+            let span = self.next_span(free_span, plan.len() - k);
             let q = &plan[k + span - 1];
             k += span;
             let qd: Vec<f64> = q

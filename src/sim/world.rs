@@ -355,23 +355,9 @@ impl World {
                 rc.tool_link
             ))
         })?;
-        // The fingers' closing axis in the tool frame (the hand as it stands at the start).
-        let closing_axis = {
-            let (origin, axis) = scene.robot.joint_frame(fj_index);
-            let pose_of = |b: RigidBodyHandle| {
-                phys.bodies
-                    .get(b)
-                    .map(|rb| to_f64(rb.position()))
-                    .unwrap_or(Iso3::IDENTITY)
-            };
-            on_body(&fj.parent.link)
-                .map(|(b, o)| {
-                    let joint = pose_of(b) * o * origin;
-                    let tool = pose_of(tool_body) * offset;
-                    (tool.rotation.inverse() * (joint.rotation * axis)).normalize_or(DVec3::Y)
-                })
-                .unwrap_or(DVec3::Y)
-        };
+        // Where the finger joint's frame rides; its axis is put in the tool frame once the
+        // world stands.
+        let finger_frame = on_body(&fj.parent.link);
 
         let arm_names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
         let geometry = super::collide::ArmGeometry::new(&scene.robot, &arm_names, &rc.finger_joint);
@@ -491,7 +477,7 @@ impl World {
             finger,
             finger_range,
             tool: (tool_body, offset),
-            closing_axis,
+            closing_axis: DVec3::Y,
             objects,
             articulations,
             chain,
@@ -500,6 +486,13 @@ impl World {
             geometry,
             gripper_closed: false,
         };
+        // The fingers' closing axis in the tool frame (the hand as it stands at the start).
+        if let Some((body, on)) = finger_frame {
+            let (origin, axis) = scene.robot.joint_frame(fj_index);
+            let joint = world.body_pose(body) * on * origin;
+            world.closing_axis = (world.tool_pose().rotation.inverse() * (joint.rotation * axis))
+                .normalize_or(DVec3::Y);
+        }
         world.set_arm_configuration(&rc.home);
         world.set_arm_targets(&rc.home, None);
         world.set_gripper(false);
