@@ -172,6 +172,16 @@ impl KinematicDescriber {
             .min_by(|a, b| a.1.total_cmp(&b.1))
     }
 
+    /// Whether a hand at `p` is low enough to hold the target: not above an object's top by
+    /// more than `rest` (a hand hovering over a cup it just set down is not at its grasp).
+    /// A handle is held from any side.
+    fn within_height(&self, scene: &Scene, t: &Target, p: DVec3) -> bool {
+        if t.articulation.is_some() {
+            return true;
+        }
+        half_height(scene, &t.object).is_none_or(|half| p.z <= t.centre.z + half + self.rest)
+    }
+
     /// Describes a segment with an empty hand.
     fn free(
         &self,
@@ -222,7 +232,7 @@ impl KinematicDescriber {
         // A hand that came to rest near something, short of taking it, and now closes in
         // on it takes it, however near it already was.
         let closing_in = matches!(*holding, Holding::Approaching { target } if target == i);
-        if d1 < self.near && (d0 >= self.near || closing_in) {
+        if d1 < self.near && (d0 >= self.near || closing_in) && self.within_height(scene, t, p1) {
             *holding = match t.articulation {
                 Some(_) => Holding::Handle {
                     target: i,
@@ -484,6 +494,44 @@ mod tests {
         let t = texts(&path, &merged);
         assert_eq!(t[0], "reach for the cup");
         assert!(!t[1].starts_with("take"), "{t:?}");
+    }
+
+    #[test]
+    fn a_hand_hovering_over_a_cup_it_set_down_does_not_take_it() {
+        // Take the cup (grasp point 3 cm above its centre, which stands on the table), set it
+        // down 15 cm along y, rise 8 cm, drift, come back to 7.5 cm straight above the grasp
+        // point (inside `near`, 8 cm, but 6 cm above the cup's top) and leave: no second take.
+        let grasp = DVec3::new(0.38, 0.42, 0.075);
+        let put = grasp + DVec3::new(0.0, -0.15, 0.0);
+        let start = DVec3::new(0.1, 0.0, 0.3);
+        let up = DVec3::new(0.0, 0.0, 1.0);
+        let hover = [
+            start,
+            grasp,
+            grasp + DVec3::new(0.0, -0.08, 0.1),
+            put,
+            put + up * 0.08,
+            put + DVec3::new(0.03, -0.1, 0.11),
+            put + up * 0.075,
+            start,
+        ];
+        let (path, segments) = legs(&hover);
+        let t = texts(&path, &segments);
+        assert_eq!(
+            t[..3],
+            [
+                "reach for the cup",
+                "take the cup",
+                "put the cup on the table"
+            ]
+        );
+        assert!(t[3..].iter().all(|s| !s.starts_with("take")), "{t:?}");
+        // Coming back down to the cup and lifting it is a second take.
+        let mut again = hover.to_vec();
+        again.splice(6.., [put, put + up * 0.1]);
+        let (path, segments) = legs(&again);
+        let t = texts(&path, &segments);
+        assert_eq!(t[5..], ["reach for the cup", "take the cup"], "{t:?}");
     }
 
     #[test]
