@@ -107,6 +107,37 @@ pub fn resting_surface(scene: &Scene, centre: DVec3, half: f64, tolerance: f64) 
         .map(|(_, _, s)| s)
 }
 
+/// Whether a hand that moved a handle from `p0` to `p1` turned it at all: a motion in the
+/// articulation's opening direction (about the scene's joint, or along a sliding one) is an
+/// opening only when it goes at least as far as the articulation counts as open
+/// (`open_min_deg`, or metres): a hand that drifts off a handle it just let go of does not
+/// open the door. A motion in the closing direction may be the start of a closing that the
+/// hand finishes over several motions, and counts however short.
+fn turned_enough(scene: &Scene, t: &Target, p0: DVec3, p1: DVec3) -> bool {
+    let Some(name) = &t.articulation else {
+        return true;
+    };
+    let (Some(a), Some(joint)) = (scene.articulation(name), scene.articulation_axis(name)) else {
+        return true;
+    };
+    let axis = DVec3::from_array(joint.axis).normalize();
+    let (opened, least) = if joint.prismatic {
+        ((p1 - p0).dot(axis), a.open_min_deg)
+    } else {
+        let c = DVec3::from_array(joint.point);
+        let flat = |p: DVec3| {
+            let r = p - c;
+            r - axis * r.dot(axis)
+        };
+        let (u, w) = (flat(p0), flat(p1));
+        (
+            u.cross(w).dot(axis).atan2(u.dot(w)),
+            a.open_min_deg.to_radians(),
+        )
+    };
+    opened <= 0.0 || opened >= least
+}
+
 /// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
 fn place_words(scene: &Scene, surface: &str) -> String {
     match scene.surface(surface) {
@@ -297,7 +328,7 @@ impl Describer for KinematicDescriber {
                     }
                     Holding::Handle { target, turned } => {
                         let moved = (p1 - p0).length() > self.moved;
-                        if !turned && moved {
+                        if !turned && moved && turned_enough(scene, &targets[target], p0, p1) {
                             let t = &mut targets[target];
                             let art = t.articulation.clone().unwrap_or_default();
                             let opening = !t.open;
@@ -532,6 +563,47 @@ mod tests {
         let (path, segments) = legs(&again);
         let t = texts(&path, &segments);
         assert_eq!(t[5..], ["reach for the cup", "take the cup"], "{t:?}");
+    }
+
+    #[test]
+    fn a_door_opens_only_when_the_hand_swings_it_open_far_enough() {
+        let s = scene();
+        let g = s.grasp("handle").unwrap();
+        let handle = s.link_pose("microwave", Some("door")).unwrap() * DVec3::from_array(g.point);
+        let hinge = s.articulation_axis("door").unwrap();
+        let (c, axis) = (
+            DVec3::from_array(hinge.point),
+            DVec3::from_array(hinge.axis),
+        );
+        let about = |deg: f64| {
+            c + rapier3d::glamx::DQuat::from_axis_angle(axis, deg.to_radians()) * (handle - c)
+        };
+        let start = handle + DVec3::new(-0.3, -0.2, 0.1);
+        // Reach the handle, then swing it 80 degrees open along the door's circle.
+        let mut swing = vec![start, handle];
+        swing.extend((1..=8).map(|k| about(10.0 * k as f64)));
+        let (path, mut segments) = legs(&swing);
+        let last = *segments.last().unwrap();
+        segments.truncate(2);
+        segments[1].end_frame = last.end_frame;
+        segments[1].end_ns = last.end_ns;
+        let t = texts(&path, &segments);
+        assert_eq!(
+            t,
+            [
+                "reach for the handle of the microwave door",
+                "open the microwave door"
+            ]
+        );
+        // Reach the handle, then drift 8 cm off it, 3 cm of them the way the door opens and
+        // the rest away from the hinge: a turn of about 4 degrees (the door counts as open from
+        // 10), no opening.
+        let r = handle - c;
+        let out = (r - axis * r.dot(axis)).normalize();
+        let drift = handle + out * 0.074 + axis.cross(out) * 0.03;
+        let (path, segments) = legs(&[start, handle, drift]);
+        let t = texts(&path, &segments);
+        assert!(!t[1].starts_with("open"), "{t:?}");
     }
 
     #[test]
