@@ -15,6 +15,12 @@ use rapier3d_urdf::urdf_rs;
 pub const IK_POSITION_TOL: f64 = 3e-4;
 /// Orientation tolerance of inverse kinematics (rad).
 pub const IK_ANGLE_TOL: f64 = 1e-3;
+/// An inverse-kinematics solve still this far off (position error in m plus 0.2 m times the
+/// angle error in rad) that has not cut its error by a tenth over [`STALL_ITERATIONS`]
+/// iterations has stalled (at a joint limit, or out of reach) and stops.
+pub const STALL_ERROR: f64 = 0.01;
+/// See [`STALL_ERROR`].
+pub const STALL_ITERATIONS: usize = 25;
 
 /// One moving joint of the chain.
 #[derive(Clone, Debug)]
@@ -265,7 +271,9 @@ impl Chain {
         let mut dq = vec![0.0; n];
         let mut locked: Vec<Option<f64>> = vec![None; n];
         let col = |c: &[f64; 6]| V6::from_column_slice(c);
-        for _ in 0..iters {
+        // A solve that has stopped closing in, far from the target, is given up.
+        let mut checkpoint = f64::INFINITY;
+        for k in 0..iters {
             let t = self.jacobian_columns(q, &mut cols);
             let ep = target.translation - t.translation;
             let er = (target.rotation * t.rotation.inverse()).normalize();
@@ -281,6 +289,12 @@ impl Chain {
             }
             let e = V6::new(ep.x, ep.y, ep.z, ew.x, ew.y, ew.z);
             let err = ep.length() + 0.2 * ew.length();
+            if k % STALL_ITERATIONS == 0 {
+                if err > STALL_ERROR && err > 0.9 * checkpoint {
+                    break;
+                }
+                checkpoint = err;
+            }
             let lambda: f64 = (0.05 * err).clamp(1e-4, 0.05);
             // Secondary goal in the null space: stay near the preferred posture (or the middle
             // of the ranges), away from the joint limits.
