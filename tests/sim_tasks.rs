@@ -369,3 +369,39 @@ fn a_door_closes_past_a_cup_set_down_in_front_of_it_without_touching_it() {
         "cup at {p:?}, set down at {put:?}"
     );
 }
+
+#[test]
+fn a_cup_set_down_far_out_beside_the_microwave_is_lowered_with_the_arm_clear_of_the_table() {
+    // The cup goes from (0.42, 0.39) to (0.54, 0.43) on the table, left of the microwave.
+    // Carried straight in the posture it was taken in, the forearm comes down onto the table
+    // as the cup is lowered; the carry ends where the lowering keeps the arm clear (here a
+    // little short of the spot, as the step says).
+    let mut s = scene().clone();
+    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+        r#"{"poses": {
+            "cup": {"position": [0.4185, 0.3872, 0.045], "rpy": [0.0, 0.0, 0.9729]},
+            "microwave": {"position": [0.6023, 0.0256, 0.0], "rpy": [0.0, 0.0, -0.0346]}
+        }}"#,
+    )
+    .expect("layout parses");
+    layout.apply(&mut s).expect("objects exist");
+    let t =
+        TaskModel::load(Path::new("tests/fixtures/set-down-beside-microwave.json")).expect("task");
+    let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
+    assert!(r.success, "{}", report(&r));
+    for st in &r.contact_states {
+        assert!(
+            !st.state.contacts.iter().any(|c| c == "robot-table"),
+            "the arm touched the table: {}",
+            report(&r)
+        );
+    }
+    let cup = r.final_pose("cup").expect("cup");
+    let p = DVec3::from_array(cup.position);
+    let target = DVec3::new(0.5415, 0.4279, 0.045);
+    assert!(
+        (p - target).length() < 0.03,
+        "cup at {p:?}, to be set down at {target:?}: {}",
+        report(&r)
+    );
+}

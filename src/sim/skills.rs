@@ -1192,6 +1192,20 @@ fn short_of(
         if !carry_clear(r, held, &lower) {
             return None;
         }
+        // And the arm alone on down to where the object stands.
+        let settle = line(
+            &tool,
+            &translated(&tool, DVec3::Z * -(bottom - top.z).max(0.0)),
+        );
+        let settled = r
+            .plan_from(end, &settle, Runner::path_duration(&settle, CONTACT_SPEED))
+            .ok()?;
+        if r.world
+            .path_hit(&settled, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
+            .is_some()
+        {
+            return None;
+        }
         Some((
             plans,
             format!(
@@ -1319,12 +1333,31 @@ fn carry_into_posture_for(
 /// Joint plans to follow one after another, and what they do in words.
 type Route = (Vec<Vec<Vec<f64>>>, String);
 
-/// When the next step lowers the held object onto a surface, the descent it plans (m): the
-/// arm must be able to plan it from the end of a carry, though the object stops at the surface.
-fn lowering(rest: &[Step]) -> Option<f64> {
+/// When the next step lowers the held object onto a surface, the descent it plans (m) and
+/// the surface: the arm must be able to plan the descent from the end of a carry, though the
+/// object stops at the surface.
+fn lowering(rest: &[Step]) -> Option<(f64, Option<&str>)> {
     rest.first()
         .filter(|n| n.action == Action::AttachToPlane)
-        .map(|n| n.distance.unwrap_or(DESCENT))
+        .map(|n| {
+            (
+                n.distance.unwrap_or(DESCENT),
+                n.surfaces.first().map(String::as_str),
+            )
+        })
+}
+
+/// How near (m) the arm may come to the scene while it lowers a held object onto a surface.
+pub const LOWER_CLEARANCE: f64 = 0.003;
+
+/// How far (m) the held object, carried to tool pose `to`, comes down before it stands on
+/// `surface` (None when the scene does not say where the surface or the object's bottom is).
+fn drop_to(r: &Runner, held: &Held, to: &Iso3, surface: &str) -> Option<f64> {
+    let (top, _) = crate::synth::demonstrator::surface_top(r.scene, surface)?;
+    let obj_in_tool = r.world.tool_pose().inverse() * r.world.body_pose(held.body);
+    let c = (*to * obj_in_tool).translation;
+    let bottom = c.z - crate::synth::demonstrator::half_height(r.scene, &held.name)?;
+    Some((bottom - top.z).max(0.0))
 }
 
 /// A clear route for carrying the held object from `from` to `to`: straight, after a change
@@ -1336,9 +1369,15 @@ fn carry_route(
     held: &Held,
     from: &Iso3,
     to: &Iso3,
-    lower: Option<f64>,
+    lower: Option<(f64, Option<&str>)>,
 ) -> Option<Route> {
-    let down = lower.map(|d| line(to, &translated(to, DVec3::Z * -d)));
+    let down = lower.map(|(d, _)| line(to, &translated(to, DVec3::Z * -d)));
+    // The last of the lowering, down to where the object stands on the surface, where the arm
+    // must not touch the scene either (a forearm low over the table beside a far spot).
+    let settle = lower
+        .and_then(|(_, s)| s)
+        .and_then(|s| drop_to(r, held, to, s))
+        .map(|d| line(to, &translated(to, DVec3::Z * -d)));
     // Plans a polyline through `via` from the commanded joints; None where the arm cannot
     // follow it, it comes too near something, or the arm cannot lower the object at its end.
     let plan_route = |r: &Runner, start: &[f64], via: &[Iso3]| -> Option<Vec<Vec<Vec<f64>>>> {
@@ -1358,6 +1397,17 @@ fn carry_route(
         if let Some(down) = &down {
             r.plan_from(&q, down, Runner::path_duration(down, CONTACT_SPEED))
                 .ok()?;
+        }
+        if let Some(settle) = &settle {
+            let plan = r
+                .plan_from(&q, settle, Runner::path_duration(settle, CONTACT_SPEED))
+                .ok()?;
+            if r.world
+                .path_hit(&plan, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
+                .is_some()
+            {
+                return None;
+            }
         }
         Some(plans)
     };
@@ -1525,7 +1575,7 @@ fn sampled_route(
 fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Route> {
     let mut goals = r.world.chain.ik_solutions(to, &r.q).ok()?;
     // A carry onto a surface ends in a posture from which the object can be lowered.
-    if let Some(d) = lowering(rest) {
+    if let Some((d, _)) = lowering(rest) {
         let lower = line(to, &translated(to, DVec3::Z * -d));
         goals = preferred(goals, |g| r.reachable_fraction(g, &lower) >= 1.0);
     }
