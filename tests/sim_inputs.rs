@@ -170,6 +170,36 @@ fn grasp_turn_out_of_range_is_an_error() {
 }
 
 #[test]
+fn door_passage_out_of_range_is_an_error() {
+    // The microwave scene, with the door's passage_deg below its open_min_deg (10), above its
+    // hinge's upper limit (1.9 rad, 108.9 degrees) and not a number.
+    let d = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        "scenes/microwave/microwave.urdf",
+        d.path().join("microwave.urdf"),
+    )
+    .unwrap();
+    let robot = std::fs::canonicalize("robots").unwrap();
+    let text = std::fs::read_to_string("scenes/microwave/scene.toml")
+        .unwrap()
+        .replace("../../robots", &robot.display().to_string());
+    assert!(text.contains("passage_deg = 100.0"));
+    for bad in ["5.0", "120.0", "nan"] {
+        let t = text.replace("passage_deg = 100.0", &format!("passage_deg = {bad}"));
+        let p = write(d.path(), "scene.toml", &t);
+        let e = Scene::load(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("scene.toml")
+                && e.contains("articulation 'door' has passage_deg")
+                && e.contains("108.9"),
+            "{e}"
+        );
+    }
+    let p = write(d.path(), "scene.toml", &text);
+    assert!(Scene::load(&p).is_ok());
+}
+
+#[test]
 fn task_with_unknown_object_or_action_is_an_error() {
     let d = tempfile::tempdir().unwrap();
     let scene = Scene::load(Path::new("scenes/microwave")).unwrap();

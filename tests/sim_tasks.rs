@@ -405,3 +405,70 @@ fn a_cup_set_down_far_out_beside_the_microwave_is_lowered_with_the_arm_clear_of_
         report(&r)
     );
 }
+
+/// The scene with the microwave and the cup placed as `take-out-through-narrow-door.json`
+/// expects them: the cup inside, the microwave turned 3 degrees.
+fn scene_for_narrow_door() -> Scene {
+    let mut s = scene().clone();
+    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+        r#"{"poses": {
+            "cup": {"position": [0.765, 0.0675, 0.065], "rpy": [0.0, 0.0, 1.0304]},
+            "microwave": {"position": [0.5952, 0.0759, 0.0], "rpy": [0.0, 0.0, -0.0492]}
+        }}"#,
+    )
+    .expect("layout parses");
+    layout.apply(&mut s).expect("objects exist");
+    s
+}
+
+#[test]
+fn a_door_opened_too_little_for_the_arm_is_opened_on_to_take_the_cup_out_clear_of_it() {
+    // The task opens the door 81.7 degrees, as the hand did; through that opening the elbow
+    // meets the door's edge as the gripper reaches the cup. The scene lets the robot open it
+    // on to 100 degrees (`passage_deg`), and it does as far as it needs.
+    let t = TaskModel::load(Path::new(
+        "tests/fixtures/take-out-through-narrow-door.json",
+    ))
+    .expect("task");
+    let s = scene_for_narrow_door();
+    assert_eq!(
+        s.articulation("door").and_then(|a| a.passage_deg),
+        Some(100.0)
+    );
+    let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
+    assert!(r.success, "{}", report(&r));
+    let touched = |r: &lfo::sim::SimRun, pair: &str| {
+        r.contact_states
+            .iter()
+            .any(|st| st.state.contacts.iter().any(|c| c == pair))
+    };
+    assert!(
+        !touched(&r, "door-robot"),
+        "the arm touched the door: {}",
+        report(&r)
+    );
+    assert!(
+        r.outcomes[1].message.contains("farther than asked"),
+        "{}",
+        report(&r)
+    );
+    let angles = door_angles(&r);
+    let widest = angles.iter().copied().fold(f64::MIN, f64::max).to_degrees();
+    assert!(
+        widest > 83.0 && widest < 101.0,
+        "door opened to {widest:.1} deg"
+    );
+    let last = angles.last().expect("samples").to_degrees();
+    assert!(last < 5.0, "door at {last:.1} deg at the end");
+    let cup = DVec3::from_array(r.final_pose("cup").expect("cup").position);
+    let put = DVec3::new(0.4579, 0.5065, 0.045);
+    assert!(
+        (cup - put).length() < 0.03,
+        "cup at {cup:?}, put at {put:?}"
+    );
+    // Held to the demonstrated opening, the arm runs into the door.
+    let mut held = s.clone();
+    held.config.articulations[0].passage_deg = None;
+    let r = simulate(&held, &t, SimOptions::default()).expect("simulation runs");
+    assert!(touched(&r, "door-robot"), "{}", report(&r));
+}

@@ -198,6 +198,11 @@ pub struct ArticulationConfig {
     /// Dry friction at the joint (N m or N).
     #[serde(default)]
     pub friction: f64,
+    /// How far (degrees) the robot may open a revolute articulation beyond what the task
+    /// asks, where its arm must reach through the opening later and would not fit; unset,
+    /// no farther than asked.
+    #[serde(default)]
+    pub passage_deg: Option<f64>,
 }
 
 /// A named surface: an object, or one named collision element of a URDF object.
@@ -521,6 +526,25 @@ impl Scene {
                     "articulation '{}': closed_max_deg is above open_min_deg",
                     a.name
                 )));
+            }
+            if let Some(p) = a.passage_deg {
+                let joint = &m.robot.joints[m.joint_index(&a.joint).expect("checked")];
+                let upper = match joint.joint_type {
+                    rapier3d_urdf::urdf_rs::JointType::Revolute => joint.limit.upper.to_degrees(),
+                    rapier3d_urdf::urdf_rs::JointType::Continuous => 360.0,
+                    _ => {
+                        return Err(invalid(format!(
+                            "articulation '{}': passage_deg is for revolute joints, and '{}' is not one",
+                            a.name, a.joint
+                        )))
+                    }
+                };
+                if !(p.is_finite() && p > a.open_min_deg && p <= upper) {
+                    return Err(invalid(format!(
+                        "articulation '{}' has passage_deg = {p}; it must lie above open_min_deg ({}) and at most at the joint's upper limit ({upper:.1} degrees)",
+                        a.name, a.open_min_deg
+                    )));
+                }
             }
         }
         for s in &config.surfaces {

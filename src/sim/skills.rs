@@ -38,6 +38,8 @@ pub const MIN_TURN_FRACTION: f64 = 0.55;
 /// The least part of a demonstrated opening the robot must manage when it is to reach through
 /// the opening later (put something inside or take it out).
 pub const MIN_PASSAGE_FRACTION: f64 = 0.9;
+/// How far (rad) an opening goes on at a time when the arm needs a wider passage.
+pub const WIDEN_STEP: f64 = 5.0 * std::f64::consts::PI / 180.0;
 /// How many times a turn may let go of the handle and take it again to go on.
 pub const MAX_REGRASPS: usize = 2;
 /// Every how many configurations a planned path is checked for collisions.
@@ -419,33 +421,10 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     .entry(object.to_string())
                     .or_insert(tool.translation);
             }
-            let back_to = r.closed_at.get(object).map(|&c| {
-                let flat = |v: DVec3| v - axis * v.dot(axis);
-                let (a, b) = (flat(tool.translation - point), flat(c - point));
-                // Positive when closing (turning against the opening direction).
-                -a.cross(b).dot(axis).atan2(a.dot(b))
-            });
-            if sign < 0.0 && back_to.is_some_and(|b| b > 0.0) {
-                let b = back_to.expect("checked");
-                if (b - angle).abs() > 1f64.to_radians() {
-                    notes.push_str(&format!(
-                        "; turned back by {:.1} degrees, to where the handle was taken closed, not {:.1}",
-                        b.to_degrees(),
-                        angle.to_degrees()
-                    ));
-                }
-                angle = b;
-            } else if sign < 0.0 {
-                if let Some(&t) = r.turned.get(object) {
-                    if t > 0.0 && t < angle {
-                        notes.push_str(&format!(
-                            "; turned back by the {:.1} degrees the robot opened, not {:.1}",
-                            t.to_degrees(),
-                            angle.to_degrees()
-                        ));
-                        angle = t;
-                    }
-                }
+            if sign < 0.0 {
+                let (a, note) = closing_angle(r, object, tool.translation, point, axis, angle);
+                angle = a;
+                notes.push_str(&note);
             }
             let speed = TURN_SPEED;
             // Turn as far as the arm can follow the arc; where it runs out of room, let go and
@@ -552,6 +531,35 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     planned.to_degrees()
                 ));
             }
+            // An opening that the arm is to reach through later, and would not fit through,
+            // goes on a few degrees at a time, as far as the articulation's `passage_deg`.
+            if sign > 0.0 && !r.grasp_failed {
+                if let Some((index, widest)) = passage_limit(r, object) {
+                    let mut more = 0.0;
+                    while r.world.articulation_position(index) + WIDEN_STEP <= widest
+                        && !passage_clear(r, object, rest)
+                    {
+                        let arc = ToolPath::Arc {
+                            from: r.world.tool_pose(),
+                            point,
+                            axis,
+                            angle: WIDEN_STEP,
+                        };
+                        match r.move_compliant(arc, speed) {
+                            Ok(()) => more += WIDEN_STEP,
+                            Err(StepError::Failed(_)) if !r.grasp_failed => break,
+                            Err(e) => return Err(e),
+                        }
+                    }
+                    if more > 0.0 {
+                        done += more;
+                        notes.push_str(&format!(
+                            "; opened {:.0} degrees farther than asked, for the arm to reach through later",
+                            more.to_degrees()
+                        ));
+                    }
+                }
+            }
             let angle = done;
             *r.turned.entry(object.to_string()).or_insert(0.0) += sign * angle;
             let mut msg = format!(
@@ -594,22 +602,30 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
     }
 }
 
-/// Approach, close with the force limit until both fingers touch, and hold.
-fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<String, StepError> {
-    if let Some(h) = &r.held {
-        return fail(format!("the gripper already holds {}", h.name));
-    }
-    let g = r.scene.grasp(object).expect("checked").clone();
-    let Some(body) = r.world.object_body(&g.object, g.link.as_deref()) else {
-        return fail(format!("{object} has no body in the world"));
-    };
-    let Some(entity) = grasp_entity(&r.world, r.scene, object) else {
-        return fail(format!("{object} is not an entity of the world"));
-    };
-    let link_pose = r.world.body_pose(body);
-    let Some(mut target) = grasp_target(r, step) else {
-        return fail(format!("{object} has no grasp pose"));
-    };
+/// A planned grasp: ((collision-free, the whole follow-up can be followed, its carries keep
+/// the arm clear, the part of it that can be followed), limit margin, approach plan, final
+/// approach plan, grasp pose).
+type GraspCandidate = (
+    (bool, bool, bool, f64),
+    f64,
+    Vec<Vec<f64>>,
+    Vec<Vec<f64>>,
+    Iso3,
+);
+
+/// A grasp's approach and final approach, planned from where the arm is now: the best
+/// candidate found by [`grasp`]'s passes, and the first reason met why one failed. With
+/// `room_only`, only the given grasp and its flip are tried, in the postures found for them
+/// directly: what is asked is whether the arm has room at the object.
+fn plan_grasp(
+    r: &Runner,
+    g: &crate::scene::GraspConfig,
+    object: &str,
+    body: rapier3d::dynamics::RigidBodyHandle,
+    target: Iso3,
+    rest: &[Step],
+    room_only: bool,
+) -> (Option<GraspCandidate>, Option<StepError>) {
     // A parallel gripper is symmetric: of the two grasps turned 180 degrees about the
     // approach, take the one whose approach can be planned and leaves the arm farthest from
     // its joint limits.
@@ -617,10 +633,6 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         target.translation,
         target.rotation * DQuat::from_rotation_z(std::f64::consts::PI),
     );
-    if r.world.gripper_closed() {
-        r.world.set_gripper(false);
-        r.wait(0.3)?;
-    }
     let from = r.world.tool_pose();
     // When the next step turns or slides the object, pick a posture from which that motion
     // can be followed too.
@@ -668,10 +680,20 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                     }),
                 ) => {
                     let sign = n.action.opening_sign();
+                    let (point, axis) = (
+                        DVec3::from_array(point),
+                        DVec3::from_array(axis).normalize(),
+                    );
+                    // A closing turns as far as it will be run.
+                    let angle = if sign < 0.0 {
+                        closing_angle(r, object, at.translation, point, axis, angle).0
+                    } else {
+                        angle
+                    };
                     let arc = ToolPath::Arc {
                         from: at,
-                        point: DVec3::from_array(point),
-                        axis: DVec3::from_array(axis).normalize(),
+                        point,
+                        axis,
                         angle: sign * angle,
                     };
                     at = arc.at(1.0);
@@ -721,16 +743,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         }
         (1.0, clear)
     };
-    // ((collision-free, the whole follow-up can be followed, its carries keep the arm clear,
-    // the part of it that can be followed), limit margin, approach plan, final approach plan)
-    type Candidate = (
-        (bool, bool, bool, f64),
-        f64,
-        Vec<Vec<f64>>,
-        Vec<Vec<f64>>,
-        Iso3,
-    );
-    let mut best: Option<Candidate> = None;
+    let mut best: Option<GraspCandidate> = None;
     let mut first_err = None;
     // Postures for the approach pose are tried first as they come (the straight line, the
     // nearest solutions); where none of them lets the arm do the whole follow-up clear of the
@@ -770,6 +783,9 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
         // To the approach pose: a straight line when it can be followed, else free motion in
         // joint space to a posture with room to move, nearest postures first.
         let mut firsts: Vec<Vec<Vec<f64>>> = Vec::new();
+        if room_only && pass != Pass::Direct {
+            continue;
+        }
         if pass == Pass::Sampled {
             // Only where the best approach so far would run into something, not merely come
             // nearer than the clearance.
@@ -822,12 +838,17 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
                 }
             }
         } else {
-            if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
-                firsts.push(p);
+            // (Where only the room at the object is asked, the postures of the approach pose
+            // are what counts, not the straight ways there.)
+            if !room_only {
+                if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
+                    firsts.push(p);
+                }
             }
             // A hand that must roll over to this grasp rolls higher up, where its width clears
             // what it stands over, then goes straight to the approach pose.
-            if angle_between(from.rotation, t.rotation) > std::f64::consts::FRAC_PI_2 {
+            if !room_only && angle_between(from.rotation, t.rotation) > std::f64::consts::FRAC_PI_2
+            {
                 let up = Iso3::from_parts(from.translation + DVec3::Z * 0.1, t.rotation);
                 let roll = ToolPath::Line { from, to: up };
                 let on = ToolPath::Line { from: up, to: pre };
@@ -891,6 +912,30 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             }
         }
     }
+    (best, first_err)
+}
+
+/// Approach, close with the force limit until both fingers touch, and hold.
+fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<String, StepError> {
+    if let Some(h) = &r.held {
+        return fail(format!("the gripper already holds {}", h.name));
+    }
+    let g = r.scene.grasp(object).expect("checked").clone();
+    let Some(body) = r.world.object_body(&g.object, g.link.as_deref()) else {
+        return fail(format!("{object} has no body in the world"));
+    };
+    let Some(entity) = grasp_entity(&r.world, r.scene, object) else {
+        return fail(format!("{object} is not an entity of the world"));
+    };
+    let link_pose = r.world.body_pose(body);
+    let Some(mut target) = grasp_target(r, step) else {
+        return fail(format!("{object} has no grasp pose"));
+    };
+    if r.world.gripper_closed() {
+        r.world.set_gripper(false);
+        r.wait(0.3)?;
+    }
+    let (best, first_err) = plan_grasp(r, &g, object, body, target, rest, false);
     let Some((_, _, p1, mut p2, t)) = best else {
         return Err(first_err
             .unwrap_or_else(|| StepError::Failed(super::execute::StepFailure("no grasp".into()))));
@@ -964,6 +1009,50 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     ))
 }
 
+/// How far (rad) a closing of the handle `object`, taken with the tool at `tool`, turns about
+/// the axis through `point`: back to where the robot took the handle when it opened it (a
+/// door may swing on a little after it is let go, or the robot opened it farther than the
+/// task asked), else no further than the robot itself turned it open, else `angle`; and a
+/// note where that is not `angle`.
+fn closing_angle(
+    r: &Runner,
+    object: &str,
+    tool: DVec3,
+    point: DVec3,
+    axis: DVec3,
+    angle: f64,
+) -> (f64, String) {
+    let back_to = r.closed_at.get(object).map(|&c| {
+        let flat = |v: DVec3| v - axis * v.dot(axis);
+        let (a, b) = (flat(tool - point), flat(c - point));
+        // Positive when closing (turning against the opening direction).
+        -a.cross(b).dot(axis).atan2(a.dot(b))
+    });
+    if let Some(b) = back_to.filter(|&b| b > 0.0) {
+        let note = if (b - angle).abs() > 1f64.to_radians() {
+            format!(
+                "; turned back by {:.1} degrees, to where the handle was taken closed, not {:.1}",
+                b.to_degrees(),
+                angle.to_degrees()
+            )
+        } else {
+            String::new()
+        };
+        return (b, note);
+    }
+    match r.turned.get(object) {
+        Some(&t) if t > 0.0 && t < angle => (
+            t,
+            format!(
+                "; turned back by the {:.1} degrees the robot opened, not {:.1}",
+                t.to_degrees(),
+                angle.to_degrees()
+            ),
+        ),
+        _ => (angle, String::new()),
+    }
+}
+
 /// How far (m) a free move's target may be out of reach for the move to be left out when
 /// another motion follows it.
 pub const VIA_SKIP_DISTANCE: f64 = 0.03;
@@ -993,11 +1082,12 @@ enum Pass {
     Sampled,
 }
 
-/// Whether a later step, before the handle `handle` is taken again, reaches into the object
-/// it belongs to: puts something onto a surface inside it or takes something resting there.
-fn reaches_in_later(r: &Runner, handle: &str, rest: &[Step]) -> bool {
+/// The later steps, before the handle `handle` is taken again, that reach into the object it
+/// belongs to (their indices in `rest`): puts something onto a surface inside it or takes
+/// something resting there.
+fn reach_ins(r: &Runner, handle: &str, rest: &[Step]) -> Vec<usize> {
     let Some(owner) = r.scene.grasp(handle).map(|g| g.object.clone()) else {
-        return false;
+        return Vec::new();
     };
     let inner: Vec<&str> = r
         .scene
@@ -1007,7 +1097,8 @@ fn reaches_in_later(r: &Runner, handle: &str, rest: &[Step]) -> bool {
         .filter(|s| s.object == owner && s.collision.is_some())
         .map(|s| s.name.as_str())
         .collect();
-    for n in rest {
+    let mut out = Vec::new();
+    for (i, n) in rest.iter().enumerate() {
         if n.object.as_deref() == Some(handle) && n.action == Action::GraspObject {
             break;
         }
@@ -1023,10 +1114,64 @@ fn reaches_in_later(r: &Runner, handle: &str, rest: &[Step]) -> bool {
             _ => false,
         };
         if reaches {
-            return true;
+            out.push(i);
         }
     }
-    false
+    out
+}
+
+/// Whether a later step reaches into the object the handle `handle` belongs to ([`reach_ins`]).
+fn reaches_in_later(r: &Runner, handle: &str, rest: &[Step]) -> bool {
+    !reach_ins(r, handle, rest).is_empty()
+}
+
+/// The articulation the handle `handle` turns (its index in the world) and how far it may be
+/// opened for the arm to reach through (rad), where the scene gives a `passage_deg`.
+fn passage_limit(r: &Runner, handle: &str) -> Option<(usize, f64)> {
+    let owner = &r.scene.grasp(handle)?.object;
+    let a = r
+        .scene
+        .config
+        .articulations
+        .iter()
+        .find(|a| &a.object == owner && a.passage_deg.is_some())?;
+    let index = r
+        .world
+        .articulations
+        .iter()
+        .position(|w| w.name == a.name)?;
+    Some((index, a.passage_deg?.to_radians()))
+}
+
+/// Whether the arm has room, with the scene as it is now, to take each object resting inside
+/// the object the handle `handle` belongs to that a later step takes: a grasp of it is
+/// planned whose final approach keeps the clearance and whose follow-up the arm can follow.
+fn passage_clear(r: &Runner, handle: &str, rest: &[Step]) -> bool {
+    reach_ins(r, handle, rest).into_iter().all(|i| {
+        let n = &rest[i];
+        if n.action != Action::GraspObject {
+            return true;
+        }
+        let (Some(object), Some(target)) = (n.object.as_deref(), grasp_target(r, n)) else {
+            return true;
+        };
+        let Some(g) = r.scene.grasp(object) else {
+            return true;
+        };
+        let Some(body) = r.world.object_body(&g.object, g.link.as_deref()) else {
+            return true;
+        };
+        // The way there from the handle, which the arm still holds, does not count.
+        let own = body_entities(&r.world, body);
+        plan_grasp(r, g, object, body, target, &rest[i + 1..], true)
+            .0
+            .is_some_and(|(rank, _, _, p2, _)| {
+                rank.1
+                    && r.world
+                        .path_hit(&p2, &own, FREE_CLEARANCE, CHECK_STRIDE)
+                        .is_none()
+            })
+    })
 }
 
 /// The same path run backwards.
