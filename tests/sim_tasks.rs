@@ -472,3 +472,36 @@ fn a_door_opened_too_little_for_the_arm_is_opened_on_to_take_the_cup_out_clear_o
     let r = simulate(&held, &t, SimOptions::default()).expect("simulation runs");
     assert!(touched(&r, "door-robot"), "{}", report(&r));
 }
+
+#[test]
+fn a_cup_set_down_short_inside_the_microwave_is_lowered_as_far_as_the_wrist_allows() {
+    // The way to the demonstrated spot at the back of the microwave is blocked, so the cup is
+    // set down 2 cm short of it; from there the arm cannot follow the whole planned descent
+    // (8 cm: the wrist would reach its limits), but it can go down far enough for the cup to
+    // stand on the floor, 2 cm below.
+    let mut s = scene().clone();
+    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+        r#"{"poses": {
+            "cup": {"position": [0.4048, 0.4271, 0.045], "rpy": [0.0, 0.0, 0.7067]},
+            "microwave": {"position": [0.622, -0.0012, 0.0], "rpy": [0.0, 0.0, 0.0119]}
+        }}"#,
+    )
+    .expect("layout parses");
+    layout.apply(&mut s).expect("objects exist");
+    let t = TaskModel::load(Path::new("tests/fixtures/put-in-at-wrist-limit.json")).expect("task");
+    let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
+    assert!(r.success, "{}", report(&r));
+    assert!(
+        r.outcomes[9].message.contains("rests on microwave_floor"),
+        "{}",
+        report(&r)
+    );
+    // The cup stands inside, on the floor (2 cm above the table), the door shut.
+    let cup = DVec3::from_array(r.final_pose("cup").expect("cup").position);
+    assert!(
+        cup.x > 0.65 && (cup.z - 0.065).abs() < 0.01,
+        "cup at {cup:?}"
+    );
+    let last = door_angles(&r).last().expect("samples").to_degrees();
+    assert!(last < 5.0, "door at {last:.1} deg at the end");
+}

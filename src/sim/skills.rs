@@ -374,6 +374,27 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     .collect()
             };
             let stop = |w: &World| !supports(w).is_empty();
+            // Where the arm cannot follow the whole descent (a wrist at its limit low inside the
+            // microwave), as far as it can, if that is still past where the object stands.
+            let mut down = down;
+            let plans = |d: DVec3| {
+                let path = line(&tool, &translated(&tool, d));
+                r.plan(&path, Runner::path_duration(&path, CONTACT_SPEED))
+                    .is_ok()
+            };
+            if !plans(down) {
+                let held = r.held.clone().expect("held");
+                if let Some(need) = drop_to(r, &held, &tool, &surface) {
+                    let shorter = [0.75, 0.5, 0.35, 0.25]
+                        .into_iter()
+                        .map(|f| down * f)
+                        .filter(|d| d.length() >= need + 0.01)
+                        .find(|d| plans(*d));
+                    if let Some(d) = shorter {
+                        down = d;
+                    }
+                }
+            }
             r.move_along(line(&tool, &translated(&tool, down)), CONTACT_SPEED, &stop)?;
             let on = supports(&r.world);
             if !on.contains(&s) {
