@@ -324,19 +324,23 @@ fn a_last_move_out_of_reach_fails_naming_the_pose() {
     assert!(f.contains("unreachable") && f.contains("0.241"), "{f}");
 }
 
+/// The scene with objects placed by a layout (JSON, as a synthetic dataset's manifest gives it).
+fn with_layout(json: &str) -> Scene {
+    let mut s = scene().clone();
+    let layout: lfo::synth::dataset::Layout = serde_json::from_str(json).expect("layout parses");
+    layout.apply(&mut s).expect("objects exist");
+    s
+}
+
 /// The scene with the microwave and the cup placed as `close-door-past-cup.json` expects
 /// them: the cup starts inside the microwave and is set down in front of its door.
 fn scene_for_close_past_cup() -> Scene {
-    let mut s = scene().clone();
-    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+    with_layout(
         r#"{"poses": {
             "cup": {"position": [0.8027, 0.0293, 0.065], "rpy": [0.0, 0.0, 0.7119]},
             "microwave": {"position": [0.6333, 0.0152, 0.0], "rpy": [0.0, 0.0, 0.0835]}
         }}"#,
     )
-    .expect("layout parses");
-    layout.apply(&mut s).expect("objects exist");
-    s
 }
 
 #[test]
@@ -376,15 +380,12 @@ fn a_cup_set_down_far_out_beside_the_microwave_is_lowered_with_the_arm_clear_of_
     // Carried straight in the posture it was taken in, the forearm comes down onto the table
     // as the cup is lowered; the carry ends where the lowering keeps the arm clear (here a
     // little short of the spot, as the step says).
-    let mut s = scene().clone();
-    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+    let s = with_layout(
         r#"{"poses": {
             "cup": {"position": [0.4185, 0.3872, 0.045], "rpy": [0.0, 0.0, 0.9729]},
             "microwave": {"position": [0.6023, 0.0256, 0.0], "rpy": [0.0, 0.0, -0.0346]}
         }}"#,
-    )
-    .expect("layout parses");
-    layout.apply(&mut s).expect("objects exist");
+    );
     let t =
         TaskModel::load(Path::new("tests/fixtures/set-down-beside-microwave.json")).expect("task");
     let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
@@ -409,16 +410,12 @@ fn a_cup_set_down_far_out_beside_the_microwave_is_lowered_with_the_arm_clear_of_
 /// The scene with the microwave and the cup placed as `take-out-through-narrow-door.json`
 /// expects them: the cup inside, the microwave turned 3 degrees.
 fn scene_for_narrow_door() -> Scene {
-    let mut s = scene().clone();
-    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+    with_layout(
         r#"{"poses": {
             "cup": {"position": [0.765, 0.0675, 0.065], "rpy": [0.0, 0.0, 1.0304]},
             "microwave": {"position": [0.5952, 0.0759, 0.0], "rpy": [0.0, 0.0, -0.0492]}
         }}"#,
     )
-    .expect("layout parses");
-    layout.apply(&mut s).expect("objects exist");
-    s
 }
 
 #[test]
@@ -479,15 +476,12 @@ fn a_cup_set_down_short_inside_the_microwave_is_lowered_as_far_as_the_wrist_allo
     // set down 2 cm short of it; from there the arm cannot follow the whole planned descent
     // (8 cm: the wrist would reach its limits), but it can go down far enough for the cup to
     // stand on the floor, 2 cm below.
-    let mut s = scene().clone();
-    let layout: lfo::synth::dataset::Layout = serde_json::from_str(
+    let s = with_layout(
         r#"{"poses": {
             "cup": {"position": [0.4048, 0.4271, 0.045], "rpy": [0.0, 0.0, 0.7067]},
             "microwave": {"position": [0.622, -0.0012, 0.0], "rpy": [0.0, 0.0, 0.0119]}
         }}"#,
-    )
-    .expect("layout parses");
-    layout.apply(&mut s).expect("objects exist");
+    );
     let t = TaskModel::load(Path::new("tests/fixtures/put-in-at-wrist-limit.json")).expect("task");
     let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
     assert!(r.success, "{}", report(&r));
