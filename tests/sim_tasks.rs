@@ -317,6 +317,51 @@ fn a_via_point_a_little_out_of_reach_is_left_out_when_a_move_follows() {
 }
 
 #[test]
+fn a_via_point_farther_out_of_reach_is_lowered_into_reach_when_a_move_follows() {
+    // At the safe height, 0.36 m, this point far out to the right is beyond the arm's reach
+    // by more than 3 cm either way round the approach, too far to be left out; lower down the
+    // arm reaches it.
+    use rapier3d::glamx::DQuat;
+    let far = Pose {
+        position: [0.32, -0.428, 0.36],
+        rpy: [0.0, std::f64::consts::FRAC_PI_2, 1.313],
+    };
+    let chain = scene().chain();
+    let t = far.to_dpose();
+    let home = scene().robot_config.home.clone();
+    for rot in [
+        t.rotation,
+        t.rotation * DQuat::from_rotation_z(std::f64::consts::PI),
+    ] {
+        let miss = chain.ik(&lfo::geom::Iso3::from_parts(t.translation, rot), &home);
+        assert!(
+            miss.as_ref().is_err_and(|e| e.position_error_mm > 30.0),
+            "{miss:?}"
+        );
+    }
+    let reachable = Pose {
+        position: [0.35, -0.2, 0.36],
+        rpy: [0.0, std::f64::consts::FRAC_PI_2, 1.163],
+    };
+    let r = run(&free_moves(&[far, reachable]));
+    assert!(r.success, "{}", report(&r));
+    let m = &r.outcomes[0].message;
+    assert!(
+        m.contains("lowered") && m.contains("to come within reach"),
+        "{}",
+        report(&r)
+    );
+    // The lowered move itself is reached: the tool stood within a few mm of the point below.
+    let mm: f64 = m
+        .split("tool at ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .expect("distance in the message");
+    assert!(mm < 5.0, "{m}");
+}
+
+#[test]
 fn a_last_move_out_of_reach_fails_naming_the_pose() {
     let r = run(&free_moves(&[just_out_of_reach()]));
     assert!(!r.success);

@@ -166,6 +166,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 } else {
                     (target.rotation, flipped)
                 };
+            let mut lowered = None;
             match miss(first) {
                 None => target.rotation = first,
                 Some(first_miss) => match miss(second) {
@@ -178,6 +179,24 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                         };
                         if let Some(note) = skip_via(&e, rest) {
                             return Ok(note);
+                        }
+                        // Farther out of reach at its height (a point far out to the side) on
+                        // the way to another motion: lowered, up to VIA_LOWERING, where the arm
+                        // reaches it. A last move out of reach fails, naming the pose.
+                        let reachable = |z: f64| {
+                            [first, second].into_iter().find(|&rot| {
+                                let t = Iso3::from_parts(target.translation - DVec3::Z * z, rot);
+                                r.world.chain.ik(&t, &r.q).is_ok()
+                            })
+                        };
+                        let found = VIA_LOWERING
+                            .iter()
+                            .filter(|_| leads_on(rest))
+                            .find_map(|&z| reachable(z).map(|rot| (z, rot)));
+                        if let Some((z, rot)) = found {
+                            target.translation.z -= z;
+                            target.rotation = rot;
+                            lowered = Some(z);
                         }
                     }
                 },
@@ -212,7 +231,10 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             }
             r.wait(0.1)?;
             let d = (r.world.tool_pose().translation - target.translation).length();
-            Ok(format!("tool at {:.1} mm from the target", d * 1000.0))
+            let low = lowered
+                .map(|z| format!(", lowered {:.0} mm to come within reach", z * 1000.0))
+                .unwrap_or_default();
+            Ok(format!("tool at {:.1} mm from the target{low}", d * 1000.0))
         }
         Action::GraspObject => grasp(r, step, object, rest),
         Action::ReleaseObject => {
@@ -1077,16 +1099,23 @@ fn closing_angle(
 /// How far (m) a free move's target may be out of reach for the move to be left out when
 /// another motion follows it.
 pub const VIA_SKIP_DISTANCE: f64 = 0.03;
+/// How far (m) a free move's target farther out of reach at its height than
+/// [`VIA_SKIP_DISTANCE`] is lowered to come within reach, where another motion follows (tried
+/// in turn).
+pub const VIA_LOWERING: [f64; 3] = [0.05, 0.1, 0.15];
 
 /// Where a free move's target is a little out of the arm's reach (`miss`, either way round
 /// the approach) and a motion step follows that plans its own way from wherever the arm is:
 /// why the move is left out. None when it must be made (and fail).
 fn skip_via(miss: &super::control::IkError, rest: &[Step]) -> Option<String> {
-    let next_moves = rest
-        .first()
-        .is_some_and(|n| matches!(n.action, Action::MoveHand | Action::GraspObject));
-    (next_moves && miss.position_error_mm < VIA_SKIP_DISTANCE * 1000.0)
+    (leads_on(rest) && miss.position_error_mm < VIA_SKIP_DISTANCE * 1000.0)
         .then(|| format!("left out, the way on being planned from here: {miss}"))
+}
+
+/// Whether the next step is a motion that plans its own way from wherever the arm is.
+fn leads_on(rest: &[Step]) -> bool {
+    rest.first()
+        .is_some_and(|n| matches!(n.action, Action::MoveHand | Action::GraspObject))
 }
 
 /// How a grasp's approach is looked for.
