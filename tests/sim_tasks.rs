@@ -369,6 +369,13 @@ fn a_last_move_out_of_reach_fails_naming_the_pose() {
     assert!(f.contains("unreachable") && f.contains("0.241"), "{f}");
 }
 
+/// Whether the pair (e.g. "robot-table") was in contact in any contact state of the run.
+fn touched(r: &SimRun, pair: &str) -> bool {
+    r.contact_states
+        .iter()
+        .any(|st| st.state.contacts.iter().any(|c| c == pair))
+}
+
 /// The scene with objects placed by a layout (JSON, as a synthetic dataset's manifest gives it).
 fn with_layout(json: &str) -> Scene {
     let mut s = scene().clone();
@@ -396,13 +403,11 @@ fn a_door_closes_past_a_cup_set_down_in_front_of_it_without_touching_it() {
     let s = scene_for_close_past_cup();
     let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
     assert!(r.success, "{}", report(&r));
-    for st in &r.contact_states {
-        assert!(
-            !st.state.contacts.iter().any(|c| c == "cup-robot"),
-            "the arm touched the cup: {}",
-            report(&r)
-        );
-    }
+    assert!(
+        !touched(&r, "cup-robot"),
+        "the arm touched the cup: {}",
+        report(&r)
+    );
     let last = *door_angles(&r).last().expect("samples");
     assert!(
         last < 5f64.to_radians(),
@@ -435,13 +440,11 @@ fn a_cup_set_down_far_out_beside_the_microwave_is_lowered_with_the_arm_clear_of_
         TaskModel::load(Path::new("tests/fixtures/set-down-beside-microwave.json")).expect("task");
     let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
     assert!(r.success, "{}", report(&r));
-    for st in &r.contact_states {
-        assert!(
-            !st.state.contacts.iter().any(|c| c == "robot-table"),
-            "the arm touched the table: {}",
-            report(&r)
-        );
-    }
+    assert!(
+        !touched(&r, "robot-table"),
+        "the arm touched the table: {}",
+        report(&r)
+    );
     let cup = r.final_pose("cup").expect("cup");
     let p = DVec3::from_array(cup.position);
     let target = DVec3::new(0.5415, 0.4279, 0.045);
@@ -479,11 +482,6 @@ fn a_door_opened_too_little_for_the_arm_is_opened_on_to_take_the_cup_out_clear_o
     );
     let r = simulate(&s, &t, SimOptions::default()).expect("simulation runs");
     assert!(r.success, "{}", report(&r));
-    let touched = |r: &lfo::sim::SimRun, pair: &str| {
-        r.contact_states
-            .iter()
-            .any(|st| st.state.contacts.iter().any(|c| c == pair))
-    };
     assert!(
         !touched(&r, "door-robot"),
         "the arm touched the door: {}",

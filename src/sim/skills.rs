@@ -189,10 +189,13 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                                 r.world.chain.ik(&t, &r.q).is_ok()
                             })
                         };
-                        let found = VIA_LOWERING
-                            .iter()
-                            .filter(|_| leads_on(rest))
-                            .find_map(|&z| reachable(z).map(|rot| (z, rot)));
+                        let found = leads_on(rest)
+                            .then(|| {
+                                VIA_LOWERING
+                                    .iter()
+                                    .find_map(|&z| reachable(z).map(|rot| (z, rot)))
+                            })
+                            .flatten();
                         if let Some((z, rot)) = found {
                             target.translation.z -= z;
                             target.rotation = rot;
@@ -398,26 +401,30 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let stop = |w: &World| !supports(w).is_empty();
             // Where the arm cannot follow the whole descent (a wrist at its limit low inside the
             // microwave), as far as it can, if that is still past where the object stands.
-            let mut down = down;
-            let plans = |d: DVec3| {
+            let plan = |d: DVec3| {
                 let path = line(&tool, &translated(&tool, d));
                 r.plan(&path, Runner::path_duration(&path, CONTACT_SPEED))
-                    .is_ok()
+                    .ok()
             };
-            if !plans(down) {
-                let held = r.held.clone().expect("held");
-                if let Some(need) = drop_to(r, &held, &tool, &surface) {
-                    let shorter = [0.75, 0.5, 0.35, 0.25]
-                        .into_iter()
-                        .map(|f| down * f)
-                        .filter(|d| d.length() >= need + 0.01)
-                        .find(|d| plans(*d));
-                    if let Some(d) = shorter {
-                        down = d;
-                    }
+            let shorter = || {
+                let held = r.held.as_ref().expect("held");
+                let need = drop_to(r, held, &tool, &surface)?;
+                [0.75, 0.5, 0.35, 0.25]
+                    .into_iter()
+                    .map(|f| down * f)
+                    .filter(|d| d.length() >= need + 0.01)
+                    .find_map(plan)
+            };
+            match plan(down).or_else(shorter) {
+                Some(p) => {
+                    r.follow(&p, &stop)?;
+                    r.wait(0.1)?;
+                }
+                // For a change of posture, or for the planner to name the pose.
+                None => {
+                    r.move_along(line(&tool, &translated(&tool, down)), CONTACT_SPEED, &stop)?;
                 }
             }
-            r.move_along(line(&tool, &translated(&tool, down)), CONTACT_SPEED, &stop)?;
             let on = supports(&r.world);
             if !on.contains(&s) {
                 let names: Vec<String> = on.iter().map(|e| r.world.entities[*e].clone()).collect();
@@ -1388,17 +1395,7 @@ fn short_of(
             return None;
         }
         // And the arm alone on down to where the object stands.
-        let settle = line(
-            &tool,
-            &translated(&tool, DVec3::Z * -(bottom - top.z).max(0.0)),
-        );
-        let settled = r
-            .plan_from(end, &settle, Runner::path_duration(&settle, CONTACT_SPEED))
-            .ok()?;
-        if r.world
-            .path_hit(&settled, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
-            .is_some()
-        {
+        if !settles_clear(r, held, end, &tool, (bottom - top.z).max(0.0)) {
             return None;
         }
         Some((
@@ -1545,6 +1542,18 @@ fn lowering(rest: &[Step]) -> Option<(f64, Option<&str>)> {
 /// How near (m) the arm may come to the scene while it lowers a held object onto a surface.
 pub const LOWER_CLEARANCE: f64 = 0.003;
 
+/// Whether the arm, from joints `q` with the tool at `to`, can lower the held object by `drop`
+/// (m) keeping [`LOWER_CLEARANCE`] from the scene (the object itself left out).
+fn settles_clear(r: &Runner, held: &Held, q: &[f64], to: &Iso3, drop: f64) -> bool {
+    let down = line(to, &translated(to, DVec3::Z * -drop));
+    r.plan_from(q, &down, Runner::path_duration(&down, CONTACT_SPEED))
+        .is_ok_and(|plan| {
+            r.world
+                .path_hit(&plan, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
+                .is_none()
+        })
+}
+
 /// How far (m) the held object, carried to tool pose `to`, comes down before it stands on
 /// `surface` (None when the scene does not say where the surface or the object's bottom is).
 fn drop_to(r: &Runner, held: &Held, to: &Iso3, surface: &str) -> Option<f64> {
@@ -1571,8 +1580,7 @@ fn carry_route(
     // must not touch the scene either (a forearm low over the table beside a far spot).
     let settle = lower
         .and_then(|(_, s)| s)
-        .and_then(|s| drop_to(r, held, to, s))
-        .map(|d| line(to, &translated(to, DVec3::Z * -d)));
+        .and_then(|s| drop_to(r, held, to, s));
     // Plans a polyline through `via` from the commanded joints; None where the arm cannot
     // follow it, it comes too near something, or the arm cannot lower the object at its end.
     let plan_route = |r: &Runner, start: &[f64], via: &[Iso3]| -> Option<Vec<Vec<Vec<f64>>>> {
@@ -1593,16 +1601,8 @@ fn carry_route(
             r.plan_from(&q, down, Runner::path_duration(down, CONTACT_SPEED))
                 .ok()?;
         }
-        if let Some(settle) = &settle {
-            let plan = r
-                .plan_from(&q, settle, Runner::path_duration(settle, CONTACT_SPEED))
-                .ok()?;
-            if r.world
-                .path_hit(&plan, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
-                .is_some()
-            {
-                return None;
-            }
+        if settle.is_some_and(|d| !settles_clear(r, held, &q, to, d)) {
+            return None;
         }
         Some(plans)
     };
