@@ -577,3 +577,42 @@ fn a_closing_described_as_an_opening_is_still_a_closing() {
     );
     assert!(run(&demo, &scene, &x.task).pass);
 }
+
+/// A closing that the splitter cut short (the hand barely moves in the segment described as
+/// the closing, and swings the door shut in the next) fits a small circle of its own that
+/// turns the other way; the turn about the hinge of every turn of the door decides: the task
+/// closes the door, about the axis it opened it by, and passes.
+#[test]
+fn a_short_closing_whose_own_circle_turns_the_other_way_still_closes() {
+    // Demonstration 39 of the dataset of seed 17 (a take-out), made again from its seed.
+    let base = Scene::load(Path::new(SCENE)).unwrap();
+    let (entry, demo) = lfo::synth::dataset::generate_one(&base, 17, 39).unwrap();
+    assert_eq!(entry.task, "take-out");
+    let scene = scene_for(&demo, Path::new(SCENE)).unwrap();
+    let m = default_matcher();
+    let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
+    let x = extract("take-out", &matched, &d, &segs.segments, &path, &scene).unwrap();
+    let turns: Vec<(Action, [f64; 3])> = x
+        .task
+        .steps
+        .iter()
+        .filter_map(|s| match (s.action, &s.joint) {
+            (Action::OpenByRotate | Action::CloseByRotate, Some(Joint::Revolute { axis, .. })) => {
+                Some((s.action, *axis))
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        turns.iter().map(|t| t.0).collect::<Vec<_>>(),
+        vec![Action::OpenByRotate, Action::CloseByRotate],
+        "{:?}",
+        x.notes
+    );
+    // A joint's axis points the way it opens, for the closing as for the opening.
+    let (a, b) = (turns[0].1, turns[1].1);
+    let dot: f64 = (0..3).map(|k| a[k] * b[k]).sum();
+    assert!(dot > 0.99, "opening axis {a:?}, closing axis {b:?}");
+    let v = run(&demo, &scene, &x.task);
+    assert!(v.pass, "{v:?}");
+}

@@ -231,6 +231,10 @@ struct GraspState {
     yaw: f64,
 }
 
+/// The least turn (degrees) about the hinge fitted to every turn of an articulation that
+/// decides the direction of one turn over its own circle fit.
+const MIN_SHARED_TURN: f64 = 2.0;
+
 /// The angle of a turn: an opening turns by its fitted swept angle; a closing turns back by
 /// what the task has opened (a closed door is the goal), or by its own swept angle when the
 /// task opened nothing.
@@ -504,8 +508,18 @@ pub fn extract(
                 // Which way the hand turned about the scene's hinge decides opening or closing
                 // (a joint opens in its positive direction), whatever the words said: a
                 // description that lost track of the door's state says "open" for a closing.
+                // A short arc's own circle may be small and far off the hinge, and turn the other
+                // way about it: the turn about the hinge fitted to every turn of the articulation
+                // says more, where it is clear.
+                let about_all = joint_fits
+                    .get(articulation.as_str())
+                    .map(|all| (all, signed_turn(pts, all)))
+                    .filter(|(_, swept)| swept.abs() >= MIN_SHARED_TURN.to_radians());
                 let motion = match (&shared, &fit.revolute) {
                     (Some((all, swept)), _) => Some(DVec3::from_array(all.axis) * swept.signum()),
+                    (None, Some(_)) if own_hinge && about_all.is_some() => {
+                        about_all.map(|(all, swept)| DVec3::from_array(all.axis) * swept.signum())
+                    }
                     (None, Some(r)) if own_hinge => Some(DVec3::from_array(r.axis)),
                     _ => None,
                 };
@@ -562,7 +576,11 @@ pub fn extract(
                         travel: p.travel,
                     },
                     (_, Some(r), _) => {
-                        let own = DVec3::from_array(r.axis) * sign;
+                        // The axis the hand turned about, oriented the way it turned (the
+                        // direction decided above), then the way the joint opens.
+                        let own = motion
+                            .map_or(DVec3::from_array(r.axis), |m| m.normalize_or_zero())
+                            * sign;
                         match joint_fits.get(articulation.as_str()) {
                             Some(all) => {
                                 let a = DVec3::from_array(all.axis);
