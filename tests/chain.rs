@@ -585,13 +585,7 @@ fn a_closing_described_as_an_opening_is_still_a_closing() {
 #[test]
 fn a_short_closing_whose_own_circle_turns_the_other_way_still_closes() {
     // Demonstration 39 of the dataset of seed 17 (a take-out), made again from its seed.
-    let base = Scene::load(Path::new(SCENE)).unwrap();
-    let (entry, demo) = lfo::synth::dataset::generate_one(&base, 17, 39).unwrap();
-    assert_eq!(entry.task, "take-out");
-    let scene = scene_for(&demo, Path::new(SCENE)).unwrap();
-    let m = default_matcher();
-    let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
-    let x = extract("take-out", &matched, &d, &segs.segments, &path, &scene).unwrap();
+    let (demo, scene, x) = generated(17, 39, "take-out");
     let turns: Vec<(Action, [f64; 3])> = x
         .task
         .steps
@@ -614,5 +608,41 @@ fn a_short_closing_whose_own_circle_turns_the_other_way_still_closes() {
     let dot: f64 = (0..3).map(|k| a[k] * b[k]).sum();
     assert!(dot > 0.99, "opening axis {a:?}, closing axis {b:?}");
     let v = run(&demo, &scene, &x.task);
+    assert!(v.pass, "{v:?}");
+}
+
+/// Demonstration `index` of the synthetic dataset of `seed`, made again from its seed, with
+/// its scene and its task model.
+fn generated(seed: u64, index: usize, task: &str) -> (Demonstration, Scene, Extracted) {
+    let base = Scene::load(Path::new(SCENE)).unwrap();
+    let (entry, demo) = lfo::synth::dataset::generate_one(&base, seed, index).unwrap();
+    assert_eq!(entry.task, task);
+    let scene = scene_for(&demo, Path::new(SCENE)).unwrap();
+    let m = default_matcher();
+    let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
+    let x = extract(task, &matched, &d, &segs.segments, &path, &scene).unwrap();
+    (demo, scene, x)
+}
+
+/// A grasp of the cup is chosen for a posture that can lower it all the way onto the
+/// microwave's floor where it is to be put: a wrist that would be at its limit before the cup
+/// touches the floor does not do.
+#[test]
+fn the_cup_is_taken_so_that_the_arm_can_lower_it_onto_the_microwave_floor() {
+    // Demonstration 29 of the dataset of seed 17: the arm used to reach the spot over the
+    // floor with joints 5 and 7 at their limits, 4 cm above it.
+    let (demo, scene, x) = generated(17, 29, "heat-cup");
+    let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap();
+    let attach = run
+        .outcomes
+        .iter()
+        .find(|o| o.action == Action::AttachToPlane)
+        .expect("the cup is put down");
+    assert!(attach.ok, "{}", attach.message);
+    assert!(
+        attach.message.contains("rests on microwave_floor"),
+        "{}",
+        attach.message
+    );
     assert!(v.pass, "{v:?}");
 }

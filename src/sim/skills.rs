@@ -704,8 +704,17 @@ fn plan_grasp(
                     translated(&at, DVec3::Z * n.distance.unwrap_or(LIFT))
                 }
                 (Action::AttachToPlane, _) => {
-                    // It stops at the surface: most of the descent is never needed.
-                    translated(&at, DVec3::Z * -0.5 * n.distance.unwrap_or(DESCENT))
+                    // It stops at the surface: down to it (and a little farther), where the
+                    // scene says where that is, else half the descent.
+                    let d = n.distance.unwrap_or(DESCENT);
+                    let bottom = (at * tool_in_obj.inverse()).translation.z
+                        - crate::synth::demonstrator::half_height(r.scene, object).unwrap_or(0.0);
+                    let need = n
+                        .surfaces
+                        .first()
+                        .and_then(|s| crate::synth::demonstrator::surface_top(r.scene, s))
+                        .map(|(top, _)| (bottom - top.z).max(0.0) + SETTLE_MARGIN);
+                    translated(&at, DVec3::Z * -need.map_or(0.5 * d, |n| n.min(d)))
                 }
                 (Action::ReleaseObject, _) => {
                     // Letting go ends the hold: the arm must still be able to back off.
@@ -1538,6 +1547,10 @@ fn lowering(rest: &[Step]) -> Option<(f64, Option<&str>)> {
             )
         })
 }
+
+/// How much farther (m) than the held object's bottom is above a surface the arm must be able
+/// to lower it, for the object to come down on it (the descent stops at the touch).
+pub const SETTLE_MARGIN: f64 = 0.01;
 
 /// How near (m) the arm may come to the scene while it lowers a held object onto a surface.
 pub const LOWER_CLEARANCE: f64 = 0.003;
