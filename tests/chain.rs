@@ -646,3 +646,19 @@ fn the_cup_is_taken_so_that_the_arm_can_lower_it_onto_the_microwave_floor() {
     );
     assert!(v.pass, "{v:?}");
 }
+
+/// A carry is planned with the arm's own links clear of the cup it carries (the gripper's
+/// aside): a forearm swung against the cup knocks it in the grasp.
+#[test]
+fn a_carry_keeps_the_forearm_off_the_cup() {
+    // Demonstration 84 of the dataset of seed 20: the straight carry towards the microwave
+    // brought a forearm link onto the cup, which slipped 5.1 mm.
+    let (demo, scene, x) = generated(20, 84, "heat-cup");
+    let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap();
+    let knocked = run
+        .contact_states
+        .iter()
+        .find(|s| s.state.contacts.iter().any(|c| c == "cup-robot"));
+    assert!(knocked.is_none(), "{knocked:?}");
+    assert!(v.pass, "{v:?}");
+}

@@ -152,12 +152,28 @@ impl ArmGeometry {
         obstacles: &[(Iso3, SharedShape, String)],
         margin: f64,
     ) -> Option<ArmHit> {
+        self.first_hit_except(base, q, finger, obstacles, margin, &[])
+    }
+
+    /// [`first_hit`](ArmGeometry::first_hit) for the links not named in `skip`.
+    pub fn first_hit_except(
+        &self,
+        base: &Iso3,
+        q: &[f64],
+        finger: f64,
+        obstacles: &[(Iso3, SharedShape, String)],
+        margin: f64,
+        skip: &[String],
+    ) -> Option<ArmHit> {
         let poses = self.link_poses(base, q, finger);
         let boxes: Vec<_> = obstacles
             .iter()
             .map(|(p, s, _)| s.compute_aabb(&to_f32(p)))
             .collect();
         for (l, pose) in self.links.iter().zip(&poses) {
+            if skip.contains(&l.name) {
+                continue;
+            }
             for (local, shape) in &l.shapes {
                 let at = to_f32(&(*pose * *local));
                 let aabb = shape.compute_aabb(&at).loosened(margin as f32);

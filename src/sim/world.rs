@@ -106,8 +106,13 @@ pub struct World {
     pub fingers: Vec<RigidBodyHandle>,
     /// The robot's collision geometry, for checking configurations before moving.
     pub geometry: super::collide::ArmGeometry,
+    /// The links whose contacts count as the gripper's.
+    pub gripper_links: Vec<String>,
     gripper_closed: bool,
 }
+
+/// How near (m) the arm's links other than the gripper's may come to what it carries.
+pub const SELF_CLEARANCE: f64 = 0.003;
 
 /// Whether a contact pair is a real contact: solver contacts this step with an impulse above
 /// zero (points kept from earlier steps and near misses inside the prediction distance do not
@@ -484,6 +489,7 @@ impl World {
             grip_force: rc.grip_force,
             fingers,
             geometry,
+            gripper_links: rc.gripper_links.clone(),
             gripper_closed: false,
         };
         // The fingers' closing axis in the tool frame (the hand as it stands at the start).
@@ -879,7 +885,7 @@ impl Clearance<'_> {
         }
         let (body_in_tool, shapes, name) = self.carried.as_ref()?;
         let at = w.chain.fk(q) * *body_in_tool;
-        shapes.iter().find_map(|(local, shape)| {
+        let scene_hit = shapes.iter().find_map(|(local, shape)| {
             let pose = to_f32(&(at * *local));
             self.obstacles.iter().find_map(|(op, os, other)| {
                 super::collide::within(&pose, shape, &to_f32(op), os, self.margin).then(|| {
@@ -889,7 +895,24 @@ impl Clearance<'_> {
                     }
                 })
             })
-        })
+        });
+        if scene_hit.is_some() {
+            return scene_hit;
+        }
+        // The arm's own links (the gripper's aside, which hold it) must not touch what it
+        // carries either: a forearm swung against the cup knocks it in the grasp.
+        let placed: Vec<(Iso3, SharedShape, String)> = shapes
+            .iter()
+            .map(|(local, shape)| (at * *local, shape.clone(), name.clone()))
+            .collect();
+        w.geometry.first_hit_except(
+            &w.chain.base,
+            q,
+            self.finger,
+            &placed,
+            self.margin.min(SELF_CLEARANCE),
+            &w.gripper_links,
+        )
     }
 
     /// The first configuration of `plan` (every `stride`-th and the last) that [`hit`]s.
