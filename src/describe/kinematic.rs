@@ -27,6 +27,8 @@ pub struct KinematicDescriber {
     /// A held object lowered by at least this much (m) in a segment rests on a surface a
     /// little farther off (1.6 times `rest`).
     pub lowered: f64,
+    /// A hand that turns a handle keeps this near (m) to the circle the handle turns on.
+    pub grip: f64,
 }
 
 impl Default for KinematicDescriber {
@@ -38,6 +40,7 @@ impl Default for KinematicDescriber {
             lift: 0.03,
             rest: 0.025,
             lowered: 0.06,
+            grip: 0.03,
         }
     }
 }
@@ -53,6 +56,8 @@ struct Target {
     centre: DVec3,
     surface: Option<String>,
     open: bool,
+    /// A handle's distance from its hinge axis (m).
+    radius: Option<f64>,
 }
 
 enum Holding {
@@ -138,6 +143,30 @@ fn turned_enough(scene: &Scene, t: &Target, p0: DVec3, p1: DVec3) -> bool {
     opened <= 0.0 || opened >= least
 }
 
+/// Whether a hand path keeps to the circle the handle turns on (its distance from the scene's
+/// hinge axis that of the handle, within `tolerance` m, for most of the way): a hand that moves
+/// near a handle without holding it does not turn it. Sliding joints and targets with no
+/// hinge pass.
+fn on_handle_circle(scene: &Scene, t: &Target, pts: &[PathPoint], tolerance: f64) -> bool {
+    let (Some(name), Some(radius)) = (&t.articulation, t.radius) else {
+        return true;
+    };
+    let Some(joint) = scene.articulation_axis(name).filter(|j| !j.prismatic) else {
+        return true;
+    };
+    let axis = DVec3::from_array(joint.axis).normalize();
+    let c = DVec3::from_array(joint.point);
+    let mut off: Vec<f64> = pts
+        .iter()
+        .map(|p| {
+            let r = v(p) - c;
+            ((r - axis * r.dot(axis)).length() - radius).abs()
+        })
+        .collect();
+    off.sort_by(f64::total_cmp);
+    off.get(off.len() / 2).is_none_or(|&m| m <= tolerance)
+}
+
 /// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
 fn place_words(scene: &Scene, surface: &str) -> String {
     match scene.surface(surface) {
@@ -181,6 +210,15 @@ fn targets(scene: &Scene, rest: f64) -> Vec<Target> {
         } else {
             None
         };
+        let radius = articulation
+            .as_deref()
+            .and_then(|a| scene.articulation_axis(a))
+            .filter(|j| !j.prismatic)
+            .map(|j| {
+                let axis = DVec3::from_array(j.axis).normalize();
+                let r = point - DVec3::from_array(j.point);
+                (r - axis * r.dot(axis)).length()
+            });
         out.push(Target {
             grasp: g.name.clone(),
             object: g.object.clone(),
@@ -189,6 +227,7 @@ fn targets(scene: &Scene, rest: f64) -> Vec<Target> {
             centre,
             surface,
             open: false,
+            radius,
         });
     }
     out
@@ -328,7 +367,11 @@ impl Describer for KinematicDescriber {
                     }
                     Holding::Handle { target, turned } => {
                         let moved = (p1 - p0).length() > self.moved;
-                        if !turned && moved && turned_enough(scene, &targets[target], p0, p1) {
+                        if !turned
+                            && moved
+                            && turned_enough(scene, &targets[target], p0, p1)
+                            && on_handle_circle(scene, &targets[target], pts, self.grip)
+                        {
                             let t = &mut targets[target];
                             let art = t.articulation.clone().unwrap_or_default();
                             let opening = !t.open;
@@ -603,6 +646,39 @@ mod tests {
         let drift = handle + out * 0.074 + axis.cross(out) * 0.03;
         let (path, segments) = legs(&[start, handle, drift]);
         let t = texts(&path, &segments);
+        assert!(!t[1].starts_with("open"), "{t:?}");
+    }
+
+    #[test]
+    fn a_hand_that_swings_off_the_door_circle_does_not_turn_the_door() {
+        let s = scene();
+        let g = s.grasp("handle").unwrap();
+        let handle = s.link_pose("microwave", Some("door")).unwrap() * DVec3::from_array(g.point);
+        let hinge = s.articulation_axis("door").unwrap();
+        let (c, axis) = (
+            DVec3::from_array(hinge.point),
+            DVec3::from_array(hinge.axis),
+        );
+        let r = handle - c;
+        let out = (r - axis * r.dot(axis)).normalize();
+        // Swings of 60 degrees about the hinge, one 1 cm off the handle's circle (the hand
+        // holds the handle), one 8 cm outside it (the hand moves near the door, not with it).
+        let swing = |off: f64| {
+            let from = handle + out * off;
+            let mut w = vec![handle + DVec3::new(-0.3, -0.2, 0.1), handle];
+            w.extend((0..=6).map(|k| {
+                c + rapier3d::glamx::DQuat::from_axis_angle(axis, (10.0 * k as f64).to_radians())
+                    * (from - c)
+            }));
+            let (path, mut segments) = legs(&w);
+            let last = *segments.last().unwrap();
+            segments.truncate(2);
+            segments[1].end_frame = last.end_frame;
+            segments[1].end_ns = last.end_ns;
+            texts(&path, &segments)
+        };
+        assert_eq!(swing(0.01)[1], "open the microwave door");
+        let t = swing(0.08);
         assert!(!t[1].starts_with("open"), "{t:?}");
     }
 
