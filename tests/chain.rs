@@ -662,3 +662,23 @@ fn a_carry_keeps_the_forearm_off_the_cup() {
     assert!(knocked.is_none(), "{knocked:?}");
     assert!(v.pass, "{v:?}");
 }
+
+/// Where a put inside the microwave is set down short of the target, the arm lowers the cup
+/// by just what it needs to stand on the floor when a longer descent would take the wrist past
+/// its limit.
+#[test]
+fn a_cup_set_down_short_is_lowered_by_what_it_needs() {
+    // Demonstration 19 of the dataset of seed 21: set down 20 mm short, 3.5 cm above the
+    // floor, with joints 5 and 7 near their limits.
+    let (demo, scene, x) = generated(21, 19, "heat-cup");
+    let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap();
+    let carry = run
+        .outcomes
+        .iter()
+        .position(|o| o.action == Action::MoveObject && o.message.contains("short of the target"))
+        .expect("the put is set down short");
+    let attach = &run.outcomes[carry + 1];
+    assert_eq!(attach.action, Action::AttachToPlane);
+    assert!(attach.ok, "{}", attach.message);
+    assert!(v.pass, "{v:?}");
+}

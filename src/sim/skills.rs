@@ -408,11 +408,15 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             };
             let shorter = || {
                 let held = r.held.as_ref().expect("held");
-                let need = drop_to(r, held, &tool, &surface)?;
+                let need = drop_to(r, held, &tool, &surface)? + SETTLE_MARGIN;
+                // Last, the shortest descent that still comes down past where the object
+                // stands (what the carry there was planned for).
+                let least = (need < down.length()).then(|| down.normalize() * need);
                 [0.75, 0.5, 0.35, 0.25]
                     .into_iter()
                     .map(|f| down * f)
-                    .filter(|d| d.length() >= need + 0.01)
+                    .filter(|d| d.length() >= need)
+                    .chain(least)
                     .find_map(plan)
             };
             match plan(down).or_else(shorter) {
