@@ -682,3 +682,29 @@ fn a_cup_set_down_short_is_lowered_by_what_it_needs() {
     assert!(attach.ok, "{}", attach.message);
     assert!(v.pass, "{v:?}");
 }
+
+/// An opening the matching skipped (it gave "open the microwave" to two reaches for the door
+/// after it) stands for that instruction, whose own segments show no action: the task opens
+/// the door before it carries the cup in, and passes.
+#[test]
+fn a_skipped_opening_stands_for_the_instruction_whose_segments_show_no_action() {
+    // Demonstration 13 of the dataset of seed 22.
+    let (demo, scene, x) = generated(22, 13, "heat-cup");
+    let actions: Vec<Action> = x.task.steps.iter().map(|s| s.action).collect();
+    let open = actions.iter().position(|a| *a == Action::OpenByRotate);
+    let carry = actions.iter().position(|a| *a == Action::MoveObject);
+    assert!(
+        matches!((open, carry), (Some(o), Some(c)) if o < c),
+        "{actions:?}"
+    );
+    assert_eq!(
+        x.task.steps[open.unwrap()].origin.as_ref().unwrap().section,
+        0
+    );
+    assert!(
+        x.notes.iter().any(|n| n.contains("stands for it")),
+        "{:?}",
+        x.notes
+    );
+    assert!(run(&demo, &scene, &x.task).pass);
+}

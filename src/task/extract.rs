@@ -344,6 +344,67 @@ fn signed_turn(points: &[PathPoint], hinge: &super::articulation::RevoluteFit) -
     total
 }
 
+/// The matched section that a skipped segment `k` with an action stands for: one whose own
+/// segments show no action (reaches, carries, nothing), next to `k` with no other section
+/// between them, and whose instruction is nearer in words to `k`'s description than to any of
+/// its own (the nearest such).
+fn idle_section_for<'a>(
+    matched: &'a MatchedSections,
+    descriptions: &[Description],
+    k: usize,
+) -> Option<&'a crate::matching::MatchedSection> {
+    let acts = |s: &crate::matching::MatchedSection| {
+        s.segments.iter().any(|&j| {
+            descriptions.iter().any(|d| {
+                d.segment == j
+                    && matches!(
+                        d.event,
+                        Some(
+                            Event::Take { .. }
+                                | Event::Put { .. }
+                                | Event::Open { .. }
+                                | Event::Close { .. }
+                        )
+                    )
+            })
+        })
+    };
+    let secs = &matched.sections;
+    let mut best: Option<(&crate::matching::MatchedSection, f64)> = None;
+    for (i, s) in secs.iter().enumerate() {
+        let (Some(&first), Some(&last)) = (s.segments.first(), s.segments.last()) else {
+            continue;
+        };
+        if acts(s) {
+            continue;
+        }
+        let prev_end = i
+            .checked_sub(1)
+            .and_then(|p| secs[p].segments.last().copied());
+        let next_start = secs.get(i + 1).and_then(|n| n.segments.first().copied());
+        let before = k < first && prev_end.is_none_or(|e| e < k);
+        let after = k > last && next_start.is_none_or(|b| k < b);
+        if !(before || after) {
+            continue;
+        }
+        let Some(row) = matched.distances.get(s.instruction) else {
+            continue;
+        };
+        let own = s
+            .segments
+            .iter()
+            .filter_map(|&j| row.get(j))
+            .fold(f64::INFINITY, |a, &b| a.min(b));
+        let Some(&here) = row.get(k) else {
+            continue;
+        };
+        if here < own && best.is_none_or(|(_, d)| here < d) {
+            best = Some((s, here));
+        }
+    }
+    best.map(|(s, _)| s)
+}
+
 /// Builds the task model of a demonstration from its matched sections.
 ///
 /// `descriptions` and `segments` are in segment order; `path` is the world-frame hand path.
@@ -435,6 +496,14 @@ pub fn extract(
                         s.text
                     ))
                 })
+        })
+        .or_else(|| {
+            idle_section_for(matched, descriptions, d.segment).inspect(|s| {
+                notes.push(format!(
+                    "segment {} (\"{}\") is in no instruction's section: it is nearer in words to instruction {} \"{}\" beside it, whose own segments show no action, and stands for it",
+                    d.segment, d.text, s.instruction, s.text
+                ))
+            })
         }) else {
             notes.push(format!(
                 "segment {} (\"{}\") is in no instruction's section: left out of the task",
