@@ -624,6 +624,13 @@ fn generated(seed: u64, index: usize, task: &str) -> (Demonstration, Scene, Extr
     (demo, scene, x)
 }
 
+/// Demonstration `index` of the synthetic dataset of `seed` ([`generated`]), its task model
+/// run in simulation and validated against its ground truth.
+fn generated_run(seed: u64, index: usize, task: &str) -> (lfo::sim::SimRun, Verdict) {
+    let (demo, scene, x) = generated(seed, index, task);
+    validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap()
+}
+
 /// A grasp of the cup is chosen for a posture that can lower it all the way onto the
 /// microwave's floor where it is to be put: a wrist that would be at its limit before the cup
 /// touches the floor does not do.
@@ -631,8 +638,7 @@ fn generated(seed: u64, index: usize, task: &str) -> (Demonstration, Scene, Extr
 fn the_cup_is_taken_so_that_the_arm_can_lower_it_onto_the_microwave_floor() {
     // Demonstration 29 of the dataset of seed 17: the arm used to reach the spot over the
     // floor with joints 5 and 7 at their limits, 4 cm above it.
-    let (demo, scene, x) = generated(17, 29, "heat-cup");
-    let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap();
+    let (run, v) = generated_run(17, 29, "heat-cup");
     let attach = run
         .outcomes
         .iter()
@@ -653,8 +659,7 @@ fn the_cup_is_taken_so_that_the_arm_can_lower_it_onto_the_microwave_floor() {
 fn a_carry_keeps_the_forearm_off_the_cup() {
     // Demonstration 84 of the dataset of seed 20: the straight carry towards the microwave
     // brought a forearm link onto the cup, which slipped 5.1 mm.
-    let (demo, scene, x) = generated(20, 84, "heat-cup");
-    let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap();
+    let (run, v) = generated_run(20, 84, "heat-cup");
     let knocked = run
         .contact_states
         .iter()
@@ -670,8 +675,7 @@ fn a_carry_keeps_the_forearm_off_the_cup() {
 fn a_cup_set_down_short_is_lowered_by_what_it_needs() {
     // Demonstration 19 of the dataset of seed 21: set down 20 mm short, 3.5 cm above the
     // floor, with joints 5 and 7 near their limits.
-    let (demo, scene, x) = generated(21, 19, "heat-cup");
-    let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap();
+    let (run, v) = generated_run(21, 19, "heat-cup");
     let carry = run
         .outcomes
         .iter()

@@ -112,6 +112,12 @@ pub fn resting_surface(scene: &Scene, centre: DVec3, half: f64, tolerance: f64) 
         .map(|(_, _, s)| s)
 }
 
+/// The part of `p - c` across the unit `axis`: a point's offset from the axis through `c`.
+fn radial(p: DVec3, c: DVec3, axis: DVec3) -> DVec3 {
+    let r = p - c;
+    r - axis * r.dot(axis)
+}
+
 /// Whether a hand that moved a handle from `p0` to `p1` turned it at all: a motion in the
 /// articulation's opening direction (about the scene's joint, or along a sliding one) is an
 /// opening only when it goes at least as far as the articulation counts as open
@@ -130,11 +136,7 @@ fn turned_enough(scene: &Scene, t: &Target, p0: DVec3, p1: DVec3) -> bool {
         ((p1 - p0).dot(axis), a.open_min_deg)
     } else {
         let c = DVec3::from_array(joint.point);
-        let flat = |p: DVec3| {
-            let r = p - c;
-            r - axis * r.dot(axis)
-        };
-        let (u, w) = (flat(p0), flat(p1));
+        let (u, w) = (radial(p0, c, axis), radial(p1, c, axis));
         (
             u.cross(w).dot(axis).atan2(u.dot(w)),
             a.open_min_deg.to_radians(),
@@ -158,10 +160,7 @@ fn on_handle_circle(scene: &Scene, t: &Target, pts: &[PathPoint], tolerance: f64
     let c = DVec3::from_array(joint.point);
     let mut off: Vec<f64> = pts
         .iter()
-        .map(|p| {
-            let r = v(p) - c;
-            ((r - axis * r.dot(axis)).length() - radius).abs()
-        })
+        .map(|p| (radial(v(p), c, axis).length() - radius).abs())
         .collect();
     off.sort_by(f64::total_cmp);
     off.get(off.len() / 2).is_none_or(|&m| m <= tolerance)
@@ -216,8 +215,7 @@ fn targets(scene: &Scene, rest: f64) -> Vec<Target> {
             .filter(|j| !j.prismatic)
             .map(|j| {
                 let axis = DVec3::from_array(j.axis).normalize();
-                let r = point - DVec3::from_array(j.point);
-                (r - axis * r.dot(axis)).length()
+                radial(point, DVec3::from_array(j.point), axis).length()
             });
         out.push(Target {
             grasp: g.name.clone(),
@@ -608,16 +606,22 @@ mod tests {
         assert_eq!(t[5..], ["reach for the cup", "take the cup"], "{t:?}");
     }
 
-    #[test]
-    fn a_door_opens_only_when_the_hand_swings_it_open_far_enough() {
-        let s = scene();
+    /// The handle's grasp point with the door closed, and the door's hinge: a point on it and
+    /// its axis.
+    fn handle_and_hinge(s: &Scene) -> (DVec3, DVec3, DVec3) {
         let g = s.grasp("handle").unwrap();
         let handle = s.link_pose("microwave", Some("door")).unwrap() * DVec3::from_array(g.point);
         let hinge = s.articulation_axis("door").unwrap();
-        let (c, axis) = (
+        (
+            handle,
             DVec3::from_array(hinge.point),
             DVec3::from_array(hinge.axis),
-        );
+        )
+    }
+
+    #[test]
+    fn a_door_opens_only_when_the_hand_swings_it_open_far_enough() {
+        let (handle, c, axis) = handle_and_hinge(&scene());
         let about = |deg: f64| {
             c + rapier3d::glamx::DQuat::from_axis_angle(axis, deg.to_radians()) * (handle - c)
         };
@@ -641,8 +645,7 @@ mod tests {
         // Reach the handle, then drift 8 cm off it, 3 cm of them the way the door opens and
         // the rest away from the hinge: a turn of about 4 degrees (the door counts as open from
         // 10), no opening.
-        let r = handle - c;
-        let out = (r - axis * r.dot(axis)).normalize();
+        let out = radial(handle, c, axis).normalize();
         let drift = handle + out * 0.074 + axis.cross(out) * 0.03;
         let (path, segments) = legs(&[start, handle, drift]);
         let t = texts(&path, &segments);
@@ -651,16 +654,8 @@ mod tests {
 
     #[test]
     fn a_hand_that_swings_off_the_door_circle_does_not_turn_the_door() {
-        let s = scene();
-        let g = s.grasp("handle").unwrap();
-        let handle = s.link_pose("microwave", Some("door")).unwrap() * DVec3::from_array(g.point);
-        let hinge = s.articulation_axis("door").unwrap();
-        let (c, axis) = (
-            DVec3::from_array(hinge.point),
-            DVec3::from_array(hinge.axis),
-        );
-        let r = handle - c;
-        let out = (r - axis * r.dot(axis)).normalize();
+        let (handle, c, axis) = handle_and_hinge(&scene());
+        let out = radial(handle, c, axis).normalize();
         // Swings of 60 degrees about the hinge, one 1 cm off the handle's circle (the hand
         // holds the handle), one 8 cm outside it (the hand moves near the door, not with it).
         let swing = |off: f64| {

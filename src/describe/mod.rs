@@ -70,6 +70,13 @@ pub enum Event {
     },
 }
 
+impl Event {
+    /// Whether the hand acted on something (took, put, opened or closed it), not only moved.
+    pub fn is_action(&self) -> bool {
+        !matches!(self, Event::Reach { .. } | Event::Carry { .. })
+    }
+}
+
 /// One segment's description.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Description {

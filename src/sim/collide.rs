@@ -141,22 +141,11 @@ impl ArmGeometry {
         out
     }
 
-    /// The first robot shape within `margin` of an obstacle, for arm joints `q`.
+    /// The first robot shape within `margin` of an obstacle, for arm joints `q`, the links
+    /// named in `skip` left out.
     ///
     /// `obstacles` are the scene's colliders as (world pose, shape, entity name).
     pub fn first_hit(
-        &self,
-        base: &Iso3,
-        q: &[f64],
-        finger: f64,
-        obstacles: &[(Iso3, SharedShape, String)],
-        margin: f64,
-    ) -> Option<ArmHit> {
-        self.first_hit_except(base, q, finger, obstacles, margin, &[])
-    }
-
-    /// [`first_hit`](ArmGeometry::first_hit) for the links not named in `skip`.
-    pub fn first_hit_except(
         &self,
         base: &Iso3,
         q: &[f64],

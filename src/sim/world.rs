@@ -779,6 +779,7 @@ impl World {
             self.finger_position(),
             &obstacles,
             margin,
+            &[],
         )
     }
 
@@ -877,10 +878,14 @@ impl Clearance<'_> {
     /// joints `q`.
     pub fn hit(&self, q: &[f64]) -> Option<super::collide::ArmHit> {
         let w = self.world;
-        if let Some(h) =
-            w.geometry
-                .first_hit(&w.chain.base, q, self.finger, &self.obstacles, self.margin)
-        {
+        if let Some(h) = w.geometry.first_hit(
+            &w.chain.base,
+            q,
+            self.finger,
+            &self.obstacles,
+            self.margin,
+            &[],
+        ) {
             return Some(h);
         }
         let (body_in_tool, shapes, name) = self.carried.as_ref()?;
@@ -905,7 +910,7 @@ impl Clearance<'_> {
             .iter()
             .map(|(local, shape)| (at * *local, shape.clone(), name.clone()))
             .collect();
-        w.geometry.first_hit_except(
+        w.geometry.first_hit(
             &w.chain.base,
             q,
             self.finger,

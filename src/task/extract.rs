@@ -302,12 +302,7 @@ fn turn_on_hinge(
         descriptions
             .iter()
             .find(|n| n.segment == k)
-            .is_some_and(|n| {
-                matches!(
-                    n.event,
-                    None | Some(Event::Reach { .. } | Event::Carry { .. })
-                )
-            })
+            .is_some_and(|n| !n.event.as_ref().is_some_and(Event::is_action))
     };
     let joined = |first: usize, last: usize| {
         let (a, b) = (segments.get(first)?, segments.get(last)?);
@@ -354,19 +349,8 @@ fn idle_section_for<'a>(
     k: usize,
 ) -> Option<&'a crate::matching::MatchedSection> {
     let acts = |s: &crate::matching::MatchedSection| {
-        s.segments.iter().any(|&j| {
-            descriptions.iter().any(|d| {
-                d.segment == j
-                    && matches!(
-                        d.event,
-                        Some(
-                            Event::Take { .. }
-                                | Event::Put { .. }
-                                | Event::Open { .. }
-                                | Event::Close { .. }
-                        )
-                    )
-            })
+        descriptions.iter().any(|d| {
+            s.segments.contains(&d.segment) && d.event.as_ref().is_some_and(Event::is_action)
         })
     };
     let secs = &matched.sections;
@@ -471,7 +455,7 @@ pub fn extract(
     let section_of = |seg: usize| matched.sections.iter().find(|s| s.segments.contains(&seg));
     for d in descriptions {
         let Some(event) = &d.event else { continue };
-        if matches!(event, Event::Reach { .. } | Event::Carry { .. }) {
+        if !event.is_action() {
             continue;
         }
         // An event on a segment the matching skipped, right after a matched section (a put
@@ -586,10 +570,11 @@ pub fn extract(
                     .filter(|(_, swept)| swept.abs() >= MIN_SHARED_TURN.to_radians());
                 let motion = match (&shared, &fit.revolute) {
                     (Some((all, swept)), _) => Some(DVec3::from_array(all.axis) * swept.signum()),
-                    (None, Some(_)) if own_hinge && about_all.is_some() => {
-                        about_all.map(|(all, swept)| DVec3::from_array(all.axis) * swept.signum())
+                    (None, Some(r)) if own_hinge => {
+                        Some(about_all.map_or(DVec3::from_array(r.axis), |(all, swept)| {
+                            DVec3::from_array(all.axis) * swept.signum()
+                        }))
                     }
-                    (None, Some(r)) if own_hinge => Some(DVec3::from_array(r.axis)),
                     _ => None,
                 };
                 let hinge = scene
