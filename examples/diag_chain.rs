@@ -1,6 +1,7 @@
 //! Runs the whole chain on one demonstration and prints each simulated step (time span, largest
 //! slip, message) and the contact-state spans, to see where and why a run goes wrong. Run:
-//! `cargo run --release --example diag_chain -- DEMO.mcap [SCENE]`.
+//! `cargo run --release --example diag_chain -- DEMO.mcap [SCENE]`; a DEMO of `bench` (or
+//! `bench:SEED:ROUNDS`) runs the demonstration `lfo bench chain` times.
 use lfo::chain::{default_matcher, run_chain, scene_for};
 use std::path::PathBuf;
 
@@ -8,8 +9,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let demo_path = PathBuf::from(args.next().ok_or("usage: diag_chain DEMO [SCENE]")?);
     let scene_path = PathBuf::from(args.next().unwrap_or_else(|| "scenes/microwave".into()));
-    let demo = lfo::demo::load(&demo_path)?;
-    let scene = scene_for(&demo, &scene_path)?;
+    let (demo, scene) = match demo_path.to_str().and_then(|s| s.strip_prefix("bench")) {
+        Some(rest) => {
+            let mut it = rest.split(':').filter(|s| !s.is_empty());
+            let seed = it.next().map(str::parse).transpose()?.unwrap_or(1);
+            let rounds = it.next().map(str::parse).transpose()?.unwrap_or(3);
+            let scene = lfo::scene::Scene::load(&scene_path)?;
+            let params = lfo::synth::SynthParams {
+                seed,
+                ..Default::default()
+            };
+            let script = lfo::synth::Script::heat_and_return(rounds);
+            (lfo::synth::generate(&scene, &script, &params)?, scene)
+        }
+        None => {
+            let demo = lfo::demo::load(&demo_path)?;
+            let scene = scene_for(&demo, &scene_path)?;
+            (demo, scene)
+        }
+    };
     let out = run_chain(&demo, &scene, "diag", &default_matcher())?;
     for o in &out.run.outcomes {
         println!(

@@ -270,3 +270,30 @@ approach = [1.0, 0.0, 0.0]
     assert!(!w.robot.bodies.contains_key("panda_hand"));
     assert!(w.robot.bodies.contains_key("panda_link7"));
 }
+
+#[test]
+fn an_arm_joint_driven_past_its_limit_stops_at_the_limit() {
+    // The simulation watches a joint's limit only near it: one driven there from across its
+    // range (joint 4 from home, 2.3 rad away) must still stop at the URDF's limit.
+    let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let mut w = World::new(&scene).unwrap();
+    let upper = w.chain.joints[3].upper;
+    let mut q = scene.robot_config.home.clone();
+    q[3] = upper + 0.3;
+    w.set_arm_targets(&q, None);
+    let mut highest = f64::MIN;
+    for _ in 0..480 {
+        w.step().unwrap();
+        highest = highest.max(w.arm_positions()[3]);
+    }
+    let at = w.arm_positions()[3];
+    assert!(
+        at > upper - 0.02,
+        "joint 4 at {at}, limit {upper}: it did not get there"
+    );
+    // The limit is soft: a motor driving 0.3 rad past it presses it in by about 15 mrad.
+    assert!(
+        highest < upper + 0.03,
+        "joint 4 went to {highest}, past its limit {upper}"
+    );
+}

@@ -46,6 +46,13 @@ pub struct PhysicsConfig {
     /// Solver iterations per step.
     #[serde(default = "default_iterations")]
     pub solver_iterations: usize,
+    /// Substeps of each step while the robot turns or slides an articulation (default:
+    /// `solver_iterations`).
+    #[serde(default)]
+    pub articulation_substeps: Option<usize>,
+    /// Solver passes in each of those substeps (default 1).
+    #[serde(default = "default_passes")]
+    pub articulation_passes: usize,
     /// Gravity (m/s²), world frame.
     #[serde(default = "default_gravity")]
     pub gravity: [f64; 3],
@@ -60,6 +67,9 @@ fn default_rate() -> f64 {
 fn default_iterations() -> usize {
     4
 }
+fn default_passes() -> usize {
+    1
+}
 fn default_gravity() -> [f64; 3] {
     [0.0, 0.0, -9.81]
 }
@@ -72,6 +82,8 @@ impl Default for PhysicsConfig {
         PhysicsConfig {
             rate_hz: default_rate(),
             solver_iterations: default_iterations(),
+            articulation_substeps: None,
+            articulation_passes: default_passes(),
             gravity: default_gravity(),
             debounce_s: default_debounce(),
         }
@@ -417,12 +429,14 @@ impl Scene {
             )));
         }
         if p.solver_iterations == 0
+            || p.articulation_substeps == Some(0)
+            || p.articulation_passes == 0
             || p.debounce_s.is_nan()
             || p.debounce_s < 0.0
             || p.gravity.iter().any(|g| !g.is_finite())
         {
             return Err(invalid(
-                "physics: solver_iterations must be positive, debounce_s non-negative, gravity finite".into(),
+                "physics: solver_iterations, articulation_substeps and articulation_passes must be positive, debounce_s non-negative, gravity finite".into(),
             ));
         }
         let robot = load_urdf(&dir.join(&robot_config.urdf))?;

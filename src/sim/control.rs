@@ -67,6 +67,15 @@ pub struct IkError {
     pub angle_error_deg: f64,
 }
 
+/// Per-joint scratch of one inverse-kinematics solve: Jacobian columns, null-space goal,
+/// step, and the joints held at a limit.
+type IkScratch<'a> = (
+    &'a mut [[f64; 6]],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [Option<f64>],
+);
+
 impl Chain {
     /// Builds the chain from the URDF model's root to `tool_link`, placed at `base`.
     pub fn new(model: &UrdfModel, tool_link: &str, base: Iso3) -> Result<Chain, String> {
@@ -266,15 +275,22 @@ impl Chain {
     pub fn ik_iterate(&self, target: &Iso3, q: &mut [f64], iters: usize) -> bool {
         type V6 = na::SVector<f64, 6>;
         let n = self.dof();
-        let mut cols = vec![[0.0; 6]; n];
-        let mut z = vec![0.0; n];
-        let mut dq = vec![0.0; n];
-        let mut locked: Vec<Option<f64>> = vec![None; n];
+        // Scratch on the stack for arms of up to 16 joints (this runs for every planned sample).
+        let mut on_stack = ([[0.0; 6]; 16], [0.0; 16], [0.0; 16], [None; 16]);
+        let mut on_heap;
+        let (cols, z, dq, locked): IkScratch = if n <= 16 {
+            let (c, z, d, l) = &mut on_stack;
+            (&mut c[..n], &mut z[..n], &mut d[..n], &mut l[..n])
+        } else {
+            on_heap = (vec![[0.0; 6]; n], vec![0.0; n], vec![0.0; n], vec![None; n]);
+            let (c, z, d, l) = &mut on_heap;
+            (c, z, d, l)
+        };
         let col = |c: &[f64; 6]| V6::from_column_slice(c);
         // A solve that has stopped closing in, far from the target, is given up.
         let mut checkpoint = f64::INFINITY;
         for k in 0..iters {
-            let t = self.jacobian_columns(q, &mut cols);
+            let t = self.jacobian_columns(q, cols);
             let ep = target.translation - t.translation;
             let er = (target.rotation * t.rotation.inverse()).normalize();
             let er = if er.w < 0.0 { -er } else { er };

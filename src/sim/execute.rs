@@ -319,6 +319,9 @@ pub struct Runner<'a> {
     robot_entity: Option<usize>,
     /// Whether the held object slipped or was lost (a failure no other motion undoes).
     pub(crate) grasp_failed: bool,
+    /// Whether the step under way (after the last, the last one) turns or slides an
+    /// articulation: such steps have their own substeps.
+    articulating: bool,
 }
 
 impl<'a> Runner<'a> {
@@ -360,6 +363,7 @@ impl<'a> Runner<'a> {
             gripper: None,
             robot_entity: None,
             grasp_failed: false,
+            articulating: false,
         };
         r.gripper = r.world.entity("gripper");
         r.robot_entity = r.world.entity("robot");
@@ -466,11 +470,20 @@ impl<'a> Runner<'a> {
     /// in one substep: free motion needs no more.
     fn step_span(&mut self, span: u64) -> Result<(), StepError> {
         let free = self.free();
-        self.world.set_substeps(if free {
-            1
+        let physics = &self.scene.config.physics;
+        let (substeps, passes) = if free {
+            (1, 1)
+        } else if self.articulating {
+            (
+                physics
+                    .articulation_substeps
+                    .unwrap_or(physics.solver_iterations),
+                physics.articulation_passes,
+            )
         } else {
-            self.scene.config.physics.solver_iterations
-        });
+            (physics.solver_iterations, 1)
+        };
+        self.world.set_solver(substeps, passes);
         self.world.step_span(if free { span } else { 1 })?;
         self.observe();
         if let Some(h) = &mut self.held {
@@ -570,7 +583,34 @@ impl<'a> Runner<'a> {
         path: &ToolPath,
         duration: f64,
     ) -> Result<Vec<Vec<f64>>, StepError> {
-        let (plan, peak, joint, at) = self.plan_timed(start, path, duration)?;
+        self.plan_diagnosed(start, path, duration, true)
+    }
+
+    /// [`Runner::plan_from`] for a path that is only tried: where it cannot be followed,
+    /// nothing is spent on telling why.
+    pub(crate) fn try_plan_from(
+        &self,
+        start: &[f64],
+        path: &ToolPath,
+        duration: f64,
+    ) -> Option<Vec<Vec<f64>>> {
+        self.plan_diagnosed(start, path, duration, false).ok()
+    }
+
+    /// [`Runner::try_plan_from`] from the arm's joints now.
+    pub(crate) fn try_plan(&self, path: &ToolPath, duration: f64) -> Option<Vec<Vec<f64>>> {
+        self.try_plan_from(&self.q, path, duration)
+    }
+
+    /// [`Runner::plan_from`], telling why a pose cannot be reached where `diagnose` is set.
+    fn plan_diagnosed(
+        &self,
+        start: &[f64],
+        path: &ToolPath,
+        duration: f64,
+        diagnose: bool,
+    ) -> Result<Vec<Vec<f64>>, StepError> {
+        let (plan, peak, joint, at) = self.plan_timed(start, path, duration, diagnose)?;
         if peak <= MAX_JOINT_SPEED {
             return Ok(plan);
         }
@@ -585,8 +625,12 @@ impl<'a> Runner<'a> {
         if peak > 4.0 * MAX_JOINT_SPEED {
             return jump(peak, joint, at);
         }
-        let (plan, peak, joint, at) =
-            self.plan_timed(start, path, duration * peak / MAX_JOINT_SPEED * 1.05)?;
+        let (plan, peak, joint, at) = self.plan_timed(
+            start,
+            path,
+            duration * peak / MAX_JOINT_SPEED * 1.05,
+            diagnose,
+        )?;
         // Slowed down, a path that still needs a fast joint flips the arm over (a wrist
         // crossing its singularity), however slowly it is run.
         if peak > 4.0 * MAX_JOINT_SPEED {
@@ -667,12 +711,14 @@ impl<'a> Runner<'a> {
     }
 
     /// Plans a tool path in `duration`: the joint positions, the highest joint speed, the
-    /// joint that has it and where along the path (0 to 1).
+    /// joint that has it and where along the path (0 to 1). A pose that cannot be reached is
+    /// named, and where `diagnose` is set, told out of reach or needing another configuration.
     fn plan_timed(
         &self,
         start: &[f64],
         path: &ToolPath,
         duration: f64,
+        diagnose: bool,
     ) -> Result<TimedPlan, StepError> {
         let chain = &self.world.chain;
         let n = ((duration / self.world.dt).ceil() as usize).max(1);
@@ -682,29 +728,18 @@ impl<'a> Runner<'a> {
         for k in 1..=n {
             let pose = path.at(min_jerk(k as f64 / n as f64));
             if !chain.ik_iterate(&pose, &mut q, 60) {
-                let err = chain.ik(&pose, &q).err();
-                let msg = match err {
-                    Some(e) => e.to_string(),
-                    None => {
-                        let at: Vec<&str> = chain
-                            .joints
-                            .iter()
-                            .zip(&q)
-                            .filter(|(j, &v)| v - j.lower < 1e-3 || j.upper - v < 1e-3)
-                            .map(|(j, _)| j.name.as_str())
-                            .collect();
-                        format!(
-                            "tool pose {} needs a jump between arm configurations{}",
-                            Pose::from_dpose(&pose),
-                            if at.is_empty() {
-                                String::new()
-                            } else {
-                                format!(" ({} at the limit)", at.join(", "))
-                            }
-                        )
-                    }
-                };
-                return fail(format!("{}: {msg}", self.step_label));
+                if !diagnose {
+                    return fail(format!(
+                        "{}: the path cannot be followed at tool pose {}",
+                        self.step_label,
+                        Pose::from_dpose(&pose)
+                    ));
+                }
+                return fail(format!(
+                    "{}: {}",
+                    self.step_label,
+                    self.plan_miss(&pose, &q)
+                ));
             }
             let prev = out.last().map(|p: &Vec<f64>| p.as_slice()).unwrap_or(start);
             for (i, (a, b)) in q.iter().zip(prev).enumerate() {
@@ -716,6 +751,33 @@ impl<'a> Runner<'a> {
             out.push(q.clone());
         }
         Ok((out, peak.0, peak.1, peak.2))
+    }
+
+    /// Why a planned path cannot go on at tool pose `pose` from joints `q`: out of reach, or
+    /// reachable only from another arm configuration.
+    fn plan_miss(&self, pose: &Iso3, q: &[f64]) -> String {
+        let chain = &self.world.chain;
+        match chain.ik(pose, q) {
+            Err(e) => e.to_string(),
+            Ok(_) => {
+                let at: Vec<&str> = chain
+                    .joints
+                    .iter()
+                    .zip(q)
+                    .filter(|(j, &v)| v - j.lower < 1e-3 || j.upper - v < 1e-3)
+                    .map(|(j, _)| j.name.as_str())
+                    .collect();
+                format!(
+                    "tool pose {} needs a jump between arm configurations{}",
+                    Pose::from_dpose(pose),
+                    if at.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({} at the limit)", at.join(", "))
+                    }
+                )
+            }
+        }
     }
 
     /// Follows planned joint positions with velocity feed-forward; stops early when `stop`
@@ -874,6 +936,7 @@ impl<'a> Runner<'a> {
             let start = self.world.time();
             self.step_slip = 0.0;
             self.step_label = format!("step {i} ({})", step.action.name());
+            self.articulating = step.action.opening_sign() != 0.0;
             let res = super::skills::run_step(&mut self, step, &task.steps[i + 1..]);
             let end = self.world.time();
             let (ok, message) = match res {

@@ -403,8 +403,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             // microwave), as far as it can, if that is still past where the object stands.
             let plan = |d: DVec3| {
                 let path = line(&tool, &translated(&tool, d));
-                r.plan(&path, Runner::path_duration(&path, CONTACT_SPEED))
-                    .ok()
+                r.try_plan(&path, Runner::path_duration(&path, CONTACT_SPEED))
             };
             let shorter = || {
                 let held = r.held.as_ref().expect("held");
@@ -887,7 +886,7 @@ fn plan_grasp(
                 let mut q_high = g.clone();
                 if r.world.chain.ik_iterate(&high, &mut q_high, 100) {
                     let duration = Runner::path_duration(&descent, FREE_SPEED);
-                    if let Ok(down) = r.plan_from(&q_high, &descent, duration) {
+                    if let Some(down) = r.try_plan_from(&q_high, &descent, duration) {
                         let mut p = r.plan_joint_move(&r.q.clone(), &q_high, JOINT_RATE);
                         p.extend(down.iter().cloned());
                         firsts.push(p);
@@ -904,7 +903,7 @@ fn plan_grasp(
             // (Where only the room at the object is asked, the postures of the approach pose
             // are what counts, not the straight ways there.)
             if !room_only {
-                if let Ok(p) = r.plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
+                if let Some(p) = r.try_plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
                     firsts.push(p);
                 }
             }
@@ -915,9 +914,11 @@ fn plan_grasp(
                 let up = Iso3::from_parts(from.translation + DVec3::Z * 0.1, t.rotation);
                 let roll = ToolPath::Line { from, to: up };
                 let on = ToolPath::Line { from: up, to: pre };
-                if let Ok(mut p) = r.plan(&roll, Runner::path_duration(&roll, FREE_SPEED)) {
+                if let Some(mut p) = r.try_plan(&roll, Runner::path_duration(&roll, FREE_SPEED)) {
                     let q = p.last().cloned().unwrap_or_else(|| r.q.clone());
-                    if let Ok(p2) = r.plan_from(&q, &on, Runner::path_duration(&on, FREE_SPEED)) {
+                    if let Some(p2) =
+                        r.try_plan_from(&q, &on, Runner::path_duration(&on, FREE_SPEED))
+                    {
                         p.extend(p2);
                         firsts.push(p);
                     }
@@ -936,13 +937,17 @@ fn plan_grasp(
         }
         for p1 in firsts {
             let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
-            let p2 = match r.plan_from(&goal, &l2, Runner::path_duration(&l2, CONTACT_SPEED * 1.5))
-            {
-                Ok(p) => p,
-                Err(e) => {
-                    first_err.get_or_insert(e);
-                    continue;
-                }
+            // Only the first failure is told: the others are not worth telling why.
+            let l2_time = Runner::path_duration(&l2, CONTACT_SPEED * 1.5);
+            let p2 = if first_err.is_none() {
+                r.plan_from(&goal, &l2, l2_time)
+                    .map_err(|e| first_err = Some(e))
+                    .ok()
+            } else {
+                r.try_plan_from(&goal, &l2, l2_time)
+            };
+            let Some(p2) = p2 else {
+                continue;
             };
             let end = p2.last().cloned().unwrap_or(goal);
             let margin = r.world.chain.limit_margin(&end);
@@ -958,6 +963,12 @@ fn plan_grasp(
                     ))
                     .unwrap_err(),
                 );
+            }
+            // One that runs into something cannot beat one found clear, nor stand as a
+            // turned grasp, whatever its follow-up.
+            if hit.is_some() && (pass == Pass::Pitched || best.as_ref().is_some_and(|(b, ..)| b.0))
+            {
+                continue;
             }
             let (then, clear) = follow_reach(&t, &end);
             let rank = (hit.is_none(), then >= 1.0, clear, then);
@@ -1017,7 +1028,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             from: r.world.tool_pose(),
             to,
         };
-        if let Ok(p) = r.plan(&line, Runner::path_duration(&line, CONTACT_SPEED * 1.5)) {
+        if let Some(p) = r.try_plan(&line, Runner::path_duration(&line, CONTACT_SPEED * 1.5)) {
             p2 = p;
             target = moved * target;
         }
@@ -1401,9 +1412,7 @@ fn short_of(
             to: translated(&tool, DVec3::Z * -drop),
         };
         let end = plans.last().and_then(|p| p.last())?;
-        let lower = r
-            .plan_from(end, &down, Runner::path_duration(&down, CONTACT_SPEED))
-            .ok()?;
+        let lower = r.try_plan_from(end, &down, Runner::path_duration(&down, CONTACT_SPEED))?;
         if !carry_clear(r, held, &lower) {
             return None;
         }
@@ -1439,8 +1448,8 @@ fn carry_into_posture_for(
         to: *then,
     };
     let next_clear_from = |r: &Runner, q: &[f64]| {
-        r.plan_from(q, &next, Runner::path_duration(&next, CARRY_SPEED))
-            .is_ok_and(|p| clear(r, &p))
+        r.try_plan_from(q, &next, Runner::path_duration(&next, CARRY_SPEED))
+            .is_some_and(|p| clear(r, &p))
     };
     let line = ToolPath::Line {
         from: *from,
@@ -1448,8 +1457,7 @@ fn carry_into_posture_for(
     };
     // The straight carry, where it is clear.
     let straight = r
-        .plan(&line, Runner::path_duration(&line, CARRY_SPEED))
-        .ok()
+        .try_plan(&line, Runner::path_duration(&line, CARRY_SPEED))
         .filter(|p| clear(r, p));
     if let Some(plan) = &straight {
         let end = plan.last().cloned().unwrap_or_else(|| r.q.clone());
@@ -1500,7 +1508,8 @@ fn carry_into_posture_for(
             from: above,
             to: *to,
         };
-        let Ok(last) = r.plan_from(&q_up, &down, Runner::path_duration(&down, CARRY_SPEED)) else {
+        let Some(last) = r.try_plan_from(&q_up, &down, Runner::path_duration(&down, CARRY_SPEED))
+        else {
             continue;
         };
         let end = last.last().cloned().unwrap_or_else(|| q_up.clone());
@@ -1563,8 +1572,8 @@ pub const LOWER_CLEARANCE: f64 = 0.003;
 /// (m) keeping [`LOWER_CLEARANCE`] from the scene (the object itself left out).
 fn settles_clear(r: &Runner, held: &Held, q: &[f64], to: &Iso3, drop: f64) -> bool {
     let down = line(to, &translated(to, DVec3::Z * -drop));
-    r.plan_from(q, &down, Runner::path_duration(&down, CONTACT_SPEED))
-        .is_ok_and(|plan| {
+    r.try_plan_from(q, &down, Runner::path_duration(&down, CONTACT_SPEED))
+        .is_some_and(|plan| {
             r.world
                 .path_hit(&plan, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
                 .is_none()
@@ -1605,9 +1614,7 @@ fn carry_route(
         let mut plans = Vec::new();
         for w in via.windows(2) {
             let path = line(&w[0], &w[1]);
-            let plan = r
-                .plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED))
-                .ok()?;
+            let plan = r.try_plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED))?;
             if !carry_clear(r, held, &plan) {
                 return None;
             }
@@ -1615,8 +1622,7 @@ fn carry_route(
             plans.push(plan);
         }
         if let Some(down) = &down {
-            r.plan_from(&q, down, Runner::path_duration(down, CONTACT_SPEED))
-                .ok()?;
+            r.try_plan_from(&q, down, Runner::path_duration(down, CONTACT_SPEED))?;
         }
         if settle.is_some_and(|d| !settles_clear(r, held, &q, to, d)) {
             return None;
@@ -1804,7 +1810,7 @@ fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Ro
 /// straight carry, for the physics to decide).
 fn touching_carry(r: &Runner, held: &Held, from: &Iso3, to: &Iso3, rest: &[Step]) -> Option<Route> {
     let path = line(from, to);
-    if let Ok(plan) = r.plan(&path, Runner::path_duration(&path, CARRY_SPEED)) {
+    if let Some(plan) = r.try_plan(&path, Runner::path_duration(&path, CARRY_SPEED)) {
         let touches = r
             .world
             .carry_path_hit(&plan, (held.entity, held.body), 0.0, 1)

@@ -10,14 +10,18 @@ use crate::geom::{to_f32, to_f64};
 use crate::scene::Scene;
 use rapier3d::dynamics::CoefficientCombineRule;
 use rapier3d::dynamics::{
-    JointAxis, MotorModel, MultibodyDofCoupling, MultibodyJointHandle, RigidBodyBuilder,
-    RigidBodyHandle, RigidBodyType,
+    JointAxesMask, JointAxis, MotorModel, MultibodyDofCoupling, MultibodyJointHandle,
+    RigidBodyBuilder, RigidBodyHandle, RigidBodyType,
 };
 use rapier3d::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::pipeline::PhysicsWorld;
 use rapier3d_urdf::{urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::collections::HashMap;
+
+/// How near (rad or m) an arm joint must stand to one of its limits for the simulation to
+/// watch that limit (several steps of the fastest joint motion).
+pub const LIMIT_WATCH: f32 = 0.15;
 
 /// Stiffness of the arm's joint motors (acceleration-based).
 pub const ARM_STIFFNESS: f32 = 1.0e4;
@@ -575,6 +579,26 @@ impl World {
         }
     }
 
+    /// Turns each arm joint's limit on where the joint stands within [`LIMIT_WATCH`] of it and
+    /// off elsewhere: a limit away from the joint holds nothing, and each one costs the solver a
+    /// constraint in every substep.
+    fn watch_arm_limits(&mut self) {
+        for j in &self.arm {
+            let Some((mb, l)) = self.phys.multibody_joints.get_mut(j.handle) else {
+                continue;
+            };
+            let Some(link) = mb.link_mut(l) else {
+                continue;
+            };
+            let i = j.axis as usize;
+            let q = link.joint.coords()[i];
+            let data = &mut link.joint.data;
+            let lim = data.limits[i];
+            let near = q - lim.min < LIMIT_WATCH || lim.max - q < LIMIT_WATCH;
+            data.limit_axes.set(JointAxesMask::from(j.axis), near);
+        }
+    }
+
     /// Sets the arm's motor targets (positions and optional velocity feed-forward).
     pub fn set_arm_targets(&mut self, q: &[f64], qd: Option<&[f64]>) {
         for (i, j) in self.arm.iter().enumerate() {
@@ -695,9 +719,10 @@ impl World {
         self.contacts().contains(&p)
     }
 
-    /// Sets the substeps of the next steps (at least one).
-    pub fn set_substeps(&mut self, n: usize) {
-        self.phys.integration_parameters.num_solver_iterations = n.max(1);
+    /// Sets the substeps of the next steps and the solver passes in each (at least one).
+    pub fn set_solver(&mut self, substeps: usize, passes: usize) {
+        self.phys.integration_parameters.num_solver_iterations = substeps.max(1);
+        self.phys.integration_parameters.num_internal_pgs_iterations = passes.max(1);
     }
 
     /// Advances one step; a non-finite state is an error.
@@ -708,6 +733,7 @@ impl World {
     /// Advances `span` time steps in one step of that length; a non-finite state is an error.
     pub fn step_span(&mut self, span: u64) -> Result<(), SimError> {
         let span = span.max(1);
+        self.watch_arm_limits();
         self.phys.integration_parameters.dt = (self.dt * span as f64) as f32;
         self.phys.step();
         self.phys.integration_parameters.dt = self.dt as f32;
