@@ -712,3 +712,20 @@ fn a_skipped_opening_stands_for_the_instruction_whose_segments_show_no_action() 
     );
     assert!(run(&demo, &scene, &x.task).pass);
 }
+
+/// A cup taken and set down again within one segment (lifted, moved and lowered in a second)
+/// is put where it was set down: the task lets go of it there, and passes.
+#[test]
+fn a_cup_taken_and_set_down_within_one_segment_is_put_there() {
+    // Demonstration 48 of the dataset of seed 16: the task used to take the cup and never
+    // let go of it.
+    let (demo, scene, x) = generated(16, 48, "move-cup");
+    let actions: Vec<Action> = x.task.steps.iter().map(|s| s.action).collect();
+    let grasp = actions.iter().position(|a| *a == Action::GraspObject);
+    let release = actions.iter().position(|a| *a == Action::ReleaseObject);
+    assert!(
+        matches!((grasp, release), (Some(g), Some(r)) if g < r),
+        "{actions:?}"
+    );
+    assert!(run(&demo, &scene, &x.task).pass);
+}

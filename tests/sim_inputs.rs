@@ -143,6 +143,30 @@ fn scene_without_robot_or_with_unknown_keys_is_an_error() {
 }
 
 #[test]
+fn zero_substeps_or_solver_passes_are_an_error() {
+    let d = tempfile::tempdir().unwrap();
+    for physics in [
+        "solver_iterations = 0",
+        "articulation_substeps = 0",
+        "articulation_passes = 0",
+    ] {
+        let text = scene_text(&panda()) + &format!("[physics]\n{physics}\n");
+        let p = write(d.path(), "scene.toml", &text);
+        let e = Scene::load(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("scene.toml") && e.contains("must be positive"),
+            "{physics}: {e}"
+        );
+    }
+    let text =
+        scene_text(&panda()) + "[physics]\narticulation_substeps = 2\narticulation_passes = 2\n";
+    let p = write(d.path(), "scene.toml", &text);
+    let s = Scene::load(&p).unwrap();
+    assert_eq!(s.config.physics.articulation_substeps, Some(2));
+    assert_eq!(s.config.physics.articulation_passes, 2);
+}
+
+#[test]
 fn scene_with_a_nan_pose_is_an_error() {
     let d = tempfile::tempdir().unwrap();
     let text = scene_text(&panda())

@@ -74,6 +74,9 @@ enum Holding {
         target: usize,
         offset: DVec3,
         lifted: bool,
+        /// Where the segment that took the object also set it down again (the surface and
+        /// the object's centre): the next segment lets go of it there.
+        set_down: Option<(String, DVec3)>,
     },
 }
 
@@ -251,6 +254,29 @@ impl KinematicDescriber {
     }
 
     /// Describes a segment with an empty hand.
+    /// Where a hand that lifts the object it holds (grasp offset `offset`) in `pts` comes
+    /// down again by at least `lowered` by the end, at least `moved` across from where it took
+    /// it, with the object resting on a surface: that surface and the object's centre there.
+    /// (A hand that lifts an object and lowers it a little where it took it, as under a
+    /// microwave's roof, still holds it.)
+    fn set_down(
+        &self,
+        scene: &Scene,
+        object: &str,
+        offset: DVec3,
+        pts: &[PathPoint],
+    ) -> Option<(String, DVec3)> {
+        let (first, last) = (v(pts.first()?), v(pts.last()?));
+        let zmax = pts.iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
+        let across = (last - first).truncate().length();
+        if zmax - last.z <= self.lowered || across <= self.moved {
+            return None;
+        }
+        let centre = last + offset;
+        let half = half_height(scene, object).unwrap_or(0.0);
+        resting_surface(scene, centre, half, self.rest).map(|s| (s, centre))
+    }
+
     fn free(
         &self,
         scene: &Scene,
@@ -278,10 +304,12 @@ impl KinematicDescriber {
                     .fold(f64::MIN, f64::max);
                 if d < 0.5 * self.near && k + 1 < pts.len() && zmax - at.z > self.lift {
                     let surface = t.surface.take().unwrap_or_default();
+                    let offset = t.centre - at;
                     *holding = Holding::Object {
                         target,
-                        offset: t.centre - at,
+                        offset,
                         lifted: true,
+                        set_down: self.set_down(scene, &t.object, offset, &pts[k..]),
                     };
                     let text = format!("take {}{}", noun(t), from_words(scene, &surface));
                     let event = Event::Take {
@@ -310,6 +338,7 @@ impl KinematicDescriber {
                     target: i,
                     offset: t.centre - p1,
                     lifted: false,
+                    set_down: None,
                 },
             };
             let what = match &t.articulation {
@@ -402,9 +431,30 @@ impl Describer for KinematicDescriber {
                         }
                     }
                     Holding::Object {
+                        set_down: Some((surface, resting)),
+                        target,
+                        offset,
+                        ..
+                    } => {
+                        // Taken and set down again in one segment: this one lets go of it.
+                        let t = &mut targets[target];
+                        t.centre = resting;
+                        t.point = resting - offset;
+                        t.surface = Some(surface.clone());
+                        holding = Holding::Nothing;
+                        let text = format!("put {} {}", noun(t), place_words(scene, &surface));
+                        let event = Event::Put {
+                            grasp: t.grasp.clone(),
+                            surface,
+                            position: resting.to_array(),
+                        };
+                        (text, Some(event))
+                    }
+                    Holding::Object {
                         target,
                         offset,
                         lifted,
+                        set_down: None,
                     } => {
                         let centre = p1 + offset;
                         let half = half_height(scene, &targets[target].object).unwrap_or(0.0);
@@ -423,6 +473,7 @@ impl Describer for KinematicDescriber {
                                     target,
                                     offset,
                                     lifted: true,
+                                    set_down: self.set_down(scene, &t.object, offset, pts),
                                 };
                                 let text =
                                     format!("take {}{}", noun(t), from_words(scene, &surface));
@@ -548,6 +599,51 @@ mod tests {
         let (path, segments) = legs(&[start, short, at, at + DVec3::new(0.1, -0.2, 0.1)]);
         let merged = last_two_as_one(&segments);
         assert_eq!(texts(&path, &merged), ["reach for the cup", "take the cup"]);
+    }
+
+    /// The texts of a reach for the cup, one segment that lifts it by `lift`, moves it
+    /// `across` and lowers it to `end_height` above where it was taken (m), and a leg away.
+    fn lifted_and_lowered(lift: f64, across: f64, end_height: f64) -> Vec<String> {
+        let grasp = DVec3::new(0.38, 0.42, 0.075);
+        let up = grasp + DVec3::new(0.5 * across, 0.0, lift);
+        let down = grasp + DVec3::new(across, 0.0, end_height);
+        let away = down + DVec3::new(-0.2, 0.0, 0.15);
+        let (path, legs) = legs(&[DVec3::new(0.1, 0.0, 0.3), grasp, up, down, away]);
+        let one = Segment {
+            index: 1,
+            start_frame: legs[1].start_frame,
+            end_frame: legs[2].end_frame,
+            start_ns: legs[1].start_ns,
+            end_ns: legs[2].end_ns,
+        };
+        let last = Segment {
+            index: 2,
+            ..legs[3]
+        };
+        texts(&path, &[legs[0], one, last])
+    }
+
+    #[test]
+    fn a_take_that_sets_the_cup_down_again_in_the_same_segment_puts_it_in_the_next() {
+        // Taken and set down again 10 cm on in one segment: the hand that leaves puts it.
+        assert_eq!(
+            lifted_and_lowered(0.1, 0.1, 0.0),
+            [
+                "reach for the cup",
+                "take the cup",
+                "put the cup on the table"
+            ]
+        );
+        // Lowered to 5 cm above the table only, the cup is still held: the hand carries it.
+        assert_eq!(
+            lifted_and_lowered(0.1, 0.1, 0.05),
+            ["reach for the cup", "take the cup", "carry the cup"]
+        );
+        // Lifted 5 cm and lowered again 1 cm on (under a microwave's roof): still held.
+        assert_eq!(
+            lifted_and_lowered(0.05, 0.01, 0.005),
+            ["reach for the cup", "take the cup", "carry the cup"]
+        );
     }
 
     #[test]
