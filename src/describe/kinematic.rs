@@ -170,6 +170,27 @@ fn on_handle_circle(scene: &Scene, t: &Target, pts: &[PathPoint], tolerance: f64
 }
 
 /// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
+/// The put of target `t` on `surface`, its centre at `resting` and the hand at `hand` (the
+/// target is left there).
+fn put(
+    scene: &Scene,
+    t: &mut Target,
+    surface: String,
+    resting: DVec3,
+    hand: DVec3,
+) -> (String, Option<Event>) {
+    t.centre = resting;
+    t.point = hand;
+    t.surface = Some(surface.clone());
+    let text = format!("put {} {}", noun(t), place_words(scene, &surface));
+    let event = Event::Put {
+        grasp: t.grasp.clone(),
+        surface,
+        position: resting.to_array(),
+    };
+    (text, Some(event))
+}
+
 fn place_words(scene: &Scene, surface: &str) -> String {
     match scene.surface(surface) {
         Some(s) if s.collision.is_some() => format!("in the {}", s.object),
@@ -437,18 +458,14 @@ impl Describer for KinematicDescriber {
                         ..
                     } => {
                         // Taken and set down again in one segment: this one lets go of it.
-                        let t = &mut targets[target];
-                        t.centre = resting;
-                        t.point = resting - offset;
-                        t.surface = Some(surface.clone());
                         holding = Holding::Nothing;
-                        let text = format!("put {} {}", noun(t), place_words(scene, &surface));
-                        let event = Event::Put {
-                            grasp: t.grasp.clone(),
+                        put(
+                            scene,
+                            &mut targets[target],
                             surface,
-                            position: resting.to_array(),
-                        };
-                        (text, Some(event))
+                            resting,
+                            resting - offset,
+                        )
                     }
                     Holding::Object {
                         target,
@@ -489,18 +506,8 @@ impl Describer for KinematicDescriber {
                             resting_surface(scene, centre, half, rest_tolerance)
                                 .filter(|_| zmax - p1.z > 0.01)
                         {
-                            let resting = DVec3::new(centre.x, centre.y, centre.z);
-                            t.centre = resting;
-                            t.point = p1;
-                            t.surface = Some(surface.clone());
                             holding = Holding::Nothing;
-                            let text = format!("put {} {}", noun(t), place_words(scene, &surface));
-                            let event = Event::Put {
-                                grasp: t.grasp.clone(),
-                                surface,
-                                position: resting.to_array(),
-                            };
-                            (text, Some(event))
+                            put(scene, t, surface, centre, p1)
                         } else if (p1 - p0).length() > self.moved {
                             let text = format!("carry {}", noun(t));
                             (
