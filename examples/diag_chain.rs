@@ -7,13 +7,19 @@ use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let demo_path = PathBuf::from(args.next().ok_or("usage: diag_chain DEMO [SCENE]")?);
+    let demo_path = PathBuf::from(
+        args.next()
+            .ok_or("usage: diag_chain DEMO|bench[:SEED[:ROUNDS]] [SCENE]")?,
+    );
     let scene_path = PathBuf::from(args.next().unwrap_or_else(|| "scenes/microwave".into()));
-    let (demo, scene) = match demo_path.to_str().and_then(|s| s.strip_prefix("bench")) {
+    let bench = demo_path
+        .to_str()
+        .filter(|s| *s == "bench" || s.starts_with("bench:"));
+    let (demo, scene) = match bench.map(|s| &s["bench".len()..]) {
         Some(rest) => {
             let mut it = rest.split(':').filter(|s| !s.is_empty());
             let seed = it.next().map(str::parse).transpose()?.unwrap_or(1);
-            let rounds = it.next().map(str::parse).transpose()?.unwrap_or(3);
+            let rounds = it.next().map(str::parse).transpose()?.unwrap_or(3).max(1);
             let scene = lfo::scene::Scene::load(&scene_path)?;
             let params = lfo::synth::SynthParams {
                 seed,

@@ -169,7 +169,6 @@ fn on_handle_circle(scene: &Scene, t: &Target, pts: &[PathPoint], tolerance: f64
     off.get(off.len() / 2).is_none_or(|&m| m <= tolerance)
 }
 
-/// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
 /// The put of target `t` on `surface`, its centre at `resting` and the hand at `hand` (the
 /// target is left there).
 fn put(
@@ -191,6 +190,7 @@ fn put(
     (text, Some(event))
 }
 
+/// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
 fn place_words(scene: &Scene, surface: &str) -> String {
     match scene.surface(surface) {
         Some(s) if s.collision.is_some() => format!("in the {}", s.object),
@@ -274,7 +274,6 @@ impl KinematicDescriber {
         half_height(scene, &t.object).is_none_or(|half| p.z <= t.centre.z + half + self.rest)
     }
 
-    /// Describes a segment with an empty hand.
     /// Where a hand that lifts the object it holds (grasp offset `offset`) in `pts` comes
     /// down again by at least `lowered` by the end, at least `moved` across from where it took
     /// it, with the object resting on a surface: that surface and the object's centre there.
@@ -298,6 +297,7 @@ impl KinematicDescriber {
         resting_surface(scene, centre, half, self.rest).map(|s| (s, centre))
     }
 
+    /// Describes a segment with an empty hand.
     fn free(
         &self,
         scene: &Scene,
@@ -649,6 +649,12 @@ mod tests {
         // Lifted 5 cm and lowered again 1 cm on (under a microwave's roof): still held.
         assert_eq!(
             lifted_and_lowered(0.05, 0.01, 0.005),
+            ["reach for the cup", "take the cup", "carry the cup"]
+        );
+        // Lifted 10 cm and lowered all the way where it was taken: a set-down asks for a move
+        // across, so this hand still holds it.
+        assert_eq!(
+            lifted_and_lowered(0.1, 0.01, 0.0),
             ["reach for the cup", "take the cup", "carry the cup"]
         );
     }

@@ -19,9 +19,11 @@ use rapier3d::pipeline::PhysicsWorld;
 use rapier3d_urdf::{urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::collections::HashMap;
 
-/// How near (rad or m) an arm joint must stand to one of its limits for the simulation to
-/// watch that limit (several steps of the fastest joint motion).
-pub const LIMIT_WATCH: f32 = 0.15;
+/// How near (rad or m) an arm joint must stand to one of its limits at the start of a step
+/// for the simulation to watch that limit in the step: farther than any planned motion moves a
+/// joint in one step (a slowed-down plan may run a joint at 10 rad/s, 0.17 rad in a two-step
+/// span). Within it the limit also caps the motor's velocity target, as rapier does.
+pub const LIMIT_WATCH: f32 = 0.3;
 
 /// Stiffness of the arm's joint motors (acceleration-based).
 pub const ARM_STIFFNESS: f32 = 1.0e4;
