@@ -401,8 +401,16 @@ impl Describer for KinematicDescriber {
         let mut targets = targets(scene, self.rest);
         let mut holding = Holding::Nothing;
         let mut out = Vec::with_capacity(segments.len());
-        for seg in segments {
+        for (k, seg) in segments.iter().enumerate() {
             let pts = segment_points(path, seg);
+            // How far the hand rises in the next segment (0 after the last).
+            let rise_next = segments.get(k + 1).map_or(0.0, |next| {
+                let next = segment_points(path, next);
+                let start = pts.last().map_or(f64::MAX, |p| p.position[2]);
+                next.iter()
+                    .map(|p| p.position[2] - start)
+                    .fold(0.0, f64::max)
+            });
             let (text, event) = if pts.len() < 2 {
                 (crate::demo::NOTHING.to_string(), None)
             } else {
@@ -477,7 +485,11 @@ impl Describer for KinematicDescriber {
                         let half = half_height(scene, &targets[target].object).unwrap_or(0.0);
                         // A hand that came down a long way to where it stops set the object
                         // down, though the grasp offset seen may be a little off.
-                        let rest_tolerance = if zmax - p1.z > self.lowered {
+                        // So may one that came down by as much as a lift and rises as much
+                        // again next (it let go there).
+                        let rest_tolerance = if zmax - p1.z > self.lowered
+                            || (zmax - p1.z > self.lift && rise_next > self.lift)
+                        {
                             self.rest * 1.6
                         } else {
                             self.rest
@@ -657,6 +669,36 @@ mod tests {
             lifted_and_lowered(0.1, 0.01, 0.0),
             ["reach for the cup", "take the cup", "carry the cup"]
         );
+    }
+
+    /// The texts of a take of the cup (lifted 7 cm), a carry, a lowering of 4 cm that leaves
+    /// its bottom 3 cm above the table (farther than `rest`, 2.5 cm), and a last leg `then`.
+    fn lowered_short(then: DVec3) -> Vec<String> {
+        let grasp = DVec3::new(0.38, 0.42, 0.075);
+        let up = grasp + DVec3::new(0.0, 0.0, 0.07);
+        let over = up + DVec3::new(0.15, -0.1, 0.0);
+        let low = over - DVec3::new(0.0, 0.0, 0.04);
+        let (path, segments) = legs(&[DVec3::new(0.1, 0.0, 0.3), grasp, up, over, low, low + then]);
+        texts(&path, &segments)
+    }
+
+    #[test]
+    fn a_hand_that_lowers_the_cup_and_rises_from_there_put_it_down() {
+        // The hand rises 8 cm from where it stopped: it let go there, 3 cm above the table as
+        // the hand is seen.
+        let t = lowered_short(DVec3::new(-0.05, 0.0, 0.08));
+        assert_eq!(
+            t[..4],
+            [
+                "reach for the cup",
+                "take the cup",
+                "carry the cup",
+                "put the cup on the table"
+            ]
+        );
+        // The hand goes on level from there: it still holds the cup.
+        let t = lowered_short(DVec3::new(-0.2, 0.0, 0.0));
+        assert_eq!(t[3..], ["nothing", "carry the cup"]);
     }
 
     #[test]
