@@ -138,6 +138,18 @@ pub fn tool_rotation(approach: DVec3) -> DQuat {
     DQuat::from_mat3(&rapier3d::glamx::DMat3::from_cols(x, y, z)).normalize()
 }
 
+/// The part of `p - c` across the unit `axis`: a point's offset from the axis through `c`.
+pub fn radial(p: DVec3, c: DVec3, axis: DVec3) -> DVec3 {
+    let r = p - c;
+    r - axis * r.dot(axis)
+}
+
+/// The signed angle (rad) from `a` to `b` about the unit `axis` (both across it), positive by
+/// the right-hand rule.
+pub fn turn_about(a: DVec3, b: DVec3, axis: DVec3) -> f64 {
+    a.cross(b).dot(axis).atan2(a.dot(b))
+}
+
 /// Angle of the rotation between two orientations (rad).
 pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
     let d = (a.inverse() * b).normalize();

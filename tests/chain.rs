@@ -624,6 +624,17 @@ fn generated(seed: u64, index: usize, task: &str) -> (Demonstration, Scene, Extr
     (demo, scene, x)
 }
 
+/// The first steps of `task` with actions `first` and `then`, asserting both are there and in
+/// that order.
+fn in_order(task: &TaskModel, first: Action, then: Action) -> (usize, usize) {
+    let actions: Vec<Action> = task.steps.iter().map(|s| s.action).collect();
+    let at = |want: Action| actions.iter().position(|a| *a == want);
+    match (at(first), at(then)) {
+        (Some(a), Some(b)) if a < b => (a, b),
+        _ => panic!("no {first:?} before {then:?} in {actions:?}"),
+    }
+}
+
 /// Demonstration `index` of the synthetic dataset of `seed` ([`generated`]), its task model
 /// run in simulation and validated against its ground truth.
 fn generated_run(seed: u64, index: usize, task: &str) -> (lfo::sim::SimRun, Verdict) {
@@ -694,17 +705,8 @@ fn a_cup_set_down_short_is_lowered_by_what_it_needs() {
 fn a_skipped_opening_stands_for_the_instruction_whose_segments_show_no_action() {
     // Demonstration 13 of the dataset of seed 22.
     let (demo, scene, x) = generated(22, 13, "heat-cup");
-    let actions: Vec<Action> = x.task.steps.iter().map(|s| s.action).collect();
-    let open = actions.iter().position(|a| *a == Action::OpenByRotate);
-    let carry = actions.iter().position(|a| *a == Action::MoveObject);
-    assert!(
-        matches!((open, carry), (Some(o), Some(c)) if o < c),
-        "{actions:?}"
-    );
-    assert_eq!(
-        x.task.steps[open.unwrap()].origin.as_ref().unwrap().section,
-        0
-    );
+    let (open, _) = in_order(&x.task, Action::OpenByRotate, Action::MoveObject);
+    assert_eq!(x.task.steps[open].origin.as_ref().unwrap().section, 0);
     assert!(
         x.notes.iter().any(|n| n.contains("stands for it")),
         "{:?}",
@@ -720,12 +722,6 @@ fn a_cup_taken_and_set_down_within_one_segment_is_put_there() {
     // Demonstration 48 of the dataset of seed 16: the task used to take the cup and never
     // let go of it.
     let (demo, scene, x) = generated(16, 48, "move-cup");
-    let actions: Vec<Action> = x.task.steps.iter().map(|s| s.action).collect();
-    let grasp = actions.iter().position(|a| *a == Action::GraspObject);
-    let release = actions.iter().position(|a| *a == Action::ReleaseObject);
-    assert!(
-        matches!((grasp, release), (Some(g), Some(r)) if g < r),
-        "{actions:?}"
-    );
+    in_order(&x.task, Action::GraspObject, Action::ReleaseObject);
     assert!(run(&demo, &scene, &x.task).pass);
 }

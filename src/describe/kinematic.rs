@@ -5,6 +5,7 @@
 //! only, never ground truth.
 
 use super::{segment_points, DescribeError, Describer, Description, Event};
+use crate::geom::{radial, turn_about};
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::synth::demonstrator::{half_height, surface_top};
@@ -115,12 +116,6 @@ pub fn resting_surface(scene: &Scene, centre: DVec3, half: f64, tolerance: f64) 
         .map(|(_, _, s)| s)
 }
 
-/// The part of `p - c` across the unit `axis`: a point's offset from the axis through `c`.
-fn radial(p: DVec3, c: DVec3, axis: DVec3) -> DVec3 {
-    let r = p - c;
-    r - axis * r.dot(axis)
-}
-
 /// Whether a hand that moved a handle from `p0` to `p1` turned it at all: a motion in the
 /// articulation's opening direction (about the scene's joint, or along a sliding one) is an
 /// opening only when it goes at least as far as the articulation counts as open
@@ -140,10 +135,7 @@ fn turned_enough(scene: &Scene, t: &Target, p0: DVec3, p1: DVec3) -> bool {
     } else {
         let c = DVec3::from_array(joint.point);
         let (u, w) = (radial(p0, c, axis), radial(p1, c, axis));
-        (
-            u.cross(w).dot(axis).atan2(u.dot(w)),
-            a.open_min_deg.to_radians(),
-        )
+        (turn_about(u, w, axis), a.open_min_deg.to_radians())
     };
     opened <= 0.0 || opened >= least
 }
@@ -404,13 +396,15 @@ impl Describer for KinematicDescriber {
         for (k, seg) in segments.iter().enumerate() {
             let pts = segment_points(path, seg);
             // How far the hand rises in the next segment (0 after the last).
-            let rise_next = segments.get(k + 1).map_or(0.0, |next| {
-                let next = segment_points(path, next);
-                let start = pts.last().map_or(f64::MAX, |p| p.position[2]);
-                next.iter()
-                    .map(|p| p.position[2] - start)
-                    .fold(0.0, f64::max)
-            });
+            let rise_next = || {
+                segments.get(k + 1).map_or(0.0, |next| {
+                    let start = pts.last().map_or(f64::MAX, |p| p.position[2]);
+                    segment_points(path, next)
+                        .iter()
+                        .map(|p| p.position[2] - start)
+                        .fold(0.0, f64::max)
+                })
+            };
             let (text, event) = if pts.len() < 2 {
                 (crate::demo::NOTHING.to_string(), None)
             } else {
@@ -488,7 +482,7 @@ impl Describer for KinematicDescriber {
                         // So may one that came down by as much as a lift and rises as much
                         // again next (it let go there).
                         let rest_tolerance = if zmax - p1.z > self.lowered
-                            || (zmax - p1.z > self.lift && rise_next > self.lift)
+                            || (zmax - p1.z > self.lift && rise_next() > self.lift)
                         {
                             self.rest * 1.6
                         } else {

@@ -6,8 +6,7 @@ use super::control::{max_joint_delta, ToolPath};
 use super::execute::{fail, Held, Runner, StepError};
 use super::world::World;
 use super::SimError;
-use crate::geom::angle_between;
-use crate::geom::Iso3;
+use crate::geom::{angle_between, radial, turn_about, Iso3};
 use crate::scene::Scene;
 use crate::task::{Action, Joint, Step, TaskModel};
 use rapier3d::glamx::{DQuat, DVec3};
@@ -462,8 +461,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let point = DVec3::from_array(point);
             let sign = step.action.opening_sign();
             let tool = r.world.tool_pose();
-            let rel = tool.translation - point;
-            let actual_radius = (rel - axis * rel.dot(axis)).length();
+            let actual_radius = radial(tool.translation, point, axis).length();
             // Closing turns the handle back to where the robot took it when it opened it
             // (a door may swing on a little after it is let go), else no further than the
             // robot itself turned it open.
@@ -935,10 +933,10 @@ fn plan_grasp(
                 }
             }
         }
+        let l2_time = Runner::path_duration(&l2, CONTACT_SPEED * 1.5);
         for p1 in firsts {
             let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
             // Only the first failure is told: the others are not worth telling why.
-            let l2_time = Runner::path_duration(&l2, CONTACT_SPEED * 1.5);
             let p2 = if first_err.is_none() {
                 r.plan_from(&goal, &l2, l2_time)
                     .map_err(|e| first_err = Some(e))
@@ -1097,10 +1095,9 @@ fn closing_angle(
     angle: f64,
 ) -> (f64, String) {
     let back_to = r.closed_at.get(object).map(|&c| {
-        let flat = |v: DVec3| v - axis * v.dot(axis);
-        let (a, b) = (flat(tool - point), flat(c - point));
+        let (a, b) = (radial(tool, point, axis), radial(c, point, axis));
         // Positive when closing (turning against the opening direction).
-        -a.cross(b).dot(axis).atan2(a.dot(b))
+        -turn_about(a, b, axis)
     });
     if let Some(b) = back_to.filter(|&b| b > 0.0) {
         let note = if (b - angle).abs() > 1f64.to_radians() {

@@ -7,7 +7,7 @@
 use super::articulation::{fit_articulation, ArticulationFit, FitParams, ModelKind, PathPoint};
 use super::{Action, Joint, Origin, Step, TaskModel};
 use crate::describe::{segment_points, Description, Event};
-use crate::geom::{tool_rotation, Iso3, Pose};
+use crate::geom::{radial, tool_rotation, turn_about, Iso3, Pose};
 use crate::matching::MatchedSections;
 use crate::scene::Scene;
 use crate::split::Segment;
@@ -322,19 +322,16 @@ fn turn_on_hinge(
 fn signed_turn(points: &[PathPoint], hinge: &super::articulation::RevoluteFit) -> f64 {
     let axis = DVec3::from_array(hinge.axis).normalize();
     let centre = DVec3::from_array(hinge.point);
-    let radial = |p: &PathPoint| {
-        let v = DVec3::from_array(p.position) - centre;
-        v - axis * v.dot(axis)
-    };
+    let across = |p: &PathPoint| radial(DVec3::from_array(p.position), centre, axis);
     // Accumulate the turn point to point so that a path over more than half a turn keeps its
     // angle.
     let mut total = 0.0;
     for w in points.windows(2) {
-        let (a, b) = (radial(&w[0]), radial(&w[1]));
+        let (a, b) = (across(&w[0]), across(&w[1]));
         if a.length() < 1e-9 || b.length() < 1e-9 {
             continue;
         }
-        total += a.cross(b).dot(axis).atan2(a.dot(b));
+        total += turn_about(a, b, axis);
     }
     total
 }
