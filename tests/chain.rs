@@ -725,3 +725,40 @@ fn a_cup_taken_and_set_down_within_one_segment_is_put_there() {
     in_order(&x.task, Action::GraspObject, Action::ReleaseObject);
     assert!(run(&demo, &scene, &x.task).pass);
 }
+
+/// A carry to a demonstrated via point in front of the open microwave, from which the arm
+/// cannot carry the cup on inside clear of the door in any posture, goes by a point a few
+/// centimetres off it instead: the carry on inside and the lowering onto the floor follow, and
+/// the run passes.
+#[test]
+fn a_via_point_the_arm_cannot_pass_clear_of_the_door_is_taken_a_little_aside() {
+    // Demonstrations 7 of the dataset of seed 25 and 85 of seed 23: the arm used to stop at
+    // the via point with its wrist against the door, or in a posture from which the lowering
+    // into the microwave needed a jump.
+    for (seed, index) in [(25, 7), (23, 85)] {
+        let (run, v) = generated_run(seed, index, "heat-cup");
+        let carries: Vec<_> = run
+            .outcomes
+            .iter()
+            .filter(|o| o.action == Action::MoveObject)
+            .collect();
+        assert_eq!(carries.len(), 2, "seed {seed} demo {index}: {carries:?}");
+        assert!(
+            carries[0].message.contains("by way of a point"),
+            "seed {seed} demo {index}: {}",
+            carries[0].message
+        );
+        for o in &run.outcomes {
+            assert!(o.ok, "seed {seed} demo {index}: {}", o.message);
+            assert!(o.max_slip_mm < 3.0, "seed {seed} demo {index}: {o:?}");
+        }
+        let touched_door = run.contact_states.iter().find(|s| {
+            s.state
+                .contacts
+                .iter()
+                .any(|c| c == "door-robot" || c == "door-gripper")
+        });
+        assert!(touched_door.is_none(), "{touched_door:?}");
+        assert!(v.pass, "seed {seed} demo {index}: {v:?}");
+    }
+}

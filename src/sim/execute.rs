@@ -247,6 +247,9 @@ pub fn grasp_slip(d: DVec3) -> f64 {
     DVec3::new(d.x, d.y, d.z.max(0.0)).length()
 }
 
+/// Samples of a tool path that `Runner::reach_path` solves.
+pub(crate) const REACH_STEPS: usize = 150;
+
 /// Time steps taken as one while the robot moves free (holding nothing, touching nothing).
 pub const FREE_SPAN: usize = 2;
 
@@ -692,9 +695,9 @@ impl<'a> Runner<'a> {
     }
 
     /// How far along `path` the arm gets from `start` (0 to 1) and the joints on the way there
-    /// (150 samples of the whole path).
+    /// (sample `k` at `(k + 1) / REACH_STEPS` of the whole path).
     pub(crate) fn reach_path(&self, start: &[f64], path: &ToolPath) -> (f64, Vec<Vec<f64>>) {
-        const STEPS: usize = 150;
+        const STEPS: usize = REACH_STEPS;
         let chain = &self.world.chain;
         let mut q = start.to_vec();
         let mut out = Vec::with_capacity(STEPS);

@@ -342,13 +342,15 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
             let to = target * tool_in_obj;
             // A carry that the next one goes on from (into an opening, say) ends in a posture
             // from which that one is clear too.
-            let next = rest
-                .first()
-                .filter(|n| n.action == Action::MoveObject && n.object == step.object)
-                .and_then(|n| n.target)
-                .map(|t| t.to_dpose() * tool_in_obj);
+            let next = next_carry(r, &held, rest);
             let prepared = match next {
-                Some(then) => carry_into_posture_for(r, &held, &tool, &to, &then)?,
+                Some(then) => {
+                    let lower = lowering_after_next(rest);
+                    match carry_into_posture_for(r, &held, &tool, &to, &then, lower)? {
+                        Some(note) => Some(note),
+                        None => via_aside(r, &held, &tool, &to, &then, lower)?,
+                    }
+                }
                 None => None,
             };
             let detour = match prepared {
@@ -1438,16 +1440,14 @@ fn carry_into_posture_for(
     from: &Iso3,
     to: &Iso3,
     then: &Iso3,
+    lower: Option<f64>,
 ) -> Result<Option<String>, StepError> {
     let clear = |r: &Runner, qs: &[Vec<f64>]| carry_clear(r, held, qs);
     let next = ToolPath::Line {
         from: *to,
         to: *then,
     };
-    let next_clear_from = |r: &Runner, q: &[f64]| {
-        r.try_plan_from(q, &next, Runner::path_duration(&next, CARRY_SPEED))
-            .is_some_and(|p| clear(r, &p))
-    };
+    let next_clear_from = |r: &Runner, q: &[f64]| next_clear(r, held, q, &next, lower);
     let line = ToolPath::Line {
         from: *from,
         to: *to,
@@ -1536,6 +1536,100 @@ fn carry_into_posture_for(
                         .into(),
                 ));
             }
+        }
+    }
+    Ok(None)
+}
+
+/// Whether the arm can carry the held object along `next` from joints `q` clear of the scene
+/// and, where the step after it lowers the object `lower` (m), lower it there, or, failing
+/// that, at a point as far short of the end as a blocked put may set it down.
+fn next_clear(r: &Runner, held: &Held, q: &[f64], next: &ToolPath, lower: Option<f64>) -> bool {
+    let lowers_from = |end: &[f64], at: &Iso3, d: f64| {
+        let down = line(at, &translated(at, DVec3::Z * -d));
+        r.try_plan_from(end, &down, Runner::path_duration(&down, CONTACT_SPEED))
+            .is_some()
+    };
+    let whole = r
+        .try_plan_from(q, next, Runner::path_duration(next, CARRY_SPEED))
+        .filter(|p| carry_clear(r, held, p));
+    if let Some(plan) = &whole {
+        let Some(d) = lower else { return true };
+        let end = plan.last().map_or(q, |e| e.as_slice());
+        if lowers_from(end, &next.at(1.0), d) {
+            return true;
+        }
+    }
+    let (Some(d), ToolPath::Line { from, to }) = (lower, next) else {
+        return false;
+    };
+    let length = (to.translation - from.translation).length();
+    if length <= 0.0 {
+        return false;
+    }
+    // The samples the arm reaches clear of the scene.
+    let (_, mut qs) = r.reach_path(q, next);
+    if let Some((i, _)) = r
+        .world
+        .carry_path_hit(&qs, (held.entity, held.body), CARRY_CLEARANCE, 1)
+    {
+        qs.truncate(i);
+    }
+    let steps = super::execute::REACH_STEPS as f64;
+    SHORT_PUT_STEPS.iter().any(|&short| {
+        let s = 1.0 - short / length;
+        let k = (s * steps).round() as usize;
+        k >= 1 && k <= qs.len() && lowers_from(&qs[k - 1], &next.at(k as f64 / steps), d)
+    })
+}
+
+/// Where the step after the next lowers the held object onto a surface, the descent it plans
+/// (m).
+fn lowering_after_next(rest: &[Step]) -> Option<f64> {
+    lowering(rest.get(1..).unwrap_or_default()).map(|(d, _)| d)
+}
+
+/// Offsets (m) of a carry's via point tried where the arm cannot pass through it clear of
+/// the scene: back from the next carry's way, to either side of it, and up.
+const VIA_SHIFTS: [(f64, f64, f64); 8] = [
+    (-0.04, 0.0, 0.0),
+    (0.0, 0.04, 0.0),
+    (0.0, -0.04, 0.0),
+    (0.0, 0.0, 0.04),
+    (-0.08, 0.0, 0.0),
+    (0.0, 0.08, 0.0),
+    (0.0, -0.08, 0.0),
+    (-0.06, 0.0, 0.06),
+];
+
+/// Where a carry to `to` that the next carry goes on from (to `then`) cannot end in a posture
+/// from which that one is clear: the carry to a point near `to` from which it is (see
+/// [`carry_into_posture_for`]). A demonstrated via point is where a hand went, not a place the
+/// arm must be; the next carry starts from wherever this one ends. None when no nearby point
+/// serves (nothing moved).
+fn via_aside(
+    r: &mut Runner,
+    held: &Held,
+    from: &Iso3,
+    to: &Iso3,
+    then: &Iso3,
+    lower: Option<f64>,
+) -> Result<Option<String>, StepError> {
+    let ahead = then.translation - to.translation;
+    let ahead = DVec3::new(ahead.x, ahead.y, 0.0).normalize_or_zero();
+    if ahead == DVec3::ZERO {
+        return Ok(None);
+    }
+    let side = DVec3::new(-ahead.y, ahead.x, 0.0);
+    for (a, s, z) in VIA_SHIFTS {
+        let d = ahead * a + side * s + DVec3::Z * z;
+        let via = translated(to, d);
+        if let Some(note) = carry_into_posture_for(r, held, from, &via, then, lower)? {
+            return Ok(Some(format!(
+                "{note}; by way of a point {:.0} mm from the demonstrated one, from which the \
+                 arm is not clear of the scene",
+                d.length() * 1000.0
+            )));
         }
     }
     Ok(None)
@@ -1786,6 +1880,16 @@ fn sampled_route(
     None
 }
 
+/// Where the next step carries the held object on: the tool pose it carries it to, the grasp
+/// kept as it is now.
+fn next_carry(r: &Runner, held: &Held, rest: &[Step]) -> Option<Iso3> {
+    let n = rest.first().filter(|n| {
+        n.action == Action::MoveObject && n.object.as_deref() == Some(held.name.as_str())
+    })?;
+    let tool_in_obj = r.world.body_pose(held.body).inverse() * r.world.tool_pose();
+    Some(n.target?.to_dpose() * tool_in_obj)
+}
+
 /// A sampled carry of the held object to tool pose `to` (see [`sampled_route`]).
 fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Route> {
     let mut goals = r.world.chain.ik_solutions(to, &r.q).ok()?;
@@ -1793,6 +1897,13 @@ fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Ro
     if let Some((d, _)) = lowering(rest) {
         let lower = line(to, &translated(to, DVec3::Z * -d));
         goals = preferred(goals, |g| r.reachable_fraction(g, &lower) >= 1.0);
+    }
+    // A carry that the next one goes on from (into an opening) ends in a posture from which
+    // that one goes straight and clear: else the arm must swing round with the object again.
+    if let Some(then) = next_carry(r, held, rest) {
+        let next = line(to, &then);
+        let lower = lowering_after_next(rest);
+        goals = preferred(goals, |g| next_clear(r, held, g, &next, lower));
     }
     let plan = sampled_route(r, &goals, Some(held), &[], CARRY_JOINT_RATE)?;
     let seconds = plan.len() as f64 * r.world.dt;
