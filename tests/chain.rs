@@ -762,3 +762,28 @@ fn a_via_point_the_arm_cannot_pass_clear_of_the_door_is_taken_a_little_aside() {
         assert!(v.pass, "seed {seed} demo {index}: {v:?}");
     }
 }
+
+/// "shut the microwave door", matched to a reach for the door only ("shut" is about as near in
+/// the word vectors to "reach for" as to "close"), takes the closing the matching skipped
+/// right after it: the task closes the door for that instruction, and passes.
+#[test]
+fn a_skipped_closing_stands_for_a_shut_matched_to_a_reach() {
+    // Demonstration 16 of the dataset of seed 14: the task used to stop with the door open.
+    let (demo, scene, x) = generated(14, 16, "heat-cup");
+    let close = x
+        .task
+        .steps
+        .iter()
+        .find(|s| s.action == Action::CloseByRotate)
+        .expect("the task closes the door");
+    assert_eq!(
+        close.origin.as_ref().unwrap().instruction,
+        "shut the microwave door"
+    );
+    assert!(
+        x.notes.iter().any(|n| n.contains("stands for it")),
+        "{:?}",
+        x.notes
+    );
+    assert!(run(&demo, &scene, &x.task).pass);
+}

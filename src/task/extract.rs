@@ -336,10 +336,15 @@ fn signed_turn(points: &[PathPoint], hinge: &super::articulation::RevoluteFit) -
     total
 }
 
+/// How much farther in words (WMD) than a section's own segments a skipped action may be and
+/// still stand for that section's instruction, where its own segments show no action: "shut"
+/// is about as near to "reach for" as to "close" in the word vectors.
+pub const IDLE_MARGIN: f64 = 0.1;
+
 /// The matched section that a skipped segment `k` with an action stands for: one whose own
 /// segments show no action (reaches, carries, nothing), next to `k` with no other section
 /// between them, and whose instruction is nearer in words to `k`'s description than to any of
-/// its own (the nearest such).
+/// its own, or at most [`IDLE_MARGIN`] farther (the nearest such).
 fn idle_section_for<'a>(
     matched: &'a MatchedSections,
     descriptions: &[Description],
@@ -379,7 +384,7 @@ fn idle_section_for<'a>(
         let Some(&here) = row.get(k) else {
             continue;
         };
-        if here < own && best.is_none_or(|(_, d)| here < d) {
+        if here < own + IDLE_MARGIN && best.is_none_or(|(_, d)| here < d) {
             best = Some((s, here));
         }
     }
