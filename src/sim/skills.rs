@@ -1626,8 +1626,8 @@ fn via_aside(
         let via = translated(to, d);
         if let Some(note) = carry_into_posture_for(r, held, from, &via, then, lower)? {
             return Ok(Some(format!(
-                "{note}; by way of a point {:.0} mm from the demonstrated one, from which the \
-                 arm is not clear of the scene",
+                "{note}; by way of a point {:.0} mm from the demonstrated via point, where no \
+                 posture of the arm is clear for the carry on",
                 d.length() * 1000.0
             )));
         }
