@@ -480,11 +480,7 @@ fn a_put_on_a_skipped_segment_right_after_a_section_completes_it() {
         .expect("the put is still in the task");
     assert_eq!(attach.surfaces, vec!["microwave_floor".to_string()]);
     assert_eq!(attach.origin.as_ref().map(|o| o.section), Some(instruction));
-    assert!(
-        x.notes.iter().any(|n| n.contains("joins instruction")),
-        "{:?}",
-        x.notes
-    );
+    assert_noted(&x.notes, "joins instruction");
 }
 
 #[test]
@@ -570,11 +566,7 @@ fn a_closing_described_as_an_opening_is_still_a_closing() {
         .collect();
     // The hand turned the door shut about the scene's hinge: the second turn closes it.
     assert_eq!(turns, vec![Action::OpenByRotate, Action::CloseByRotate]);
-    assert!(
-        x.notes.iter().any(|n| n.contains("described as opening")),
-        "{:?}",
-        x.notes
-    );
+    assert_noted(&x.notes, "described as opening");
     assert!(run(&demo, &scene, &x.task).pass);
 }
 
@@ -622,6 +614,11 @@ fn generated(seed: u64, index: usize, task: &str) -> (Demonstration, Scene, Extr
     let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
     let x = extract(task, &matched, &d, &segs.segments, &path, &scene).unwrap();
     (demo, scene, x)
+}
+
+/// Asserts that one of the extraction's notes says `part`.
+fn assert_noted(notes: &[String], part: &str) {
+    assert!(notes.iter().any(|n| n.contains(part)), "{notes:?}");
 }
 
 /// The first steps of `task` with actions `first` and `then`, asserting both are there and in
@@ -707,11 +704,7 @@ fn a_skipped_opening_stands_for_the_instruction_whose_segments_show_no_action() 
     let (demo, scene, x) = generated(22, 13, "heat-cup");
     let (open, _) = in_order(&x.task, Action::OpenByRotate, Action::MoveObject);
     assert_eq!(x.task.steps[open].origin.as_ref().unwrap().section, 0);
-    assert!(
-        x.notes.iter().any(|n| n.contains("stands for it")),
-        "{:?}",
-        x.notes
-    );
+    assert_noted(&x.notes, "stands for it");
     assert!(run(&demo, &scene, &x.task).pass);
 }
 
@@ -780,10 +773,6 @@ fn a_skipped_closing_stands_for_a_shut_matched_to_a_reach() {
         close.origin.as_ref().unwrap().instruction,
         "shut the microwave door"
     );
-    assert!(
-        x.notes.iter().any(|n| n.contains("stands for it")),
-        "{:?}",
-        x.notes
-    );
+    assert_noted(&x.notes, "stands for it");
     assert!(run(&demo, &scene, &x.task).pass);
 }

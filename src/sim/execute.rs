@@ -697,16 +697,15 @@ impl<'a> Runner<'a> {
     /// How far along `path` the arm gets from `start` (0 to 1) and the joints on the way there
     /// (sample `k` at `(k + 1) / REACH_STEPS` of the whole path).
     pub(crate) fn reach_path(&self, start: &[f64], path: &ToolPath) -> (f64, Vec<Vec<f64>>) {
-        const STEPS: usize = REACH_STEPS;
         let chain = &self.world.chain;
         let mut q = start.to_vec();
-        let mut out = Vec::with_capacity(STEPS);
-        for k in 1..=STEPS {
-            let s = k as f64 / STEPS as f64;
+        let mut out = Vec::with_capacity(REACH_STEPS);
+        for k in 1..=REACH_STEPS {
+            let s = k as f64 / REACH_STEPS as f64;
             let prev = q.clone();
             let ok = chain.ik_iterate(&path.at(s), &mut q, 60);
             if !ok || max_joint_delta(&q, &prev) > 0.1 {
-                return ((k - 1) as f64 / STEPS as f64, out);
+                return ((k - 1) as f64 / REACH_STEPS as f64, out);
             }
             out.push(q.clone());
         }
@@ -731,18 +730,15 @@ impl<'a> Runner<'a> {
         for k in 1..=n {
             let pose = path.at(min_jerk(k as f64 / n as f64));
             if !chain.ik_iterate(&pose, &mut q, 60) {
-                if !diagnose {
-                    return fail(format!(
-                        "{}: the path cannot be followed at tool pose {}",
-                        self.step_label,
-                        Pose::from_dpose(&pose)
-                    ));
-                }
-                return fail(format!(
-                    "{}: {}",
-                    self.step_label,
+                let why = if diagnose {
                     self.plan_miss(&pose, &q)
-                ));
+                } else {
+                    format!(
+                        "the path cannot be followed at tool pose {}",
+                        Pose::from_dpose(&pose)
+                    )
+                };
+                return fail(format!("{}: {why}", self.step_label));
             }
             let prev = out.last().map(|p: &Vec<f64>| p.as_slice()).unwrap_or(start);
             for (i, (a, b)) in q.iter().zip(prev).enumerate() {

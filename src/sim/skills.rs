@@ -97,6 +97,13 @@ fn line(a: &Iso3, b: &Iso3) -> ToolPath {
     ToolPath::Line { from: *a, to: *b }
 }
 
+/// The plan of a straight descent of the tool by `drop` (m) from pose `at`, from joints `q`,
+/// at contact speed (None where the arm cannot follow it).
+fn descent(r: &Runner, q: &[f64], at: &Iso3, drop: f64) -> Option<Vec<Vec<f64>>> {
+    let down = line(at, &translated(at, DVec3::Z * -drop));
+    r.try_plan_from(q, &down, Runner::path_duration(&down, CONTACT_SPEED))
+}
+
 /// The orientation of the grasp that the free moves at the head of `rest` lead to.
 fn grasp_ahead(r: &Runner, rest: &[Step]) -> Option<DQuat> {
     let step = rest.iter().find(|s| s.action != Action::MoveHand)?;
@@ -1406,12 +1413,8 @@ fn short_of(
         // to just above the surface, which the object then touches).
         let bottom = c.z - crate::synth::demonstrator::half_height(r.scene, object)?;
         let drop = (bottom - top.z - 1.5 * CARRY_CLEARANCE).max(0.0);
-        let down = ToolPath::Line {
-            from: tool,
-            to: translated(&tool, DVec3::Z * -drop),
-        };
         let end = plans.last().and_then(|p| p.last())?;
-        let lower = r.try_plan_from(end, &down, Runner::path_duration(&down, CONTACT_SPEED))?;
+        let lower = descent(r, end, &tool, drop)?;
         if !carry_clear(r, held, &lower) {
             return None;
         }
@@ -1443,18 +1446,12 @@ fn carry_into_posture_for(
     lower: Option<f64>,
 ) -> Result<Option<String>, StepError> {
     let clear = |r: &Runner, qs: &[Vec<f64>]| carry_clear(r, held, qs);
-    let next = ToolPath::Line {
-        from: *to,
-        to: *then,
-    };
+    let next = line(to, then);
     let next_clear_from = |r: &Runner, q: &[f64]| next_clear(r, held, q, &next, lower);
-    let line = ToolPath::Line {
-        from: *from,
-        to: *to,
-    };
+    let carry = line(from, to);
     // The straight carry, where it is clear.
     let straight = r
-        .try_plan(&line, Runner::path_duration(&line, CARRY_SPEED))
+        .try_plan(&carry, Runner::path_duration(&carry, CARRY_SPEED))
         .filter(|p| clear(r, p));
     if let Some(plan) = &straight {
         let end = plan.last().cloned().unwrap_or_else(|| r.q.clone());
@@ -1463,10 +1460,7 @@ fn carry_into_posture_for(
             return Ok(Some(String::new()));
         }
     }
-    let back = ToolPath::Line {
-        from: *then,
-        to: *to,
-    };
+    let back = line(then, to);
     let Ok(ends) = r.world.chain.ik_solutions(then, &r.q) else {
         return Ok(None);
     };
@@ -1501,10 +1495,7 @@ fn carry_into_posture_for(
         if !r.world.chain.ik_iterate(&above, &mut q_up, 100) {
             continue;
         }
-        let down = ToolPath::Line {
-            from: above,
-            to: *to,
-        };
+        let down = line(&above, to);
         let Some(last) = r.try_plan_from(&q_up, &down, Runner::path_duration(&down, CARRY_SPEED))
         else {
             continue;
@@ -1545,11 +1536,7 @@ fn carry_into_posture_for(
 /// and, where the step after it lowers the object `lower` (m), lower it there, or, failing
 /// that, at a point as far short of the end as a blocked put may set it down.
 fn next_clear(r: &Runner, held: &Held, q: &[f64], next: &ToolPath, lower: Option<f64>) -> bool {
-    let lowers_from = |end: &[f64], at: &Iso3, d: f64| {
-        let down = line(at, &translated(at, DVec3::Z * -d));
-        r.try_plan_from(end, &down, Runner::path_duration(&down, CONTACT_SPEED))
-            .is_some()
-    };
+    let lowers_from = |end: &[f64], at: &Iso3, d: f64| descent(r, end, at, d).is_some();
     let whole = r
         .try_plan_from(q, next, Runner::path_duration(next, CARRY_SPEED))
         .filter(|p| carry_clear(r, held, p));
@@ -1662,13 +1649,11 @@ pub const LOWER_CLEARANCE: f64 = 0.003;
 /// Whether the arm, from joints `q` with the tool at `to`, can lower the held object by `drop`
 /// (m) keeping [`LOWER_CLEARANCE`] from the scene (the object itself left out).
 fn settles_clear(r: &Runner, held: &Held, q: &[f64], to: &Iso3, drop: f64) -> bool {
-    let down = line(to, &translated(to, DVec3::Z * -drop));
-    r.try_plan_from(q, &down, Runner::path_duration(&down, CONTACT_SPEED))
-        .is_some_and(|plan| {
-            r.world
-                .path_hit(&plan, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
-                .is_none()
-        })
+    descent(r, q, to, drop).is_some_and(|plan| {
+        r.world
+            .path_hit(&plan, &[held.entity], LOWER_CLEARANCE, CHECK_STRIDE)
+            .is_none()
+    })
 }
 
 /// How far (m) the held object, carried to tool pose `to`, comes down before it stands on
@@ -1692,7 +1677,6 @@ fn carry_route(
     to: &Iso3,
     lower: Option<(f64, Option<&str>)>,
 ) -> Option<Route> {
-    let down = lower.map(|(d, _)| line(to, &translated(to, DVec3::Z * -d)));
     // The last of the lowering, down to where the object stands on the surface, where the arm
     // must not touch the scene either (a forearm low over the table beside a far spot).
     let settle = lower
@@ -1712,8 +1696,8 @@ fn carry_route(
             q = plan.last().cloned().unwrap_or(q);
             plans.push(plan);
         }
-        if let Some(down) = &down {
-            r.try_plan_from(&q, down, Runner::path_duration(down, CONTACT_SPEED))?;
+        if let Some((d, _)) = lower {
+            descent(r, &q, to, d)?;
         }
         if settle.is_some_and(|d| !settles_clear(r, held, &q, to, d)) {
             return None;
