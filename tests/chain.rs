@@ -725,10 +725,12 @@ fn a_cup_taken_and_set_down_within_one_segment_is_put_there() {
 /// the run passes.
 #[test]
 fn a_via_point_the_arm_cannot_pass_clear_of_the_door_is_taken_a_little_aside() {
-    // Demonstrations 7 of the dataset of seed 25 and 85 of seed 23: the arm used to stop at
+    // Demonstrations 7 of the dataset of seed 25 and 64 of seed 23: the arm used to stop at
     // the via point with its wrist against the door, or in a posture from which the lowering
-    // into the microwave needed a jump.
-    for (seed, index) in [(25, 7), (23, 85)] {
+    // into the microwave could not be followed (demonstration 64 failed so until this
+    // round's faster carries; demonstration 85 of seed 23, the case before, now finds a
+    // clear posture at the via point itself).
+    for (seed, index) in [(25, 7), (23, 64)] {
         let (run, v) = generated_run(seed, index, "heat-cup");
         let carries: Vec<_> = run
             .outcomes

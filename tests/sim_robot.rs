@@ -297,3 +297,36 @@ fn an_arm_joint_driven_past_its_limit_stops_at_the_limit() {
         "joint 4 went to {highest}, past its limit {upper}"
     );
 }
+
+/// The default scene's objects come to rest where they stand (rapier puts them to sleep); a
+/// push wakes the cup, and they are not all at rest again until it has settled.
+#[test]
+fn objects_at_rest_fall_asleep_and_a_push_wakes_them() {
+    let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let mut w = World::new(&scene).unwrap();
+    assert!(!w.objects_asleep(), "nothing sleeps before the first steps");
+    let mut asleep_at = None;
+    for k in 0..(120 * 5) {
+        w.step().unwrap();
+        if w.objects_asleep() {
+            asleep_at = Some(k);
+            break;
+        }
+    }
+    assert!(
+        asleep_at.is_some(),
+        "the cup and the door still move after 5 s"
+    );
+    let cup = w.object("cup").unwrap().body;
+    w.phys.bodies[cup].set_linvel(rapier3d::math::Vector::new(0.3, 0.0, 0.0), true);
+    w.step().unwrap();
+    assert!(!w.objects_asleep(), "the pushed cup counts as at rest");
+    // The robot's own bodies never sleep and do not count.
+    let hand = *w
+        .robot
+        .bodies
+        .get("panda_hand")
+        .or(w.robot.bodies.get("panda_link7"))
+        .unwrap();
+    assert!(!w.phys.bodies[hand].is_sleeping());
+}

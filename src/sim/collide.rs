@@ -15,6 +15,40 @@ use rapier3d::prelude::SharedShape;
 use rapier3d_urdf::urdf_rs;
 
 /// How a link's parent joint moves.
+/// A collider that a check keeps the arm clear of: where it stands, its shape and its
+/// entity's name, with its pose in rapier's precision and its bounding box worked out once.
+#[derive(Clone)]
+pub struct Obstacle {
+    /// Its pose.
+    pub pose: Iso3,
+    /// Its shape.
+    pub shape: SharedShape,
+    /// Its entity's name.
+    pub name: String,
+    at: rapier3d::math::Pose,
+    aabb: rapier3d::parry::bounding_volume::Aabb,
+}
+
+impl Obstacle {
+    /// An obstacle of `shape` at `pose`, of the entity `name`.
+    pub fn new(pose: Iso3, shape: SharedShape, name: String) -> Obstacle {
+        let at = to_f32(&pose);
+        let aabb = shape.compute_aabb(&at);
+        Obstacle {
+            pose,
+            shape,
+            name,
+            at,
+            aabb,
+        }
+    }
+
+    /// Whether the placed shape `shape` at `at` is within `margin` (m) of it.
+    pub fn near(&self, at: &rapier3d::math::Pose, shape: &SharedShape, margin: f64) -> bool {
+        within(at, shape, &self.at, &self.shape, margin)
+    }
+}
+
 #[derive(Clone, Debug)]
 enum Motion {
     /// A fixed joint (or one the planner does not move).
@@ -150,15 +184,11 @@ impl ArmGeometry {
         base: &Iso3,
         q: &[f64],
         finger: f64,
-        obstacles: &[(Iso3, SharedShape, String)],
+        obstacles: &[Obstacle],
         margin: f64,
         skip: &[String],
     ) -> Option<ArmHit> {
         let poses = self.link_poses(base, q, finger);
-        let boxes: Vec<_> = obstacles
-            .iter()
-            .map(|(p, s, _)| s.compute_aabb(&to_f32(p)))
-            .collect();
         for (l, pose) in self.links.iter().zip(&poses) {
             if skip.contains(&l.name) {
                 continue;
@@ -166,14 +196,14 @@ impl ArmGeometry {
             for (local, shape) in &l.shapes {
                 let at = to_f32(&(*pose * *local));
                 let aabb = shape.compute_aabb(&at).loosened(margin as f32);
-                for ((op, os, name), ob) in obstacles.iter().zip(&boxes) {
-                    if !aabb.intersects(ob) {
+                for o in obstacles {
+                    if !aabb.intersects(&o.aabb) {
                         continue;
                     }
-                    if within(&at, shape, &to_f32(op), os, margin) {
+                    if o.near(&at, shape, margin) {
                         return Some(ArmHit {
                             link: l.name.clone(),
-                            entity: name.clone(),
+                            entity: o.name.clone(),
                         });
                     }
                 }

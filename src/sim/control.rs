@@ -158,17 +158,31 @@ impl Chain {
     /// The tool pose for `q`, with the columns of the geometric Jacobian (linear part first)
     /// written to `cols` (one per joint).
     fn jacobian_columns(&self, q: &[f64], cols: &mut [[f64; 6]]) -> Iso3 {
-        // Each column first holds its joint's origin and axis, then, once the tool's position
-        // is known, the joint's linear and angular velocity at the tool.
+        let tool = self.joint_frames(q, cols);
+        self.frames_to_jacobian(cols, tool.translation);
+        tool
+    }
+
+    /// The tool pose for `q`, with each joint's origin and axis (world) written to `cols`.
+    fn joint_frames(&self, q: &[f64], cols: &mut [[f64; 6]]) -> Iso3 {
         let mut t = self.base;
         for ((col, j), &qi) in cols.iter_mut().zip(&self.joints).zip(q) {
-            let o = t.translation + t.rotation * j.origin.translation;
             let (next, z) = Self::through_joint(&t, j, qi);
+            // The joint's origin: where the frame after it stands, less a prismatic travel.
+            let o = if j.prismatic {
+                t.translation + t.rotation * j.origin.translation
+            } else {
+                next.translation
+            };
             *col = [o.x, o.y, o.z, z.x, z.y, z.z];
             t = next;
         }
-        let tool = t * self.tool;
-        let p = tool.translation;
+        t * self.tool
+    }
+
+    /// Turns the joint origins and axes of [`Chain::joint_frames`] into the columns of the
+    /// geometric Jacobian at the tool position `p`.
+    fn frames_to_jacobian(&self, cols: &mut [[f64; 6]], p: DVec3) {
         for (col, j) in cols.iter_mut().zip(&self.joints) {
             let o = DVec3::new(col[0], col[1], col[2]);
             let z = DVec3::new(col[3], col[4], col[5]);
@@ -179,7 +193,6 @@ impl Chain {
             };
             *col = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
         }
-        tool
     }
 
     /// Clamps joint positions to their limits.
@@ -290,7 +303,7 @@ impl Chain {
         // A solve that has stopped closing in, far from the target, is given up.
         let mut checkpoint = f64::INFINITY;
         for k in 0..iters {
-            let t = self.jacobian_columns(q, cols);
+            let t = self.joint_frames(q, cols);
             let ep = target.translation - t.translation;
             let er = (target.rotation * t.rotation.inverse()).normalize();
             let er = if er.w < 0.0 { -er } else { er };
@@ -303,6 +316,7 @@ impl Chain {
             if ep.length() < IK_POSITION_TOL * 0.1 && ew.length() < IK_ANGLE_TOL * 0.1 {
                 return true;
             }
+            self.frames_to_jacobian(cols, t.translation);
             let e = V6::new(ep.x, ep.y, ep.z, ew.x, ew.y, ew.z);
             let err = ep.length() + 0.2 * ew.length();
             if k % STALL_ITERATIONS == 0 {
@@ -332,13 +346,22 @@ impl Chain {
                 let mut jz = V6::zeros();
                 let mut jjt = na::SMatrix::<f64, 6, 6>::identity() * (lambda * lambda);
                 for (i, c) in cols.iter().enumerate() {
-                    let c = col(c);
                     match locked[i] {
-                        Some(d) => rem -= c * d,
+                        Some(d) => rem -= col(c) * d,
                         None => {
-                            jjt += c * c.transpose();
-                            jz += c * z[i];
+                            // J J^T is symmetric: its upper triangle, mirrored below.
+                            for r in 0..6 {
+                                for k in r..6 {
+                                    jjt[(r, k)] += c[r] * c[k];
+                                }
+                            }
+                            jz += col(c) * z[i];
                         }
+                    }
+                }
+                for r in 1..6 {
+                    for k in 0..r {
+                        jjt[(r, k)] = jjt[(k, r)];
                     }
                 }
                 // Damping keeps J J^T + lambda^2 I positive definite.

@@ -253,6 +253,19 @@ pub(crate) const REACH_STEPS: usize = 150;
 /// Time steps taken as one while the robot moves free (holding nothing, touching nothing).
 pub const FREE_SPAN: usize = 2;
 
+/// Time steps taken as one while the robot moves free and far from everything: where the
+/// arm's planned postures halfway and at the end of such a step keep [`FAR_CLEARANCE`] from
+/// every collider, no joint moves more than [`FAR_JOINT_STEP`] in it, and every object is at
+/// rest (asleep: a step this long would shake a cup standing on the table).
+pub const FAR_SPAN: usize = 8;
+
+/// How far (m) the arm's links stay from every collider for a free step of [`FAR_SPAN`].
+pub const FAR_CLEARANCE: f64 = 0.05;
+
+/// The most (rad) a joint may move in a free step of [`FAR_SPAN`]: less than the distance
+/// from a joint limit at which the simulation starts to watch it ([`super::world::LIMIT_WATCH`]).
+pub const FAR_JOINT_STEP: f64 = 0.2;
+
 /// A planned path: the joint positions, the highest joint speed (rad/s), the joint that has it
 /// and where along the path (0 to 1).
 type TimedPlan = (Vec<Vec<f64>>, f64, usize, f64);
@@ -803,8 +816,19 @@ impl<'a> Runner<'a> {
     ) -> Result<bool, StepError> {
         let dt = self.world.dt;
         let mut k = 0;
+        // Steps until the next look for room for a far step, after one that found none.
+        let mut crowded = 0;
         while k < plan.len() {
-            let span = self.next_span(free_span, plan.len() - k);
+            let mut span = self.next_span(free_span, plan.len() - k);
+            if span > 1 && plan.len() - k >= FAR_SPAN {
+                if crowded > 0 {
+                    crowded -= 1;
+                } else if self.far_from_all(&self.q, &plan[k..k + FAR_SPAN]) {
+                    span = FAR_SPAN;
+                } else {
+                    crowded = 3;
+                }
+            }
             let q = &plan[k + span - 1];
             k += span;
             let qd: Vec<f64> = q
@@ -825,6 +849,20 @@ impl<'a> Runner<'a> {
         }
         self.world.set_arm_targets(&self.q.clone(), None);
         Ok(false)
+    }
+
+    /// Whether the arm, moving from joints `from` through `next` in one step, keeps
+    /// [`FAR_CLEARANCE`] from every collider halfway and at the end, and no joint moves more
+    /// than [`FAR_JOINT_STEP`].
+    fn far_from_all(&self, from: &[f64], next: &[Vec<f64>]) -> bool {
+        let (Some(mid), Some(end)) = (next.get(next.len() / 2), next.last()) else {
+            return false;
+        };
+        if max_joint_delta(from, end) > FAR_JOINT_STEP || !self.world.objects_asleep() {
+            return false;
+        }
+        let clear = self.world.clearance(&[], None, FAR_CLEARANCE);
+        clear.hit(end).is_none() && clear.hit(mid).is_none()
     }
 
     /// Plans a joint-space move (minimum jerk) from `start` to `goal` at `rate` (rad/s).

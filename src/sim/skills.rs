@@ -16,11 +16,15 @@ pub const FREE_SPEED: f64 = 0.5;
 /// Peak joint speed of free moves in joint space (rad/s).
 pub const JOINT_RATE: f64 = 2.0;
 /// Peak tool speed when carrying an object (m/s).
-pub const CARRY_SPEED: f64 = 0.2;
+pub const CARRY_SPEED: f64 = 0.25;
 /// Peak tool speed when turning or sliding a handle (m/s).
 pub const TURN_SPEED: f64 = 0.3;
-/// Tool speed of the last approach and of contact moves (m/s).
+/// Tool speed of contact moves: lowering an object onto a surface (m/s).
 pub const CONTACT_SPEED: f64 = 0.06;
+/// Tool speed of lifting an object off a surface (m/s).
+pub const LIFT_SPEED: f64 = 0.16;
+/// Tool speed of a grasp's last approach, from the pre-grasp pose to the grasp pose (m/s).
+pub const APPROACH_SPEED: f64 = 0.12;
 /// Approach distance before a grasp (m).
 pub const APPROACH: f64 = 0.08;
 /// Default retreat after a release (m).
@@ -325,7 +329,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                     from: tool,
                     to: translated(&tool, up),
                 },
-                CONTACT_SPEED * 2.0,
+                LIFT_SPEED,
                 &never,
             )?;
             let (o, s) = (
@@ -942,7 +946,7 @@ fn plan_grasp(
                 }
             }
         }
-        let l2_time = Runner::path_duration(&l2, CONTACT_SPEED * 1.5);
+        let l2_time = Runner::path_duration(&l2, APPROACH_SPEED);
         for p1 in firsts {
             let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
             // Only the first failure is told: the others are not worth telling why.
@@ -1035,7 +1039,7 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
             from: r.world.tool_pose(),
             to,
         };
-        if let Some(p) = r.try_plan(&line, Runner::path_duration(&line, CONTACT_SPEED * 1.5)) {
+        if let Some(p) = r.try_plan(&line, Runner::path_duration(&line, APPROACH_SPEED)) {
             p2 = p;
             target = moved * target;
         }

@@ -2,6 +2,7 @@
 //! multibodies, primitive objects as rigid bodies), stepped, and queried for joint positions,
 //! poses and contacts.
 
+use super::collide::Obstacle;
 use super::control::Chain;
 use super::robot::UrdfModel;
 use super::SimError;
@@ -137,8 +138,6 @@ fn entity_index(entities: &mut Vec<String>, name: &str) -> usize {
     }
 }
 
-/// Inserts a URDF model as one multibody. `entity_of` names the entity of each collider from
-/// its link and collision names; `friction_of` its friction.
 /// Where and how a URDF model goes into the world.
 struct Placement {
     /// Pose of the root link.
@@ -152,6 +151,8 @@ struct Placement {
     merge_fixed: bool,
 }
 
+/// Inserts a URDF model as one multibody. `collider_for` names the entity of each collider
+/// from its link and collision names, and gives its friction.
 fn insert_urdf(
     phys: &mut PhysicsWorld,
     model: &UrdfModel,
@@ -715,6 +716,14 @@ impl World {
         out
     }
 
+    /// Whether every moving body other than the robot's is asleep (at rest).
+    pub fn objects_asleep(&self) -> bool {
+        let robot: Vec<RigidBodyHandle> = self.robot.bodies.values().copied().collect();
+        self.phys.bodies.iter().all(|(h, rb)| {
+            rb.body_type() != RigidBodyType::Dynamic || rb.is_sleeping() || robot.contains(&h)
+        })
+    }
+
     /// Whether two entities are in real contact now.
     pub fn touching(&self, a: usize, b: usize) -> bool {
         let p = (a.min(b), a.max(b));
@@ -767,7 +776,7 @@ impl World {
 
     /// The colliders of everything but the robot, where they are now, leaving out the
     /// entities in `ignore`.
-    pub fn obstacles(&self, ignore: &[usize]) -> Vec<(Iso3, SharedShape, String)> {
+    pub fn obstacles(&self, ignore: &[usize]) -> Vec<Obstacle> {
         let robot = [self.entity("robot"), self.entity("gripper")];
         let mut out: Vec<(usize, Iso3, SharedShape)> = self
             .collider_entity
@@ -788,7 +797,7 @@ impl World {
             )
         });
         out.into_iter()
-            .map(|(e, p, s)| (p, s, self.entities[e].clone()))
+            .map(|(e, p, s)| Obstacle::new(p, s, self.entities[e].clone()))
             .collect()
     }
 
@@ -894,7 +903,7 @@ type Carried = (Iso3, Vec<(Iso3, SharedShape)>, String);
 /// colliders as they were when it was made; see [`World::clearance`].
 pub struct Clearance<'a> {
     world: &'a World,
-    obstacles: Vec<(Iso3, SharedShape, String)>,
+    obstacles: Vec<Obstacle>,
     finger: f64,
     /// The carried body: its pose in the tool frame, its colliders in its frame, its name.
     carried: Option<Carried>,
@@ -920,13 +929,12 @@ impl Clearance<'_> {
         let at = w.chain.fk(q) * *body_in_tool;
         let scene_hit = shapes.iter().find_map(|(local, shape)| {
             let pose = to_f32(&(at * *local));
-            self.obstacles.iter().find_map(|(op, os, other)| {
-                super::collide::within(&pose, shape, &to_f32(op), os, self.margin).then(|| {
-                    super::collide::ArmHit {
+            self.obstacles.iter().find_map(|o| {
+                o.near(&pose, shape, self.margin)
+                    .then(|| super::collide::ArmHit {
                         link: name.clone(),
-                        entity: other.clone(),
-                    }
-                })
+                        entity: o.name.clone(),
+                    })
             })
         });
         if scene_hit.is_some() {
@@ -934,9 +942,9 @@ impl Clearance<'_> {
         }
         // The arm's own links (the gripper's aside, which hold it) must not touch what it
         // carries either: a forearm swung against the cup knocks it in the grasp.
-        let placed: Vec<(Iso3, SharedShape, String)> = shapes
+        let placed: Vec<Obstacle> = shapes
             .iter()
-            .map(|(local, shape)| (at * *local, shape.clone(), name.clone()))
+            .map(|(local, shape)| Obstacle::new(at * *local, shape.clone(), name.clone()))
             .collect();
         w.geometry.first_hit(
             &w.chain.base,
