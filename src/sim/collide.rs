@@ -9,24 +9,20 @@
 use super::robot::UrdfModel;
 use crate::geom::{to_f32, Iso3};
 use rapier3d::glamx::{DQuat, DVec3};
-use rapier3d::parry::bounding_volume::BoundingVolume;
+use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d::parry::query;
 use rapier3d::prelude::SharedShape;
 use rapier3d_urdf::urdf_rs;
 
-/// How a link's parent joint moves.
-/// A collider that a check keeps the arm clear of: where it stands, its shape and its
-/// entity's name, with its pose in rapier's precision and its bounding box worked out once.
+/// A collider that a check keeps the arm clear of: its entity's name, with its pose in
+/// rapier's precision and its bounding box worked out once.
 #[derive(Clone)]
 pub struct Obstacle {
-    /// Its pose.
-    pub pose: Iso3,
-    /// Its shape.
-    pub shape: SharedShape,
     /// Its entity's name.
     pub name: String,
+    shape: SharedShape,
     at: rapier3d::math::Pose,
-    aabb: rapier3d::parry::bounding_volume::Aabb,
+    aabb: Aabb,
 }
 
 impl Obstacle {
@@ -35,20 +31,33 @@ impl Obstacle {
         let at = to_f32(&pose);
         let aabb = shape.compute_aabb(&at);
         Obstacle {
-            pose,
-            shape,
             name,
+            shape,
             at,
             aabb,
         }
     }
 
-    /// Whether the placed shape `shape` at `at` is within `margin` (m) of it.
-    pub fn near(&self, at: &rapier3d::math::Pose, shape: &SharedShape, margin: f64) -> bool {
-        within(at, shape, &self.at, &self.shape, margin)
+    /// Whether the placed shape `shape` at `at`, whose [`bounds`] for `margin` are `bounds`,
+    /// is within `margin` (m) of it.
+    pub fn near(
+        &self,
+        at: &rapier3d::math::Pose,
+        shape: &SharedShape,
+        bounds: &Aabb,
+        margin: f64,
+    ) -> bool {
+        bounds.intersects(&self.aabb) && within(at, shape, &self.at, &self.shape, margin)
     }
 }
 
+/// The bounding box of `shape` at `at`, grown by `margin` (m): a shape whose box misses an
+/// obstacle's is farther than `margin` from it.
+pub fn bounds(at: &rapier3d::math::Pose, shape: &SharedShape, margin: f64) -> Aabb {
+    shape.compute_aabb(at).loosened(margin as f32)
+}
+
+/// How a link's parent joint moves.
 #[derive(Clone, Debug)]
 enum Motion {
     /// A fixed joint (or one the planner does not move).
@@ -195,12 +204,9 @@ impl ArmGeometry {
             }
             for (local, shape) in &l.shapes {
                 let at = to_f32(&(*pose * *local));
-                let aabb = shape.compute_aabb(&at).loosened(margin as f32);
+                let aabb = bounds(&at, shape, margin);
                 for o in obstacles {
-                    if !aabb.intersects(&o.aabb) {
-                        continue;
-                    }
-                    if o.near(&at, shape, margin) {
+                    if o.near(&at, shape, &aabb, margin) {
                         return Some(ArmHit {
                             link: l.name.clone(),
                             entity: o.name.clone(),

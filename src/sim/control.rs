@@ -138,21 +138,19 @@ impl Chain {
         t * self.tool
     }
 
-    /// The frame after joint `j` at position `q` from the frame `t` before it, and the
-    /// joint's axis in the world (unit quaternions multiplied without renormalising: the chain
-    /// is short).
-    fn through_joint(t: &Iso3, j: &ChainJoint, q: f64) -> (Iso3, DVec3) {
+    /// The frame after joint `j` at position `q` from the frame `t` before it, the joint's
+    /// origin and its axis in the world (unit quaternions multiplied without renormalising:
+    /// the chain is short).
+    fn through_joint(t: &Iso3, j: &ChainJoint, q: f64) -> (Iso3, DVec3, DVec3) {
         let rot = t.rotation * j.origin.rotation;
         let pos = t.translation + t.rotation * j.origin.translation;
         let z = rot * j.axis;
-        if j.prismatic {
-            (Iso3::from_parts(pos + z * q, rot), z)
+        let next = if j.prismatic {
+            Iso3::from_parts(pos + z * q, rot)
         } else {
-            (
-                Iso3::from_parts(pos, rot * DQuat::from_axis_angle(j.axis, q)),
-                z,
-            )
-        }
+            Iso3::from_parts(pos, rot * DQuat::from_axis_angle(j.axis, q))
+        };
+        (next, pos, z)
     }
 
     /// The tool pose for `q`, with the columns of the geometric Jacobian (linear part first)
@@ -167,13 +165,7 @@ impl Chain {
     fn joint_frames(&self, q: &[f64], cols: &mut [[f64; 6]]) -> Iso3 {
         let mut t = self.base;
         for ((col, j), &qi) in cols.iter_mut().zip(&self.joints).zip(q) {
-            let (next, z) = Self::through_joint(&t, j, qi);
-            // The joint's origin: where the frame after it stands, less a prismatic travel.
-            let o = if j.prismatic {
-                t.translation + t.rotation * j.origin.translation
-            } else {
-                next.translation
-            };
+            let (next, o, z) = Self::through_joint(&t, j, qi);
             *col = [o.x, o.y, o.z, z.x, z.y, z.z];
             t = next;
         }
@@ -349,21 +341,14 @@ impl Chain {
                     match locked[i] {
                         Some(d) => rem -= col(c) * d,
                         None => {
-                            // J J^T is symmetric: its upper triangle, mirrored below.
-                            for r in 0..6 {
-                                for k in r..6 {
-                                    jjt[(r, k)] += c[r] * c[k];
-                                }
-                            }
-                            jz += col(c) * z[i];
+                            // J J^T is symmetric: its lower triangle, mirrored above.
+                            let c = col(c);
+                            jjt.syger(1.0, &c, &c, 1.0);
+                            jz += c * z[i];
                         }
                     }
                 }
-                for r in 1..6 {
-                    for k in 0..r {
-                        jjt[(r, k)] = jjt[(k, r)];
-                    }
-                }
+                jjt.fill_upper_triangle_with_lower_triangle();
                 // Damping keeps J J^T + lambda^2 I positive definite.
                 let Some(chol) = jjt.cholesky() else {
                     return false;

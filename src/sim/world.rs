@@ -718,9 +718,10 @@ impl World {
 
     /// Whether every moving body other than the robot's is asleep (at rest).
     pub fn objects_asleep(&self) -> bool {
-        let robot: Vec<RigidBodyHandle> = self.robot.bodies.values().copied().collect();
         self.phys.bodies.iter().all(|(h, rb)| {
-            rb.body_type() != RigidBodyType::Dynamic || rb.is_sleeping() || robot.contains(&h)
+            rb.body_type() != RigidBodyType::Dynamic
+                || rb.is_sleeping()
+                || self.robot.bodies.values().any(|&b| b == h)
         })
     }
 
@@ -929,8 +930,9 @@ impl Clearance<'_> {
         let at = w.chain.fk(q) * *body_in_tool;
         let scene_hit = shapes.iter().find_map(|(local, shape)| {
             let pose = to_f32(&(at * *local));
+            let bounds = super::collide::bounds(&pose, shape, self.margin);
             self.obstacles.iter().find_map(|o| {
-                o.near(&pose, shape, self.margin)
+                o.near(&pose, shape, &bounds, self.margin)
                     .then(|| super::collide::ArmHit {
                         link: name.clone(),
                         entity: o.name.clone(),
