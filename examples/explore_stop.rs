@@ -186,10 +186,10 @@ pub fn lib_errors(noise_mm: f64, params: &lfo::split::VelocityParams) -> (Vec<f6
         let start = [0.0, 0.0, 1.0];
         let samples = sample_hand(start, &r, 30.0, &Noise::jitter(noise_mm * 1e-3), &mut rng);
         let (_, ends) = trajectory(start, &r);
-        let demo = lfo::demo::Demonstration {
+        let demo = lfo::demo::Demonstration::observed(lfo::demo::Observation {
             right: samples,
             ..Default::default()
-        };
+        });
         let segs = lfo::split::split_velocity(&demo, params).unwrap();
         let st = segs.split_times_ns();
         nsplit += st.len();

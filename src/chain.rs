@@ -1,15 +1,20 @@
 //! The whole chain on one demonstration: split, describe, match, extract the task, simulate
 //! and validate, keeping every artifact and, on failure, the stage that failed.
 
-use crate::demo::Demonstration;
-use crate::describe::{hand_path_world, Describer, Description, KinematicDescriber};
+use crate::demo::{Observation, Reference};
+use crate::describe::{
+    camera_to_world, hand_path_world, Describer, Description, KinematicDescriber,
+};
+use crate::geom::Iso3;
 use crate::language::{Embeddings, Tokenizer, Wmd, WmdOptions};
 use crate::matching::{MatchParams, MatchedSections, Matcher};
+use crate::scene::register::{register, Registration};
 use crate::scene::Scene;
 use crate::sim::SimRun;
 use crate::split::{split_velocity, Segments, VelocityParams};
 use crate::task::extract::{extract, Extracted};
-use crate::validate::{validate, Verdict};
+use crate::validate::observed::{observe_contacts, ObservedContacts};
+use crate::validate::{expected_from_events, validate, Verdict};
 use serde::Serialize;
 use std::path::Path;
 
@@ -27,8 +32,36 @@ pub enum Stage {
     Match,
     /// Building the task model.
     Task,
+    /// Reading the demonstration's contact states from its observation.
+    Observe,
     /// Simulating and validating.
     Sim,
+}
+
+/// What a failed chain says of its input: the exit code a command gives for it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The task was learned, simulated, and passed validation (exit 0).
+    Pass,
+    /// The task was learned but failed validation (exit 1).
+    Failed,
+    /// The input is bad: a file, its values or the scene (exit 2).
+    BadInput,
+    /// The input is sound but no task could be learned from it (exit 3).
+    NoTask,
+}
+
+impl Outcome {
+    /// The process exit code of this outcome.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Outcome::Pass => 0,
+            Outcome::Failed => 1,
+            Outcome::BadInput => 2,
+            Outcome::NoTask => 3,
+        }
+    }
 }
 
 impl Stage {
@@ -40,7 +73,20 @@ impl Stage {
             Stage::Describe => "describe",
             Stage::Match => "match",
             Stage::Task => "task",
+            Stage::Observe => "observe",
             Stage::Sim => "sim",
+        }
+    }
+
+    /// What a failure at this stage means: bad input before the chain starts, no task
+    /// learned in the understanding stages, a failed validation in the simulation.
+    pub fn outcome(self) -> Outcome {
+        match self {
+            Stage::Input => Outcome::BadInput,
+            Stage::Split | Stage::Describe | Stage::Match | Stage::Task | Stage::Observe => {
+                Outcome::NoTask
+            }
+            Stage::Sim => Outcome::Failed,
         }
     }
 }
@@ -73,26 +119,85 @@ pub struct ChainOutput {
     pub matched: MatchedSections,
     /// The task model and its articulation fits.
     pub extracted: Extracted,
+    /// The demonstration's contact events as its observation shows them.
+    pub observed: ObservedContacts,
     /// The simulation run.
     pub run: SimRun,
     /// The verdict.
     pub verdict: Verdict,
 }
 
-/// The scene of a demonstration: the scene file with the recording's object layout
-/// (`metadata.extra["layout"]`) applied.
-pub fn scene_for(demo: &Demonstration, scene_path: &Path) -> Result<Scene, ChainError> {
-    let mut scene = Scene::load(scene_path).map_err(|e| err(Stage::Input, e))?;
-    if let Some(text) = demo.metadata.extra.get("layout") {
-        let layout: crate::synth::dataset::Layout = serde_json::from_str(text).map_err(|e| {
-            err(
-                Stage::Input,
-                format!("metadata layout is not a layout: {e}"),
-            )
-        })?;
-        layout.apply(&mut scene).map_err(|e| err(Stage::Input, e))?;
+/// The map from a recording's frame into the world: none where it is already in the world,
+/// else its calibrated camera (or the scene's).
+pub fn frame_to_world(obs: &Observation, scene: &Scene) -> Result<Option<Iso3>, ChainError> {
+    match obs.metadata.reference {
+        Reference::World => Ok(None),
+        Reference::Camera => camera_to_world(obs, scene)
+            .map(Some)
+            .map_err(|e| err(Stage::Input, e)),
     }
-    Ok(scene)
+}
+
+/// The scene of a demonstration: the scene file with its objects placed where the
+/// recording's object tracks observed them ([`register`]).
+pub fn scene_for(obs: &Observation, scene_path: &Path) -> Result<Scene, ChainError> {
+    scene_registered(obs, scene_path).map(|(s, _)| s)
+}
+
+/// Like [`scene_for`], also saying how each object was placed.
+pub fn scene_registered(
+    obs: &Observation,
+    scene_path: &Path,
+) -> Result<(Scene, Registration), ChainError> {
+    let scene = Scene::load(scene_path).map_err(|e| err(Stage::Input, e))?;
+    registered(obs, scene)
+}
+
+/// Places a loaded scene's objects where the recording observed them, and refines the
+/// recording's camera calibration by what stands upright in it.
+pub fn registered(
+    obs: &Observation,
+    mut scene: Scene,
+) -> Result<(Scene, Registration), ChainError> {
+    let to_world = match obs.metadata.reference {
+        Reference::World => None,
+        Reference::Camera => {
+            Some(crate::describe::recording_camera(obs, &scene).map_err(|e| err(Stage::Input, e))?)
+        }
+    };
+    let reg = register(&mut scene, obs, to_world).map_err(|e| err(Stage::Input, e))?;
+    Ok((scene, reg))
+}
+
+/// The demonstration's observed contact events and its expected contact-state sequence; an
+/// error where the recording tracks nothing that shows a contact state.
+pub fn observed_states(
+    obs: &Observation,
+    scene: &Scene,
+) -> Result<(ObservedContacts, Vec<crate::sim::contacts::ContactState>), ChainError> {
+    if obs.objects.is_empty() {
+        return Err(err(
+            Stage::Observe,
+            "the recording tracks no objects, so the demonstration's contact states are not observed and no task can be checked",
+        ));
+    }
+    let observed = observe_contacts(obs, scene, frame_to_world(obs, scene)?);
+    let expected = expected_from_events(
+        &observed.contact_events,
+        &observed.articulation_events,
+        scene,
+    );
+    Ok((observed, expected))
+}
+
+/// Simulates a task and judges it against the contact states the recording shows.
+pub fn validate_observed(
+    obs: &Observation,
+    scene: &Scene,
+    task: &crate::task::TaskModel,
+) -> Result<(SimRun, Verdict), ChainError> {
+    let (_, expected) = observed_states(obs, scene)?;
+    validate(scene, task, &expected).map_err(|e| err(Stage::Sim, e))
 }
 
 /// The matcher the chain uses: the embedded word vectors and the default coefficients.
@@ -117,7 +222,7 @@ pub type Understood = (
 /// Splits, describes (kinematic describer) and matches: the artifacts up to the matched
 /// sections.
 pub fn understand(
-    demo: &Demonstration,
+    demo: &Observation,
     scene: &Scene,
     matcher: &Matcher,
 ) -> Result<Understood, ChainError> {
@@ -126,20 +231,39 @@ pub fn understand(
 
 /// Splits, describes with `describer` and matches.
 pub fn understand_with(
-    demo: &Demonstration,
+    demo: &Observation,
     scene: &Scene,
     matcher: &Matcher,
     describer: &dyn Describer,
 ) -> Result<Understood, ChainError> {
-    if demo.instructions.is_empty() {
-        return Err(err(Stage::Input, "the demonstration has no instructions"));
-    }
     let segments =
         split_velocity(demo, &VelocityParams::default()).map_err(|e| err(Stage::Split, e))?;
     let path = hand_path_world(demo, scene).map_err(|e| err(Stage::Describe, e))?;
     let descriptions = describer
         .describe(&path, &segments.segments, scene)
         .map_err(|e| err(Stage::Describe, e))?;
+    if demo.instructions.is_empty() {
+        let acts = descriptions
+            .iter()
+            .filter(|d| !d.text.eq_ignore_ascii_case(crate::demo::NOTHING))
+            .count();
+        return Err(err(
+            Stage::Match,
+            format!(
+                "the recording has no instructions to match its {} segments to ({acts} of them described as more than nothing)",
+                segments.segments.len()
+            ),
+        ));
+    }
+    if demo.objects.is_empty() {
+        return Err(err(
+            Stage::Observe,
+            format!(
+                "the recording tracks no objects, so where they stood and which contacts the {} segments made are not observed",
+                segments.segments.len()
+            ),
+        ));
+    }
     let texts: Vec<String> = descriptions.iter().map(|d| d.text.clone()).collect();
     let matched = matcher
         .match_segments(&demo.instructions, &texts, &segments.segments)
@@ -149,7 +273,7 @@ pub fn understand_with(
 
 /// Runs the whole chain on a demonstration in its scene (kinematic describer).
 pub fn run_chain(
-    demo: &Demonstration,
+    demo: &Observation,
     scene: &Scene,
     name: &str,
     matcher: &Matcher,
@@ -159,7 +283,7 @@ pub fn run_chain(
 
 /// Runs the whole chain on a demonstration in its scene, describing with `describer`.
 pub fn run_chain_with(
-    demo: &Demonstration,
+    demo: &Observation,
     scene: &Scene,
     name: &str,
     matcher: &Matcher,
@@ -175,13 +299,15 @@ pub fn run_chain_with(
         scene,
     )
     .map_err(|e| err(Stage::Task, e))?;
-    let (run, verdict) = validate(scene, &extracted.task, demo.ground_truth.as_ref())
-        .map_err(|e| err(Stage::Sim, e))?;
+    let (observed, expected) = observed_states(demo, scene)?;
+    let (run, verdict) =
+        validate(scene, &extracted.task, &expected).map_err(|e| err(Stage::Sim, e))?;
     Ok(ChainOutput {
         segments,
         descriptions,
         matched,
         extracted,
+        observed,
         run,
         verdict,
     })

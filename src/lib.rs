@@ -18,6 +18,7 @@
 pub mod chain;
 pub mod demo;
 pub mod describe;
+pub mod eval;
 pub mod geom;
 pub mod io;
 pub mod language;

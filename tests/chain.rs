@@ -6,7 +6,7 @@ use lfo::scene::Scene;
 use lfo::sim::contacts::ContactState;
 use lfo::task::extract::{extract, ExtractError, Extracted};
 use lfo::task::{Action, Joint, TaskModel};
-use lfo::validate::{expected_from_task, validate, Verdict};
+use lfo::validate::{expected_from_task, Verdict};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -35,7 +35,9 @@ fn state(contacts: &[&str], door: &str) -> ContactState {
 }
 
 fn run(demo: &Demonstration, scene: &Scene, task: &TaskModel) -> Verdict {
-    validate(scene, task, demo.ground_truth.as_ref()).unwrap().1
+    lfo::chain::validate_observed(demo, scene, task)
+        .unwrap()
+        .1
 }
 
 fn index_of(task: &TaskModel, action: Action, object: &str) -> usize {
@@ -63,7 +65,7 @@ fn every_committed_demo_passes_validation() {
         let out = run_chain(&demo, &scene, "demo", &matcher).unwrap();
         let v = &out.verdict;
         assert!(v.pass, "{}: {:?}", p.display(), v.reason);
-        assert_eq!(v.expected_from, "ground truth", "{}", p.display());
+        assert_eq!(v.expected_from, "observation", "{}", p.display());
         // Every instruction gave at least one step, and every step knows its instruction.
         let task = &out.extracted.task;
         for s in &out.matched.sections {
@@ -201,7 +203,12 @@ fn the_wrong_object_fails_where_the_cup_should_be_taken() {
     let v = run(&demo, &scene, &task);
     assert!(!v.pass);
     let d = v.divergence.unwrap();
-    assert_eq!(d.expected, Some(state(&["cup-gripper"], "open")), "{d:?}");
+    // The observation sees the hand at the cup before it rises off the table.
+    assert_eq!(
+        d.expected,
+        Some(state(&["cup-gripper", "cup-table"], "open")),
+        "{d:?}"
+    );
     assert_ne!(d.got, d.expected);
 }
 
@@ -304,7 +311,10 @@ fn an_unreachable_task_fails_with_its_reason() {
     );
     let d = v.divergence.unwrap();
     // The demonstration takes the cup next; the run stops before it.
-    assert_eq!(d.expected, Some(state(&["cup-gripper"], "open")));
+    assert_eq!(
+        d.expected,
+        Some(state(&["cup-gripper", "cup-table"], "open"))
+    );
     assert_eq!(d.got, None);
     assert_eq!(d.step, Some(i));
 }
@@ -359,26 +369,35 @@ fn lfo_validate_exit_codes() {
     let o = lfo(&["validate", "no/such/demo.mcap", "--scene", SCENE]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/demo.mcap"));
-    // A recording whose instructions name something the scene lacks: bad input, named.
+    // A recording whose instructions name something the scene lacks: no task learned
+    // (exit 3), the file and the object named.
     let dir = tempfile::tempdir().unwrap();
     let (mut demo, _) = load(HEAT_CUP);
     demo.instructions[0] = "open the fridge".into();
     let p = dir.path().join("fridge.mcap");
     lfo::demo::mcap::write(&demo, &p, &Default::default()).unwrap();
     let o = lfo(&["validate", p.to_str().unwrap(), "--scene", SCENE]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(3));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("fridge.mcap") && err.contains("'fridge'"),
         "{err}"
     );
-    // A recording in which the door never opened: the simulated opening diverges (exit 1).
+    // A recording in which the tracked door never opened (and no truth to say otherwise):
+    // the simulated opening diverges from what was observed (exit 1).
     let (mut demo, _) = load(HEAT_CUP);
-    demo.ground_truth
-        .as_mut()
-        .unwrap()
-        .articulation_events
-        .clear();
+    demo.truth = None;
+    let door = demo
+        .observation
+        .objects
+        .iter_mut()
+        .find(|o| o.name == "door")
+        .unwrap();
+    let closed = door.poses[0];
+    for p in &mut door.poses {
+        p.position = closed.position;
+        p.orientation = closed.orientation;
+    }
     let p = dir.path().join("shut.mcap");
     lfo::demo::mcap::write(&demo, &p, &Default::default()).unwrap();
     let o = lfo(&["validate", p.to_str().unwrap(), "--scene", SCENE, "--json"]);
@@ -390,11 +409,17 @@ fn lfo_validate_exit_codes() {
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["pass"], false);
-    assert_eq!(v["divergence"]["got"]["articulations"]["door"], "open");
-    assert_eq!(
-        v["divergence"]["expected"]["articulations"]["door"],
-        "closed"
-    );
+    assert_eq!(v["expected_from"], "observation");
+    // The observation never shows the door open, nor a hand on its handle; the robot takes
+    // the handle to open it.
+    let expected = v["expected"].as_array().unwrap();
+    assert!(expected
+        .iter()
+        .all(|s| s["articulations"]["door"] == "closed"
+            && !s["contacts"].to_string().contains("handle")));
+    assert!(v["divergence"]["got"]["contacts"]
+        .to_string()
+        .contains("gripper-handle"));
 }
 
 #[test]
@@ -500,7 +525,7 @@ fn a_put_the_arm_cannot_reach_clear_is_set_down_short_on_the_same_surface() {
     let target = task.steps[carry].target.as_mut().unwrap();
     target.position[0] += 0.1;
     let asked = target.position;
-    let (run, v) = validate(&scene, &task, demo.ground_truth.as_ref()).unwrap();
+    let (run, v) = lfo::chain::validate_observed(&demo, &scene, &task).unwrap();
     let note = &run.outcomes[carry].message;
     assert!(note.contains("short of the target"), "{note}");
     assert!(v.pass, "{v:?}");
@@ -527,7 +552,7 @@ fn a_put_at_the_back_of_the_microwave_is_reached_with_a_turned_grasp() {
     let target = task.steps[carry].target.as_mut().unwrap();
     target.position[0] += 0.1;
     let asked = target.position;
-    let (run, v) = validate(&scene, &task, demo.ground_truth.as_ref()).unwrap();
+    let (run, v) = lfo::chain::validate_observed(&demo, &scene, &task).unwrap();
     assert!(v.pass, "{v:?}");
     let cup = run.final_pose("cup").unwrap().position;
     assert!((cup[2] - (0.02 + 0.045)).abs() < 0.005, "{cup:?}");
@@ -636,7 +661,7 @@ fn in_order(task: &TaskModel, first: Action, then: Action) -> (usize, usize) {
 /// run in simulation and validated against its ground truth.
 fn generated_run(seed: u64, index: usize, task: &str) -> (lfo::sim::SimRun, Verdict) {
     let (demo, scene, x) = generated(seed, index, task);
-    validate(&scene, &x.task, demo.ground_truth.as_ref()).unwrap()
+    lfo::chain::validate_observed(&demo, &scene, &x.task).unwrap()
 }
 
 /// A grasp of the cup is chosen for a posture that can lower it all the way onto the

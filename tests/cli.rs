@@ -225,7 +225,7 @@ fn bad_input_is_one_clear_line_with_exit_code_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("middle"));
     // A hand the demonstration does not have.
     let only_right = d.join("only_right.mcap");
-    let demo = lfo::demo::Demonstration {
+    let demo = lfo::demo::Demonstration::observed(lfo::demo::Observation {
         right: (0..10)
             .map(|i| lfo::demo::HandSample {
                 t_ns: i * 33_333_333,
@@ -234,7 +234,7 @@ fn bad_input_is_one_clear_line_with_exit_code_2() {
             })
             .collect(),
         ..Default::default()
-    };
+    });
     lfo::demo::mcap::write(&demo, &only_right, &Default::default()).unwrap();
     assert_bad_input(
         &lfo(&["split", only_right.to_str().unwrap(), "--hand", "left"]),

@@ -4,8 +4,8 @@
 use lfo::demo::kinect::{read_azure_kinect, read_kinect_v2_csv};
 use lfo::demo::mcap::{read_with_notes, write, WriteOptions};
 use lfo::demo::{
-    load, ArticulationEvent, ContactChange, ContactEvent, DemoError, Demonstration, GroundTruth,
-    HandSample, Metadata, ObjectTrack, PoseSample, Reference, RgbFrame, Section,
+    load, ArticulationEvent, ContactChange, ContactEvent, DemoError, Demonstration, HandSample,
+    Metadata, ObjectTrack, Observation, PoseSample, Reference, RgbFrame, Section, Truth,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -35,20 +35,52 @@ fn full_demo() -> Demonstration {
     extra.insert("seed".to_owned(), "42".to_owned());
     extra.insert("unicode".to_owned(), "tür öffnen ✓".to_owned());
     Demonstration {
-        metadata: Metadata {
-            source: "test \"quoted\" source".to_owned(),
-            frame_rate_hz: 30.0,
-            reference: Reference::World,
-            frame_id: "world".to_owned(),
-            extra,
+        observation: Observation {
+            metadata: Metadata {
+                source: "test \"quoted\" source".to_owned(),
+                frame_rate_hz: 30.0,
+                reference: Reference::World,
+                frame_id: "world".to_owned(),
+                extra,
+            },
+            left: hand(0.0, 50),
+            right: hand(1.0, 61),
+            instructions: vec![
+                "open the microwave".to_owned(),
+                "put the cup inside; carefully".to_owned(),
+            ],
+            objects: vec![
+                ObjectTrack {
+                    name: "cup".to_owned(),
+                    poses: vec![PoseSample {
+                        t_ns: 0,
+                        position: [0.5, 0.1, 0.8],
+                        orientation: [0.0, 0.0, 0.382_683_432_365_089_8, 0.923_879_532_511_286_7],
+                    }],
+                },
+                ObjectTrack {
+                    name: "door".to_owned(),
+                    poses: vec![
+                        PoseSample {
+                            t_ns: 0,
+                            position: [0.6, 0.0, 1.0],
+                            orientation: [0.0, 0.0, 0.0, 1.0],
+                        },
+                        PoseSample {
+                            t_ns: 1_000_000_000,
+                            position: [0.6, 0.0, 1.0],
+                            orientation: [0.0, 0.0, 0.7, 0.714_142_842_854_285],
+                        },
+                    ],
+                },
+            ],
+            frames: vec![RgbFrame {
+                t_ns: 166_666_666,
+                format: "png".to_owned(),
+                data: vec![0x89, b'P', b'N', b'G', 0, 255, 13, 10],
+            }],
         },
-        left: hand(0.0, 50),
-        right: hand(1.0, 61),
-        instructions: vec![
-            "open the microwave".to_owned(),
-            "put the cup inside; carefully".to_owned(),
-        ],
-        ground_truth: Some(GroundTruth {
+        truth: Some(Truth {
             change_points_ns: vec![500_000_000, 1_200_000_000],
             sections: vec![
                 Section {
@@ -75,37 +107,22 @@ fn full_demo() -> Demonstration {
                 name: "door".to_owned(),
                 state: "open".to_owned(),
             }],
-        }),
-        objects: vec![
-            ObjectTrack {
+            objects: vec![ObjectTrack {
                 name: "cup".to_owned(),
                 poses: vec![PoseSample {
                     t_ns: 0,
-                    position: [0.5, 0.1, 0.8],
-                    orientation: [0.0, 0.0, 0.382_683_432_365_089_8, 0.923_879_532_511_286_7],
+                    position: [0.51, 0.09, 0.8],
+                    orientation: [0.0, 0.0, 0.0, 1.0],
                 }],
-            },
-            ObjectTrack {
-                name: "door".to_owned(),
-                poses: vec![
-                    PoseSample {
-                        t_ns: 0,
-                        position: [0.6, 0.0, 1.0],
-                        orientation: [0.0, 0.0, 0.0, 1.0],
-                    },
-                    PoseSample {
-                        t_ns: 1_000_000_000,
-                        position: [0.6, 0.0, 1.0],
-                        orientation: [0.0, 0.0, 0.7, 0.714_142_842_854_285],
-                    },
-                ],
-            },
-        ],
-        frames: vec![RgbFrame {
-            t_ns: 166_666_666,
-            format: "png".to_owned(),
-            data: vec![0x89, b'P', b'N', b'G', 0, 255, 13, 10],
-        }],
+            }],
+            left: vec![],
+            right: hand(0.5, 7),
+            keys: [
+                ("layout".to_owned(), "{\"poses\":{}}".to_owned()),
+                ("joint.door".to_owned(), "{\"prismatic\":false}".to_owned()),
+            ]
+            .into(),
+        }),
     }
 }
 

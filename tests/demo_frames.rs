@@ -100,7 +100,7 @@ fn synthetic_demonstrations_carry_camera_images() {
 
     // Where the door's free edge is when open, the image changes from the first frame (door
     // closed) to one after the door opened, and is back to the first when it has closed.
-    let gt = with.ground_truth.as_ref().unwrap();
+    let gt = with.truth.as_ref().unwrap();
     let after_open =
         gt.sections[1].start_ns + (gt.sections[1].end_ns - gt.sections[1].start_ns) / 2;
     let k = with

@@ -263,7 +263,7 @@ fn the_learned_captioner_beats_the_most_frequent_caption_on_held_out_demos() {
             .unwrap()
             .segments;
         let path = hand_path_world(&demo, &scene).unwrap();
-        let gt = demo.ground_truth.as_ref().unwrap();
+        let gt = demo.truth.as_ref().unwrap();
         refs.extend(captions_for_segments(&gt.sections, &segs));
         hyps.extend(
             m.describe(&path, &segs, &scene)

@@ -126,7 +126,7 @@ fn eval_split_over_a_folder_prints_both_methods_and_the_curves() {
     // A demonstration without ground truth named explicitly is an error.
     let plain = dir.path().join("plain.mcap");
     let mut demo = lfo::synth::reaches::random_demo(5.0, 30.0, &Default::default(), 9);
-    demo.ground_truth = None;
+    demo.truth = None;
     lfo::demo::mcap::write(&demo, &plain, &Default::default()).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_lfo"))
         .args(["eval", "split", plain.to_str().unwrap()])

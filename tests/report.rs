@@ -196,7 +196,7 @@ fn the_report_has_every_section_and_its_images_decode() {
     // The timeline: IoU of each instruction, worked out here from the spans.
     let t = section(&html, "timeline");
     assert_eq!(svgs(t).len(), 1);
-    let gt = demo.ground_truth.as_ref().unwrap();
+    let gt = demo.truth.as_ref().unwrap();
     for (j, text) in demo.instructions.iter().enumerate() {
         let truth: Vec<_> = gt
             .sections
@@ -250,8 +250,12 @@ fn the_report_has_every_section_and_its_images_decode() {
     assert!(a.verdict.pass);
     assert!(!c.contains("class=\"diverge\""));
     assert_eq!(c.matches("<tr>").count() - 1, a.verdict.got.len());
+    // The observation sees the grasp of the cup on the table before the lift: a state of
+    // its own, and the run's matches it.
     assert!(
-        c.contains("between 3 and 4"),
+        c.contains(
+            "<span class=\"chip new\">cup–gripper</span><span class=\"chip\">cup–table</span>"
+        ) && !c.contains("between 3 and 4"),
         "the grasp of the cup on the table"
     );
 
@@ -292,10 +296,12 @@ fn lfo_run_records_what_the_report_needs() {
     for f in &m.files {
         assert!(dir.join(f).exists(), "{f}");
     }
-    // The copy of the demonstration is the demonstration.
+    // The copy of the demonstration is its observation; the truth is in truth.json.
     let copy = lfo::demo::load(&dir.join("demo.mcap")).unwrap();
     let orig = lfo::demo::load(&root().join(DEMO)).unwrap();
-    assert_eq!(copy, orig);
+    assert_eq!(copy.truth, None);
+    assert_eq!(copy.observation, orig.observation);
+    assert!(dir.join("truth.json").exists());
 }
 
 #[test]
@@ -330,8 +336,7 @@ fn a_failed_run_marks_its_first_divergence() {
             point[0] -= 0.1;
         }
     }
-    let (run, verdict) =
-        lfo::validate::validate(&scene, &out.extracted.task, demo.ground_truth.as_ref()).unwrap();
+    let (run, verdict) = lfo::chain::validate_observed(&demo, &scene, &out.extracted.task).unwrap();
     assert!(!verdict.pass, "a hinge 10 cm off fails");
     out.run = run;
     out.verdict = verdict.clone();
@@ -641,9 +646,10 @@ fn a_folder_away_from_its_scene_still_reports_and_text_is_escaped() {
 #[test]
 fn a_demonstration_without_ground_truth_reports_what_it_has() {
     let dir = copy_of_run("report-no-truth");
-    let mut demo = lfo::demo::load(&dir.join("demo.mcap")).unwrap();
-    demo.ground_truth = None;
-    lfo::demo::mcap::write(&demo, &dir.join("demo.mcap"), &Default::default()).unwrap();
+    // The folder's demonstration is its observation alone; its truth is truth.json.
+    let demo = lfo::demo::load(&dir.join("demo.mcap")).unwrap();
+    assert_eq!(demo.truth, None);
+    std::fs::remove_file(dir.join("truth.json")).unwrap();
     let out = dir.join("report.html");
     let res = lfo()
         .arg("report")

@@ -1,7 +1,7 @@
 //! Velocity splitting on trajectories built from known minimum-jerk reaches, against the
 //! known boundaries, and the uniform baseline on the same data.
 
-use lfo::demo::{s_to_ns, Demonstration, TimeNs};
+use lfo::demo::{s_to_ns, Demonstration, Observation, TimeNs};
 use lfo::split::eval::score_change_points;
 use lfo::split::{split_uniform, split_velocity, HandChoice, UniformParams, VelocityParams};
 use lfo::synth::reaches::{sample_hand, trajectory, Noise, Reach};
@@ -44,8 +44,11 @@ fn demo_of(reaches: &[Reach], noise: &Noise, seed: u64) -> (Demonstration, Vec<T
         .filter(|&t| t < last - 100_000_000)
         .collect();
     let demo = Demonstration {
-        right,
-        ..Default::default()
+        observation: Observation {
+            right,
+            ..Default::default()
+        },
+        truth: None,
     };
     (demo, boundaries)
 }
@@ -192,7 +195,7 @@ fn both_hands_union_finds_each_hands_boundaries() {
         r.duration_s *= 0.83;
     }
     let (left_demo, left_b) = demo_of(&left_reaches, &noise, 2);
-    demo.left = left_demo.right;
+    demo.left = left_demo.observation.right;
     let segs = split_velocity(
         &demo,
         &VelocityParams {

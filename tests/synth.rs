@@ -140,7 +140,7 @@ fn change_points_coincide_with_object_motion_and_contacts() {
             &clean(seed, 0.25),
         )
         .unwrap();
-        let gt = d.ground_truth.as_ref().unwrap();
+        let gt = d.truth.as_ref().unwrap();
         let cps = &gt.change_points_ns;
         let mut motion_changes = Vec::new();
         for track in &d.objects {
@@ -171,8 +171,12 @@ fn change_points_coincide_with_object_motion_and_contacts() {
                     );
                 }
             }
-            // The cup is taken and put down once; the door turns twice.
-            let expected = if track.name == "cup" { 2 } else { 4 };
+            // The cup is taken and put down once; the door turns twice; the microwave stays.
+            let expected = match track.name.as_str() {
+                "cup" => 2,
+                "microwave" => 0,
+                _ => 4,
+            };
             assert_eq!(transitions, expected, "seed {seed}: {}", track.name);
         }
         // Each change point is a contact event or an instant an object starts or stops.
@@ -215,7 +219,7 @@ fn unintended_actions_are_nothing_sections() {
         },
     );
     let d = generate(&scene(), &script, &SynthParams::default()).unwrap();
-    let gt = d.ground_truth.unwrap();
+    let gt = d.truth.clone().unwrap();
     let captions: Vec<&str> = gt.sections.iter().map(|s| s.caption.as_str()).collect();
     assert_eq!(
         captions.iter().filter(|c| **c == NOTHING).count(),

@@ -68,5 +68,7 @@ pub(crate) fn synthetic_demo(
         },
     )
     .map_err(|e| bad(format!("{}: {e}", scene.display())))?;
+    // The scene as the chain sees it: placed from the demonstration's object tracks.
+    let (s, _) = lfo::chain::registered(&demo, s).map_err(bad)?;
     Ok((s, demo))
 }

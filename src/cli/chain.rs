@@ -3,14 +3,18 @@
 
 use super::{bad, print_json, CliError, CliResult, EXIT_FAILED};
 use clap::Args;
-use lfo::chain::{default_matcher, run_chain_with, scene_for, understand_with, ChainError, Stage};
+use lfo::chain::{
+    default_matcher, run_chain_with, scene_registered, understand_with, validate_observed,
+    ChainError,
+};
 use lfo::demo::Demonstration;
 use lfo::describe::{hand_path_world, Backend, Describer, KinematicDescriber, OnnxDescriber};
 use lfo::report;
+use lfo::scene::register::Registration;
 use lfo::scene::Scene;
 use lfo::split::{split_velocity, VelocityParams};
 use lfo::task::extract::extract;
-use lfo::validate::{describe_state, validate, Verdict};
+use lfo::validate::{describe_state, Verdict};
 use std::path::{Path, PathBuf};
 
 /// The scene used when none is given.
@@ -143,20 +147,37 @@ pub struct RunArgs {
 }
 
 fn load(demo: &Path, scene: &Path) -> Result<(Demonstration, Scene), CliError> {
-    let d = lfo::demo::load(demo).map_err(bad)?;
-    let s = scene_for(&d, scene).map_err(|e| bad(format!("{}: {e}", demo.display())))?;
-    Ok((d, s))
+    load_registered(demo, scene).map(|(d, s, _)| (d, s))
 }
 
-fn chain_error(demo: &Path, e: ChainError) -> CliError {
-    let code = if e.stage == Stage::Sim {
-        EXIT_FAILED
+fn load_registered(
+    demo: &Path,
+    scene: &Path,
+) -> Result<(Demonstration, Scene, Registration), CliError> {
+    let d = lfo::demo::load(demo).map_err(bad)?;
+    let (s, r) = scene_registered(&d, scene).map_err(|e| chain_error(demo, e))?;
+    Ok((d, s, r))
+}
+
+/// A chain failure as a CLI error, with the exit code its stage's outcome gives (1 failed
+/// validation, 2 bad input, 3 no task learned).
+pub fn chain_error(demo: &Path, e: ChainError) -> CliError {
+    let code = i32::from(e.stage.outcome().exit_code());
+    let lead = if code == super::EXIT_NO_TASK {
+        "no task learned: "
     } else {
-        super::EXIT_BAD_INPUT
+        ""
     };
     CliError {
-        message: format!("{}: {e}", demo.display()),
+        message: format!("{}: {lead}{e}", demo.display()),
         code,
+    }
+}
+
+fn no_task(demo: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError {
+        message: format!("{}: no task learned: task: {e}", demo.display()),
+        code: super::EXIT_NO_TASK,
     }
 }
 
@@ -200,7 +221,7 @@ pub fn task(a: TaskArgs) -> CliResult {
     let (segs, d, m, path) = understand_with(&demo, &scene, &matcher, describer.as_ref())
         .map_err(|e| chain_error(&p.demo, e))?;
     let x = extract(&task_name(&p.demo), &m, &d, &segs.segments, &path, &scene)
-        .map_err(|e| bad(format!("{}: task: {e}", p.demo.display())))?;
+        .map_err(|e| no_task(&p.demo, e))?;
     for n in &x.notes {
         eprintln!("lfo: note: {n}");
     }
@@ -267,9 +288,8 @@ pub fn validate_cmd(a: DemoArgs) -> CliResult {
     let (segs, d, m, path) = understand_with(&demo, &scene, &matcher, describer.as_ref())
         .map_err(|e| chain_error(&a.demo, e))?;
     let x = extract(&task_name(&a.demo), &m, &d, &segs.segments, &path, &scene)
-        .map_err(|e| bad(format!("{}: task: {e}", a.demo.display())))?;
-    let (_, v) = validate(&scene, &x.task, demo.ground_truth.as_ref())
-        .map_err(|e| bad(format!("{}: sim: {e}", a.demo.display())))?;
+        .map_err(|e| no_task(&a.demo, e))?;
+    let (_, v) = validate_observed(&demo, &scene, &x.task).map_err(|e| chain_error(&a.demo, e))?;
     if a.json {
         print_json(&v)?;
     } else {
@@ -291,7 +311,7 @@ pub fn run(a: RunArgs) -> CliResult {
         }
     };
     say(&format!("reading {}", demo_path.display()));
-    let (demo, mut scene) = load(&demo_path, &a.scene)?;
+    let (demo, mut scene, registration) = load_registered(&demo_path, &a.scene)?;
     if let Some(urdf) = &a.robot {
         scene.set_robot(urdf).map_err(bad)?;
     }
@@ -306,9 +326,16 @@ pub fn run(a: RunArgs) -> CliResult {
         "chain done in {:.2} s; writing artifacts",
         t0.elapsed().as_secs_f64()
     ));
-    let manifest =
-        report::artifacts::write_folder(&a.out, &demo_path, &a.scene, &name, &demo, &out)
-            .map_err(bad)?;
+    let manifest = report::artifacts::write_folder(
+        &a.out,
+        &demo_path,
+        &a.scene,
+        &name,
+        &demo,
+        &registration,
+        &out,
+    )
+    .map_err(bad)?;
     let report_path = a.out.join(report::artifacts::REPORT);
     if a.no_report {
         say("report left out (--no-report)");

@@ -38,7 +38,7 @@ struct Info<'a> {
 /// Runs `lfo info`.
 pub fn run(a: InfoArgs) -> CliResult {
     let demo = super::split::load_demo(&a.demo, a.format)?;
-    let gt = demo.ground_truth.as_ref();
+    let gt = demo.truth.as_ref();
     let info = Info {
         source: &demo.metadata.source,
         reference: demo.metadata.reference,

@@ -20,6 +20,9 @@ use std::fmt::Display;
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code for a completed run whose result is a failure (e.g. validation failed).
 pub const EXIT_FAILED: i32 = 1;
+/// Exit code for an input that is sound but from which no task could be learned (no
+/// instructions, no tracked objects, no action seen).
+pub const EXIT_NO_TASK: i32 = 3;
 
 /// An error to print as one line, with the exit code to leave with.
 #[derive(Debug)]

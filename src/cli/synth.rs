@@ -3,6 +3,7 @@
 use super::{bad, print_json, CliResult};
 use clap::{Args, Subcommand};
 use lfo::scene::Scene;
+use lfo::synth::noise::{observe, NoiseProfile};
 use lfo::synth::reaches::Noise;
 use lfo::synth::{generate, Script, SynthParams};
 use std::path::PathBuf;
@@ -36,9 +37,10 @@ struct OneArgs {
     /// Seed of every random draw (same seed, same bytes).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Position jitter of the tracker, standard deviation per axis in mm.
-    #[arg(long, default_value_t = 5.0)]
-    noise: f64,
+    /// The observation's noise: a sensor profile (none, mocap, kinect, kinect2x; see the
+    /// README), or the hand tracker's position jitter alone, standard deviation per axis in mm.
+    #[arg(long, default_value = "5")]
+    noise: String,
     /// Probability that a frame is dropped.
     #[arg(long, default_value_t = Noise::default().drop_prob)]
     drop: f64,
@@ -93,6 +95,28 @@ struct DatasetArgs {
     /// Worker threads (default: the machine's cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// A sensor noise profile for the observation (in place of the drawn hand jitter).
+    #[arg(long, value_enum)]
+    noise: Option<NoiseProfile>,
+}
+
+/// The `--noise` of `lfo synth`: a profile, or hand jitter in mm.
+enum NoiseArg {
+    Profile(NoiseProfile),
+    JitterMm(f64),
+}
+
+fn parse_noise(text: &str) -> Result<NoiseArg, super::CliError> {
+    use clap::ValueEnum;
+    if let Ok(p) = NoiseProfile::from_str(text, true) {
+        return Ok(NoiseArg::Profile(p));
+    }
+    match text.parse::<f64>() {
+        Ok(v) => Ok(NoiseArg::JitterMm(v)),
+        Err(_) => Err(bad(format!(
+            "--noise must be a profile (none, mocap, kinect, kinect2x) or a jitter in mm (got {text:?})"
+        ))),
+    }
 }
 
 fn load_scene(path: &std::path::Path) -> Result<Scene, super::CliError> {
@@ -113,8 +137,13 @@ pub fn run(a: SynthArgs) -> CliResult {
     };
     let scene = load_scene(scene_path)?;
     let script = Script::load(script_name).map_err(bad)?;
+    let noise = parse_noise(&o.noise)?;
+    let jitter_mm = match noise {
+        NoiseArg::JitterMm(v) => v,
+        NoiseArg::Profile(_) => 0.0,
+    };
     for (what, v, lo, hi) in [
-        ("--noise", o.noise, 0.0, 100.0),
+        ("--noise", jitter_mm, 0.0, 100.0),
         ("--drop", o.drop, 0.0, 0.5),
         ("--low-confidence", o.low_confidence, 0.0, 0.5),
         ("--timestamp-jitter", o.timestamp_jitter, 0.0, 20.0),
@@ -128,11 +157,14 @@ pub fn run(a: SynthArgs) -> CliResult {
     let params = SynthParams {
         seed: o.seed,
         rate_hz: o.rate,
-        noise: Noise {
-            position_sigma_m: o.noise * 1e-3,
-            drop_prob: o.drop,
-            low_confidence_prob: o.low_confidence,
-            timestamp_jitter_s: o.timestamp_jitter * 1e-3,
+        noise: match noise {
+            NoiseArg::JitterMm(mm) => Noise {
+                position_sigma_m: mm * 1e-3,
+                drop_prob: o.drop,
+                low_confidence_prob: o.low_confidence,
+                timestamp_jitter_s: o.timestamp_jitter * 1e-3,
+            },
+            NoiseArg::Profile(_) => Noise::NONE,
         },
         speed: o.speed,
         overlap: o.overlap,
@@ -143,6 +175,9 @@ pub fn run(a: SynthArgs) -> CliResult {
     };
     let mut demo =
         generate(&scene, &script, &params).map_err(|e| bad(format!("{script_name}: {e}")))?;
+    if let NoiseArg::Profile(p) = noise {
+        observe(&mut demo, p, params.seed);
+    }
     if o.render_frames {
         lfo::render::gpu::quiet_vulkan_device_select();
         let mut renderer =
@@ -158,7 +193,7 @@ pub fn run(a: SynthArgs) -> CliResult {
         .map_err(bad)?;
     }
     lfo::demo::mcap::write(&demo, output, &Default::default()).map_err(bad)?;
-    let gt = demo.ground_truth.as_ref();
+    let gt = demo.truth.as_ref();
     let summary = serde_json::json!({
         "output": output,
         "duration_s": demo.duration_s(),
@@ -206,8 +241,11 @@ fn run_dataset(d: DatasetArgs) -> CliResult {
     let manifest = lfo::synth::dataset::generate_dataset(
         &scene,
         &d.scene,
-        d.n,
-        d.seed,
+        lfo::synth::dataset::DatasetSpec {
+            n: d.n,
+            seed: d.seed,
+            noise: d.noise,
+        },
         &d.output,
         threads,
         &|| bar.inc(1),

@@ -7,19 +7,26 @@
 //! | `/lfo/metadata` | `lfo.Metadata` | one message: source, frame rate, frame of reference |
 //! | `/lfo/instructions` | `lfo.Instructions` | one message: the verbal instructions |
 //! | `/lfo/hand/left`, `/lfo/hand/right` | `lfo.HandSample` | one message per tracked frame |
-//! | `/lfo/ground_truth` | `lfo.GroundTruth` | one message, when known |
-//! | `/lfo/object/<name>` | `lfo.ObjectPose` | one message per object pose |
+//! | `/lfo/object/<name>` | `lfo.ObjectPose` | one message per tracked object pose |
+//! | `/truth/ground_truth` | `lfo.GroundTruth` | truth: one message, when known |
+//! | `/truth/object/<name>` | `lfo.ObjectPose` | truth: the true object poses, when known |
 //! | `/lfo/camera/image` | `foxglove.CompressedImage` | camera images |
 //! | `/foxglove/hands` | `foxglove.SceneUpdate` | the hands as spheres, for Foxglove's 3D panel |
 //! | `/foxglove/objects` | `foxglove.SceneUpdate` | the objects as small cubes |
+//!
+//! Truth lives only under `/truth/` and in the metadata keys that start with `truth.`
+//! (`truth.layout`, `truth.camera_to_world`, `truth.joint.<articulation>`, ...); reading puts
+//! them into [`Truth`], never into the observation. Files of earlier lfo versions kept their
+//! truth on `/lfo/ground_truth` and in the keys `layout`, `hinge.<name>`, `script` and
+//! `params`: those are read as truth too.
 //!
 //! Reading accepts files written by other tools: channels it does not know, and known topics
 //! in an encoding other than JSON, are skipped with a note; a file without any hand channel is
 //! an error that lists the channels it does have.
 
 use super::{
-    DemoError, Demonstration, GroundTruth, Hand, HandSample, Metadata, ObjectTrack, PoseSample,
-    RgbFrame, TimeNs,
+    DemoError, Demonstration, Hand, HandSample, Metadata, ObjectTrack, Observation, PoseSample,
+    RgbFrame, TimeNs, Truth, TRUTH_KEY_PREFIX, TRUTH_TOPIC_PREFIX,
 };
 use base64::Engine;
 use serde::{Deserialize, Serialize};
@@ -32,8 +39,19 @@ use std::path::Path;
 pub const TOPIC_METADATA: &str = "/lfo/metadata";
 /// Topic of the instructions message.
 pub const TOPIC_INSTRUCTIONS: &str = "/lfo/instructions";
-/// Topic of the ground-truth message.
-pub const TOPIC_GROUND_TRUTH: &str = "/lfo/ground_truth";
+/// Topic of the ground-truth message (sections, change points, contact and articulation
+/// events).
+pub const TOPIC_GROUND_TRUTH: &str = "/truth/ground_truth";
+/// Where lfo before the truth/observation split wrote the ground truth (read, never written).
+pub const TOPIC_GROUND_TRUTH_LEGACY: &str = "/lfo/ground_truth";
+/// Topic prefix of the true object poses.
+pub const TOPIC_TRUTH_OBJECT_PREFIX: &str = "/truth/object/";
+/// Metadata keys of earlier lfo versions that held truth, and the truth key each becomes.
+const LEGACY_TRUTH_KEYS: [(&str, &str); 3] = [
+    ("layout", "layout"),
+    ("script", "script"),
+    ("params", "params"),
+];
 /// Topic prefix of the per-object pose channels.
 pub const TOPIC_OBJECT_PREFIX: &str = "/lfo/object/";
 /// Topic of the camera images.
@@ -48,6 +66,14 @@ pub fn hand_topic(hand: Hand) -> &'static str {
     match hand {
         Hand::Left => "/lfo/hand/left",
         Hand::Right => "/lfo/hand/right",
+    }
+}
+
+/// Topic of one hand's true path.
+pub fn truth_hand_topic(hand: Hand) -> &'static str {
+    match hand {
+        Hand::Left => "/truth/hand/left",
+        Hand::Right => "/truth/hand/right",
     }
 }
 
@@ -396,12 +422,20 @@ fn write_all<W: Write + Seek>(
 ) -> ::mcap::McapResult<()> {
     let t0 = demo.time_range().map(|r| r.0).unwrap_or(0);
     let c = cw.channel(TOPIC_METADATA, "lfo.Metadata", SCHEMA_METADATA)?;
+    let mut metadata = demo.metadata.clone();
+    if let Some(truth) = &demo.truth {
+        for (k, v) in &truth.keys {
+            metadata
+                .extra
+                .insert(format!("{TRUTH_KEY_PREFIX}{k}"), v.clone());
+        }
+    }
     cw.put(
         c,
         t0,
         &json(&MetadataMsg {
             format_version: FORMAT_VERSION,
-            metadata: demo.metadata.clone(),
+            metadata,
         }),
     )?;
     let c = cw.channel(TOPIC_INSTRUCTIONS, "lfo.Instructions", SCHEMA_INSTRUCTIONS)?;
@@ -412,9 +446,28 @@ fn write_all<W: Write + Seek>(
             instructions: demo.instructions.clone(),
         }),
     )?;
-    if let Some(gt) = &demo.ground_truth {
+    if let Some(gt) = &demo.truth {
         let c = cw.channel(TOPIC_GROUND_TRUTH, "lfo.GroundTruth", SCHEMA_GROUND_TRUTH)?;
         cw.put(c, t0, &json(gt))?;
+        write_poses(cw, TOPIC_TRUTH_OBJECT_PREFIX, &gt.objects, None, "")?;
+        let hand_schema = schema_hand_sample();
+        for (hand, samples) in [(Hand::Left, &gt.left), (Hand::Right, &gt.right)] {
+            if samples.is_empty() {
+                continue;
+            }
+            let c = cw.channel(truth_hand_topic(hand), "lfo.HandSample", &hand_schema)?;
+            for s in samples {
+                cw.put(
+                    c,
+                    s.t_ns,
+                    &json(&HandMsg {
+                        t_ns: s.t_ns,
+                        position: xyz(s.position),
+                        confidence: s.confidence,
+                    }),
+                )?;
+            }
+        }
     }
     let hand_schema = schema_hand_sample();
     let scene_channel = if options.foxglove {
@@ -487,7 +540,6 @@ fn write_all<W: Write + Seek>(
         }
     }
     if !demo.objects.is_empty() {
-        let schema = schema_object_pose();
         let fox_objects = if options.foxglove {
             Some(cw.channel(
                 TOPIC_FOXGLOVE_OBJECTS,
@@ -497,55 +549,13 @@ fn write_all<W: Write + Seek>(
         } else {
             None
         };
-        for obj in &demo.objects {
-            let c = cw.channel(
-                &format!("{TOPIC_OBJECT_PREFIX}{}", obj.name),
-                "lfo.ObjectPose",
-                &schema,
-            )?;
-            for p in &obj.poses {
-                cw.put(
-                    c,
-                    p.t_ns,
-                    &json(&ObjectMsg {
-                        t_ns: p.t_ns,
-                        name: Cow::Borrowed(&obj.name),
-                        position: xyz(p.position),
-                        orientation: quat(p.orientation),
-                    }),
-                )?;
-                if let Some(fc) = fox_objects {
-                    let entity = fox::Entity {
-                        timestamp: FoxTime::of(p.t_ns),
-                        frame_id,
-                        id: &obj.name,
-                        lifetime: FoxTime { sec: 0, nsec: 0 },
-                        frame_locked: false,
-                        metadata: vec![],
-                        spheres: vec![],
-                        cubes: vec![fox::Primitive {
-                            pose: fox::Pose::new(p.position, p.orientation),
-                            size: xyz([0.05; 3]),
-                            color: fox::Color {
-                                r: 0.3,
-                                g: 0.8,
-                                b: 0.3,
-                                a: 0.8,
-                            },
-                        }],
-                        texts: vec![fox::Text {
-                            pose: fox::Pose::new(p.position, p.orientation),
-                            billboard: true,
-                            font_size: 12.0,
-                            scale_invariant: true,
-                            color: fox::Color::rgb([1.0, 1.0, 1.0]),
-                            text: &obj.name,
-                        }],
-                    };
-                    cw.put(fc, p.t_ns, &json(&fox::SceneUpdate::one(entity)))?;
-                }
-            }
-        }
+        write_poses(
+            cw,
+            TOPIC_OBJECT_PREFIX,
+            &demo.objects,
+            fox_objects,
+            frame_id,
+        )?;
     }
     if !demo.frames.is_empty() {
         let c = cw.channel(
@@ -569,6 +579,64 @@ fn write_all<W: Write + Seek>(
     Ok(())
 }
 
+/// Writes object pose tracks, one channel per object under `prefix`, and each pose as a
+/// Foxglove cube on `fox_objects` when given.
+fn write_poses<W: Write + Seek>(
+    cw: &mut ChannelWriter<W>,
+    prefix: &str,
+    objects: &[ObjectTrack],
+    fox_objects: Option<u16>,
+    frame_id: &str,
+) -> ::mcap::McapResult<()> {
+    let schema = schema_object_pose();
+    for obj in objects {
+        let c = cw.channel(&format!("{prefix}{}", obj.name), "lfo.ObjectPose", &schema)?;
+        for p in &obj.poses {
+            cw.put(
+                c,
+                p.t_ns,
+                &json(&ObjectMsg {
+                    t_ns: p.t_ns,
+                    name: Cow::Borrowed(&obj.name),
+                    position: xyz(p.position),
+                    orientation: quat(p.orientation),
+                }),
+            )?;
+            if let Some(fc) = fox_objects {
+                let entity = fox::Entity {
+                    timestamp: FoxTime::of(p.t_ns),
+                    frame_id,
+                    id: &obj.name,
+                    lifetime: FoxTime { sec: 0, nsec: 0 },
+                    frame_locked: false,
+                    metadata: vec![],
+                    spheres: vec![],
+                    cubes: vec![fox::Primitive {
+                        pose: fox::Pose::new(p.position, p.orientation),
+                        size: xyz([0.05; 3]),
+                        color: fox::Color {
+                            r: 0.3,
+                            g: 0.8,
+                            b: 0.3,
+                            a: 0.8,
+                        },
+                    }],
+                    texts: vec![fox::Text {
+                        pose: fox::Pose::new(p.position, p.orientation),
+                        billboard: true,
+                        font_size: 12.0,
+                        scale_invariant: true,
+                        color: fox::Color::rgb([1.0, 1.0, 1.0]),
+                        text: &obj.name,
+                    }],
+                };
+                cw.put(fc, p.t_ns, &json(&fox::SceneUpdate::one(entity)))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Writes a demonstration to an MCAP file atomically (a crash never leaves half a file).
 pub fn write(demo: &Demonstration, path: &Path, options: &WriteOptions) -> Result<(), DemoError> {
     crate::io::write_atomic(path, |w| write_to(demo, w, options)).map_err(|e| DemoError::Io {
@@ -584,13 +652,15 @@ pub struct ReadNotes {
     pub skipped: Vec<String>,
 }
 
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 enum Kind {
     Metadata,
     Instructions,
     GroundTruth,
     Hand(Hand),
     Object,
+    TruthObject,
+    TruthHand(Hand),
     Image,
     /// Our own visualisation channels: derived data, ignored silently.
     Ours,
@@ -763,6 +833,7 @@ struct Accumulator<'p> {
     notes: ReadNotes,
     demo: Demonstration,
     objects: BTreeMap<String, Vec<PoseSample>>,
+    truth_objects: BTreeMap<String, Vec<PoseSample>>,
     saw_hand: bool,
 }
 
@@ -775,6 +846,7 @@ impl<'p> Accumulator<'p> {
             notes: ReadNotes::default(),
             demo: Demonstration::default(),
             objects: BTreeMap::new(),
+            truth_objects: BTreeMap::new(),
             saw_hand: false,
         }
     }
@@ -816,6 +888,19 @@ impl<'p> Accumulator<'p> {
                     confidence: m.confidence,
                 });
             }
+            Kind::TruthHand(hand) => {
+                let m: HandMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                let truth = self.demo.truth.get_or_insert_with(Truth::default);
+                let track = match hand {
+                    Hand::Left => &mut truth.left,
+                    Hand::Right => &mut truth.right,
+                };
+                track.push(HandSample {
+                    t_ns: m.t_ns,
+                    position: [m.position.x, m.position.y, m.position.z],
+                    confidence: m.confidence,
+                });
+            }
             Kind::Metadata => {
                 let m: MetadataMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
                 if m.format_version > FORMAT_VERSION {
@@ -832,12 +917,21 @@ impl<'p> Accumulator<'p> {
                 self.demo.instructions = m.instructions;
             }
             Kind::GroundTruth => {
-                let m: GroundTruth = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
-                self.demo.ground_truth = Some(m);
+                let m: Truth = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
+                let truth = self.demo.truth.get_or_insert_with(Truth::default);
+                truth.change_points_ns = m.change_points_ns;
+                truth.sections = m.sections;
+                truth.contact_events = m.contact_events;
+                truth.articulation_events = m.articulation_events;
             }
-            Kind::Object => {
+            Kind::Object | Kind::TruthObject => {
                 let m: ObjectMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
-                self.objects
+                let tracks = if kind == Kind::Object {
+                    &mut self.objects
+                } else {
+                    &mut self.truth_objects
+                };
+                tracks
                     .entry(m.name.into_owned())
                     .or_default()
                     .push(PoseSample {
@@ -897,13 +991,39 @@ impl<'p> Accumulator<'p> {
             });
         }
         let mut demo = self.demo;
-        demo.objects = self
-            .objects
-            .into_iter()
-            .map(|(name, poses)| ObjectTrack { name, poses })
-            .collect();
+        let tracks = |m: BTreeMap<String, Vec<PoseSample>>| -> Vec<ObjectTrack> {
+            m.into_iter()
+                .map(|(name, poses)| ObjectTrack { name, poses })
+                .collect()
+        };
+        demo.objects = tracks(self.objects);
+        let keys = take_truth_keys(&mut demo.observation);
+        if !keys.is_empty() || !self.truth_objects.is_empty() {
+            let truth = demo.truth.get_or_insert_with(Truth::default);
+            truth.keys = keys;
+            truth.objects = tracks(self.truth_objects);
+        }
         Ok((demo, self.notes))
     }
+}
+
+/// Moves the truth keys out of an observation's metadata: every `truth.*` key, and the keys
+/// in which earlier lfo versions kept truth (`layout`, `hinge.<name>`, `script`, `params`).
+fn take_truth_keys(obs: &mut Observation) -> BTreeMap<String, String> {
+    let extra = std::mem::take(&mut obs.metadata.extra);
+    let mut keys = BTreeMap::new();
+    for (k, v) in extra {
+        if let Some(rest) = k.strip_prefix(TRUTH_KEY_PREFIX) {
+            keys.insert(rest.to_owned(), v);
+        } else if let Some(name) = k.strip_prefix("hinge.") {
+            keys.entry(format!("joint.{name}")).or_insert(v);
+        } else if let Some((_, to)) = LEGACY_TRUTH_KEYS.iter().find(|(from, _)| *from == k) {
+            keys.entry((*to).to_owned()).or_insert(v);
+        } else {
+            obs.metadata.extra.insert(k, v);
+        }
+    }
+    keys
 }
 
 fn classify(ch: &::mcap::Channel, notes: &mut ReadNotes) -> Kind {
@@ -911,12 +1031,22 @@ fn classify(ch: &::mcap::Channel, notes: &mut ReadNotes) -> Kind {
     let kind = match topic {
         TOPIC_METADATA => Kind::Metadata,
         TOPIC_INSTRUCTIONS => Kind::Instructions,
-        TOPIC_GROUND_TRUTH => Kind::GroundTruth,
+        TOPIC_GROUND_TRUTH | TOPIC_GROUND_TRUTH_LEGACY => Kind::GroundTruth,
         TOPIC_IMAGE => Kind::Image,
         TOPIC_FOXGLOVE_HANDS | TOPIC_FOXGLOVE_OBJECTS => Kind::Ours,
         t if t == hand_topic(Hand::Left) => Kind::Hand(Hand::Left),
         t if t == hand_topic(Hand::Right) => Kind::Hand(Hand::Right),
         t if t.starts_with(TOPIC_OBJECT_PREFIX) => Kind::Object,
+        t if t.starts_with(TOPIC_TRUTH_OBJECT_PREFIX) => Kind::TruthObject,
+        t if t == truth_hand_topic(Hand::Left) => Kind::TruthHand(Hand::Left),
+        t if t == truth_hand_topic(Hand::Right) => Kind::TruthHand(Hand::Right),
+        t if t.starts_with(TRUTH_TOPIC_PREFIX) => {
+            notes.skipped.push(format!(
+                "skipped truth channel {}: not one lfo knows",
+                describe_channel(ch)
+            ));
+            return Kind::Skip;
+        }
         _ => {
             notes.skipped.push(format!(
                 "skipped channel {}: not a demonstration channel",

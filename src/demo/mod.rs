@@ -153,9 +153,13 @@ pub struct ArticulationEvent {
     pub state: String,
 }
 
-/// What really happened in a demonstration, when known.
+/// What really happened in a demonstration, when known: for synthetic or annotated
+/// demonstrations only, and for evaluation only. No stage of the chain reads it.
+///
+/// In MCAP it lives under the topic prefix `/truth/` and in metadata keys that start with
+/// `truth.` (see [`mcap`]); everything else in a file is observation.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
-pub struct GroundTruth {
+pub struct Truth {
     /// Times at which the action changes (contact transitions), ascending.
     #[serde(default)]
     pub change_points_ns: Vec<TimeNs>,
@@ -168,6 +172,45 @@ pub struct GroundTruth {
     /// Articulation state changes in time order.
     #[serde(default)]
     pub articulation_events: Vec<ArticulationEvent>,
+    /// The true object poses (`/truth/object/<name>`), in the observation's frame.
+    #[serde(skip)]
+    pub objects: Vec<ObjectTrack>,
+    /// The true left-hand path (`/truth/hand/left`), where the observation's is noisy.
+    #[serde(skip)]
+    pub left: Vec<HandSample>,
+    /// The true right-hand path (`/truth/hand/right`), where the observation's is noisy.
+    #[serde(skip)]
+    pub right: Vec<HandSample>,
+    /// Further true facts, by key without the `truth.` prefix: `layout` (object placements),
+    /// `camera_to_world` (the true camera pose), `joint.<articulation>` (the true joint),
+    /// `script`, `params`.
+    #[serde(skip)]
+    pub keys: BTreeMap<String, String>,
+}
+
+/// The prefix of every truth topic in MCAP.
+pub const TRUTH_TOPIC_PREFIX: &str = "/truth/";
+/// The prefix of every truth key in a demonstration's metadata.
+pub const TRUTH_KEY_PREFIX: &str = "truth.";
+
+impl Truth {
+    /// The true camera-to-world pose, when recorded.
+    pub fn camera_to_world(&self) -> Option<&str> {
+        self.keys.get("camera_to_world").map(String::as_str)
+    }
+
+    /// The true placement of objects (JSON `{"poses": {name: pose}}`), when recorded.
+    pub fn layout(&self) -> Option<&str> {
+        self.keys.get("layout").map(String::as_str)
+    }
+
+    /// The true joint of an articulation (JSON with `point_world`, `axis_world`,
+    /// `prismatic`), when recorded.
+    pub fn joint(&self, articulation: &str) -> Option<&str> {
+        self.keys
+            .get(&format!("joint.{articulation}"))
+            .map(String::as_str)
+    }
 }
 
 /// A timestamped pose of an object.
@@ -201,10 +244,12 @@ pub struct RgbFrame {
     pub data: Vec<u8>,
 }
 
-/// A recorded (or generated) human demonstration.
+/// What the sensors of a recording gave: hand tracks with confidence, object pose tracks,
+/// the calibrated camera (in the metadata), timed instructions and optional camera images.
+/// This is all the chain's stages see.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
-pub struct Demonstration {
-    /// Source, frame rate and frame of reference.
+pub struct Observation {
+    /// Source, frame rate, frame of reference and calibration.
     pub metadata: Metadata,
     /// Left-hand positions in time order (may be empty).
     pub left: Vec<HandSample>,
@@ -212,12 +257,35 @@ pub struct Demonstration {
     pub right: Vec<HandSample>,
     /// What the demonstrator said, one sentence per instruction, in order.
     pub instructions: Vec<String>,
-    /// Ground truth, for synthetic or annotated demonstrations.
-    pub ground_truth: Option<GroundTruth>,
-    /// Object poses over time, when known.
+    /// Tracked object poses over time, as an object tracker reported them.
     pub objects: Vec<ObjectTrack>,
     /// Camera images, when recorded.
     pub frames: Vec<RgbFrame>,
+}
+
+/// A recorded (or generated) human demonstration: its observation and, for synthetic or
+/// annotated demonstrations, its truth. It dereferences to its [`Observation`], which is
+/// what the chain takes.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct Demonstration {
+    /// What the sensors gave.
+    #[serde(flatten)]
+    pub observation: Observation,
+    /// What really happened, for evaluation only.
+    pub truth: Option<Truth>,
+}
+
+impl std::ops::Deref for Demonstration {
+    type Target = Observation;
+    fn deref(&self) -> &Observation {
+        &self.observation
+    }
+}
+
+impl std::ops::DerefMut for Demonstration {
+    fn deref_mut(&mut self) -> &mut Observation {
+        &mut self.observation
+    }
 }
 
 /// What is wrong with a demonstration's contents.
@@ -333,7 +401,7 @@ pub enum DemoError {
     },
 }
 
-impl Demonstration {
+impl Observation {
     /// The samples of one hand.
     pub fn hand(&self, hand: Hand) -> &[HandSample] {
         match hand {
@@ -435,11 +503,17 @@ impl Demonstration {
 
     /// Shifts all timestamps so that the earliest hand sample is at t = 0.
     pub fn rebase_time(&mut self) {
+        self.shift_time();
+    }
+
+    /// Shifts the observation's timestamps so that the earliest hand sample is at t = 0, and
+    /// returns the shift (0 when there was nothing to do).
+    fn shift_time(&mut self) -> TimeNs {
         let Some((t0, _)) = self.time_range() else {
-            return;
+            return 0;
         };
         if t0 == 0 {
-            return;
+            return 0;
         }
         for h in Hand::BOTH {
             for s in self.hand_mut(h) {
@@ -454,7 +528,27 @@ impl Demonstration {
         for f in &mut self.frames {
             f.t_ns -= t0;
         }
-        if let Some(gt) = &mut self.ground_truth {
+        t0
+    }
+}
+
+impl Demonstration {
+    /// A demonstration of an observation alone (no truth).
+    pub fn observed(observation: Observation) -> Demonstration {
+        Demonstration {
+            observation,
+            truth: None,
+        }
+    }
+
+    /// Shifts all timestamps, the truth's included, so that the earliest hand sample is at
+    /// t = 0.
+    pub fn rebase_time(&mut self) {
+        let t0 = self.observation.shift_time();
+        if t0 == 0 {
+            return;
+        }
+        if let Some(gt) = &mut self.truth {
             for c in &mut gt.change_points_ns {
                 *c -= t0;
             }
@@ -464,6 +558,17 @@ impl Demonstration {
             }
             for e in &mut gt.contact_events {
                 e.t_ns -= t0;
+            }
+            for e in &mut gt.articulation_events {
+                e.t_ns -= t0;
+            }
+            for o in &mut gt.objects {
+                for p in &mut o.poses {
+                    p.t_ns -= t0;
+                }
+            }
+            for s in gt.left.iter_mut().chain(gt.right.iter_mut()) {
+                s.t_ns -= t0;
             }
         }
     }

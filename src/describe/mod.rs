@@ -13,7 +13,7 @@ pub mod grammar;
 pub mod kinematic;
 pub mod onnx;
 
-use crate::demo::{Demonstration, Hand, Reference};
+use crate::demo::{Hand, Observation, Reference};
 use crate::geom::Iso3;
 use crate::scene::Scene;
 use crate::split::Segment;
@@ -109,7 +109,7 @@ pub trait Describer {
 }
 
 /// The hand whose path the chain follows: the right hand if tracked, else the left.
-pub fn task_hand(demo: &Demonstration) -> Option<Hand> {
+pub fn task_hand(demo: &Observation) -> Option<Hand> {
     if !demo.right.is_empty() {
         Some(Hand::Right)
     } else if !demo.left.is_empty() {
@@ -119,9 +119,18 @@ pub fn task_hand(demo: &Demonstration) -> Option<Hand> {
     }
 }
 
-/// The camera-to-world transform of a recording: from its metadata
-/// (`extra["camera_to_world"]`), else the scene's camera.
-pub fn camera_to_world(demo: &Demonstration, scene: &Scene) -> Result<Iso3, String> {
+/// The camera-to-world transform of a recording: as registration refined it, else from its
+/// metadata (`extra["camera_to_world"]`), else the scene's camera.
+pub fn camera_to_world(demo: &Observation, scene: &Scene) -> Result<Iso3, String> {
+    if let Some(refined) = scene.recording_camera {
+        return Ok(refined);
+    }
+    recording_camera(demo, scene)
+}
+
+/// The camera-to-world pose the recording gives (its calibration,
+/// `extra["camera_to_world"]`), else the scene's camera, before registration refines it.
+pub fn recording_camera(demo: &Observation, scene: &Scene) -> Result<Iso3, String> {
     if let Some(text) = demo.metadata.extra.get("camera_to_world") {
         #[derive(Deserialize)]
         struct Extrinsics {
@@ -150,7 +159,7 @@ pub fn camera_to_world(demo: &Demonstration, scene: &Scene) -> Result<Iso3, Stri
 }
 
 /// The task hand's path in the world frame (samples with zero confidence are dropped).
-pub fn hand_path_world(demo: &Demonstration, scene: &Scene) -> Result<Vec<PathPoint>, String> {
+pub fn hand_path_world(demo: &Observation, scene: &Scene) -> Result<Vec<PathPoint>, String> {
     let hand = task_hand(demo).ok_or("the demonstration has no hand samples")?;
     let to_world = match demo.metadata.reference {
         Reference::World => None,

@@ -28,7 +28,7 @@
 //!   paper's comparison does.
 
 use super::{MatchError, Matcher};
-use crate::demo::{Demonstration, GroundTruth, Section, TimeNs, NOTHING};
+use crate::demo::{Demonstration, Section, TimeNs, Truth, NOTHING};
 use crate::split::{
     split_uniform, split_velocity, Segment, SplitError, UniformParams, VelocityParams,
 };
@@ -147,7 +147,7 @@ fn interpolated_ap(precision: &[f64], recall: &[f64]) -> f64 {
 }
 
 /// The ground-truth span of each instruction (`None` for an instruction with no section).
-pub fn instruction_spans(gt: &GroundTruth, instructions: usize) -> Vec<Option<(TimeNs, TimeNs)>> {
+pub fn instruction_spans(gt: &Truth, instructions: usize) -> Vec<Option<(TimeNs, TimeNs)>> {
     let mut spans: Vec<Option<(TimeNs, TimeNs)>> = vec![None; instructions];
     for s in &gt.sections {
         if let Some(j) = s.instruction.filter(|&j| j < instructions) {
@@ -301,11 +301,7 @@ pub fn evaluate(
     matcher: &Matcher,
 ) -> Result<MatchEvaluation, EvalError> {
     evaluate_with(demos, splitters, matcher, &|demo, segments| {
-        let gt = demo
-            .ground_truth
-            .as_ref()
-            .map(|g| &g.sections[..])
-            .unwrap_or(&[]);
+        let gt = demo.truth.as_ref().map(|g| &g.sections[..]).unwrap_or(&[]);
         Ok(captions_for_segments(gt, segments))
     })
 }
@@ -324,7 +320,7 @@ pub fn evaluate_with(
     let mut truth = Vec::new();
     for (d, (name, demo)) in demos.iter().enumerate() {
         let gt = demo
-            .ground_truth
+            .truth
             .as_ref()
             .filter(|g| !g.sections.is_empty())
             .ok_or_else(|| EvalError::NoGroundTruth { demo: name.clone() })?;
@@ -360,9 +356,7 @@ pub fn evaluate_with(
                 message,
             })?;
             let spans = instruction_spans(
-                demo.ground_truth
-                    .as_ref()
-                    .unwrap_or(&GroundTruth::default()),
+                demo.truth.as_ref().unwrap_or(&Truth::default()),
                 demo.instructions.len(),
             );
             let mut result = DemoResult {
@@ -417,7 +411,7 @@ pub fn evaluate_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::{s_to_ns, HandSample};
+    use crate::demo::{s_to_ns, HandSample, Observation};
     use crate::language::{Embeddings, Tokenizer, Wmd, WmdOptions};
     use crate::matching::MatchParams;
 
@@ -540,7 +534,7 @@ mod tests {
 
     #[test]
     fn instruction_spans_are_unions() {
-        let gt = GroundTruth {
+        let gt = Truth {
             sections: vec![
                 section(0.0, 1.0, "grasp the handle", Some(0)),
                 section(1.0, 2.5, "pull the door", Some(0)),
@@ -580,14 +574,17 @@ mod tests {
             });
         }
         Demonstration {
-            right,
-            instructions: vec![
-                "open the microwave door".into(),
-                "take the cup".into(),
-                "put the cup into the microwave".into(),
-                "close the microwave door".into(),
-            ],
-            ground_truth: Some(GroundTruth {
+            observation: Observation {
+                right,
+                instructions: vec![
+                    "open the microwave door".into(),
+                    "take the cup".into(),
+                    "put the cup into the microwave".into(),
+                    "close the microwave door".into(),
+                ],
+                ..Default::default()
+            },
+            truth: Some(Truth {
                 sections: captions
                     .iter()
                     .enumerate()
@@ -595,7 +592,6 @@ mod tests {
                     .collect(),
                 ..Default::default()
             }),
-            ..Default::default()
         }
     }
 
@@ -639,7 +635,7 @@ mod tests {
             MatchParams::default(),
         );
         let mut d = synthetic_demo();
-        d.ground_truth = None;
+        d.truth = None;
         let e = evaluate(&[("a.mcap".into(), d)], &paper_splitters(), &matcher).unwrap_err();
         assert_eq!(
             e.to_string(),

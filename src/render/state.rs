@@ -5,7 +5,7 @@
 
 use super::draw::{DrawScene, HAND_RADIUS, LEFT_HAND, RIGHT_HAND};
 use super::RenderError;
-use crate::demo::{ns_to_s, s_to_ns, Demonstration, Hand, HandSample, Reference, TimeNs};
+use crate::demo::{ns_to_s, s_to_ns, Hand, HandSample, Observation, Reference, TimeNs};
 use crate::geom::Iso3;
 use crate::scene::Scene;
 use rapier3d::glamx::{DQuat, DVec3};
@@ -233,7 +233,7 @@ pub(crate) fn hand_at(samples: &[HandSample], t_ns: TimeNs, max_gap_ns: TimeNs) 
 /// The world positions of the demonstrator's hands at `t` (s on the demonstration's clock):
 /// camera-frame positions are brought into the world through the scene camera's pose.
 pub fn hands_at(
-    demo: &Demonstration,
+    demo: &Observation,
     path: &Path,
     scene: &Scene,
     t: f64,
@@ -282,7 +282,7 @@ pub fn hands_at(
 /// Adds the demonstrator's hands at `t` to a frame as spheres (left blue, right green).
 pub fn add_hands(
     frame: &mut DrawScene,
-    demo: &Demonstration,
+    demo: &Observation,
     path: &Path,
     scene: &Scene,
     t: f64,

@@ -6,7 +6,7 @@
 use super::draw::{HAND_RADIUS, LEFT_HAND, RIGHT_HAND};
 use super::state::hand_at;
 use super::{encode_png, CameraModel, RenderError, Renderer, SceneFrame};
-use crate::demo::{Demonstration, Hand, PoseSample, Reference, RgbFrame, TimeNs};
+use crate::demo::{Hand, Observation, PoseSample, Reference, RgbFrame, TimeNs};
 use crate::geom::Iso3;
 use crate::scene::Scene;
 use rapier3d::glamx::{DQuat, DVec3};
@@ -82,7 +82,7 @@ fn articulations(scene: &Scene) -> Vec<Articulated> {
 /// demonstration in errors.
 pub fn render_demo_frames(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &Observation,
     path: &Path,
     renderer: &mut Renderer,
     fps: f64,

@@ -3,10 +3,11 @@
 
 use super::ReportError;
 use crate::chain::ChainOutput;
-use crate::demo::Demonstration;
+use crate::demo::{Demonstration, Truth};
 use crate::describe::Description;
 use crate::matching::MatchedSections;
 use crate::render::RunPoses;
+use crate::scene::register::Registration;
 use crate::sim::contacts::StateSpan;
 use crate::sim::{SimRun, StepOutcome};
 use crate::split::Segments;
@@ -39,9 +40,16 @@ pub const SIM: &str = "sim.json";
 pub const VERDICT: &str = "verdict.json";
 /// The report.
 pub const REPORT: &str = "report.html";
+/// The demonstration's truth, where it has one (an eval file: the chain never reads it).
+pub const TRUTH: &str = "truth.json";
+/// Where the scene's objects were placed from the recording's object tracks.
+pub const REGISTRATION: &str = "registration.json";
+/// The demonstration's contact events as its observation shows them.
+pub const OBSERVED: &str = "observed.json";
 
 /// Every file of an artifact folder, in the order `lfo run` writes them.
-pub const FILES: [&str; 10] = [
+pub const FILES: [&str; 12] = [
+    REGISTRATION,
     SEGMENTS,
     DESCRIPTIONS,
     MATCHED,
@@ -49,6 +57,7 @@ pub const FILES: [&str; 10] = [
     FITS,
     RUN_MCAP,
     SIM,
+    OBSERVED,
     VERDICT,
     DEMO,
     MANIFEST,
@@ -191,8 +200,10 @@ pub fn write_folder(
     scene_path: &Path,
     name: &str,
     demo: &Demonstration,
+    registration: &Registration,
     out: &ChainOutput,
 ) -> Result<RunManifest, ReportError> {
+    write_json(dir, REGISTRATION, registration)?;
     write_json(dir, SEGMENTS, &out.segments)?;
     write_json(dir, DESCRIPTIONS, &out.descriptions)?;
     write_json(dir, MATCHED, &out.matched)?;
@@ -204,8 +215,16 @@ pub fn write_folder(
     })?;
     crate::io::write_bytes_atomic(&dir.join(RUN_MCAP), &mcap)?;
     write_json(dir, SIM, &SimRecord::of(&out.run))?;
+    write_json(dir, OBSERVED, &out.observed)?;
     write_json(dir, VERDICT, &out.verdict)?;
-    let mut copy = demo.clone();
+    // The observation only: the chain's outputs do not depend on the truth, which goes to
+    // its own file for the report.
+    if let Some(t) = &demo.truth {
+        write_json(dir, TRUTH, &TruthFile::of(t))?;
+    } else {
+        remove_stale(dir, TRUTH)?;
+    }
+    let mut copy = Demonstration::observed(demo.observation.clone());
     let images = std::mem::take(&mut copy.frames).len();
     crate::demo::mcap::write(&copy, &dir.join(DEMO), &Default::default()).map_err(|e| {
         ReportError::Corrupt {
@@ -216,6 +235,46 @@ pub fn write_folder(
     let manifest = RunManifest::new(demo_path, scene_path, name, images);
     write_json(dir, MANIFEST, &manifest)?;
     Ok(manifest)
+}
+
+/// `truth.json`: the truth's sections, events and keys (its true tracks are left out).
+#[derive(Serialize, Deserialize)]
+struct TruthFile {
+    #[serde(flatten)]
+    events: Truth,
+    keys: std::collections::BTreeMap<String, String>,
+}
+
+impl TruthFile {
+    fn of(t: &Truth) -> TruthFile {
+        TruthFile {
+            events: t.clone(),
+            keys: t.keys.clone(),
+        }
+    }
+
+    fn into_truth(self) -> Truth {
+        Truth {
+            keys: self.keys,
+            ..self.events
+        }
+    }
+}
+
+/// The truth as the report sees it: its sections, events and keys, not its true tracks.
+pub fn report_truth(t: &Truth) -> Truth {
+    TruthFile::of(t).into_truth()
+}
+
+fn remove_stale(dir: &Path, name: &str) -> Result<(), ReportError> {
+    match std::fs::remove_file(dir.join(name)) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(ReportError::Corrupt {
+            path: dir.join(name),
+            message: format!("cannot remove a stale file: {e}"),
+        }),
+    }
 }
 
 fn read_bytes(dir: &Path, name: &str) -> Result<Vec<u8>, ReportError> {
@@ -255,10 +314,14 @@ impl Artifacts {
         if !demo_path.exists() {
             return Err(ReportError::Missing { path: demo_path });
         }
-        let demo = crate::demo::load(&demo_path).map_err(|e| ReportError::Corrupt {
+        let mut demo = crate::demo::load(&demo_path).map_err(|e| ReportError::Corrupt {
             path: demo_path.clone(),
             message: strip_path(&e.to_string(), &demo_path),
         })?;
+        if dir.join(TRUTH).exists() {
+            let t: TruthFile = read_json(dir, TRUTH)?;
+            demo.truth = Some(t.into_truth());
+        }
         let run_path = dir.join(RUN_MCAP);
         let run_bytes = read_bytes(dir, RUN_MCAP)?;
         let poses =

@@ -172,7 +172,7 @@ fn demo_section(html: &mut String, a: &Artifacts) {
     }
     ol.push_str("</ol>");
     row(html, "instructions", ol);
-    match &d.ground_truth {
+    match &d.truth {
         Some(gt) => row(
             html,
             "ground truth",
@@ -214,7 +214,7 @@ fn speed_section(html: &mut String, a: &Artifacts) {
             format!("uniform every {:.2} s", u.period_s),
         ),
     };
-    let gt = a.demo.ground_truth.as_ref();
+    let gt = a.demo.truth.as_ref();
     let _ = writeln!(
         html,
         "<p class=\"caption\">The paper's Fig. 4 flow: hand positions → speed by central differences → \
@@ -310,7 +310,7 @@ fn timeline_section(html: &mut String, a: &Artifacts) {
     html.push_str("<section id=\"timeline\"><h2>Matched sections against ground truth</h2>\n");
     html.push_str("<p class=\"caption\">Each instruction's matched section (the time span of its group of segments) \
         against the ground-truth section that carries it out; grey: unintended motion (\"nothing\").</p>\n");
-    let gt = a.demo.ground_truth.as_ref();
+    let gt = a.demo.truth.as_ref();
     let truth = gt.map(|g| g.sections.as_slice()).unwrap_or(&[]);
     figure(
         html,
@@ -452,9 +452,9 @@ fn task_section(html: &mut String, a: &Artifacts, scene: Option<&Scene>) {
         for f in &a.fits {
             let truth: Option<TrueHinge> = a
                 .demo
-                .metadata
-                .extra
-                .get(&format!("hinge.{}", f.articulation))
+                .truth
+                .as_ref()
+                .and_then(|t| t.joint(&f.articulation))
                 .and_then(|t| serde_json::from_str(t).ok());
             html.push_str("<div>");
             let seg = &a.segments.segments[f.segment];

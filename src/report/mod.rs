@@ -69,6 +69,7 @@ impl Artifacts {
         })?;
         let mut demo = demo.clone();
         demo.frames.clear();
+        demo.truth = demo.truth.as_ref().map(artifacts::report_truth);
         let a = Artifacts {
             dir: dir.to_path_buf(),
             manifest,

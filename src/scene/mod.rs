@@ -8,6 +8,10 @@
 use crate::geom::Iso3;
 use crate::geom::{tool_rotation, Pose};
 use crate::sim::robot::{load_urdf, UrdfError, UrdfModel};
+
+pub mod geometry;
+pub mod register;
+pub use geometry::{footprint_radius, half_height, surface_entity, surface_top};
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -377,6 +381,10 @@ pub struct Scene {
     pub objects: Vec<SceneObject>,
     /// The camera, when the scene has one.
     pub camera: Option<Camera>,
+    /// The camera-to-world pose of the recording this scene was registered to, as
+    /// registration refined its calibration (see [`register`]); none before registration or
+    /// for a recording in world coordinates.
+    pub recording_camera: Option<Iso3>,
 }
 
 /// The hinge (or slide) of an articulation in world coordinates at the scene's start.
@@ -592,6 +600,7 @@ impl Scene {
             objects,
             camera,
             config,
+            recording_camera: None,
         })
     }
 

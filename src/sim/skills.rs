@@ -722,11 +722,11 @@ fn plan_grasp(
                     // scene says where that is, else half the descent.
                     let d = n.distance.unwrap_or(DESCENT);
                     let bottom = (at * tool_in_obj.inverse()).translation.z
-                        - crate::synth::demonstrator::half_height(r.scene, object).unwrap_or(0.0);
+                        - crate::scene::half_height(r.scene, object).unwrap_or(0.0);
                     let need = n
                         .surfaces
                         .first()
-                        .and_then(|s| crate::synth::demonstrator::surface_top(r.scene, s))
+                        .and_then(|s| crate::scene::surface_top(r.scene, s))
                         .map(|(top, _)| (bottom - top.z).max(0.0) + SETTLE_MARGIN);
                     translated(&at, DVec3::Z * -need.map_or(0.5 * d, |n| n.min(d)))
                 }
@@ -1395,8 +1395,8 @@ fn short_of(
         .first()
         .filter(|n| n.action == Action::AttachToPlane)
         .and_then(|n| n.surfaces.first())?;
-    let (top, half) = crate::synth::demonstrator::surface_top(r.scene, surface)?;
-    let radius = crate::synth::demonstrator::footprint_radius(r.scene, object)?;
+    let (top, half) = crate::scene::surface_top(r.scene, surface)?;
+    let radius = crate::scene::footprint_radius(r.scene, object)?;
     let obj_in_tool = r.world.tool_pose().inverse() * r.world.body_pose(held.body);
     let along = DVec3::new(
         to.translation.x - from.translation.x,
@@ -1415,7 +1415,7 @@ fn short_of(
         let (plans, note) = carry_route(r, held, from, &tool, None)?;
         // The lowering onto the surface from there must keep the arm clear too (checked down
         // to just above the surface, which the object then touches).
-        let bottom = c.z - crate::synth::demonstrator::half_height(r.scene, object)?;
+        let bottom = c.z - crate::scene::half_height(r.scene, object)?;
         let drop = (bottom - top.z - 1.5 * CARRY_CLEARANCE).max(0.0);
         let end = plans.last().and_then(|p| p.last())?;
         let lower = descent(r, end, &tool, drop)?;
@@ -1663,10 +1663,10 @@ fn settles_clear(r: &Runner, held: &Held, q: &[f64], to: &Iso3, drop: f64) -> bo
 /// How far (m) the held object, carried to tool pose `to`, comes down before it stands on
 /// `surface` (None when the scene does not say where the surface or the object's bottom is).
 fn drop_to(r: &Runner, held: &Held, to: &Iso3, surface: &str) -> Option<f64> {
-    let (top, _) = crate::synth::demonstrator::surface_top(r.scene, surface)?;
+    let (top, _) = crate::scene::surface_top(r.scene, surface)?;
     let obj_in_tool = r.world.tool_pose().inverse() * r.world.body_pose(held.body);
     let c = (*to * obj_in_tool).translation;
-    let bottom = c.z - crate::synth::demonstrator::half_height(r.scene, &held.name)?;
+    let bottom = c.z - crate::scene::half_height(r.scene, &held.name)?;
     Some((bottom - top.z).max(0.0))
 }
 

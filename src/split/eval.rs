@@ -146,7 +146,7 @@ pub fn evaluate_split(
         .iter()
         .enumerate()
         .map(|(i, d)| {
-            d.ground_truth
+            d.truth
                 .as_ref()
                 .map(|g| g.change_points_ns.clone())
                 .ok_or_else(|| {

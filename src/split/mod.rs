@@ -5,7 +5,7 @@ pub mod eval;
 pub mod uniform;
 pub mod velocity;
 
-use crate::demo::{Demonstration, Hand, TimeNs};
+use crate::demo::{Hand, Observation, TimeNs};
 use serde::{Deserialize, Serialize};
 
 pub use uniform::{split_uniform, UniformParams};
@@ -189,7 +189,7 @@ pub enum SplitError {
 
 /// The hand whose frames index the segments for a hand choice: the chosen hand, or for both
 /// the hand with more samples (right on a tie).
-pub fn timeline_hand(demo: &Demonstration, choice: HandChoice) -> Result<Hand, SplitError> {
+pub fn timeline_hand(demo: &Observation, choice: HandChoice) -> Result<Hand, SplitError> {
     let present = || {
         let p: Vec<&str> = demo.hands_present().iter().map(|h| h.name()).collect();
         if p.is_empty() {

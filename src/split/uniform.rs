@@ -1,7 +1,7 @@
 //! The uniform baseline of the paper: a split every fixed period.
 
 use super::{timeline_hand, HandChoice, Segments, SplitError, SplitMethod, SplitPoint};
-use crate::demo::{Demonstration, TimeNs};
+use crate::demo::{Observation, TimeNs};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of uniform splitting.
@@ -26,7 +26,7 @@ impl Default for UniformParams {
 
 /// Splits a demonstration every `period_s` seconds from its first frame, each split at the
 /// frame nearest in time to `t_0 + k * period`.
-pub fn split_uniform(demo: &Demonstration, params: &UniformParams) -> Result<Segments, SplitError> {
+pub fn split_uniform(demo: &Observation, params: &UniformParams) -> Result<Segments, SplitError> {
     if !params.period_s.is_finite() || params.period_s <= 0.0 {
         return Err(SplitError::Parameter(format!(
             "period must be a finite number > 0 (got {})",

@@ -21,7 +21,7 @@
 //!    a stop to the positions around it (see [`localize_stop`]), rounded to the nearest frame.
 
 use super::{timeline_hand, Gap, HandChoice, Segments, SplitError, SplitMethod, SplitPoint};
-use crate::demo::{Demonstration, Hand, HandSample, TimeNs};
+use crate::demo::{Hand, HandSample, Observation, TimeNs};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of velocity-based splitting.
@@ -582,10 +582,7 @@ fn split_frames(profile: &SpeedProfile, pos: &[[f64; 3]], params: &VelocityParam
 }
 
 /// Splits a demonstration at the local minima of the smoothed hand speed.
-pub fn split_velocity(
-    demo: &Demonstration,
-    params: &VelocityParams,
-) -> Result<Segments, SplitError> {
+pub fn split_velocity(demo: &Observation, params: &VelocityParams) -> Result<Segments, SplitError> {
     params.check()?;
     let timeline = timeline_hand(demo, params.hand)?;
     let mut times: Vec<TimeNs> = Vec::new();

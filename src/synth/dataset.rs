@@ -2,6 +2,7 @@
 //! actions and phrasings, with a manifest of every demonstration's variation parameters.
 
 use super::demonstrator::{generate, SynthError, SynthParams};
+use super::noise::{observe, NoiseProfile};
 use super::reaches::Noise;
 use super::script::{Action, Script};
 use crate::geom::Pose;
@@ -36,9 +37,9 @@ impl Layout {
         Ok(())
     }
 
-    /// The layout recorded in a demonstration's metadata, if any.
-    pub fn from_metadata(extra: &BTreeMap<String, String>) -> Option<Layout> {
-        serde_json::from_str(extra.get("layout")?).ok()
+    /// The true layout recorded in a demonstration's truth, if any.
+    pub fn from_truth(truth: &crate::demo::Truth) -> Option<Layout> {
+        serde_json::from_str(truth.layout()?).ok()
     }
 }
 
@@ -57,6 +58,9 @@ pub struct ManifestEntry {
     pub layout: Layout,
     /// The unintended actions inserted, in order.
     pub unintended: Vec<String>,
+    /// The sensor noise profile of the observation, where one was applied.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseProfile>,
     /// What the demonstrator said.
     pub instructions: Vec<String>,
     /// Duration in seconds.
@@ -181,14 +185,33 @@ pub fn generate_one(
     seed: u64,
     index: usize,
 ) -> Result<(ManifestEntry, crate::demo::Demonstration), SynthError> {
-    let (script, params, layout, unintended) = draw(scene, seed, index)?;
+    generate_one_with(scene, seed, index, None)
+}
+
+/// Like [`generate_one`], with the observation degraded by a sensor noise profile (in place
+/// of the drawn hand jitter) where one is given.
+pub fn generate_one_with(
+    scene: &Scene,
+    seed: u64,
+    index: usize,
+    noise: Option<NoiseProfile>,
+) -> Result<(ManifestEntry, crate::demo::Demonstration), SynthError> {
+    let (script, mut params, layout, unintended) = draw(scene, seed, index)?;
+    if noise.is_some() {
+        params.noise = Noise::NONE;
+    }
     let mut placed = scene.clone();
     layout.apply(&mut placed)?;
     let mut demo = generate(&placed, &script, &params)?;
-    demo.metadata.extra.insert(
-        "layout".into(),
-        serde_json::to_string(&layout).expect("plain data"),
-    );
+    if let Some(p) = noise {
+        observe(&mut demo, p, params.seed);
+    }
+    if let Some(truth) = &mut demo.truth {
+        truth.keys.insert(
+            "layout".into(),
+            serde_json::to_string(&layout).expect("plain data"),
+        );
+    }
     let entry = ManifestEntry {
         file: format!("demo-{index:04}.mcap"),
         task: script.name.clone(),
@@ -198,6 +221,7 @@ pub fn generate_one(
         params,
         layout,
         unintended,
+        noise,
     };
     Ok((entry, demo))
 }
@@ -221,17 +245,29 @@ pub enum DatasetError {
     Manifest(#[from] crate::io::WriteError),
 }
 
-/// Generates `n` demonstrations into `dir` on `threads` threads, then writes `manifest.json`.
+/// What a dataset holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DatasetSpec {
+    /// How many demonstrations.
+    pub n: usize,
+    /// The dataset seed.
+    pub seed: u64,
+    /// The sensor noise profile of their observation, if any.
+    pub noise: Option<NoiseProfile>,
+}
+
+/// Generates a dataset's demonstrations into `dir` on `threads` threads, then writes
+/// `manifest.json`.
 /// `progress` is called once per finished demonstration.
 pub fn generate_dataset(
     scene: &Scene,
     scene_path: &Path,
-    n: usize,
-    seed: u64,
+    spec: DatasetSpec,
     dir: &Path,
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Manifest, DatasetError> {
+    let DatasetSpec { n, seed, noise } = spec;
     std::fs::create_dir_all(dir).map_err(|source| crate::demo::DemoError::Io {
         path: dir.to_owned(),
         source,
@@ -243,7 +279,7 @@ pub fn generate_dataset(
                 s.spawn(move || {
                     let mut out = Vec::new();
                     for index in (w..n).step_by(threads) {
-                        let r = generate_one(scene, seed, index)
+                        let r = generate_one_with(scene, seed, index, noise)
                             .map_err(|source| DatasetError::Synth { index, source })
                             .and_then(|(entry, demo)| {
                                 crate::demo::mcap::write(

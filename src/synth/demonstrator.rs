@@ -19,11 +19,12 @@
 use super::reaches::{min_jerk, sample_path, Noise};
 use super::script::{Action, Script};
 use crate::demo::{
-    s_to_ns, ArticulationEvent, ContactChange, ContactEvent, Demonstration, GroundTruth, Metadata,
-    ObjectTrack, PoseSample, Reference, Section, TimeNs,
+    s_to_ns, ArticulationEvent, ContactChange, ContactEvent, Demonstration, Metadata, ObjectTrack,
+    Observation, PoseSample, Reference, Section, TimeNs, Truth,
 };
 use crate::geom::Iso3;
 use crate::scene::Scene;
+pub use crate::scene::{footprint_radius, half_height, surface_entity, surface_top};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier3d::glamx::{DQuat, DVec3};
@@ -250,67 +251,6 @@ impl<'a> Builder<'a> {
         self.pos = center + DQuat::from_axis_angle(axis, angle) * (from - center);
         self.can_overlap = false;
     }
-}
-
-/// The top of a surface: its centre point and height in the world, and its half extents.
-pub fn surface_top(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
-    let s = scene.surface(name)?;
-    let o = scene.object(&s.object)?;
-    let base = o.config.pose.to_dpose();
-    match (&s.collision, &o.model, o.config.box_size) {
-        (None, None, Some(b)) => {
-            let top = base * DVec3::new(0.0, 0.0, b[2] / 2.0);
-            Some((top, [b[0] / 2.0, b[1] / 2.0]))
-        }
-        (Some(c), Some(m), _) => {
-            for (li, shapes) in m.shapes.iter().enumerate() {
-                for sh in shapes {
-                    if &sh.name == c {
-                        let link = &m.robot.links[li].name;
-                        let pose = base * m.link_pose_at_zero(link)? * sh.local;
-                        let aabb = sh.shape.compute_aabb(&crate::geom::to_f32(&pose));
-                        let (lo, hi) = (aabb.mins, aabb.maxs);
-                        let centre = DVec3::new(
-                            (lo.x + hi.x) as f64 / 2.0,
-                            (lo.y + hi.y) as f64 / 2.0,
-                            hi.z as f64,
-                        );
-                        return Some((
-                            centre,
-                            [(hi.x - lo.x) as f64 / 2.0, (hi.y - lo.y) as f64 / 2.0],
-                        ));
-                    }
-                }
-            }
-            None
-        }
-        _ => None,
-    }
-}
-
-/// The entity a surface stands for in contact states (its collision name, or its object).
-pub fn surface_entity(scene: &Scene, surface: &str) -> Option<String> {
-    let s = scene.surface(surface)?;
-    Some(s.collision.clone().unwrap_or_else(|| s.object.clone()))
-}
-
-/// Half height of a free primitive object (cylinder, box, sphere).
-pub fn half_height(scene: &Scene, object: &str) -> Option<f64> {
-    let c = &scene.object(object)?.config;
-    c.cylinder
-        .map(|c| c.height / 2.0)
-        .or(c.box_size.map(|b| b[2] / 2.0))
-        .or(c.sphere)
-}
-
-/// Radius of the footprint of a free primitive object on a surface (cylinder, sphere, box).
-pub fn footprint_radius(scene: &Scene, object: &str) -> Option<f64> {
-    let c = &scene.object(object)?.config;
-    c.cylinder
-        .as_ref()
-        .map(|cy| cy.radius)
-        .or(c.sphere)
-        .or(c.box_size.map(|b| 0.5 * b[0].hypot(b[1])))
 }
 
 /// Captions of each kind of action, as a describer would say them (third person).
@@ -640,8 +580,25 @@ pub fn generate(
             .collect();
         objects.push(ObjectTrack { name, poses });
     }
+    // Objects with a model (the microwave) stand still; a tracker reports them all along.
+    for o in scene.objects.iter().filter(|o| o.model.is_some()) {
+        let pc = to_cam * o.config.pose.to_dpose();
+        let poses = times
+            .iter()
+            .map(|&t| PoseSample {
+                t_ns: s_to_ns(t),
+                position: pc.translation.to_array(),
+                orientation: pc.rotation.to_array(),
+            })
+            .collect();
+        objects.push(ObjectTrack {
+            name: o.config.name.clone(),
+            poses,
+        });
+    }
     let mut articulation_events = Vec::new();
     let mut extra = BTreeMap::new();
+    let mut truth_keys = BTreeMap::new();
     for a in &scene.config.articulations {
         let Some(axis) = scene.articulation_axis(&a.name) else {
             continue;
@@ -692,50 +649,56 @@ pub fn generate(
             name: a.name.clone(),
             poses,
         });
-        extra.insert(
-            format!("hinge.{}", a.name),
+        truth_keys.insert(
+            format!("joint.{}", a.name),
             serde_json::json!({"point_world": axis.point, "axis_world": axis.axis, "prismatic": axis.prismatic}).to_string(),
         );
     }
+    // The camera as calibrated (the observation) and as it was (the truth): the same here.
     let cw = &camera.camera_to_world;
-    extra.insert(
-        "camera_to_world".into(),
-        serde_json::json!({"position": cw.translation.to_array(), "orientation_xyzw": cw.rotation.to_array()}).to_string(),
-    );
+    let camera_pose = serde_json::json!({"position": cw.translation.to_array(), "orientation_xyzw": cw.rotation.to_array()}).to_string();
+    extra.insert("camera_to_world".into(), camera_pose.clone());
+    truth_keys.insert("camera_to_world".into(), camera_pose);
     extra.insert("scene".into(), scene.config.name.clone());
-    extra.insert("script".into(), script.name.clone());
     extra.insert("seed".into(), params.seed.to_string());
-    extra.insert(
+    truth_keys.insert("script".into(), script.name.clone());
+    truth_keys.insert(
         "params".into(),
         serde_json::to_string(params).expect("plain data"),
     );
+    // In name order, as a reader of the file lists them.
+    objects.sort_by(|a, b| a.name.cmp(&b.name));
     let mut change_points: Vec<TimeNs> = b.change_points.iter().map(|&t| s_to_ns(t)).collect();
     change_points.sort_unstable();
     change_points.dedup();
     let mut events = b.events;
     events.sort_by_key(|e| e.t_ns);
     Ok(Demonstration {
-        metadata: Metadata {
-            source: format!(
-                "lfo synthetic demonstrator ({} in {}, seed {})",
-                script.name, scene.config.name, params.seed
-            ),
-            frame_rate_hz: params.rate_hz,
-            reference: Reference::Camera,
-            frame_id: "camera".into(),
-            extra,
+        observation: Observation {
+            metadata: Metadata {
+                source: format!(
+                    "lfo synthetic demonstrator ({} in {}, seed {})",
+                    script.name, scene.config.name, params.seed
+                ),
+                frame_rate_hz: params.rate_hz,
+                reference: Reference::Camera,
+                frame_id: "camera".into(),
+                extra,
+            },
+            left,
+            right,
+            instructions,
+            objects,
+            frames: Vec::new(),
         },
-        left,
-        right,
-        instructions,
-        ground_truth: Some(GroundTruth {
+        truth: Some(Truth {
             change_points_ns: change_points,
             sections,
             contact_events: events,
             articulation_events,
+            keys: truth_keys,
+            ..Default::default()
         }),
-        objects,
-        frames: Vec::new(),
     })
 }
 

@@ -5,7 +5,9 @@
 //! `p(t) = p0 + (p1 - p0) (10 s^3 - 15 s^4 + 6 s^5)` with `s = t / T`: its speed is
 //! bell-shaped, zero at both ends, and peaks at `1.875 |p1 - p0| / T` in the middle.
 
-use crate::demo::{s_to_ns, Demonstration, GroundTruth, HandSample, Metadata, Reference, TimeNs};
+use crate::demo::{
+    s_to_ns, Demonstration, HandSample, Metadata, Observation, Reference, TimeNs, Truth,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -247,19 +249,22 @@ pub fn random_demo(duration_s: f64, rate_hz: f64, noise: &Noise, seed: u64) -> D
     let left = random_reaches(left_start, duration_s, 0.3, &mut rng);
     let (_, ends) = trajectory(right_start, &right);
     let mut demo = Demonstration {
-        metadata: Metadata {
-            source: format!("lfo synthetic random reaches (seed {seed})"),
-            frame_rate_hz: rate_hz,
-            reference: Reference::Camera,
-            frame_id: "camera".to_owned(),
+        observation: Observation {
+            metadata: Metadata {
+                source: format!("lfo synthetic random reaches (seed {seed})"),
+                frame_rate_hz: rate_hz,
+                reference: Reference::Camera,
+                frame_id: "camera".to_owned(),
+                ..Default::default()
+            },
             ..Default::default()
         },
-        ..Default::default()
+        truth: None,
     };
     demo.right = sample_hand(right_start, &right, rate_hz, noise, &mut rng);
     demo.left = sample_hand(left_start, &left, rate_hz, noise, &mut rng);
     let last = demo.right.last().map(|s| s.t_ns).unwrap_or(0);
-    demo.ground_truth = Some(GroundTruth {
+    demo.truth = Some(Truth {
         change_points_ns: ends
             .iter()
             .map(|&t| s_to_ns(t))

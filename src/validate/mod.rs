@@ -1,8 +1,9 @@
 //! Validation: run a task model in the scene and compare the simulated contact-state
-//! sequence with the demonstration's (its ground-truth contact and articulation events, or
-//! else the task model's own expected transitions).
+//! sequence with the demonstration's, as its observation shows it ([`observed`]).
 
-use crate::demo::{ContactChange, GroundTruth};
+pub mod observed;
+
+use crate::demo::{ArticulationEvent, ContactChange, ContactEvent};
 use crate::scene::Scene;
 use crate::sim::contacts::{pair_name, ContactState};
 use crate::sim::{simulate, SimError, SimOptions, SimRun};
@@ -78,10 +79,15 @@ fn initial_articulations(scene: &Scene) -> BTreeMap<String, String> {
         .collect()
 }
 
-/// The demonstration's contact-state sequence from its ground truth, in the simulation's
-/// names: the demonstrator's hands are the "gripper"; contacts of the hand with anything but
-/// a grasp of the scene (a touch of the table) are not part of the task and are left out.
-pub fn expected_from_ground_truth(gt: &GroundTruth, scene: &Scene) -> Vec<ContactState> {
+/// The demonstration's contact-state sequence from contact and articulation events (observed,
+/// or true for evaluation), in the simulation's names: the demonstrator's hands are the
+/// "gripper"; contacts of the hand with anything but a grasp of the scene (a touch of the
+/// table) are not part of the task and are left out.
+pub fn expected_from_events(
+    contact_events: &[ContactEvent],
+    articulation_events: &[ArticulationEvent],
+    scene: &Scene,
+) -> Vec<ContactState> {
     let grasps: BTreeSet<String> = scene.config.grasps.iter().map(|g| g.name.clone()).collect();
     let rename = |e: &str| -> String {
         if e == "hand_right" || e == "hand_left" {
@@ -95,7 +101,7 @@ pub fn expected_from_ground_truth(gt: &GroundTruth, scene: &Scene) -> Vec<Contac
         Articulation(&'a str, &'a str),
     }
     let mut changes: Vec<(crate::demo::TimeNs, Change)> = Vec::new();
-    for e in &gt.contact_events {
+    for e in contact_events {
         let (a, b) = (rename(&e.a), rename(&e.b));
         let hand = a == "gripper" || b == "gripper";
         if hand && !(grasps.contains(&a) || grasps.contains(&b)) {
@@ -106,7 +112,7 @@ pub fn expected_from_ground_truth(gt: &GroundTruth, scene: &Scene) -> Vec<Contac
             Change::Contact(e.change == ContactChange::Begin, pair_name(&a, &b)),
         ));
     }
-    for e in &gt.articulation_events {
+    for e in articulation_events {
         changes.push((e.t_ns, Change::Articulation(&e.name, &e.state)));
     }
     changes.sort_by_key(|c| c.0);
@@ -222,7 +228,7 @@ pub fn expected_from_task(task: &TaskModel, scene: &Scene) -> Vec<ContactState> 
 
 /// Whether `g` lies between two consecutive expected states: every contact both share is
 /// there, every other one is one of theirs, and each articulation is in one of their states.
-fn between(a: &ContactState, b: &ContactState, g: &ContactState) -> bool {
+pub fn between(a: &ContactState, b: &ContactState, g: &ContactState) -> bool {
     let both = a.contacts.iter().filter(|c| b.contacts.contains(c));
     let from_either = g
         .contacts
@@ -482,19 +488,19 @@ pub fn describe_state(s: &ContactState) -> String {
     format!("{{{}}} {}", s.contacts.join(", "), arts.join(", "))
 }
 
-/// Simulates a task and judges it against the ground truth when given, else the task's own
-/// transitions. A task the simulation cannot even start is an error.
+/// Where a verdict's expected contact states come from.
+pub const EXPECTED_FROM_OBSERVATION: &str = "observation";
+
+/// Simulates a task and judges it against the demonstration's contact-state sequence
+/// `expected` (from [`expected_from_events`] on the observed events). A task the simulation
+/// cannot even start is an error.
 pub fn validate(
     scene: &Scene,
     task: &TaskModel,
-    ground_truth: Option<&GroundTruth>,
+    expected: &[ContactState],
 ) -> Result<(SimRun, Verdict), SimError> {
     let run = simulate(scene, task, SimOptions::default())?;
-    let (expected, from) = match ground_truth.filter(|g| !g.contact_events.is_empty()) {
-        Some(gt) => (expected_from_ground_truth(gt, scene), "ground truth"),
-        None => (expected_from_task(task, scene), "task model"),
-    };
-    let verdict = judge(task, &run, expected, from);
+    let verdict = judge(task, &run, expected.to_vec(), EXPECTED_FROM_OBSERVATION);
     Ok((run, verdict))
 }
 

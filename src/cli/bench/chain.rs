@@ -6,7 +6,6 @@ use clap::Args;
 use lfo::chain::{default_matcher, understand};
 use lfo::synth::Script;
 use lfo::task::extract::extract;
-use lfo::validate::validate;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -73,7 +72,7 @@ pub fn run(a: BenchChainArgs) -> CliResult {
         let t1 = Instant::now();
         let x = extract("bench-chain", &m, &d, &segs.segments, &path, &scene).map_err(bad)?;
         let t2 = Instant::now();
-        let (run, v) = validate(&scene, &x.task, demo.ground_truth.as_ref()).map_err(bad)?;
+        let (run, v) = lfo::chain::validate_observed(&demo, &scene, &x.task).map_err(bad)?;
         let t3 = Instant::now();
         let mut by_action: std::collections::BTreeMap<String, f64> = Default::default();
         for o in &run.outcomes {

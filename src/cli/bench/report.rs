@@ -124,8 +124,19 @@ pub fn run(a: BenchReportArgs) -> CliResult {
         }
     };
     let demo_path = dir.join("generated.mcap");
-    report::artifacts::write_folder(&dir, &demo_path, &a.scene, "bench-report", &demo, &out)
-        .map_err(bad)?;
+    let registration = lfo::chain::scene_registered(&demo, &a.scene)
+        .map_err(bad)?
+        .1;
+    report::artifacts::write_folder(
+        &dir,
+        &demo_path,
+        &a.scene,
+        "bench-report",
+        &demo,
+        &registration,
+        &out,
+    )
+    .map_err(bad)?;
 
     let t0 = Instant::now();
     let artifacts = Artifacts::load(&dir).map_err(bad)?;

@@ -97,11 +97,7 @@ fn prepare(a: &EvalCaptionArgs) -> Result<Vec<Prepared>, CliError> {
     for (p, explicit) in super::collect_demos(&a.demos)? {
         let demo = crate::cli::split::load_demo(&p, None)?;
         let name = p.display().to_string();
-        let Some(gt) = demo
-            .ground_truth
-            .as_ref()
-            .filter(|g| !g.sections.is_empty())
-        else {
+        let Some(gt) = demo.truth.as_ref().filter(|g| !g.sections.is_empty()) else {
             if explicit {
                 return Err(bad(format!(
                     "{name}: no ground-truth sections to caption against"

@@ -3,9 +3,14 @@
 
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
-use lfo::chain::{default_matcher, run_chain_with, scene_for, ChainOutput, Stage};
+use lfo::chain::{
+    default_matcher, observed_states, run_chain_with, scene_registered, ChainOutput, Stage,
+};
 use lfo::demo::Demonstration;
 use lfo::describe::{hand_path_world, segment_points};
+use lfo::eval::observation::{
+    registration_errors, states_accuracy, PlacementError, StatesAccuracy,
+};
 use lfo::task::{Action, Joint};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -15,8 +20,15 @@ use std::path::PathBuf;
 #[derive(Args)]
 pub struct EvalChainArgs {
     /// A folder of demonstrations (every .mcap below it), or files.
-    #[arg(required = true)]
+    #[arg(required_unless_present = "seeds")]
     pub paths: Vec<PathBuf>,
+    /// Generate the demonstrations instead, in memory: one per seed of the range A..B (B not
+    /// included), demonstration 0 of the dataset with that seed (`lfo synth dataset`).
+    #[arg(long, value_name = "A..B", conflicts_with = "paths")]
+    pub seeds: Option<String>,
+    /// The sensor noise profile of the generated demonstrations (with --seeds).
+    #[arg(long, value_enum, requires = "seeds")]
+    pub noise: Option<lfo::synth::noise::NoiseProfile>,
     /// The scene.
     #[arg(long, default_value = "scenes/microwave")]
     pub scene: PathBuf,
@@ -46,6 +58,12 @@ pub struct DemoResult {
     pub reason: Option<String>,
     /// Hinge errors of each turning step against the true hinge.
     pub hinge_errors: Vec<HingeError>,
+    /// The registered objects against their true placements.
+    pub registration: Vec<PlacementError>,
+    /// The observed contact-state sequence against the true one (where the chain got that
+    /// far and the demonstration has truth).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub states: Option<StatesAccuracy>,
 }
 
 /// One fitted hinge against the true one.
@@ -74,6 +92,16 @@ pub struct ChainEval {
     pub median_point_cm: Option<f64>,
     /// Median absolute radius error (cm).
     pub median_radius_cm: Option<f64>,
+    /// Median registration error of the objects' positions (mm).
+    pub median_registration_mm: Option<f64>,
+    /// Median registration error of the objects' headings (degrees).
+    pub median_registration_deg: Option<f64>,
+    /// Fraction of demonstrations whose observed contact-state sequence equals the true one.
+    pub states_exact_rate: Option<f64>,
+    /// Mean edit distance between the observed and the true contact-state sequences.
+    pub mean_states_edit_distance: Option<f64>,
+    /// Median absolute timing error of the observed contact events (ms).
+    pub median_event_timing_ms: Option<f64>,
     /// Per demonstration.
     pub results: Vec<DemoResult>,
 }
@@ -107,9 +135,9 @@ fn hinge_errors(
     out: &ChainOutput,
 ) -> Vec<HingeError> {
     let Some(truth) = demo
-        .metadata
-        .extra
-        .get("hinge.door")
+        .truth
+        .as_ref()
+        .and_then(|t| t.joint("door"))
         .and_then(|t| serde_json::from_str::<TrueHinge>(t).ok())
     else {
         return vec![];
@@ -162,7 +190,7 @@ fn stray_contact(v: &lfo::validate::Verdict) -> bool {
 
 /// Whether the matched sections follow the ground-truth sections (IoU at least 0.5 each).
 fn matched_well(demo: &Demonstration, out: &ChainOutput) -> bool {
-    let Some(gt) = &demo.ground_truth else {
+    let Some(gt) = &demo.truth else {
         return true;
     };
     gt.sections
@@ -194,16 +222,82 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
-/// The chain on one demonstration file, as a result (a broken file is an input error).
+/// Where the demonstrations of an evaluation come from.
+enum Source {
+    /// Files.
+    Files(Vec<PathBuf>),
+    /// Generated from these seeds with this noise profile.
+    Seeds(
+        std::ops::Range<u64>,
+        Option<lfo::synth::noise::NoiseProfile>,
+    ),
+}
+
+impl Source {
+    fn len(&self) -> usize {
+        match self {
+            Source::Files(f) => f.len(),
+            Source::Seeds(r, _) => (r.end - r.start) as usize,
+        }
+    }
+
+    /// Demonstration `i` and its name.
+    fn demo(
+        &self,
+        i: usize,
+        scene: Option<&lfo::scene::Scene>,
+    ) -> Result<(Demonstration, String), crate::cli::CliError> {
+        match self {
+            Source::Files(f) => Ok((
+                lfo::demo::load(&f[i]).map_err(bad)?,
+                f[i].display().to_string(),
+            )),
+            Source::Seeds(r, noise) => {
+                let seed = r.start + i as u64;
+                let scene =
+                    scene.ok_or_else(|| bad("generating demonstrations needs the scene"))?;
+                let (_, d) = lfo::synth::dataset::generate_one_with(scene, seed, 0, *noise)
+                    .map_err(|e| bad(format!("seed {seed}: {e}")))?;
+                Ok((d, format!("seed {seed}")))
+            }
+        }
+    }
+}
+
+/// Parses a seed range `A..B`.
+fn parse_seeds(text: &str) -> Result<std::ops::Range<u64>, crate::cli::CliError> {
+    let bad_range = || bad(format!("--seeds must be A..B with A < B (got {text:?})"));
+    let (a, b) = text.split_once("..").ok_or_else(bad_range)?;
+    let (a, b): (u64, u64) = (
+        a.trim().parse().map_err(|_| bad_range())?,
+        b.trim().parse().map_err(|_| bad_range())?,
+    );
+    if a >= b || b - a > 1_000_000 {
+        return Err(bad_range());
+    }
+    Ok(a..b)
+}
+
+/// The chain on one demonstration, as a result.
 fn evaluate(
-    file: &std::path::Path,
+    demo: Demonstration,
+    name: String,
     scene_arg: &std::path::Path,
     matcher: &lfo::matching::Matcher<'_>,
     describer: &dyn lfo::describe::Describer,
 ) -> Result<DemoResult, crate::cli::CliError> {
-    let demo = lfo::demo::load(file).map_err(bad)?;
-    let name = file.display().to_string();
-    let scene = scene_for(&demo, scene_arg).map_err(|e| bad(format!("{name}: {e}")))?;
+    let (scene, reg) =
+        scene_registered(&demo, scene_arg).map_err(|e| bad(format!("{name}: {e}")))?;
+    let registration = demo
+        .truth
+        .as_ref()
+        .map(|t| registration_errors(&reg, t))
+        .unwrap_or_default();
+    // The estimator against truth, whatever the chain makes of the demonstration.
+    let states = match (&demo.truth, observed_states(&demo, &scene)) {
+        (Some(t), Ok((observed, _))) => Some(states_accuracy(&observed, t, &scene)),
+        _ => None,
+    };
     Ok(
         match run_chain_with(&demo, &scene, "eval", matcher, describer) {
             Ok(out) => {
@@ -229,6 +323,8 @@ fn evaluate(
                     failed_at,
                     reason: out.verdict.reason.clone(),
                     hinge_errors,
+                    registration,
+                    states,
                 }
             }
             Err(e) => DemoResult {
@@ -245,6 +341,8 @@ fn evaluate(
                 ),
                 reason: Some(e.message),
                 hinge_errors: vec![],
+                registration,
+                states,
             },
         },
     )
@@ -252,15 +350,28 @@ fn evaluate(
 
 /// Runs `lfo eval chain`.
 pub fn run(a: EvalChainArgs) -> CliResult {
-    let files = super::collect_demos(&a.paths)?;
+    let source = match &a.seeds {
+        Some(text) => Source::Seeds(parse_seeds(text)?, a.noise),
+        None => Source::Files(
+            super::collect_demos(&a.paths)?
+                .into_iter()
+                .map(|(f, _)| f)
+                .collect(),
+        ),
+    };
+    let base = match source {
+        Source::Seeds(..) => Some(lfo::scene::Scene::load(&a.scene).map_err(bad)?),
+        Source::Files(_) => None,
+    };
+    let total = source.len();
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .clamp(1, files.len().max(1));
+        .clamp(1, total.max(1));
     // Each worker takes the next file and returns what it found, by file index; the first
     // error (a describer that does not load, a broken file) ends the run.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let stop = || next.store(files.len(), std::sync::atomic::Ordering::Relaxed);
+    let stop = || next.store(total, std::sync::atomic::Ordering::Relaxed);
     type Found = Vec<(usize, Result<DemoResult, crate::cli::CliError>)>;
     let mut found: Found = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..jobs)
@@ -278,10 +389,12 @@ pub fn run(a: EvalChainArgs) -> CliResult {
                     let mut out = Vec::new();
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some((file, _)) = files.get(i) else {
+                        if i >= total {
                             return out;
-                        };
-                        let r = evaluate(file, &a.scene, &matcher, describer.as_ref());
+                        }
+                        let r = source.demo(i, base.as_ref()).and_then(|(demo, name)| {
+                            evaluate(demo, name, &a.scene, &matcher, describer.as_ref())
+                        });
                         if r.is_err() {
                             stop();
                         }
@@ -311,6 +424,11 @@ pub fn run(a: EvalChainArgs) -> CliResult {
         .iter()
         .flat_map(|r| r.hinge_errors.iter().copied())
         .collect();
+    let placed: Vec<PlacementError> = results
+        .iter()
+        .flat_map(|r| r.registration.iter().cloned())
+        .collect();
+    let states: Vec<StatesAccuracy> = results.iter().filter_map(|r| r.states.clone()).collect();
     let e = ChainEval {
         demos: n,
         pass_rate: results.iter().filter(|r| r.pass).count() as f64 / n.max(1) as f64,
@@ -318,6 +436,28 @@ pub fn run(a: EvalChainArgs) -> CliResult {
         median_axis_deg: median(all.iter().map(|h| h.axis_deg).collect()),
         median_point_cm: median(all.iter().map(|h| h.point_cm).collect()),
         median_radius_cm: median(all.iter().map(|h| h.radius_cm.abs()).collect()),
+        median_registration_mm: median(placed.iter().map(|p| p.position_mm).collect()),
+        median_registration_deg: median(placed.iter().map(|p| p.yaw_deg).collect()),
+        states_exact_rate: (!states.is_empty()).then(|| {
+            states
+                .iter()
+                .filter(|s| s.edit_distance_transitional == 0)
+                .count() as f64
+                / states.len() as f64
+        }),
+        mean_states_edit_distance: (!states.is_empty()).then(|| {
+            states
+                .iter()
+                .map(|s| s.edit_distance_transitional as f64)
+                .sum::<f64>()
+                / states.len() as f64
+        }),
+        median_event_timing_ms: median(
+            states
+                .iter()
+                .flat_map(|s| s.timing_errors_ms.iter().map(|t| t.abs()))
+                .collect(),
+        ),
         results,
     };
     if a.json {
@@ -346,6 +486,23 @@ pub fn run(a: EvalChainArgs) -> CliResult {
         f(e.median_axis_deg),
         f(e.median_point_cm),
         f(e.median_radius_cm)
+    );
+    println!(
+        "registration against truth, median over {} objects: position {} mm, heading {} deg",
+        placed.len(),
+        f(e.median_registration_mm),
+        f(e.median_registration_deg)
+    );
+    println!(
+        "observed contact states against truth: {} of {} sequences the same but for transitional states ({} exactly), mean edit distance {}, median event timing error {} ms",
+        states
+            .iter()
+            .filter(|s| s.edit_distance_transitional == 0)
+            .count(),
+        states.len(),
+        states.iter().filter(|s| s.edit_distance == 0).count(),
+        f(e.mean_states_edit_distance),
+        f(e.median_event_timing_ms)
     );
     Ok(0)
 }

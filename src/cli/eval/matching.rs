@@ -58,10 +58,7 @@ pub fn run(a: EvalMatchArgs) -> CliResult {
     let mut demos = Vec::with_capacity(a.demos.len());
     for (p, explicit) in super::collect_demos(&a.demos)? {
         let demo = crate::cli::split::load_demo(&p, None)?;
-        let has_sections = demo
-            .ground_truth
-            .as_ref()
-            .is_some_and(|g| !g.sections.is_empty());
+        let has_sections = demo.truth.as_ref().is_some_and(|g| !g.sections.is_empty());
         if !has_sections && !explicit {
             eprintln!(
                 "lfo: note: {}: skipped, no ground-truth sections",

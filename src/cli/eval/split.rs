@@ -33,7 +33,7 @@ pub fn run(a: EvalSplitArgs) -> CliResult {
     for (path, explicit) in &files {
         let demo = crate::cli::split::load_demo(path, None)?;
         let has_truth = demo
-            .ground_truth
+            .truth
             .as_ref()
             .is_some_and(|g| !g.change_points_ns.is_empty());
         if !has_truth {

@@ -1,0 +1,55 @@
+//! Prints a demonstration's contact-state sequence as its observation shows it and as its
+//! truth has it, event by event: `cargo run --release --example diag_observed -- DEMO [SCENE]`.
+
+use lfo::chain::{observed_states, scene_for};
+use lfo::validate::{describe_state, expected_from_events};
+use std::path::Path;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let demo_path = args.first().ok_or("usage: diag_observed DEMO [SCENE]")?;
+    let scene_path = args
+        .get(1)
+        .map(String::as_str)
+        .unwrap_or("scenes/microwave");
+    let demo = lfo::demo::load(Path::new(demo_path))?;
+    let scene = scene_for(&demo, Path::new(scene_path))?;
+    let (observed, got) = observed_states(&demo, &scene)?;
+    println!("observed events:");
+    for e in &observed.contact_events {
+        println!(
+            "  {:8.3} {:?} {}-{}",
+            e.t_ns as f64 * 1e-9,
+            e.change,
+            e.a,
+            e.b
+        );
+    }
+    for e in &observed.articulation_events {
+        println!("  {:8.3} {} {}", e.t_ns as f64 * 1e-9, e.name, e.state);
+    }
+    println!("observed states:");
+    for s in &got {
+        println!("  {}", describe_state(s));
+    }
+    if let Some(t) = &demo.truth {
+        println!("true events:");
+        for e in &t.contact_events {
+            println!(
+                "  {:8.3} {:?} {}-{}",
+                e.t_ns as f64 * 1e-9,
+                e.change,
+                e.a,
+                e.b
+            );
+        }
+        for e in &t.articulation_events {
+            println!("  {:8.3} {} {}", e.t_ns as f64 * 1e-9, e.name, e.state);
+        }
+        println!("true states:");
+        for s in expected_from_events(&t.contact_events, &t.articulation_events, &scene) {
+            println!("  {}", describe_state(&s));
+        }
+    }
+    Ok(())
+}

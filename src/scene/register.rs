@@ -1,0 +1,328 @@
+//! Scene registration: the scene file's objects placed where the recording observed them.
+//!
+//! An object tracker reports each object's 6-D pose over time, with noise, dropouts and the
+//! object lost while a hand covers it. The scene is built from the scene file's object models
+//! and these tracks: an object's placement is a robust estimate (the median position and the
+//! circular mean of the heading) over the still period it starts in, snapped onto the
+//! surface it stands on (upright, its bottom on the surface's top). Nothing is read from the
+//! recording's truth.
+
+use super::{half_height, surface_top, Scene};
+use crate::demo::{ObjectTrack, Observation, PoseSample, TimeNs};
+use crate::geom::{Iso3, Pose};
+use rapier3d::glamx::{DQuat, DVec3, EulerRot};
+use serde::{Deserialize, Serialize};
+
+/// How one object was placed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Registered {
+    /// The object's name.
+    pub object: String,
+    /// Its placement in the world.
+    pub pose: Pose,
+    /// How many tracked poses the estimate rests on.
+    pub samples: usize,
+    /// The end of the still period the estimate was taken over.
+    pub still_until_ns: TimeNs,
+    /// The median distance of those poses from the estimate (m): the tracker's spread.
+    pub spread_m: f64,
+    /// The surface it was snapped onto, if any.
+    pub support: Option<String>,
+}
+
+/// The outcome of registering a scene to a recording.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Registration {
+    /// The objects placed from their tracks, in placement order.
+    pub objects: Vec<Registered>,
+    /// Objects of the scene the recording does not track (they keep the scene file's pose).
+    pub unobserved: Vec<String>,
+    /// Tracks that name no object of the scene (articulated parts are used elsewhere).
+    pub unmatched: Vec<String>,
+    /// How far the tracked objects' up directions, averaged, leaned from the world's up
+    /// (degrees): the tilt of the recording's calibration, which registration takes out.
+    pub tilt_deg: f64,
+    /// How far the tracked objects stood above their supports on median after that (m): the
+    /// height error of the calibration, also taken out.
+    pub height_shift_m: f64,
+}
+
+/// Why a scene could not be registered.
+#[derive(Debug, thiserror::Error)]
+pub enum RegisterError {
+    /// A track has a pose that is not finite or a zero quaternion.
+    #[error("object track '{object}' has a bad pose at t = {t_ns} ns")]
+    BadPose {
+        /// The track.
+        object: String,
+        /// When.
+        t_ns: TimeNs,
+    },
+}
+
+/// Tracking tolerance of the still test: a pose counts as still while it stays within this
+/// many robust standard deviations of the tracker's frame-to-frame jitter of the start.
+const STILL_SIGMAS: f64 = 6.0;
+/// The smallest still tolerance (m): below it, a tracker's quantisation passes for motion.
+const STILL_FLOOR_M: f64 = 0.01;
+/// How far above a surface an object's bottom may be and still stand on it (m).
+const SUPPORT_GAP_M: f64 = 0.05;
+
+/// Places the scene's objects where the recording's object tracks show them at the start,
+/// and reports how. `to_world` maps the tracks' frame into the world (none: already world).
+pub fn register(
+    scene: &mut Scene,
+    obs: &Observation,
+    to_world: Option<Iso3>,
+) -> Result<Registration, RegisterError> {
+    let mut reg = Registration::default();
+    let mut tracks: Vec<(String, Vec<(TimeNs, Iso3)>)> = obs
+        .objects
+        .iter()
+        .map(|t| Ok((t.name.clone(), world_poses(t, to_world)?)))
+        .collect::<Result<_, RegisterError>>()?;
+    let level = levelling(scene, &tracks);
+    reg.tilt_deg = level.rotation.to_axis_angle().1.to_degrees();
+    for (_, poses) in &mut tracks {
+        for (_, p) in poses.iter_mut() {
+            *p = level * *p;
+        }
+    }
+    for t in &tracks {
+        if scene.object(&t.0).is_none() {
+            reg.unmatched.push(t.0.clone());
+        }
+    }
+    // Objects with a model (furniture with surfaces of its own) first, then free objects,
+    // which may stand on them.
+    let mut heights = Vec::new();
+    let mut order: Vec<usize> = (0..scene.objects.len()).collect();
+    order.sort_by_key(|&i| scene.objects[i].model.is_none());
+    for i in order {
+        let name = scene.objects[i].config.name.clone();
+        let Some((_, poses)) = tracks.iter().find(|t| t.0 == name) else {
+            if !(scene.objects[i].config.fixed && scene.objects[i].model.is_none()) {
+                reg.unobserved.push(name);
+            }
+            continue;
+        };
+        if poses.is_empty() {
+            reg.unobserved.push(name);
+            continue;
+        }
+        let (r, above) = place(scene, &name, poses);
+        set_pose(scene, &name, r.pose);
+        reg.objects.push(r);
+        if let Some(a) = above {
+            heights.push(a);
+        }
+    }
+    // The calibration's height error: how far the objects stood above their supports.
+    if !heights.is_empty() {
+        reg.height_shift_m = median(heights);
+    }
+    let correction = Iso3::from_parts(-DVec3::Z * reg.height_shift_m, DQuat::IDENTITY) * level;
+    scene.recording_camera = to_world.map(|w| correction * w);
+    Ok(reg)
+}
+
+/// The rotation (about the tracked objects' centre) that turns the mean of their observed up
+/// directions, over the still periods they start in, to the world's up: it takes out the
+/// tilt of a recording's camera calibration.
+fn levelling(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> Iso3 {
+    let mut up = DVec3::ZERO;
+    let mut centre = DVec3::ZERO;
+    let mut n = 0usize;
+    for (name, poses) in tracks {
+        let Some(o) = scene.object(name) else {
+            continue;
+        };
+        if poses.len() < 5 {
+            continue;
+        }
+        // The object's up in its own frame: where the scene file's upright placement puts
+        // the world's up.
+        let local_up = o.config.pose.to_dpose().rotation.inverse() * DVec3::Z;
+        let still = &poses[..still_prefix(poses)];
+        for (_, p) in still {
+            up += p.rotation * local_up;
+            centre += p.translation;
+            n += 1;
+        }
+    }
+    if n == 0 || up.length() < 1e-9 {
+        return Iso3::IDENTITY;
+    }
+    let centre = centre / n as f64;
+    let r = DQuat::from_rotation_arc(up.normalize(), DVec3::Z);
+    // About the centre: centre stays where it is.
+    Iso3::from_parts(centre - r * centre, r)
+}
+
+fn world_poses(
+    t: &ObjectTrack,
+    to_world: Option<Iso3>,
+) -> Result<Vec<(TimeNs, Iso3)>, RegisterError> {
+    t.poses
+        .iter()
+        .map(|p| {
+            let q = pose_of(p).ok_or(RegisterError::BadPose {
+                object: t.name.clone(),
+                t_ns: p.t_ns,
+            })?;
+            Ok((p.t_ns, to_world.map(|w| w * q).unwrap_or(q)))
+        })
+        .collect()
+}
+
+/// A tracked pose as a transform, or none where it is not finite or not a rotation.
+pub fn pose_of(p: &PoseSample) -> Option<Iso3> {
+    let [x, y, z, w] = p.orientation;
+    let q = DQuat::from_xyzw(x, y, z, w);
+    let ok = p
+        .position
+        .iter()
+        .chain(p.orientation.iter())
+        .all(|v| v.is_finite())
+        && q.length() > 1e-6;
+    ok.then(|| Iso3::from_parts(DVec3::from_array(p.position), q.normalize()))
+}
+
+fn set_pose(scene: &mut Scene, name: &str, pose: Pose) {
+    if let Some(o) = scene.objects.iter_mut().find(|o| o.config.name == name) {
+        o.config.pose = pose;
+    }
+    if let Some(c) = scene.config.objects.iter_mut().find(|o| o.name == name) {
+        c.pose = pose;
+    }
+}
+
+/// The median of a list of numbers (0 for none).
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The number of leading poses that stay still: within the still tolerance of the median of
+/// the first poses.
+fn still_prefix(poses: &[(TimeNs, Iso3)]) -> usize {
+    let head = &poses[..poses.len().min(15)];
+    let centre = median_position(head);
+    // The tracker's jitter, robustly, from frame-to-frame steps at the start (1.4826 MAD).
+    let steps: Vec<f64> = head
+        .windows(2)
+        .map(|w| (w[1].1.translation - w[0].1.translation).length())
+        .collect();
+    let sigma = 1.4826 * median(steps) / std::f64::consts::SQRT_2;
+    let tol = (STILL_SIGMAS * sigma).max(STILL_FLOOR_M);
+    poses
+        .iter()
+        .position(|(_, p)| (p.translation - centre).length() > tol)
+        .unwrap_or(poses.len())
+        .max(1)
+}
+
+fn median_position(poses: &[(TimeNs, Iso3)]) -> DVec3 {
+    let axis = |k: usize| median(poses.iter().map(|(_, p)| p.translation[k]).collect());
+    DVec3::new(axis(0), axis(1), axis(2))
+}
+
+/// The heading (yaw) of the poses, as the direction of the mean of their unit headings.
+fn mean_yaw(poses: &[(TimeNs, Iso3)]) -> f64 {
+    let (s, c) = poses.iter().fold((0.0, 0.0), |(s, c), (_, p)| {
+        let (yaw, _, _) = p.rotation.to_euler(EulerRot::ZYX);
+        (s + yaw.sin(), c + yaw.cos())
+    });
+    s.atan2(c)
+}
+
+/// Estimates one object's placement from its track, and how far above its support it was
+/// observed (none: it stands on no known surface).
+fn place(scene: &Scene, name: &str, poses: &[(TimeNs, Iso3)]) -> (Registered, Option<f64>) {
+    let n = still_prefix(poses);
+    let still = &poses[..n];
+    let mut position = median_position(still);
+    let yaw = mean_yaw(still);
+    let spread = median(
+        still
+            .iter()
+            .map(|(_, p)| (p.translation - position).length())
+            .collect(),
+    );
+    let bottom_offset = bottom_below_origin(scene, name);
+    let bottom = position.z - bottom_offset;
+    let support = support_under(scene, name, position, bottom);
+    let above = support.as_ref().map(|(_, top)| bottom - top);
+    if let Some((_, top)) = &support {
+        position.z = top + bottom_offset;
+    }
+    let file = scene
+        .object(name)
+        .map(|o| o.config.pose.rpy)
+        .unwrap_or_default();
+    let r = Registered {
+        object: name.to_owned(),
+        // Upright as the scene file has it, turned to the observed heading.
+        pose: Pose::new(position.to_array(), [file[0], file[1], yaw]),
+        samples: n,
+        still_until_ns: still.last().map(|p| p.0).unwrap_or(0),
+        spread_m: spread,
+        support: support.map(|s| s.0),
+    };
+    (r, above)
+}
+
+/// How far an object's lowest point lies below its origin, upright: half the height of a
+/// primitive, the lowest collision shape of a model.
+fn bottom_below_origin(scene: &Scene, name: &str) -> f64 {
+    if let Some(h) = half_height(scene, name) {
+        return h;
+    }
+    let Some(m) = scene.object(name).and_then(|o| o.model.as_ref()) else {
+        return 0.0;
+    };
+    let mut lowest = f64::INFINITY;
+    for (li, shapes) in m.shapes.iter().enumerate() {
+        let Some(link) = m.link_pose_at_zero(&m.robot.links[li].name) else {
+            continue;
+        };
+        for sh in shapes {
+            let aabb = sh
+                .shape
+                .compute_aabb(&crate::geom::to_f32(&(link * sh.local)));
+            lowest = lowest.min(aabb.mins.z as f64);
+        }
+    }
+    if lowest.is_finite() {
+        -lowest
+    } else {
+        0.0
+    }
+}
+
+/// The highest surface (of another object) under a point whose top is at most
+/// [`SUPPORT_GAP_M`] below `bottom` (or a little above it: tracking noise): its name and the
+/// height of its top.
+fn support_under(scene: &Scene, name: &str, at: DVec3, bottom: f64) -> Option<(String, f64)> {
+    scene
+        .config
+        .surfaces
+        .iter()
+        .filter(|s| s.object != name)
+        .filter_map(|s| {
+            let (top, half) = surface_top(scene, &s.name)?;
+            let inside = (at.x - top.x).abs() <= half[0] && (at.y - top.y).abs() <= half[1];
+            let gap = bottom - top.z;
+            (inside && (-SUPPORT_GAP_M..=SUPPORT_GAP_M).contains(&gap))
+                .then(|| (s.name.clone(), top.z))
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}

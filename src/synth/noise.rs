@@ -1,0 +1,338 @@
+//! Sensor noise profiles: what a real recording's observation looks like, applied to a
+//! synthetic demonstration whose observation is still exact.
+//!
+//! A profile degrades the observation only; the exact values move into the truth (the true
+//! hand path on `/truth/hand/<side>`, the true object poses on `/truth/object/<name>`, the
+//! true camera in `truth.camera_to_world`). The figures of each profile and where they come
+//! from are in the README (section "Noise profiles") and in [`NoiseProfile::figures`].
+
+use crate::demo::{Demonstration, Hand, HandSample, ObjectTrack, PoseSample};
+use crate::geom::Iso3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rapier3d::glamx::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// A named sensor noise profile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum NoiseProfile {
+    /// The exact observation: no noise at all.
+    None,
+    /// A marker-based motion-capture system and a marker-tracked object.
+    Mocap,
+    /// A Kinect-class body tracker, an RGB-D object tracker, a hand-calibrated camera.
+    Kinect,
+    /// Twice every magnitude of `kinect`: a poor recording.
+    Kinect2x,
+}
+
+/// The figures of a profile.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseFigures {
+    /// Hand jitter: standard deviation per axis (m), correlated from frame to frame.
+    pub hand_jitter_m: f64,
+    /// Frame-to-frame correlation of the hand jitter (AR(1) coefficient).
+    pub hand_jitter_corr: f64,
+    /// Constant per-hand bias: standard deviation per axis (m).
+    pub hand_bias_m: f64,
+    /// Time constant of the tracker's smoothing (s): the reported hand lags the real one.
+    pub hand_lag_s: f64,
+    /// Probability that a hand frame is missing.
+    pub hand_drop: f64,
+    /// Occlusion bursts per second, during which the hand is reported not tracked
+    /// (confidence 0, the last position held).
+    pub occlusion_per_s: f64,
+    /// Mean length of an occlusion burst (s).
+    pub occlusion_mean_s: f64,
+    /// Object position noise: standard deviation per axis (m).
+    pub object_position_m: f64,
+    /// Object orientation noise: standard deviation of the angle (degrees).
+    pub object_angle_deg: f64,
+    /// Constant per-object position bias: standard deviation per axis (m).
+    pub object_bias_m: f64,
+    /// Probability that an object pose is missing.
+    pub object_drop: f64,
+    /// Probability that an object pose is missing while a hand is within
+    /// [`COVER_RADIUS_M`] of it (the hand covers it).
+    pub object_covered_drop: f64,
+    /// Camera calibration error: standard deviation of the position per axis (m).
+    pub camera_position_m: f64,
+    /// Camera calibration error: standard deviation of the rotation angle (degrees).
+    pub camera_angle_deg: f64,
+}
+
+/// A hand this close to an object's centre covers it from an object tracker (m).
+pub const COVER_RADIUS_M: f64 = 0.12;
+
+impl NoiseProfile {
+    /// The profile's figures.
+    pub fn figures(self) -> NoiseFigures {
+        let kinect = NoiseFigures {
+            hand_jitter_m: 0.012,
+            hand_jitter_corr: 0.6,
+            hand_bias_m: 0.015,
+            hand_lag_s: 0.06,
+            hand_drop: 0.02,
+            occlusion_per_s: 0.1,
+            occlusion_mean_s: 0.4,
+            object_position_m: 0.005,
+            object_angle_deg: 2.0,
+            object_bias_m: 0.003,
+            object_drop: 0.02,
+            object_covered_drop: 0.8,
+            camera_position_m: 0.01,
+            camera_angle_deg: 1.0,
+        };
+        match self {
+            NoiseProfile::None => NoiseFigures {
+                hand_jitter_m: 0.0,
+                hand_jitter_corr: 0.0,
+                hand_bias_m: 0.0,
+                hand_lag_s: 0.0,
+                hand_drop: 0.0,
+                occlusion_per_s: 0.0,
+                occlusion_mean_s: 0.0,
+                object_position_m: 0.0,
+                object_angle_deg: 0.0,
+                object_bias_m: 0.0,
+                object_drop: 0.0,
+                object_covered_drop: 0.0,
+                camera_position_m: 0.0,
+                camera_angle_deg: 0.0,
+            },
+            NoiseProfile::Mocap => NoiseFigures {
+                hand_jitter_m: 0.001,
+                hand_jitter_corr: 0.0,
+                hand_bias_m: 0.0,
+                hand_lag_s: 0.0,
+                hand_drop: 0.005,
+                occlusion_per_s: 0.02,
+                occlusion_mean_s: 0.2,
+                object_position_m: 0.0005,
+                object_angle_deg: 0.2,
+                object_bias_m: 0.0,
+                object_drop: 0.005,
+                object_covered_drop: 0.1,
+                camera_position_m: 0.001,
+                camera_angle_deg: 0.1,
+            },
+            NoiseProfile::Kinect => kinect,
+            NoiseProfile::Kinect2x => NoiseFigures {
+                hand_jitter_m: 2.0 * kinect.hand_jitter_m,
+                hand_bias_m: 2.0 * kinect.hand_bias_m,
+                hand_lag_s: 2.0 * kinect.hand_lag_s,
+                hand_drop: 2.0 * kinect.hand_drop,
+                occlusion_per_s: 2.0 * kinect.occlusion_per_s,
+                occlusion_mean_s: 2.0 * kinect.occlusion_mean_s,
+                object_position_m: 2.0 * kinect.object_position_m,
+                object_angle_deg: 2.0 * kinect.object_angle_deg,
+                object_bias_m: 2.0 * kinect.object_bias_m,
+                object_drop: 2.0 * kinect.object_drop,
+                object_covered_drop: 0.9,
+                camera_position_m: 2.0 * kinect.camera_position_m,
+                camera_angle_deg: 2.0 * kinect.camera_angle_deg,
+                ..kinect
+            },
+        }
+    }
+
+    /// The profile's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            NoiseProfile::None => "none",
+            NoiseProfile::Mocap => "mocap",
+            NoiseProfile::Kinect => "kinect",
+            NoiseProfile::Kinect2x => "kinect2x",
+        }
+    }
+}
+
+/// A random rotation whose angle is normal with standard deviation `sigma` (rad) about a
+/// uniformly random axis.
+fn small_rotation(rng: &mut ChaCha8Rng, sigma: f64) -> DQuat {
+    if sigma <= 0.0 {
+        return DQuat::IDENTITY;
+    }
+    let n = Normal::new(0.0, 1.0).expect("unit normal");
+    let axis = DVec3::new(n.sample(rng), n.sample(rng), n.sample(rng));
+    let axis = if axis.length() > 1e-9 {
+        axis.normalize()
+    } else {
+        DVec3::Z
+    };
+    DQuat::from_axis_angle(axis, n.sample(rng) * sigma)
+}
+
+fn normal3(rng: &mut ChaCha8Rng, sigma: f64) -> DVec3 {
+    if sigma <= 0.0 {
+        return DVec3::ZERO;
+    }
+    let n = Normal::new(0.0, sigma).expect("sigma > 0");
+    DVec3::new(n.sample(rng), n.sample(rng), n.sample(rng))
+}
+
+/// Degrades a demonstration's observation with a profile's noise, moving the exact values
+/// into its truth. The same demonstration and seed give the same bytes.
+pub fn observe(demo: &mut Demonstration, profile: NoiseProfile, seed: u64) {
+    let f = profile.figures();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0b5e_7a7e);
+    let truth = demo.truth.get_or_insert_with(Default::default);
+    truth.left = demo.observation.left.clone();
+    truth.right = demo.observation.right.clone();
+    truth.objects = demo.observation.objects.clone();
+    truth.keys.insert("noise".into(), profile.name().into());
+    if profile == NoiseProfile::None {
+        return;
+    }
+    let true_hands = [
+        demo.observation.left.clone(),
+        demo.observation.right.clone(),
+    ];
+    let rate = demo.metadata.frame_rate_hz.max(1.0);
+    for hand in Hand::BOTH {
+        let noisy = noisy_hand(demo.hand(hand), &f, rate, &mut rng);
+        *demo.hand_mut(hand) = noisy;
+    }
+    for track in &mut demo.observation.objects {
+        *track = noisy_object(track, &true_hands, &f, &mut rng);
+    }
+    calibrate(demo, &f, &mut rng);
+}
+
+/// The hand track as a body tracker reports it: lagging, biased, jittered, with frames
+/// missing and occlusion bursts.
+fn noisy_hand(
+    exact: &[HandSample],
+    f: &NoiseFigures,
+    rate_hz: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<HandSample> {
+    if exact.is_empty() {
+        return Vec::new();
+    }
+    let bias = normal3(rng, f.hand_bias_m);
+    let innovation = f.hand_jitter_m * (1.0 - f.hand_jitter_corr * f.hand_jitter_corr).sqrt();
+    let mut jitter = normal3(rng, f.hand_jitter_m);
+    let alpha = if f.hand_lag_s > 0.0 {
+        1.0 - (-1.0 / (rate_hz * f.hand_lag_s)).exp()
+    } else {
+        1.0
+    };
+    let mut lagged = DVec3::from_array(exact[0].position);
+    let mut burst_left = 0.0;
+    let mut held = DVec3::from_array(exact[0].position);
+    let dt = 1.0 / rate_hz;
+    let mut out = Vec::with_capacity(exact.len());
+    for (i, s) in exact.iter().enumerate() {
+        lagged += alpha * (DVec3::from_array(s.position) - lagged);
+        jitter = f.hand_jitter_corr * jitter + normal3(rng, innovation);
+        let p = lagged + bias + jitter;
+        if burst_left <= 0.0
+            && f.occlusion_per_s > 0.0
+            && rng.random::<f64>() < f.occlusion_per_s * dt
+        {
+            let mean = f.occlusion_mean_s.max(dt);
+            burst_left = -mean * (1.0 - rng.random::<f64>()).ln();
+        }
+        let ends = i == 0 || i + 1 == exact.len();
+        if burst_left > 0.0 && !ends {
+            burst_left -= dt;
+            out.push(HandSample {
+                t_ns: s.t_ns,
+                position: held.to_array(),
+                confidence: 0.0,
+            });
+            continue;
+        }
+        if !ends && f.hand_drop > 0.0 && rng.random::<f64>() < f.hand_drop {
+            continue;
+        }
+        held = p;
+        out.push(HandSample {
+            t_ns: s.t_ns,
+            position: p.to_array(),
+            confidence: s.confidence,
+        });
+    }
+    out
+}
+
+/// The distance from an object position to the nearest true hand position at time `t`.
+fn nearest_hand(hands: &[Vec<HandSample>; 2], t: i64, p: DVec3) -> f64 {
+    hands
+        .iter()
+        .filter_map(|h| {
+            let i = h
+                .partition_point(|s| s.t_ns < t)
+                .min(h.len().checked_sub(1)?);
+            Some((DVec3::from_array(h[i].position) - p).length())
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// An object track as an object tracker reports it: noisy, biased, with poses missing, most
+/// of them while a hand covers the object.
+fn noisy_object(
+    exact: &ObjectTrack,
+    hands: &[Vec<HandSample>; 2],
+    f: &NoiseFigures,
+    rng: &mut ChaCha8Rng,
+) -> ObjectTrack {
+    let bias = normal3(rng, f.object_bias_m);
+    let mut poses = Vec::with_capacity(exact.poses.len());
+    for (i, p) in exact.poses.iter().enumerate() {
+        let at = DVec3::from_array(p.position);
+        let covered = nearest_hand(hands, p.t_ns, at) < COVER_RADIUS_M;
+        let drop = if covered {
+            f.object_covered_drop
+        } else {
+            f.object_drop
+        };
+        if i > 0 && drop > 0.0 && rng.random::<f64>() < drop {
+            continue;
+        }
+        let [x, y, z, w] = p.orientation;
+        let q = small_rotation(rng, f.object_angle_deg.to_radians()) * DQuat::from_xyzw(x, y, z, w);
+        let pos = at + bias + normal3(rng, f.object_position_m);
+        poses.push(PoseSample {
+            t_ns: p.t_ns,
+            position: pos.to_array(),
+            orientation: q.normalize().to_array(),
+        });
+    }
+    ObjectTrack {
+        name: exact.name.clone(),
+        poses,
+    }
+}
+
+/// Replaces the observation's camera calibration with one off by the profile's calibration
+/// error (the truth keeps the exact one).
+fn calibrate(demo: &mut Demonstration, f: &NoiseFigures, rng: &mut ChaCha8Rng) {
+    #[derive(Serialize, Deserialize)]
+    struct Extrinsics {
+        position: [f64; 3],
+        orientation_xyzw: [f64; 4],
+    }
+    let Some(text) = demo.metadata.extra.get("camera_to_world") else {
+        return;
+    };
+    let Ok(e) = serde_json::from_str::<Extrinsics>(text) else {
+        return;
+    };
+    let [x, y, z, w] = e.orientation_xyzw;
+    let exact = Iso3::from_parts(DVec3::from_array(e.position), DQuat::from_xyzw(x, y, z, w));
+    let error = Iso3::from_parts(
+        normal3(rng, f.camera_position_m),
+        small_rotation(rng, f.camera_angle_deg.to_radians()),
+    );
+    let off = exact * error;
+    let text = serde_json::to_string(&Extrinsics {
+        position: off.translation.to_array(),
+        orientation_xyzw: off.rotation.normalize().to_array(),
+    })
+    .expect("plain data");
+    demo.metadata.extra.insert("camera_to_world".into(), text);
+}

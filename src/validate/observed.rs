@@ -1,0 +1,566 @@
+//! The demonstration's contact states as the observation shows them: which hand holds
+//! what, which object stands on which surface, and whether each articulation is open, from
+//! hand-object proximity, object motion and the pose of the articulated part's track.
+//!
+//! Nothing here reads truth. The estimate rests on these observations:
+//! - an object stands on a surface while its bottom is within a tolerance of the surface's top
+//!   and over it; it is off every surface while lifted;
+//! - a hand holds an object while the object is off its surface or moving, and from the time
+//!   the hand came as close to it as it held it until the time it left it that far again
+//!   (how close a hand holds an object is measured, not assumed: the median hand-object
+//!   distance while the object is carried);
+//! - an articulation is open or closed by the angle (or travel) of its part's track from the
+//!   closed pose of the registered scene, with the scene's thresholds; a hand holds its handle
+//!   while the part moves, and from when it came that close until it left.
+
+use super::surface_entity;
+use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
+use crate::geom::{angle_between, Iso3};
+use crate::scene::register::pose_of;
+use crate::scene::{half_height, surface_top, Scene};
+use rapier3d::glamx::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// The contact events the observation shows, in time order, named as ground truth names
+/// them (hands "hand_left" and "hand_right", objects, grasps, surfaces' entities).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct ObservedContacts {
+    /// Contact begins and ends.
+    pub contact_events: Vec<ContactEvent>,
+    /// Articulation state changes.
+    pub articulation_events: Vec<ArticulationEvent>,
+    /// What could not be observed, in words.
+    pub notes: Vec<String>,
+}
+
+/// A track in the world frame: times and poses, bad samples dropped.
+type Track = Vec<(TimeNs, Iso3)>;
+
+/// A hand track in the world frame.
+type HandTrack = Vec<(TimeNs, DVec3)>;
+
+/// How far a lifted object's bottom may be from a surface's top and still stand on it (m):
+/// a tracker's noise and a grasp that lifts it a few millimetres.
+const STAND_TOLERANCE_M: f64 = 0.015;
+/// Speed (m/s) above which a tracked object moves.
+const MOVING_SPEED: f64 = 0.05;
+/// The farthest a tracked hand can be from what it holds (m): a body tracker's hand point
+/// is at the palm or the wrist, and biased by centimetres.
+const MAX_HOLD_M: f64 = 0.15;
+/// A track that misses this long (ns) lost its object for a while.
+const LOST_NS: TimeNs = 250_000_000;
+/// An object found this far (m) from where it was lost was moved meanwhile.
+const MOVED_M: f64 = 0.03;
+/// Margin over the carrying distance within which a hand is at an object it takes (m).
+const REACH_MARGIN_M: f64 = 0.02;
+
+/// Estimates the demonstration's contact events from its observation, in the registered
+/// scene. `to_world` maps the observation's frame into the world (none: already world).
+pub fn observe_contacts(
+    obs: &Observation,
+    scene: &Scene,
+    to_world: Option<Iso3>,
+) -> ObservedContacts {
+    let map = |p: DVec3| to_world.map(|w| w * p).unwrap_or(p);
+    let map_pose = |p: Iso3| to_world.map(|w| w * p).unwrap_or(p);
+    let hands: Vec<(Hand, HandTrack)> = Hand::BOTH
+        .into_iter()
+        .map(|h| {
+            let t = obs
+                .hand(h)
+                .iter()
+                .filter(|s| s.confidence > 0.0 && s.position.iter().all(|v| v.is_finite()))
+                .map(|s| (s.t_ns, map(DVec3::from_array(s.position))))
+                .collect::<HandTrack>();
+            (h, smooth(&t))
+        })
+        .filter(|(_, t): &(Hand, HandTrack)| !t.is_empty())
+        .collect();
+    let mut out = ObservedContacts::default();
+    for track in &obs.objects {
+        let poses: Track = track
+            .poses
+            .iter()
+            .filter_map(|p| Some((p.t_ns, map_pose(pose_of(p)?))))
+            .collect();
+        if poses.len() < 2 {
+            continue;
+        }
+        if let Some(a) = scene.articulation(&track.name) {
+            articulation(scene, &a.name, &poses, &hands, &mut out);
+        } else if let Some(o) = scene.object(&track.name) {
+            if !o.config.fixed && o.model.is_none() {
+                free_object(scene, &track.name, &poses, &hands, &mut out);
+            }
+        }
+    }
+    for a in &scene.config.articulations {
+        if !obs.objects.iter().any(|t| t.name == a.name) {
+            out.notes.push(format!(
+                "the recording does not track the {} ({}): its state is not observed",
+                a.name, a.object
+            ));
+        }
+    }
+    out.contact_events.sort_by_key(|e| e.t_ns);
+    out.articulation_events.sort_by_key(|e| e.t_ns);
+    out
+}
+
+fn hand_entity(h: Hand) -> String {
+    format!("hand_{}", h.name())
+}
+
+fn event(t_ns: TimeNs, change: ContactChange, a: &str, b: &str) -> ContactEvent {
+    ContactEvent {
+        t_ns,
+        change,
+        a: a.to_owned(),
+        b: b.to_owned(),
+    }
+}
+
+/// The speed of a track at each sample, over a window of about 0.1 s on either side (robust
+/// to a tracker's jitter).
+fn speeds(points: &[(TimeNs, DVec3)]) -> Vec<f64> {
+    let n = points.len();
+    (0..n)
+        .map(|i| {
+            let t = points[i].0;
+            let lo = points.partition_point(|p| p.0 < t - 100_000_000).min(i);
+            let hi = (points.partition_point(|p| p.0 <= t + 100_000_000) - 1).max(i);
+            let dt = (points[hi].0 - points[lo].0) as f64 * 1e-9;
+            if dt <= 0.0 {
+                0.0
+            } else {
+                (points[hi].1 - points[lo].1).length() / dt
+            }
+        })
+        .collect()
+}
+
+/// Half the window of the running median that smooths tracks before anything is read from
+/// them (ns): it takes out a tracker's jitter and single outliers, and keeps motions longer
+/// than a few tenths of a second.
+const SMOOTH_HALF_NS: TimeNs = 150_000_000;
+
+/// The running median of each coordinate over the samples within [`SMOOTH_HALF_NS`].
+fn smooth(points: &[(TimeNs, DVec3)]) -> Vec<(TimeNs, DVec3)> {
+    let times: Vec<TimeNs> = points.iter().map(|p| p.0).collect();
+    let axis = |k: usize| -> Vec<f64> {
+        let v: Vec<f64> = points.iter().map(|p| p.1[k]).collect();
+        smooth_values(&times, &v)
+    };
+    let (x, y, z) = (axis(0), axis(1), axis(2));
+    (0..points.len())
+        .map(|i| (times[i], DVec3::new(x[i], y[i], z[i])))
+        .collect()
+}
+
+/// The running median of values at `times` over [`SMOOTH_HALF_NS`] on either side.
+fn smooth_values(times: &[TimeNs], v: &[f64]) -> Vec<f64> {
+    (0..v.len())
+        .map(|i| {
+            let lo = times.partition_point(|t| *t < times[i] - SMOOTH_HALF_NS);
+            let hi = times.partition_point(|t| *t <= times[i] + SMOOTH_HALF_NS);
+            median(v[lo..hi.max(lo + 1)].to_vec())
+        })
+        .collect()
+}
+
+/// A robust standard deviation of what smoothing took out of a track (1.4826 times the
+/// median absolute residual, over all three axes).
+fn residual_sigma(raw: &[(TimeNs, DVec3)], smoothed: &[(TimeNs, DVec3)]) -> f64 {
+    let r: Vec<f64> = raw
+        .iter()
+        .zip(smoothed)
+        .flat_map(|(a, b)| {
+            let d = a.1 - b.1;
+            [d.x.abs(), d.y.abs(), d.z.abs()]
+        })
+        .collect();
+    if r.is_empty() {
+        0.0
+    } else {
+        1.4826 * median(r)
+    }
+}
+
+/// The speed above which a smoothed track moves: [`MOVING_SPEED`], or more where the track's
+/// own speeds while still (their median, robustly spread) say its noise reaches that far.
+fn moving_threshold(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return MOVING_SPEED;
+    }
+    let m = median(v.to_vec());
+    let mad = median(v.iter().map(|x| (x - m).abs()).collect());
+    MOVING_SPEED.max(m + 6.0 * 1.4826 * mad)
+}
+
+/// Labels that hold for less than `min_ns` take the label before them (a tracker's flicker
+/// is not a contact change).
+fn steady<T: Clone + PartialEq>(times: &[TimeNs], labels: &[T], min_ns: TimeNs) -> Vec<T> {
+    let mut out = labels.to_vec();
+    let mut i = 0;
+    while i < out.len() {
+        let mut j = i;
+        while j + 1 < out.len() && out[j + 1] == out[i] {
+            j += 1;
+        }
+        let lasts = times[j] - times[i];
+        if i > 0 && j + 1 < out.len() && lasts < min_ns {
+            let prev = out[i - 1].clone();
+            for l in &mut out[i..=j] {
+                *l = prev.clone();
+            }
+        }
+        i = j + 1;
+    }
+    out
+}
+
+/// The shortest time a contact or articulation state must hold to count (ns).
+const STEADY_NS: TimeNs = 200_000_000;
+
+/// The hand's position at time `t` (the nearest sample), if it was tracked within 0.2 s.
+fn hand_at(track: &HandTrack, t: TimeNs) -> Option<DVec3> {
+    let i = track.partition_point(|p| p.0 < t);
+    let near = [i.checked_sub(1), Some(i)]
+        .into_iter()
+        .flatten()
+        .filter_map(|k| track.get(k))
+        .min_by_key(|p| (p.0 - t).abs())?;
+    ((near.0 - t).abs() <= 200_000_000).then_some(near.1)
+}
+
+/// Intervals (first, last sample index) where `flag` holds, joined across gaps shorter than
+/// `gap_ns`.
+fn runs(times: &[TimeNs], flag: &[bool], gap_ns: TimeNs) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    let mut i = 0;
+    while i < flag.len() {
+        if !flag[i] {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i + 1 < flag.len() && flag[i + 1] {
+            i += 1;
+        }
+        match out.last_mut() {
+            Some(last) if times[start] - times[last.1] < gap_ns => last.1 = i,
+            _ => out.push((start, i)),
+        }
+        i += 1;
+    }
+    out
+}
+
+/// The hand that holds a point track over `[a, b]`: the one nearest to it on median, with
+/// that median distance.
+fn holder(
+    hands: &[(Hand, HandTrack)],
+    points: &[(TimeNs, DVec3)],
+    a: usize,
+    b: usize,
+) -> Option<(usize, f64)> {
+    hands
+        .iter()
+        .enumerate()
+        .filter_map(|(k, (_, track))| {
+            let d: Vec<f64> = points[a..=b]
+                .iter()
+                .filter_map(|(t, p)| Some((hand_at(track, *t)? - *p).length()))
+                .collect();
+            (!d.is_empty()).then(|| (k, median(d)))
+        })
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// When a hand that holds a point over samples `[a, b]` at distance `hold` took it and let
+/// go of it: from where it came within `hold` + margin before `a` until it left that far
+/// after `b`.
+fn hold_span(
+    track: &HandTrack,
+    points: &[(TimeNs, DVec3)],
+    a: usize,
+    b: usize,
+    hold: f64,
+) -> (TimeNs, TimeNs) {
+    let reach = hold + REACH_MARGIN_M;
+    let near = |i: usize| {
+        hand_at(track, points[i].0)
+            .map(|h| (h - points[i].1).length() <= reach)
+            .unwrap_or(false)
+    };
+    let mut start = a;
+    while start > 0 && near(start - 1) {
+        start -= 1;
+    }
+    let mut end = b;
+    while end + 1 < points.len() && near(end + 1) {
+        end += 1;
+    }
+    (points[start].0, points[end].0)
+}
+
+/// A free object's contacts: the surfaces it stands on and the hands that carry it.
+fn free_object(
+    scene: &Scene,
+    name: &str,
+    poses: &Track,
+    hands: &[(Hand, HandTrack)],
+    out: &mut ObservedContacts,
+) {
+    let times: Vec<TimeNs> = poses.iter().map(|p| p.0).collect();
+    let raw: Vec<(TimeNs, DVec3)> = poses.iter().map(|p| (p.0, p.1.translation)).collect();
+    let centres = smooth(&raw);
+    let sigma = residual_sigma(&raw, &centres);
+    let hh = half_height(scene, name).unwrap_or(0.0);
+    // The tracker's height offset where the object stood at the start (calibration, bias):
+    // the registered scene has it on its surface there.
+    let rest_z = scene
+        .object_pose(name)
+        .map(|p| p.translation.z)
+        .unwrap_or(centres[0].1.z);
+    let start = centres
+        .iter()
+        .take_while(|(t, c)| {
+            *t - times[0] < 1_000_000_000
+                && (c.truncate() - centres[0].1.truncate()).length() < 0.02
+        })
+        .count()
+        .max(1);
+    let offset = median(centres[..start].iter().map(|(_, c)| c.z).collect()) - rest_z;
+    let tolerance = STAND_TOLERANCE_M.max(3.0 * sigma);
+    let on: Vec<Option<String>> = centres
+        .iter()
+        .map(|(_, c)| standing_on(scene, name, *c - DVec3::Z * offset, hh, tolerance))
+        .collect();
+    let on = steady(&times, &on, STEADY_NS);
+    let v = speeds(&centres);
+    let fast = moving_threshold(&v);
+    // Where the tracker lost the object (a hand covers it) and found it again elsewhere, it
+    // was carried in between.
+    let moved_gap: Vec<bool> = (0..times.len())
+        .map(|i| {
+            i > 0
+                && times[i] - times[i - 1] > LOST_NS
+                && (centres[i].1 - centres[i - 1].1).length() > MOVED_M.max(4.0 * sigma)
+        })
+        .collect();
+    // Surface contacts: runs of standing on the same surface.
+    let mut current: Option<&String> = None;
+    for (i, s) in on.iter().enumerate() {
+        if moved_gap[i] {
+            if let Some(c) = current {
+                out.contact_events
+                    .push(event(times[i - 1] + 1, ContactChange::End, name, c));
+            }
+            current = None;
+        }
+        if s.as_ref() != current {
+            if let Some(c) = current {
+                out.contact_events
+                    .push(event(times[i], ContactChange::End, name, c));
+            }
+            if let Some(s) = s {
+                out.contact_events
+                    .push(event(times[i], ContactChange::Begin, name, s));
+            }
+            current = s.as_ref();
+        }
+    }
+    // Carried: off every surface, or moving.
+    let carried: Vec<bool> = on
+        .iter()
+        .zip(&v)
+        .map(|(s, v)| s.is_none() || *v > fast)
+        .collect();
+    let mut carried = steady(&times, &carried, STEADY_NS);
+    for i in 1..times.len() {
+        if moved_gap[i] {
+            carried[i - 1] = true;
+            carried[i] = true;
+        }
+    }
+    let grasp_point = scene
+        .config
+        .grasps
+        .iter()
+        .find(|g| g.object == name && g.link.is_none())
+        .map(|g| DVec3::from_array(g.point))
+        .unwrap_or(DVec3::ZERO);
+    let smoothed: Vec<Iso3> = centres
+        .iter()
+        .zip(poses)
+        .map(|(c, p)| Iso3::from_parts(c.1, p.1.rotation))
+        .collect();
+    let points: Vec<(TimeNs, DVec3)> = smoothed
+        .iter()
+        .zip(&times)
+        .map(|(p, t)| (*t, *p * grasp_point))
+        .collect();
+    let mut spans: Vec<(usize, TimeNs, TimeNs)> = Vec::new();
+    for (a, b) in runs(&times, &carried, 500_000_000) {
+        // A run that neither lifts the object nor leaves it elsewhere is the tracker's
+        // noise, not a carry.
+        let lifted = on[a..=b].iter().any(Option::is_none);
+        let before = centres[a.saturating_sub(1)].1;
+        let after = centres[(b + 1).min(centres.len() - 1)].1;
+        if !lifted && (after - before).length() <= MOVED_M.max(4.0 * sigma) {
+            continue;
+        }
+        let Some((k, hold)) = holder(hands, &points, a, b).filter(|h| h.1 <= MAX_HOLD_M) else {
+            out.notes.push(format!(
+                "the {name} moves at {:.2} s with no hand tracked near it",
+                times[a] as f64 * 1e-9
+            ));
+            continue;
+        };
+        let (t0, t1) = hold_span(&hands[k].1, &points, a, b, hold);
+        let (t0, t1) = (t0.min(times[a] - 1), t1.max(times[b] + 1));
+        match spans.last_mut() {
+            Some(last) if last.0 == k && t0 <= last.2 => last.2 = last.2.max(t1),
+            _ => spans.push((k, t0, t1)),
+        }
+    }
+    for (k, t0, t1) in spans {
+        let hand = hand_entity(hands[k].0);
+        out.contact_events
+            .push(event(t0, ContactChange::Begin, &hand, name));
+        out.contact_events
+            .push(event(t1, ContactChange::End, &hand, name));
+    }
+}
+
+/// The surface entity an upright object with its centre at `c` stands on, if any.
+fn standing_on(
+    scene: &Scene,
+    name: &str,
+    c: DVec3,
+    half_height: f64,
+    tolerance: f64,
+) -> Option<String> {
+    let bottom = c.z - half_height;
+    scene
+        .config
+        .surfaces
+        .iter()
+        .filter(|s| s.object != name)
+        .filter_map(|s| {
+            let (top, half) = surface_top(scene, &s.name)?;
+            let over = (c.x - top.x).abs() <= half[0] && (c.y - top.y).abs() <= half[1];
+            let gap = (bottom - top.z).abs();
+            (over && gap <= tolerance).then(|| (surface_entity(scene, &s.name), top.z))
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|s| s.0)
+}
+
+/// An articulation's states and the hands that move its handle.
+fn articulation(
+    scene: &Scene,
+    name: &str,
+    poses: &Track,
+    hands: &[(Hand, HandTrack)],
+    out: &mut ObservedContacts,
+) {
+    let Some(cfg) = scene.articulation(name) else {
+        return;
+    };
+    let Some(axis) = scene.articulation_axis(name) else {
+        return;
+    };
+    let part = scene.object(&cfg.object).and_then(|o| {
+        let m = o.model.as_ref()?;
+        let ji = m.joint_index(&cfg.joint)?;
+        Some(m.robot.joints[ji].child.link.clone())
+    });
+    let closed = part
+        .as_deref()
+        .and_then(|l| scene.link_pose(&cfg.object, Some(l)))
+        .unwrap_or(poses[0].1);
+    // The opening: the angle turned (deg) or the travel (cm, for a slide) from closed.
+    let times: Vec<TimeNs> = poses.iter().map(|p| p.0).collect();
+    let opening: Vec<f64> = poses
+        .iter()
+        .map(|(_, p)| {
+            if axis.prismatic {
+                (p.translation - closed.translation).length() * 100.0
+            } else {
+                angle_between(closed.rotation, p.rotation).to_degrees()
+            }
+        })
+        .collect();
+    let opening = smooth_values(&times, &opening);
+    let mut state = "closed";
+    for (i, d) in opening.iter().enumerate() {
+        let now = if *d >= cfg.open_min_deg {
+            "open"
+        } else if *d <= cfg.closed_max_deg {
+            "closed"
+        } else {
+            state
+        };
+        if now != state {
+            out.articulation_events.push(ArticulationEvent {
+                t_ns: poses[i].0,
+                name: name.to_owned(),
+                state: now.to_owned(),
+            });
+            state = now;
+        }
+    }
+    // The hands on its handle while the part moves.
+    let Some(grasp) = scene
+        .config
+        .grasps
+        .iter()
+        .find(|g| g.object == cfg.object && g.link.is_some() && g.link == part)
+    else {
+        return;
+    };
+    let point = DVec3::from_array(grasp.point);
+    let raw: Vec<(TimeNs, DVec3)> = poses.iter().map(|p| (p.0, p.1 * point)).collect();
+    let handle = smooth(&raw);
+    let v = speeds(&handle);
+    let fast = moving_threshold(&v);
+    let moving: Vec<bool> = v.iter().map(|v| *v > fast).collect();
+    let moving = steady(&times, &moving, STEADY_NS);
+    let mut spans: Vec<(usize, TimeNs, TimeNs)> = Vec::new();
+    for (a, b) in runs(&times, &moving, 300_000_000) {
+        // The part must turn (or slide) as far as the scene still calls closed, and a hand
+        // must be at its handle, for a run to be a hand moving it.
+        let lo = a.saturating_sub(1);
+        let hi = (b + 1).min(opening.len() - 1);
+        let (min, max) = opening[lo..=hi]
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(*x), h.max(*x))
+            });
+        if max - min < cfg.closed_max_deg {
+            continue;
+        }
+        let Some((k, hold)) = holder(hands, &handle, a, b).filter(|h| h.1 <= MAX_HOLD_M) else {
+            continue;
+        };
+        let (t0, t1) = hold_span(&hands[k].1, &handle, a, b, hold);
+        match spans.last_mut() {
+            Some(last) if last.0 == k && t0 <= last.2 => last.2 = last.2.max(t1),
+            _ => spans.push((k, t0, t1)),
+        }
+    }
+    for (k, t0, t1) in spans {
+        let hand = hand_entity(hands[k].0);
+        out.contact_events
+            .push(event(t0, ContactChange::Begin, &hand, &grasp.name));
+        out.contact_events
+            .push(event(t1, ContactChange::End, &hand, &grasp.name));
+    }
+}
