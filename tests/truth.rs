@@ -161,3 +161,58 @@ fn a_recording_that_tracks_no_objects_learns_no_task() {
     assert_eq!(out.status.code(), Some(3), "{err}");
     assert!(err.contains("no instructions"), "{err}");
 }
+
+#[test]
+fn a_real_kinect_capture_learns_no_task_and_says_why() {
+    // A Kinect v2 capture of a person waving (no instructions, no objects): split and
+    // described, then exit 3.
+    let dir = tempfile::tempdir().unwrap();
+    let capture = root().join("data/kinect-v2/Ges01_wavehand.csv");
+    let out = lfo_in(
+        dir.path(),
+        &[
+            "run",
+            capture.to_str().unwrap(),
+            "--scene",
+            &scene(),
+            "--out",
+            "out",
+            "--no-report",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("Ges01_wavehand.csv"), "{err}");
+    assert!(err.contains("no instructions") && err.contains("segments"), "{err}");
+}
+
+#[test]
+fn the_eval_with_and_without_truth_gives_the_same_verdicts() {
+    // tools/eval_truth_apart.py strips a folder with the Python mcap package and compares
+    // `lfo eval chain` on both.
+    let dir = tempfile::tempdir().unwrap();
+    for index in [2, 3] {
+        let sub = dir.path().join(format!("d{index}"));
+        std::fs::create_dir_all(&sub).unwrap();
+        let p = generated(&sub, index);
+        std::fs::rename(&p, dir.path().join(format!("demo-{index}.mcap"))).unwrap();
+    }
+    let out = Command::new("python3")
+        .arg(root().join("tools/eval_truth_apart.py"))
+        .arg(env!("CARGO_BIN_EXE_lfo"))
+        .arg(dir.path())
+        .arg("--scene")
+        .arg(scene())
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["demos"], 2);
+    assert_eq!(v["verdicts_that_differ"], serde_json::json!([]));
+    assert_eq!(v["pass_rate_with_truth"], v["pass_rate_truth_stripped"]);
+}

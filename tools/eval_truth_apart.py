@@ -4,8 +4,8 @@ their truth by tools/strip_truth.py (the Python `mcap` package), and compares th
 demonstration by demonstration: they must be the same.
 
 usage: eval_truth_apart.py LFO DIR [--scene S] [--jobs N]
-Prints one JSON line: the pass rate with the truth and without it, how many demonstrations
-differ in their verdict or failure reason (must be 0), and the estimator's figures from the
+Prints one JSON line: the pass rate with the truth and without it, the demonstrations whose
+verdict or failure reason differ (there must be none), and the estimator's figures from the
 run with truth.
 """
 import argparse
@@ -43,7 +43,9 @@ def main():
             strip(str(f), str(bare / f.name))
         with_truth = eval_chain(a.lfo, src, a.scene, a.jobs)
         without = eval_chain(a.lfo, bare, a.scene, a.jobs)
-    key = lambda r: (pathlib.Path(r["file"]).name, r["pass"], r.get("failed_at"), r.get("reason"))
+    # The verdict and its reason are the chain's; `failed_at` is the eval's attribution of a
+    # failure to a stage, which looks at the truth's sections where there are some.
+    key = lambda r: (pathlib.Path(r["file"]).name, r["pass"], r.get("reason"))
     differ = [
         x[0]
         for x, y in zip(
