@@ -35,9 +35,7 @@ fn state(contacts: &[&str], door: &str) -> ContactState {
 }
 
 fn run(demo: &Demonstration, scene: &Scene, task: &TaskModel) -> Verdict {
-    lfo::chain::validate_observed(demo, scene, task)
-        .unwrap()
-        .1
+    lfo::chain::validate_observed(demo, scene, task).unwrap().1
 }
 
 fn index_of(task: &TaskModel, action: Action, object: &str) -> usize {

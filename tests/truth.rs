@@ -183,7 +183,10 @@ fn a_real_kinect_capture_learns_no_task_and_says_why() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(3), "{err}");
     assert!(err.contains("Ges01_wavehand.csv"), "{err}");
-    assert!(err.contains("no instructions") && err.contains("segments"), "{err}");
+    assert!(
+        err.contains("no instructions") && err.contains("segments"),
+        "{err}"
+    );
 }
 
 #[test]

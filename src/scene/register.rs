@@ -326,3 +326,97 @@ fn support_under(scene: &Scene, name: &str, at: DVec3, bottom: f64) -> Option<(S
         })
         .max_by(|a, b| a.1.total_cmp(&b.1))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo::{Metadata, Reference};
+
+    fn scene() -> Scene {
+        Scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/microwave"))
+            .unwrap()
+    }
+
+    /// A still track of `n` poses at 30 Hz.
+    fn still(name: &str, p: DVec3, q: DQuat, n: usize) -> ObjectTrack {
+        ObjectTrack {
+            name: name.into(),
+            poses: (0..n)
+                .map(|i| PoseSample {
+                    t_ns: i as i64 * 33_333_333,
+                    position: p.to_array(),
+                    orientation: q.to_array(),
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn a_tilted_calibration_is_levelled_and_objects_stand_on_their_surfaces() {
+        let mut scene = scene();
+        // Everything seen through a camera tilted 2 degrees about x, the cup 1 cm high.
+        let tilt = DQuat::from_rotation_x(2f64.to_radians());
+        let seen = |p: DVec3, yaw: f64| (tilt * p, tilt * DQuat::from_rotation_z(yaw));
+        let (cp, cq) = seen(DVec3::new(0.40, 0.30, 0.055), 0.5);
+        let (mp, mq) = seen(DVec3::new(0.62, 0.05, 0.0), 0.1);
+        let obs = Observation {
+            metadata: Metadata {
+                reference: Reference::World,
+                ..Default::default()
+            },
+            objects: vec![still("cup", cp, cq, 60), still("microwave", mp, mq, 60)],
+            ..Default::default()
+        };
+        let reg = register(&mut scene, &obs, None).unwrap();
+        assert!((reg.tilt_deg - 2.0).abs() < 1e-6, "{}", reg.tilt_deg);
+        let cup = reg.objects.iter().find(|r| r.object == "cup").unwrap();
+        let mw = reg
+            .objects
+            .iter()
+            .find(|r| r.object == "microwave")
+            .unwrap();
+        assert_eq!(cup.support.as_deref(), Some("table_top"));
+        assert_eq!(mw.support.as_deref(), Some("table_top"));
+        // Upright on the table top (z = 0): the cup's centre half its 9 cm up.
+        assert!((cup.pose.position[2] - 0.045).abs() < 1e-9);
+        assert!(mw.pose.position[2].abs() < 1e-9);
+        assert_eq!(cup.pose.rpy[..2], [0.0, 0.0]);
+        assert!((cup.pose.rpy[2] - 0.5).abs() < 1e-9);
+        // Levelled about the objects' centre (where the camera turned about is not seen), the
+        // positions come back within 2 mm: 2 degrees over the centre's 3 cm height.
+        assert!((cup.pose.position[0] - 0.40).abs() < 2e-3);
+        assert!((cup.pose.position[1] - 0.30).abs() < 2e-3);
+        // The scene follows the registration.
+        assert_eq!(scene.object("cup").unwrap().config.pose, cup.pose);
+        assert!(reg.unobserved.is_empty(), "{:?}", reg.unobserved);
+    }
+
+    #[test]
+    fn a_cup_inside_the_microwave_stands_on_its_floor_and_untracked_objects_are_listed() {
+        let mut scene = scene();
+        let floor = surface_top(&scene, "microwave_floor").unwrap().0;
+        let at = floor + DVec3::new(0.0, 0.0, 0.045);
+        let obs = Observation {
+            metadata: Metadata {
+                reference: Reference::World,
+                ..Default::default()
+            },
+            objects: vec![still("cup", at, DQuat::IDENTITY, 30)],
+            ..Default::default()
+        };
+        let reg = register(&mut scene, &obs, None).unwrap();
+        assert_eq!(reg.objects[0].support.as_deref(), Some("microwave_floor"));
+        assert_eq!(reg.unobserved, vec!["microwave".to_string()]);
+    }
+
+    #[test]
+    fn the_still_period_ends_where_the_object_is_moved() {
+        let mut track = still("cup", DVec3::new(0.4, 0.3, 0.045), DQuat::IDENTITY, 40);
+        for (i, p) in track.poses.iter_mut().enumerate().skip(25) {
+            p.position[0] += 0.01 * (i - 24) as f64;
+        }
+        let poses = world_poses(&track, None).unwrap();
+        // Within 1 cm (the floor of the tolerance) up to sample 25.
+        assert_eq!(still_prefix(&poses), 25);
+    }
+}

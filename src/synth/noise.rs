@@ -336,3 +336,91 @@ fn calibrate(demo: &mut Demonstration, f: &NoiseFigures, rng: &mut ChaCha8Rng) {
     .expect("plain data");
     demo.metadata.extra.insert("camera_to_world".into(), text);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{generate, reaches::Noise, Script, SynthParams};
+
+    fn exact() -> Demonstration {
+        let scene = crate::scene::Scene::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/microwave"),
+        )
+        .unwrap();
+        let params = SynthParams {
+            seed: 3,
+            noise: Noise::NONE,
+            ..Default::default()
+        };
+        generate(&scene, &Script::builtin("heat-cup").unwrap(), &params).unwrap()
+    }
+
+    #[test]
+    fn kinect_noise_moves_the_observation_by_centimetres_and_keeps_the_truth_exact() {
+        let clean = exact();
+        let mut noisy = clean.clone();
+        observe(&mut noisy, NoiseProfile::Kinect, 3);
+        let truth = noisy.truth.as_ref().unwrap();
+        assert_eq!(truth.right, clean.right);
+        assert_eq!(truth.objects, clean.objects);
+        assert_eq!(truth.keys["noise"], "kinect");
+        // The tracked right hand against the true one at the same instants: bias 15 mm and
+        // jitter 12 mm per axis give about 33 mm; lag adds to it while the hand moves.
+        let mut sq = Vec::new();
+        for s in noisy.right.iter().filter(|s| s.confidence > 0.0) {
+            let t = clean.right.iter().find(|c| c.t_ns == s.t_ns).unwrap();
+            sq.push(
+                (DVec3::from_array(s.position) - DVec3::from_array(t.position)).length_squared(),
+            );
+        }
+        let rms = (sq.iter().sum::<f64>() / sq.len() as f64).sqrt();
+        assert!((0.015..0.08).contains(&rms), "rms {rms}");
+        // Frames go missing, and the cup is lost most of the time a hand covers it.
+        assert!(noisy.right.len() < clean.right.len());
+        let cup = |d: &Demonstration| {
+            d.objects
+                .iter()
+                .find(|o| o.name == "cup")
+                .unwrap()
+                .poses
+                .len()
+        };
+        assert!(
+            cup(&noisy) < cup(&clean) * 9 / 10,
+            "{} of {}",
+            cup(&noisy),
+            cup(&clean)
+        );
+        // The calibration is off; the true camera is kept.
+        assert_ne!(
+            noisy.metadata.extra["camera_to_world"],
+            clean.metadata.extra["camera_to_world"]
+        );
+        assert_eq!(
+            truth.camera_to_world(),
+            clean.truth.as_ref().unwrap().camera_to_world()
+        );
+        // Same seed, same observation; another seed, another.
+        let mut again = clean.clone();
+        observe(&mut again, NoiseProfile::Kinect, 3);
+        assert_eq!(again, noisy);
+        let mut other = clean.clone();
+        observe(&mut other, NoiseProfile::Kinect, 4);
+        assert_ne!(other.observation, noisy.observation);
+    }
+
+    #[test]
+    fn no_noise_leaves_the_observation_as_it_was() {
+        let clean = exact();
+        let mut same = clean.clone();
+        observe(&mut same, NoiseProfile::None, 3);
+        assert_eq!(same.observation, clean.observation);
+        // Twice the kinect figures in kinect2x.
+        let (k, k2) = (
+            NoiseProfile::Kinect.figures(),
+            NoiseProfile::Kinect2x.figures(),
+        );
+        assert_eq!(k2.hand_jitter_m, 2.0 * k.hand_jitter_m);
+        assert_eq!(k2.camera_angle_deg, 2.0 * k.camera_angle_deg);
+    }
+}

@@ -564,3 +564,135 @@ fn articulation(
             .push(event(t1, ContactChange::End, &hand, &grasp.name));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo::{HandSample, Metadata, ObjectTrack, PoseSample, Reference};
+    use crate::validate::{describe_state, expected_from_events};
+
+    fn scene() -> Scene {
+        Scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/microwave"))
+            .unwrap()
+    }
+
+    /// A cup taken at A at 1.0 s, carried 10 cm up to B and set down there at 2.0 s, by a
+    /// right hand that arrives at 0.8 s and leaves after 2.2 s; 30 Hz.
+    fn pick_and_place(lost_in_hand: bool) -> Observation {
+        let a = DVec3::new(0.40, 0.30, 0.045);
+        let b = DVec3::new(0.40, 0.00, 0.045);
+        let cup_at = |t: f64| -> DVec3 {
+            if t < 1.0 {
+                a
+            } else if t < 2.0 {
+                let s = t - 1.0;
+                a.lerp(b, s) + DVec3::Z * 0.10 * (std::f64::consts::PI * s).sin()
+            } else {
+                b
+            }
+        };
+        let grip = DVec3::new(-0.06, 0.0, 0.03);
+        let hand_at = |t: f64| -> DVec3 {
+            let rest = DVec3::new(0.1, 0.3, 0.3);
+            if t < 0.5 {
+                rest
+            } else if t < 0.8 {
+                rest.lerp(a + grip, (t - 0.5) / 0.3)
+            } else if t < 2.2 {
+                cup_at(t) + grip
+            } else {
+                (b + grip).lerp(rest, ((t - 2.2) / 0.5).min(1.0))
+            }
+        };
+        let times: Vec<f64> = (0..90).map(|i| i as f64 / 30.0).collect();
+        let cup = ObjectTrack {
+            name: "cup".into(),
+            poses: times
+                .iter()
+                .filter(|&&t| !(lost_in_hand && (1.05..1.95).contains(&t)))
+                .map(|&t| PoseSample {
+                    t_ns: crate::demo::s_to_ns(t),
+                    position: cup_at(t).to_array(),
+                    orientation: [0.0, 0.0, 0.0, 1.0],
+                })
+                .collect(),
+        };
+        Observation {
+            metadata: Metadata {
+                reference: Reference::World,
+                frame_rate_hz: 30.0,
+                ..Default::default()
+            },
+            right: times
+                .iter()
+                .map(|&t| HandSample {
+                    t_ns: crate::demo::s_to_ns(t),
+                    position: hand_at(t).to_array(),
+                    confidence: 1.0,
+                })
+                .collect(),
+            objects: vec![cup],
+            ..Default::default()
+        }
+    }
+
+    fn states(obs: &Observation) -> Vec<String> {
+        let scene = scene();
+        let o = observe_contacts(obs, &scene, None);
+        expected_from_events(&o.contact_events, &o.articulation_events, &scene)
+            .iter()
+            .map(describe_state)
+            .collect()
+    }
+
+    #[test]
+    fn a_pick_and_place_reads_as_grasp_lift_set_down_release() {
+        let want = [
+            "{cup-table} door closed",
+            "{cup-gripper, cup-table} door closed",
+            "{cup-gripper} door closed",
+            "{cup-gripper, cup-table} door closed",
+            "{cup-table} door closed",
+        ];
+        assert_eq!(states(&pick_and_place(false)), want);
+        // A tracker that loses the cup in the hand and finds it 30 cm on: the same.
+        assert_eq!(states(&pick_and_place(true)), want);
+    }
+
+    #[test]
+    fn the_grasp_begins_before_the_lift_and_ends_after_the_set_down() {
+        let scene = scene();
+        let o = observe_contacts(&pick_and_place(false), &scene, None);
+        // The last such event.
+        let at = |change: ContactChange, a: &str, b: &str| {
+            o.contact_events
+                .iter()
+                .rfind(|e| e.change == change && e.a == a && e.b == b)
+                .map(|e| e.t_ns as f64 * 1e-9)
+                .unwrap()
+        };
+        let grasp = at(ContactChange::Begin, "hand_right", "cup");
+        let lift = at(ContactChange::End, "cup", "table");
+        let down = at(ContactChange::Begin, "cup", "table");
+        let release = at(ContactChange::End, "hand_right", "cup");
+        // The hand is within reach from about 0.78 s; the cup's bottom leaves the 1.5 cm band
+        // near 1.05 s and comes back into it near 1.95 s; the hand leaves after 2.2 s.
+        assert!((0.6..1.0).contains(&grasp), "{grasp}");
+        assert!((1.0..1.2).contains(&lift), "{lift}");
+        assert!((1.8..2.05).contains(&down), "{down}");
+        assert!((2.2..2.6).contains(&release), "{release}");
+        assert!(o.notes.iter().any(|n| n.contains("door")), "{:?}", o.notes);
+    }
+
+    #[test]
+    fn a_jittering_still_cup_is_not_carried() {
+        let mut obs = pick_and_place(false);
+        let cup = &mut obs.objects[0];
+        // The cup never moves; the tracker jitters by up to 4 mm.
+        for (i, p) in cup.poses.iter_mut().enumerate() {
+            let j = 0.004 * ((i * 7919) % 13) as f64 / 12.0 - 0.002;
+            p.position = [0.40 + j, 0.30 - j, 0.045 + j];
+        }
+        assert_eq!(states(&obs), ["{cup-table} door closed"]);
+    }
+}
