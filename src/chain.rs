@@ -8,14 +8,17 @@ use crate::describe::{
 use crate::geom::Iso3;
 use crate::language::{Embeddings, Tokenizer, Wmd, WmdOptions};
 use crate::matching::{MatchParams, MatchedSections, Matcher};
+use crate::scene::register::pose_of;
 use crate::scene::register::{register, Registration};
 use crate::scene::Scene;
 use crate::sim::SimRun;
 use crate::split::{split_velocity, Segments, VelocityParams};
-use crate::task::extract::{extract, Extracted};
+use crate::task::extract::{extract_with, Extracted};
+use crate::task::part_track::{hinge_from_poses, TrackedHinge};
 use crate::validate::observed::{observe_contacts, ObservedContacts};
 use crate::validate::{expected_from_events, validate, Verdict};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The stages of the chain.
@@ -200,6 +203,57 @@ pub fn validate_observed(
     validate(scene, task, &expected).map_err(|e| err(Stage::Sim, e))
 }
 
+/// The task model from the understood demonstration, with the hinges of the parts the
+/// recording tracks ([`tracked_hinges`]).
+pub fn learn_task(
+    obs: &Observation,
+    scene: &Scene,
+    name: &str,
+    (segments, descriptions, matched, path): (
+        &Segments,
+        &[Description],
+        &MatchedSections,
+        &[crate::task::articulation::PathPoint],
+    ),
+) -> Result<Extracted, ChainError> {
+    let tracked = tracked_hinges(obs, scene)?;
+    extract_with(
+        name,
+        matched,
+        descriptions,
+        &segments.segments,
+        path,
+        scene,
+        &tracked,
+    )
+    .map_err(|e| err(Stage::Task, e))
+}
+
+/// The hinges of the scene's articulations whose turning part the recording tracks, from
+/// those tracks in the world (as registration refined the camera).
+pub fn tracked_hinges(
+    obs: &Observation,
+    scene: &Scene,
+) -> Result<BTreeMap<String, TrackedHinge>, ChainError> {
+    let to_world = frame_to_world(obs, scene)?;
+    let mut out = BTreeMap::new();
+    for a in &scene.config.articulations {
+        let Some(track) = obs.objects.iter().find(|t| t.name == a.name) else {
+            continue;
+        };
+        let poses: Vec<Iso3> = track
+            .poses
+            .iter()
+            .filter_map(pose_of)
+            .map(|p| to_world.map(|w| w * p).unwrap_or(p))
+            .collect();
+        if let Some(h) = hinge_from_poses(&poses) {
+            out.insert(a.name.clone(), h);
+        }
+    }
+    Ok(out)
+}
+
 /// The matcher the chain uses: the embedded word vectors and the default coefficients.
 pub fn default_matcher() -> Matcher<'static> {
     let wmd = Wmd::new(
@@ -290,15 +344,12 @@ pub fn run_chain_with(
     describer: &dyn Describer,
 ) -> Result<ChainOutput, ChainError> {
     let (segments, descriptions, matched, path) = understand_with(demo, scene, matcher, describer)?;
-    let extracted = extract(
-        name,
-        &matched,
-        &descriptions,
-        &segments.segments,
-        &path,
+    let extracted = learn_task(
+        demo,
         scene,
-    )
-    .map_err(|e| err(Stage::Task, e))?;
+        name,
+        (&segments, &descriptions, &matched, &path),
+    )?;
     let (observed, expected) = observed_states(demo, scene)?;
     let (run, verdict) =
         validate(scene, &extracted.task, &expected).map_err(|e| err(Stage::Sim, e))?;

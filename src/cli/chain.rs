@@ -4,8 +4,8 @@
 use super::{bad, print_json, CliError, CliResult, EXIT_FAILED};
 use clap::Args;
 use lfo::chain::{
-    default_matcher, run_chain_with, scene_registered, understand_with, validate_observed,
-    ChainError,
+    default_matcher, learn_task, run_chain_with, scene_registered, understand_with,
+    validate_observed, ChainError,
 };
 use lfo::demo::Demonstration;
 use lfo::describe::{hand_path_world, Backend, Describer, KinematicDescriber, OnnxDescriber};
@@ -13,7 +13,6 @@ use lfo::report;
 use lfo::scene::register::Registration;
 use lfo::scene::Scene;
 use lfo::split::{split_velocity, VelocityParams};
-use lfo::task::extract::extract;
 use lfo::validate::{describe_state, Verdict};
 use std::path::{Path, PathBuf};
 
@@ -174,13 +173,6 @@ pub fn chain_error(demo: &Path, e: ChainError) -> CliError {
     }
 }
 
-fn no_task(demo: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError {
-        message: format!("{}: no task learned: task: {e}", demo.display()),
-        code: super::EXIT_NO_TASK,
-    }
-}
-
 fn task_name(demo: &Path) -> String {
     demo.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -220,8 +212,8 @@ pub fn task(a: TaskArgs) -> CliResult {
     let matcher = default_matcher();
     let (segs, d, m, path) = understand_with(&demo, &scene, &matcher, describer.as_ref())
         .map_err(|e| chain_error(&p.demo, e))?;
-    let x = extract(&task_name(&p.demo), &m, &d, &segs.segments, &path, &scene)
-        .map_err(|e| no_task(&p.demo, e))?;
+    let x = learn_task(&demo, &scene, &task_name(&p.demo), (&segs, &d, &m, &path))
+        .map_err(|e| chain_error(&p.demo, e))?;
     for n in &x.notes {
         eprintln!("lfo: note: {n}");
     }
@@ -287,8 +279,8 @@ pub fn validate_cmd(a: DemoArgs) -> CliResult {
     let matcher = default_matcher();
     let (segs, d, m, path) = understand_with(&demo, &scene, &matcher, describer.as_ref())
         .map_err(|e| chain_error(&a.demo, e))?;
-    let x = extract(&task_name(&a.demo), &m, &d, &segs.segments, &path, &scene)
-        .map_err(|e| no_task(&a.demo, e))?;
+    let x = learn_task(&demo, &scene, &task_name(&a.demo), (&segs, &d, &m, &path))
+        .map_err(|e| chain_error(&a.demo, e))?;
     let (_, v) = validate_observed(&demo, &scene, &x.task).map_err(|e| chain_error(&a.demo, e))?;
     if a.json {
         print_json(&v)?;

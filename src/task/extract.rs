@@ -92,6 +92,75 @@ pub struct FittedArticulation {
     pub fit: ArticulationFit,
 }
 
+/// A tracked hinge as a fitted one. Its radius is the hand's median distance from the axis
+/// over the turns' hand paths (`hand`), as for a hinge fitted to them, else that of the
+/// scene's handle on the part; none for an articulation the scene does not hinge or whose
+/// handle it does not name.
+fn tracked_fit(
+    scene: &Scene,
+    articulation: &str,
+    h: &super::part_track::TrackedHinge,
+    hand: Option<&[PathPoint]>,
+) -> Option<super::articulation::RevoluteFit> {
+    use super::articulation::{HingeUncertainty, Residuals, RevoluteFit, Score};
+    let cfg = scene.articulation(articulation)?;
+    if scene.articulation_axis(articulation)?.prismatic {
+        return None;
+    }
+    let part = {
+        let m = scene.object(&cfg.object)?.model.as_ref()?;
+        m.robot.joints[m.joint_index(&cfg.joint)?]
+            .child
+            .link
+            .clone()
+    };
+    let g = scene
+        .config
+        .grasps
+        .iter()
+        .find(|g| g.object == cfg.object && g.link.as_deref() == Some(part.as_str()))?;
+    let handle = scene.link_pose(&cfg.object, Some(&part))? * DVec3::from_array(g.point);
+    let axis = DVec3::from_array(h.axis);
+    let from_axis = |p: DVec3| {
+        let off = p - DVec3::from_array(h.point);
+        (off - axis * off.dot(axis)).length()
+    };
+    let mut hand_radii: Vec<f64> = hand
+        .unwrap_or_default()
+        .iter()
+        .map(|p| from_axis(DVec3::from_array(p.position)))
+        .collect();
+    hand_radii.sort_by(f64::total_cmp);
+    let radius = hand_radii
+        .get(hand_radii.len() / 2)
+        .copied()
+        .unwrap_or_else(|| from_axis(handle));
+    Some(RevoluteFit {
+        axis: h.axis,
+        point: h.point,
+        radius,
+        swept_angle: h.max_angle,
+        angle_span: h.max_angle,
+        uncertainty: HingeUncertainty {
+            radius: 0.0,
+            point: 0.0,
+            axis_deg: 0.0,
+        },
+        residuals: Residuals {
+            rms: 0.0,
+            max: 0.0,
+            sigma: 0.0,
+            inliers: h.poses,
+            outliers: vec![],
+        },
+        score: Score {
+            params: 0,
+            log_likelihood: 0.0,
+            bic: 0.0,
+        },
+    })
+}
+
 /// The result of extraction: the task and how its articulations were estimated.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Extracted {
@@ -402,6 +471,29 @@ pub fn extract(
     path: &[PathPoint],
     scene: &Scene,
 ) -> Result<Extracted, ExtractError> {
+    extract_with(
+        name,
+        matched,
+        descriptions,
+        segments,
+        path,
+        scene,
+        &Default::default(),
+    )
+}
+
+/// Like [`extract`], with the hinges of articulations whose turning part the recording
+/// tracks ([`super::part_track`]): every turn of such an articulation turns about that hinge,
+/// at the radius of the scene's handle from it, instead of the one fitted to the hand paths.
+pub fn extract_with(
+    name: &str,
+    matched: &MatchedSections,
+    descriptions: &[Description],
+    segments: &[Segment],
+    path: &[PathPoint],
+    scene: &Scene,
+    tracked: &std::collections::BTreeMap<String, super::part_track::TrackedHinge>,
+) -> Result<Extracted, ExtractError> {
     check_instruction_objects(&matched.instructions, scene)?;
     let params = FitParams::default();
     // Every turn of the same articulation turns about the same hinge: fit all of their hand
@@ -424,14 +516,29 @@ pub fn extract(
             }
         }
     }
-    let joint_fits: std::collections::BTreeMap<String, super::articulation::RevoluteFit> = turns
-        .iter()
-        .filter_map(|(a, pts)| {
-            let f = fit_articulation(pts, &params).ok()?;
-            (f.choice == ModelKind::Revolute).then_some(())?;
-            Some((a.clone(), f.revolute?))
-        })
-        .collect();
+    let mut joint_fits: std::collections::BTreeMap<String, super::articulation::RevoluteFit> =
+        turns
+            .iter()
+            .filter_map(|(a, pts)| {
+                let f = fit_articulation(pts, &params).ok()?;
+                (f.choice == ModelKind::Revolute).then_some(())?;
+                Some((a.clone(), f.revolute?))
+            })
+            .collect();
+    let mut tracked_notes = Vec::new();
+    for (a, h) in tracked {
+        if let Some(fit) = tracked_fit(scene, a, h, turns.get(a).map(Vec::as_slice)) {
+            tracked_notes.push(format!(
+                "the {a} turns about the hinge seen in its track ({} poses, up to {:.0} degrees): axis [{:.3}, {:.3}, {:.3}], point [{:.3}, {:.3}, {:.3}], handle radius {:.3} m",
+                h.poses,
+                h.max_angle.to_degrees(),
+                h.axis[0], h.axis[1], h.axis[2],
+                h.point[0], h.point[1], h.point[2],
+                fit.radius
+            ));
+            joint_fits.insert(a.clone(), fit);
+        }
+    }
     let mut grasps: std::collections::BTreeMap<String, GraspState> = Default::default();
     for g in &scene.config.grasps {
         let Some(link_pose) = scene.link_pose(&g.object, g.link.as_deref()) else {
@@ -450,7 +557,7 @@ pub fn extract(
     }
     let mut steps: Vec<Step> = Vec::new();
     let mut fits = Vec::new();
-    let mut notes = Vec::new();
+    let mut notes = tracked_notes;
     let mut held: Option<String> = None;
     // How far each articulation has been opened by the task so far (rad).
     let mut opened: std::collections::BTreeMap<String, f64> = Default::default();
@@ -547,7 +654,14 @@ pub fn extract(
                     .then(|| joint_fits.get(articulation.as_str()))
                     .flatten()
                     .and_then(|all| {
+                        // A hinge seen in the part's track holds whatever the hand's noisy
+                        // path looks like: the turn is the segment's.
                         turn_on_hinge(all, d.segment, descriptions, segments, path)
+                            .or_else(|| {
+                                tracked
+                                    .contains_key(articulation.as_str())
+                                    .then(|| pts.to_vec())
+                            })
                             .map(|on| (all, on))
                     })
                     .map(|(all, on)| {

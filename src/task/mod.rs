@@ -5,5 +5,6 @@
 pub mod articulation;
 pub mod extract;
 pub mod model;
+pub mod part_track;
 
 pub use model::{Action, Joint, Origin, Step, TaskError, TaskModel};

@@ -5,7 +5,6 @@ use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
 use lfo::chain::{default_matcher, understand};
 use lfo::synth::Script;
-use lfo::task::extract::extract;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -70,7 +69,8 @@ pub fn run(a: BenchChainArgs) -> CliResult {
         let t0 = Instant::now();
         let (segs, d, m, path) = understand(&demo, &scene, &matcher).map_err(bad)?;
         let t1 = Instant::now();
-        let x = extract("bench-chain", &m, &d, &segs.segments, &path, &scene).map_err(bad)?;
+        let x = lfo::chain::learn_task(&demo, &scene, "bench-chain", (&segs, &d, &m, &path))
+            .map_err(bad)?;
         let t2 = Instant::now();
         let (run, v) = lfo::chain::validate_observed(&demo, &scene, &x.task).map_err(bad)?;
         let t3 = Instant::now();
