@@ -168,7 +168,15 @@ pub fn registered(
             Some(crate::describe::recording_camera(obs, &scene).map_err(|e| err(Stage::Input, e))?)
         }
     };
-    let reg = register(&mut scene, obs, to_world).map_err(|e| err(Stage::Input, e))?;
+    let mut reg = register(&mut scene, obs, to_world).map_err(|e| err(Stage::Input, e))?;
+    reg.camera = match obs.metadata.reference {
+        Reference::World => "world frame",
+        Reference::Camera if obs.metadata.extra.contains_key("camera_to_world") => {
+            "the recording's calibration"
+        }
+        Reference::Camera => "the scene's camera (the recording has no calibration)",
+    }
+    .to_owned();
     Ok((scene, reg))
 }
 

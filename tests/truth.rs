@@ -219,3 +219,66 @@ fn the_eval_with_and_without_truth_gives_the_same_verdicts() {
     assert_eq!(v["verdicts_that_differ"], serde_json::json!([]));
     assert_eq!(v["pass_rate_with_truth"], v["pass_rate_truth_stripped"]);
 }
+
+#[test]
+fn a_calibration_file_places_a_kinect_capture_in_the_world() {
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("kinect.toml");
+    std::fs::write(
+        &cal,
+        "translation = [1.5, -0.3, 1.2]\nrotation_rpy_deg = [-90.0, 0.0, 90.0]\n",
+    )
+    .unwrap();
+    let capture = root().join("data/kinect-v2/Ges01_wavehand.csv");
+    let out = lfo_in(
+        dir.path(),
+        &[
+            "import",
+            capture.to_str().unwrap(),
+            "-o",
+            "k.mcap",
+            "--calibration",
+            "kinect.toml",
+            "--instructions",
+            "wave",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (demo, _) = read_with_notes(&dir.path().join("k.mcap")).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&demo.metadata.extra["camera_to_world"]).unwrap();
+    assert_eq!(v["position"], serde_json::json!([1.5, -0.3, 1.2]));
+    // The rotation is stored as a unit quaternion.
+    let q: Vec<f64> = serde_json::from_value(v["orientation_xyzw"].clone()).unwrap();
+    assert!((q.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-9);
+    // Without a calibration the import says the scene's camera will stand for it.
+    let out = lfo_in(
+        dir.path(),
+        &["import", capture.to_str().unwrap(), "-o", "bare.mcap"],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("no calibration"), "{err}");
+    // A bad calibration is bad input, naming the file.
+    std::fs::write(&cal, "translation = [1.5, -0.3]\n").unwrap();
+    let out = lfo_in(
+        dir.path(),
+        &[
+            "import",
+            capture.to_str().unwrap(),
+            "-o",
+            "k2.mcap",
+            "--calibration",
+            "kinect.toml",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("kinect.toml"), "{err}");
+    assert!(!dir.path().join("k2.mcap").exists());
+}

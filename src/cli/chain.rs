@@ -155,6 +155,12 @@ fn load_registered(
 ) -> Result<(Demonstration, Scene, Registration), CliError> {
     let d = lfo::demo::load(demo).map_err(bad)?;
     let (s, r) = scene_registered(&d, scene).map_err(|e| chain_error(demo, e))?;
+    if r.camera.starts_with("the scene's") {
+        eprintln!(
+            "lfo: note: {} has no camera calibration (lfo import --calibration); the scene's camera pose maps its tracks",
+            demo.display()
+        );
+    }
     Ok((d, s, r))
 }
 

@@ -23,6 +23,10 @@ pub struct ImportArgs {
     /// What the demonstrator said: instructions separated by ';' (or newlines).
     #[arg(long)]
     pub instructions: Option<String>,
+    /// Where the tracking camera stood in the world: a TOML calibration (`translation`, and
+    /// `rotation_rpy_deg` or `quaternion_xyzw`), written into the recording's metadata.
+    #[arg(long)]
+    pub calibration: Option<PathBuf>,
 }
 
 /// Runs `lfo import`.
@@ -39,7 +43,28 @@ pub fn run(a: ImportArgs) -> CliResult {
     if let Some(text) = &a.instructions {
         demo.instructions = parse_instructions(text);
     }
+    if let Some(path) = &a.calibration {
+        let value = lfo::demo::calibration::Calibration::load(path)
+            .and_then(|c| {
+                c.metadata_value().map_err(|message| {
+                    lfo::demo::calibration::CalibrationError::Invalid {
+                        path: path.clone(),
+                        message,
+                    }
+                })
+            })
+            .map_err(bad)?;
+        demo.metadata.extra.insert("camera_to_world".into(), value);
+    }
     lfo::demo::mcap::write(&demo, &a.output, &Default::default()).map_err(bad)?;
+    if demo.metadata.reference == lfo::demo::Reference::Camera
+        && !demo.metadata.extra.contains_key("camera_to_world")
+    {
+        eprintln!(
+            "lfo: note: {} is in the camera's frame with no calibration; give --calibration, or the scene's camera pose stands for it",
+            a.file.display()
+        );
+    }
     println!(
         "{} -> {}: {:.2} s, left {} frames, right {} frames, {:.1} Hz, {} instruction(s)",
         a.file.display(),

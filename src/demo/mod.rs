@@ -5,6 +5,7 @@
 //! JSON or Kinect v2 joint CSV ([`kinect`]), or generated synthetically. [`load`] picks the
 //! reader from the file's contents.
 
+pub mod calibration;
 pub mod kinect;
 pub mod mcap;
 

@@ -39,6 +39,10 @@ pub struct Registration {
     pub unobserved: Vec<String>,
     /// Tracks that name no object of the scene (articulated parts are used elsewhere).
     pub unmatched: Vec<String>,
+    /// Which camera pose mapped the tracks into the world: "world frame" (none needed), "the
+    /// recording's calibration" or "the scene's camera (the recording has no calibration)".
+    #[serde(default)]
+    pub camera: String,
     /// How far the tracked objects' up directions, averaged, leaned from the world's up
     /// (degrees): the tilt of the recording's calibration, which registration takes out.
     pub tilt_deg: f64,
