@@ -15,8 +15,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let demo = lfo::demo::load(Path::new(demo_path))?;
     let scene = scene_for(&demo, Path::new(scene_path))?;
     let (observed, got) = observed_states(&demo, &scene)?;
-    println!("observed events:");
-    for e in &observed.contact_events {
+    print_events(
+        "observed",
+        &observed.contact_events,
+        &observed.articulation_events,
+    );
+    println!("observed states:");
+    for s in &got {
+        println!("  {}", describe_state(s));
+    }
+    if let Some(t) = &demo.truth {
+        print_events("true", &t.contact_events, &t.articulation_events);
+        println!("true states:");
+        for s in expected_from_events(&t.contact_events, &t.articulation_events, &scene) {
+            println!("  {}", describe_state(&s));
+        }
+    }
+    Ok(())
+}
+
+fn print_events(
+    what: &str,
+    contacts: &[lfo::demo::ContactEvent],
+    articulations: &[lfo::demo::ArticulationEvent],
+) {
+    println!("{what} events:");
+    for e in contacts {
         println!(
             "  {:8.3} {:?} {}-{}",
             e.t_ns as f64 * 1e-9,
@@ -25,31 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             e.b
         );
     }
-    for e in &observed.articulation_events {
+    for e in articulations {
         println!("  {:8.3} {} {}", e.t_ns as f64 * 1e-9, e.name, e.state);
     }
-    println!("observed states:");
-    for s in &got {
-        println!("  {}", describe_state(s));
-    }
-    if let Some(t) = &demo.truth {
-        println!("true events:");
-        for e in &t.contact_events {
-            println!(
-                "  {:8.3} {:?} {}-{}",
-                e.t_ns as f64 * 1e-9,
-                e.change,
-                e.a,
-                e.b
-            );
-        }
-        for e in &t.articulation_events {
-            println!("  {:8.3} {} {}", e.t_ns as f64 * 1e-9, e.name, e.state);
-        }
-        println!("true states:");
-        for s in expected_from_events(&t.contact_events, &t.articulation_events, &scene) {
-            println!("  {}", describe_state(&s));
-        }
-    }
-    Ok(())
 }

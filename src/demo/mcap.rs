@@ -450,26 +450,9 @@ fn write_all<W: Write + Seek>(
         let c = cw.channel(TOPIC_GROUND_TRUTH, "lfo.GroundTruth", SCHEMA_GROUND_TRUTH)?;
         cw.put(c, t0, &json(gt))?;
         write_poses(cw, TOPIC_TRUTH_OBJECT_PREFIX, &gt.objects, None, "")?;
-        let hand_schema = schema_hand_sample();
-        for (hand, samples) in [(Hand::Left, &gt.left), (Hand::Right, &gt.right)] {
-            if samples.is_empty() {
-                continue;
-            }
-            let c = cw.channel(truth_hand_topic(hand), "lfo.HandSample", &hand_schema)?;
-            for s in samples {
-                cw.put(
-                    c,
-                    s.t_ns,
-                    &json(&HandMsg {
-                        t_ns: s.t_ns,
-                        position: xyz(s.position),
-                        confidence: s.confidence,
-                    }),
-                )?;
-            }
-        }
+        write_hand(cw, truth_hand_topic(Hand::Left), &gt.left)?;
+        write_hand(cw, truth_hand_topic(Hand::Right), &gt.right)?;
     }
-    let hand_schema = schema_hand_sample();
     let scene_channel = if options.foxglove {
         Some(cw.channel(
             TOPIC_FOXGLOVE_HANDS,
@@ -485,22 +468,7 @@ fn write_all<W: Write + Seek>(
         demo.metadata.frame_id.as_str()
     };
     for hand in Hand::BOTH {
-        let samples = demo.hand(hand);
-        if samples.is_empty() {
-            continue;
-        }
-        let c = cw.channel(hand_topic(hand), "lfo.HandSample", &hand_schema)?;
-        for s in samples {
-            cw.put(
-                c,
-                s.t_ns,
-                &json(&HandMsg {
-                    t_ns: s.t_ns,
-                    position: xyz(s.position),
-                    confidence: s.confidence,
-                }),
-            )?;
-        }
+        write_hand(cw, hand_topic(hand), demo.hand(hand))?;
     }
     // Foxglove spheres, in time order across both hands so the 3D panel scrubs smoothly.
     if let Some(sc) = scene_channel {
@@ -575,6 +543,30 @@ fn write_all<W: Write + Seek>(
                 }),
             )?;
         }
+    }
+    Ok(())
+}
+
+/// Writes a hand track on its own channel (nothing for an empty track).
+fn write_hand<W: Write + Seek>(
+    cw: &mut ChannelWriter<W>,
+    topic: &str,
+    samples: &[HandSample],
+) -> ::mcap::McapResult<()> {
+    if samples.is_empty() {
+        return Ok(());
+    }
+    let c = cw.channel(topic, "lfo.HandSample", &schema_hand_sample())?;
+    for s in samples {
+        cw.put(
+            c,
+            s.t_ns,
+            &json(&HandMsg {
+                t_ns: s.t_ns,
+                position: xyz(s.position),
+                confidence: s.confidence,
+            }),
+        )?;
     }
     Ok(())
 }

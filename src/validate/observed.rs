@@ -406,7 +406,7 @@ fn free_object(
         .zip(&times)
         .map(|(p, t)| (*t, *p * grasp_point))
         .collect();
-    let mut spans: Vec<(usize, TimeNs, TimeNs)> = Vec::new();
+    let mut spans: Vec<Span> = Vec::new();
     for (a, b) in runs(&times, &carried, 500_000_000) {
         // A run that neither lifts the object nor leaves it elsewhere is the tracker's
         // noise, not a carry.
@@ -424,18 +424,30 @@ fn free_object(
             continue;
         };
         let (t0, t1) = hold_span(&hands[k].1, &points, a, b, hold);
-        let (t0, t1) = (t0.min(times[a] - 1), t1.max(times[b] + 1));
-        match spans.last_mut() {
-            Some(last) if last.0 == k && t0 <= last.2 => last.2 = last.2.max(t1),
-            _ => spans.push((k, t0, t1)),
-        }
+        join_span(&mut spans, k, t0.min(times[a] - 1), t1.max(times[b] + 1));
     }
-    for (k, t0, t1) in spans {
+    push_spans(&spans, hands, name, out);
+}
+
+/// A hand's hold of something: the hand's index, when it took it and when it let go.
+type Span = (usize, TimeNs, TimeNs);
+
+/// Adds a hold, joined to the one before where the same hand still held it.
+fn join_span(spans: &mut Vec<Span>, k: usize, t0: TimeNs, t1: TimeNs) {
+    match spans.last_mut() {
+        Some(last) if last.0 == k && t0 <= last.2 => last.2 = last.2.max(t1),
+        _ => spans.push((k, t0, t1)),
+    }
+}
+
+/// The contact events of the holds of `what`.
+fn push_spans(spans: &[Span], hands: &[(Hand, HandTrack)], what: &str, out: &mut ObservedContacts) {
+    for &(k, t0, t1) in spans {
         let hand = hand_entity(hands[k].0);
         out.contact_events
-            .push(event(t0, ContactChange::Begin, &hand, name));
+            .push(event(t0, ContactChange::Begin, &hand, what));
         out.contact_events
-            .push(event(t1, ContactChange::End, &hand, name));
+            .push(event(t1, ContactChange::End, &hand, what));
     }
 }
 
@@ -533,7 +545,7 @@ fn articulation(
     let fast = moving_threshold(&v);
     let moving: Vec<bool> = v.iter().map(|v| *v > fast).collect();
     let moving = steady(&times, &moving, STEADY_NS);
-    let mut spans: Vec<(usize, TimeNs, TimeNs)> = Vec::new();
+    let mut spans: Vec<Span> = Vec::new();
     for (a, b) in runs(&times, &moving, 300_000_000) {
         // The part must turn (or slide) as far as the scene still calls closed, and a hand
         // must be at its handle, for a run to be a hand moving it.
@@ -551,18 +563,9 @@ fn articulation(
             continue;
         };
         let (t0, t1) = hold_span(&hands[k].1, &handle, a, b, hold);
-        match spans.last_mut() {
-            Some(last) if last.0 == k && t0 <= last.2 => last.2 = last.2.max(t1),
-            _ => spans.push((k, t0, t1)),
-        }
+        join_span(&mut spans, k, t0, t1);
     }
-    for (k, t0, t1) in spans {
-        let hand = hand_entity(hands[k].0);
-        out.contact_events
-            .push(event(t0, ContactChange::Begin, &hand, &grasp.name));
-        out.contact_events
-            .push(event(t1, ContactChange::End, &hand, &grasp.name));
-    }
+    push_spans(&spans, hands, &grasp.name, out);
 }
 
 #[cfg(test)]
