@@ -8,7 +8,6 @@ use crate::describe::{
 use crate::geom::Iso3;
 use crate::language::{Embeddings, Tokenizer, Wmd, WmdOptions};
 use crate::matching::{MatchParams, MatchedSections, Matcher};
-use crate::scene::register::pose_of;
 use crate::scene::register::{register, Registration};
 use crate::scene::Scene;
 use crate::sim::SimRun;
@@ -162,16 +161,18 @@ pub fn registered(
     obs: &Observation,
     mut scene: Scene,
 ) -> Result<(Scene, Registration), ChainError> {
-    let to_world = match obs.metadata.reference {
-        Reference::World => None,
-        Reference::Camera => {
-            Some(crate::describe::recording_camera(obs, &scene).map_err(|e| err(Stage::Input, e))?)
-        }
-    };
+    // From the recording's own calibration, not a refinement made for another recording.
+    scene.recording_camera = None;
+    let to_world = frame_to_world(obs, &scene)?;
     let mut reg = register(&mut scene, obs, to_world).map_err(|e| err(Stage::Input, e))?;
     reg.camera = match obs.metadata.reference {
         Reference::World => "world frame",
-        Reference::Camera if obs.metadata.extra.contains_key("camera_to_world") => {
+        Reference::Camera
+            if obs
+                .metadata
+                .extra
+                .contains_key(crate::demo::CALIBRATION_KEY) =>
+        {
             "the recording's calibration"
         }
         Reference::Camera => "the scene's camera (the recording has no calibration)",
@@ -252,7 +253,7 @@ pub fn tracked_hinges(
         let poses: Vec<Iso3> = track
             .poses
             .iter()
-            .filter_map(pose_of)
+            .filter_map(crate::demo::PoseSample::to_iso)
             .map(|p| to_world.map(|w| w * p).unwrap_or(p))
             .collect();
         if let Some(h) = hinge_from_poses(&poses) {

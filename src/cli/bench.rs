@@ -52,12 +52,19 @@ pub fn run(c: BenchCommand) -> CliResult {
 }
 
 /// The scene at `scene` and a synthetic demonstration of `script` in it with seed `seed`: the
-/// input of the benchmarks that time the chain.
+/// input of the benchmarks that time the chain, with the scene registered to it and how.
 pub(crate) fn synthetic_demo(
     scene: &std::path::Path,
     script: &lfo::synth::Script,
     seed: u64,
-) -> Result<(lfo::scene::Scene, lfo::demo::Demonstration), CliError> {
+) -> Result<
+    (
+        lfo::scene::Scene,
+        lfo::demo::Demonstration,
+        lfo::scene::register::Registration,
+    ),
+    CliError,
+> {
     let s = lfo::scene::Scene::load(scene).map_err(bad)?;
     let demo = lfo::synth::generate(
         &s,
@@ -69,6 +76,6 @@ pub(crate) fn synthetic_demo(
     )
     .map_err(|e| bad(format!("{}: {e}", scene.display())))?;
     // The scene as the chain sees it: placed from the demonstration's object tracks.
-    let (s, _) = lfo::chain::registered(&demo, s).map_err(bad)?;
-    Ok((s, demo))
+    let (s, registration) = lfo::chain::registered(&demo, s).map_err(bad)?;
+    Ok((s, demo, registration))
 }

@@ -44,21 +44,12 @@ pub fn run(a: ImportArgs) -> CliResult {
         demo.instructions = parse_instructions(text);
     }
     if let Some(path) = &a.calibration {
-        let value = lfo::demo::calibration::Calibration::load(path)
-            .and_then(|c| {
-                c.metadata_value().map_err(|message| {
-                    lfo::demo::calibration::CalibrationError::Invalid {
-                        path: path.clone(),
-                        message,
-                    }
-                })
-            })
-            .map_err(bad)?;
-        demo.metadata.extra.insert("camera_to_world".into(), value);
+        let pose = lfo::demo::calibration::Calibration::load(path).map_err(bad)?;
+        demo.metadata.set_calibration(&pose);
     }
     lfo::demo::mcap::write(&demo, &a.output, &Default::default()).map_err(bad)?;
     if demo.metadata.reference == lfo::demo::Reference::Camera
-        && !demo.metadata.extra.contains_key("camera_to_world")
+        && !demo.metadata.extra.contains_key(lfo::demo::CALIBRATION_KEY)
     {
         eprintln!(
             "lfo: note: {} is in the camera's frame with no calibration; give --calibration, or the scene's camera pose stands for it",

@@ -52,8 +52,8 @@ pub enum CalibrationError {
 }
 
 impl Calibration {
-    /// Reads and checks a calibration file.
-    pub fn load(path: &Path) -> Result<Calibration, CalibrationError> {
+    /// Reads a calibration file: the camera-to-world pose it gives.
+    pub fn load(path: &Path) -> Result<Iso3, CalibrationError> {
         let text = std::fs::read_to_string(path).map_err(|source| CalibrationError::Io {
             path: path.to_owned(),
             source,
@@ -63,8 +63,7 @@ impl Calibration {
             message,
         };
         let c: Calibration = toml::from_str(&text).map_err(|e| invalid(e.message().to_owned()))?;
-        c.pose().map_err(invalid)?;
-        Ok(c)
+        c.pose().map_err(invalid)
     }
 
     /// The camera-to-world pose, or what is wrong with the numbers.
@@ -97,16 +96,6 @@ impl Calibration {
             rotation,
         ))
     }
-
-    /// The calibration as a recording's metadata holds it (`extra["camera_to_world"]`).
-    pub fn metadata_value(&self) -> Result<String, String> {
-        let p = self.pose()?;
-        Ok(serde_json::json!({
-            "position": p.translation.to_array(),
-            "orientation_xyzw": p.rotation.to_array(),
-        })
-        .to_string())
-    }
 }
 
 #[cfg(test)]
@@ -123,7 +112,7 @@ mod tests {
     #[test]
     fn a_quarter_turn_about_z_maps_the_camera_x_to_the_world_y() {
         let (_d, p) = write("translation = [1.0, 2.0, 3.0]\nrotation_rpy_deg = [0.0, 0.0, 90.0]\n");
-        let pose = Calibration::load(&p).unwrap().pose().unwrap();
+        let pose = Calibration::load(&p).unwrap();
         let x = pose * DVec3::X;
         assert!((x - DVec3::new(1.0, 3.0, 3.0)).length() < 1e-12, "{x}");
     }

@@ -872,26 +872,22 @@ impl<'p> Accumulator<'p> {
             message: format!("message {seq} on {} is not a valid message: {e}", topic(s)),
         };
         match kind {
-            Kind::Hand(hand) => {
+            Kind::Hand(hand) | Kind::TruthHand(hand) => {
                 let m: HandMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
-                self.demo.hand_mut(hand).push(HandSample {
+                let sample = HandSample {
                     t_ns: m.t_ns,
                     position: [m.position.x, m.position.y, m.position.z],
                     confidence: m.confidence,
-                });
-            }
-            Kind::TruthHand(hand) => {
-                let m: HandMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;
-                let truth = self.demo.truth.get_or_insert_with(Truth::default);
-                let track = match hand {
-                    Hand::Left => &mut truth.left,
-                    Hand::Right => &mut truth.right,
                 };
-                track.push(HandSample {
-                    t_ns: m.t_ns,
-                    position: [m.position.x, m.position.y, m.position.z],
-                    confidence: m.confidence,
-                });
+                let track = if kind == Kind::Hand(hand) {
+                    self.demo.hand_mut(hand)
+                } else {
+                    self.demo
+                        .truth
+                        .get_or_insert_with(Truth::default)
+                        .hand_mut(hand)
+                };
+                track.push(sample);
             }
             Kind::Metadata => {
                 let m: MetadataMsg = serde_json::from_slice(data).map_err(|e| fmt_err(self, e))?;

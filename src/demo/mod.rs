@@ -96,6 +96,51 @@ pub struct Metadata {
     pub extra: BTreeMap<String, String>,
 }
 
+/// The metadata key of a recording's camera calibration: the camera-to-world pose.
+pub const CALIBRATION_KEY: &str = "camera_to_world";
+
+/// A camera pose as a recording's metadata holds it:
+/// `{"orientation_xyzw": [x, y, z, w], "position": [x, y, z]}`.
+pub fn calibration_text(pose: &crate::geom::Iso3) -> String {
+    serde_json::json!({
+        "position": pose.translation.to_array(),
+        "orientation_xyzw": pose.rotation.to_array(),
+    })
+    .to_string()
+}
+
+impl Metadata {
+    /// The camera calibration the recording holds, if any; an error where the value is not a
+    /// pose.
+    pub fn calibration(&self) -> Result<Option<crate::geom::Iso3>, String> {
+        #[derive(Deserialize)]
+        struct Extrinsics {
+            position: [f64; 3],
+            orientation_xyzw: [f64; 4],
+        }
+        let Some(text) = self.extra.get(CALIBRATION_KEY) else {
+            return Ok(None);
+        };
+        let e: Extrinsics = serde_json::from_str(text)
+            .map_err(|e| format!("metadata camera_to_world is not a pose: {e}"))?;
+        let [x, y, z, w] = e.orientation_xyzw;
+        let q = rapier3d::glamx::DQuat::from_xyzw(x, y, z, w);
+        if !(q.length() > 1e-9 && e.position.iter().all(|v| v.is_finite())) {
+            return Err("metadata camera_to_world has a bad orientation or position".into());
+        }
+        Ok(Some(crate::geom::Iso3::from_parts(
+            rapier3d::glamx::DVec3::from_array(e.position),
+            q.normalize(),
+        )))
+    }
+
+    /// Sets the recording's camera calibration.
+    pub fn set_calibration(&mut self, pose: &crate::geom::Iso3) {
+        self.extra
+            .insert(CALIBRATION_KEY.to_owned(), calibration_text(pose));
+    }
+}
+
 /// The caption of a ground-truth section that is not part of the task.
 pub const NOTHING: &str = "nothing";
 
@@ -195,6 +240,14 @@ pub const TRUTH_TOPIC_PREFIX: &str = "/truth/";
 pub const TRUTH_KEY_PREFIX: &str = "truth.";
 
 impl Truth {
+    /// Mutable access to one hand's true path.
+    pub fn hand_mut(&mut self, hand: Hand) -> &mut Vec<HandSample> {
+        match hand {
+            Hand::Left => &mut self.left,
+            Hand::Right => &mut self.right,
+        }
+    }
+
     /// The true camera-to-world pose, when recorded.
     pub fn camera_to_world(&self) -> Option<&str> {
         self.keys.get("camera_to_world").map(String::as_str)
@@ -223,6 +276,26 @@ pub struct PoseSample {
     pub position: [f64; 3],
     /// Orientation as a unit quaternion (x, y, z, w).
     pub orientation: [f64; 4],
+}
+
+impl PoseSample {
+    /// The pose as a transform, or none where it is not finite or its quaternion is zero.
+    pub fn to_iso(&self) -> Option<crate::geom::Iso3> {
+        let [x, y, z, w] = self.orientation;
+        let q = rapier3d::glamx::DQuat::from_xyzw(x, y, z, w);
+        let ok = self
+            .position
+            .iter()
+            .chain(self.orientation.iter())
+            .all(|v| v.is_finite())
+            && q.length() > 1e-6;
+        ok.then(|| {
+            crate::geom::Iso3::from_parts(
+                rapier3d::glamx::DVec3::from_array(self.position),
+                q.normalize(),
+            )
+        })
+    }
 }
 
 /// The poses of one named object over time.

@@ -18,7 +18,7 @@ use crate::geom::Iso3;
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::task::articulation::PathPoint;
-use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
 
 pub use kinematic::KinematicDescriber;
@@ -119,35 +119,14 @@ pub fn task_hand(demo: &Observation) -> Option<Hand> {
     }
 }
 
-/// The camera-to-world transform of a recording: as registration refined it, else from its
-/// metadata (`extra["camera_to_world"]`), else the scene's camera.
+/// The camera-to-world transform of a recording: as registration refined it, else its
+/// calibration (`extra["camera_to_world"]`), else the scene's camera.
 pub fn camera_to_world(demo: &Observation, scene: &Scene) -> Result<Iso3, String> {
     if let Some(refined) = scene.recording_camera {
         return Ok(refined);
     }
-    recording_camera(demo, scene)
-}
-
-/// The camera-to-world pose the recording gives (its calibration,
-/// `extra["camera_to_world"]`), else the scene's camera, before registration refines it.
-pub fn recording_camera(demo: &Observation, scene: &Scene) -> Result<Iso3, String> {
-    if let Some(text) = demo.metadata.extra.get("camera_to_world") {
-        #[derive(Deserialize)]
-        struct Extrinsics {
-            position: [f64; 3],
-            orientation_xyzw: [f64; 4],
-        }
-        let e: Extrinsics = serde_json::from_str(text)
-            .map_err(|e| format!("metadata camera_to_world is not a pose: {e}"))?;
-        let [x, y, z, w] = e.orientation_xyzw;
-        let q = DQuat::from_xyzw(x, y, z, w);
-        if !(q.length() > 1e-9 && e.position.iter().all(|v| v.is_finite())) {
-            return Err("metadata camera_to_world has a bad orientation or position".into());
-        }
-        return Ok(Iso3::from_parts(
-            DVec3::from_array(e.position),
-            q.normalize(),
-        ));
+    if let Some(calibrated) = demo.metadata.calibration()? {
+        return Ok(calibrated);
     }
     scene
         .camera

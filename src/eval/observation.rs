@@ -2,7 +2,6 @@
 //! the scene registration (object placements) and the observed contact-state sequence.
 
 use crate::demo::{ContactChange, ContactEvent, TimeNs, Truth};
-use crate::geom::Pose;
 use crate::scene::register::Registration;
 use crate::scene::Scene;
 use crate::sim::contacts::ContactState;
@@ -25,14 +24,7 @@ pub struct PlacementError {
 /// The registration's errors against the true layout (`truth.layout`); empty where the truth
 /// holds no layout.
 pub fn registration_errors(reg: &Registration, truth: &Truth) -> Vec<PlacementError> {
-    #[derive(Deserialize)]
-    struct Layout {
-        poses: BTreeMap<String, Pose>,
-    }
-    let Some(layout) = truth
-        .layout()
-        .and_then(|t| serde_json::from_str::<Layout>(t).ok())
-    else {
+    let Some(layout) = crate::synth::dataset::Layout::from_truth(truth) else {
         return vec![];
     };
     reg.objects

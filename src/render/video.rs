@@ -58,11 +58,7 @@ fn articulations(scene: &Scene) -> Vec<Articulated> {
         let Some(axis) = scene.articulation_axis(&a.name) else {
             continue;
         };
-        let link = scene.object(&a.object).and_then(|o| {
-            let m = o.model.as_ref()?;
-            let ji = m.joint_index(&a.joint)?;
-            Some(m.robot.joints[ji].child.link.clone())
-        });
+        let link = scene.articulation_link(&a.name);
         let Some(rest) = link.and_then(|l| scene.link_pose(&a.object, Some(&l))) else {
             continue;
         };

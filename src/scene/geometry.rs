@@ -64,3 +64,27 @@ pub fn footprint_radius(scene: &Scene, object: &str) -> Option<f64> {
         .or(c.sphere)
         .or(c.box_size.map(|b| 0.5 * b[0].hypot(b[1])))
 }
+
+/// The highest surface of another object than `object` that lies under the point `at` and
+/// whose top is within `tolerance` of `bottom` (above or below it): its name and the height of
+/// its top.
+pub fn surface_under(
+    scene: &Scene,
+    object: &str,
+    at: DVec3,
+    bottom: f64,
+    tolerance: f64,
+) -> Option<(String, f64)> {
+    scene
+        .config
+        .surfaces
+        .iter()
+        .filter(|s| s.object != object)
+        .filter_map(|s| {
+            let (top, half) = surface_top(scene, &s.name)?;
+            let over = (at.x - top.x).abs() <= half[0] && (at.y - top.y).abs() <= half[1];
+            ((bottom - top.z).abs() <= tolerance).then_some(())?;
+            over.then(|| (s.name.clone(), top.z))
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}

@@ -11,7 +11,7 @@ use crate::sim::robot::{load_urdf, UrdfError, UrdfModel};
 
 pub mod geometry;
 pub mod register;
-pub use geometry::{footprint_radius, half_height, surface_entity, surface_top};
+pub use geometry::{footprint_radius, half_height, surface_entity, surface_top, surface_under};
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -663,6 +663,23 @@ impl Scene {
         })?;
         self.robot = robot;
         Ok(())
+    }
+
+    /// The link of an articulation's moving part (its joint's child: the door).
+    pub fn articulation_link(&self, name: &str) -> Option<String> {
+        let a = self.articulation(name)?;
+        let m = self.object(&a.object)?.model.as_ref()?;
+        Some(m.robot.joints[m.joint_index(&a.joint)?].child.link.clone())
+    }
+
+    /// The grasp on an articulation's moving part (its handle).
+    pub fn articulation_grasp(&self, name: &str) -> Option<&GraspConfig> {
+        let a = self.articulation(name)?;
+        let link = self.articulation_link(name)?;
+        self.config
+            .grasps
+            .iter()
+            .find(|g| g.object == a.object && g.link.as_deref() == Some(link.as_str()))
     }
 
     /// The joint axis of an articulation in the world at the start.

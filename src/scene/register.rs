@@ -7,8 +7,8 @@
 //! surface it stands on (upright, its bottom on the surface's top). Nothing is read from the
 //! recording's truth.
 
-use super::{half_height, surface_top, Scene};
-use crate::demo::{ObjectTrack, Observation, PoseSample, TimeNs};
+use super::{half_height, surface_under, Scene};
+use crate::demo::{ObjectTrack, Observation, TimeNs};
 use crate::geom::{Iso3, Pose};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
 use serde::{Deserialize, Serialize};
@@ -170,26 +170,13 @@ fn world_poses(
     t.poses
         .iter()
         .map(|p| {
-            let q = pose_of(p).ok_or(RegisterError::BadPose {
+            let q = p.to_iso().ok_or(RegisterError::BadPose {
                 object: t.name.clone(),
                 t_ns: p.t_ns,
             })?;
             Ok((p.t_ns, to_world.map(|w| w * q).unwrap_or(q)))
         })
         .collect()
-}
-
-/// A tracked pose as a transform, or none where it is not finite or not a rotation.
-pub fn pose_of(p: &PoseSample) -> Option<Iso3> {
-    let [x, y, z, w] = p.orientation;
-    let q = DQuat::from_xyzw(x, y, z, w);
-    let ok = p
-        .position
-        .iter()
-        .chain(p.orientation.iter())
-        .all(|v| v.is_finite())
-        && q.length() > 1e-6;
-    ok.then(|| Iso3::from_parts(DVec3::from_array(p.position), q.normalize()))
 }
 
 fn set_pose(scene: &mut Scene, name: &str, pose: Pose) {
@@ -201,7 +188,8 @@ fn set_pose(scene: &mut Scene, name: &str, pose: Pose) {
     }
 }
 
-/// The median of a list of numbers (0 for none).
+/// The median of a list of numbers (the mean of the middle two for an even count; 0 for
+/// none).
 fn median(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return 0.0;
@@ -263,7 +251,7 @@ fn place(scene: &Scene, name: &str, poses: &[(TimeNs, Iso3)]) -> (Registered, Op
     );
     let bottom_offset = bottom_below_origin(scene, name);
     let bottom = position.z - bottom_offset;
-    let support = support_under(scene, name, position, bottom);
+    let support = surface_under(scene, name, position, bottom, SUPPORT_GAP_M);
     let above = support.as_ref().map(|(_, top)| bottom - top);
     if let Some((_, top)) = &support {
         position.z = top + bottom_offset;
@@ -312,29 +300,11 @@ fn bottom_below_origin(scene: &Scene, name: &str) -> f64 {
     }
 }
 
-/// The highest surface (of another object) under a point whose top is at most
-/// [`SUPPORT_GAP_M`] below `bottom` (or a little above it: tracking noise): its name and the
-/// height of its top.
-fn support_under(scene: &Scene, name: &str, at: DVec3, bottom: f64) -> Option<(String, f64)> {
-    scene
-        .config
-        .surfaces
-        .iter()
-        .filter(|s| s.object != name)
-        .filter_map(|s| {
-            let (top, half) = surface_top(scene, &s.name)?;
-            let inside = (at.x - top.x).abs() <= half[0] && (at.y - top.y).abs() <= half[1];
-            let gap = bottom - top.z;
-            (inside && (-SUPPORT_GAP_M..=SUPPORT_GAP_M).contains(&gap))
-                .then(|| (s.name.clone(), top.z))
-        })
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::{Metadata, Reference};
+    use crate::demo::{Metadata, PoseSample, Reference};
+    use crate::scene::surface_top;
 
     fn scene() -> Scene {
         Scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/microwave"))

@@ -604,11 +604,7 @@ pub fn generate(
             continue;
         };
         let (hp, ha) = (v(axis.point), v(axis.axis));
-        let link = scene.object(&a.object).and_then(|o| {
-            let m = o.model.as_ref()?;
-            let ji = m.joint_index(&a.joint)?;
-            Some(m.robot.joints[ji].child.link.clone())
-        });
+        let link = scene.articulation_link(&a.name);
         let door0 = link
             .as_deref()
             .and_then(|l| scene.link_pose(&a.object, Some(l)))
@@ -655,10 +651,9 @@ pub fn generate(
         );
     }
     // The camera as calibrated (the observation) and as it was (the truth): the same here.
-    let cw = &camera.camera_to_world;
-    let camera_pose = serde_json::json!({"position": cw.translation.to_array(), "orientation_xyzw": cw.rotation.to_array()}).to_string();
-    extra.insert("camera_to_world".into(), camera_pose.clone());
-    truth_keys.insert("camera_to_world".into(), camera_pose);
+    let camera_pose = crate::demo::calibration_text(&camera.camera_to_world);
+    extra.insert(crate::demo::CALIBRATION_KEY.into(), camera_pose.clone());
+    truth_keys.insert(crate::demo::CALIBRATION_KEY.into(), camera_pose);
     extra.insert("scene".into(), scene.config.name.clone());
     extra.insert("seed".into(), params.seed.to_string());
     truth_keys.insert("script".into(), script.name.clone());

@@ -178,24 +178,22 @@ fn normal3(rng: &mut ChaCha8Rng, sigma: f64) -> DVec3 {
 pub fn observe(demo: &mut Demonstration, profile: NoiseProfile, seed: u64) {
     let f = profile.figures();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0b5e_7a7e);
-    let truth = demo.truth.get_or_insert_with(Default::default);
-    truth.left = demo.observation.left.clone();
-    truth.right = demo.observation.right.clone();
-    truth.objects = demo.observation.objects.clone();
+    let Demonstration { observation, truth } = demo;
+    let truth = truth.get_or_insert_with(Default::default);
+    truth.left = observation.left.clone();
+    truth.right = observation.right.clone();
+    truth.objects = observation.objects.clone();
     truth.keys.insert("noise".into(), profile.name().into());
     if profile == NoiseProfile::None {
         return;
     }
-    let true_hands = [
-        demo.observation.left.clone(),
-        demo.observation.right.clone(),
-    ];
-    let rate = demo.metadata.frame_rate_hz.max(1.0);
+    let rate = observation.metadata.frame_rate_hz.max(1.0);
     for hand in Hand::BOTH {
-        let noisy = noisy_hand(demo.hand(hand), &f, rate, &mut rng);
-        *demo.hand_mut(hand) = noisy;
+        let noisy = noisy_hand(observation.hand(hand), &f, rate, &mut rng);
+        *observation.hand_mut(hand) = noisy;
     }
-    for track in &mut demo.observation.objects {
+    let true_hands = [truth.left.as_slice(), truth.right.as_slice()];
+    for track in &mut observation.objects {
         *track = noisy_object(track, &true_hands, &f, &mut rng);
     }
     calibrate(demo, &f, &mut rng);
@@ -260,7 +258,7 @@ fn noisy_hand(
 }
 
 /// The distance from an object position to the nearest true hand position at time `t`.
-fn nearest_hand(hands: &[Vec<HandSample>; 2], t: i64, p: DVec3) -> f64 {
+fn nearest_hand(hands: &[&[HandSample]; 2], t: i64, p: DVec3) -> f64 {
     hands
         .iter()
         .filter_map(|h| {
@@ -276,7 +274,7 @@ fn nearest_hand(hands: &[Vec<HandSample>; 2], t: i64, p: DVec3) -> f64 {
 /// of them while a hand covers the object.
 fn noisy_object(
     exact: &ObjectTrack,
-    hands: &[Vec<HandSample>; 2],
+    hands: &[&[HandSample]; 2],
     f: &NoiseFigures,
     rng: &mut ChaCha8Rng,
 ) -> ObjectTrack {
@@ -311,30 +309,16 @@ fn noisy_object(
 /// Replaces the observation's camera calibration with one off by the profile's calibration
 /// error (the truth keeps the exact one).
 fn calibrate(demo: &mut Demonstration, f: &NoiseFigures, rng: &mut ChaCha8Rng) {
-    #[derive(Serialize, Deserialize)]
-    struct Extrinsics {
-        position: [f64; 3],
-        orientation_xyzw: [f64; 4],
-    }
-    let Some(text) = demo.metadata.extra.get("camera_to_world") else {
+    let Ok(Some(exact)) = demo.metadata.calibration() else {
         return;
     };
-    let Ok(e) = serde_json::from_str::<Extrinsics>(text) else {
-        return;
-    };
-    let [x, y, z, w] = e.orientation_xyzw;
-    let exact = Iso3::from_parts(DVec3::from_array(e.position), DQuat::from_xyzw(x, y, z, w));
     let error = Iso3::from_parts(
         normal3(rng, f.camera_position_m),
         small_rotation(rng, f.camera_angle_deg.to_radians()),
     );
     let off = exact * error;
-    let text = serde_json::to_string(&Extrinsics {
-        position: off.translation.to_array(),
-        orientation_xyzw: off.rotation.normalize().to_array(),
-    })
-    .expect("plain data");
-    demo.metadata.extra.insert("camera_to_world".into(), text);
+    demo.metadata
+        .set_calibration(&Iso3::from_parts(off.translation, off.rotation.normalize()));
 }
 
 #[cfg(test)]

@@ -107,18 +107,8 @@ fn tracked_fit(
     if scene.articulation_axis(articulation)?.prismatic {
         return None;
     }
-    let part = {
-        let m = scene.object(&cfg.object)?.model.as_ref()?;
-        m.robot.joints[m.joint_index(&cfg.joint)?]
-            .child
-            .link
-            .clone()
-    };
-    let g = scene
-        .config
-        .grasps
-        .iter()
-        .find(|g| g.object == cfg.object && g.link.as_deref() == Some(part.as_str()))?;
+    let part = scene.articulation_link(articulation)?;
+    let g = scene.articulation_grasp(articulation)?;
     let handle = scene.link_pose(&cfg.object, Some(&part))? * DVec3::from_array(g.point);
     let axis = DVec3::from_array(h.axis);
     let from_axis = |p: DVec3| {
@@ -483,8 +473,8 @@ pub fn extract(
 }
 
 /// Like [`extract`], with the hinges of articulations whose turning part the recording
-/// tracks ([`super::part_track`]): every turn of such an articulation turns about that hinge,
-/// at the radius of the scene's handle from it, instead of the one fitted to the hand paths.
+/// tracks ([`super::part_track`]): every turn of such an articulation turns about that hinge
+/// instead of the one fitted to the hand paths (see `tracked_fit` for its radius).
 pub fn extract_with(
     name: &str,
     matched: &MatchedSections,

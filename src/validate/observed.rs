@@ -16,8 +16,7 @@
 use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
 use crate::geom::{angle_between, Iso3};
-use crate::scene::register::pose_of;
-use crate::scene::{half_height, surface_top, Scene};
+use crate::scene::{half_height, surface_under, Scene};
 use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -81,7 +80,7 @@ pub fn observe_contacts(
         let poses: Track = track
             .poses
             .iter()
-            .filter_map(|p| Some((p.t_ns, map_pose(pose_of(p)?))))
+            .filter_map(|p| Some((p.t_ns, map_pose(p.to_iso()?))))
             .collect();
         if poses.len() < 2 {
             continue;
@@ -277,6 +276,8 @@ fn holder(
         .min_by(|x, y| x.1.total_cmp(&y.1))
 }
 
+/// The upper median of some numbers (for an even count, the greater of the middle two: one of
+/// the values, never between them); the list must not be empty.
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -340,7 +341,11 @@ fn free_object(
     let tolerance = STAND_TOLERANCE_M.max(3.0 * sigma);
     let on: Vec<Option<String>> = centres
         .iter()
-        .map(|(_, c)| standing_on(scene, name, *c - DVec3::Z * offset, hh, tolerance))
+        .map(|(_, c)| {
+            let c = *c - DVec3::Z * offset;
+            surface_under(scene, name, c, c.z - hh, tolerance)
+                .map(|(s, _)| surface_entity(scene, &s))
+        })
         .collect();
     let on = steady(&times, &on, STEADY_NS);
     let v = speeds(&centres);
@@ -396,15 +401,11 @@ fn free_object(
         .find(|g| g.object == name && g.link.is_none())
         .map(|g| DVec3::from_array(g.point))
         .unwrap_or(DVec3::ZERO);
-    let smoothed: Vec<Iso3> = centres
+    // The grasp point of the smoothed track (its centre, the tracked orientation).
+    let points: Vec<(TimeNs, DVec3)> = centres
         .iter()
         .zip(poses)
-        .map(|(c, p)| Iso3::from_parts(c.1, p.1.rotation))
-        .collect();
-    let points: Vec<(TimeNs, DVec3)> = smoothed
-        .iter()
-        .zip(&times)
-        .map(|(p, t)| (*t, *p * grasp_point))
+        .map(|(c, p)| (c.0, c.1 + p.1.rotation * grasp_point))
         .collect();
     let mut spans: Vec<Span> = Vec::new();
     for (a, b) in runs(&times, &carried, 500_000_000) {
@@ -451,30 +452,6 @@ fn push_spans(spans: &[Span], hands: &[(Hand, HandTrack)], what: &str, out: &mut
     }
 }
 
-/// The surface entity an upright object with its centre at `c` stands on, if any.
-fn standing_on(
-    scene: &Scene,
-    name: &str,
-    c: DVec3,
-    half_height: f64,
-    tolerance: f64,
-) -> Option<String> {
-    let bottom = c.z - half_height;
-    scene
-        .config
-        .surfaces
-        .iter()
-        .filter(|s| s.object != name)
-        .filter_map(|s| {
-            let (top, half) = surface_top(scene, &s.name)?;
-            let over = (c.x - top.x).abs() <= half[0] && (c.y - top.y).abs() <= half[1];
-            let gap = (bottom - top.z).abs();
-            (over && gap <= tolerance).then(|| (surface_entity(scene, &s.name), top.z))
-        })
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|s| s.0)
-}
-
 /// An articulation's states and the hands that move its handle.
 fn articulation(
     scene: &Scene,
@@ -489,11 +466,7 @@ fn articulation(
     let Some(axis) = scene.articulation_axis(name) else {
         return;
     };
-    let part = scene.object(&cfg.object).and_then(|o| {
-        let m = o.model.as_ref()?;
-        let ji = m.joint_index(&cfg.joint)?;
-        Some(m.robot.joints[ji].child.link.clone())
-    });
+    let part = scene.articulation_link(name);
     let closed = part
         .as_deref()
         .and_then(|l| scene.link_pose(&cfg.object, Some(l)))
@@ -530,12 +503,7 @@ fn articulation(
         }
     }
     // The hands on its handle while the part moves.
-    let Some(grasp) = scene
-        .config
-        .grasps
-        .iter()
-        .find(|g| g.object == cfg.object && g.link.is_some() && g.link == part)
-    else {
+    let Some(grasp) = scene.articulation_grasp(name) else {
         return;
     };
     let point = DVec3::from_array(grasp.point);

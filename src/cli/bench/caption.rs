@@ -61,7 +61,7 @@ pub struct CaptionBench {
 }
 
 fn measure(a: &BenchCaptionArgs, kind: BackendKind) -> Result<CaptionBench, crate::cli::CliError> {
-    let (scene, demo) =
+    let (scene, demo, _) =
         super::synthetic_demo(&a.scene, &lfo::synth::Script::heat_and_return(3), a.seed)?;
     let segs = split_velocity(&demo, &VelocityParams::default()).map_err(bad)?;
     let path = hand_path_world(&demo, &scene).map_err(bad)?;

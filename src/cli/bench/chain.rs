@@ -61,7 +61,7 @@ pub struct ChainBench {
 
 /// Runs `lfo bench chain`.
 pub fn run(a: BenchChainArgs) -> CliResult {
-    let (scene, demo) =
+    let (scene, demo, _) =
         super::synthetic_demo(&a.scene, &Script::heat_and_return(a.rounds.max(1)), a.seed)?;
     let matcher = default_matcher();
     let mut runs = Vec::new();

@@ -110,7 +110,7 @@ pub fn script() -> Script {
 /// Runs `lfo bench report`.
 pub fn run(a: BenchReportArgs) -> CliResult {
     let backend: Backend = a.backend.parse().map_err(bad)?;
-    let (scene, demo) = super::synthetic_demo(&a.scene, &script(), a.seed)?;
+    let (scene, demo, registration) = super::synthetic_demo(&a.scene, &script(), a.seed)?;
     let out = run_chain(&demo, &scene, "bench-report", &default_matcher()).map_err(bad)?;
     let tmp;
     let dir = match &a.keep {
@@ -124,9 +124,6 @@ pub fn run(a: BenchReportArgs) -> CliResult {
         }
     };
     let demo_path = dir.join("generated.mcap");
-    let registration = lfo::chain::scene_registered(&demo, &a.scene)
-        .map_err(bad)?
-        .1;
     report::artifacts::write_folder(
         &dir,
         &demo_path,

@@ -293,59 +293,65 @@ fn evaluate(
         .as_ref()
         .map(|t| registration_errors(&reg, t))
         .unwrap_or_default();
-    // The estimator against truth, whatever the chain makes of the demonstration.
-    let states = match (&demo.truth, observed_states(&demo, &scene)) {
-        (Some(t), Ok((observed, _))) => Some(states_accuracy(&observed, t, &scene)),
-        _ => None,
-    };
-    Ok(
-        match run_chain_with(&demo, &scene, "eval", matcher, describer) {
-            Ok(out) => {
-                let hinge_errors = hinge_errors(&demo, &scene, &out);
-                // A step the robot could not do, or a contact the demonstration never has (the
-                // arm against the door or the table), is the simulation's; other contact
-                // states that differ after sections matched far from the true ones are the
-                // matching's.
-                let failed_at = (!out.verdict.pass).then(|| {
-                    if out.verdict.sim_failure.is_some()
-                        || stray_contact(&out.verdict)
-                        || matched_well(&demo, &out)
-                    {
-                        "sim"
-                    } else {
-                        "match"
-                    }
-                    .to_string()
-                });
-                DemoResult {
-                    file: name,
-                    pass: out.verdict.pass,
-                    failed_at,
-                    reason: out.verdict.reason.clone(),
-                    hinge_errors,
-                    registration,
-                    states,
+    // The estimator against truth, whatever the chain makes of the demonstration: from the
+    // chain's output, or on its own where the chain stopped before it.
+    let chain = run_chain_with(&demo, &scene, "eval", matcher, describer);
+    let states = demo.truth.as_ref().and_then(|t| {
+        let accuracy =
+            |o: &lfo::validate::observed::ObservedContacts| states_accuracy(o, t, &scene);
+        match &chain {
+            Ok(out) => Some(accuracy(&out.observed)),
+            Err(_) => observed_states(&demo, &scene)
+                .ok()
+                .map(|(o, _)| accuracy(&o)),
+        }
+    });
+    Ok(match chain {
+        Ok(out) => {
+            let hinge_errors = hinge_errors(&demo, &scene, &out);
+            // A step the robot could not do, or a contact the demonstration never has (the
+            // arm against the door or the table), is the simulation's; other contact
+            // states that differ after sections matched far from the true ones are the
+            // matching's.
+            let failed_at = (!out.verdict.pass).then(|| {
+                if out.verdict.sim_failure.is_some()
+                    || stray_contact(&out.verdict)
+                    || matched_well(&demo, &out)
+                {
+                    "sim"
+                } else {
+                    "match"
                 }
-            }
-            Err(e) => DemoResult {
+                .to_string()
+            });
+            DemoResult {
                 file: name,
-                pass: false,
-                failed_at: Some(
-                    if e.stage == Stage::Describe {
-                        Stage::Split
-                    } else {
-                        e.stage
-                    }
-                    .name()
-                    .to_string(),
-                ),
-                reason: Some(e.message),
-                hinge_errors: vec![],
+                pass: out.verdict.pass,
+                failed_at,
+                reason: out.verdict.reason.clone(),
+                hinge_errors,
                 registration,
                 states,
-            },
+            }
+        }
+        Err(e) => DemoResult {
+            file: name,
+            pass: false,
+            failed_at: Some(
+                if e.stage == Stage::Describe {
+                    Stage::Split
+                } else {
+                    e.stage
+                }
+                .name()
+                .to_string(),
+            ),
+            reason: Some(e.message),
+            hinge_errors: vec![],
+            registration,
+            states,
         },
-    )
+    })
 }
 
 /// Runs `lfo eval chain`.
