@@ -35,6 +35,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     };
     let out = run_chain(&demo, &scene, "diag", &default_matcher())?;
+    // The scene's hinges (as registered) beside the ones the task turns about.
+    for a in &scene.config.articulations {
+        if let Some(j) = scene.articulation_axis(&a.name) {
+            println!(
+                "scene {}: axis {:.4?} point {:.4?}",
+                a.name, j.axis, j.point
+            );
+        }
+    }
+    for s in &out.extracted.task.steps {
+        if let Some(lfo::task::Joint::Revolute {
+            axis,
+            point,
+            radius,
+            angle,
+        }) = &s.joint
+        {
+            println!(
+                "task {}: axis {axis:.4?} point {point:.4?} radius {radius:.3} angle {:.1} deg",
+                s.action.name(),
+                angle.to_degrees()
+            );
+        }
+    }
     for o in &out.run.outcomes {
         println!(
             "step {:2} {:<18} {:6.2}-{:6.2} s slip {:4.1} mm {} {}",

@@ -9,6 +9,7 @@ use crate::geom::Iso3;
 use crate::language::{Embeddings, Tokenizer, Wmd, WmdOptions};
 use crate::matching::{MatchParams, MatchedSections, Matcher};
 use crate::scene::register::{register, Registration};
+use crate::scene::tracked::{part_openings, PartOpening};
 use crate::scene::Scene;
 use crate::sim::SimRun;
 use crate::split::{split_velocity, Segments, VelocityParams};
@@ -282,6 +283,17 @@ pub type Understood = (
     Vec<crate::task::articulation::PathPoint>,
 );
 
+/// What a describer sees of a recording: the task hand's path in the world and the openings
+/// of the articulated parts it tracks.
+pub fn seen(
+    obs: &Observation,
+    scene: &Scene,
+) -> Result<(Vec<crate::task::articulation::PathPoint>, Vec<PartOpening>), ChainError> {
+    let path = hand_path_world(obs, scene).map_err(|e| err(Stage::Describe, e))?;
+    let parts = part_openings(obs, scene, frame_to_world(obs, scene)?);
+    Ok((path, parts))
+}
+
 /// Splits, describes (kinematic describer) and matches: the artifacts up to the matched
 /// sections.
 pub fn understand(
@@ -301,9 +313,9 @@ pub fn understand_with(
 ) -> Result<Understood, ChainError> {
     let segments =
         split_velocity(demo, &VelocityParams::default()).map_err(|e| err(Stage::Split, e))?;
-    let path = hand_path_world(demo, scene).map_err(|e| err(Stage::Describe, e))?;
+    let (path, parts) = seen(demo, scene)?;
     let descriptions = describer
-        .describe(&path, &segments.segments, scene)
+        .describe_seen(&path, &parts, &segments.segments, scene)
         .map_err(|e| err(Stage::Describe, e))?;
     if demo.instructions.is_empty() {
         let acts = descriptions

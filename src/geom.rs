@@ -176,3 +176,24 @@ pub fn to_f32(p: &Iso3) -> rapier3d::math::Pose {
             .normalize(),
     )
 }
+
+/// The upper median of some numbers (for an even count, the greater of the middle two: one of
+/// the values, never between them); NaN for none.
+pub fn upper_median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The running upper median of values at sorted `times` (ns) over `half_ns` on either side.
+pub fn running_median(times: &[i64], v: &[f64], half_ns: i64) -> Vec<f64> {
+    (0..v.len())
+        .map(|i| {
+            let lo = times.partition_point(|t| *t < times[i] - half_ns);
+            let hi = times.partition_point(|t| *t <= times[i] + half_ns);
+            upper_median(v[lo..hi.max(lo + 1)].to_vec())
+        })
+        .collect()
+}

@@ -8,7 +8,7 @@ use lfo::chain::{
     validate_observed, ChainError,
 };
 use lfo::demo::Demonstration;
-use lfo::describe::{hand_path_world, Backend, Describer, KinematicDescriber, OnnxDescriber};
+use lfo::describe::{Backend, Describer, KinematicDescriber, OnnxDescriber};
 use lfo::report;
 use lfo::scene::register::Registration;
 use lfo::scene::Scene;
@@ -191,9 +191,9 @@ pub fn describe(a: DemoArgs) -> CliResult {
     let describer = a.describe.load()?;
     let at = |e: String| bad(format!("{}: {e}", a.demo.display()));
     let segs = split_velocity(&demo, &VelocityParams::default()).map_err(|e| at(e.to_string()))?;
-    let path = hand_path_world(&demo, &scene).map_err(at)?;
+    let (path, parts) = lfo::chain::seen(&demo, &scene).map_err(|e| at(e.to_string()))?;
     let d = describer
-        .describe(&path, &segs.segments, &scene)
+        .describe_seen(&path, &parts, &segs.segments, &scene)
         .map_err(|e| at(e.to_string()))?;
     if a.json {
         return print_json(&d);

@@ -6,6 +6,7 @@
 
 use super::{segment_points, DescribeError, Describer, Description, Event};
 use crate::geom::{radial, turn_about};
+use crate::scene::tracked::PartOpening;
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::synth::demonstrator::{half_height, surface_top};
@@ -30,6 +31,9 @@ pub struct KinematicDescriber {
     pub lowered: f64,
     /// A hand that turns a handle keeps this near (m) to the circle the handle turns on.
     pub grip: f64,
+    /// A hand this near (m, on median) to a handle while its tracked part turns is the hand
+    /// that turns it: a body tracker's hand point is at the palm or wrist, centimetres off.
+    pub hold: f64,
 }
 
 impl Default for KinematicDescriber {
@@ -42,6 +46,7 @@ impl Default for KinematicDescriber {
             rest: 0.025,
             lowered: 0.06,
             grip: 0.03,
+            hold: 0.15,
         }
     }
 }
@@ -380,10 +385,104 @@ impl KinematicDescriber {
     }
 }
 
+impl KinematicDescriber {
+    /// The handle target whose tracked part turned in a segment with the hand at its handle:
+    /// the part's opening changed by at least what the scene still calls closed, and the hand
+    /// kept within `hold` of the handle (where the part's opening puts it) on median. Gives
+    /// the target, whether the part opened, and where the handle ended.
+    fn part_turn(
+        &self,
+        scene: &Scene,
+        targets: &[Target],
+        parts: &[PartOpening],
+        seg: &Segment,
+        pts: &[PathPoint],
+    ) -> Option<(usize, bool, DVec3)> {
+        targets.iter().enumerate().find_map(|(i, t)| {
+            let a = t.articulation.as_ref()?;
+            let part = parts.iter().find(|p| &p.articulation == a)?;
+            let change = part.change(seg.start_ns, seg.end_ns)?;
+            if change.abs() < part.closed_max.max(1e-9) {
+                return None;
+            }
+            let joint = scene.articulation_axis(a)?;
+            let closed = scene.articulation_grasp(a).and_then(|g| {
+                Some(scene.link_pose(&g.object, g.link.as_deref())? * DVec3::from_array(g.point))
+            })?;
+            let handle = |opening: f64| -> DVec3 {
+                let axis = DVec3::from_array(joint.axis).normalize();
+                if joint.prismatic {
+                    closed + axis * opening
+                } else {
+                    let c = DVec3::from_array(joint.point);
+                    c + rapier3d::glamx::DQuat::from_axis_angle(axis, opening) * (closed - c)
+                }
+            };
+            let mut off: Vec<f64> = pts
+                .iter()
+                .filter_map(|p| Some((v(p) - handle(part.at(p.t_ns)?)).length()))
+                .collect();
+            off.sort_by(f64::total_cmp);
+            let near = off.get(off.len() / 2).is_some_and(|d| *d <= self.hold);
+            near.then(|| (i, change > 0.0, handle(part.at(seg.end_ns).unwrap_or(0.0))))
+        })
+    }
+
+    /// The words for a segment in which the hand turned a tracked part: opening or closing it,
+    /// or nothing where it goes on turning it the way it already did in the segment before.
+    fn turned_part(
+        &self,
+        targets: &mut [Target],
+        holding: &mut Holding,
+        target: usize,
+        opened: bool,
+        handle: DVec3,
+    ) -> (String, Option<Event>) {
+        let t = &mut targets[target];
+        let going_on = matches!(*holding, Holding::Handle { target: h, turned: true } if h == target)
+            && t.open == opened;
+        t.point = handle;
+        *holding = Holding::Handle {
+            target,
+            turned: true,
+        };
+        if going_on {
+            return (crate::demo::NOTHING.into(), None);
+        }
+        t.open = opened;
+        let art = t.articulation.clone().unwrap_or_default();
+        let verb = if opened { "open" } else { "close" };
+        let text = format!("{verb} the {} {art}", t.object);
+        let (grasp, articulation) = (t.grasp.clone(), art);
+        let event = if opened {
+            Event::Open {
+                grasp,
+                articulation,
+            }
+        } else {
+            Event::Close {
+                grasp,
+                articulation,
+            }
+        };
+        (text, Some(event))
+    }
+}
+
 impl Describer for KinematicDescriber {
     fn describe(
         &self,
         path: &[PathPoint],
+        segments: &[Segment],
+        scene: &Scene,
+    ) -> Result<Vec<Description>, DescribeError> {
+        self.describe_seen(path, &[], segments, scene)
+    }
+
+    fn describe_seen(
+        &self,
+        path: &[PathPoint],
+        parts: &[PartOpening],
         segments: &[Segment],
         scene: &Scene,
     ) -> Result<Vec<Description>, DescribeError> {
@@ -405,8 +504,11 @@ impl Describer for KinematicDescriber {
                         .fold(0.0, f64::max)
                 })
             };
+            let turn = self.part_turn(scene, &targets, parts, seg, pts);
             let (text, event) = if pts.len() < 2 {
                 (crate::demo::NOTHING.to_string(), None)
+            } else if let Some((target, opened, handle)) = turn {
+                self.turned_part(&mut targets, &mut holding, target, opened, handle)
             } else {
                 let p0 = v(&pts[0]);
                 let p1 = v(&pts[pts.len() - 1]);
@@ -417,7 +519,13 @@ impl Describer for KinematicDescriber {
                     }
                     Holding::Handle { target, turned } => {
                         let moved = (p1 - p0).length() > self.moved;
+                        // A part the recording tracks turned when its track says so.
+                        let tracked = targets[target]
+                            .articulation
+                            .as_ref()
+                            .is_some_and(|a| parts.iter().any(|p| &p.articulation == a));
                         if !turned
+                            && !tracked
                             && moved
                             && turned_enough(scene, &targets[target], p0, p1)
                             && on_handle_circle(scene, &targets[target], pts, self.grip)

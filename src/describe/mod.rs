@@ -15,6 +15,7 @@ pub mod onnx;
 
 use crate::demo::{Hand, Observation, Reference};
 use crate::geom::Iso3;
+use crate::scene::tracked::PartOpening;
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::task::articulation::PathPoint;
@@ -106,6 +107,19 @@ pub trait Describer {
         segments: &[Segment],
         scene: &Scene,
     ) -> Result<Vec<Description>, DescribeError>;
+
+    /// Like [`Describer::describe`], also seeing how far the tracked articulated parts stood
+    /// open over time; a describer that cannot use them describes from the hand path alone.
+    fn describe_seen(
+        &self,
+        path: &[PathPoint],
+        parts: &[PartOpening],
+        segments: &[Segment],
+        scene: &Scene,
+    ) -> Result<Vec<Description>, DescribeError> {
+        let _ = parts;
+        self.describe(path, segments, scene)
+    }
 }
 
 /// The hand whose path the chain follows: the right hand if tracked, else the left.

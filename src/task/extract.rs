@@ -115,16 +115,8 @@ fn tracked_fit(
         let off = p - DVec3::from_array(h.point);
         (off - axis * off.dot(axis)).length()
     };
-    let mut hand_radii: Vec<f64> = hand
-        .unwrap_or_default()
-        .iter()
-        .map(|p| from_axis(DVec3::from_array(p.position)))
-        .collect();
-    hand_radii.sort_by(f64::total_cmp);
-    let radius = hand_radii
-        .get(hand_radii.len() / 2)
-        .copied()
-        .unwrap_or_else(|| from_axis(handle));
+    let _ = hand;
+    let radius = from_axis(handle);
     Some(RevoluteFit {
         axis: h.axis,
         point: h.point,

@@ -15,8 +15,9 @@
 
 use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
-use crate::geom::{angle_between, Iso3};
-use crate::scene::{half_height, surface_under, Scene};
+use crate::geom::Iso3;
+use crate::scene::tracked::{object_support, part_opening, smooth, steady, STEADY_NS};
+use crate::scene::Scene;
 use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -38,9 +39,6 @@ type Track = Vec<(TimeNs, Iso3)>;
 /// A hand track in the world frame.
 type HandTrack = Vec<(TimeNs, DVec3)>;
 
-/// How far a lifted object's bottom may be from a surface's top and still stand on it (m):
-/// a tracker's noise and a grasp that lifts it a few millimetres.
-const STAND_TOLERANCE_M: f64 = 0.015;
 /// Speed (m/s) above which a tracked object moves.
 const MOVING_SPEED: f64 = 0.05;
 /// The farthest a tracked hand can be from what it holds (m): a body tracker's hand point
@@ -138,53 +136,6 @@ fn speeds(points: &[(TimeNs, DVec3)]) -> Vec<f64> {
         .collect()
 }
 
-/// Half the window of the running median that smooths tracks before anything is read from
-/// them (ns): it takes out a tracker's jitter and single outliers, and keeps motions longer
-/// than a few tenths of a second.
-const SMOOTH_HALF_NS: TimeNs = 150_000_000;
-
-/// The running median of each coordinate over the samples within [`SMOOTH_HALF_NS`].
-fn smooth(points: &[(TimeNs, DVec3)]) -> Vec<(TimeNs, DVec3)> {
-    let times: Vec<TimeNs> = points.iter().map(|p| p.0).collect();
-    let axis = |k: usize| -> Vec<f64> {
-        let v: Vec<f64> = points.iter().map(|p| p.1[k]).collect();
-        smooth_values(&times, &v)
-    };
-    let (x, y, z) = (axis(0), axis(1), axis(2));
-    (0..points.len())
-        .map(|i| (times[i], DVec3::new(x[i], y[i], z[i])))
-        .collect()
-}
-
-/// The running median of values at `times` over [`SMOOTH_HALF_NS`] on either side.
-fn smooth_values(times: &[TimeNs], v: &[f64]) -> Vec<f64> {
-    (0..v.len())
-        .map(|i| {
-            let lo = times.partition_point(|t| *t < times[i] - SMOOTH_HALF_NS);
-            let hi = times.partition_point(|t| *t <= times[i] + SMOOTH_HALF_NS);
-            median(v[lo..hi.max(lo + 1)].to_vec())
-        })
-        .collect()
-}
-
-/// A robust standard deviation of what smoothing took out of a track (1.4826 times the
-/// median absolute residual, over all three axes).
-fn residual_sigma(raw: &[(TimeNs, DVec3)], smoothed: &[(TimeNs, DVec3)]) -> f64 {
-    let r: Vec<f64> = raw
-        .iter()
-        .zip(smoothed)
-        .flat_map(|(a, b)| {
-            let d = a.1 - b.1;
-            [d.x.abs(), d.y.abs(), d.z.abs()]
-        })
-        .collect();
-    if r.is_empty() {
-        0.0
-    } else {
-        1.4826 * median(r)
-    }
-}
-
 /// The speed above which a smoothed track moves: [`MOVING_SPEED`], or more where the track's
 /// own speeds while still (their median, robustly spread) say its noise reaches that far.
 fn moving_threshold(v: &[f64]) -> f64 {
@@ -195,31 +146,6 @@ fn moving_threshold(v: &[f64]) -> f64 {
     let mad = median(v.iter().map(|x| (x - m).abs()).collect());
     MOVING_SPEED.max(m + 6.0 * 1.4826 * mad)
 }
-
-/// Labels that hold for less than `min_ns` take the label before them (a tracker's flicker
-/// is not a contact change).
-fn steady<T: Clone + PartialEq>(times: &[TimeNs], labels: &[T], min_ns: TimeNs) -> Vec<T> {
-    let mut out = labels.to_vec();
-    let mut i = 0;
-    while i < out.len() {
-        let mut j = i;
-        while j + 1 < out.len() && out[j + 1] == out[i] {
-            j += 1;
-        }
-        let lasts = times[j] - times[i];
-        if i > 0 && j + 1 < out.len() && lasts < min_ns {
-            let prev = out[i - 1].clone();
-            for l in &mut out[i..=j] {
-                *l = prev.clone();
-            }
-        }
-        i = j + 1;
-    }
-    out
-}
-
-/// The shortest time a contact or articulation state must hold to count (ns).
-const STEADY_NS: TimeNs = 200_000_000;
 
 /// The hand's position at time `t` (the nearest sample), if it was tracked within 0.2 s.
 fn hand_at(track: &HandTrack, t: TimeNs) -> Option<DVec3> {
@@ -276,12 +202,7 @@ fn holder(
         .min_by(|x, y| x.1.total_cmp(&y.1))
 }
 
-/// The upper median of some numbers (for an even count, the greater of the middle two: one of
-/// the values, never between them); the list must not be empty.
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+use crate::geom::upper_median as median;
 
 /// When a hand that holds a point over samples `[a, b]` at distance `hold` took it and let
 /// go of it: from where it came within `hold` + margin before `a` until it left that far
@@ -318,36 +239,21 @@ fn free_object(
     hands: &[(Hand, HandTrack)],
     out: &mut ObservedContacts,
 ) {
-    let times: Vec<TimeNs> = poses.iter().map(|p| p.0).collect();
-    let raw: Vec<(TimeNs, DVec3)> = poses.iter().map(|p| (p.0, p.1.translation)).collect();
-    let centres = smooth(&raw);
-    let sigma = residual_sigma(&raw, &centres);
-    let hh = half_height(scene, name).unwrap_or(0.0);
-    // The tracker's height offset where the object stood at the start (calibration, bias):
-    // the registered scene has it on its surface there.
-    let rest_z = scene
-        .object_pose(name)
-        .map(|p| p.translation.z)
-        .unwrap_or(centres[0].1.z);
-    let start = centres
+    let Some(support) = object_support(scene, name, poses) else {
+        return;
+    };
+    let times = &support.times;
+    let sigma = support.sigma;
+    let centres: Vec<(TimeNs, DVec3)> = times
         .iter()
-        .take_while(|(t, c)| {
-            *t - times[0] < 1_000_000_000
-                && (c.truncate() - centres[0].1.truncate()).length() < 0.02
-        })
-        .count()
-        .max(1);
-    let offset = median(centres[..start].iter().map(|(_, c)| c.z).collect()) - rest_z;
-    let tolerance = STAND_TOLERANCE_M.max(3.0 * sigma);
-    let on: Vec<Option<String>> = centres
-        .iter()
-        .map(|(_, c)| {
-            let c = *c - DVec3::Z * offset;
-            surface_under(scene, name, c, c.z - hh, tolerance)
-                .map(|(s, _)| surface_entity(scene, &s))
-        })
+        .copied()
+        .zip(support.centres.iter().copied())
         .collect();
-    let on = steady(&times, &on, STEADY_NS);
+    let on: Vec<Option<String>> = support
+        .on
+        .iter()
+        .map(|s| s.as_ref().map(|s| surface_entity(scene, s)))
+        .collect();
     let v = speeds(&centres);
     let fast = moving_threshold(&v);
     // Where the tracker lost the object (a hand covers it) and found it again elsewhere, it
@@ -460,35 +366,16 @@ fn articulation(
     hands: &[(Hand, HandTrack)],
     out: &mut ObservedContacts,
 ) {
-    let Some(cfg) = scene.articulation(name) else {
+    let Some(part) = part_opening(scene, name, poses) else {
         return;
     };
-    let Some(axis) = scene.articulation_axis(name) else {
-        return;
-    };
-    let part = scene.articulation_link(name);
-    let closed = part
-        .as_deref()
-        .and_then(|l| scene.link_pose(&cfg.object, Some(l)))
-        .unwrap_or(poses[0].1);
-    // The opening: the angle turned (deg) or the travel (cm, for a slide) from closed.
     let times: Vec<TimeNs> = poses.iter().map(|p| p.0).collect();
-    let opening: Vec<f64> = poses
-        .iter()
-        .map(|(_, p)| {
-            if axis.prismatic {
-                (p.translation - closed.translation).length() * 100.0
-            } else {
-                angle_between(closed.rotation, p.rotation).to_degrees()
-            }
-        })
-        .collect();
-    let opening = smooth_values(&times, &opening);
+    let opening: Vec<f64> = part.samples.iter().map(|s| s.1).collect();
     let mut state = "closed";
     for (i, d) in opening.iter().enumerate() {
-        let now = if *d >= cfg.open_min_deg {
+        let now = if *d >= part.open_min {
             "open"
-        } else if *d <= cfg.closed_max_deg {
+        } else if *d <= part.closed_max {
             "closed"
         } else {
             state
@@ -524,7 +411,7 @@ fn articulation(
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
                 (l.min(*x), h.max(*x))
             });
-        if max - min < cfg.closed_max_deg {
+        if max - min < part.closed_max {
             continue;
         }
         let Some((k, hold)) = holder(hands, &handle, a, b).filter(|h| h.1 <= MAX_HOLD_M) else {

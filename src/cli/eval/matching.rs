@@ -87,9 +87,9 @@ pub fn run(a: EvalMatchArgs) -> CliResult {
             };
             let describe = |demo: &lfo::demo::Demonstration, segments: &[lfo::split::Segment]| {
                 let scene = lfo::chain::scene_for(demo, &a.scene).map_err(|e| e.to_string())?;
-                let path = lfo::describe::hand_path_world(demo, &scene)?;
+                let (path, parts) = lfo::chain::seen(demo, &scene).map_err(|e| e.to_string())?;
                 Ok(describer
-                    .describe(&path, segments, &scene)
+                    .describe_seen(&path, &parts, segments, &scene)
                     .map_err(|e| e.to_string())?
                     .into_iter()
                     .map(|d| d.text)

@@ -1,0 +1,338 @@
+//! How far each articulated part stood open over a recording, read from the part's own track
+//! (a door's panel, a drawer's front) against its closed pose in the registered scene.
+
+use super::Scene;
+use super::{half_height, surface_under};
+use crate::demo::{Observation, TimeNs};
+use crate::geom::{angle_between, running_median, upper_median, Iso3};
+use rapier3d::glamx::DVec3;
+
+/// Half the window of the running median that smooths a part's track (ns): it takes out a
+/// tracker's jitter and single outliers, and keeps motions longer than a few tenths of a
+/// second.
+pub const SMOOTH_HALF_NS: TimeNs = 150_000_000;
+
+/// The farthest (ns) a sample may lie from a time and still say the part's opening then.
+const NEAREST_NS: TimeNs = 500_000_000;
+
+/// An articulated part's opening over time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartOpening {
+    /// The articulation.
+    pub articulation: String,
+    /// Whether it slides (openings in metres) rather than turns (radians).
+    pub prismatic: bool,
+    /// Times (ns, ascending) and openings from the closed pose, smoothed.
+    pub samples: Vec<(TimeNs, f64)>,
+    /// At or below this opening the scene calls the part closed (rad or m).
+    pub closed_max: f64,
+    /// At or above this opening the scene calls it open (rad or m).
+    pub open_min: f64,
+}
+
+impl PartOpening {
+    /// The opening at time `t`: the nearest sample's, where one lies within half a second.
+    pub fn at(&self, t: TimeNs) -> Option<f64> {
+        let i = self.samples.partition_point(|s| s.0 < t);
+        [i.checked_sub(1), Some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(|k| self.samples.get(k))
+            .min_by_key(|s| (s.0 - t).abs())
+            .filter(|s| (s.0 - t).abs() <= NEAREST_NS)
+            .map(|s| s.1)
+    }
+
+    /// The samples within `[t0, t1]`.
+    pub fn during(&self, t0: TimeNs, t1: TimeNs) -> &[(TimeNs, f64)] {
+        let lo = self.samples.partition_point(|s| s.0 < t0);
+        let hi = self.samples.partition_point(|s| s.0 <= t1);
+        &self.samples[lo..hi.max(lo)]
+    }
+
+    /// The opening's change from `t0` to `t1` (positive: it opened), where both are seen.
+    pub fn change(&self, t0: TimeNs, t1: TimeNs) -> Option<f64> {
+        Some(self.at(t1)? - self.at(t0)?)
+    }
+}
+
+/// The opening of the scene's articulation `name` along a track of its part's world poses
+/// (time order); none where the scene has no such articulation or too few poses.
+pub fn part_opening(scene: &Scene, name: &str, poses: &[(TimeNs, Iso3)]) -> Option<PartOpening> {
+    let cfg = scene.articulation(name)?;
+    let joint = scene.articulation_axis(name)?;
+    if poses.len() < 2 {
+        return None;
+    }
+    let closed = scene
+        .articulation_link(name)
+        .and_then(|l| scene.link_pose(&cfg.object, Some(&l)))
+        .unwrap_or(poses[0].1);
+    let axis = DVec3::from_array(joint.axis).normalize_or_zero();
+    let times: Vec<TimeNs> = poses.iter().map(|p| p.0).collect();
+    let raw: Vec<f64> = poses
+        .iter()
+        .map(|(_, p)| {
+            if joint.prismatic {
+                (p.translation - closed.translation).dot(axis)
+            } else {
+                angle_between(closed.rotation, p.rotation)
+            }
+        })
+        .collect();
+    let smooth = running_median(&times, &raw, SMOOTH_HALF_NS);
+    let unit = |v: f64| if joint.prismatic { v } else { v.to_radians() };
+    Some(PartOpening {
+        articulation: name.to_owned(),
+        prismatic: joint.prismatic,
+        samples: times.into_iter().zip(smooth).collect(),
+        closed_max: unit(cfg.closed_max_deg),
+        open_min: unit(cfg.open_min_deg),
+    })
+}
+
+/// The openings of every articulation of the scene whose part the recording tracks (on the
+/// object channel named as the articulation). `to_world` maps the recording's frame into the
+/// world (none: already world).
+pub fn part_openings(obs: &Observation, scene: &Scene, to_world: Option<Iso3>) -> Vec<PartOpening> {
+    scene
+        .config
+        .articulations
+        .iter()
+        .filter_map(|a| {
+            let track = obs.objects.iter().find(|t| t.name == a.name)?;
+            let poses: Vec<(TimeNs, Iso3)> = track
+                .poses
+                .iter()
+                .filter_map(|p| {
+                    let iso = p.to_iso()?;
+                    Some((p.t_ns, to_world.map(|w| w * iso).unwrap_or(iso)))
+                })
+                .collect();
+            part_opening(scene, &a.name, &poses)
+        })
+        .collect()
+}
+/// The running median of each coordinate over the samples within [`SMOOTH_HALF_NS`].
+pub fn smooth(points: &[(TimeNs, DVec3)]) -> Vec<(TimeNs, DVec3)> {
+    let times: Vec<TimeNs> = points.iter().map(|p| p.0).collect();
+    let axis = |k: usize| -> Vec<f64> {
+        let v: Vec<f64> = points.iter().map(|p| p.1[k]).collect();
+        running_median(&times, &v, SMOOTH_HALF_NS)
+    };
+    let (x, y, z) = (axis(0), axis(1), axis(2));
+    (0..points.len())
+        .map(|i| (times[i], DVec3::new(x[i], y[i], z[i])))
+        .collect()
+}
+
+/// A robust standard deviation of what smoothing took out of a track (1.4826 times the
+/// median absolute residual, over all three axes).
+pub fn residual_sigma(raw: &[(TimeNs, DVec3)], smoothed: &[(TimeNs, DVec3)]) -> f64 {
+    let r: Vec<f64> = raw
+        .iter()
+        .zip(smoothed)
+        .flat_map(|(a, b)| {
+            let d = a.1 - b.1;
+            [d.x.abs(), d.y.abs(), d.z.abs()]
+        })
+        .collect();
+    if r.is_empty() {
+        0.0
+    } else {
+        1.4826 * upper_median(r)
+    }
+}
+
+/// Labels that hold for less than `min_ns` take the label before them (a tracker's flicker
+/// is not a contact change).
+pub fn steady<T: Clone + PartialEq>(times: &[TimeNs], labels: &[T], min_ns: TimeNs) -> Vec<T> {
+    let mut out = labels.to_vec();
+    let mut i = 0;
+    while i < out.len() {
+        let mut j = i;
+        while j + 1 < out.len() && out[j + 1] == out[i] {
+            j += 1;
+        }
+        let lasts = times[j] - times[i];
+        if i > 0 && j + 1 < out.len() && lasts < min_ns {
+            let prev = out[i - 1].clone();
+            for l in &mut out[i..=j] {
+                *l = prev.clone();
+            }
+        }
+        i = j + 1;
+    }
+    out
+}
+
+/// The shortest time a contact or articulation state must hold to count (ns).
+pub const STEADY_NS: TimeNs = 200_000_000;
+
+/// How far a lifted object's bottom may be from a surface's top and still stand on it (m):
+/// a tracker's noise and a grasp that lifts it a few millimetres.
+pub const STAND_TOLERANCE_M: f64 = 0.015;
+
+/// What a free object's track says of where it stood: its smoothed centres and, at each
+/// sample, the surface it stood on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectSupport {
+    /// The object.
+    pub object: String,
+    /// Sample times (ns, ascending).
+    pub times: Vec<TimeNs>,
+    /// The tracked centres, smoothed (world, m).
+    pub centres: Vec<DVec3>,
+    /// The tracker's jitter about the smoothed centres (a robust standard deviation, m).
+    pub sigma: f64,
+    /// The tracker's height offset where the object stood at the start (m): the registered
+    /// scene has it on its surface there. Heights are read with it taken out.
+    pub offset: f64,
+    /// The surface (by name) it stood on at each sample, flicker shorter than
+    /// [`STEADY_NS`] taken out.
+    pub on: Vec<Option<String>>,
+}
+
+/// Where a free object stood over a track of its world poses (time order): on a surface while
+/// its bottom is within a tolerance of the surface's top and over it ([`STAND_TOLERANCE_M`],
+/// or three times the tracker's jitter if that is more); none for too few poses.
+pub fn object_support(
+    scene: &Scene,
+    name: &str,
+    poses: &[(TimeNs, Iso3)],
+) -> Option<ObjectSupport> {
+    if poses.len() < 2 {
+        return None;
+    }
+    let times: Vec<TimeNs> = poses.iter().map(|p| p.0).collect();
+    let raw: Vec<(TimeNs, DVec3)> = poses.iter().map(|p| (p.0, p.1.translation)).collect();
+    let centres = smooth(&raw);
+    let sigma = residual_sigma(&raw, &centres);
+    let hh = half_height(scene, name).unwrap_or(0.0);
+    let rest_z = scene
+        .object_pose(name)
+        .map(|p| p.translation.z)
+        .unwrap_or(centres[0].1.z);
+    let start = centres
+        .iter()
+        .take_while(|(t, c)| {
+            *t - times[0] < 1_000_000_000
+                && (c.truncate() - centres[0].1.truncate()).length() < 0.02
+        })
+        .count()
+        .max(1);
+    let offset = upper_median(centres[..start].iter().map(|(_, c)| c.z).collect()) - rest_z;
+    let tolerance = STAND_TOLERANCE_M.max(3.0 * sigma);
+    let on: Vec<Option<String>> = centres
+        .iter()
+        .map(|(_, c)| {
+            let c = *c - DVec3::Z * offset;
+            surface_under(scene, name, c, c.z - hh, tolerance).map(|(s, _)| s)
+        })
+        .collect();
+    Some(ObjectSupport {
+        object: name.to_owned(),
+        on: steady(&times, &on, STEADY_NS),
+        times,
+        centres: centres.into_iter().map(|c| c.1).collect(),
+        sigma,
+        offset,
+    })
+}
+
+/// A time an object stood still on one surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rest {
+    /// From (ns).
+    pub start_ns: TimeNs,
+    /// Until (ns).
+    pub end_ns: TimeNs,
+    /// The surface.
+    pub surface: String,
+    /// Where its centre stood (the median, height offset taken out; world, m).
+    pub centre: DVec3,
+}
+
+impl ObjectSupport {
+    /// The runs of samples on one surface, a run broken where the tracker lost the object for
+    /// more than `lost_ns` and found it again more than `moved` m away (a hand carried it).
+    pub fn rests(&self, lost_ns: TimeNs, moved: f64) -> Vec<Rest> {
+        let mut out: Vec<Rest> = Vec::new();
+        let mut run: Option<(usize, String)> = None;
+        let close = |run: &Option<(usize, String)>, end: usize, out: &mut Vec<Rest>| {
+            if let Some((a, s)) = run {
+                let mid = |k: usize| -> f64 {
+                    upper_median(self.centres[*a..=end].iter().map(|c| c[k]).collect())
+                };
+                out.push(Rest {
+                    start_ns: self.times[*a],
+                    end_ns: self.times[end],
+                    surface: s.clone(),
+                    centre: DVec3::new(mid(0), mid(1), mid(2) - self.offset),
+                });
+            }
+        };
+        for i in 0..self.times.len() {
+            let gap = i > 0
+                && self.times[i] - self.times[i - 1] > lost_ns
+                && (self.centres[i] - self.centres[i - 1]).length() > moved;
+            let same = run.as_ref().map(|r| &r.1) == self.on[i].as_ref();
+            if gap || !same {
+                if i > 0 {
+                    close(&run, i - 1, &mut out);
+                }
+                run = self.on[i].clone().map(|s| (i, s));
+            }
+        }
+        close(&run, self.times.len() - 1, &mut out);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rapier3d::glamx::DQuat;
+
+    fn scene() -> Scene {
+        Scene::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenes/microwave"
+        )))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_door_turned_about_its_hinge_reads_the_angle_turned() {
+        let s = scene();
+        let joint = s.articulation_axis("door").unwrap();
+        let cfg = s.articulation("door").unwrap();
+        let closed = s
+            .link_pose(&cfg.object, s.articulation_link("door").as_deref())
+            .unwrap();
+        let (axis, c) = (
+            DVec3::from_array(joint.axis).normalize(),
+            DVec3::from_array(joint.point),
+        );
+        // Still for a second, then turned to 60 degrees at 60 degrees a second, 30 Hz.
+        let poses: Vec<(TimeNs, Iso3)> = (0..90)
+            .map(|i| {
+                let t = i as f64 / 30.0;
+                let ang = ((t - 1.0).max(0.0)).min(1.0) * 60f64.to_radians();
+                let r = DQuat::from_axis_angle(axis, ang);
+                let pose = Iso3::from_parts(c + r * (closed.translation - c), r * closed.rotation);
+                ((t * 1e9) as TimeNs, pose)
+            })
+            .collect();
+        let o = part_opening(&s, "door", &poses).unwrap();
+        assert!(!o.prismatic);
+        assert!(o.at(500_000_000).unwrap().abs() < 1e-9);
+        let end = o.at(2_900_000_000).unwrap().to_degrees();
+        assert!((end - 60.0).abs() < 1e-6, "{end}");
+        let turned = o.change(0, 2_900_000_000).unwrap().to_degrees();
+        assert!((turned - 60.0).abs() < 1e-6);
+        assert_eq!(o.closed_max, cfg.closed_max_deg.to_radians());
+        // Nothing seen 10 s later.
+        assert_eq!(o.at(12_000_000_000), None);
+    }
+}
