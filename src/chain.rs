@@ -9,7 +9,7 @@ use crate::geom::Iso3;
 use crate::language::{Embeddings, Tokenizer, Wmd, WmdOptions};
 use crate::matching::{MatchParams, MatchedSections, Matcher};
 use crate::scene::register::{register, Registration};
-use crate::scene::tracked::{part_openings, PartOpening};
+use crate::scene::tracked::{tracked, Tracked};
 use crate::scene::Scene;
 use crate::sim::SimRun;
 use crate::split::{split_velocity, Segments, VelocityParams};
@@ -214,7 +214,7 @@ pub fn validate_observed(
 }
 
 /// The task model from the understood demonstration, with the hinges of the parts the
-/// recording tracks ([`tracked_hinges`]).
+/// recording tracks ([`tracked_hinges`]) and how far their tracks show them turned.
 pub fn learn_task(
     obs: &Observation,
     scene: &Scene,
@@ -226,7 +226,8 @@ pub fn learn_task(
         &[crate::task::articulation::PathPoint],
     ),
 ) -> Result<Extracted, ChainError> {
-    let tracked = tracked_hinges(obs, scene)?;
+    let hinges = tracked_hinges(obs, scene)?;
+    let openings = crate::scene::tracked::part_openings(obs, scene, frame_to_world(obs, scene)?);
     extract_with(
         name,
         matched,
@@ -234,7 +235,7 @@ pub fn learn_task(
         &segments.segments,
         path,
         scene,
-        &tracked,
+        (&hinges, &openings),
     )
     .map_err(|e| err(Stage::Task, e))
 }
@@ -283,15 +284,15 @@ pub type Understood = (
     Vec<crate::task::articulation::PathPoint>,
 );
 
-/// What a describer sees of a recording: the task hand's path in the world and the openings
-/// of the articulated parts it tracks.
+/// What a describer sees of a recording: the task hand's path in the world and what its
+/// object tracks show.
 pub fn seen(
     obs: &Observation,
     scene: &Scene,
-) -> Result<(Vec<crate::task::articulation::PathPoint>, Vec<PartOpening>), ChainError> {
+) -> Result<(Vec<crate::task::articulation::PathPoint>, Tracked), ChainError> {
     let path = hand_path_world(obs, scene).map_err(|e| err(Stage::Describe, e))?;
-    let parts = part_openings(obs, scene, frame_to_world(obs, scene)?);
-    Ok((path, parts))
+    let seen = tracked(obs, scene, frame_to_world(obs, scene)?);
+    Ok((path, seen))
 }
 
 /// Splits, describes (kinematic describer) and matches: the artifacts up to the matched

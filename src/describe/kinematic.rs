@@ -6,7 +6,7 @@
 
 use super::{segment_points, DescribeError, Describer, Description, Event};
 use crate::geom::{radial, turn_about};
-use crate::scene::tracked::PartOpening;
+use crate::scene::tracked::{PartOpening, Tracked, LOST_NS, MOVED_M};
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::synth::demonstrator::{half_height, surface_top};
@@ -252,6 +252,37 @@ fn targets(scene: &Scene, rest: f64) -> Vec<Target> {
     out
 }
 
+/// How long (ns) after a segment ends the tracker may first see an object at rest that the
+/// hand set down in it: the hand covers it until it leaves.
+const SEEN_LATE_NS: i64 = 250_000_000;
+
+/// Where a held object taken at `taken_ns` from `from` came to rest in a segment, by its own
+/// track: the surface and the centre of a rest that begins in the segment (or just after
+/// it), away from where it was taken. Some(None) where the track shows no such rest; None
+/// where the object is not tracked.
+fn seen_rest(
+    tracked: &Tracked,
+    object: &str,
+    from: DVec3,
+    taken_ns: i64,
+    seg: &Segment,
+) -> Option<Option<(String, DVec3)>> {
+    let support = tracked.objects.iter().find(|o| o.object == object)?;
+    let moved = MOVED_M.max(4.0 * support.sigma);
+    Some(
+        support
+            .rests(LOST_NS, moved)
+            .into_iter()
+            .find(|r| {
+                r.start_ns > taken_ns
+                    && r.start_ns >= seg.start_ns
+                    && r.start_ns <= seg.end_ns + SEEN_LATE_NS
+                    && (r.centre - from).length() > moved
+            })
+            .map(|r| (r.surface, r.centre)),
+    )
+}
+
 impl KinematicDescriber {
     fn nearest(&self, targets: &[Target], p: DVec3) -> Option<(usize, f64)> {
         targets
@@ -297,7 +328,7 @@ impl KinematicDescriber {
     /// Describes a segment with an empty hand.
     fn free(
         &self,
-        scene: &Scene,
+        (scene, tracked, seg): (&Scene, &Tracked, &Segment),
         targets: &mut [Target],
         holding: &mut Holding,
         pts: &[PathPoint],
@@ -327,7 +358,8 @@ impl KinematicDescriber {
                         target,
                         offset,
                         lifted: true,
-                        set_down: self.set_down(scene, &t.object, offset, &pts[k..]),
+                        set_down: seen_rest(tracked, &t.object, t.centre, seg.start_ns - 1, seg)
+                            .unwrap_or_else(|| self.set_down(scene, &t.object, offset, &pts[k..])),
                     };
                     let text = format!("take {}{}", noun(t), from_words(scene, &surface));
                     let event = Event::Take {
@@ -476,21 +508,24 @@ impl Describer for KinematicDescriber {
         segments: &[Segment],
         scene: &Scene,
     ) -> Result<Vec<Description>, DescribeError> {
-        self.describe_seen(path, &[], segments, scene)
+        self.describe_seen(path, &Tracked::default(), segments, scene)
     }
 
     fn describe_seen(
         &self,
         path: &[PathPoint],
-        parts: &[PartOpening],
+        tracked: &Tracked,
         segments: &[Segment],
         scene: &Scene,
     ) -> Result<Vec<Description>, DescribeError> {
+        let parts = &tracked.parts;
         if path.is_empty() {
             return Err(DescribeError::Input("the hand path is empty".into()));
         }
         let mut targets = targets(scene, self.rest);
         let mut holding = Holding::Nothing;
+        // When the hand took what it holds (the start of that segment, ns).
+        let mut taken_ns = 0;
         let mut out = Vec::with_capacity(segments.len());
         for (k, seg) in segments.iter().enumerate() {
             let pts = segment_points(path, seg);
@@ -515,17 +550,17 @@ impl Describer for KinematicDescriber {
                 let zmax = pts.iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
                 match holding {
                     Holding::Nothing | Holding::Approaching { .. } => {
-                        self.free(scene, &mut targets, &mut holding, pts)
+                        self.free((scene, tracked, seg), &mut targets, &mut holding, pts)
                     }
                     Holding::Handle { target, turned } => {
                         let moved = (p1 - p0).length() > self.moved;
                         // A part the recording tracks turned when its track says so.
-                        let tracked = targets[target]
+                        let part_tracked = targets[target]
                             .articulation
                             .as_ref()
                             .is_some_and(|a| parts.iter().any(|p| &p.articulation == a));
                         if !turned
-                            && !tracked
+                            && !part_tracked
                             && moved
                             && turned_enough(scene, &targets[target], p0, p1)
                             && on_handle_circle(scene, &targets[target], pts, self.grip)
@@ -556,7 +591,7 @@ impl Describer for KinematicDescriber {
                             (text, Some(event))
                         } else if (p1 - targets[target].point).length() > self.near {
                             holding = Holding::Nothing;
-                            self.free(scene, &mut targets, &mut holding, pts)
+                            self.free((scene, tracked, seg), &mut targets, &mut holding, pts)
                         } else {
                             (crate::demo::NOTHING.into(), None)
                         }
@@ -604,7 +639,16 @@ impl Describer for KinematicDescriber {
                                     target,
                                     offset,
                                     lifted: true,
-                                    set_down: self.set_down(scene, &t.object, offset, pts),
+                                    set_down: seen_rest(
+                                        tracked,
+                                        &t.object,
+                                        t.centre,
+                                        seg.start_ns - 1,
+                                        seg,
+                                    )
+                                    .unwrap_or_else(|| {
+                                        self.set_down(scene, &t.object, offset, pts)
+                                    }),
                                 };
                                 let text =
                                     format!("take {}{}", noun(t), from_words(scene, &surface));
@@ -616,9 +660,14 @@ impl Describer for KinematicDescriber {
                             } else {
                                 (crate::demo::NOTHING.into(), None)
                             }
-                        } else if let Some(surface) =
-                            resting_surface(scene, centre, half, rest_tolerance)
-                                .filter(|_| zmax - p1.z > 0.01)
+                        } else if let Some((surface, centre)) =
+                            match seen_rest(tracked, &t.object, t.centre, taken_ns, seg) {
+                                // The object's own track says where it came to rest.
+                                Some(rest) => rest,
+                                None => resting_surface(scene, centre, half, rest_tolerance)
+                                    .filter(|_| zmax - p1.z > 0.01)
+                                    .map(|s| (s, centre)),
+                            }
                         {
                             holding = Holding::Nothing;
                             put(scene, t, surface, centre, p1)
@@ -636,6 +685,9 @@ impl Describer for KinematicDescriber {
                     }
                 }
             };
+            if let Some(Event::Take { .. }) = event {
+                taken_ns = seg.start_ns;
+            }
             out.push(Description {
                 segment: seg.index,
                 text,

@@ -15,7 +15,7 @@ pub mod onnx;
 
 use crate::demo::{Hand, Observation, Reference};
 use crate::geom::Iso3;
-use crate::scene::tracked::PartOpening;
+use crate::scene::tracked::Tracked;
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::task::articulation::PathPoint;
@@ -108,16 +108,16 @@ pub trait Describer {
         scene: &Scene,
     ) -> Result<Vec<Description>, DescribeError>;
 
-    /// Like [`Describer::describe`], also seeing how far the tracked articulated parts stood
-    /// open over time; a describer that cannot use them describes from the hand path alone.
+    /// Like [`Describer::describe`], also seeing what the recording's object tracks show
+    /// (how far the parts stood open, where the objects stood); a describer that cannot use them describes from the hand path alone.
     fn describe_seen(
         &self,
         path: &[PathPoint],
-        parts: &[PartOpening],
+        tracked: &Tracked,
         segments: &[Segment],
         scene: &Scene,
     ) -> Result<Vec<Description>, DescribeError> {
-        let _ = parts;
+        let _ = tracked;
         self.describe(path, segments, scene)
     }
 }

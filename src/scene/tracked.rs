@@ -99,18 +99,7 @@ pub fn part_openings(obs: &Observation, scene: &Scene, to_world: Option<Iso3>) -
         .config
         .articulations
         .iter()
-        .filter_map(|a| {
-            let track = obs.objects.iter().find(|t| t.name == a.name)?;
-            let poses: Vec<(TimeNs, Iso3)> = track
-                .poses
-                .iter()
-                .filter_map(|p| {
-                    let iso = p.to_iso()?;
-                    Some((p.t_ns, to_world.map(|w| w * iso).unwrap_or(iso)))
-                })
-                .collect();
-            part_opening(scene, &a.name, &poses)
-        })
+        .filter_map(|a| part_opening(scene, &a.name, &world_poses(obs, &a.name, to_world)?))
         .collect()
 }
 /// The running median of each coordinate over the samples within [`SMOOTH_HALF_NS`].
@@ -238,6 +227,61 @@ pub fn object_support(
         sigma,
         offset,
     })
+}
+
+/// A track that misses this long (ns) lost its object for a while.
+pub const LOST_NS: TimeNs = 250_000_000;
+/// An object found this far (m) from where it was lost was moved meanwhile.
+pub const MOVED_M: f64 = 0.03;
+
+/// What a recording's object tracks say of its scene over time: how far each tracked part
+/// stood open, and where each tracked free object stood.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tracked {
+    /// The tracked articulated parts.
+    pub parts: Vec<PartOpening>,
+    /// The tracked free objects.
+    pub objects: Vec<ObjectSupport>,
+}
+
+/// The world poses of the recording's track of `name`, bad samples dropped.
+fn world_poses(
+    obs: &Observation,
+    name: &str,
+    to_world: Option<Iso3>,
+) -> Option<Vec<(TimeNs, Iso3)>> {
+    let track = obs.objects.iter().find(|t| t.name == name)?;
+    Some(
+        track
+            .poses
+            .iter()
+            .filter_map(|p| {
+                let iso = p.to_iso()?;
+                Some((p.t_ns, to_world.map(|w| w * iso).unwrap_or(iso)))
+            })
+            .collect(),
+    )
+}
+
+/// What the recording's object tracks say of the scene ([`Tracked`]). `to_world` maps the
+/// recording's frame into the world (none: already world).
+pub fn tracked(obs: &Observation, scene: &Scene, to_world: Option<Iso3>) -> Tracked {
+    let objects = scene
+        .objects
+        .iter()
+        .filter(|o| !o.config.fixed && o.model.is_none())
+        .filter_map(|o| {
+            object_support(
+                scene,
+                &o.config.name,
+                &world_poses(obs, &o.config.name, to_world)?,
+            )
+        })
+        .collect();
+    Tracked {
+        parts: part_openings(obs, scene, to_world),
+        objects,
+    }
 }
 
 /// A time an object stood still on one surface.

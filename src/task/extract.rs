@@ -9,6 +9,7 @@ use super::{Action, Joint, Origin, Step, TaskModel};
 use crate::describe::{segment_points, Description, Event};
 use crate::geom::{radial, tool_rotation, turn_about, Iso3, Pose};
 use crate::matching::MatchedSections;
+use crate::scene::tracked::PartOpening;
 use crate::scene::Scene;
 use crate::split::Segment;
 use rapier3d::glamx::{DQuat, DVec3};
@@ -301,6 +302,248 @@ fn turn_angle(
     }
 }
 
+/// What turning a handle needs to know of the demonstration and of the hinges found so far.
+struct TurnContext<'a> {
+    scene: &'a Scene,
+    segments: &'a [Segment],
+    path: &'a [PathPoint],
+    descriptions: &'a [Description],
+    joint_fits: &'a std::collections::BTreeMap<String, super::articulation::RevoluteFit>,
+    tracked: &'a std::collections::BTreeMap<String, super::part_track::TrackedHinge>,
+    params: &'a FitParams,
+}
+
+/// The joint of a turn from the hand's path in its segment (its own fit, or the hinge fitted
+/// to every turn of the articulation), whether it opened, and the fit.
+fn hand_turn(
+    cx: &TurnContext,
+    d: &Description,
+    section: &crate::matching::MatchedSection,
+    articulation: &str,
+    said_opening: bool,
+    opened: &std::collections::BTreeMap<String, f64>,
+    notes: &mut Vec<String>,
+) -> Result<(Joint, bool, ArticulationFit), ExtractError> {
+    let TurnContext {
+        scene,
+        segments,
+        path,
+        descriptions,
+        joint_fits,
+        tracked,
+        params,
+    } = *cx;
+    let pts = segment_points(path, &segments[d.segment]);
+    if pts.len() < params.min_points.max(5) {
+        return Err(ExtractError::TooShort {
+            index: section.instruction,
+            text: section.text.clone(),
+            points: pts.len(),
+            needed: params.min_points.max(5),
+        });
+    }
+    let fit = fit_articulation(pts, &params).map_err(|e| ExtractError::Degenerate {
+        index: section.instruction,
+        text: section.text.clone(),
+        why: e.to_string(),
+    })?;
+    // The scene says whether the articulation turns or slides; the fit must agree.
+    let hinged = scene.articulation_axis(articulation).map(|a| !a.prismatic);
+    let own_hinge = fit.revolute.is_some() && fit.choice == ModelKind::Revolute;
+    // A turn whose path alone looks straight (a short or shallow arc) still turns
+    // about the hinge fitted to all turns of the same articulation.
+    let shared = (hinged == Some(true) && !own_hinge)
+        .then(|| joint_fits.get(articulation))
+        .flatten()
+        .and_then(|all| {
+            // A hinge seen in the part's track holds whatever the hand's noisy
+            // path looks like: the turn is the segment's.
+            turn_on_hinge(all, d.segment, descriptions, segments, path)
+                .or_else(|| {
+                    tracked
+                        .contains_key(articulation)
+                        .then(|| pts.to_vec())
+                })
+                .map(|on| (all, on))
+        })
+        .map(|(all, on)| {
+            let swept = signed_turn(&on, all);
+            notes.push(format!(
+                "segment {}: the hand path of this turn alone fits a {} model better than a hinge; it turns by {:.1} degrees about the hinge fitted to every turn of the {articulation}",
+                d.segment,
+                fit.choice.name(),
+                swept.abs().to_degrees()
+            ));
+            (all, swept)
+        });
+    // Which way the hand turned about the scene's hinge decides opening or closing
+    // (a joint opens in its positive direction), whatever the words said: a
+    // description that lost track of the door's state says "open" for a closing.
+    // A short arc's own circle may be small and far off the hinge, and turn the other
+    // way about it: the turn about the hinge fitted to every turn of the articulation
+    // says more, where it is clear.
+    let about_all = joint_fits
+        .get(articulation)
+        .map(|all| (all, signed_turn(pts, all)))
+        .filter(|(_, swept)| swept.abs() >= MIN_SHARED_TURN.to_radians());
+    let motion = match (&shared, &fit.revolute) {
+        (Some((all, swept)), _) => Some(DVec3::from_array(all.axis) * swept.signum()),
+        (None, Some(r)) if own_hinge => {
+            Some(about_all.map_or(DVec3::from_array(r.axis), |(all, swept)| {
+                DVec3::from_array(all.axis) * swept.signum()
+            }))
+        }
+        _ => None,
+    };
+    let hinge = scene
+        .articulation_axis(articulation)
+        .filter(|a| !a.prismatic)
+        .map(|a| DVec3::from_array(a.axis));
+    let opening = match (motion, hinge) {
+        (Some(m), Some(h)) if m.normalize_or_zero().dot(h).abs() > 0.5 => {
+            let turned_open = m.dot(h) > 0.0;
+            if turned_open != said_opening {
+                notes.push(format!(
+                    "segment {}: described as {}, but the hand turned the {articulation} {}",
+                    d.segment,
+                    if said_opening { "opening" } else { "closing" },
+                    if turned_open { "open" } else { "closed" }
+                ));
+            }
+            turned_open
+        }
+        _ => said_opening,
+    };
+    let sign = if opening { 1.0 } else { -1.0 };
+    if hinged == Some(true) && !own_hinge && shared.is_none() {
+        let why = fit
+            .candidate(ModelKind::Revolute)
+            .unavailable
+            .clone()
+            .unwrap_or_else(|| {
+                format!(
+                    "the hand path fits a {} model better than a hinge",
+                    fit.choice.name()
+                )
+            });
+        return Err(ExtractError::Degenerate {
+            index: section.instruction,
+            text: section.text.clone(),
+            why: format!("the {articulation} turns on a hinge, but {why}"),
+        });
+    }
+    let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
+        _ if shared.is_some() => {
+            let (all, swept) = shared.expect("checked");
+            let motion = DVec3::from_array(all.axis) * swept.signum();
+            Joint::Revolute {
+                axis: (motion * sign).to_array(),
+                point: all.point,
+                radius: all.radius,
+                angle: turn_angle(&opened, articulation, opening, swept.abs()),
+            }
+        }
+        (ModelKind::Prismatic, _, Some(p)) => Joint::Prismatic {
+            direction: (DVec3::from_array(p.direction) * sign).to_array(),
+            travel: p.travel,
+        },
+        (_, Some(r), _) => {
+            // The axis the hand turned about, oriented the way it turned (the
+            // direction decided above), then the way the joint opens.
+            let own = motion.map_or(DVec3::from_array(r.axis), |m| m.normalize_or_zero()) * sign;
+            match joint_fits.get(articulation) {
+                Some(all) => {
+                    let a = DVec3::from_array(all.axis);
+                    let a = if a.dot(own) < 0.0 { -a } else { a };
+                    Joint::Revolute {
+                        axis: a.to_array(),
+                        point: all.point,
+                        radius: all.radius,
+                        angle: turn_angle(
+                            &opened,
+                            articulation,
+                            opening,
+                            r.angle_span.max(r.swept_angle),
+                        ),
+                    }
+                }
+                None => Joint::Revolute {
+                    axis: own.to_array(),
+                    point: r.point,
+                    radius: r.radius,
+                    angle: turn_angle(
+                        &opened,
+                        articulation,
+                        opening,
+                        r.angle_span.max(r.swept_angle),
+                    ),
+                },
+            }
+        }
+        _ => {
+            let why = fit
+                .candidate(ModelKind::Revolute)
+                .unavailable
+                .clone()
+                .unwrap_or_else(|| "the hand did not move".into());
+            return Err(ExtractError::Degenerate {
+                index: section.instruction,
+                text: section.text.clone(),
+                why,
+            });
+        }
+    };
+    Ok((joint, opening, fit))
+}
+
+/// The joint of a turn of an articulation whose part the recording tracks, by that track:
+/// which way the part turned in the segment, and how far it stood open when the hand let go
+/// (where the next action begins, or at the end of the recording). None where the track does
+/// not show the part turn, or the joint slides.
+fn part_turn(
+    hinge: &super::articulation::RevoluteFit,
+    openings: &[PartOpening],
+    articulation: &str,
+    d: &Description,
+    descriptions: &[Description],
+    segments: &[Segment],
+    opened: &std::collections::BTreeMap<String, f64>,
+) -> Option<(Joint, bool)> {
+    let part = openings
+        .iter()
+        .find(|p| p.articulation == articulation && !p.prismatic)?;
+    let seg = segments.get(d.segment)?;
+    let change = part.change(seg.start_ns, seg.end_ns)?;
+    if change.abs() < part.closed_max {
+        return None;
+    }
+    let opening = change > 0.0;
+    let until = descriptions
+        .iter()
+        .filter(|x| x.segment > d.segment && x.event.as_ref().is_some_and(Event::is_action))
+        .find_map(|x| segments.get(x.segment))
+        .map(|s| s.start_ns);
+    let last = part.samples.last()?;
+    let reached = until.and_then(|t| part.at(t)).unwrap_or(last.1).max(0.0);
+    let before = opened.get(articulation).copied().unwrap_or(0.0);
+    let angle = if opening {
+        reached - before
+    } else {
+        turn_angle(opened, articulation, false, before - reached)
+    };
+    (angle > 0.0).then(|| {
+        (
+            Joint::Revolute {
+                axis: hinge.axis,
+                point: hinge.point,
+                radius: hinge.radius,
+                angle,
+            },
+            opening,
+        )
+    })
+}
+
 /// The horizontal direction into the opening a surface lies in (a surface that is a collider
 /// of its object, such as the microwave's floor), None for an open surface.
 fn inside_direction(scene: &Scene, surface: &str) -> Option<DVec3> {
@@ -460,7 +703,7 @@ pub fn extract(
         segments,
         path,
         scene,
-        &Default::default(),
+        (&Default::default(), &[]),
     )
 }
 
@@ -474,7 +717,10 @@ pub fn extract_with(
     segments: &[Segment],
     path: &[PathPoint],
     scene: &Scene,
-    tracked: &std::collections::BTreeMap<String, super::part_track::TrackedHinge>,
+    (tracked, openings): (
+        &std::collections::BTreeMap<String, super::part_track::TrackedHinge>,
+        &[PartOpening],
+    ),
 ) -> Result<Extracted, ExtractError> {
     check_instruction_objects(&matched.instructions, scene)?;
     let params = FitParams::default();
@@ -613,168 +859,60 @@ pub fn extract_with(
         match event {
             Event::Open { articulation, .. } | Event::Close { articulation, .. } => {
                 let said_opening = matches!(event, Event::Open { .. });
-                let pts = segment_points(path, &segments[d.segment]);
-                if pts.len() < params.min_points.max(5) {
-                    return Err(ExtractError::TooShort {
-                        index: section.instruction,
-                        text: section.text.clone(),
-                        points: pts.len(),
-                        needed: params.min_points.max(5),
-                    });
-                }
-                let fit = fit_articulation(pts, &params).map_err(|e| ExtractError::Degenerate {
-                    index: section.instruction,
-                    text: section.text.clone(),
-                    why: e.to_string(),
-                })?;
-                // The scene says whether the articulation turns or slides; the fit must agree.
-                let hinged = scene.articulation_axis(articulation).map(|a| !a.prismatic);
-                let own_hinge = fit.revolute.is_some() && fit.choice == ModelKind::Revolute;
-                // A turn whose path alone looks straight (a short or shallow arc) still turns
-                // about the hinge fitted to all turns of the same articulation.
-                let shared = (hinged == Some(true) && !own_hinge)
-                    .then(|| joint_fits.get(articulation.as_str()))
-                    .flatten()
-                    .and_then(|all| {
-                        // A hinge seen in the part's track holds whatever the hand's noisy
-                        // path looks like: the turn is the segment's.
-                        turn_on_hinge(all, d.segment, descriptions, segments, path)
-                            .or_else(|| {
-                                tracked
-                                    .contains_key(articulation.as_str())
-                                    .then(|| pts.to_vec())
-                            })
-                            .map(|on| (all, on))
-                    })
-                    .map(|(all, on)| {
-                        let swept = signed_turn(&on, all);
-                        notes.push(format!(
-                            "segment {}: the hand path of this turn alone fits a {} model better than a hinge; it turns by {:.1} degrees about the hinge fitted to every turn of the {articulation}",
-                            d.segment,
-                            fit.choice.name(),
-                            swept.abs().to_degrees()
-                        ));
-                        (all, swept)
-                    });
-                // Which way the hand turned about the scene's hinge decides opening or closing
-                // (a joint opens in its positive direction), whatever the words said: a
-                // description that lost track of the door's state says "open" for a closing.
-                // A short arc's own circle may be small and far off the hinge, and turn the other
-                // way about it: the turn about the hinge fitted to every turn of the articulation
-                // says more, where it is clear.
-                let about_all = joint_fits
+                let seen = joint_fits
                     .get(articulation.as_str())
-                    .map(|all| (all, signed_turn(pts, all)))
-                    .filter(|(_, swept)| swept.abs() >= MIN_SHARED_TURN.to_radians());
-                let motion = match (&shared, &fit.revolute) {
-                    (Some((all, swept)), _) => Some(DVec3::from_array(all.axis) * swept.signum()),
-                    (None, Some(r)) if own_hinge => {
-                        Some(about_all.map_or(DVec3::from_array(r.axis), |(all, swept)| {
-                            DVec3::from_array(all.axis) * swept.signum()
-                        }))
+                    .filter(|_| tracked.contains_key(articulation.as_str()))
+                    .and_then(|hinge| {
+                        part_turn(
+                            hinge,
+                            openings,
+                            articulation,
+                            d,
+                            descriptions,
+                            segments,
+                            &opened,
+                        )
+                    });
+                let (joint, opening, fit) = match seen {
+                    Some((joint, opening)) => {
+                        notes.push(format!(
+                            "segment {}: the {articulation}'s track shows it {} to {:.1} degrees; the turn goes by that",
+                            d.segment,
+                            if opening { "opened" } else { "closed" },
+                            match joint {
+                                Joint::Revolute { angle, .. } => {
+                                    let o = opened.get(articulation.as_str()).copied().unwrap_or(0.0);
+                                    (if opening { o + angle } else { (o - angle).max(0.0) }).to_degrees()
+                                }
+                                Joint::Prismatic { .. } => 0.0,
+                            }
+                        ));
+                        let pts = segment_points(path, &segments[d.segment]);
+                        (joint, opening, fit_articulation(pts, &params).ok())
                     }
-                    _ => None,
-                };
-                let hinge = scene
-                    .articulation_axis(articulation)
-                    .filter(|a| !a.prismatic)
-                    .map(|a| DVec3::from_array(a.axis));
-                let opening = match (motion, hinge) {
-                    (Some(m), Some(h)) if m.normalize_or_zero().dot(h).abs() > 0.5 => {
-                        let turned_open = m.dot(h) > 0.0;
-                        if turned_open != said_opening {
-                            notes.push(format!(
-                                "segment {}: described as {}, but the hand turned the {articulation} {}",
-                                d.segment,
-                                if said_opening { "opening" } else { "closing" },
-                                if turned_open { "open" } else { "closed" }
-                            ));
-                        }
-                        turned_open
+                    None => {
+                        let cx = TurnContext {
+                            scene,
+                            segments,
+                            path,
+                            descriptions,
+                            joint_fits: &joint_fits,
+                            tracked,
+                            params: &params,
+                        };
+                        let (j, o, f) = hand_turn(
+                            &cx,
+                            d,
+                            section,
+                            articulation,
+                            said_opening,
+                            &opened,
+                            &mut notes,
+                        )?;
+                        (j, o, Some(f))
                     }
-                    _ => said_opening,
                 };
                 let sign = if opening { 1.0 } else { -1.0 };
-                if hinged == Some(true) && !own_hinge && shared.is_none() {
-                    let why = fit
-                        .candidate(ModelKind::Revolute)
-                        .unavailable
-                        .clone()
-                        .unwrap_or_else(|| {
-                            format!(
-                                "the hand path fits a {} model better than a hinge",
-                                fit.choice.name()
-                            )
-                        });
-                    return Err(ExtractError::Degenerate {
-                        index: section.instruction,
-                        text: section.text.clone(),
-                        why: format!("the {articulation} turns on a hinge, but {why}"),
-                    });
-                }
-                let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
-                    _ if shared.is_some() => {
-                        let (all, swept) = shared.expect("checked");
-                        let motion = DVec3::from_array(all.axis) * swept.signum();
-                        Joint::Revolute {
-                            axis: (motion * sign).to_array(),
-                            point: all.point,
-                            radius: all.radius,
-                            angle: turn_angle(&opened, articulation, opening, swept.abs()),
-                        }
-                    }
-                    (ModelKind::Prismatic, _, Some(p)) => Joint::Prismatic {
-                        direction: (DVec3::from_array(p.direction) * sign).to_array(),
-                        travel: p.travel,
-                    },
-                    (_, Some(r), _) => {
-                        // The axis the hand turned about, oriented the way it turned (the
-                        // direction decided above), then the way the joint opens.
-                        let own = motion
-                            .map_or(DVec3::from_array(r.axis), |m| m.normalize_or_zero())
-                            * sign;
-                        match joint_fits.get(articulation.as_str()) {
-                            Some(all) => {
-                                let a = DVec3::from_array(all.axis);
-                                let a = if a.dot(own) < 0.0 { -a } else { a };
-                                Joint::Revolute {
-                                    axis: a.to_array(),
-                                    point: all.point,
-                                    radius: all.radius,
-                                    angle: turn_angle(
-                                        &opened,
-                                        articulation,
-                                        opening,
-                                        r.angle_span.max(r.swept_angle),
-                                    ),
-                                }
-                            }
-                            None => Joint::Revolute {
-                                axis: own.to_array(),
-                                point: r.point,
-                                radius: r.radius,
-                                angle: turn_angle(
-                                    &opened,
-                                    articulation,
-                                    opening,
-                                    r.angle_span.max(r.swept_angle),
-                                ),
-                            },
-                        }
-                    }
-                    _ => {
-                        let why = fit
-                            .candidate(ModelKind::Revolute)
-                            .unavailable
-                            .clone()
-                            .unwrap_or_else(|| "the hand did not move".into());
-                        return Err(ExtractError::Degenerate {
-                            index: section.instruction,
-                            text: section.text.clone(),
-                            why,
-                        });
-                    }
-                };
                 if let Some(h) = &held {
                     return Err(ExtractError::Invalid(format!(
                         "instruction {} \"{}\": the hand still holds the {h} when it turns the {articulation}",
@@ -791,13 +929,15 @@ pub fn extract_with(
                 };
                 let mut turn = step(action, &grasp_name, &origin);
                 turn.joint = Some(joint);
-                fits.push(FittedArticulation {
-                    step: steps.len(),
-                    instruction: section.instruction,
-                    articulation: articulation.clone(),
-                    segment: d.segment,
-                    fit,
-                });
+                if let Some(fit) = fit {
+                    fits.push(FittedArticulation {
+                        step: steps.len(),
+                        instruction: section.instruction,
+                        articulation: articulation.clone(),
+                        segment: d.segment,
+                        fit,
+                    });
+                }
                 if let Some(Joint::Revolute { angle, .. }) = turn.joint {
                     let o = opened.entry(articulation.clone()).or_insert(0.0);
                     *o = if opening {

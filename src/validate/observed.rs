@@ -16,7 +16,9 @@
 use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
 use crate::geom::Iso3;
-use crate::scene::tracked::{object_support, part_opening, smooth, steady, STEADY_NS};
+use crate::scene::tracked::{
+    object_support, part_opening, smooth, steady, LOST_NS, MOVED_M, STEADY_NS,
+};
 use crate::scene::Scene;
 use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
@@ -44,10 +46,6 @@ const MOVING_SPEED: f64 = 0.05;
 /// The farthest a tracked hand can be from what it holds (m): a body tracker's hand point
 /// is at the palm or the wrist, and biased by centimetres.
 const MAX_HOLD_M: f64 = 0.15;
-/// A track that misses this long (ns) lost its object for a while.
-const LOST_NS: TimeNs = 250_000_000;
-/// An object found this far (m) from where it was lost was moved meanwhile.
-const MOVED_M: f64 = 0.03;
 /// Margin over the carrying distance within which a hand is at an object it takes (m).
 const REACH_MARGIN_M: f64 = 0.02;
 
