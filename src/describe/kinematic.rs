@@ -252,6 +252,11 @@ fn targets(scene: &Scene, rest: f64) -> Vec<Target> {
     out
 }
 
+/// Whether the recording tracks a free object (its takes and puts then come from its track).
+fn is_tracked(tracked: &Tracked, object: &str) -> bool {
+    tracked.objects.iter().any(|o| o.object == object)
+}
+
 /// How long (ns) after a segment ends the tracker may first see an object at rest that the
 /// hand set down in it: the hand covers it until it leaves.
 const SEEN_LATE_NS: i64 = 250_000_000;
@@ -345,7 +350,8 @@ impl KinematicDescriber {
                 .enumerate()
                 .map(|(k, p)| (k, (v(p) - t.point).length()))
                 .min_by(|a, b| a.1.total_cmp(&b.1));
-            if let (None, Some((k, d))) = (&t.articulation, closest) {
+            let untracked = !is_tracked(tracked, &t.object);
+            if let (None, Some((k, d)), true) = (&t.articulation, closest, untracked) {
                 let at = v(&pts[k]);
                 let zmax = pts[k..]
                     .iter()
@@ -460,6 +466,70 @@ impl KinematicDescriber {
         })
     }
 
+    /// The free object a hand takes in a segment by the object's own track: the rest it stood
+    /// in ends in the segment (or just after it, the hand covering it), and the hand came
+    /// within `hold` of its grasp point. Gives the target, the surface it left and the sample
+    /// of the hand nearest to it. None while the hand carries something.
+    fn seen_take(
+        &self,
+        tracked: &Tracked,
+        targets: &[Target],
+        holding: &Holding,
+        seg: &Segment,
+        pts: &[PathPoint],
+    ) -> Option<(usize, String, DVec3)> {
+        if matches!(holding, Holding::Object { lifted: true, .. }) {
+            return None;
+        }
+        targets.iter().enumerate().find_map(|(i, t)| {
+            if t.articulation.is_some() {
+                return None;
+            }
+            let support = tracked.objects.iter().find(|o| o.object == t.object)?;
+            let rest = support
+                .rests(LOST_NS, MOVED_M.max(4.0 * support.sigma))
+                .into_iter()
+                .find(|r| {
+                    r.end_ns >= seg.start_ns
+                        && r.end_ns <= seg.end_ns + SEEN_LATE_NS
+                        && support.times.last().is_some_and(|l| r.end_ns < *l)
+                })?;
+            let (k, d) = pts
+                .iter()
+                .enumerate()
+                .map(|(k, p)| (k, (v(p) - t.point).length()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))?;
+            (d <= self.hold).then(|| (i, rest.surface, v(&pts[k])))
+        })
+    }
+
+    /// The words for a take seen in an object's track: the hand holds the object, lifted, with
+    /// its grasp offset from the hand's sample nearest to it (`at`).
+    fn took(
+        &self,
+        scene: &Scene,
+        tracked: &Tracked,
+        targets: &mut [Target],
+        holding: &mut Holding,
+        (target, surface, at): (usize, String, DVec3),
+        seg: &Segment,
+    ) -> (String, Option<Event>) {
+        let t = &mut targets[target];
+        t.surface = None;
+        *holding = Holding::Object {
+            target,
+            offset: t.centre - at,
+            lifted: true,
+            set_down: seen_rest(tracked, &t.object, t.centre, seg.start_ns - 1, seg).flatten(),
+        };
+        let text = format!("take {}{}", noun(t), from_words(scene, &surface));
+        let event = Event::Take {
+            grasp: t.grasp.clone(),
+            surface,
+        };
+        (text, Some(event))
+    }
+
     /// The words for a segment in which the hand turned a tracked part: opening or closing it,
     /// or nothing where it goes on turning it the way it already did in the segment before.
     fn turned_part(
@@ -544,6 +614,8 @@ impl Describer for KinematicDescriber {
                 (crate::demo::NOTHING.to_string(), None)
             } else if let Some((target, opened, handle)) = turn {
                 self.turned_part(&mut targets, &mut holding, target, opened, handle)
+            } else if let Some(taken) = self.seen_take(tracked, &targets, &holding, seg, pts) {
+                self.took(scene, tracked, &mut targets, &mut holding, taken, seg)
             } else {
                 let p0 = v(&pts[0]);
                 let p1 = v(&pts[pts.len() - 1]);
@@ -633,7 +705,11 @@ impl Describer for KinematicDescriber {
                         };
                         let t = &mut targets[target];
                         if !lifted {
-                            if zmax - p0.z > self.lift || (p1 - p0).length() > self.moved {
+                            // A tracked object is taken when its track leaves its surface.
+                            let untracked = !is_tracked(tracked, &t.object);
+                            if untracked
+                                && (zmax - p0.z > self.lift || (p1 - p0).length() > self.moved)
+                            {
                                 let surface = t.surface.take().unwrap_or_default();
                                 holding = Holding::Object {
                                     target,

@@ -26,7 +26,7 @@ pub const LET_GO_OPENING: f64 = 0.008;
 pub const COMPLIANCE: f64 = 0.015;
 
 /// How many times the handle's drift in the gripper the tool's target gives way by.
-const COMPLIANCE_GAIN: f64 = 2.0;
+const COMPLIANCE_GAIN: f64 = 4.0;
 /// The part of the way to its new offset the tool's target moves each physics step.
 const COMPLIANCE_SMOOTHING: f64 = 0.05;
 

@@ -637,8 +637,8 @@ pub const IDLE_MARGIN: f64 = 0.1;
 
 /// The matched section that a skipped segment `k` with an action stands for: one whose own
 /// segments show no action (reaches, carries, nothing), next to `k` with no other section
-/// between them, and whose instruction is nearer in words to `k`'s description than to any of
-/// its own, or at most [`IDLE_MARGIN`] farther (the nearest such).
+/// between them; of those, one whose instruction is nearer in words to `k`'s description than
+/// to any of its own, or at most [`IDLE_MARGIN`] farther (the nearest such), else the nearest.
 fn idle_section_for<'a>(
     matched: &'a MatchedSections,
     descriptions: &[Description],
@@ -650,7 +650,7 @@ fn idle_section_for<'a>(
         })
     };
     let secs = &matched.sections;
-    let mut best: Option<(&crate::matching::MatchedSection, f64)> = None;
+    let mut best: Option<(&crate::matching::MatchedSection, f64, bool)> = None;
     for (i, s) in secs.iter().enumerate() {
         let (Some(&first), Some(&last)) = (s.segments.first(), s.segments.last()) else {
             continue;
@@ -678,11 +678,19 @@ fn idle_section_for<'a>(
         let Some(&here) = row.get(k) else {
             continue;
         };
-        if here < own + IDLE_MARGIN && best.is_none_or(|(_, d)| here < d) {
-            best = Some((s, here));
+        let near = here < own + IDLE_MARGIN;
+        let better = match best {
+            None => true,
+            Some((_, d, was_near)) => (near && !was_near) || (near == was_near && here < d),
+        };
+        if better {
+            best = Some((s, here, near));
         }
     }
-    best.map(|(s, _)| s)
+    // Nearer in words than a margin over the section's own segments, else the nearest: an
+    // action the demonstration shows is not left out where an instruction beside it has none
+    // (the task would lose a take or a put and not hold together).
+    best.map(|(s, _, _)| s)
 }
 
 /// Builds the task model of a demonstration from its matched sections.
@@ -821,7 +829,7 @@ pub fn extract_with(
         .or_else(|| {
             idle_section_for(matched, descriptions, d.segment).inspect(|s| {
                 notes.push(format!(
-                    "segment {} (\"{}\") is in no instruction's section: it is nearer in words to instruction {} \"{}\" beside it, whose own segments show no action, and stands for it",
+                    "segment {} (\"{}\") is in no instruction's section: it stands for instruction {} \"{}\" beside it, whose own segments show no action",
                     d.segment, d.text, s.instruction, s.text
                 ))
             })
