@@ -6,6 +6,7 @@
 
 use super::articulation::{fit_articulation, ArticulationFit, FitParams, ModelKind, PathPoint};
 use super::{Action, Joint, Origin, Step, TaskModel};
+use crate::demo::TimeNs;
 use crate::describe::{segment_points, Description, Event};
 use crate::geom::{radial, tool_rotation, turn_about, Iso3, Pose};
 use crate::matching::MatchedSections;
@@ -497,8 +498,9 @@ fn hand_turn(
 }
 
 /// The joint of a turn of an articulation whose part the recording tracks, by that track:
-/// which way the part turned in the segment, and how far it stood open when the hand let go
-/// (where the next action begins, or at the end of the recording). None where the track does
+/// which way the part turned in the segment, and how far the hand turned it (the farthest
+/// open, or nearest to closed, the part stood before the next action begins or the recording
+/// ends). None where the track does
 /// not show the part turn, or the joint slides.
 fn part_turn(
     hinge: &super::articulation::RevoluteFit,
@@ -523,8 +525,16 @@ fn part_turn(
         .filter(|x| x.segment > d.segment && x.event.as_ref().is_some_and(Event::is_action))
         .find_map(|x| segments.get(x.segment))
         .map(|s| s.start_ns);
-    let last = part.samples.last()?;
-    let reached = until.and_then(|t| part.at(t)).unwrap_or(last.1).max(0.0);
+    // The farthest the part stood open (or the nearest to closed) from the segment's start
+    // until the next action: a door swings back a little when the hand lets go of it.
+    let during = part.during(seg.start_ns, until.unwrap_or(TimeNs::MAX));
+    let fold = if opening { f64::max } else { f64::min };
+    let start = if opening { f64::NEG_INFINITY } else { f64::INFINITY };
+    let reached = during.iter().map(|s| s.1).fold(start, fold);
+    if !reached.is_finite() {
+        return None;
+    }
+    let reached = reached.max(0.0);
     let before = opened.get(articulation).copied().unwrap_or(0.0);
     let angle = if opening {
         reached - before
