@@ -71,6 +71,9 @@ const STILL_SIGMAS: f64 = 6.0;
 const STILL_FLOOR_M: f64 = 0.01;
 /// How far above a surface an object's bottom may be and still stand on it (m).
 const SUPPORT_GAP_M: f64 = 0.05;
+/// How far below a surface's top a tracker may put an object's bottom (m), the object then
+/// standing on that surface: nothing stands inside a table.
+const SINK_M: f64 = 0.15;
 
 /// Places the scene's objects where the recording's object tracks show them at the start,
 /// and reports how. `to_world` maps the tracks' frame into the world (none: already world).
@@ -251,7 +254,11 @@ fn place(scene: &Scene, name: &str, poses: &[(TimeNs, Iso3)]) -> (Registered, Op
     );
     let bottom_offset = bottom_below_origin(scene, name);
     let bottom = position.z - bottom_offset;
-    let support = surface_under(scene, name, position, bottom, SUPPORT_GAP_M);
+    // An object cannot stand inside a surface: where the tracker puts its bottom below a
+    // surface's top by more than the gap (a calibration's height error), it stands on it.
+    let support = surface_under(scene, name, position, bottom, SUPPORT_GAP_M).or_else(|| {
+        surface_under(scene, name, position, bottom, SINK_M).filter(|(_, top)| *top > bottom)
+    });
     let above = support.as_ref().map(|(_, top)| bottom - top);
     if let Some((_, top)) = &support {
         position.z = top + bottom_offset;
