@@ -362,7 +362,7 @@ mod tests {
         let poses: Vec<(TimeNs, Iso3)> = (0..90)
             .map(|i| {
                 let t = i as f64 / 30.0;
-                let ang = ((t - 1.0).max(0.0)).min(1.0) * 60f64.to_radians();
+                let ang = (t - 1.0).clamp(0.0, 1.0) * 60f64.to_radians();
                 let r = DQuat::from_axis_angle(axis, ang);
                 let pose = Iso3::from_parts(c + r * (closed.translation - c), r * closed.rotation);
                 ((t * 1e9) as TimeNs, pose)

@@ -343,7 +343,7 @@ fn hand_turn(
             needed: params.min_points.max(5),
         });
     }
-    let fit = fit_articulation(pts, &params).map_err(|e| ExtractError::Degenerate {
+    let fit = fit_articulation(pts, params).map_err(|e| ExtractError::Degenerate {
         index: section.instruction,
         text: section.text.clone(),
         why: e.to_string(),
@@ -441,7 +441,7 @@ fn hand_turn(
                 axis: (motion * sign).to_array(),
                 point: all.point,
                 radius: all.radius,
-                angle: turn_angle(&opened, articulation, opening, swept.abs()),
+                angle: turn_angle(opened, articulation, opening, swept.abs()),
             }
         }
         (ModelKind::Prismatic, _, Some(p)) => Joint::Prismatic {
@@ -461,7 +461,7 @@ fn hand_turn(
                         point: all.point,
                         radius: all.radius,
                         angle: turn_angle(
-                            &opened,
+                            opened,
                             articulation,
                             opening,
                             r.angle_span.max(r.swept_angle),
@@ -473,7 +473,7 @@ fn hand_turn(
                     point: r.point,
                     radius: r.radius,
                     angle: turn_angle(
-                        &opened,
+                        opened,
                         articulation,
                         opening,
                         r.angle_span.max(r.swept_angle),
@@ -529,7 +529,11 @@ fn part_turn(
     // until the next action: a door swings back a little when the hand lets go of it.
     let during = part.during(seg.start_ns, until.unwrap_or(TimeNs::MAX));
     let fold = if opening { f64::max } else { f64::min };
-    let start = if opening { f64::NEG_INFINITY } else { f64::INFINITY };
+    let start = if opening {
+        f64::NEG_INFINITY
+    } else {
+        f64::INFINITY
+    };
     let reached = during.iter().map(|s| s.1).fold(start, fold);
     if !reached.is_finite() {
         return None;
@@ -541,7 +545,7 @@ fn part_turn(
     } else {
         turn_angle(opened, articulation, false, before - reached)
     };
-    (angle > 0.0).then(|| {
+    (angle > 0.0).then_some({
         (
             Joint::Revolute {
                 axis: hinge.axis,

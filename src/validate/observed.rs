@@ -291,7 +291,7 @@ fn free_object(
         .zip(&v)
         .map(|(s, v)| s.is_none() || *v > fast)
         .collect();
-    let mut carried = steady(&times, &carried, STEADY_NS);
+    let mut carried = steady(times, &carried, STEADY_NS);
     for i in 1..times.len() {
         if moved_gap[i] {
             carried[i - 1] = true;
@@ -312,7 +312,7 @@ fn free_object(
         .map(|(c, p)| (c.0, c.1 + p.1.rotation * grasp_point))
         .collect();
     let mut spans: Vec<Span> = Vec::new();
-    for (a, b) in runs(&times, &carried, 500_000_000) {
+    for (a, b) in runs(times, &carried, 500_000_000) {
         // A run that neither lifts the object nor leaves it elsewhere is the tracker's
         // noise, not a carry.
         let lifted = on[a..=b].iter().any(Option::is_none);
