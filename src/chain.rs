@@ -9,7 +9,7 @@ use crate::geom::Iso3;
 use crate::language::{Embeddings, Tokenizer, Wmd, WmdOptions};
 use crate::matching::{MatchParams, MatchedSections, Matcher};
 use crate::scene::register::{register, Registration};
-use crate::scene::tracked::{tracked, Tracked};
+use crate::scene::tracked::{part_openings, tracked, world_poses, Tracked};
 use crate::scene::Scene;
 use crate::sim::SimRun;
 use crate::split::{split_velocity, Segments, VelocityParams};
@@ -227,7 +227,7 @@ pub fn learn_task(
     ),
 ) -> Result<Extracted, ChainError> {
     let hinges = tracked_hinges(obs, scene)?;
-    let openings = crate::scene::tracked::part_openings(obs, scene, frame_to_world(obs, scene)?);
+    let openings = part_openings(obs, scene, frame_to_world(obs, scene)?);
     extract_with(
         name,
         matched,
@@ -249,15 +249,10 @@ pub fn tracked_hinges(
     let to_world = frame_to_world(obs, scene)?;
     let mut out = BTreeMap::new();
     for a in &scene.config.articulations {
-        let Some(track) = obs.objects.iter().find(|t| t.name == a.name) else {
+        let Some(track) = world_poses(obs, &a.name, to_world) else {
             continue;
         };
-        let poses: Vec<Iso3> = track
-            .poses
-            .iter()
-            .filter_map(crate::demo::PoseSample::to_iso)
-            .map(|p| to_world.map(|w| w * p).unwrap_or(p))
-            .collect();
+        let poses: Vec<Iso3> = track.into_iter().map(|(_, p)| p).collect();
         if let Some(h) = hinge_from_poses(&poses) {
             out.insert(a.name.clone(), h);
         }

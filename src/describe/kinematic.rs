@@ -6,7 +6,7 @@
 
 use super::{segment_points, DescribeError, Describer, Description, Event};
 use crate::geom::{radial, turn_about};
-use crate::scene::tracked::{PartOpening, Tracked, LOST_NS, MOVED_M};
+use crate::scene::tracked::Tracked;
 use crate::scene::Scene;
 use crate::split::Segment;
 use crate::synth::demonstrator::{half_height, surface_top};
@@ -252,9 +252,24 @@ fn targets(scene: &Scene, rest: f64) -> Vec<Target> {
     out
 }
 
-/// Whether the recording tracks a free object (its takes and puts then come from its track).
-fn is_tracked(tracked: &Tracked, object: &str) -> bool {
-    tracked.objects.iter().any(|o| o.object == object)
+/// The words and event for a hand opening (or closing) the articulation of handle `t`.
+fn turn_words(t: &Target, opened: bool) -> (String, Option<Event>) {
+    let articulation = t.articulation.clone().unwrap_or_default();
+    let verb = if opened { "open" } else { "close" };
+    let text = format!("{verb} the {} {articulation}", t.object);
+    let grasp = t.grasp.clone();
+    let event = if opened {
+        Event::Open {
+            grasp,
+            articulation,
+        }
+    } else {
+        Event::Close {
+            grasp,
+            articulation,
+        }
+    };
+    (text, Some(event))
 }
 
 /// How long (ns) after a segment ends the tracker may first see an object at rest that the
@@ -272,11 +287,11 @@ fn seen_rest(
     taken_ns: i64,
     seg: &Segment,
 ) -> Option<Option<(String, DVec3)>> {
-    let support = tracked.objects.iter().find(|o| o.object == object)?;
-    let moved = MOVED_M.max(4.0 * support.sigma);
+    let support = tracked.object(object)?;
+    let moved = support.moved();
     Some(
         support
-            .rests(LOST_NS, moved)
+            .rests()
             .into_iter()
             .find(|r| {
                 r.start_ns > taken_ns
@@ -350,7 +365,7 @@ impl KinematicDescriber {
                 .enumerate()
                 .map(|(k, p)| (k, (v(p) - t.point).length()))
                 .min_by(|a, b| a.1.total_cmp(&b.1));
-            let untracked = !is_tracked(tracked, &t.object);
+            let untracked = tracked.object(&t.object).is_none();
             if let (None, Some((k, d)), true) = (&t.articulation, closest, untracked) {
                 let at = v(&pts[k]);
                 let zmax = pts[k..]
@@ -432,13 +447,13 @@ impl KinematicDescriber {
         &self,
         scene: &Scene,
         targets: &[Target],
-        parts: &[PartOpening],
+        tracked: &Tracked,
         seg: &Segment,
         pts: &[PathPoint],
     ) -> Option<(usize, bool, DVec3)> {
         targets.iter().enumerate().find_map(|(i, t)| {
             let a = t.articulation.as_ref()?;
-            let part = parts.iter().find(|p| &p.articulation == a)?;
+            let part = tracked.part(a)?;
             let change = part.change(seg.start_ns, seg.end_ns)?;
             if change.abs() < part.closed_max.max(1e-9) {
                 return None;
@@ -485,15 +500,12 @@ impl KinematicDescriber {
             if t.articulation.is_some() {
                 return None;
             }
-            let support = tracked.objects.iter().find(|o| o.object == t.object)?;
-            let rest = support
-                .rests(LOST_NS, MOVED_M.max(4.0 * support.sigma))
-                .into_iter()
-                .find(|r| {
-                    r.end_ns >= seg.start_ns
-                        && r.end_ns <= seg.end_ns + SEEN_LATE_NS
-                        && support.times.last().is_some_and(|l| r.end_ns < *l)
-                })?;
+            let support = tracked.object(&t.object)?;
+            let rest = support.rests().into_iter().find(|r| {
+                r.end_ns >= seg.start_ns
+                    && r.end_ns <= seg.end_ns + SEEN_LATE_NS
+                    && support.times.last().is_some_and(|l| r.end_ns < *l)
+            })?;
             let (k, d) = pts
                 .iter()
                 .enumerate()
@@ -552,22 +564,7 @@ impl KinematicDescriber {
             return (crate::demo::NOTHING.into(), None);
         }
         t.open = opened;
-        let art = t.articulation.clone().unwrap_or_default();
-        let verb = if opened { "open" } else { "close" };
-        let text = format!("{verb} the {} {art}", t.object);
-        let (grasp, articulation) = (t.grasp.clone(), art);
-        let event = if opened {
-            Event::Open {
-                grasp,
-                articulation,
-            }
-        } else {
-            Event::Close {
-                grasp,
-                articulation,
-            }
-        };
-        (text, Some(event))
+        turn_words(t, opened)
     }
 }
 
@@ -588,7 +585,6 @@ impl Describer for KinematicDescriber {
         segments: &[Segment],
         scene: &Scene,
     ) -> Result<Vec<Description>, DescribeError> {
-        let parts = &tracked.parts;
         if path.is_empty() {
             return Err(DescribeError::Input("the hand path is empty".into()));
         }
@@ -609,7 +605,7 @@ impl Describer for KinematicDescriber {
                         .fold(0.0, f64::max)
                 })
             };
-            let turn = self.part_turn(scene, &targets, parts, seg, pts);
+            let turn = self.part_turn(scene, &targets, tracked, seg, pts);
             let (text, event) = if pts.len() < 2 {
                 (crate::demo::NOTHING.to_string(), None)
             } else if let Some((target, opened, handle)) = turn {
@@ -630,7 +626,7 @@ impl Describer for KinematicDescriber {
                         let part_tracked = targets[target]
                             .articulation
                             .as_ref()
-                            .is_some_and(|a| parts.iter().any(|p| &p.articulation == a));
+                            .is_some_and(|a| tracked.part(a).is_some());
                         if !turned
                             && !part_tracked
                             && moved
@@ -638,7 +634,6 @@ impl Describer for KinematicDescriber {
                             && on_handle_circle(scene, &targets[target], pts, self.grip)
                         {
                             let t = &mut targets[target];
-                            let art = t.articulation.clone().unwrap_or_default();
                             let opening = !t.open;
                             t.open = opening;
                             t.point = p1;
@@ -646,21 +641,7 @@ impl Describer for KinematicDescriber {
                                 target,
                                 turned: true,
                             };
-                            let verb = if opening { "open" } else { "close" };
-                            let text = format!("{verb} the {} {art}", t.object);
-                            let (grasp, articulation) = (t.grasp.clone(), art);
-                            let event = if opening {
-                                Event::Open {
-                                    grasp,
-                                    articulation,
-                                }
-                            } else {
-                                Event::Close {
-                                    grasp,
-                                    articulation,
-                                }
-                            };
-                            (text, Some(event))
+                            turn_words(t, opening)
                         } else if (p1 - targets[target].point).length() > self.near {
                             holding = Holding::Nothing;
                             self.free((scene, tracked, seg), &mut targets, &mut holding, pts)
@@ -706,7 +687,7 @@ impl Describer for KinematicDescriber {
                         let t = &mut targets[target];
                         if !lifted {
                             // A tracked object is taken when its track leaves its surface.
-                            let untracked = !is_tracked(tracked, &t.object);
+                            let untracked = tracked.object(&t.object).is_none();
                             if untracked
                                 && (zmax - p0.z > self.lift || (p1 - p0).length() > self.moved)
                             {

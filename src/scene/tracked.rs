@@ -180,6 +180,9 @@ pub struct ObjectSupport {
     /// The surface (by name) it stood on at each sample, flicker shorter than
     /// [`STEADY_NS`] taken out.
     pub on: Vec<Option<String>>,
+    /// At each sample, whether the tracker lost the object for more than [`LOST_NS`] before
+    /// it and found it again farther than [`ObjectSupport::moved`] away (a hand carried it).
+    pub found_moved: Vec<bool>,
 }
 
 /// Where a free object stood over a track of its world poses (time order): on a surface while
@@ -219,9 +222,18 @@ pub fn object_support(
             surface_under(scene, name, c, c.z - hh, tolerance).map(|(s, _)| s)
         })
         .collect();
+    let moved = moved_beyond(sigma);
+    let found_moved = (0..times.len())
+        .map(|i| {
+            i > 0
+                && times[i] - times[i - 1] > LOST_NS
+                && (centres[i].1 - centres[i - 1].1).length() > moved
+        })
+        .collect();
     Some(ObjectSupport {
         object: name.to_owned(),
         on: steady(&times, &on, STEADY_NS),
+        found_moved,
         times,
         centres: centres.into_iter().map(|c| c.1).collect(),
         sigma,
@@ -244,8 +256,20 @@ pub struct Tracked {
     pub objects: Vec<ObjectSupport>,
 }
 
+impl Tracked {
+    /// The opening of the articulation `name`, where its part is tracked.
+    pub fn part(&self, name: &str) -> Option<&PartOpening> {
+        self.parts.iter().find(|p| p.articulation == name)
+    }
+
+    /// Where the free object `name` stood, where it is tracked.
+    pub fn object(&self, name: &str) -> Option<&ObjectSupport> {
+        self.objects.iter().find(|o| o.object == name)
+    }
+}
+
 /// The world poses of the recording's track of `name`, bad samples dropped.
-fn world_poses(
+pub fn world_poses(
     obs: &Observation,
     name: &str,
     to_world: Option<Iso3>,
@@ -297,10 +321,21 @@ pub struct Rest {
     pub centre: DVec3,
 }
 
+/// How far (m) a tracked object must move to have moved: [`MOVED_M`], or four times the
+/// tracker's jitter if that is more.
+fn moved_beyond(sigma: f64) -> f64 {
+    MOVED_M.max(4.0 * sigma)
+}
+
 impl ObjectSupport {
-    /// The runs of samples on one surface, a run broken where the tracker lost the object for
-    /// more than `lost_ns` and found it again more than `moved` m away (a hand carried it).
-    pub fn rests(&self, lost_ns: TimeNs, moved: f64) -> Vec<Rest> {
+    /// How far (m) this object must move to have moved, above its tracker's jitter.
+    pub fn moved(&self) -> f64 {
+        moved_beyond(self.sigma)
+    }
+
+    /// The runs of samples on one surface, a run broken where the tracker found the object
+    /// moved ([`ObjectSupport::found_moved`]).
+    pub fn rests(&self) -> Vec<Rest> {
         let mut out: Vec<Rest> = Vec::new();
         let mut run: Option<(usize, String)> = None;
         let close = |run: &Option<(usize, String)>, end: usize, out: &mut Vec<Rest>| {
@@ -317,9 +352,7 @@ impl ObjectSupport {
             }
         };
         for i in 0..self.times.len() {
-            let gap = i > 0
-                && self.times[i] - self.times[i - 1] > lost_ns
-                && (self.centres[i] - self.centres[i - 1]).length() > moved;
+            let gap = self.found_moved[i];
             let same = run.as_ref().map(|r| &r.1) == self.on[i].as_ref();
             if gap || !same {
                 if i > 0 {

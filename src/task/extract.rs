@@ -94,15 +94,13 @@ pub struct FittedArticulation {
     pub fit: ArticulationFit,
 }
 
-/// A tracked hinge as a fitted one. Its radius is the hand's median distance from the axis
-/// over the turns' hand paths (`hand`), as for a hinge fitted to them, else that of the
-/// scene's handle on the part; none for an articulation the scene does not hinge or whose
-/// handle it does not name.
+/// A tracked hinge as a fitted one, with the radius of the scene's handle on the part from its
+/// axis (the gripper holds the handle, not the tracked hand point); none for an articulation
+/// the scene does not hinge or whose handle it does not name.
 fn tracked_fit(
     scene: &Scene,
     articulation: &str,
     h: &super::part_track::TrackedHinge,
-    hand: Option<&[PathPoint]>,
 ) -> Option<super::articulation::RevoluteFit> {
     use super::articulation::{HingeUncertainty, Residuals, RevoluteFit, Score};
     let cfg = scene.articulation(articulation)?;
@@ -117,7 +115,6 @@ fn tracked_fit(
         let off = p - DVec3::from_array(h.point);
         (off - axis * off.dot(axis)).length()
     };
-    let _ = hand;
     let radius = from_axis(handle);
     Some(RevoluteFit {
         axis: h.axis,
@@ -777,7 +774,7 @@ pub fn extract_with(
             .collect();
     let mut tracked_notes = Vec::new();
     for (a, h) in tracked {
-        if let Some(fit) = tracked_fit(scene, a, h, turns.get(a).map(Vec::as_slice)) {
+        if let Some(fit) = tracked_fit(scene, a, h) {
             tracked_notes.push(format!(
                 "the {a} turns about the hinge seen in its track ({} poses, up to {:.0} degrees): axis [{:.3}, {:.3}, {:.3}], point [{:.3}, {:.3}, {:.3}], handle radius {:.3} m",
                 h.poses,
@@ -811,6 +808,15 @@ pub fn extract_with(
     let mut held: Option<String> = None;
     // How far each articulation has been opened by the task so far (rad).
     let mut opened: std::collections::BTreeMap<String, f64> = Default::default();
+    let turn_context = TurnContext {
+        scene,
+        segments,
+        path,
+        descriptions,
+        joint_fits: &joint_fits,
+        tracked,
+        params: &params,
+    };
     let section_of = |seg: usize| matched.sections.iter().find(|s| s.segments.contains(&seg));
     for d in descriptions {
         let Some(event) = &d.event else { continue };
@@ -895,35 +901,15 @@ pub fn extract_with(
                             &opened,
                         )
                     });
+                let by_track = seen.is_some();
                 let (joint, opening, fit) = match seen {
                     Some((joint, opening)) => {
-                        notes.push(format!(
-                            "segment {}: the {articulation}'s track shows it {} to {:.1} degrees; the turn goes by that",
-                            d.segment,
-                            if opening { "opened" } else { "closed" },
-                            match joint {
-                                Joint::Revolute { angle, .. } => {
-                                    let o = opened.get(articulation.as_str()).copied().unwrap_or(0.0);
-                                    (if opening { o + angle } else { (o - angle).max(0.0) }).to_degrees()
-                                }
-                                Joint::Prismatic { .. } => 0.0,
-                            }
-                        ));
                         let pts = segment_points(path, &segments[d.segment]);
                         (joint, opening, fit_articulation(pts, &params).ok())
                     }
                     None => {
-                        let cx = TurnContext {
-                            scene,
-                            segments,
-                            path,
-                            descriptions,
-                            joint_fits: &joint_fits,
-                            tracked,
-                            params: &params,
-                        };
                         let (j, o, f) = hand_turn(
-                            &cx,
+                            &turn_context,
                             d,
                             section,
                             articulation,
@@ -967,6 +953,14 @@ pub fn extract_with(
                     } else {
                         (*o - angle).max(0.0)
                     };
+                    if by_track {
+                        notes.push(format!(
+                            "segment {}: the {articulation}'s track shows it {} to {:.1} degrees; the turn goes by that",
+                            d.segment,
+                            if opening { "opened" } else { "closed" },
+                            o.to_degrees()
+                        ));
+                    }
                 }
                 steps.push(turn);
                 // Where the handle is now, by the fitted joint.

@@ -16,9 +16,7 @@
 use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
 use crate::geom::Iso3;
-use crate::scene::tracked::{
-    object_support, part_opening, smooth, steady, LOST_NS, MOVED_M, STEADY_NS,
-};
+use crate::scene::tracked::{object_support, part_opening, smooth, steady, STEADY_NS};
 use crate::scene::Scene;
 use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
@@ -241,7 +239,6 @@ fn free_object(
         return;
     };
     let times = &support.times;
-    let sigma = support.sigma;
     let centres: Vec<(TimeNs, DVec3)> = times
         .iter()
         .copied()
@@ -256,13 +253,7 @@ fn free_object(
     let fast = moving_threshold(&v);
     // Where the tracker lost the object (a hand covers it) and found it again elsewhere, it
     // was carried in between.
-    let moved_gap: Vec<bool> = (0..times.len())
-        .map(|i| {
-            i > 0
-                && times[i] - times[i - 1] > LOST_NS
-                && (centres[i].1 - centres[i - 1].1).length() > MOVED_M.max(4.0 * sigma)
-        })
-        .collect();
+    let moved_gap = &support.found_moved;
     // Surface contacts: runs of standing on the same surface.
     let mut current: Option<&String> = None;
     for (i, s) in on.iter().enumerate() {
@@ -318,7 +309,7 @@ fn free_object(
         let lifted = on[a..=b].iter().any(Option::is_none);
         let before = centres[a.saturating_sub(1)].1;
         let after = centres[(b + 1).min(centres.len() - 1)].1;
-        if !lifted && (after - before).length() <= MOVED_M.max(4.0 * sigma) {
+        if !lifted && (after - before).length() <= support.moved() {
             continue;
         }
         let Some((k, hold)) = holder(hands, &points, a, b).filter(|h| h.1 <= MAX_HOLD_M) else {
