@@ -727,8 +727,9 @@ pub fn extract(
 }
 
 /// Like [`extract`], with the hinges of articulations whose turning part the recording
-/// tracks ([`super::part_track`]): every turn of such an articulation turns about that hinge
-/// instead of the one fitted to the hand paths (see `tracked_fit` for its radius).
+/// tracks ([`super::part_track`]) and those parts' openings: every turn of such an
+/// articulation turns about that hinge instead of the one fitted to the hand paths (see
+/// `tracked_fit` for its radius), as far as the opening shows (`part_turn`).
 pub fn extract_with(
     name: &str,
     matched: &MatchedSections,
