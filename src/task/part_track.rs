@@ -83,21 +83,35 @@ pub fn hinge_from_poses(poses: &[Iso3]) -> Option<TrackedHinge> {
     })
 }
 
-/// The part's pose at the start: the mean of the leading poses within half of [`MIN_TURN`] of
-/// the first (at most 30), which averages out a tracker's noise.
+/// How many leading poses the part's starting pose is first estimated from.
+const LEAD: usize = 30;
+
+/// The part's pose at the start (closed): the mean of all its poses within [`MIN_TURN`] of a
+/// first estimate, the mean of the leading poses (at most [`LEAD`]) within it of the first
+/// pose. One noisy pose is no reference: against it, half a tracker's still poses look
+/// turned, and its error tilts every relative rotation's axis.
 fn reference(poses: &[Iso3]) -> Option<Iso3> {
-    let first = poses.first()?;
-    let lead: Vec<&Iso3> = poses
+    let first = *poses.first()?;
+    let coarse = mean_near(&poses[..poses.len().min(LEAD)], &first)?;
+    mean_near(poses, &coarse)
+}
+
+/// The mean pose (mean position, normalised quaternion sum) of the poses turned less than
+/// [`MIN_TURN`] from `near`; none where no pose is.
+fn mean_near(poses: &[Iso3], near: &Iso3) -> Option<Iso3> {
+    let close: Vec<&Iso3> = poses
         .iter()
-        .take(30)
-        .take_while(|p| crate::geom::angle_between(first.rotation, p.rotation) < MIN_TURN / 2.0)
+        .filter(|p| crate::geom::angle_between(near.rotation, p.rotation) < MIN_TURN)
         .collect();
-    let n = lead.len() as f64;
-    let t = lead.iter().map(|p| p.translation).sum::<DVec3>() / n;
-    let q = lead.iter().fold(
+    if close.is_empty() {
+        return None;
+    }
+    let n = close.len() as f64;
+    let t = close.iter().map(|p| p.translation).sum::<DVec3>() / n;
+    let q = close.iter().fold(
         rapier3d::glamx::DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0),
         |acc, p| {
-            let q = if acc.dot(p.rotation) < 0.0 {
+            let q = if near.rotation.dot(p.rotation) < 0.0 {
                 -p.rotation
             } else {
                 p.rotation
@@ -131,15 +145,68 @@ mod tests {
             .collect();
         let h = hinge_from_poses(&poses).unwrap();
         assert!((DVec3::from_array(h.axis) - axis).length() < 1e-9, "{h:?}");
-        // The reference averages the poses within 5 degrees of the first, the start of the
-        // opening among them (3 degrees): a quarter of a degree off, a tenth of a mm.
+        // The reference averages the poses within 10 degrees of the start, the start of the
+        // opening among them (3, 6 and 9 degrees): a pose a little inside the hinge's circle,
+        // which moves the point a few tenths of a millimetre.
         let p = DVec3::from_array(h.point);
-        assert!((p.truncate() - c.truncate()).length() < 1e-4, "{h:?}");
+        assert!((p.truncate() - c.truncate()).length() < 1e-3, "{h:?}");
         assert!(
             (p.z - 0.2).abs() < 1e-9,
             "level with the first position: {h:?}"
         );
-        assert!((h.max_angle - std::f64::consts::FRAC_PI_2).abs() < 0.5f64.to_radians());
+        // The reference is turned a degree or so by the opening's first poses.
+        assert!((h.max_angle - std::f64::consts::FRAC_PI_2).abs() < 2f64.to_radians());
+    }
+
+    #[test]
+    fn a_noisy_door_track_gives_its_hinge_within_a_degree_and_a_half() {
+        use rand::{Rng, SeedableRng};
+        use rand_distr::{Distribution, Normal};
+        // A door frame on a vertical hinge through (0.6, -0.15), still for 40 poses, turned
+        // to 90 degrees over 60 and left open for 40, each pose off by a random rotation of
+        // 4 degrees (standard deviation of the angle) and 1 cm per axis: twice a Kinect-class
+        // object tracker. The worst of 20 tracks stays within 1.5 degrees and 1 cm.
+        let c = DVec3::new(0.6, -0.15, 0.0);
+        let closed = Iso3::from_parts(DVec3::new(0.6, -0.13, 0.0), DQuat::IDENTITY);
+        let mut worst = (0.0f64, 0.0f64);
+        for seed in 0..20 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let unit = Normal::new(0.0, 1.0).unwrap();
+            let poses: Vec<Iso3> = (0..140)
+                .map(|i| {
+                    let ang =
+                        std::f64::consts::FRAC_PI_2 * ((i as f64 - 40.0) / 60.0).clamp(0.0, 1.0);
+                    let r = DQuat::from_axis_angle(DVec3::Z, ang);
+                    let mut n3 = || {
+                        DVec3::new(
+                            unit.sample(&mut rng),
+                            unit.sample(&mut rng),
+                            unit.sample(&mut rng),
+                        )
+                    };
+                    let noise_axis = n3().normalize();
+                    let jitter = n3() * 0.01;
+                    let noise = DQuat::from_axis_angle(
+                        noise_axis,
+                        4f64.to_radians() * unit.sample(&mut rng),
+                    );
+                    let _ = rng.random::<f64>();
+                    Iso3::from_parts(c + r * (closed.translation - c) + jitter, noise * r)
+                })
+                .collect();
+            let h = hinge_from_poses(&poses).unwrap();
+            let axis_deg = DVec3::from_array(h.axis)
+                .angle_between(DVec3::Z)
+                .to_degrees();
+            let point_m = (DVec3::from_array(h.point).truncate() - c.truncate()).length();
+            worst = (worst.0.max(axis_deg), worst.1.max(point_m));
+        }
+        assert!(
+            worst.0 < 1.5 && worst.1 < 0.01,
+            "worst axis {:.2} deg, point {:.1} mm",
+            worst.0,
+            worst.1 * 1e3
+        );
     }
 
     #[test]
