@@ -197,3 +197,43 @@ pub fn running_median(times: &[i64], v: &[f64], half_ns: i64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// Orientation changes below this are within an object tracker's noise (rad): a few degrees
+/// per pose.
+pub const TURN_NOISE_RAD: f64 = 0.17;
+
+/// How many leading poses a track's starting pose is first estimated from.
+const START_LEAD: usize = 30;
+
+/// The pose a track starts in (a part closed, an object at rest): the mean of all its poses
+/// turned less than `tolerance` (rad) from a first estimate, the mean of the leading poses
+/// (at most [`START_LEAD`]) within it of the first pose. One noisy pose is no reference:
+/// against it, half of a tracker's still poses look turned.
+pub fn start_pose(poses: &[Iso3], tolerance: f64) -> Option<Iso3> {
+    let first = *poses.first()?;
+    let coarse = mean_pose_near(&poses[..poses.len().min(START_LEAD)], &first, tolerance)?;
+    mean_pose_near(poses, &coarse, tolerance)
+}
+
+/// The mean (mean position, normalised quaternion sum) of the poses turned less than
+/// `tolerance` (rad) from `near`; none where no pose is.
+pub fn mean_pose_near(poses: &[Iso3], near: &Iso3, tolerance: f64) -> Option<Iso3> {
+    let close: Vec<&Iso3> = poses
+        .iter()
+        .filter(|p| angle_between(near.rotation, p.rotation) < tolerance)
+        .collect();
+    if close.is_empty() {
+        return None;
+    }
+    let t = close.iter().map(|p| p.translation).sum::<DVec3>() / close.len() as f64;
+    let q = close
+        .iter()
+        .fold(DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0), |acc, p| {
+            if near.rotation.dot(p.rotation) < 0.0 {
+                acc - p.rotation
+            } else {
+                acc + p.rotation
+            }
+        });
+    Some(Iso3::from_parts(t, q.normalize()))
+}

@@ -9,7 +9,7 @@
 
 use super::{half_height, surface_under, Scene};
 use crate::demo::{ObjectTrack, Observation, TimeNs};
-use crate::geom::{Iso3, Pose};
+use crate::geom::{start_pose, Iso3, Pose, TURN_NOISE_RAD};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
 use serde::{Deserialize, Serialize};
 
@@ -117,7 +117,8 @@ pub fn register(
             reg.unobserved.push(name);
             continue;
         }
-        let (r, above) = place(scene, &name, poses);
+        let parts = implied_by_parts(scene, &name, &tracks);
+        let (r, above) = place(scene, &name, poses, &parts);
         set_pose(scene, &name, r.pose);
         reg.objects.push(r);
         if let Some(a) = above {
@@ -239,19 +240,73 @@ fn mean_yaw(poses: &[(TimeNs, Iso3)]) -> f64 {
     s.atan2(c)
 }
 
-/// Estimates one object's placement from its track, and how far above its support it was
-/// observed (none: it stands on no known surface).
-fn place(scene: &Scene, name: &str, poses: &[(TimeNs, Iso3)]) -> (Registered, Option<f64>) {
+/// The poses of the articulated object `name` that its tracked parts imply: each part's
+/// pose at the start of its track (closed) composed with the inverse of its link's pose in
+/// the object's model at zero. A part whose implied heading is more than a tracker's turn
+/// noise from the object's own track started open, and says nothing of the object's pose.
+fn implied_by_parts(
+    scene: &Scene,
+    name: &str,
+    tracks: &[(String, Vec<(TimeNs, Iso3)>)],
+) -> Vec<Iso3> {
+    let Some(model) = scene.object(name).and_then(|o| o.model.as_ref()) else {
+        return Vec::new();
+    };
+    let own = tracks
+        .iter()
+        .find(|t| t.0 == name)
+        .and_then(|t| start_pose(&still_poses(&t.1), TURN_NOISE_RAD));
+    scene
+        .config
+        .articulations
+        .iter()
+        .filter(|a| a.object == name)
+        .filter_map(|a| {
+            let link = model.link_pose_at_zero(&scene.articulation_link(&a.name)?)?;
+            let (_, track) = tracks.iter().find(|t| t.0 == a.name)?;
+            let poses: Vec<Iso3> = track.iter().map(|p| p.1).collect();
+            let implied = start_pose(&poses, TURN_NOISE_RAD)? * link.inverse();
+            let heading_off = own.map_or(0.0, |o| yaw_of(&o) - yaw_of(&implied));
+            (heading_off.sin().atan2(heading_off.cos()).abs() < TURN_NOISE_RAD).then_some(implied)
+        })
+        .collect()
+}
+
+fn still_poses(poses: &[(TimeNs, Iso3)]) -> Vec<Iso3> {
+    poses[..still_prefix(poses)].iter().map(|p| p.1).collect()
+}
+
+fn yaw_of(p: &Iso3) -> f64 {
+    p.rotation.to_euler(EulerRot::ZYX).0
+}
+
+/// Estimates one object's placement from its track and the poses its tracked parts imply
+/// ([`implied_by_parts`]), and how far above its support it was observed (none: it stands on
+/// no known surface). Each part counts as much as the object's own track: each is one
+/// tracked body, with its own bias.
+fn place(
+    scene: &Scene,
+    name: &str,
+    poses: &[(TimeNs, Iso3)],
+    parts: &[Iso3],
+) -> (Registered, Option<f64>) {
     let n = still_prefix(poses);
     let still = &poses[..n];
-    let mut position = median_position(still);
-    let yaw = mean_yaw(still);
+    let own = median_position(still);
     let spread = median(
         still
             .iter()
-            .map(|(_, p)| (p.translation - position).length())
+            .map(|(_, p)| (p.translation - own).length())
             .collect(),
     );
+    let k = (parts.len() + 1) as f64;
+    let mut position = (own + parts.iter().map(|p| p.translation).sum::<DVec3>()) / k;
+    let (s, c) = parts
+        .iter()
+        .map(yaw_of)
+        .chain(std::iter::once(mean_yaw(still)))
+        .fold((0.0, 0.0), |(s, c), y| (s + y.sin(), c + y.cos()));
+    let yaw = s.atan2(c);
     let bottom_offset = bottom_below_origin(scene, name);
     let bottom = position.z - bottom_offset;
     // An object cannot stand inside a surface: where the tracker puts its bottom below a
@@ -399,5 +454,56 @@ mod tests {
         let poses = world_poses(&track, None).unwrap();
         // Within 1 cm (the floor of the tolerance) up to sample 25.
         assert_eq!(still_prefix(&poses), 25);
+    }
+
+    #[test]
+    fn a_tracked_door_weighs_in_the_microwave_placement_as_much_as_its_body() {
+        // The body tracked 1 cm off in x and 4 degrees of heading one way, the closed door
+        // 1 cm and 4 degrees the other: the placement is the true one, halfway. A door seen
+        // open at the start (40 degrees) says nothing of the body, which is then placed from
+        // its own track.
+        let truth = (DVec3::new(0.62, 0.05, 0.0), 0.1);
+        let placed = |door_turn: f64| {
+            let mut scene = scene();
+            let link = scene.link_pose("microwave", Some("door")).unwrap();
+            let body = |dx: f64, dyaw: f64| {
+                Iso3::from_parts(
+                    truth.0 + DVec3::X * dx,
+                    DQuat::from_rotation_z(truth.1 + dyaw),
+                )
+            };
+            let off = 4f64.to_radians();
+            let b = body(0.01, off);
+            // The door's link at zero in the microwave's frame, the microwave off the other way.
+            let local = scene.link_pose("microwave", None).unwrap().inverse() * link;
+            let mut d = body(-0.01, -off) * local;
+            d.rotation = DQuat::from_rotation_z(door_turn) * d.rotation;
+            let obs = Observation {
+                metadata: Metadata {
+                    reference: Reference::World,
+                    ..Default::default()
+                },
+                objects: vec![
+                    still("microwave", b.translation, b.rotation, 60),
+                    still("door", d.translation, d.rotation, 60),
+                ],
+                ..Default::default()
+            };
+            register(&mut scene, &obs, None).unwrap();
+            scene.object("microwave").unwrap().config.pose
+        };
+        let fused = placed(0.0);
+        assert!((fused.position[0] - truth.0.x).abs() < 1e-9, "{fused:?}");
+        assert!((fused.position[1] - truth.0.y).abs() < 1e-9, "{fused:?}");
+        assert!((fused.rpy[2] - truth.1).abs() < 1e-9, "{fused:?}");
+        let own = placed(40f64.to_radians());
+        assert!(
+            (own.position[0] - (truth.0.x + 0.01)).abs() < 1e-9,
+            "{own:?}"
+        );
+        assert!(
+            (own.rpy[2] - (truth.1 + 4f64.to_radians())).abs() < 1e-9,
+            "{own:?}"
+        );
     }
 }

@@ -22,12 +22,12 @@ pub struct TrackedHinge {
 
 /// Poses turned less than this from the first one say nothing of the axis (rad): a tracker's
 /// orientation noise is a few degrees.
-const MIN_TURN: f64 = 0.17;
+const MIN_TURN: f64 = crate::geom::TURN_NOISE_RAD;
 
 /// The hinge of a part from its world poses in time order, the first taken as the reference
 /// (the part closed); none where the part never turned [`MIN_TURN`] from it.
 pub fn hinge_from_poses(poses: &[Iso3]) -> Option<TrackedHinge> {
-    let first = &reference(poses)?;
+    let first = &crate::geom::start_pose(poses, MIN_TURN)?;
     let turned: Vec<(&Iso3, DVec3, f64)> = poses
         .iter()
         .filter_map(|p| {
@@ -81,45 +81,6 @@ pub fn hinge_from_poses(poses: &[Iso3]) -> Option<TrackedHinge> {
         max_angle: widest.2,
         poses: turned.len(),
     })
-}
-
-/// How many leading poses the part's starting pose is first estimated from.
-const LEAD: usize = 30;
-
-/// The part's pose at the start (closed): the mean of all its poses within [`MIN_TURN`] of a
-/// first estimate, the mean of the leading poses (at most [`LEAD`]) within it of the first
-/// pose. One noisy pose is no reference: against it, half a tracker's still poses look
-/// turned, and its error tilts every relative rotation's axis.
-fn reference(poses: &[Iso3]) -> Option<Iso3> {
-    let first = *poses.first()?;
-    let coarse = mean_near(&poses[..poses.len().min(LEAD)], &first)?;
-    mean_near(poses, &coarse)
-}
-
-/// The mean pose (mean position, normalised quaternion sum) of the poses turned less than
-/// [`MIN_TURN`] from `near`; none where no pose is.
-fn mean_near(poses: &[Iso3], near: &Iso3) -> Option<Iso3> {
-    let close: Vec<&Iso3> = poses
-        .iter()
-        .filter(|p| crate::geom::angle_between(near.rotation, p.rotation) < MIN_TURN)
-        .collect();
-    if close.is_empty() {
-        return None;
-    }
-    let n = close.len() as f64;
-    let t = close.iter().map(|p| p.translation).sum::<DVec3>() / n;
-    let q = close.iter().fold(
-        rapier3d::glamx::DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0),
-        |acc, p| {
-            let q = if near.rotation.dot(p.rotation) < 0.0 {
-                -p.rotation
-            } else {
-                p.rotation
-            };
-            acc + q
-        },
-    );
-    Some(Iso3::from_parts(t, q.normalize()))
 }
 
 #[cfg(test)]
