@@ -20,6 +20,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &observed.contact_events,
         &observed.articulation_events,
     );
+    for n in &observed.notes {
+        println!("note: {n}");
+    }
     println!("observed states:");
     for s in &got {
         println!("  {}", describe_state(s));

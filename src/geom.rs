@@ -150,6 +150,14 @@ pub fn turn_about(a: DVec3, b: DVec3, axis: DVec3) -> f64 {
     a.cross(b).dot(axis).atan2(a.dot(b))
 }
 
+/// The signed angle (rad, in (-pi, pi]) that the rotation `q` turns about the unit `axis`:
+/// the twist of its swing-twist decomposition, which leaves out any turn about other axes.
+pub fn twist_about(q: DQuat, axis: DVec3) -> f64 {
+    let along = DVec3::new(q.x, q.y, q.z).dot(axis);
+    let a = 2.0 * along.atan2(q.w);
+    a.sin().atan2(a.cos())
+}
+
 /// Angle of the rotation between two orientations (rad).
 pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
     let d = (a.inverse() * b).normalize();

@@ -397,6 +397,20 @@ pub struct JointAxisWorld {
     pub axis: [f64; 3],
     /// Whether the joint is prismatic.
     pub prismatic: bool,
+    /// The joint's limits (rad or m), lower and upper.
+    pub range: [f64; 2],
+}
+
+impl JointAxisWorld {
+    /// +1 where the joint opens the positive way about (or along) its axis, -1 where it opens
+    /// the negative way (its range reaches farther below zero than above).
+    pub fn opening_sign(&self) -> f64 {
+        if -self.range[0] > self.range[1] {
+            -1.0
+        } else {
+            1.0
+        }
+    }
 }
 
 impl Scene {
@@ -698,6 +712,10 @@ impl Scene {
             axis: (frame.rotation * axis).to_array(),
             prismatic: m.robot.joints[ji].joint_type
                 == rapier3d_urdf::urdf_rs::JointType::Prismatic,
+            range: [
+                m.robot.joints[ji].limit.lower,
+                m.robot.joints[ji].limit.upper,
+            ],
         })
     }
 

@@ -4,7 +4,7 @@
 use super::Scene;
 use super::{half_height, surface_under};
 use crate::demo::{Observation, TimeNs};
-use crate::geom::{angle_between, running_median, upper_median, Iso3};
+use crate::geom::{running_median, twist_about, upper_median, Iso3};
 use rapier3d::glamx::DVec3;
 
 /// Half the window of the running median that smooths a part's track (ns): it takes out a
@@ -22,7 +22,8 @@ pub struct PartOpening {
     pub articulation: String,
     /// Whether it slides (openings in metres) rather than turns (radians).
     pub prismatic: bool,
-    /// Times (ns, ascending) and openings from the closed pose, smoothed.
+    /// Times (ns, ascending) and openings from the closed pose, smoothed: signed, positive
+    /// the way the joint opens, about (or along) its axis.
     pub samples: Vec<(TimeNs, f64)>,
     /// At or below this opening the scene calls the part closed (rad or m).
     pub closed_max: f64,
@@ -73,11 +74,14 @@ pub fn part_opening(scene: &Scene, name: &str, poses: &[(TimeNs, Iso3)]) -> Opti
     let raw: Vec<f64> = poses
         .iter()
         .map(|(_, p)| {
-            if joint.prismatic {
-                (p.translation - closed.translation).dot(axis)
-            } else {
-                angle_between(closed.rotation, p.rotation)
-            }
+            // Signed, the way the joint opens, about (or along) its axis only: a tracker's
+            // noise about other axes averages out instead of reading as an opening.
+            joint.opening_sign()
+                * if joint.prismatic {
+                    (p.translation - closed.translation).dot(axis)
+                } else {
+                    twist_about(p.rotation * closed.rotation.inverse(), axis)
+                }
         })
         .collect();
     let smooth = running_median(&times, &raw, SMOOTH_HALF_NS);

@@ -16,7 +16,9 @@
 use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
 use crate::geom::Iso3;
-use crate::scene::tracked::{object_support, part_opening, smooth, steady, STEADY_NS};
+use crate::scene::tracked::{
+    object_support, part_opening, smooth, steady, SMOOTH_HALF_NS, STEADY_NS,
+};
 use crate::scene::Scene;
 use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
@@ -177,8 +179,17 @@ fn runs(times: &[TimeNs], flag: &[bool], gap_ns: TimeNs) -> Vec<(usize, usize)> 
     out
 }
 
-/// The hand that holds a point track over `[a, b]`: the one nearest to it on median, with
-/// that median distance.
+/// How long (ns) around a hold a hand's samples may lie and still say where the hand was at
+/// its ends: a tracker loses a hand for a second or so, and an object tracker loses the
+/// object in the hand that covers it.
+const ENDS_WINDOW_NS: TimeNs = 1_000_000_000;
+
+/// The hand that holds a point track over `[a, b]` (no farther than [`MAX_HOLD_M`]), with how
+/// close it held it: the median distance over the run's samples, or where that is too far
+/// or not seen, the distance at the run's ends (the farther of the hand's closest approach
+/// to where the run starts and to where it ends). The ends speak where the hand and the
+/// object are not both seen during the run: an object tracker loses what a hand covers, so
+/// the samples left are those with the hand away.
 fn holder(
     hands: &[(Hand, HandTrack)],
     points: &[(TimeNs, DVec3)],
@@ -193,9 +204,34 @@ fn holder(
                 .iter()
                 .filter_map(|(t, p)| Some((hand_at(track, *t)? - *p).length()))
                 .collect();
-            (!d.is_empty()).then(|| (k, median(d)))
+            let seen = (!d.is_empty())
+                .then(|| median(d))
+                .filter(|d| *d <= MAX_HOLD_M);
+            let hold = seen.or_else(|| ends_distance(track, points[a], points[b]))?;
+            (hold <= MAX_HOLD_M).then_some((k, hold))
         })
         .min_by(|x, y| x.1.total_cmp(&y.1))
+}
+
+/// How close a hand came to a run's start point (from [`ENDS_WINDOW_NS`] before it to the
+/// run's end) and to its end point (from the start to the window after the end): the
+/// farther of the two; none where the hand was not tracked then.
+fn ends_distance(
+    track: &HandTrack,
+    (ta, pa): (TimeNs, DVec3),
+    (tb, pb): (TimeNs, DVec3),
+) -> Option<f64> {
+    let closest = |from: TimeNs, to: TimeNs, p: DVec3| {
+        let lo = track.partition_point(|s| s.0 < from);
+        let hi = track.partition_point(|s| s.0 <= to);
+        track[lo..hi]
+            .iter()
+            .map(|s| (s.1 - p).length())
+            .min_by(f64::total_cmp)
+    };
+    let at_start = closest(ta - ENDS_WINDOW_NS, tb, pa)?;
+    let at_end = closest(ta, tb + ENDS_WINDOW_NS, pb)?;
+    Some(at_start.max(at_end))
 }
 
 use crate::geom::upper_median as median;
@@ -312,7 +348,7 @@ fn free_object(
         if !lifted && (after - before).length() <= support.moved() {
             continue;
         }
-        let Some((k, hold)) = holder(hands, &points, a, b).filter(|h| h.1 <= MAX_HOLD_M) else {
+        let Some((k, hold)) = holder(hands, &points, a, b) else {
             out.notes.push(format!(
                 "the {name} moves at {:.2} s with no hand tracked near it",
                 times[a] as f64 * 1e-9
@@ -403,13 +439,29 @@ fn articulation(
         if max - min < part.closed_max {
             continue;
         }
-        let Some((k, hold)) = holder(hands, &handle, a, b).filter(|h| h.1 <= MAX_HOLD_M) else {
+        let Some((k, hold)) = holder(hands, &handle, a, b) else {
             continue;
         };
         let (t0, t1) = hold_span(&hands[k].1, &handle, a, b, hold);
+        let t1 = held_through_change(&out.articulation_events, name, t0, t1);
         join_span(&mut spans, k, t0, t1);
     }
     push_spans(&spans, hands, &grasp.name, out);
+}
+
+/// The end of a hold of a part's handle from `t0` to `t1`, reaching the part's state change
+/// that follows within the estimator's time resolution (the smoothing half-window and the
+/// shortest steady state): a part held by its hinge's friction changes state only in a
+/// hand, so a change seen just after the hand let go happened while it held the handle,
+/// and the order the two are seen in is the trackers' lag and smoothing.
+fn held_through_change(events: &[ArticulationEvent], name: &str, t0: TimeNs, t1: TimeNs) -> TimeNs {
+    let resolution = SMOOTH_HALF_NS + STEADY_NS;
+    events
+        .iter()
+        .filter(|e| e.name == name && e.t_ns > t0 && e.t_ns > t1 && e.t_ns <= t1 + resolution)
+        .map(|e| e.t_ns + 1)
+        .max()
+        .unwrap_or(t1)
 }
 
 #[cfg(test)]
