@@ -11,7 +11,7 @@ use crate::describe::{segment_points, Description, Event};
 use crate::geom::{radial, tool_rotation, turn_about, Iso3, Pose};
 use crate::matching::MatchedSections;
 use crate::scene::tracked::PartOpening;
-use crate::scene::Scene;
+use crate::scene::{half_height, surface_top, Scene};
 use crate::split::Segment;
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
@@ -1075,6 +1075,17 @@ pub fn extract_with(
                     )));
                 }
                 let mut c = DVec3::from_array(*position);
+                // It stands on the surface: its centre half its height above the surface's
+                // top, at whatever height the track or the hand put it (a calibration's height
+                // error, a rest seen while it was still being set down).
+                if let (Some((top, _)), Some(half)) = (
+                    surface_top(scene, surface),
+                    scene
+                        .grasp(&grasp_name)
+                        .and_then(|g| half_height(scene, &g.object)),
+                ) {
+                    c.z = top.z + half;
+                }
                 let inside = scene
                     .surface(surface)
                     .map(|s| s.collision.is_some())
