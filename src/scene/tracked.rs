@@ -384,6 +384,35 @@ mod tests {
     }
 
     #[test]
+    fn a_closed_door_tracked_with_tilt_noise_reads_closed() {
+        // A closed door whose tracked orientation wobbles 4 degrees about the horizontal
+        // axes, and 1 degree about the hinge's: the opening reads only the hinge's degree,
+        // signed, and its running median is 0 (the total angle would read 4 degrees).
+        let s = scene();
+        let cfg = s.articulation("door").unwrap();
+        let closed = s
+            .link_pose(&cfg.object, s.articulation_link("door").as_deref())
+            .unwrap();
+        let poses: Vec<(TimeNs, Iso3)> = (0..60)
+            .map(|i| {
+                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                let wobble = DQuat::from_rotation_x(sign * 4f64.to_radians())
+                    * DQuat::from_rotation_z(sign * 1f64.to_radians());
+                let pose = Iso3::from_parts(closed.translation, wobble * closed.rotation);
+                (i * 33_333_333, pose)
+            })
+            .collect();
+        let o = part_opening(&s, "door", &poses).unwrap();
+        assert!(o
+            .samples
+            .iter()
+            .all(|(_, a)| a.to_degrees().abs() <= 1.0 + 1e-6));
+        assert!(o.at(1_000_000_000).unwrap().to_degrees().abs() <= 1.0 + 1e-6);
+        let raw = twist_about(poses[0].1.rotation * closed.rotation.inverse(), DVec3::Z);
+        assert!((raw.to_degrees() - 1.0).abs() < 0.1, "{}", raw.to_degrees());
+    }
+
+    #[test]
     fn a_door_turned_about_its_hinge_reads_the_angle_turned() {
         let s = scene();
         let joint = s.articulation_axis("door").unwrap();

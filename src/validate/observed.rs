@@ -594,4 +594,55 @@ mod tests {
         }
         assert_eq!(states(&obs), ["{cup-table} door closed"]);
     }
+
+    #[test]
+    fn a_cup_seen_only_while_the_hand_is_away_is_carried_by_that_hand() {
+        // An object tracker that loses the cup whenever the hand is within 16 cm of it (the
+        // hand covers it), beyond the farthest a hand holds from: every pose left has the
+        // hand away, and the hold is judged by the hand's approach to where the cup was
+        // taken and where it was found again.
+        let mut obs = pick_and_place(false);
+        let hand: Vec<(TimeNs, DVec3)> = obs
+            .right
+            .iter()
+            .map(|s| (s.t_ns, DVec3::from_array(s.position)))
+            .collect();
+        obs.objects[0].poses.retain(|p| {
+            let h = hand.iter().find(|h| h.0 == p.t_ns).unwrap().1;
+            (h - DVec3::from_array(p.position)).length() >= 0.16
+        });
+        let want = [
+            "{cup-table} door closed",
+            "{cup-gripper, cup-table} door closed",
+            "{cup-gripper} door closed",
+            "{cup-gripper, cup-table} door closed",
+            "{cup-table} door closed",
+        ];
+        assert_eq!(states(&obs), want);
+    }
+
+    #[test]
+    fn a_hold_of_a_handle_reaches_the_state_change_seen_just_after_it() {
+        let ev = |t: f64, state: &str| ArticulationEvent {
+            t_ns: crate::demo::s_to_ns(t),
+            name: "door".into(),
+            state: state.into(),
+        };
+        let events = [ev(1.0, "open"), ev(3.0, "closed")];
+        let s = crate::demo::s_to_ns;
+        // Let go 0.2 s before the door reads closed: within the 0.35 s resolution.
+        assert_eq!(
+            held_through_change(&events, "door", s(0.5), s(2.8)),
+            s(3.0) + 1
+        );
+        // 0.5 s before: the hand let go of an open door.
+        assert_eq!(held_through_change(&events, "door", s(0.5), s(2.5)), s(2.5));
+        // Another articulation's change is none of this hold's.
+        assert_eq!(
+            held_through_change(&events, "drawer", s(0.5), s(2.8)),
+            s(2.8)
+        );
+        // A change before the hold's end is already in it.
+        assert_eq!(held_through_change(&events, "door", s(0.5), s(1.2)), s(1.2));
+    }
 }
