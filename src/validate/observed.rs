@@ -290,28 +290,7 @@ fn free_object(
     // Where the tracker lost the object (a hand covers it) and found it again elsewhere, it
     // was carried in between.
     let moved_gap = &support.found_moved;
-    // Surface contacts: runs of standing on the same surface.
-    let mut current: Option<&String> = None;
-    for (i, s) in on.iter().enumerate() {
-        if moved_gap[i] {
-            if let Some(c) = current {
-                out.contact_events
-                    .push(event(times[i - 1] + 1, ContactChange::End, name, c));
-            }
-            current = None;
-        }
-        if s.as_ref() != current {
-            if let Some(c) = current {
-                out.contact_events
-                    .push(event(times[i], ContactChange::End, name, c));
-            }
-            if let Some(s) = s {
-                out.contact_events
-                    .push(event(times[i], ContactChange::Begin, name, s));
-            }
-            current = s.as_ref();
-        }
-    }
+    surface_contacts(name, times, &on, moved_gap, out);
     // Carried: off every surface, or moving.
     let carried: Vec<bool> = on
         .iter()
@@ -359,6 +338,45 @@ fn free_object(
         join_span(&mut spans, k, t0.min(times[a] - 1), t1.max(times[b] + 1));
     }
     push_spans(&spans, hands, name, out);
+}
+
+/// The contact events of an object with the surfaces it stands on: runs of standing on the
+/// same surface (`on` per sample at `times`), broken where the tracker found it moved. A run
+/// shorter than [`STEADY_NS`] that such a break ends is no contact: a cup seen for a moment
+/// on the table between two losses in the hand that sets it down was still coming down.
+fn surface_contacts(
+    name: &str,
+    times: &[TimeNs],
+    on: &[Option<String>],
+    moved_gap: &[bool],
+    out: &mut ObservedContacts,
+) {
+    let mut events: Vec<ContactEvent> = Vec::new();
+    let mut current: Option<(&String, TimeNs)> = None;
+    for (i, s) in on.iter().enumerate() {
+        if moved_gap[i] {
+            if let Some((c, since)) = current {
+                let end = times[i - 1] + 1;
+                // (One the recording starts in began before it.)
+                if end - since < STEADY_NS && since > times[0] {
+                    events.pop();
+                } else {
+                    events.push(event(end, ContactChange::End, name, c));
+                }
+            }
+            current = None;
+        }
+        if s.as_ref() != current.map(|c| c.0) {
+            if let Some((c, _)) = current {
+                events.push(event(times[i], ContactChange::End, name, c));
+            }
+            if let Some(s) = s {
+                events.push(event(times[i], ContactChange::Begin, name, s));
+            }
+            current = s.as_ref().map(|s| (s, times[i]));
+        }
+    }
+    out.contact_events.extend(events);
 }
 
 /// A hand's hold of something: the hand's index, when it took it and when it let go.
