@@ -1240,6 +1240,9 @@ fn passage_limit(r: &Runner, handle: &str) -> Option<(usize, f64)> {
 fn passage_clear(r: &Runner, handle: &str, rest: &[Step]) -> bool {
     reach_ins(r, handle, rest).into_iter().all(|i| {
         let n = &rest[i];
+        if n.action == Action::AttachToPlane {
+            return put_clear(r, handle, rest, i);
+        }
         if n.action != Action::GraspObject {
             return true;
         }
@@ -1263,6 +1266,73 @@ fn passage_clear(r: &Runner, handle: &str, rest: &[Step]) -> bool {
                         .is_none()
             })
     })
+}
+
+/// Whether the arm that puts an object down inside (step `i` of `rest`, an attach_to_plane)
+/// and lets go of it, retreating as far as the release after it does, keeps clear of the
+/// part the handle `handle` moves, standing as it stands now: the tool at the object's
+/// place, then along its retreat, each posture the IK solution nearest the one before. A
+/// place the arm cannot reach says nothing of the part.
+fn put_clear(r: &Runner, handle: &str, rest: &[Step], i: usize) -> bool {
+    let Some(object) = rest[i].object.as_deref() else {
+        return true;
+    };
+    // Where the carry before the put brings the object: above its place.
+    let Some(above) = rest[..i]
+        .iter()
+        .rev()
+        .find(|s| s.action == Action::MoveObject && s.object.as_deref() == Some(object))
+        .and_then(|s| s.target)
+    else {
+        return true;
+    };
+    let (Some(g), Some(h)) = (r.scene.grasp(object), r.scene.grasp(handle)) else {
+        return true;
+    };
+    let Some(part) = r.world.object_body(&h.object, h.link.as_deref()) else {
+        return true;
+    };
+    let part: Vec<&str> = body_entities(&r.world, part)
+        .into_iter()
+        .filter_map(|e| r.world.entities.get(e).map(String::as_str))
+        .collect();
+    let place = translated(
+        &above.to_dpose(),
+        -DVec3::Z * crate::task::extract::CLEARANCE,
+    );
+    let (tool, approach) = r.scene.grasp_tool_pose(g, &place);
+    let retreat = rest[i + 1..]
+        .iter()
+        .find(|s| s.action == Action::ReleaseObject)
+        .and_then(|s| s.distance)
+        .unwrap_or(0.0);
+    let check = r.world.clearance(&[], None, FREE_CLEARANCE);
+    let mut q = r.q.clone();
+    for k in 0..=4 {
+        let at = translated(&tool, -approach * retreat * k as f64 / 4.0);
+        let Some(next) = r.world.chain.ik_solutions(&at, &q).ok().and_then(|sols| {
+            sols.into_iter()
+                .min_by(|a, b| joint_distance(a, &q).total_cmp(&joint_distance(b, &q)))
+        }) else {
+            return true;
+        };
+        if check
+            .hit(&next)
+            .is_some_and(|h| part.contains(&h.entity.as_str()))
+        {
+            return false;
+        }
+        q = next;
+    }
+    true
+}
+
+/// The largest joint difference between two postures (rad).
+fn joint_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// The same path run backwards.

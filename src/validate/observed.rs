@@ -663,4 +663,33 @@ mod tests {
         // A change before the hold's end is already in it.
         assert_eq!(held_through_change(&events, "door", s(0.5), s(1.2)), s(1.2));
     }
+
+    #[test]
+    fn a_surface_contact_glimpsed_between_two_losses_is_dropped() {
+        // On the table for 10 samples, lost and found moved at 2.0 s (on the table for that
+        // one sample), lost and found moved again at 2.5 s, on the table from then on.
+        let s = crate::demo::s_to_ns;
+        let mut times: Vec<TimeNs> = (0..10).map(|i| i * 33_333_333).collect();
+        times.push(s(2.0));
+        times.extend((0..10).map(|i| s(2.5) + i * 33_333_333));
+        let on = vec![Some("table".to_string()); times.len()];
+        let mut moved_gap = vec![false; times.len()];
+        moved_gap[10] = true;
+        moved_gap[11] = true;
+        let mut out = ObservedContacts::default();
+        surface_contacts("cup", &times, &on, &moved_gap, &mut out);
+        let got: Vec<(TimeNs, ContactChange)> = out
+            .contact_events
+            .iter()
+            .map(|e| (e.t_ns, e.change.clone()))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (0, ContactChange::Begin),
+                (times[9] + 1, ContactChange::End),
+                (s(2.5), ContactChange::Begin),
+            ]
+        );
+    }
 }
