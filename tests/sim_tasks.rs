@@ -542,3 +542,35 @@ fn a_cup_set_down_short_inside_the_microwave_is_lowered_as_far_as_the_wrist_allo
     let last = door_angles(&r).last().expect("samples").to_degrees();
     assert!(last < 5.0, "door at {last:.1} deg at the end");
 }
+
+#[test]
+fn a_door_opened_too_little_for_the_put_inside_opens_on_until_the_arm_clears_it() {
+    // heat-cup with the door opened to only 55 degrees and closed by as much: the arm that
+    // lets go of the cup inside and retreats would meet the door there, so the opening goes
+    // on (up to the scene's passage_deg) and the gripper never touches the door.
+    let mut t = task("heat-cup");
+    for s in &mut t.steps {
+        if let Some(Joint::Revolute { angle, .. }) = &mut s.joint {
+            *angle = 55f64.to_radians();
+        }
+    }
+    let r = run(&t);
+    let widest = door_angles(&r).into_iter().fold(f64::MIN, f64::max);
+    assert!(
+        widest > 60f64.to_radians(),
+        "door opened to {:.1} degrees\n{}",
+        widest.to_degrees(),
+        report(&r)
+    );
+    assert!(
+        widest <= 100.5f64.to_radians(),
+        "past passage_deg: {:.1}",
+        widest.to_degrees()
+    );
+    let touched = r
+        .contact_states
+        .iter()
+        .find(|s| s.state.contacts.iter().any(|c| c == "door-gripper"));
+    assert!(touched.is_none(), "{}", report(&r));
+    assert!(r.success, "{}", report(&r));
+}

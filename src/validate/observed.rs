@@ -681,7 +681,7 @@ mod tests {
         let got: Vec<(TimeNs, ContactChange)> = out
             .contact_events
             .iter()
-            .map(|e| (e.t_ns, e.change.clone()))
+            .map(|e| (e.t_ns, e.change))
             .collect();
         assert_eq!(
             got,
