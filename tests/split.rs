@@ -257,3 +257,87 @@ fn short_tracking_gaps_are_bridged_and_long_ones_reported() {
     assert!(splits.contains(&g.start_ns) && splits.contains(&g.end_ns));
     assert!(!splits.iter().any(|&t| t > g.start_ns && t < g.end_ns));
 }
+
+/// Split times of the right hand of `demo` with the default parameters.
+fn split_times(demo: &Demonstration) -> Vec<TimeNs> {
+    split_velocity(demo, &VelocityParams::default())
+        .unwrap()
+        .split_times_ns()
+}
+
+/// The thresholds are relative to the track's own speed scale: the same reaches in
+/// millimetres split at the same instants as in metres, and so does a 2-D image track of
+/// them in pixels (a pinhole camera looking down at them obliquely, 500 px focal length),
+/// each boundary within a frame.
+#[test]
+fn splitting_is_free_of_the_tracks_unit() {
+    for seed in 0..10 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let r = reaches(&mut rng, 12);
+        let (demo, boundaries) = demo_of(&r, &Noise::NONE, seed);
+        let metres = split_times(&demo);
+        let mut mm = demo.clone();
+        for s in &mut mm.observation.right {
+            s.position = s.position.map(|v| v * 1000.0);
+        }
+        assert_eq!(split_times(&mm), metres, "seed {seed}: millimetres");
+        let mut px = demo.clone();
+        for s in &mut px.observation.right {
+            let [x, y, _] = s.position;
+            let depth = 2.0 + 0.5 * x;
+            s.position = [500.0 * x / depth + 320.0, 500.0 * y / depth + 240.0, 0.0];
+        }
+        let image = split_times(&px);
+        assert_eq!(image.len(), boundaries.len(), "seed {seed}: {image:?}");
+        let worst = frame_errors(&boundaries, &image)
+            .into_iter()
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1.0,
+            "seed {seed}: a boundary {worst:.2} frames off in pixels"
+        );
+    }
+}
+
+/// Tracks sampled at 10, 30, 60 and 120 Hz split at every boundary and nowhere else, each
+/// boundary within a frame of its rate or 1/30 s, whichever is longer.
+#[test]
+fn splitting_works_from_10_to_120_hz() {
+    for rate in [10.0, 30.0, 60.0, 120.0] {
+        for seed in 0..10 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let r = reaches(&mut rng, 12);
+            let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
+            let start = [0.0, 0.0, 1.0];
+            let right = sample_hand(start, &r, rate, &Noise::NONE, &mut noise_rng);
+            let (_, ends) = trajectory(start, &r);
+            let last = right.last().unwrap().t_ns;
+            let boundaries: Vec<TimeNs> = ends
+                .iter()
+                .map(|&t| s_to_ns(t))
+                .filter(|&t| t < last - 100_000_000)
+                .collect();
+            let demo = Demonstration {
+                observation: Observation {
+                    right,
+                    ..Default::default()
+                },
+                truth: None,
+            };
+            let splits = split_times(&demo);
+            assert_eq!(
+                splits.len(),
+                boundaries.len(),
+                "{rate} Hz, seed {seed}: {splits:?}"
+            );
+            let tolerance_s = (1.0 / rate).max(1.0 / 30.0) + 1e-9;
+            for b in &boundaries {
+                let off = splits.iter().map(|s| (s - b).abs()).min().unwrap() as f64 * 1e-9;
+                assert!(
+                    off <= tolerance_s,
+                    "{rate} Hz, seed {seed}: a boundary {off:.3} s off"
+                );
+            }
+        }
+    }
+}

@@ -29,7 +29,12 @@ pub struct SplitOptions {
     /// Minimum time between split points in seconds.
     #[arg(long, default_value_t = VelocityParams::default().min_separation_s)]
     pub min_separation: f64,
-    /// Minimum dip depth of a speed minimum in m/s.
+    /// Minimum dip depth of a speed minimum, as a fraction of the demonstration's speed scale
+    /// (the 95th percentile of the smoothed speed of its fastest hand split).
+    #[arg(long, default_value_t = VelocityParams::default().min_dip_rel)]
+    pub min_dip_rel: f64,
+    /// Minimum dip depth in the track's units per second (m/s for tracks in metres), on top
+    /// of the relative one (0: none).
     #[arg(long, default_value_t = VelocityParams::default().min_dip_mps)]
     pub min_dip: f64,
     /// Samples with lower tracking confidence count as missing.
@@ -52,6 +57,7 @@ impl SplitOptions {
             hand: self.hand,
             window_s: self.window,
             min_separation_s: self.min_separation,
+            min_dip_rel: self.min_dip_rel,
             min_dip_mps: self.min_dip,
             min_confidence: self.min_confidence,
             max_bridge_s: self.max_bridge,
@@ -133,10 +139,16 @@ pub fn run(a: SplitArgs) -> CliResult {
 
 fn print_table(path: &std::path::Path, demo: &lfo::demo::Demonstration, segs: &Segments) {
     let method = match &segs.method {
-        lfo::split::SplitMethod::Velocity(p) => format!(
-            "velocity (window {} s, min separation {} s, min dip {} m/s)",
-            p.window_s, p.min_separation_s, p.min_dip_mps
-        ),
+        lfo::split::SplitMethod::Velocity(p) => {
+            let scale = segs
+                .speed_scale
+                .map(|s| format!(": {:.3} of speed scale {:.3}", s.min_dip, s.p95))
+                .unwrap_or_default();
+            format!(
+                "velocity (window {} s, min separation {} s, min dip {:.3} of the speed scale{scale}, at least {})",
+                p.window_s, p.min_separation_s, p.min_dip_rel, p.min_dip_mps
+            )
+        }
         lfo::split::SplitMethod::Uniform(p) => format!("uniform every {} s", p.period_s),
     };
     println!(

@@ -205,7 +205,13 @@ fn speed_section(html: &mut String, a: &Artifacts) {
     let (window, dip, sep) = match &a.segments.method {
         SplitMethod::Velocity(p) => (
             format!("{:.2} s", p.window_s),
-            format!("{:.2} m/s", p.min_dip_mps),
+            match a.segments.speed_scale {
+                Some(s) => format!(
+                    "{:.3} m/s ({:.2} of the speed scale {:.2} m/s)",
+                    s.min_dip, p.min_dip_rel, s.p95
+                ),
+                None => format!("{:.2} of the speed scale", p.min_dip_rel),
+            },
             format!("{:.2} s", p.min_separation_s),
         ),
         SplitMethod::Uniform(u) => (

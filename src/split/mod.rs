@@ -108,6 +108,20 @@ pub struct Segments {
     pub gaps: Vec<Gap>,
     /// Short gaps (missing or low-confidence frames) that were bridged by interpolation.
     pub bridged_frames: usize,
+    /// Velocity splitting: the demonstration's speed scale (the 95th percentile of the
+    /// smoothed speed of its fastest hand split, in the track's units per second) and the
+    /// dip depth a split needed, from it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_scale: Option<SpeedScale>,
+}
+
+/// The speed scale a velocity split measured its dips against.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct SpeedScale {
+    /// The 95th percentile of the smoothed speed of the fastest hand split (units/s).
+    pub p95: f64,
+    /// The smallest dip depth a speed minimum needed to be a split (units/s).
+    pub min_dip: f64,
 }
 
 impl Segments {
@@ -150,6 +164,7 @@ impl Segments {
             start = p;
         }
         Segments {
+            speed_scale: None,
             method,
             timeline,
             split_points: points,

@@ -15,12 +15,17 @@
 //! 4. Candidates are the local minima of the smoothed speed (the middle of a flat run).
 //!    Each gets a dip depth, its prominence: the lower of the highest speeds reached on each
 //!    side before the speed falls below the candidate again, minus its own speed. Candidates
-//!    shallower than `min_dip_mps` are dropped.
+//!    shallower than `min_dip_rel` of the demonstration's speed scale (the 95th percentile
+//!    of the smoothed speed of its fastest hand split), or than `min_dip_mps`, are dropped.
+//!    The scale makes the threshold free of the track's unit: metres, millimetres or the
+//!    pixels of a 2-D image track split alike.
 //! 5. Of candidates closer than `min_separation_s`, the slower one is kept.
 //! 6. Each split is moved to the instant the hand stopped, found by fitting a local model of
 //!    a stop to the positions around it (see [`localize_stop`]), rounded to the nearest frame.
 
-use super::{timeline_hand, Gap, HandChoice, Segments, SplitError, SplitMethod, SplitPoint};
+use super::{
+    timeline_hand, Gap, HandChoice, Segments, SpeedScale, SplitError, SplitMethod, SplitPoint,
+};
 use crate::demo::{Hand, HandSample, Observation, TimeNs};
 use serde::{Deserialize, Serialize};
 
@@ -34,7 +39,11 @@ pub struct VelocityParams {
     pub window_s: f64,
     /// Minimum time between two split points, in seconds.
     pub min_separation_s: f64,
-    /// Minimum dip depth (prominence) of a speed minimum, in m/s.
+    /// Minimum dip depth (prominence) of a speed minimum, as a fraction of the speed scale
+    /// (the 95th percentile of the smoothed speed of the fastest hand split).
+    pub min_dip_rel: f64,
+    /// Minimum dip depth in the track's units per second (m/s for 3-D tracks in metres), on
+    /// top of the relative one: 0 leaves the relative one alone.
     pub min_dip_mps: f64,
     /// Samples with lower confidence count as missing.
     pub min_confidence: f32,
@@ -45,18 +54,19 @@ pub struct VelocityParams {
 }
 
 impl Default for VelocityParams {
-    /// Defaults for daily-life manipulation tracked at 30 Hz: reaches last 0.4-1.5 s and peak
-    /// at 0.3-1.5 m/s, so a 0.2 s window keeps the dips between them while averaging over seven
-    /// frames of tracker jitter; a 0.25 s separation and a 0.1 m/s dip reject the wobbles that
-    /// 5 mm of jitter leaves within one movement (on back-to-back minimum-jerk reaches with
-    /// 5 mm jitter, 0.05 m/s gives 5% more splits than boundaries, 0.1 m/s under 1%; see
-    /// `tests/split.rs`).
+    /// Defaults for daily-life manipulation: reaches last 0.4-1.5 s, so a 0.2 s window keeps
+    /// the dips between them while averaging over several frames of tracker jitter (by time,
+    /// at any frame rate), and a 0.25 s separation rejects wobbles within one movement. A dip
+    /// must fall by an eighth of the demonstration's speed scale: a hand that slows between two
+    /// movements loses most of its speed, while a tracker's jitter, after the smoothing,
+    /// leaves wobbles of a small fraction of it (see `tests/split.rs`).
     fn default() -> Self {
         VelocityParams {
             hand: HandChoice::Right,
             window_s: 0.2,
             min_separation_s: 0.25,
-            min_dip_mps: 0.1,
+            min_dip_rel: 0.125,
+            min_dip_mps: 0.0,
             min_confidence: 0.5,
             max_bridge_s: 0.5,
             localize: true,
@@ -75,6 +85,7 @@ impl VelocityParams {
             ("window", self.window_s),
             ("min separation", self.min_separation_s),
             ("min dip", self.min_dip_mps),
+            ("relative min dip", self.min_dip_rel),
             ("max bridge", self.max_bridge_s),
         ] {
             if !v.is_finite() || v < 0.0 {
@@ -395,8 +406,9 @@ fn enforce_separation(mut cands: Vec<(usize, f64)>, t: &[TimeNs], min_sep: TimeN
 /// coefficients. Two such models are fitted by linear least squares to the positions within
 /// [`LOCALIZE_HALF_WINDOW_S`] of `t_s`: the cubic onset only (`k = 3`), robust to tracker
 /// jitter, and the full minimum-jerk shape (`k = 3, 4, 5`), exact on clean data. Each is
-/// minimised over `t_s` on a quarter-frame grid (the cubic within two frames of `f`, the
-/// quintic within one frame of the cubic's best), and the Bayesian information criterion
+/// minimised over `t_s` on a quarter-frame grid (the cubic within two frames of `f` or
+/// [`STOP_SEARCH_S`], the
+/// quintic within one frame of the cubic's best or half of that time), and the Bayesian information criterion
 /// chooses between them. The moving average is biased toward the slower side when the
 /// movements before and after a stop differ in speed; this is not. Returns the frame nearest
 /// to the chosen `t_s`, or `f` when too few frames surround it.
@@ -448,8 +460,12 @@ fn localize_stop(t: &[TimeNs], pos: &[[f64; 3]], f: usize, half: TimeNs) -> usiz
         let m = 3.0 * rows as f64;
         m * (sse.max(1e-24) / m).ln() + (3 * params + 1) as f64 * m.ln()
     };
-    // The cubic on a half-frame grid within two frames, then a quarter frame either side.
-    let Some(coarse) = search(t, pos, t[f - lo], frame / 2, 4, half, cubic_row) else {
+    // The cubic on a half-frame grid within two frames (or [`STOP_SEARCH_S`], whichever is
+    // longer: the moving average's bias is a time, not a number of frames), then a quarter
+    // frame either side.
+    let reach = (STOP_SEARCH_S * 1e9) as TimeNs;
+    let steps = (reach / (frame / 2).max(1)).max(4);
+    let Some(coarse) = search(t, pos, t[f - lo], frame / 2, steps, half, cubic_row) else {
         return f;
     };
     let cubic = search(t, pos, coarse.1, frame / 4, 1, half, cubic_row).unwrap_or(coarse);
@@ -459,7 +475,10 @@ fn localize_stop(t: &[TimeNs], pos: &[[f64; 3]], f: usize, half: TimeNs) -> usiz
     let promising = search(t, pos, cubic.1, frame, 0, half, quintic_row)
         .is_some_and(|q| bic(q, 7) < bic(cubic, 3));
     if promising {
-        if let Some(quintic) = search(t, pos, cubic.1, frame / 2, 2, half, quintic_row) {
+        // Within a frame of it, or half of [`STOP_SEARCH_S`]: the cubic's own bias on clean
+        // data is a time too.
+        let steps = (reach / 2 / (frame / 2).max(1)).max(2);
+        if let Some(quintic) = search(t, pos, cubic.1, frame / 2, steps, half, quintic_row) {
             if bic(quintic, 7) < bic(cubic, 3) {
                 ts = quintic.1;
             }
@@ -542,8 +561,17 @@ fn stop_model_residual<const K: usize>(
 /// Half-width of the neighbourhood the stop models are fitted over, seconds.
 const LOCALIZE_HALF_WINDOW_S: f64 = 0.3;
 
+/// How far from the smoothed speed's minimum the stop is searched at least (s): two frames
+/// at 30 Hz, about the largest bias of the moving-average window toward a stop's slower side.
+const STOP_SEARCH_S: f64 = 1.0 / 15.0;
+
 /// Split frames of one hand's speed profile (steps 4-6), plus the ends of long gaps.
-fn split_frames(profile: &SpeedProfile, pos: &[[f64; 3]], params: &VelocityParams) -> Vec<usize> {
+fn split_frames(
+    profile: &SpeedProfile,
+    pos: &[[f64; 3]],
+    params: &VelocityParams,
+    min_dip: f64,
+) -> Vec<usize> {
     let s = &profile.smoothed;
     let t = &profile.t_ns;
     let in_gap = |tf: TimeNs| {
@@ -554,7 +582,7 @@ fn split_frames(profile: &SpeedProfile, pos: &[[f64; 3]], params: &VelocityParam
     };
     let cands: Vec<(usize, f64)> = minima_with_dips(s)
         .into_iter()
-        .filter(|&(f, dip)| dip >= params.min_dip_mps && !in_gap(t[f]))
+        .filter(|&(f, dip)| dip >= min_dip && !in_gap(t[f]))
         .map(|(f, _)| (f, s[f]))
         .collect();
     let min_sep = (params.min_separation_s * 1e9).round() as TimeNs;
@@ -592,6 +620,7 @@ pub fn split_velocity(demo: &Observation, params: &VelocityParams) -> Result<Seg
     // The timeline hand goes first, so its timestamps are at hand for mapping the other's.
     let mut hands: Vec<Hand> = params.hand.hands().to_vec();
     hands.sort_by_key(|&h| h != timeline);
+    let mut profiles = Vec::new();
     for hand in hands {
         let samples = demo.hand(hand);
         if samples.is_empty() {
@@ -603,7 +632,11 @@ pub fn split_velocity(demo: &Observation, params: &VelocityParams) -> Result<Seg
             None if params.localize => samples.iter().map(|s| s.position).collect(),
             None => Vec::new(),
         };
-        let frames = split_frames(&profile, &pos, params);
+        profiles.push((hand, profile, pos));
+    }
+    let scale = speed_scale(profiles.iter().map(|(_, p, _)| p), params);
+    for (hand, profile, pos) in profiles {
+        let frames = split_frames(&profile, &pos, params, scale.min_dip);
         gaps.extend(profile.gaps.iter().copied());
         bridged += profile.bridged_frames;
         let smoothed = profile.smoothed;
@@ -644,14 +677,43 @@ pub fn split_velocity(demo: &Observation, params: &VelocityParams) -> Result<Seg
         points.dedup_by_key(|(p, _)| p.frame);
         gaps.sort_by_key(|g| g.start_ns);
     }
-    Ok(Segments::from_split_frames(
+    let mut out = Segments::from_split_frames(
         SplitMethod::Velocity(params.clone()),
         timeline,
         &times,
         points.into_iter().map(|(p, _)| p).collect(),
         gaps,
         bridged,
-    ))
+    );
+    out.speed_scale = Some(scale);
+    Ok(out)
+}
+
+/// The speed scale of the hands' smoothed speeds (the largest of their 95th percentiles) and
+/// the dip depth a split needs from it: `min_dip_rel` of the scale, at least `min_dip_mps`.
+fn speed_scale<'a>(
+    profiles: impl Iterator<Item = &'a SpeedProfile>,
+    params: &VelocityParams,
+) -> SpeedScale {
+    let p95 = profiles
+        .map(|p| {
+            let mut v: Vec<f64> = p
+                .smoothed
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .collect();
+            v.sort_by(f64::total_cmp);
+            v.get((v.len() as f64 * 0.95) as usize)
+                .or(v.last())
+                .copied()
+                .unwrap_or(0.0)
+        })
+        .fold(0.0, f64::max);
+    SpeedScale {
+        p95,
+        min_dip: (params.min_dip_rel * p95).max(params.min_dip_mps),
+    }
 }
 
 /// Index of the sample nearest in time to `t` (times ascending, non-empty).
