@@ -176,7 +176,10 @@ pub fn registered(
         {
             "the recording's calibration"
         }
-        Reference::Camera => "the scene's camera (the recording has no calibration)",
+        Reference::Camera => match obs.metadata.floor_estimate() {
+            Some(_) => "the scene's camera levelled by the floor plane from the feet (the recording has no calibration)",
+            None => "the scene's camera (the recording has no calibration)",
+        },
     }
     .to_owned();
     Ok((scene, reg))

@@ -156,8 +156,15 @@ fn load_registered(
     let d = lfo::demo::load(demo).map_err(bad)?;
     let (s, r) = scene_registered(&d, scene).map_err(|e| chain_error(demo, e))?;
     if r.camera.starts_with("the scene's") {
+        let how = match d.metadata.floor_estimate() {
+            Some(f) => format!(
+                "the scene's camera pose, tilted as the floor plane from the feet shows it ({} frames, up within {:.1} degrees), maps its tracks",
+                f.frames, f.spread_deg
+            ),
+            None => "the scene's camera pose maps its tracks".to_owned(),
+        };
         eprintln!(
-            "lfo: note: {} has no camera calibration (lfo import --calibration); the scene's camera pose maps its tracks",
+            "lfo: note: {} has no camera calibration (lfo import --calibration); {how}",
             demo.display()
         );
     }

@@ -168,6 +168,41 @@ pub const KINECT_V2_HAND_LEFT: usize = 7;
 pub const KINECT_V2_HAND_RIGHT: usize = 11;
 /// Number of joints per Kinect v2 body.
 pub const KINECT_V2_JOINTS: usize = 25;
+/// Kinect v2 JointType indices of the head and the feet (left, right).
+const KINECT_V2_HEAD: usize = 3;
+const KINECT_V2_FEET: [usize; 2] = [15, 19];
+
+/// The floor a standing person's body shows in the camera's frame, from frames where the
+/// head and both feet are tracked (state 2): up is the mean direction from the feet's
+/// midpoint to the head, the floor point the feet's mean position. None from fewer than 10
+/// such frames.
+fn floor_from_feet(frames: &[[[f64; 3]; 3]]) -> Option<crate::demo::FloorEstimate> {
+    use rapier3d::glamx::DVec3;
+    if frames.len() < 10 {
+        return None;
+    }
+    let ups: Vec<DVec3> = frames
+        .iter()
+        .filter_map(|[head, l, r]| {
+            let feet = (DVec3::from_array(*l) + DVec3::from_array(*r)) * 0.5;
+            (DVec3::from_array(*head) - feet).try_normalize()
+        })
+        .collect();
+    let up = ups.iter().sum::<DVec3>().try_normalize()?;
+    let spread =
+        (ups.iter().map(|u| u.angle_between(up).powi(2)).sum::<f64>() / ups.len() as f64).sqrt();
+    let point = frames
+        .iter()
+        .map(|[_, l, r]| (DVec3::from_array(*l) + DVec3::from_array(*r)) * 0.5)
+        .sum::<DVec3>()
+        / frames.len() as f64;
+    Some(crate::demo::FloorEstimate {
+        up: up.to_array(),
+        floor_point: point.to_array(),
+        frames: frames.len(),
+        spread_deg: spread.to_degrees(),
+    })
+}
 
 /// Imports a Kinect v2 joint CSV: per line a timestamp in 100 ns ticks, then 25 joints x
 /// (x, y, z in metres, tracking state 0 not tracked / 1 inferred / 2 tracked), in Kinect v2
@@ -179,6 +214,7 @@ pub fn read_kinect_v2_csv(path: &Path) -> Result<Demonstration, DemoError> {
         message: format!("not UTF-8 text: {e}"),
     })?;
     let mut demo = Demonstration::default();
+    let mut standing: Vec<[[f64; 3]; 3]> = Vec::new();
     for (ln, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() {
@@ -232,6 +268,18 @@ pub fn read_kinect_v2_csv(path: &Path) -> Result<Demonstration, DemoError> {
                 confidence,
             });
         }
+        let joint = |j: usize| -> Result<Option<[f64; 3]>, DemoError> {
+            let c = 1 + 4 * j;
+            let p = [num(c)?, num(c + 1)?, num(c + 2)?];
+            Ok((num(c + 3)? == 2.0 && p.iter().all(|v| v.is_finite())).then_some(p))
+        };
+        if let (Some(h), Some(l), Some(r)) = (
+            joint(KINECT_V2_HEAD)?,
+            joint(KINECT_V2_FEET[0])?,
+            joint(KINECT_V2_FEET[1])?,
+        ) {
+            standing.push([h, l, r]);
+        }
     }
     demo.rebase_time();
     demo.metadata = Metadata {
@@ -241,5 +289,51 @@ pub fn read_kinect_v2_csv(path: &Path) -> Result<Demonstration, DemoError> {
         frame_id: "camera".to_owned(),
         extra: BTreeMap::new(),
     };
+    if let Some(f) = floor_from_feet(&standing) {
+        if let Ok(text) = serde_json::to_string(&f) {
+            demo.metadata
+                .extra
+                .insert(crate::demo::FLOOR_KEY.to_owned(), text);
+        }
+    }
     Ok(demo)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rapier3d::glamx::{DQuat, DVec3};
+
+    #[test]
+    fn a_standing_body_seen_by_a_pitched_camera_gives_the_floor_and_its_up() {
+        // A person standing upright 2.5 m in front of a camera 1.2 m above the floor, pitched
+        // 25 degrees down (camera space: x left, y up, z forward, as Kinect v2's), swaying a
+        // little: the up direction is the world's up seen from the camera, and the floor
+        // point lies 1.2 m below the camera along it.
+        let pitch = DQuat::from_rotation_x(25f64.to_radians());
+        // World (x right, y up, z forward from the camera's foot) into camera space.
+        let to_cam = |p: DVec3| pitch * (p - DVec3::new(0.0, 1.2, 0.0));
+        let frames: Vec<[[f64; 3]; 3]> = (0..40)
+            .map(|i| {
+                let sway = 0.01 * ((i as f64) * 0.7).sin();
+                let head = DVec3::new(sway, 1.7, 2.5);
+                let l = DVec3::new(-0.15, 0.0, 2.5);
+                let r = DVec3::new(0.15, 0.0, 2.5);
+                [
+                    to_cam(head).to_array(),
+                    to_cam(l).to_array(),
+                    to_cam(r).to_array(),
+                ]
+            })
+            .collect();
+        let f = floor_from_feet(&frames).unwrap();
+        let up = DVec3::from_array(f.up);
+        let true_up = pitch * DVec3::Y;
+        assert!(up.angle_between(true_up).to_degrees() < 0.05, "{f:?}");
+        let height = -DVec3::from_array(f.floor_point).dot(up);
+        assert!((height - 1.2).abs() < 1e-3, "{height}");
+        assert_eq!(f.frames, 40);
+        assert!(f.spread_deg < 0.5);
+        assert!(floor_from_feet(&frames[..9]).is_none());
+    }
 }

@@ -99,6 +99,25 @@ pub struct Metadata {
 /// The metadata key of a recording's camera calibration: the camera-to-world pose.
 pub const CALIBRATION_KEY: &str = "camera_to_world";
 
+/// The metadata key of the up direction a recording's body tracking shows in the camera's
+/// frame (the floor plane from the feet, [`FloorEstimate`]), where the recording has no
+/// calibration.
+pub const FLOOR_KEY: &str = "floor_from_feet";
+
+/// The floor as a standing person's tracked body shows it in the camera's frame: the up
+/// direction (from the feet to the head, averaged) and a point on the floor (the feet).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct FloorEstimate {
+    /// Unit up direction in the camera's frame.
+    pub up: [f64; 3],
+    /// The feet's mean position in the camera's frame (m): a point on the floor.
+    pub floor_point: [f64; 3],
+    /// How many frames the estimate rests on.
+    pub frames: usize,
+    /// The spread of the frames' up directions about the mean (degrees, RMS).
+    pub spread_deg: f64,
+}
+
 /// A camera pose as a recording's metadata holds it:
 /// `{"orientation_xyzw": [x, y, z, w], "position": [x, y, z]}`.
 pub fn calibration_text(pose: &crate::geom::Iso3) -> String {
@@ -132,6 +151,13 @@ impl Metadata {
             rapier3d::glamx::DVec3::from_array(e.position),
             q.normalize(),
         )))
+    }
+
+    /// The floor estimate the recording holds ([`FLOOR_KEY`]), if any and well-formed.
+    pub fn floor_estimate(&self) -> Option<FloorEstimate> {
+        let f: FloorEstimate = serde_json::from_str(self.extra.get(FLOOR_KEY)?).ok()?;
+        let up = rapier3d::glamx::DVec3::from_array(f.up);
+        (up.is_finite() && (up.length() - 1.0).abs() < 1e-6).then_some(f)
     }
 
     /// Sets the recording's camera calibration.
