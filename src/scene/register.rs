@@ -95,6 +95,14 @@ pub fn register(
             *p = level * *p;
         }
     }
+    // The calibration's height error, taken out before anything is snapped: an error beyond
+    // the snapping gap would leave every object floating.
+    let pre_shift = height_error(scene, &tracks);
+    for (_, poses) in &mut tracks {
+        for (_, p) in poses.iter_mut() {
+            p.translation.z -= pre_shift;
+        }
+    }
     for t in &tracks {
         if scene.object(&t.0).is_none() {
             reg.unmatched.push(t.0.clone());
@@ -126,8 +134,9 @@ pub fn register(
         }
     }
     // The calibration's height error: how far the objects stood above their supports.
+    reg.height_shift_m = pre_shift;
     if !heights.is_empty() {
-        reg.height_shift_m = median(heights);
+        reg.height_shift_m += median(heights);
     }
     let correction = Iso3::from_parts(-DVec3::Z * reg.height_shift_m, DQuat::IDENTITY) * level;
     scene.recording_camera = to_world.map(|w| correction * w);
@@ -165,6 +174,43 @@ fn levelling(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> Iso3 {
     let r = DQuat::from_rotation_arc(up.normalize(), DVec3::Z);
     // About the centre: centre stays where it is.
     Iso3::from_parts(centre - r * centre, r)
+}
+
+/// The calibration's height error: the median height of the tracked objects' bottoms, over
+/// the still periods they start in, above the tops of the surfaces of untracked objects under
+/// them (the table the scene file places), where one lies within [`SINK_M`] either way; 0
+/// where none does. The tracked objects stand on something at the start; a camera tilted by a
+/// degree or two puts a table 1.5 m away several centimetres high or low.
+fn height_error(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> f64 {
+    let tracked = |object: &str| tracks.iter().any(|t| t.0 == object);
+    let mut above = Vec::new();
+    for (name, poses) in tracks {
+        if scene.object(name).is_none() || poses.is_empty() {
+            continue;
+        }
+        let position = median_position(&poses[..still_prefix(poses)]);
+        let bottom = position.z - bottom_below_origin(scene, name);
+        let over = |s: &super::SurfaceConfig| {
+            let (top, half) = super::surface_top(scene, &s.name)?;
+            ((position.x - top.x).abs() <= half[0] && (position.y - top.y).abs() <= half[1])
+                .then_some(top.z)
+        };
+        let surfaces = || scene.config.surfaces.iter().filter(|s| s.object != *name);
+        // Over a tracked object's surface (a cup in the microwave), it may stand on that.
+        if surfaces().any(|s| tracked(&s.object) && over(s).is_some()) {
+            continue;
+        }
+        let nearest = surfaces()
+            .filter_map(|s| over(s).map(|top| bottom - top))
+            .filter(|d| d.abs() <= SINK_M)
+            .min_by(|a, b| a.abs().total_cmp(&b.abs()));
+        above.extend(nearest);
+    }
+    if above.is_empty() {
+        0.0
+    } else {
+        median(above)
+    }
 }
 
 fn world_poses(
@@ -505,5 +551,45 @@ mod tests {
             (own.rpy[2] - (truth.1 + 4f64.to_radians())).abs() < 1e-9,
             "{own:?}"
         );
+    }
+
+    #[test]
+    fn a_calibration_8_cm_high_is_taken_out_before_snapping() {
+        // Everything seen 8 cm above where it stands: beyond the 5 cm snapping gap, yet the
+        // microwave and the cup stand on the table, and the camera is lowered by 8 cm.
+        let mut scene = scene();
+        let up = DVec3::Z * 0.08;
+        let obs = Observation {
+            metadata: Metadata {
+                reference: Reference::World,
+                ..Default::default()
+            },
+            objects: vec![
+                still(
+                    "cup",
+                    DVec3::new(0.40, 0.30, 0.045) + up,
+                    DQuat::IDENTITY,
+                    60,
+                ),
+                still(
+                    "microwave",
+                    DVec3::new(0.62, 0.05, 0.0) + up,
+                    DQuat::IDENTITY,
+                    60,
+                ),
+            ],
+            ..Default::default()
+        };
+        let reg = register(&mut scene, &obs, None).unwrap();
+        for r in &reg.objects {
+            assert_eq!(r.support.as_deref(), Some("table_top"), "{r:?}");
+        }
+        assert!(
+            (reg.height_shift_m - 0.08).abs() < 1e-9,
+            "{}",
+            reg.height_shift_m
+        );
+        let cup = scene.object("cup").unwrap().config.pose;
+        assert!((cup.position[2] - 0.045).abs() < 1e-9);
     }
 }
