@@ -338,7 +338,8 @@ impl ObjectSupport {
     }
 
     /// The runs of samples on one surface, a run broken where the tracker found the object
-    /// moved ([`ObjectSupport::found_moved`]).
+    /// moved ([`ObjectSupport::found_moved`]); a run shorter than [`STEADY_NS`] that such a
+    /// break ends is left out (as the contact-state estimator leaves it out).
     pub fn rests(&self) -> Vec<Rest> {
         let mut out: Vec<Rest> = Vec::new();
         let mut run: Option<(usize, String)> = None;
@@ -359,7 +360,12 @@ impl ObjectSupport {
             let gap = self.found_moved[i];
             let same = run.as_ref().map(|r| &r.1) == self.on[i].as_ref();
             if gap || !same {
-                if i > 0 {
+                // A stand glimpsed for less than a steady state between two losses in the
+                // hand that carries the object is no rest: it was still coming down.
+                let glimpse = run.as_ref().is_some_and(|(a, _)| {
+                    gap && *a > 0 && self.times[i - 1] - self.times[*a] < STEADY_NS
+                });
+                if i > 0 && !glimpse {
                     close(&run, i - 1, &mut out);
                 }
                 run = self.on[i].clone().map(|s| (i, s));
@@ -444,5 +450,38 @@ mod tests {
         assert_eq!(o.closed_max, cfg.closed_max_deg.to_radians());
         // Nothing seen 10 s later.
         assert_eq!(o.at(12_000_000_000), None);
+    }
+
+    #[test]
+    fn a_stand_glimpsed_between_two_losses_is_no_rest() {
+        // On the table for 10 samples at A, lost and found 10 cm up and across (on the table
+        // for that one sample, by the tolerance), lost and found at B, on the table from then
+        // on: two rests, at A and at B.
+        let ms = |m: i64| m * 1_000_000;
+        let mut times: Vec<TimeNs> = (0..10).map(|i| ms(33 * i)).collect();
+        times.push(ms(2000));
+        times.extend((0..10).map(|i| ms(2500 + 33 * i)));
+        let a = DVec3::new(0.4, 0.3, 0.045);
+        let b = DVec3::new(0.4, 0.0, 0.045);
+        let mut centres = vec![a; 10];
+        centres.push(DVec3::new(0.4, 0.15, 0.12));
+        centres.extend(vec![b; 10]);
+        let mut found_moved = vec![false; times.len()];
+        found_moved[10] = true;
+        found_moved[11] = true;
+        let support = ObjectSupport {
+            object: "cup".into(),
+            on: vec![Some("table_top".to_string()); times.len()],
+            found_moved,
+            times,
+            centres,
+            sigma: 0.005,
+            offset: 0.0,
+        };
+        let rests = support.rests();
+        assert_eq!(rests.len(), 2, "{rests:?}");
+        assert!((rests[0].centre - a).length() < 1e-9);
+        assert!((rests[1].centre - b).length() < 1e-9);
+        assert_eq!(rests[1].start_ns, ms(2500));
     }
 }
