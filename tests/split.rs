@@ -33,9 +33,19 @@ fn reaches(rng: &mut ChaCha8Rng, n: usize) -> Vec<Reach> {
 }
 
 fn demo_of(reaches: &[Reach], noise: &Noise, seed: u64) -> (Demonstration, Vec<TimeNs>) {
+    demo_at(reaches, noise, seed, 30.0)
+}
+
+/// The right hand doing `reaches`, sampled at `rate_hz`, and the reaches' boundaries.
+fn demo_at(
+    reaches: &[Reach],
+    noise: &Noise,
+    seed: u64,
+    rate_hz: f64,
+) -> (Demonstration, Vec<TimeNs>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let start = [0.0, 0.0, 1.0];
-    let right = sample_hand(start, reaches, 30.0, noise, &mut rng);
+    let right = sample_hand(start, reaches, rate_hz, noise, &mut rng);
     let (_, ends) = trajectory(start, reaches);
     let last = right.last().unwrap().t_ns;
     let boundaries = ends
@@ -307,23 +317,7 @@ fn splitting_works_from_10_to_120_hz() {
         for seed in 0..10 {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let r = reaches(&mut rng, 12);
-            let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
-            let start = [0.0, 0.0, 1.0];
-            let right = sample_hand(start, &r, rate, &Noise::NONE, &mut noise_rng);
-            let (_, ends) = trajectory(start, &r);
-            let last = right.last().unwrap().t_ns;
-            let boundaries: Vec<TimeNs> = ends
-                .iter()
-                .map(|&t| s_to_ns(t))
-                .filter(|&t| t < last - 100_000_000)
-                .collect();
-            let demo = Demonstration {
-                observation: Observation {
-                    right,
-                    ..Default::default()
-                },
-                truth: None,
-            };
+            let (demo, boundaries) = demo_at(&r, &Noise::NONE, seed, rate);
             let splits = split_times(&demo);
             assert_eq!(
                 splits.len(),

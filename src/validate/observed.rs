@@ -553,6 +553,15 @@ mod tests {
         }
     }
 
+    /// The states of [`pick_and_place`]: grasp, lift, set down, release.
+    const PICK_AND_PLACE: [&str; 5] = [
+        "{cup-table} door closed",
+        "{cup-gripper, cup-table} door closed",
+        "{cup-gripper} door closed",
+        "{cup-gripper, cup-table} door closed",
+        "{cup-table} door closed",
+    ];
+
     fn states(obs: &Observation) -> Vec<String> {
         let scene = scene();
         let o = observe_contacts(obs, &scene, None);
@@ -564,13 +573,7 @@ mod tests {
 
     #[test]
     fn a_pick_and_place_reads_as_grasp_lift_set_down_release() {
-        let want = [
-            "{cup-table} door closed",
-            "{cup-gripper, cup-table} door closed",
-            "{cup-gripper} door closed",
-            "{cup-gripper, cup-table} door closed",
-            "{cup-table} door closed",
-        ];
+        let want = PICK_AND_PLACE;
         assert_eq!(states(&pick_and_place(false)), want);
         // A tracker that loses the cup in the hand and finds it 30 cm on: the same.
         assert_eq!(states(&pick_and_place(true)), want);
@@ -629,13 +632,7 @@ mod tests {
             let h = hand.iter().find(|h| h.0 == p.t_ns).unwrap().1;
             (h - DVec3::from_array(p.position)).length() >= 0.16
         });
-        let want = [
-            "{cup-table} door closed",
-            "{cup-gripper, cup-table} door closed",
-            "{cup-gripper} door closed",
-            "{cup-gripper, cup-table} door closed",
-            "{cup-table} door closed",
-        ];
+        let want = PICK_AND_PLACE;
         assert_eq!(states(&obs), want);
     }
 
