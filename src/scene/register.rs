@@ -9,7 +9,7 @@
 
 use super::{half_height, surface_under, Scene};
 use crate::demo::{ObjectTrack, Observation, TimeNs};
-use crate::geom::{start_pose, Iso3, Pose, TURN_NOISE_RAD};
+use crate::geom::{mean_pose_near, start_pose, Iso3, Pose, TURN_NOISE_RAD};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
 use serde::{Deserialize, Serialize};
 
@@ -286,10 +286,10 @@ fn mean_yaw(poses: &[(TimeNs, Iso3)]) -> f64 {
     s.atan2(c)
 }
 
-/// The poses of the articulated object `name` that its tracked parts imply: each part's
-/// pose at the start of its track (closed) composed with the inverse of its link's pose in
-/// the object's model at zero. A part whose implied heading is more than a tracker's turn
-/// noise from the object's own track started open, and says nothing of the object's pose.
+/// The poses of the articulated object `name` that its tracked parts imply: the mean of each
+/// part's closed poses (within a tracker's turn noise of where the object's own track puts
+/// the closed part, whenever they were seen) composed with the inverse of its link's pose in
+/// the object's model at zero. A part never seen closed says nothing of the object's pose.
 fn implied_by_parts(
     scene: &Scene,
     name: &str,
@@ -311,9 +311,14 @@ fn implied_by_parts(
             let link = model.link_pose_at_zero(&scene.articulation_link(&a.name)?)?;
             let (_, track) = tracks.iter().find(|t| t.0 == a.name)?;
             let poses: Vec<Iso3> = track.iter().map(|p| p.1).collect();
-            let implied = start_pose(&poses, TURN_NOISE_RAD)? * link.inverse();
-            let heading_off = own.map_or(0.0, |o| yaw_of(&o) - yaw_of(&implied));
-            (heading_off.sin().atan2(heading_off.cos()).abs() < TURN_NOISE_RAD).then_some(implied)
+            // Its closed poses: near where the object's own track puts the closed part, at
+            // any time (a door opened at the start is closed later); without an own track,
+            // those it starts in.
+            let closed = match own {
+                Some(o) => mean_pose_near(&poses, &(o * link), TURN_NOISE_RAD)?,
+                None => start_pose(&poses, TURN_NOISE_RAD)?,
+            };
+            Some(closed * link.inverse())
         })
         .collect()
 }
