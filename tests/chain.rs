@@ -356,6 +356,46 @@ fn lfo_run_writes_every_artifact_and_passes_on_the_default_demo() {
 }
 
 #[test]
+fn three_runs_of_the_default_demo_write_the_same_bytes() {
+    // Determinism: the simulation, the chain and every artifact but the report's paths are
+    // the same from run to run (the closing note gives 100 reruns).
+    let dir = tempfile::tempdir().unwrap();
+    let files = [
+        "run.mcap",
+        "verdict.json",
+        "task.json",
+        "segments.json",
+        "observed.json",
+    ];
+    let mut first: Option<Vec<Vec<u8>>> = None;
+    for k in 0..3 {
+        let out = dir.path().join(format!("run{k}"));
+        let o = lfo(&["run", "--out", out.to_str().unwrap()]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let bytes: Vec<Vec<u8>> = files
+            .iter()
+            .map(|f| std::fs::read(out.join(f)).unwrap())
+            .collect();
+        match &first {
+            None => first = Some(bytes),
+            Some(b) => {
+                for (i, f) in files.iter().enumerate() {
+                    assert!(
+                        b[i] == bytes[i],
+                        "run {k}: {f} differs from the first run's"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn lfo_validate_exit_codes() {
     let o = lfo(&["validate", HEAT_CUP, "--scene", SCENE]);
     assert_eq!(
