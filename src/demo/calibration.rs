@@ -138,4 +138,45 @@ mod tests {
             assert!(e.contains("cal.toml") && e.contains(needle), "{text:?}: {e}");
         }
     }
+
+    #[test]
+    fn a_camera_levelled_by_the_floor_maps_the_bodys_up_to_the_worlds() {
+        // The true camera looks along world x, pitched down 20 degrees; the scene's camera pose
+        // is pitched too far, and rolled. The body's up, seen from the true camera, becomes the
+        // world's up; the levelled pose keeps the scene camera's position, and its heading.
+        let look = DQuat::from_rotation_z(-std::f64::consts::FRAC_PI_2)
+            * DQuat::from_rotation_x(-std::f64::consts::FRAC_PI_2);
+        let pose = |pitch: f64, roll: f64| {
+            Iso3::from_parts(
+                DVec3::new(1.6, -0.2, 1.0),
+                DQuat::from_rotation_y(pitch.to_radians())
+                    * DQuat::from_rotation_x(roll.to_radians())
+                    * look,
+            )
+        };
+        let truth = pose(20.0, 0.0);
+        let up_cam = truth.rotation.inverse() * DVec3::Z;
+        let floor = crate::demo::FloorEstimate {
+            up: up_cam.to_array(),
+            floor_point: [0.0; 3],
+            frames: 100,
+            spread_deg: 0.5,
+        };
+        let heading = |p: &Iso3| {
+            let f = p.rotation * DVec3::Z;
+            f.y.atan2(f.x)
+        };
+        // Pitched 8 degrees too far: levelled, it is the true camera.
+        let levelled = floor.level(&pose(28.0, 0.0));
+        assert!((levelled.rotation * up_cam).angle_between(DVec3::Z) < 1e-9);
+        assert_eq!(levelled.translation, pose(28.0, 0.0).translation);
+        assert!(levelled.rotation.angle_between(truth.rotation) < 1e-9);
+        // Also rolled 3 degrees: the up is the world's, the heading the scene camera's.
+        let scene_camera = pose(28.0, 3.0);
+        let rolled = floor.level(&scene_camera);
+        assert!((rolled.rotation * up_cam).angle_between(DVec3::Z) < 1e-9);
+        assert!((heading(&rolled) - heading(&scene_camera)).abs() < 1e-9);
+        // Up and the optical axis's heading fix the camera: it is the true one again.
+        assert!(rolled.rotation.angle_between(truth.rotation) < 1e-9);
+    }
 }

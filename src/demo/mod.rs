@@ -118,6 +118,24 @@ pub struct FloorEstimate {
     pub spread_deg: f64,
 }
 
+impl FloorEstimate {
+    /// A camera pose turned (about the camera) so that the up direction this estimate shows
+    /// is the world's up, its optical axis keeping its heading: the camera's tilt from the
+    /// floor plane, its heading and position from `camera` (the scene's).
+    pub fn level(&self, camera: &crate::geom::Iso3) -> crate::geom::Iso3 {
+        use rapier3d::glamx::{DQuat, DVec3};
+        let up = camera.rotation * DVec3::from_array(self.up);
+        let level = DQuat::from_rotation_arc(up.normalize(), DVec3::Z) * camera.rotation;
+        // The levelling turned the optical axis's heading a little: turned back about the up.
+        let heading = |q: DQuat| {
+            let f = q * DVec3::Z;
+            f.y.atan2(f.x)
+        };
+        let back = DQuat::from_rotation_z(heading(camera.rotation) - heading(level));
+        crate::geom::Iso3::from_parts(camera.translation, (back * level).normalize())
+    }
+}
+
 /// A camera pose as a recording's metadata holds it:
 /// `{"orientation_xyzw": [x, y, z, w], "position": [x, y, z]}`.
 pub fn calibration_text(pose: &crate::geom::Iso3) -> String {

@@ -348,7 +348,7 @@ impl KinematicDescriber {
     /// Describes a segment with an empty hand.
     fn free(
         &self,
-        (scene, tracked, seg): (&Scene, &Tracked, &Segment),
+        (scene, tracked): (&Scene, &Tracked),
         targets: &mut [Target],
         holding: &mut Holding,
         pts: &[PathPoint],
@@ -379,8 +379,7 @@ impl KinematicDescriber {
                         target,
                         offset,
                         lifted: true,
-                        set_down: seen_rest(tracked, &t.object, t.centre, seg.start_ns - 1, seg)
-                            .unwrap_or_else(|| self.set_down(scene, &t.object, offset, &pts[k..])),
+                        set_down: self.set_down(scene, &t.object, offset, &pts[k..]),
                     };
                     let text = format!("take {}{}", noun(t), from_words(scene, &surface));
                     let event = Event::Take {
@@ -618,7 +617,7 @@ impl Describer for KinematicDescriber {
                 let zmax = pts.iter().map(|p| p.position[2]).fold(f64::MIN, f64::max);
                 match holding {
                     Holding::Nothing | Holding::Approaching { .. } => {
-                        self.free((scene, tracked, seg), &mut targets, &mut holding, pts)
+                        self.free((scene, tracked), &mut targets, &mut holding, pts)
                     }
                     Holding::Handle { target, turned } => {
                         let moved = (p1 - p0).length() > self.moved;
@@ -644,7 +643,7 @@ impl Describer for KinematicDescriber {
                             turn_words(t, opening)
                         } else if (p1 - targets[target].point).length() > self.near {
                             holding = Holding::Nothing;
-                            self.free((scene, tracked, seg), &mut targets, &mut holding, pts)
+                            self.free((scene, tracked), &mut targets, &mut holding, pts)
                         } else {
                             (crate::demo::NOTHING.into(), None)
                         }
@@ -696,16 +695,7 @@ impl Describer for KinematicDescriber {
                                     target,
                                     offset,
                                     lifted: true,
-                                    set_down: seen_rest(
-                                        tracked,
-                                        &t.object,
-                                        t.centre,
-                                        seg.start_ns - 1,
-                                        seg,
-                                    )
-                                    .unwrap_or_else(|| {
-                                        self.set_down(scene, &t.object, offset, pts)
-                                    }),
+                                    set_down: self.set_down(scene, &t.object, offset, pts),
                                 };
                                 let text =
                                     format!("take {}{}", noun(t), from_words(scene, &surface));

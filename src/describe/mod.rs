@@ -146,25 +146,9 @@ pub fn camera_to_world(demo: &Observation, scene: &Scene) -> Result<Iso3, String
         "positions are in the camera frame, but neither the recording nor the scene gives the camera pose".to_string()
     })?;
     Ok(match demo.metadata.floor_estimate() {
-        Some(f) => levelled_by_floor(&scene_camera, &f),
+        Some(f) => f.level(&scene_camera),
         None => scene_camera,
     })
-}
-
-/// The scene's camera pose turned (about the camera) so that the up direction the recording's
-/// body tracking shows ([`crate::demo::FloorEstimate`]) is the world's up, its optical axis keeping its
-/// heading: the camera's tilt from the floor plane, its heading and position from the scene.
-pub fn levelled_by_floor(scene_camera: &Iso3, floor: &crate::demo::FloorEstimate) -> Iso3 {
-    use rapier3d::glamx::{DQuat, DVec3};
-    let up = scene_camera.rotation * DVec3::from_array(floor.up);
-    let level = DQuat::from_rotation_arc(up.normalize(), DVec3::Z) * scene_camera.rotation;
-    // The levelling turned the optical axis's heading a little: turned back about the up.
-    let heading = |q: DQuat| {
-        let f = q * DVec3::Z;
-        f.y.atan2(f.x)
-    };
-    let back = DQuat::from_rotation_z(heading(scene_camera.rotation) - heading(level));
-    Iso3::from_parts(scene_camera.translation, (back * level).normalize())
 }
 
 /// The task hand's path in the world frame (samples with zero confidence are dropped).
@@ -193,51 +177,4 @@ pub fn segment_points<'a>(path: &'a [PathPoint], segment: &Segment) -> &'a [Path
     let lo = path.partition_point(|p| p.t_ns < segment.start_ns);
     let hi = path.partition_point(|p| p.t_ns <= segment.end_ns);
     &path[lo..hi.max(lo)]
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use rapier3d::glamx::{DQuat, DVec3};
-
-    #[test]
-    fn a_scene_camera_levelled_by_the_floor_maps_the_bodys_up_to_the_worlds() {
-        // The true camera looks along world x, pitched down 20 degrees; the scene's camera pose
-        // is pitched too far, and rolled. The body's up, seen from the true camera, becomes the
-        // world's up; the levelled pose keeps the scene camera's position, and its heading.
-        let look = DQuat::from_rotation_z(-std::f64::consts::FRAC_PI_2)
-            * DQuat::from_rotation_x(-std::f64::consts::FRAC_PI_2);
-        let pose = |pitch: f64, roll: f64| {
-            Iso3::from_parts(
-                DVec3::new(1.6, -0.2, 1.0),
-                DQuat::from_rotation_y(pitch.to_radians())
-                    * DQuat::from_rotation_x(roll.to_radians())
-                    * look,
-            )
-        };
-        let truth = pose(20.0, 0.0);
-        let up_cam = truth.rotation.inverse() * DVec3::Z;
-        let floor = crate::demo::FloorEstimate {
-            up: up_cam.to_array(),
-            floor_point: [0.0; 3],
-            frames: 100,
-            spread_deg: 0.5,
-        };
-        let heading = |p: &Iso3| {
-            let f = p.rotation * DVec3::Z;
-            f.y.atan2(f.x)
-        };
-        // Pitched 8 degrees too far: levelled, it is the true camera.
-        let levelled = levelled_by_floor(&pose(28.0, 0.0), &floor);
-        assert!((levelled.rotation * up_cam).angle_between(DVec3::Z) < 1e-9);
-        assert_eq!(levelled.translation, pose(28.0, 0.0).translation);
-        assert!(levelled.rotation.angle_between(truth.rotation) < 1e-9);
-        // Also rolled 3 degrees: the up is the world's, the heading the scene camera's.
-        let scene_camera = pose(28.0, 3.0);
-        let rolled = levelled_by_floor(&scene_camera, &floor);
-        assert!((rolled.rotation * up_cam).angle_between(DVec3::Z) < 1e-9);
-        assert!((heading(&rolled) - heading(&scene_camera)).abs() < 1e-9);
-        // Up and the optical axis's heading fix the camera: it is the true one again.
-        assert!(rolled.rotation.angle_between(truth.rotation) < 1e-9);
-    }
 }

@@ -65,6 +65,25 @@ pub fn footprint_radius(scene: &Scene, object: &str) -> Option<f64> {
         .or(c.box_size.map(|b| 0.5 * b[0].hypot(b[1])))
 }
 
+/// The surfaces of other objects than `object` whose tops lie over or under the point `at`
+/// (within their extents across), with the heights of their tops.
+pub fn surfaces_over<'a>(
+    scene: &'a Scene,
+    object: &'a str,
+    at: DVec3,
+) -> impl Iterator<Item = (&'a super::SurfaceConfig, f64)> + 'a {
+    scene
+        .config
+        .surfaces
+        .iter()
+        .filter(move |s| s.object != object)
+        .filter_map(move |s| {
+            let (top, half) = surface_top(scene, &s.name)?;
+            ((at.x - top.x).abs() <= half[0] && (at.y - top.y).abs() <= half[1])
+                .then_some((s, top.z))
+        })
+}
+
 /// The highest surface of another object than `object` that lies under the point `at` and
 /// whose top is within `tolerance` of `bottom` (above or below it): its name and the height of
 /// its top.
@@ -75,16 +94,8 @@ pub fn surface_under(
     bottom: f64,
     tolerance: f64,
 ) -> Option<(String, f64)> {
-    scene
-        .config
-        .surfaces
-        .iter()
-        .filter(|s| s.object != object)
-        .filter_map(|s| {
-            let (top, half) = surface_top(scene, &s.name)?;
-            let over = (at.x - top.x).abs() <= half[0] && (at.y - top.y).abs() <= half[1];
-            ((bottom - top.z).abs() <= tolerance).then_some(())?;
-            over.then(|| (s.name.clone(), top.z))
-        })
+    surfaces_over(scene, object, at)
+        .filter(|(_, top)| (bottom - top).abs() <= tolerance)
         .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(s, top)| (s.name.clone(), top))
 }

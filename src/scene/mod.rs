@@ -12,7 +12,9 @@ use crate::sim::robot::{load_urdf, UrdfError, UrdfModel};
 pub mod geometry;
 pub mod register;
 pub mod tracked;
-pub use geometry::{footprint_radius, half_height, surface_entity, surface_top, surface_under};
+pub use geometry::{
+    footprint_radius, half_height, surface_entity, surface_top, surface_under, surfaces_over,
+};
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

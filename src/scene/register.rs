@@ -7,7 +7,7 @@
 //! surface it stands on (upright, its bottom on the surface's top). Nothing is read from the
 //! recording's truth.
 
-use super::{half_height, surface_under, Scene};
+use super::{half_height, surface_under, surfaces_over, Scene};
 use crate::demo::{ObjectTrack, Observation, TimeNs};
 use crate::geom::{mean_pose_near, start_pose, Iso3, Pose, TURN_NOISE_RAD};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
@@ -190,18 +190,16 @@ fn height_error(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> f64 
         }
         let position = median_position(&poses[..still_prefix(poses)]);
         let bottom = position.z - bottom_below_origin(scene, name);
-        let over = |s: &super::SurfaceConfig| {
-            let (top, half) = super::surface_top(scene, &s.name)?;
-            ((position.x - top.x).abs() <= half[0] && (position.y - top.y).abs() <= half[1])
-                .then_some(top.z)
-        };
-        let surfaces = || scene.config.surfaces.iter().filter(|s| s.object != *name);
+        let under: Vec<(bool, f64)> = surfaces_over(scene, name, position)
+            .map(|(s, top)| (tracked(&s.object), bottom - top))
+            .collect();
         // Over a tracked object's surface (a cup in the microwave), it may stand on that.
-        if surfaces().any(|s| tracked(&s.object) && over(s).is_some()) {
+        if under.iter().any(|(t, _)| *t) {
             continue;
         }
-        let nearest = surfaces()
-            .filter_map(|s| over(s).map(|top| bottom - top))
+        let nearest = under
+            .into_iter()
+            .map(|(_, d)| d)
             .filter(|d| d.abs() <= SINK_M)
             .min_by(|a, b| a.abs().total_cmp(&b.abs()));
         above.extend(nearest);

@@ -317,8 +317,11 @@ pub fn tracked(obs: &Observation, scene: &Scene, to_world: Option<Iso3>) -> Trac
 pub struct Rest {
     /// From (ns).
     pub start_ns: TimeNs,
-    /// Until (ns).
+    /// Until (ns): its last sample on the surface.
     pub end_ns: TimeNs,
+    /// When it left the surface: the first sample off it, or just after the last one on it
+    /// where the tracker lost it and found it moved; none where it stood there at the end.
+    pub left_ns: Option<TimeNs>,
     /// The surface.
     pub surface: String,
     /// Where its centre stood (the median, height offset taken out; world, m).
@@ -343,36 +346,43 @@ impl ObjectSupport {
     pub fn rests(&self) -> Vec<Rest> {
         let mut out: Vec<Rest> = Vec::new();
         let mut run: Option<(usize, String)> = None;
-        let close = |run: &Option<(usize, String)>, end: usize, out: &mut Vec<Rest>| {
-            if let Some((a, s)) = run {
-                let mid = |k: usize| -> f64 {
-                    upper_median(self.centres[*a..=end].iter().map(|c| c[k]).collect())
-                };
-                out.push(Rest {
-                    start_ns: self.times[*a],
-                    end_ns: self.times[end],
-                    surface: s.clone(),
-                    centre: DVec3::new(mid(0), mid(1), mid(2) - self.offset),
-                });
+        for i in 0..=self.times.len() {
+            let gap = i < self.times.len() && self.found_moved[i];
+            let same = i < self.times.len() && run.as_ref().map(|r| &r.1) == self.on[i].as_ref();
+            if !gap && same {
+                continue;
             }
-        };
-        for i in 0..self.times.len() {
-            let gap = self.found_moved[i];
-            let same = run.as_ref().map(|r| &r.1) == self.on[i].as_ref();
-            if gap || !same {
+            if let Some((a, surface)) = run.take() {
+                let end = i.saturating_sub(1);
                 // A stand glimpsed for less than a steady state between two losses in the
                 // hand that carries the object is no rest: it was still coming down.
-                let glimpse = run.as_ref().is_some_and(|(a, _)| {
-                    gap && *a > 0 && self.times[i - 1] - self.times[*a] < STEADY_NS
-                });
-                if i > 0 && !glimpse {
-                    close(&run, i - 1, &mut out);
+                let glimpse = gap && a > 0 && self.times[end] - self.times[a] < STEADY_NS;
+                if !glimpse {
+                    let left_ns = match (i < self.times.len(), gap) {
+                        (false, _) => None,
+                        (true, true) => Some(self.times[end] + 1),
+                        (true, false) => Some(self.times[i]),
+                    };
+                    out.push(self.rest(a, end, left_ns, surface));
                 }
+            }
+            if i < self.times.len() {
                 run = self.on[i].clone().map(|s| (i, s));
             }
         }
-        close(&run, self.times.len() - 1, &mut out);
         out
+    }
+
+    /// The rest on `surface` over samples `a..=end`: its centre the median of theirs.
+    fn rest(&self, a: usize, end: usize, left_ns: Option<TimeNs>, surface: String) -> Rest {
+        let mid = |k: usize| upper_median(self.centres[a..=end].iter().map(|c| c[k]).collect());
+        Rest {
+            start_ns: self.times[a],
+            end_ns: self.times[end],
+            left_ns,
+            surface,
+            centre: DVec3::new(mid(0), mid(1), mid(2) - self.offset),
+        }
     }
 }
 

@@ -1312,7 +1312,7 @@ fn put_clear(r: &Runner, handle: &str, rest: &[Step], i: usize) -> bool {
         let at = translated(&tool, -approach * retreat * k as f64 / 4.0);
         let Some(next) = r.world.chain.ik_solutions(&at, &q).ok().and_then(|sols| {
             sols.into_iter()
-                .min_by(|a, b| joint_distance(a, &q).total_cmp(&joint_distance(b, &q)))
+                .min_by(|a, b| max_joint_delta(a, &q).total_cmp(&max_joint_delta(b, &q)))
         }) else {
             return true;
         };
@@ -1325,14 +1325,6 @@ fn put_clear(r: &Runner, handle: &str, rest: &[Step], i: usize) -> bool {
         q = next;
     }
     true
-}
-
-/// The largest joint difference between two postures (rad).
-fn joint_distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
 }
 
 /// The same path run backwards.

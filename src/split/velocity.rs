@@ -407,11 +407,11 @@ fn enforce_separation(mut cands: Vec<(usize, f64)>, t: &[TimeNs], min_sep: TimeN
 /// [`LOCALIZE_HALF_WINDOW_S`] of `t_s`: the cubic onset only (`k = 3`), robust to tracker
 /// jitter, and the full minimum-jerk shape (`k = 3, 4, 5`), exact on clean data. Each is
 /// minimised over `t_s` on a quarter-frame grid (the cubic within two frames of `f` or
-/// [`STOP_SEARCH_S`], the
-/// quintic within one frame of the cubic's best or half of that time), and the Bayesian information criterion
-/// chooses between them. The moving average is biased toward the slower side when the
-/// movements before and after a stop differ in speed; this is not. Returns the frame nearest
-/// to the chosen `t_s`, or `f` when too few frames surround it.
+/// [`STOP_SEARCH_S`], the quintic within one frame of the cubic's best or half of that
+/// time), and the Bayesian information criterion chooses between them. The moving average is
+/// biased toward the slower side when the movements before and after a stop differ in speed;
+/// this is not. Returns the frame nearest to the chosen `t_s`, or `f` when too few frames
+/// surround it.
 fn localize_stop(t: &[TimeNs], pos: &[[f64; 3]], f: usize, half: TimeNs) -> usize {
     let n = t.len();
     if f == 0 || f + 1 >= n {

@@ -17,7 +17,7 @@ use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
 use crate::geom::Iso3;
 use crate::scene::tracked::{
-    object_support, part_opening, smooth, steady, SMOOTH_HALF_NS, STEADY_NS,
+    object_support, part_opening, smooth, steady, ObjectSupport, SMOOTH_HALF_NS, STEADY_NS,
 };
 use crate::scene::Scene;
 use rapier3d::glamx::DVec3;
@@ -280,17 +280,13 @@ fn free_object(
         .copied()
         .zip(support.centres.iter().copied())
         .collect();
-    let on: Vec<Option<String>> = support
-        .on
-        .iter()
-        .map(|s| s.as_ref().map(|s| surface_entity(scene, s)))
-        .collect();
+    let on = &support.on;
     let v = speeds(&centres);
     let fast = moving_threshold(&v);
     // Where the tracker lost the object (a hand covers it) and found it again elsewhere, it
     // was carried in between.
     let moved_gap = &support.found_moved;
-    surface_contacts(name, times, &on, moved_gap, out);
+    surface_contacts(scene, &support, out);
     // Carried: off every surface, or moving.
     let carried: Vec<bool> = on
         .iter()
@@ -340,43 +336,20 @@ fn free_object(
     push_spans(&spans, hands, name, out);
 }
 
-/// The contact events of an object with the surfaces it stands on: runs of standing on the
-/// same surface (`on` per sample at `times`), broken where the tracker found it moved. A run
-/// shorter than [`STEADY_NS`] that such a break ends is no contact: a cup seen for a moment
-/// on the table between two losses in the hand that sets it down was still coming down.
-fn surface_contacts(
-    name: &str,
-    times: &[TimeNs],
-    on: &[Option<String>],
-    moved_gap: &[bool],
-    out: &mut ObservedContacts,
-) {
-    let mut events: Vec<ContactEvent> = Vec::new();
-    let mut current: Option<(&String, TimeNs)> = None;
-    for (i, s) in on.iter().enumerate() {
-        if moved_gap[i] {
-            if let Some((c, since)) = current {
-                let end = times[i - 1] + 1;
-                // (One the recording starts in began before it.)
-                if end - since < STEADY_NS && since > times[0] {
-                    events.pop();
-                } else {
-                    events.push(event(end, ContactChange::End, name, c));
-                }
-            }
-            current = None;
-        }
-        if s.as_ref() != current.map(|c| c.0) {
-            if let Some((c, _)) = current {
-                events.push(event(times[i], ContactChange::End, name, c));
-            }
-            if let Some(s) = s {
-                events.push(event(times[i], ContactChange::Begin, name, s));
-            }
-            current = s.as_ref().map(|s| (s, times[i]));
+/// The contact events of an object with the surfaces it stands on: one contact for each of
+/// its rests ([`ObjectSupport::rests`]), from when the rest began until the object left the
+/// surface.
+fn surface_contacts(scene: &Scene, support: &ObjectSupport, out: &mut ObservedContacts) {
+    for r in support.rests() {
+        let surface = surface_entity(scene, &r.surface);
+        let name = support.object.as_str();
+        out.contact_events
+            .push(event(r.start_ns, ContactChange::Begin, name, &surface));
+        if let Some(t) = r.left_ns {
+            out.contact_events
+                .push(event(t, ContactChange::End, name, &surface));
         }
     }
-    out.contact_events.extend(events);
 }
 
 /// A hand's hold of something: the hand's index, when it took it and when it let go.
@@ -461,22 +434,22 @@ fn articulation(
             continue;
         };
         let (t0, t1) = hold_span(&hands[k].1, &handle, a, b, hold);
-        let t1 = held_through_change(&out.articulation_events, name, t0, t1);
+        let t1 = held_through_change(&out.articulation_events, name, t1);
         join_span(&mut spans, k, t0, t1);
     }
     push_spans(&spans, hands, &grasp.name, out);
 }
 
-/// The end of a hold of a part's handle from `t0` to `t1`, reaching the part's state change
+/// The end of a hold of a part's handle that the hand let go of at `t1`, reaching the part's state change
 /// that follows within the estimator's time resolution (the smoothing half-window and the
 /// shortest steady state): a part held by its hinge's friction changes state only in a
 /// hand, so a change seen just after the hand let go happened while it held the handle,
 /// and the order the two are seen in is the trackers' lag and smoothing.
-fn held_through_change(events: &[ArticulationEvent], name: &str, t0: TimeNs, t1: TimeNs) -> TimeNs {
+fn held_through_change(events: &[ArticulationEvent], name: &str, t1: TimeNs) -> TimeNs {
     let resolution = SMOOTH_HALF_NS + STEADY_NS;
     events
         .iter()
-        .filter(|e| e.name == name && e.t_ns > t0 && e.t_ns > t1 && e.t_ns <= t1 + resolution)
+        .filter(|e| e.name == name && e.t_ns > t1 && e.t_ns <= t1 + resolution)
         .map(|e| e.t_ns + 1)
         .max()
         .unwrap_or(t1)
@@ -646,19 +619,13 @@ mod tests {
         let events = [ev(1.0, "open"), ev(3.0, "closed")];
         let s = crate::demo::s_to_ns;
         // Let go 0.2 s before the door reads closed: within the 0.35 s resolution.
-        assert_eq!(
-            held_through_change(&events, "door", s(0.5), s(2.8)),
-            s(3.0) + 1
-        );
+        assert_eq!(held_through_change(&events, "door", s(2.8)), s(3.0) + 1);
         // 0.5 s before: the hand let go of an open door.
-        assert_eq!(held_through_change(&events, "door", s(0.5), s(2.5)), s(2.5));
+        assert_eq!(held_through_change(&events, "door", s(2.5)), s(2.5));
         // Another articulation's change is none of this hold's.
-        assert_eq!(
-            held_through_change(&events, "drawer", s(0.5), s(2.8)),
-            s(2.8)
-        );
+        assert_eq!(held_through_change(&events, "drawer", s(2.8)), s(2.8));
         // A change before the hold's end is already in it.
-        assert_eq!(held_through_change(&events, "door", s(0.5), s(1.2)), s(1.2));
+        assert_eq!(held_through_change(&events, "door", s(1.2)), s(1.2));
     }
 
     #[test]
@@ -669,12 +636,20 @@ mod tests {
         let mut times: Vec<TimeNs> = (0..10).map(|i| i * 33_333_333).collect();
         times.push(s(2.0));
         times.extend((0..10).map(|i| s(2.5) + i * 33_333_333));
-        let on = vec![Some("table".to_string()); times.len()];
-        let mut moved_gap = vec![false; times.len()];
-        moved_gap[10] = true;
-        moved_gap[11] = true;
+        let mut found_moved = vec![false; times.len()];
+        found_moved[10] = true;
+        found_moved[11] = true;
+        let support = ObjectSupport {
+            object: "cup".into(),
+            on: vec![Some("table_top".to_string()); times.len()],
+            found_moved,
+            centres: vec![DVec3::new(0.4, 0.3, 0.045); times.len()],
+            times: times.clone(),
+            sigma: 0.005,
+            offset: 0.0,
+        };
         let mut out = ObservedContacts::default();
-        surface_contacts("cup", &times, &on, &moved_gap, &mut out);
+        surface_contacts(&scene(), &support, &mut out);
         let got: Vec<(TimeNs, ContactChange)> = out
             .contact_events
             .iter()
