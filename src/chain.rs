@@ -310,6 +310,9 @@ pub fn understand_with(
     matcher: &Matcher,
     describer: &dyn Describer,
 ) -> Result<Understood, ChainError> {
+    matcher
+        .check_instructions(&demo.instructions)
+        .map_err(|e| err(Stage::Input, e))?;
     let segments =
         split_velocity(demo, &VelocityParams::default()).map_err(|e| err(Stage::Split, e))?;
     let (path, parts) = seen(demo, scene)?;

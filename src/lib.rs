@@ -15,6 +15,11 @@
 //! Every arrow is a plain function from one typed artifact to the next, and every artifact is
 //! `serde`-serialisable.
 
+// No panics in library code: a bad input is an error naming the file. The few invariants the
+// type system cannot carry are `#[allow]`ed where they stand, with the invariant beside them;
+// tests may unwrap (clippy.toml).
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 pub mod chain;
 pub mod demo;
 pub mod describe;

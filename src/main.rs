@@ -1,5 +1,7 @@
 //! The `lfo` command line: argument handling and printing only; the work is in the library.
 
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 mod cli;
 
 use clap::Parser;

@@ -845,3 +845,30 @@ fn a_skipped_closing_stands_for_a_shut_matched_to_a_reach() {
     );
     assert!(run(&demo, &scene, &x.task).pass);
 }
+
+#[test]
+fn validation_catches_a_task_changed_on_purpose_on_the_default_demo() {
+    use lfo::eval::mutate::{mutate_demo, Mutation, Outcome};
+    let demo = lfo::demo::load(Path::new("scenes/microwave/demos/heat-cup.mcap")).unwrap();
+    let trials = mutate_demo(&demo, Path::new("scenes/microwave"), 1)
+        .unwrap()
+        .expect("the default demo passes as learned");
+    let outcome = |m: Mutation| {
+        trials
+            .iter()
+            .find(|t| t.mutation == m)
+            .unwrap_or_else(|| panic!("{m:?} tried"))
+            .outcome
+    };
+    // A hinge 15 cm off or 30 degrees tilted turns the door another way than the handle goes:
+    // the grasp slips or the door stops short, and the contact states differ.
+    for m in [
+        Mutation::HingeMoved(15.0),
+        Mutation::AxisTilted(30.0),
+        Mutation::StepsSwapped,
+        Mutation::WrongObject,
+        Mutation::ReleaseBeforePlace,
+    ] {
+        assert_ne!(outcome(m), Outcome::Passed, "{m:?}");
+    }
+}

@@ -1,5 +1,7 @@
 //! The command line: help, results, and bad input (one clear line, exit code 2, no panic).
 
+mod bad_inputs;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -159,7 +161,7 @@ fn bad_input_is_one_clear_line_with_exit_code_2() {
     let nan = write(d, "nan.csv", &samples_json(&rows));
     assert_bad_input(
         &lfo(&["split", nan.to_str().unwrap()]),
-        &["nan.csv", "non-finite", "frame 7"],
+        &["nan.csv", "non-finite", "line 8"],
     );
     // Timestamps out of order, and duplicated.
     let mut rows: Vec<(i64, [f64; 3])> = (0..30)
@@ -368,4 +370,66 @@ fn bench_chain_reports_the_median_of_its_runs() {
         .map(|p| p[1].as_f64().unwrap())
         .sum();
     assert!(by_action <= v["simulated_s"].as_f64().unwrap() + 1e-9);
+}
+
+#[test]
+fn run_writes_its_folder_whole_or_not_at_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = out.to_str().unwrap();
+    // A recording with no instructions: no task (exit 3), and no folder left behind.
+    let csv = data("tests/data/kinect-v2/Ges01_wavehand.csv");
+    let r = lfo(&["run", &csv, "--out", o, "--no-report"]);
+    assert_eq!(r.status.code(), Some(3));
+    assert!(!out.exists(), "a failed run leaves no folder");
+    // A good run writes it.
+    assert!(lfo(&["run", "--out", o, "--no-report"]).status.success());
+    let verdict = std::fs::read(out.join("verdict.json")).unwrap();
+    // Into a folder with files: refused without --force, and the folder is as it was.
+    assert_bad_input(
+        &lfo(&["run", "--out", o, "--no-report"]),
+        &["run", "--force"],
+    );
+    assert_eq!(std::fs::read(out.join("verdict.json")).unwrap(), verdict);
+    // With --force, a failing run still leaves the old artifacts whole.
+    let r = lfo(&["run", &csv, "--out", o, "--no-report", "--force"]);
+    assert_eq!(r.status.code(), Some(3));
+    assert_eq!(std::fs::read(out.join("verdict.json")).unwrap(), verdict);
+    // And a passing one replaces them: nothing of the old folder stays.
+    std::fs::write(out.join("stale.txt"), b"old").unwrap();
+    assert!(lfo(&["run", "--out", o, "--no-report", "--force"])
+        .status
+        .success());
+    assert!(!out.join("stale.txt").exists());
+    assert!(out.join("verdict.json").exists());
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["run"], "no staging folder left beside it");
+}
+
+#[test]
+fn eval_mutate_tallies_every_change() {
+    let out = lfo(&["eval", "mutate", "--seeds", "13000..13002", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["demos"], 2);
+    let passing = v["passing"].as_u64().unwrap();
+    let tallies = v["tallies"].as_array().unwrap();
+    assert_eq!(tallies.len(), 18);
+    for t in tallies {
+        let n = t["trials"].as_u64().unwrap();
+        assert!(n <= passing, "{t}");
+        let caught = t["failed"].as_u64().unwrap() + t["refused"].as_u64().unwrap();
+        assert!(caught <= n, "{t}");
+    }
+    // Every passing demo has steps to swap and an object to get wrong.
+    let kind = |k: &str| tallies.iter().find(|t| t["mutation"]["kind"] == k).unwrap();
+    assert_eq!(kind("steps_swapped")["trials"].as_u64(), Some(passing));
+    assert_eq!(kind("wrong_object")["trials"].as_u64(), Some(passing));
 }

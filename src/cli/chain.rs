@@ -134,6 +134,9 @@ pub struct RunArgs {
     /// The folder for the artifacts.
     #[arg(long, default_value = "lfo-run")]
     pub out: PathBuf,
+    /// Replace what --out holds (a run into a folder with files refuses otherwise).
+    #[arg(long)]
+    pub force: bool,
     /// Print the verdict as JSON.
     #[arg(long)]
     pub json: bool,
@@ -321,7 +324,9 @@ pub fn run(a: RunArgs) -> CliResult {
         scene.set_robot(urdf).map_err(bad)?;
     }
     let describer = a.describe.load()?;
-    std::fs::create_dir_all(&a.out).map_err(|e| bad(format!("{}: {e}", a.out.display())))?;
+    // Written whole or not at all: a run that fails before its artifacts leaves --out as it was.
+    let staged = lfo::io::OutputDir::create(&a.out, a.force).map_err(bad)?;
+    let dir = staged.path().to_owned();
     say("split, describe, match, task, simulate, validate");
     let t0 = std::time::Instant::now();
     let name = task_name(&demo_path);
@@ -332,7 +337,7 @@ pub fn run(a: RunArgs) -> CliResult {
         t0.elapsed().as_secs_f64()
     ));
     let manifest = report::artifacts::write_folder(
-        &a.out,
+        &dir,
         &demo_path,
         &a.scene,
         &name,
@@ -341,7 +346,6 @@ pub fn run(a: RunArgs) -> CliResult {
         &out,
     )
     .map_err(bad)?;
-    let report_path = a.out.join(report::artifacts::REPORT);
     if a.no_report {
         say("report left out (--no-report)");
     } else {
@@ -351,11 +355,13 @@ pub fn run(a: RunArgs) -> CliResult {
         super::report::write_report(
             &artifacts,
             Ok(&scene),
-            &report_path,
+            &dir.join(report::artifacts::REPORT),
             lfo::render::Backend::Auto,
             false,
         )?;
     }
+    staged.commit().map_err(bad)?;
+    let report_path = a.out.join(report::artifacts::REPORT);
     if a.json {
         print_json(&out.verdict)?;
     } else {

@@ -3,6 +3,7 @@
 mod caption;
 mod chain;
 mod matching;
+mod mutate;
 mod split;
 
 use super::CliResult;
@@ -23,6 +24,9 @@ pub enum EvalCommand {
     /// The whole chain over a dataset: pass rate, hinge error against the true hinge, and
     /// where failures come from.
     Chain(chain::EvalChainArgs),
+    /// How often validation catches a learned task changed on purpose (hinge moved or
+    /// tilted, radius wrong, steps swapped or dropped, wrong object, release before place).
+    Mutate(mutate::EvalMutateArgs),
 }
 
 /// Runs an evaluation.
@@ -32,6 +36,7 @@ pub fn run(c: EvalCommand) -> CliResult {
         EvalCommand::Match(a) => matching::run(a),
         EvalCommand::Chain(a) => chain::run(a),
         EvalCommand::Caption(a) => caption::run(a),
+        EvalCommand::Mutate(a) => mutate::run(a),
     }
 }
 

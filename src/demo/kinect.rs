@@ -4,7 +4,7 @@
 //! Both give joint positions in the camera frame; the importers keep that frame
 //! ([`Reference::Camera`]), convert to metres, and shift time so the first frame is at 0.
 
-use super::{DemoError, Demonstration, Hand, HandSample, Metadata, Reference, TimeNs};
+use super::{DemoError, Demonstration, Hand, HandSample, Metadata, Reference};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -30,21 +30,6 @@ fn read_file(path: &Path) -> Result<Vec<u8>, DemoError> {
         });
     }
     Ok(bytes)
-}
-
-/// Median time between consecutive samples, as a frame rate in Hz (0 when unknown).
-fn frame_rate(samples: &[HandSample]) -> f64 {
-    let mut dts: Vec<TimeNs> = samples.windows(2).map(|w| w[1].t_ns - w[0].t_ns).collect();
-    if dts.is_empty() {
-        return 0.0;
-    }
-    dts.sort_unstable();
-    let med = dts[dts.len() / 2];
-    if med > 0 {
-        1e9 / med as f64
-    } else {
-        0.0
-    }
 }
 
 #[derive(Deserialize)]
@@ -154,7 +139,7 @@ pub fn read_azure_kinect_with(path: &Path, joint: HandJoint) -> Result<Demonstra
     }
     demo.metadata = Metadata {
         source: format!("Azure Kinect body tracking JSON ({})", path.display()),
-        frame_rate_hz: frame_rate(&demo.right),
+        frame_rate_hz: super::measured_rate_hz(&demo.right),
         reference: Reference::Camera,
         frame_id: "camera".to_owned(),
         extra,
@@ -246,6 +231,12 @@ pub fn read_kinect_v2_csv(path: &Path) -> Result<Demonstration, DemoError> {
         let ticks: i64 = used[0]
             .parse()
             .map_err(|_| fmt(format!("timestamp {:?} is not an integer", used[0])))?;
+        // Every joint's values, not only the hands': a row with text or NaN anywhere is broken.
+        for (i, text) in used.iter().enumerate().take(need).skip(1) {
+            if !num(i)?.is_finite() {
+                return Err(fmt(format!("column {}: non-finite value {text:?}", i + 1)));
+            }
+        }
         for (hand, j) in [
             (Hand::Left, KINECT_V2_HAND_LEFT),
             (Hand::Right, KINECT_V2_HAND_RIGHT),
@@ -284,7 +275,7 @@ pub fn read_kinect_v2_csv(path: &Path) -> Result<Demonstration, DemoError> {
     demo.rebase_time();
     demo.metadata = Metadata {
         source: format!("Kinect v2 joint CSV ({})", path.display()),
-        frame_rate_hz: frame_rate(&demo.right),
+        frame_rate_hz: super::measured_rate_hz(&demo.right),
         reference: Reference::Camera,
         frame_id: "camera".to_owned(),
         extra: BTreeMap::new(),

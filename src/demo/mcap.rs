@@ -386,12 +386,22 @@ impl<W: Write + Seek> ChannelWriter<W> {
     }
 }
 
+/// The frame rate the hand samples show: that of the hand with more samples.
+fn observed_rate(obs: &Observation) -> f64 {
+    let hand = if obs.right.len() >= obs.left.len() {
+        &obs.right
+    } else {
+        &obs.left
+    };
+    super::measured_rate_hz(hand)
+}
+
 fn to_io(e: ::mcap::McapError) -> std::io::Error {
     std::io::Error::other(e)
 }
 
 fn json<T: Serialize>(v: &T) -> Vec<u8> {
-    serde_json::to_vec(v).expect("serialising plain data to JSON cannot fail")
+    crate::io::json_text(v).into_bytes()
 }
 
 /// Writes a demonstration as MCAP to any seekable writer.
@@ -423,6 +433,10 @@ fn write_all<W: Write + Seek>(
     let t0 = demo.time_range().map(|r| r.0).unwrap_or(0);
     let c = cw.channel(TOPIC_METADATA, "lfo.Metadata", SCHEMA_METADATA)?;
     let mut metadata = demo.metadata.clone();
+    if metadata.frame_rate_hz == 0.0 {
+        // 0 is "unknown" in memory; a file states the rate its samples show.
+        metadata.frame_rate_hz = observed_rate(&demo.observation);
+    }
     if let Some(truth) = &demo.truth {
         for (k, v) in &truth.keys {
             metadata
@@ -503,7 +517,7 @@ fn write_all<W: Write + Seek>(
                 texts: vec![],
             };
             serde_json::to_writer(&mut buf, &fox::SceneUpdate::one(entity))
-                .expect("serialising plain data to JSON cannot fail");
+                .map_err(|e| ::mcap::McapError::Io(std::io::Error::other(e)))?;
             cw.put(sc, t, &buf)?;
         }
     }
@@ -714,12 +728,73 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<(Demonstration, ReadNotes
             path: path.to_owned(),
         });
     }
-    if let Ok(Some(summary)) = ::mcap::Summary::read(bytes) {
-        if let Some(result) = read_indexed(path, bytes, &summary) {
-            return result;
+    let profile = check_integrity(path, bytes)?;
+    let read = || {
+        if let Ok(Some(summary)) = ::mcap::Summary::read(bytes) {
+            if let Some(result) = read_indexed(path, bytes, &summary) {
+                return result;
+            }
+        }
+        read_linear(path, bytes)
+    };
+    read().map_err(|e| match e {
+        DemoError::NoHandChannel {
+            path,
+            expected,
+            found,
+        } if !profile.is_empty() => DemoError::NoHandChannel {
+            path,
+            expected,
+            found: format!("profile \"{profile}\" and {found}"),
+        },
+        e => e,
+    })
+}
+
+/// Checks the file's structure and checksums without decompressing its chunks: both magics,
+/// every record's length within the file, and the data and summary section CRCs where the
+/// writer stored them (a CRC of 0 means none was). A changed byte anywhere fails here, before any
+/// message is believed. Returns the header's profile.
+fn check_integrity(path: &Path, bytes: &[u8]) -> Result<String, DemoError> {
+    use ::mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let options = LinearReaderOptions::default()
+        .with_emit_chunks(true)
+        .with_validate_data_section_crc(true)
+        .with_validate_summary_section_crc(true)
+        .with_record_length_limit(bytes.len());
+    let mut reader = LinearReader::new_with_options(options);
+    let mut rest = bytes;
+    let mut profile = String::new();
+    while let Some(event) = reader.next_event() {
+        match event.map_err(|e| mcap_error(path, e))? {
+            LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { opcode, data } => {
+                if opcode == ::mcap::records::op::HEADER {
+                    profile = header_profile(path, opcode, data)?;
+                }
+            }
         }
     }
-    read_linear(path, bytes)
+    Ok(profile)
+}
+
+/// The profile of a header record, which must parse.
+fn header_profile(path: &Path, opcode: u8, data: &[u8]) -> Result<String, DemoError> {
+    match ::mcap::parse_record(opcode, data).map_err(|e| mcap_error(path, e))? {
+        ::mcap::records::Record::Header(h) => Ok(h.profile),
+        other => Err(DemoError::Mcap {
+            path: path.to_owned(),
+            message: format!(
+                "expected a header record, found opcode {:#04x}",
+                other.opcode()
+            ),
+        }),
+    }
 }
 
 fn mcap_error(path: &Path, e: ::mcap::McapError) -> DemoError {
@@ -747,6 +822,8 @@ fn read_indexed(
         // Only channels that have messages count, as in the linear reader.
         if stats.channel_message_counts.get(id).copied().unwrap_or(0) > 0 {
             acc.add_channel(*id, ch);
+        } else if Hand::BOTH.iter().any(|&h| ch.topic == hand_topic(h)) {
+            acc.silent.push(ch.topic.clone());
         }
     }
     let wanted_ids: std::collections::HashSet<u16> = acc
@@ -827,6 +904,9 @@ struct Accumulator<'p> {
     objects: BTreeMap<String, Vec<PoseSample>>,
     truth_objects: BTreeMap<String, Vec<PoseSample>>,
     saw_hand: bool,
+    saw_metadata: bool,
+    /// Hand channels declared with no messages.
+    silent: Vec<String>,
 }
 
 impl<'p> Accumulator<'p> {
@@ -840,6 +920,8 @@ impl<'p> Accumulator<'p> {
             objects: BTreeMap::new(),
             truth_objects: BTreeMap::new(),
             saw_hand: false,
+            saw_metadata: false,
+            silent: Vec::new(),
         }
     }
 
@@ -898,6 +980,7 @@ impl<'p> Accumulator<'p> {
                     ));
                 }
                 self.demo.metadata = m.metadata;
+                self.saw_metadata = true;
             }
             Kind::Instructions => {
                 let m: InstructionsMsg =
@@ -968,6 +1051,13 @@ impl<'p> Accumulator<'p> {
                         .join("; ")
                 )
             };
+            let found = match self.silent.as_slice() {
+                [] => found,
+                silent => format!(
+                    "{found}, and {} declared with no messages",
+                    silent.join(" and ")
+                ),
+            };
             return Err(DemoError::NoHandChannel {
                 path: self.path.to_owned(),
                 expected: format!(
@@ -979,6 +1069,10 @@ impl<'p> Accumulator<'p> {
             });
         }
         let mut demo = self.demo;
+        if !self.saw_metadata {
+            // A file of another tool's with lfo's hand topics: the rate is what its samples show.
+            demo.metadata.frame_rate_hz = observed_rate(&demo.observation);
+        }
         let tracks = |m: BTreeMap<String, Vec<PoseSample>>| -> Vec<ObjectTrack> {
             m.into_iter()
                 .map(|(name, poses)| ObjectTrack { name, poses })

@@ -8,6 +8,9 @@
 pub mod calibration;
 pub mod kinect;
 pub mod mcap;
+mod sanity;
+
+pub use sanity::{measured_rate_hz, MAX_RATE_HZ, MAX_SPAN_NS};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -456,6 +459,75 @@ pub enum InvalidDemo {
         /// The value.
         confidence: f32,
     },
+    /// A nominal frame rate no tracker has.
+    #[error("metadata frame rate {hz} Hz is not a rate in (0, 10000] Hz")]
+    FrameRate {
+        /// The value.
+        hz: f64,
+    },
+    /// Timestamps too far apart to belong to one recording.
+    #[error("{what}: timestamps {first_ns} ns and {last_ns} ns are {} apart; one recording spans at most a day", span_text(*.first_ns, *.last_ns))]
+    TimeSpan {
+        /// The stream holding the far timestamp.
+        what: String,
+        /// The earlier timestamp.
+        first_ns: TimeNs,
+        /// The later timestamp.
+        last_ns: TimeNs,
+    },
+    /// A metadata value that does not parse as what its key says.
+    #[error("metadata {key} {problem}")]
+    Metadata {
+        /// The key.
+        key: String,
+        /// What is wrong with its value.
+        problem: String,
+    },
+    /// An object pose that is not a pose, or a track out of order.
+    #[error("object {name} {problem} at pose {frame}")]
+    Object {
+        /// The object's name.
+        name: String,
+        /// Pose index.
+        frame: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A stream other than the hands is out of order.
+    #[error("{what}: {problem}")]
+    Stream {
+        /// The stream.
+        what: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// An instruction that cannot be matched.
+    #[error("instruction {index} {problem}")]
+    Instruction {
+        /// 1-based index.
+        index: usize,
+        /// What is wrong.
+        problem: String,
+    },
+    /// Ground truth that does not fit the observation it annotates.
+    #[error("truth {what} {problem}")]
+    Truth {
+        /// The annotation (e.g. "section 2").
+        what: String,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+/// A time span in words: seconds, days or years.
+fn span_text(a: TimeNs, b: TimeNs) -> String {
+    let s = b.abs_diff(a) as f64 / NS_PER_S;
+    let day = 86_400.0;
+    if s >= 365.25 * day {
+        format!("{:.1} years", s / (365.25 * day))
+    } else {
+        format!("{:.1} days", s / day)
+    }
 }
 
 /// Errors reading, importing or writing a demonstration; each names the file.
@@ -790,7 +862,7 @@ pub fn load_with_notes(
         Format::AzureKinect => (kinect::read_azure_kinect(path)?, Vec::new()),
         Format::KinectV2Csv => (kinect::read_kinect_v2_csv(path)?, Vec::new()),
     };
-    demo.validate().map_err(|problem| DemoError::Invalid {
+    demo.check().map_err(|problem| DemoError::Invalid {
         path: path.to_owned(),
         problem,
     })?;

@@ -8,7 +8,7 @@ use crate::sim::contacts::ContactState;
 use crate::validate::observed::ObservedContacts;
 use crate::validate::{between, expected_from_events};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// One registered object against its true placement.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,6 +67,38 @@ pub struct StatesAccuracy {
     pub timing_errors_ms: Vec<f64>,
     /// True contact events the observation does not show.
     pub missed_events: usize,
+}
+
+/// Checks that the truth speaks of the scene: every contact event between the hands and
+/// things the scene has (objects, their parts, grasps, surfaces), every articulation event of
+/// one of its articulations. Truth of another scene would read as failed checks.
+pub fn check_truth_names(truth: &Truth, scene: &Scene) -> Result<(), String> {
+    let mut known: BTreeSet<String> = scene.entity_names().into_iter().collect();
+    known.extend(["hand_right", "hand_left"].map(String::from));
+    known.extend(scene.objects.iter().map(|o| o.config.name.clone()));
+    known.extend(scene.config.grasps.iter().map(|g| g.name.clone()));
+    for (i, e) in truth.contact_events.iter().enumerate() {
+        for name in [&e.a, &e.b] {
+            if !known.contains(name) {
+                return Err(format!(
+                    "truth contact event {} names '{name}', which is not in the scene {}",
+                    i + 1,
+                    scene.config.name
+                ));
+            }
+        }
+    }
+    for (i, e) in truth.articulation_events.iter().enumerate() {
+        if !scene.config.articulations.iter().any(|a| a.name == e.name) {
+            return Err(format!(
+                "truth articulation event {} names '{}', which is not in the scene {}",
+                i + 1,
+                e.name,
+                scene.config.name
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Compares the observed contact events with the truth's, as contact-state sequences in the

@@ -145,7 +145,8 @@ impl Embeddings {
     pub fn embedded() -> &'static Embeddings {
         static CELL: OnceLock<Embeddings> = OnceLock::new();
         CELL.get_or_init(|| {
-            // The embedded file is part of the build and is checked by a unit test.
+            // Invariant: the embedded file is part of the build and a unit test reads it.
+            #[allow(clippy::expect_used)]
             read_lfoemb(EMBEDDED, Path::new(EMBEDDED_NAME))
                 .expect("the embedded word vectors are well-formed")
         })

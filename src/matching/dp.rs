@@ -124,6 +124,14 @@ pub enum MatchError {
         /// Its position, from 1.
         index: usize,
     },
+    /// An instruction none of whose words the word vectors know: nothing to match it by.
+    #[error("instruction {index} \"{text}\" has no word in the vocabulary of the word vectors")]
+    NoKnownWord {
+        /// Its position, from 1.
+        index: usize,
+        /// The instruction.
+        text: String,
+    },
     /// The number of descriptions differs from the number of segments.
     #[error(
         "{descriptions} descriptions for {segments} segments: give one description per segment"

@@ -110,6 +110,22 @@ fn check_sentences(what: &'static str, sentences: &[String]) -> Result<(), Match
 }
 
 impl<'e> Matcher<'e> {
+    /// Checks instructions before anything is matched to them: none empty, each with a word
+    /// the word vectors know.
+    pub fn check_instructions(&self, instructions: &[String]) -> Result<(), MatchError> {
+        check_sentences("instruction", instructions)?;
+        match instructions
+            .iter()
+            .position(|s| self.wmd.document(s).has_no_known_words())
+        {
+            Some(i) => Err(MatchError::NoKnownWord {
+                index: i + 1,
+                text: instructions[i].trim().to_owned(),
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// A matcher with the given WMD and coefficients.
     pub fn new(wmd: Wmd<'e>, params: MatchParams) -> Matcher<'e> {
         Matcher { wmd, params }
@@ -125,7 +141,7 @@ impl<'e> Matcher<'e> {
         if instructions.is_empty() {
             return Err(MatchError::NoInstructions);
         }
-        check_sentences("instruction", instructions)?;
+        self.check_instructions(instructions)?;
         check_sentences("description", descriptions)?;
         let mut unknown = BTreeSet::new();
         let inst: Vec<Document> = instructions.iter().map(|s| self.wmd.document(s)).collect();
@@ -380,7 +396,7 @@ mod tests {
             .unwrap_err();
         assert!(matches!(e, MatchError::CountMismatch { .. }));
         let e = mm
-            .match_segments(&strings(&["a", "b"]), &strings(&["open"]), &segs(1))
+            .match_segments(&strings(&["open", "close"]), &strings(&["open"]), &segs(1))
             .unwrap_err();
         assert!(matches!(e, MatchError::TooFewDescriptions { .. }));
     }

@@ -407,6 +407,8 @@ impl Renderer {
         // start-up carries that cost and not the first frame.
         let mut warm = DrawScene::empty();
         warm.add_marker("warm-up", DVec3::ZERO, 0.5, BACKGROUND);
+        // Invariant: a fixed view, eye away from the target, with a positive field and size.
+        #[allow(clippy::expect_used)]
         let camera = CameraModel::look_at(DVec3::new(0.0, -2.0, 0.0), DVec3::ZERO, 0.8, 16, 16)
             .expect("a valid view");
         renderer.render(&warm, &camera)?;
@@ -560,19 +562,22 @@ impl Renderer {
         let bytes: &[u8] = bytemuck::cast_slice(&self.scratch);
         let count = self.scratch.len() as u32;
         let need = (bytes.len() as u64).max(4);
-        if self.vertices.as_ref().is_none_or(|(_, cap)| *cap < need) {
-            let cap = need.next_power_of_two();
-            let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("vertices"),
-                size: cap,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            self.vertices = Some((buffer, cap));
-        }
-        let (vbuf, _) = self.vertices.as_ref().expect("just made");
+        let vbuf = match &self.vertices {
+            Some((buffer, cap)) if *cap >= need => buffer.clone(),
+            _ => {
+                let cap = need.next_power_of_two();
+                let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("vertices"),
+                    size: cap,
+                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                self.vertices = Some((buffer.clone(), cap));
+                buffer
+            }
+        };
         if !bytes.is_empty() {
-            self.queue.write_buffer(vbuf, 0, bytes);
+            self.queue.write_buffer(&vbuf, 0, bytes);
         }
         let vp = camera.view_projection().to_cols_array_2d();
         let eye = camera.eye();
@@ -587,10 +592,11 @@ impl Renderer {
 
         let pipeline = self.pipeline.clone();
         let bind_group = self.bind_group.clone();
-        let vbuf = vbuf.clone();
         let device = self.device.clone();
         let queue = self.queue.clone();
         self.ensure_targets(width, height);
+        // Invariant: ensure_targets has just made the targets when there were none.
+        #[allow(clippy::expect_used)]
         let t = self.targets.as_ref().expect("just made");
         let bg = linear(BACKGROUND);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {

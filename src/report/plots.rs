@@ -830,3 +830,55 @@ mod tests {
         assert_eq!(truncate("open the door", 5), "open…");
     }
 }
+
+/// One panel of the mutation curve: caught rates (0..1) against the size of one change.
+pub struct CurvePanel {
+    /// The x axis, with its unit ("hinge point moved (cm)").
+    pub x_desc: String,
+    /// (size, caught rate, trials) per size tried.
+    pub points: Vec<(f64, f64, usize)>,
+}
+
+/// The mutation curve: for each kind of change, the fraction the validation catches against
+/// the size of the change, one panel per kind side by side.
+pub fn mutation_curve(panels: &[CurvePanel]) -> Result<String, ReportError> {
+    let (w, h) = (320 * panels.len().max(1) as u32, 300u32);
+    svg(w, h, |root| {
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (area, p) in areas.iter().zip(panels) {
+            let x_max = p.points.iter().map(|q| q.0).fold(0.0f64, f64::max) * 1.1;
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(48)
+                .build_cartesian_2d(0f64..x_max.max(1.0), 0f64..1.05)?;
+            chart
+                .configure_mesh()
+                .x_desc(p.x_desc.as_str())
+                .y_desc("caught")
+                .y_label_formatter(&|v| format!("{:.0}%", v * 100.0))
+                .light_line_style(RGBColor(242, 242, 242))
+                .bold_line_style(LIGHT)
+                .axis_desc_style(text(13.0, INK, HPos::Center, VPos::Center))
+                .label_style(text(12.0, GREY, HPos::Center, VPos::Center))
+                .draw()?;
+            chart.draw_series(LineSeries::new(
+                p.points.iter().map(|q| (q.0, q.1)),
+                FIT.stroke_width(2),
+            ))?;
+            chart.draw_series(
+                p.points
+                    .iter()
+                    .map(|q| Circle::new((q.0, q.1), 4, FIT.filled())),
+            )?;
+            chart.draw_series(p.points.iter().map(|q| {
+                Text::new(
+                    format!("{}", q.2),
+                    (q.0, (q.1 - 0.06).max(0.02)),
+                    text(10.0, GREY, HPos::Center, VPos::Center),
+                )
+            }))?;
+        }
+        Ok(())
+    })
+}

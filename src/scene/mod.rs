@@ -567,7 +567,13 @@ impl Scene {
                 )));
             }
             if let Some(p) = a.passage_deg {
-                let joint = &m.robot.joints[m.joint_index(&a.joint).expect("checked")];
+                let Some(ji) = m.joint_index(&a.joint) else {
+                    return Err(invalid(format!(
+                        "articulation '{}': the model has no joint '{}'",
+                        a.name, a.joint
+                    )));
+                };
+                let joint = &m.robot.joints[ji];
                 let upper = match joint.joint_type {
                     rapier3d_urdf::urdf_rs::JointType::Revolute => joint.limit.upper.to_degrees(),
                     rapier3d_urdf::urdf_rs::JointType::Continuous => 360.0,
@@ -723,6 +729,8 @@ impl Scene {
 
     /// The robot's arm chain from its base to the tool frame.
     pub fn chain(&self) -> crate::sim::control::Chain {
+        // Invariant: Scene::load builds this chain once and refuses the scene where it fails.
+        #[allow(clippy::expect_used)]
         crate::sim::control::Chain::new(
             &self.robot,
             &self.robot_config.tool_link,

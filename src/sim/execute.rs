@@ -633,8 +633,7 @@ impl<'a> Runner<'a> {
         let jump = |peak: f64, joint: usize, at: f64| {
             let name = &self.world.chain.joints[joint].name;
             fail(format!(
-                "{}: tool pose {} needs a jump between arm configurations ({name} would turn at {peak:.1} rad/s)",
-                self.step_label,
+                "tool pose {} needs a jump between arm configurations ({name} would turn at {peak:.1} rad/s)",
                 Pose::from_dpose(&path.at(at))
             ))
         };
@@ -751,7 +750,7 @@ impl<'a> Runner<'a> {
                         Pose::from_dpose(&pose)
                     )
                 };
-                return fail(format!("{}: {why}", self.step_label));
+                return fail(why);
             }
             let prev = out.last().map(|p: &Vec<f64>| p.as_slice()).unwrap_or(start);
             for (i, (a, b)) in q.iter().zip(prev).enumerate() {
@@ -992,7 +991,13 @@ impl<'a> Runner<'a> {
                 max_slip_mm: self.step_slip * 1000.0,
             });
             if !ok {
-                failure = Some(format!("{}: {message}", self.step_label));
+                // The target asked for, where the step has one: what the user would change.
+                let asked = step
+                    .target
+                    .as_ref()
+                    .map(|t| format!(" (the step's target: {t})"))
+                    .unwrap_or_default();
+                failure = Some(format!("{}: {message}{asked}", self.step_label));
                 break;
             }
         }

@@ -196,7 +196,9 @@ impl Query<'_> {
                 continue;
             }
             if self.extend(&mut a, &s) != Extend::Trapped {
-                let new = a.last().expect("pushed").q.clone();
+                let Some(new) = a.last().map(|n| n.q.clone()) else {
+                    continue;
+                };
                 if self.connect(&mut b, &new) == Extend::Reached {
                     let (ia, ib) = (a.len() - 1, b.len() - 1);
                     let (mut head, mut tail) = (Self::branch(&a, ia), Self::branch(&b, ib));

@@ -98,6 +98,16 @@ pub fn joint_type_name(t: &urdf_rs::JointType) -> &'static str {
     }
 }
 
+/// The value of attribute `key` in an XML start tag's text, quoted with ' or ".
+fn xml_attr(tag: &str, key: &str) -> Option<String> {
+    let pat = format!("{key}=");
+    let i = tag.find(&pat)? + pat.len();
+    let quote = tag[i..].chars().next().filter(|&q| q == '"' || q == '\'')?;
+    let rest = &tag[i + quote.len_utf8()..];
+    let end = rest.find(quote)?;
+    Some(rest[..end].to_string())
+}
+
 /// Finds joint type keywords that are not URDF's, to name them in the error (urdf-rs only says
 /// that a variant is unknown).
 fn unknown_joint_type(text: &str) -> Option<(String, String)> {
@@ -110,14 +120,6 @@ fn unknown_joint_type(text: &str) -> Option<(String, String)> {
         "planar",
         "spherical",
     ];
-    let attr = |tag: &str, key: &str| -> Option<String> {
-        let pat = format!("{key}=");
-        let i = tag.find(&pat)? + pat.len();
-        let quote = tag[i..].chars().next()?;
-        let rest = &tag[i + 1..];
-        let end = rest.find(quote)?;
-        Some(rest[..end].to_string())
-    };
     let mut rest = text;
     while let Some(i) = rest.find("<joint") {
         let tag_start = &rest[i..];
@@ -125,9 +127,9 @@ fn unknown_joint_type(text: &str) -> Option<(String, String)> {
         let tag = &tag_start[..end];
         if tag.starts_with("<joint ") || tag.starts_with("<joint\n") || tag.starts_with("<joint\t")
         {
-            if let Some(kind) = attr(tag, "type") {
+            if let Some(kind) = xml_attr(tag, "type") {
                 if !KNOWN.contains(&kind.as_str()) {
-                    let name = attr(tag, "name").unwrap_or_default();
+                    let name = xml_attr(tag, "name").unwrap_or_default();
                     return Some((name, kind));
                 }
             }
@@ -202,6 +204,7 @@ pub fn load_urdf(path: &Path) -> Result<UrdfModel, UrdfError> {
     }
     let robot = urdf_rs::read_from_string(&text).map_err(|e| malformed(e.to_string()))?;
     check_structure(&robot).map_err(malformed)?;
+    check_inertials(&robot, &links_with_inertial(&text)).map_err(malformed)?;
     for j in &robot.joints {
         match j.joint_type {
             urdf_rs::JointType::Revolute
@@ -379,6 +382,11 @@ fn check_structure(robot: &urdf_rs::Robot) -> Result<(), String> {
         .map(|l| l.name.as_str())
         .filter(|n| !parent_of.contains_key(n))
         .collect();
+    if roots.is_empty() {
+        return Err(
+            "no root link: every link has a parent joint, so the links form a cycle".into(),
+        );
+    }
     if roots.len() != 1 {
         return Err(format!(
             "expected one root link, found {} ({})",
@@ -396,6 +404,67 @@ fn check_structure(robot: &urdf_rs::Robot) -> Result<(), String> {
             if steps > robot.links.len() {
                 return Err(format!("link '{}' is part of a kinematic loop", l.name));
             }
+        }
+    }
+    Ok(())
+}
+
+/// The names of the links whose element holds an `<inertial>` (the parser gives the others a
+/// zero mass, which then comes from their shapes).
+fn links_with_inertial(text: &str) -> HashSet<String> {
+    let mut out = HashSet::new();
+    let mut rest = text;
+    while let Some(at) = rest.find("<link") {
+        rest = &rest[at + 5..];
+        let Some(tag_end) = rest.find('>') else { break };
+        let tag = &rest[..tag_end];
+        if !tag.starts_with(char::is_whitespace) {
+            continue;
+        }
+        let name = xml_attr(tag, "name").unwrap_or_default();
+        if tag.ends_with('/') {
+            continue;
+        }
+        let body_end = rest.find("</link>").unwrap_or(rest.len());
+        if rest[..body_end].contains("<inertial") {
+            out.insert(name);
+        }
+    }
+    out
+}
+
+/// Masses and inertias that physics can use: finite and not negative, and a positive mass for
+/// every link a moving joint carries that states one (a massless moving body has no dynamics).
+fn check_inertials(robot: &urdf_rs::Robot, stated: &HashSet<String>) -> Result<(), String> {
+    let moved: HashSet<&str> = robot
+        .joints
+        .iter()
+        .filter(|j| !matches!(j.joint_type, urdf_rs::JointType::Fixed))
+        .map(|j| j.child.link.as_str())
+        .collect();
+    for l in &robot.links {
+        let i = &l.inertial;
+        let m = i.mass.value;
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(format!(
+                "link '{}' has mass {m}; a mass must be 0 or more",
+                l.name
+            ));
+        }
+        if m == 0.0 && moved.contains(l.name.as_str()) && stated.contains(&l.name) {
+            return Err(format!(
+                "link '{}' has mass 0 but a moving joint carries it; give it a positive mass",
+                l.name
+            ));
+        }
+        let t = &i.inertia;
+        let diagonal = [t.ixx, t.iyy, t.izz];
+        let all = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
+        if !all.iter().all(|v| v.is_finite()) || diagonal.iter().any(|&v| v < 0.0) {
+            return Err(format!(
+                "link '{}' has an inertia with a negative or non-finite entry",
+                l.name
+            ));
         }
     }
     Ok(())

@@ -3,7 +3,7 @@
 //! and turn or slide a held handle.
 
 use super::control::{max_joint_delta, ToolPath};
-use super::execute::{fail, Held, Runner, StepError};
+use super::execute::{fail, Held, Runner, StepError, StepFailure};
 use super::world::World;
 use super::SimError;
 use crate::geom::{angle_between, radial, turn_about, Iso3};
@@ -74,6 +74,14 @@ pub fn check_task(scene: &Scene, task: &TaskModel) -> Result<(), SimError> {
         }
     }
     Ok(())
+}
+
+/// The step's target pose (the task's check makes sure the steps that need one have one).
+fn step_target(step: &Step) -> Result<Iso3, StepError> {
+    match step.target {
+        Some(t) => Ok(t.to_dpose()),
+        None => fail(format!("{} has no target", step.action.name())),
+    }
 }
 
 /// The entity a grasp touches: its name when that is an entity, else its object's name.
@@ -156,7 +164,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
     };
     match step.action {
         Action::MoveHand => {
-            let mut target = step.target.expect("checked").to_dpose();
+            let mut target = step_target(step)?;
             let from = r.world.tool_pose();
             // The two fingers are alike: a tool pose counts modulo a half turn about the
             // approach; take the one nearer the hand's orientation.
@@ -345,8 +353,10 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
         }
         Action::MoveObject => {
             need_held("move_object")?;
-            let held = r.held.clone().expect("held");
-            let target = step.target.expect("checked").to_dpose();
+            let Some(held) = r.held.clone() else {
+                return fail("move_object needs an object in the gripper, which is empty");
+            };
+            let target = step_target(step)?;
             let tool = r.world.tool_pose();
             let obj = r.world.body_pose(held.body);
             let tool_in_obj = obj.inverse() * tool;
@@ -418,7 +428,7 @@ pub(crate) fn run_step(r: &mut Runner, step: &Step, rest: &[Step]) -> Result<Str
                 r.try_plan(&path, Runner::path_duration(&path, CONTACT_SPEED))
             };
             let shorter = || {
-                let held = r.held.as_ref().expect("held");
+                let held = r.held.as_ref()?;
                 let need = drop_to(r, held, &tool, &surface)? + SETTLE_MARGIN;
                 // Last, the shortest descent that still comes down past where the object
                 // stands (what the carry there was planned for).
@@ -967,13 +977,10 @@ fn plan_grasp(
                 .path_hit(&p1, &[], FREE_CLEARANCE, CHECK_STRIDE)
                 .or_else(|| r.world.path_hit(&p2, &own, 0.003, CHECK_STRIDE));
             if let Some((_, h)) = &hit {
-                first_err.get_or_insert(
-                    fail::<()>(format!(
-                        "{}: every approach to {object} found puts the arm's {} against {}",
-                        r.step_label, h.link, h.entity
-                    ))
-                    .unwrap_err(),
-                );
+                first_err.get_or_insert(StepError::Failed(StepFailure(format!(
+                    "every approach to {object} found puts the arm's {} against {}",
+                    h.link, h.entity
+                ))));
             }
             // One that runs into something cannot beat one found clear, nor stand as a
             // turned grasp, whatever its follow-up.
@@ -1005,7 +1012,9 @@ fn grasp(r: &mut Runner, step: &Step, object: &str, rest: &[Step]) -> Result<Str
     if let Some(h) = &r.held {
         return fail(format!("the gripper already holds {}", h.name));
     }
-    let g = r.scene.grasp(object).expect("checked").clone();
+    let Some(g) = r.scene.grasp(object).cloned() else {
+        return fail(format!("the scene has no grasp {object}"));
+    };
     let Some(body) = r.world.object_body(&g.object, g.link.as_deref()) else {
         return fail(format!("{object} has no body in the world"));
     };
@@ -1844,7 +1853,7 @@ fn nearest_solutions(r: &Runner, target: &Iso3, n: usize) -> Result<Vec<Vec<f64>
         .world
         .chain
         .ik_solutions(target, &r.q)
-        .map_err(|e| fail::<()>(format!("{}: {e}", r.step_label)).unwrap_err())?;
+        .map_err(|e| StepError::Failed(StepFailure(e.to_string())))?;
     goals.truncate(n);
     goals.sort_by(|a, b| max_joint_delta(a, &r.q).total_cmp(&max_joint_delta(b, &r.q)));
     Ok(goals)

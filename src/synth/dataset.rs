@@ -92,7 +92,8 @@ pub fn draw(
         6..=7 => "open-close",
         _ => "move-cup",
     };
-    let mut script = Script::builtin(task).expect("built-in");
+    let mut script = Script::builtin(task)
+        .ok_or_else(|| SynthError::Parameter(format!("no built-in script {task}")))?;
     // Layout: the microwave within reach, the cup on the table (inside the microwave for
     // take-out).
     let mut layout = Layout::default();
@@ -207,10 +208,9 @@ pub fn generate_one_with(
         observe(&mut demo, p, params.seed);
     }
     if let Some(truth) = &mut demo.truth {
-        truth.keys.insert(
-            "layout".into(),
-            serde_json::to_string(&layout).expect("plain data"),
-        );
+        truth
+            .keys
+            .insert("layout".into(), crate::io::json_text(&layout));
     }
     let entry = ManifestEntry {
         file: format!("demo-{index:04}.mcap"),
@@ -298,7 +298,7 @@ pub fn generate_dataset(
             .collect();
         let mut all: Vec<(usize, Result<ManifestEntry, DatasetError>)> = handles
             .into_iter()
-            .flat_map(|h| h.join().expect("a dataset worker panicked"))
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
             .collect();
         all.sort_by_key(|(i, _)| *i);
         all.into_iter().map(|(_, r)| r).collect()
@@ -309,7 +309,7 @@ pub fn generate_dataset(
         seed,
         demos,
     };
-    let text = serde_json::to_vec_pretty(&manifest).expect("plain data");
+    let text = crate::io::json_pretty(&manifest);
     crate::io::write_bytes_atomic(&dir.join("manifest.json"), &text)?;
     Ok(manifest)
 }

@@ -475,7 +475,9 @@ pub fn generate(
             Action::Touch { surface } => {
                 let entity = surface_entity(scene, surface)
                     .ok_or_else(|| fail(format!("the scene has no surface '{surface}'")))?;
-                let (top, half) = surface_top(scene, surface).unwrap();
+                let (top, half) = surface_top(scene, surface).ok_or_else(|| {
+                    fail(format!("the top of surface '{surface}' cannot be found"))
+                })?;
                 let spot = top
                     + DVec3::new(
                         b.rng.random_range(-0.5..0.5) * half[0],
@@ -563,13 +565,14 @@ pub fn generate(
     let n = (duration * params.rate_hz).floor() as usize + 1;
     let times: Vec<f64> = (0..n).map(|i| i as f64 / params.rate_hz).collect();
     let mut objects = Vec::new();
-    for (name, start) in initial_objects(scene) {
+    for (name, pose0) in initial_objects(scene) {
+        let start = pose0.translation;
         let carries = b.carries.get(&name).cloned().unwrap_or_default();
         let poses = times
             .iter()
             .map(|&t| {
                 let p = object_position(&b.path, start, &carries, t);
-                let pw = Iso3::from_parts(p, scene.object_pose(&name).unwrap().rotation);
+                let pw = Iso3::from_parts(p, pose0.rotation);
                 let pc = to_cam * pw;
                 PoseSample {
                     t_ns: s_to_ns(t),
@@ -657,10 +660,7 @@ pub fn generate(
     extra.insert("scene".into(), scene.config.name.clone());
     extra.insert("seed".into(), params.seed.to_string());
     truth_keys.insert("script".into(), script.name.clone());
-    truth_keys.insert(
-        "params".into(),
-        serde_json::to_string(params).expect("plain data"),
-    );
+    truth_keys.insert("params".into(), crate::io::json_text(params));
     // In name order, as a reader of the file lists them.
     objects.sort_by(|a, b| a.name.cmp(&b.name));
     let mut change_points: Vec<TimeNs> = b.change_points.iter().map(|&t| s_to_ns(t)).collect();
@@ -697,12 +697,12 @@ pub fn generate(
     })
 }
 
-fn initial_objects(scene: &Scene) -> Vec<(String, DVec3)> {
+fn initial_objects(scene: &Scene) -> Vec<(String, Iso3)> {
     scene
         .objects
         .iter()
         .filter(|o| !o.config.fixed && o.model.is_none())
-        .map(|o| (o.config.name.clone(), o.config.pose.to_dpose().translation))
+        .map(|o| (o.config.name.clone(), o.config.pose.to_dpose()))
         .collect()
 }
 
@@ -876,7 +876,10 @@ fn pick(
         t1: f64::INFINITY,
         offset,
     });
-    let s = b.objects.get_mut(object).unwrap();
+    let s = b
+        .objects
+        .get_mut(object)
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
     s.held = true;
     s.on = None;
     Ok(())
@@ -932,13 +935,20 @@ fn place(
         .ok_or_else(|| fail(format!("the scene has no surface '{surface}'")))?;
     let (top, half) = surface_top(scene, surface)
         .ok_or_else(|| fail(format!("the top of surface '{surface}' cannot be found")))?;
-    let owner = scene.surface(surface).map(|s| s.object.clone()).unwrap();
+    let owner = scene
+        .surface(surface)
+        .map(|s| s.object.clone())
+        .ok_or_else(|| fail(format!("the scene has no surface '{surface}'")))?;
     if let Some(door) = blocked_by_closed_door(b, &owner) {
         return Err(fail(format!(
             "the {door} of the {owner} is closed, so nothing can be put on the {surface}"
         )));
     }
-    let carry = *b.carries[object].last().unwrap();
+    let carry = *b
+        .carries
+        .get(object)
+        .and_then(|c| c.last())
+        .ok_or_else(|| fail(format!("the {object} was never lifted")))?;
     let inside = scene
         .surface(surface)
         .and_then(|s| s.collision.as_ref())
@@ -956,7 +966,10 @@ fn place(
             // A free spot on the table near the object's start, clear of the footprints of the
             // objects with an opening (the microwave): an object taken out of one is put down
             // in front of it.
-            let start = scene.object_pose(object).unwrap().translation;
+            let start = scene
+                .object_pose(object)
+                .ok_or_else(|| fail(format!("the scene has no object '{object}'")))?
+                .translation;
             let footprints: Vec<(DVec3, [f64; 2])> = scene
                 .config
                 .surfaces
@@ -1033,12 +1046,19 @@ fn place(
     b.reach(palm + lift, false);
     b.reach(palm, false);
     // Down on the surface: the object stops moving.
-    let c = b.carries.get_mut(object).unwrap().last_mut().unwrap();
+    let c = b
+        .carries
+        .get_mut(object)
+        .and_then(|c| c.last_mut())
+        .ok_or_else(|| fail(format!("the {object} was never lifted")))?;
     c.t1 = b.t;
     b.event(ContactChange::Begin, object, &entity);
     b.dwell(0.15, 0.3);
     b.event(ContactChange::End, HAND, object);
-    let s = b.objects.get_mut(object).unwrap();
+    let s = b
+        .objects
+        .get_mut(object)
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
     s.held = false;
     s.on = Some(entity);
     s.position = centre;

@@ -10,7 +10,7 @@ use crate::demo::{Demonstration, Hand, HandSample, ObjectTrack, PoseSample};
 use crate::geom::Iso3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::StandardNormal;
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
@@ -155,22 +155,22 @@ fn small_rotation(rng: &mut ChaCha8Rng, sigma: f64) -> DQuat {
     if sigma <= 0.0 {
         return DQuat::IDENTITY;
     }
-    let n = Normal::new(0.0, 1.0).expect("unit normal");
-    let axis = DVec3::new(n.sample(rng), n.sample(rng), n.sample(rng));
+    let mut n = || -> f64 { rng.sample(StandardNormal) };
+    let axis = DVec3::new(n(), n(), n());
     let axis = if axis.length() > 1e-9 {
         axis.normalize()
     } else {
         DVec3::Z
     };
-    DQuat::from_axis_angle(axis, n.sample(rng) * sigma)
+    DQuat::from_axis_angle(axis, n() * sigma)
 }
 
 fn normal3(rng: &mut ChaCha8Rng, sigma: f64) -> DVec3 {
     if sigma <= 0.0 {
         return DVec3::ZERO;
     }
-    let n = Normal::new(0.0, sigma).expect("sigma > 0");
-    DVec3::new(n.sample(rng), n.sample(rng), n.sample(rng))
+    let mut n = || -> f64 { sigma * rng.sample::<f64, _>(StandardNormal) };
+    DVec3::new(n(), n(), n())
 }
 
 /// Degrades a demonstration's observation with a profile's noise, moving the exact values

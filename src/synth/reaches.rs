@@ -10,7 +10,7 @@ use crate::demo::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 /// Position along a minimum-jerk reach at normalised time `s` in [0, 1].
@@ -149,15 +149,14 @@ pub fn sample_path(
     rng: &mut ChaCha8Rng,
 ) -> Vec<HandSample> {
     let n = (duration_s * rate_hz).floor() as usize + 1;
-    let jitter = Normal::new(0.0, noise.position_sigma_m.max(0.0)).expect("sigma >= 0");
-    let tj = Normal::new(0.0, noise.timestamp_jitter_s.max(0.0)).expect("sigma >= 0");
     let mut out = Vec::with_capacity(n);
     let dt = 1.0 / rate_hz;
     let mut last: TimeNs = -1;
     for i in 0..n {
         let nominal = i as f64 * dt;
         let jit = if noise.timestamp_jitter_s > 0.0 {
-            tj.sample(rng).clamp(-dt / 3.0, dt / 3.0)
+            let z: f64 = rng.sample(StandardNormal);
+            (noise.timestamp_jitter_s * z).clamp(-dt / 3.0, dt / 3.0)
         } else {
             0.0
         };
@@ -168,7 +167,8 @@ pub fn sample_path(
         let mut p = f(t);
         if noise.position_sigma_m > 0.0 {
             for v in &mut p {
-                *v += jitter.sample(rng);
+                let z: f64 = rng.sample(StandardNormal);
+                *v += noise.position_sigma_m * z;
             }
         }
         if dropped && i > 0 && i + 1 < n {

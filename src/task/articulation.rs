@@ -340,6 +340,8 @@ pub struct ArticulationFit {
 impl ArticulationFit {
     /// The candidate entry of a model.
     pub fn candidate(&self, model: ModelKind) -> &Candidate {
+        // Invariant: `fit` makes one entry per model, available or not.
+        #[allow(clippy::expect_used)]
         self.candidates
             .iter()
             .find(|c| c.model == model)
@@ -698,6 +700,8 @@ fn stationary(input: &Input, params: &FitParams) -> StaticFit {
         let dist = input.p.iter().map(|&p| norm(sub(p, c))).collect();
         Ok(Fitted { geom: c, dist })
     };
+    // Invariant: the static model's fit (a mean) returns Ok for any mask.
+    #[allow(clippy::expect_used)]
     let (f, mask, sigma) = robust_fit(input.p.len(), ModelKind::Static, params, fit)
         .expect("the static fit cannot fail");
     StaticFit {

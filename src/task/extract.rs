@@ -430,9 +430,8 @@ fn hand_turn(
             why: format!("the {articulation} turns on a hinge, but {why}"),
         });
     }
-    let joint = match (fit.choice, &fit.revolute, &fit.prismatic) {
-        _ if shared.is_some() => {
-            let (all, swept) = shared.expect("checked");
+    let joint = match (shared, fit.choice, &fit.revolute, &fit.prismatic) {
+        (Some((all, swept)), ..) => {
             let motion = DVec3::from_array(all.axis) * swept.signum();
             Joint::Revolute {
                 axis: (motion * sign).to_array(),
@@ -441,11 +440,11 @@ fn hand_turn(
                 angle: turn_angle(opened, articulation, opening, swept.abs()),
             }
         }
-        (ModelKind::Prismatic, _, Some(p)) => Joint::Prismatic {
+        (None, ModelKind::Prismatic, _, Some(p)) => Joint::Prismatic {
             direction: (DVec3::from_array(p.direction) * sign).to_array(),
             travel: p.travel,
         },
-        (_, Some(r), _) => {
+        (None, _, Some(r), _) => {
             // The axis the hand turned about, oriented the way it turned (the
             // direction decided above), then the way the joint opens.
             let own = motion.map_or(DVec3::from_array(r.axis), |m| m.normalize_or_zero()) * sign;
@@ -874,7 +873,8 @@ pub fn extract_with(
             | Event::Reach { grasp }
             | Event::Carry { grasp } => grasp.clone(),
         };
-        let Some(g) = grasps.get(&grasp_name).copied() else {
+        let (Some(g), Some(spec)) = (grasps.get(&grasp_name).copied(), scene.grasp(&grasp_name))
+        else {
             return Err(ExtractError::Invalid(format!(
                 "segment {}: the scene has no grasp '{grasp_name}'",
                 d.segment
@@ -1014,9 +1014,6 @@ pub fn extract_with(
                     inside_direction(scene, surface).filter(|_| round_object(scene, &grasp_name));
                 match opening {
                     Some(into) => {
-                        let spec = scene
-                            .grasp(&grasp_name)
-                            .expect("grasps come from the scene");
                         let centre =
                             g.point - DQuat::from_rotation_z(g.yaw) * DVec3::from_array(spec.point);
                         let front = g.point - into * ENTRY;
@@ -1131,9 +1128,7 @@ pub fn extract_with(
                     into.y.atan2(into.x)
                 } else if round_object(scene, &grasp_name) {
                     let base = scene.robot_config.base.to_dpose().translation;
-                    let spec = scene
-                        .grasp(&grasp_name)
-                        .expect("grasps come from the scene");
+
                     let a = DVec3::from_array(spec.approach);
                     (c.y - base.y).atan2(c.x - base.x) - a.y.atan2(a.x)
                 } else {
@@ -1157,9 +1152,7 @@ pub fn extract_with(
                 release.distance = Some(retreat);
                 steps.push(release);
                 // The object now rests at `c`, turned to `yaw`.
-                let spec = scene
-                    .grasp(&grasp_name)
-                    .expect("grasps come from the scene");
+
                 let rotation = DQuat::from_rotation_z(yaw);
                 let approach = rotation * DVec3::from_array(spec.approach).normalize();
                 let point = c + rotation * DVec3::from_array(spec.point);

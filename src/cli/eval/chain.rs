@@ -265,7 +265,7 @@ impl Source {
 }
 
 /// Parses a seed range `A..B`.
-fn parse_seeds(text: &str) -> Result<std::ops::Range<u64>, crate::cli::CliError> {
+pub(super) fn parse_seeds(text: &str) -> Result<std::ops::Range<u64>, crate::cli::CliError> {
     let bad_range = || bad(format!("--seeds must be A..B with A < B (got {text:?})"));
     let (a, b) = text.split_once("..").ok_or_else(bad_range)?;
     let (a, b): (u64, u64) = (
@@ -288,6 +288,10 @@ fn evaluate(
 ) -> Result<DemoResult, crate::cli::CliError> {
     let (scene, reg) =
         scene_registered(&demo, scene_arg).map_err(|e| bad(format!("{name}: {e}")))?;
+    if let Some(t) = &demo.truth {
+        lfo::eval::observation::check_truth_names(t, &scene)
+            .map_err(|e| bad(format!("{name}: {e}")))?;
+    }
     let registration = demo
         .truth
         .as_ref()
@@ -411,7 +415,7 @@ pub fn run(a: EvalChainArgs) -> CliResult {
             .collect();
         workers
             .into_iter()
-            .flat_map(|w| w.join().expect("an evaluation thread panicked"))
+            .flat_map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
             .collect()
     });
     found.sort_by_key(|(i, r)| (r.is_ok(), *i));
