@@ -411,12 +411,38 @@ fn run_writes_its_folder_whole_or_not_at_all() {
 
 #[test]
 fn eval_mutate_tallies_every_change() {
-    let out = lfo(&["eval", "mutate", "--seeds", "13000..13002", "--json"]);
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("curve.svg");
+    let out = lfo(&[
+        "eval",
+        "mutate",
+        "--seeds",
+        "13000..13002",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The curve: an SVG (read by another XML parser) with one panel per kind of size.
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let labels: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.text())
+        .map(str::trim)
+        .filter(|t| t.ends_with(')'))
+        .collect();
+    for want in [
+        "hinge point moved (cm)",
+        "hinge axis tilted (deg)",
+        "door radius wrong (%)",
+    ] {
+        assert!(labels.contains(&want), "{want} in {labels:?}");
+    }
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["demos"], 2);
     let passing = v["passing"].as_u64().unwrap();

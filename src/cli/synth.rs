@@ -92,6 +92,9 @@ struct DatasetArgs {
     /// Output folder (demo-NNNN.mcap and manifest.json).
     #[arg(short, long)]
     output: PathBuf,
+    /// Replace what the output folder holds (a folder with files is refused otherwise).
+    #[arg(long)]
+    force: bool,
     /// Worker threads (default: the machine's cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -238,6 +241,8 @@ fn run_dataset(d: DatasetArgs) -> CliResult {
         indicatif::ProgressBar::hidden()
     };
     let t = std::time::Instant::now();
+    // Written whole or not at all, as `lfo run --out`.
+    let staged = lfo::io::OutputDir::create(&d.output, d.force).map_err(bad)?;
     let manifest = lfo::synth::dataset::generate_dataset(
         &scene,
         &d.scene,
@@ -246,11 +251,12 @@ fn run_dataset(d: DatasetArgs) -> CliResult {
             seed: d.seed,
             noise: d.noise,
         },
-        &d.output,
+        staged.path(),
         threads,
         &|| bar.inc(1),
     )
     .map_err(|e| bad(format!("{}: {e}", d.output.display())))?;
+    staged.commit().map_err(bad)?;
     bar.finish_and_clear();
     let total: f64 = manifest.demos.iter().map(|e| e.duration_s).sum();
     println!(

@@ -196,6 +196,22 @@ fn check_truth(truth: &Truth, obs: &Observation) -> Result<(), InvalidDemo> {
             }
         }
     }
+    if let Some(text) = truth.layout() {
+        let object = serde_json::from_str::<serde_json::Value>(text).is_ok_and(|v| v.is_object());
+        if !object {
+            return Err(wrong("layout".into(), "is not a JSON object".into()));
+        }
+    }
+    if let Some(text) = truth.keys.get(CALIBRATION_KEY) {
+        let mut m = super::Metadata::default();
+        m.extra.insert(CALIBRATION_KEY.to_owned(), text.clone());
+        m.calibration().map_err(|e| {
+            wrong(
+                CALIBRATION_KEY.into(),
+                e.replace("metadata camera_to_world ", ""),
+            )
+        })?;
+    }
     for (i, e) in truth.contact_events.iter().enumerate() {
         if e.a.trim().is_empty() || e.b.trim().is_empty() {
             return Err(wrong(

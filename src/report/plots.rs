@@ -857,7 +857,7 @@ pub fn mutation_curve(panels: &[CurvePanel]) -> Result<String, ReportError> {
                 .x_desc(p.x_desc.as_str())
                 .y_desc("caught")
                 .y_label_formatter(&|v| format!("{:.0}%", v * 100.0))
-                .light_line_style(RGBColor(242, 242, 242))
+                .max_light_lines(0)
                 .bold_line_style(LIGHT)
                 .axis_desc_style(text(13.0, INK, HPos::Center, VPos::Center))
                 .label_style(text(12.0, GREY, HPos::Center, VPos::Center))

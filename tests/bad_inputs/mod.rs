@@ -362,6 +362,26 @@ fn truth_cases(d: &Path) -> Vec<Case> {
         },
         demo_case(
             d,
+            "layout.mcap",
+            "info",
+            &["truth layout", "JSON object"],
+            |x| {
+                truth(x).keys.insert("layout".into(), "[1, 2".into());
+            },
+        ),
+        demo_case(
+            d,
+            "true-camera.mcap",
+            "split",
+            &["truth camera_to_world"],
+            |x| {
+                truth(x)
+                    .keys
+                    .insert("camera_to_world".into(), "{\"position\": 3}".into());
+            },
+        ),
+        demo_case(
+            d,
             "contact-time.mcap",
             "info",
             &["contact event", "apart"],
@@ -627,6 +647,20 @@ fn output_cases(d: &Path) -> Vec<Case> {
             &["run", "--out", &s(&full)],
             &["full", "not empty", "--force"],
         ),
+        case(
+            "dataset output is not empty",
+            &[
+                "synth",
+                "dataset",
+                "--scene",
+                &root("scenes/microwave"),
+                "--n",
+                "1",
+                "-o",
+                &s(&full),
+            ],
+            &["full", "not empty", "--force"],
+        ),
     ]
 }
 
@@ -709,6 +743,11 @@ fn every_bad_input_is_one_clear_line_with_its_exit_code() {
     let distinct: std::collections::BTreeSet<&str> =
         cases.iter().map(|c| c.name.as_str()).collect();
     assert!(distinct.len() >= 40, "{} distinct cases", distinct.len());
+    eprintln!(
+        "{} bad-input cases, {} distinct",
+        cases.len(),
+        distinct.len()
+    );
     let failures: Vec<String> = cases.iter().filter_map(check).collect();
     assert!(
         failures.is_empty(),
