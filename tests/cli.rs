@@ -459,3 +459,134 @@ fn eval_mutate_tallies_every_change() {
     assert_eq!(kind("steps_swapped")["trials"].as_u64(), Some(passing));
     assert_eq!(kind("wrong_object")["trials"].as_u64(), Some(passing));
 }
+
+#[test]
+fn sharded_evaluation_merges_to_the_unsharded_one_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let seeds = ["--seeds", "13000..13004"];
+    let whole = |json: bool| {
+        let mut args = vec!["eval", "chain"];
+        args.extend(seeds);
+        if json {
+            args.push("--json");
+        }
+        let o = lfo(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        o.stdout
+    };
+    let shards = dir.path().join("shards");
+    for k in 1..=3 {
+        let file = shards.join(format!("s{k}.json"));
+        let shard = format!("{k}/3");
+        let mut args = vec!["eval", "chain"];
+        args.extend(seeds);
+        args.extend(["--shard", &shard, "--output", file.to_str().unwrap()]);
+        let o = lfo(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let s = shards.to_str().unwrap();
+    let merged = lfo(&["eval", "merge", s, "--json"]);
+    assert!(merged.status.success());
+    assert_eq!(merged.stdout, whole(true));
+    assert_eq!(lfo(&["eval", "merge", s]).stdout, whole(false));
+    // A missing shard, a shard given twice, a shard of another evaluation, and a file that is
+    // no shard are bad input.
+    let one = shards.join("s1.json");
+    let two = shards.join("s2.json");
+    let (one, two) = (one.to_str().unwrap(), two.to_str().unwrap());
+    assert_bad_input(
+        &lfo(&["eval", "merge", one, two]),
+        &["shard 3/3 is missing"],
+    );
+    assert_bad_input(
+        &lfo(&["eval", "merge", one, one, two]),
+        &["s1.json", "given twice"],
+    );
+    let other = dir.path().join("other.json");
+    let o = lfo(&[
+        "eval",
+        "chain",
+        "--seeds",
+        "13100..13104",
+        "--shard",
+        "3/3",
+        "-o",
+        other.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert_bad_input(
+        &lfo(&["eval", "merge", one, two, other.to_str().unwrap()]),
+        &["other.json", "another evaluation"],
+    );
+    let junk = write(dir.path(), "junk.json", b"{\"results\": []}");
+    assert_bad_input(
+        &lfo(&["eval", "merge", junk.to_str().unwrap()]),
+        &["junk.json", "not an lfo eval chain shard"],
+    );
+    assert_bad_input(
+        &lfo(&[
+            "eval", "chain", "--seeds", "1..3", "--shard", "4/3", "-o", "x.json",
+        ]),
+        &["--shard must be K/N"],
+    );
+}
+
+#[test]
+fn the_slurm_scripts_run_an_array_of_shards_then_the_merge() {
+    // A stand-in for sbatch that runs each job at once, in order: the array's tasks with
+    // SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT set, then a --wrap job.
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let fake = r#"#!/usr/bin/env bash
+set -euo pipefail
+array=""; wrap=""; exports=""; script=""; dep=""
+for a in "$@"; do
+  case "$a" in
+    --array=*) array="${a#--array=}";; --export=*) exports="${a#--export=}";;
+    --wrap=*) wrap="${a#--wrap=}";; --dependency=*) dep="${a#--dependency=}";;
+    --*) ;; *) script="$a";;
+  esac
+done
+echo "$dep" >> "$FAKE_LOG"
+IFS=',' read -ra kv <<< "$exports"
+for e in "${kv[@]}"; do [ "$e" = ALL ] || export "$e"; done
+if [ -n "$wrap" ]; then bash -c "$wrap"; echo 2; exit 0; fi
+hi="${array#*-}"
+for k in $(seq "${array%-*}" "$hi"); do
+  SLURM_ARRAY_TASK_ID=$k SLURM_ARRAY_TASK_COUNT=$hi bash "$script" >/dev/null 2>&1
+done
+echo 1
+"#;
+    let sbatch = write(&bin, "sbatch", fake.as_bytes());
+    std::process::Command::new("chmod")
+        .args(["+x", sbatch.to_str().unwrap()])
+        .status()
+        .unwrap();
+    let out = dir.path().join("results");
+    let log = dir.path().join("sbatch.log");
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
+    let o = Command::new("bash")
+        .args([
+            &data("scripts/slurm/submit.sh"),
+            "2",
+            out.to_str().unwrap(),
+            "--",
+            "--seeds",
+            "13000..13003",
+        ])
+        .env("PATH", path)
+        .env("LFO", env!("CARGO_BIN_EXE_lfo"))
+        .env("FAKE_LOG", &log)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "1 2");
+    // The merge waited for the array: it was submitted with afterok on the array's job id.
+    let deps = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(deps.lines().collect::<Vec<_>>(), ["", "afterok:1"]);
+    let merged = std::fs::read(out.join("eval.json")).unwrap();
+    let whole = lfo(&["eval", "chain", "--seeds", "13000..13003", "--json"]);
+    assert_eq!(merged, whole.stdout);
+    assert!(out.join("shards/shard-1.json").exists() && out.join("shards/shard-2.json").exists());
+}

@@ -90,6 +90,13 @@ impl DescriberArgs {
             DescriberKind::Onnx => Box::new(self.runtime.load(&self.model)?),
         })
     }
+    /// The describer in words (which one, and its model).
+    pub fn label(&self) -> String {
+        match self.describer {
+            DescriberKind::Kinematic => "kinematic".into(),
+            DescriberKind::Onnx => format!("onnx {}", self.model.display()),
+        }
+    }
 }
 
 /// A demonstration and its scene.

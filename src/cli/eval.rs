@@ -3,6 +3,7 @@
 mod caption;
 mod chain;
 mod matching;
+mod merge;
 mod mutate;
 mod split;
 
@@ -27,6 +28,9 @@ pub enum EvalCommand {
     /// How often validation catches a learned task changed on purpose (hinge moved or
     /// tilted, radius wrong, steps swapped or dropped, wrong object, release before place).
     Mutate(mutate::EvalMutateArgs),
+    /// Merges the shard results of `lfo eval chain --shard K/N --output F` into the figures
+    /// of the whole evaluation.
+    Merge(merge::EvalMergeArgs),
 }
 
 /// Runs an evaluation.
@@ -37,6 +41,7 @@ pub fn run(c: EvalCommand) -> CliResult {
         EvalCommand::Chain(a) => chain::run(a),
         EvalCommand::Caption(a) => caption::run(a),
         EvalCommand::Mutate(a) => mutate::run(a),
+        EvalCommand::Merge(a) => merge::run(a),
     }
 }
 

@@ -41,10 +41,68 @@ pub struct EvalChainArgs {
     /// Demonstrations run at once, each on its own thread (default: the cores available).
     #[arg(long, short = 'j')]
     pub jobs: Option<usize>,
+    /// Evaluate only the K-th of N disjoint shards (demonstrations K-1, K-1+N, ...) and write
+    /// the shard's results to --output, for `lfo eval merge`.
+    #[arg(long, value_name = "K/N", requires = "output")]
+    pub shard: Option<String>,
+    /// The shard result file (with --shard).
+    #[arg(short, long, value_name = "FILE.json", requires = "shard")]
+    pub output: Option<PathBuf>,
 }
 
+/// Which demonstrations a shard holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 1-based shard number.
+    pub k: usize,
+    /// Number of shards.
+    pub n: usize,
+}
+
+impl Shard {
+    /// Whether demonstration `i` (0-based) is in this shard.
+    fn holds(&self, i: usize) -> bool {
+        i % self.n == self.k - 1
+    }
+}
+
+/// Parses `K/N` with 1 <= K <= N.
+fn parse_shard(text: &str) -> Result<Shard, crate::cli::CliError> {
+    let bad_shard = || {
+        bad(format!(
+            "--shard must be K/N with 1 <= K <= N (got {text:?})"
+        ))
+    };
+    let (k, n) = text.split_once('/').ok_or_else(bad_shard)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad_shard())?,
+        n.trim().parse().map_err(|_| bad_shard())?,
+    );
+    if k == 0 || k > n || n > 100_000 {
+        return Err(bad_shard());
+    }
+    Ok(Shard { k, n })
+}
+
+/// The results of one shard of `lfo eval chain`, as `--shard K/N --output F` writes them.
+#[derive(Serialize, Deserialize)]
+pub struct ShardResult {
+    /// What was evaluated (the source of the demonstrations, the scene, the describer): shards
+    /// merge only with shards of the same evaluation.
+    pub evaluation: String,
+    /// This shard.
+    pub shard: Shard,
+    /// Demonstrations in the whole evaluation.
+    pub total: usize,
+    /// (index in the whole evaluation, result), by index.
+    pub results: Vec<(usize, DemoResult)>,
+}
+
+/// The format tag of shard result files.
+pub const SHARD_FORMAT: &str = "lfo.eval-chain-shard/1";
+
 /// The result on one demonstration.
-#[derive(Serialize)]
+#[derive(Serialize, Deserialize)]
 pub struct DemoResult {
     /// The file.
     pub file: String,
@@ -67,7 +125,7 @@ pub struct DemoResult {
 }
 
 /// One fitted hinge against the true one.
-#[derive(Serialize, Clone, Copy)]
+#[derive(Serialize, Deserialize, Clone, Copy)]
 pub struct HingeError {
     /// Angle between the fitted and the true axis (degrees).
     pub axis_deg: f64,
@@ -360,6 +418,55 @@ fn evaluate(
 
 /// Runs `lfo eval chain`.
 pub fn run(a: EvalChainArgs) -> CliResult {
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let (evaluation, total, results) = collect(&a, shard)?;
+    if let (Some(shard), Some(path)) = (shard, &a.output) {
+        let r = ShardResult {
+            evaluation,
+            shard,
+            total,
+            results,
+        };
+        let mut text = serde_json::to_value(&r).map_err(bad)?;
+        text["format"] = SHARD_FORMAT.into();
+        let bytes = serde_json::to_vec_pretty(&text).map_err(bad)?;
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| bad(format!("{}: {e}", dir.display())))?;
+        }
+        lfo::io::write_bytes_atomic(path, &bytes).map_err(bad)?;
+        eprintln!(
+            "shard {}/{}: {} of {} demonstrations, written to {}",
+            shard.k,
+            shard.n,
+            r.results.len(),
+            total,
+            path.display()
+        );
+        return Ok(0);
+    }
+    let e = summarize(results.into_iter().map(|(_, r)| r).collect());
+    print_eval(&e, a.json)
+}
+
+/// What an evaluation is, in words: shards of the same one say the same.
+fn evaluation_of(a: &EvalChainArgs) -> String {
+    let source = match &a.seeds {
+        Some(s) => format!("seeds {s} noise {:?}", a.noise),
+        None => format!("files {:?}", a.paths),
+    };
+    format!(
+        "{source}; scene {}; describer {}",
+        a.scene.display(),
+        a.describe.label()
+    )
+}
+
+/// Evaluates the demonstrations of `shard` (all without one): the evaluation in words, how
+/// many demonstrations the whole evaluation has, and the results by index.
+fn collect(
+    a: &EvalChainArgs,
+    shard: Option<Shard>,
+) -> Result<(String, usize, Vec<(usize, DemoResult)>), crate::cli::CliError> {
     let source = match &a.seeds {
         Some(text) => Source::Seeds(parse_seeds(text)?, a.noise),
         None => Source::Files(
@@ -374,14 +481,17 @@ pub fn run(a: EvalChainArgs) -> CliResult {
         Source::Files(_) => None,
     };
     let total = source.len();
+    let mine: Vec<usize> = (0..total)
+        .filter(|&i| shard.is_none_or(|s| s.holds(i)))
+        .collect();
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .clamp(1, total.max(1));
+        .clamp(1, mine.len().max(1));
     // Each worker takes the next file and returns what it found, by file index; the first
     // error (a describer that does not load, a broken file) ends the run.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let stop = || next.store(total, std::sync::atomic::Ordering::Relaxed);
+    let stop = || next.store(mine.len(), std::sync::atomic::Ordering::Relaxed);
     type Found = Vec<(usize, Result<DemoResult, crate::cli::CliError>)>;
     let mut found: Found = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..jobs)
@@ -398,10 +508,10 @@ pub fn run(a: EvalChainArgs) -> CliResult {
                     let matcher = default_matcher();
                     let mut out = Vec::new();
                     loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if i >= total {
+                        let at = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&i) = mine.get(at) else {
                             return out;
-                        }
+                        };
                         let r = source.demo(i, base.as_ref()).and_then(|(demo, name)| {
                             evaluate(demo, name, &a.scene, &matcher, describer.as_ref())
                         });
@@ -421,8 +531,13 @@ pub fn run(a: EvalChainArgs) -> CliResult {
     found.sort_by_key(|(i, r)| (r.is_ok(), *i));
     let results = found
         .into_iter()
-        .map(|(_, r)| r)
-        .collect::<Result<Vec<DemoResult>, _>>()?;
+        .map(|(i, r)| r.map(|r| (i, r)))
+        .collect::<Result<Vec<(usize, DemoResult)>, _>>()?;
+    Ok((evaluation_of(a), total, results))
+}
+
+/// The figures over the results, in index order.
+pub fn summarize(results: Vec<DemoResult>) -> ChainEval {
     let n = results.len();
     let mut by_stage = BTreeMap::new();
     for r in &results {
@@ -439,7 +554,7 @@ pub fn run(a: EvalChainArgs) -> CliResult {
         .flat_map(|r| r.registration.iter().cloned())
         .collect();
     let states: Vec<StatesAccuracy> = results.iter().filter_map(|r| r.states.clone()).collect();
-    let e = ChainEval {
+    ChainEval {
         demos: n,
         pass_rate: results.iter().filter(|r| r.pass).count() as f64 / n.max(1) as f64,
         failures_by_stage: by_stage,
@@ -469,9 +584,24 @@ pub fn run(a: EvalChainArgs) -> CliResult {
                 .collect(),
         ),
         results,
-    };
-    if a.json {
-        return print_json(&e);
+    }
+}
+
+/// Prints the figures (a table, or JSON).
+pub fn print_eval(e: &ChainEval, json: bool) -> CliResult {
+    let all: Vec<HingeError> = e
+        .results
+        .iter()
+        .flat_map(|r| r.hinge_errors.iter().copied())
+        .collect();
+    let placed: Vec<PlacementError> = e
+        .results
+        .iter()
+        .flat_map(|r| r.registration.iter().cloned())
+        .collect();
+    let states: Vec<StatesAccuracy> = e.results.iter().filter_map(|r| r.states.clone()).collect();
+    if json {
+        return print_json(e);
     }
     for r in &e.results {
         if !r.pass {
