@@ -461,12 +461,12 @@ fn evaluation_of(a: &EvalChainArgs) -> String {
     )
 }
 
+/// The evaluation in words, its number of demonstrations, and the results by index.
+type Collected = (String, usize, Vec<(usize, DemoResult)>);
+
 /// Evaluates the demonstrations of `shard` (all without one): the evaluation in words, how
 /// many demonstrations the whole evaluation has, and the results by index.
-fn collect(
-    a: &EvalChainArgs,
-    shard: Option<Shard>,
-) -> Result<(String, usize, Vec<(usize, DemoResult)>), crate::cli::CliError> {
+fn collect(a: &EvalChainArgs, shard: Option<Shard>) -> Result<Collected, crate::cli::CliError> {
     let source = match &a.seeds {
         Some(text) => Source::Seeds(parse_seeds(text)?, a.noise),
         None => Source::Files(
