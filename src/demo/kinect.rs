@@ -121,7 +121,7 @@ pub fn read_azure_kinect_with(path: &Path, joint: HandJoint) -> Result<Demonstra
                 None => 1.0,
             };
             demo.hand_mut(hand).push(HandSample {
-                t_ns: f.timestamp_usec * 1000,
+                t_ns: f.timestamp_usec.saturating_mul(1000),
                 position: [p[0] / 1000.0, p[1] / 1000.0, p[2] / 1000.0],
                 confidence,
             });

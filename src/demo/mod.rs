@@ -707,16 +707,16 @@ impl Observation {
         }
         for h in Hand::BOTH {
             for s in self.hand_mut(h) {
-                s.t_ns -= t0;
+                s.t_ns = s.t_ns.saturating_sub(t0);
             }
         }
         for o in &mut self.objects {
             for p in &mut o.poses {
-                p.t_ns -= t0;
+                p.t_ns = p.t_ns.saturating_sub(t0);
             }
         }
         for f in &mut self.frames {
-            f.t_ns -= t0;
+            f.t_ns = f.t_ns.saturating_sub(t0);
         }
         t0
     }
@@ -740,25 +740,25 @@ impl Demonstration {
         }
         if let Some(gt) = &mut self.truth {
             for c in &mut gt.change_points_ns {
-                *c -= t0;
+                *c = c.saturating_sub(t0);
             }
             for s in &mut gt.sections {
-                s.start_ns -= t0;
-                s.end_ns -= t0;
+                s.start_ns = s.start_ns.saturating_sub(t0);
+                s.end_ns = s.end_ns.saturating_sub(t0);
             }
             for e in &mut gt.contact_events {
-                e.t_ns -= t0;
+                e.t_ns = e.t_ns.saturating_sub(t0);
             }
             for e in &mut gt.articulation_events {
-                e.t_ns -= t0;
+                e.t_ns = e.t_ns.saturating_sub(t0);
             }
             for o in &mut gt.objects {
                 for p in &mut o.poses {
-                    p.t_ns -= t0;
+                    p.t_ns = p.t_ns.saturating_sub(t0);
                 }
             }
             for s in gt.left.iter_mut().chain(gt.right.iter_mut()) {
-                s.t_ns -= t0;
+                s.t_ns = s.t_ns.saturating_sub(t0);
             }
         }
     }
