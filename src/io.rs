@@ -89,10 +89,6 @@ impl OutputDir {
     /// Prepares to write `target`: refused where it is a file, or a folder with contents and
     /// `force` is not set.
     pub fn create(target: &Path, force: bool) -> Result<OutputDir, OutputDirError> {
-        let io = |path: &Path| {
-            let path = path.to_owned();
-            move |source| WriteError { path, source }
-        };
         if target.exists() {
             if !target.is_dir() {
                 return Err(OutputDirError::NotAFolder(target.to_owned()));
@@ -126,10 +122,6 @@ impl OutputDir {
 
     /// Puts the written folder in place of the target, removing what the target held.
     pub fn commit(mut self) -> Result<PathBuf, WriteError> {
-        let io = |path: &Path| {
-            let path = path.to_owned();
-            move |source| WriteError { path, source }
-        };
         let old = sibling(&self.target, "old");
         if self.target.exists() {
             std::fs::rename(&self.target, &old).map_err(io(&self.target))?;
@@ -155,6 +147,12 @@ impl Drop for OutputDir {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
     }
+}
+
+/// A maker of the error naming `path`, for `map_err`.
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError {
+    let path = path.to_owned();
+    move |source| WriteError { path, source }
 }
 
 /// A hidden sibling of `path` for this process: `.<name>.<what>-<pid>`.

@@ -729,26 +729,12 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<(Demonstration, ReadNotes
         });
     }
     let profile = check_integrity(path, bytes)?;
-    let read = || {
-        if let Ok(Some(summary)) = ::mcap::Summary::read(bytes) {
-            if let Some(result) = read_indexed(path, bytes, &summary) {
-                return result;
-            }
+    if let Ok(Some(summary)) = ::mcap::Summary::read(bytes) {
+        if let Some(result) = read_indexed(path, &profile, bytes, &summary) {
+            return result;
         }
-        read_linear(path, bytes)
-    };
-    read().map_err(|e| match e {
-        DemoError::NoHandChannel {
-            path,
-            expected,
-            found,
-        } if !profile.is_empty() => DemoError::NoHandChannel {
-            path,
-            expected,
-            found: format!("profile \"{profile}\" and {found}"),
-        },
-        e => e,
-    })
+    }
+    read_linear(path, &profile, bytes)
 }
 
 /// Checks the file's structure and checksums without decompressing its chunks: both magics,
@@ -877,6 +863,7 @@ fn mcap_error(path: &Path, e: ::mcap::McapError) -> DemoError {
 /// Reads through the chunk index; `None` when the index cannot be trusted to cover the file.
 fn read_indexed(
     path: &Path,
+    profile: &str,
     bytes: &[u8],
     summary: &::mcap::Summary,
 ) -> Option<Result<(Demonstration, ReadNotes), DemoError>> {
@@ -884,7 +871,7 @@ fn read_indexed(
     if summary.chunk_indexes.is_empty() {
         return None;
     }
-    let mut acc = Accumulator::new(path);
+    let mut acc = Accumulator::new(path, profile);
     let mut ids: Vec<&u16> = summary.channels.keys().collect();
     ids.sort();
     for id in ids {
@@ -942,9 +929,13 @@ fn read_indexed(
     Some(acc.finish())
 }
 
-fn read_linear(path: &Path, bytes: &[u8]) -> Result<(Demonstration, ReadNotes), DemoError> {
+fn read_linear(
+    path: &Path,
+    profile: &str,
+    bytes: &[u8],
+) -> Result<(Demonstration, ReadNotes), DemoError> {
     let mut stream = ::mcap::read::RawMessageStream::new(bytes).map_err(|e| mcap_error(path, e))?;
-    let mut acc = Accumulator::new(path);
+    let mut acc = Accumulator::new(path, profile);
     let mut count = 0usize;
     while let Some(next) = stream.next() {
         let msg = next.map_err(|e| mcap_error(path, e))?;
@@ -967,6 +958,8 @@ fn read_linear(path: &Path, bytes: &[u8]) -> Result<(Demonstration, ReadNotes), 
 /// Builds a demonstration from messages, channel by channel.
 struct Accumulator<'p> {
     path: &'p Path,
+    /// The header's profile (named where the file has no hand channel).
+    profile: &'p str,
     kinds: HashMap<u16, Kind>,
     channels: BTreeMap<u16, String>,
     notes: ReadNotes,
@@ -980,9 +973,10 @@ struct Accumulator<'p> {
 }
 
 impl<'p> Accumulator<'p> {
-    fn new(path: &'p Path) -> Self {
+    fn new(path: &'p Path, profile: &'p str) -> Self {
         Accumulator {
             path,
+            profile,
             kinds: HashMap::new(),
             channels: BTreeMap::new(),
             notes: ReadNotes::default(),
@@ -1127,6 +1121,10 @@ impl<'p> Accumulator<'p> {
                     "{found}, and {} declared with no messages",
                     silent.join(" and ")
                 ),
+            };
+            let found = match self.profile {
+                "" => found,
+                profile => format!("profile \"{profile}\" and {found}"),
             };
             return Err(DemoError::NoHandChannel {
                 path: self.path.to_owned(),

@@ -140,6 +140,25 @@ impl FloorEstimate {
 }
 
 /// A camera pose as a recording's metadata holds it:
+/// A camera pose as [`calibration_text`] writes it; the error says what is wrong with it.
+pub fn parse_calibration(text: &str) -> Result<crate::geom::Iso3, String> {
+    #[derive(Deserialize)]
+    struct Extrinsics {
+        position: [f64; 3],
+        orientation_xyzw: [f64; 4],
+    }
+    let e: Extrinsics = serde_json::from_str(text).map_err(|e| format!("is not a pose: {e}"))?;
+    let [x, y, z, w] = e.orientation_xyzw;
+    let q = rapier3d::glamx::DQuat::from_xyzw(x, y, z, w);
+    if !(q.length() > 1e-9 && e.position.iter().all(|v| v.is_finite())) {
+        return Err("has a bad orientation or position".into());
+    }
+    Ok(crate::geom::Iso3::from_parts(
+        rapier3d::glamx::DVec3::from_array(e.position),
+        q.normalize(),
+    ))
+}
+
 /// `{"orientation_xyzw": [x, y, z, w], "position": [x, y, z]}`.
 pub fn calibration_text(pose: &crate::geom::Iso3) -> String {
     serde_json::json!({
@@ -153,25 +172,12 @@ impl Metadata {
     /// The camera calibration the recording holds, if any; an error where the value is not a
     /// pose.
     pub fn calibration(&self) -> Result<Option<crate::geom::Iso3>, String> {
-        #[derive(Deserialize)]
-        struct Extrinsics {
-            position: [f64; 3],
-            orientation_xyzw: [f64; 4],
-        }
-        let Some(text) = self.extra.get(CALIBRATION_KEY) else {
-            return Ok(None);
-        };
-        let e: Extrinsics = serde_json::from_str(text)
-            .map_err(|e| format!("metadata camera_to_world is not a pose: {e}"))?;
-        let [x, y, z, w] = e.orientation_xyzw;
-        let q = rapier3d::glamx::DQuat::from_xyzw(x, y, z, w);
-        if !(q.length() > 1e-9 && e.position.iter().all(|v| v.is_finite())) {
-            return Err("metadata camera_to_world has a bad orientation or position".into());
-        }
-        Ok(Some(crate::geom::Iso3::from_parts(
-            rapier3d::glamx::DVec3::from_array(e.position),
-            q.normalize(),
-        )))
+        self.extra
+            .get(CALIBRATION_KEY)
+            .map(|text| {
+                parse_calibration(text).map_err(|e| format!("metadata camera_to_world {e}"))
+            })
+            .transpose()
     }
 
     /// The floor estimate the recording holds ([`FLOOR_KEY`]), if any and well-formed.

@@ -3,7 +3,8 @@
 //! in them, and ground truth that agrees with the observation it annotates.
 
 use super::{
-    Demonstration, InvalidDemo, ObjectTrack, Observation, TimeNs, Truth, CALIBRATION_KEY, FLOOR_KEY,
+    parse_calibration, Demonstration, InvalidDemo, ObjectTrack, Observation, TimeNs, Truth,
+    CALIBRATION_KEY, FLOOR_KEY,
 };
 
 /// The longest span a recording's timestamps may cover: one day.
@@ -51,9 +52,9 @@ impl Observation {
         if !(rate > 0.0 && rate <= MAX_RATE_HZ) {
             return Err(InvalidDemo::FrameRate { hz: rate });
         }
-        self.metadata
-            .calibration()
-            .map_err(|problem| metadata_error(CALIBRATION_KEY, problem))?;
+        if let Some(text) = self.metadata.extra.get(CALIBRATION_KEY) {
+            parse_calibration(text).map_err(|problem| metadata_error(CALIBRATION_KEY, problem))?;
+        }
         if self.metadata.extra.contains_key(FLOOR_KEY) && self.metadata.floor_estimate().is_none() {
             return Err(metadata_error(
                 FLOOR_KEY,
@@ -85,9 +86,13 @@ impl Observation {
         let Some((t0, _)) = self.time_range() else {
             return Ok(());
         };
+        // Each hand's timestamps increase (`validate`): its ends bound it.
         let mut streams: Vec<(String, TimeNs)> = Vec::new();
         for h in super::Hand::BOTH {
-            for s in self.hand(h) {
+            for s in [self.hand(h).first(), self.hand(h).last()]
+                .into_iter()
+                .flatten()
+            {
                 streams.push((format!("the {h} hand"), s.t_ns));
             }
         }
@@ -127,11 +132,7 @@ fn within_span(
 fn metadata_error(key: &str, problem: String) -> InvalidDemo {
     InvalidDemo::Metadata {
         key: key.to_owned(),
-        problem: problem
-            .trim_start_matches("metadata ")
-            .trim_start_matches(key)
-            .trim()
-            .to_owned(),
+        problem,
     }
 }
 
@@ -203,14 +204,7 @@ fn check_truth(truth: &Truth, obs: &Observation) -> Result<(), InvalidDemo> {
         }
     }
     if let Some(text) = truth.keys.get(CALIBRATION_KEY) {
-        let mut m = super::Metadata::default();
-        m.extra.insert(CALIBRATION_KEY.to_owned(), text.clone());
-        m.calibration().map_err(|e| {
-            wrong(
-                CALIBRATION_KEY.into(),
-                e.replace("metadata camera_to_world ", ""),
-            )
-        })?;
+        parse_calibration(text).map_err(|e| wrong(CALIBRATION_KEY.into(), e))?;
     }
     for (i, e) in truth.contact_events.iter().enumerate() {
         if e.a.trim().is_empty() || e.b.trim().is_empty() {
