@@ -226,7 +226,7 @@ pub fn learn_task(
         &Segments,
         &[Description],
         &MatchedSections,
-        &[crate::task::articulation::PathPoint],
+        &[crate::demo::PathPoint],
     ),
 ) -> Result<Extracted, ChainError> {
     let hinges = tracked_hinges(obs, scene)?;
@@ -279,7 +279,7 @@ pub type Understood = (
     Segments,
     Vec<Description>,
     MatchedSections,
-    Vec<crate::task::articulation::PathPoint>,
+    Vec<crate::demo::PathPoint>,
 );
 
 /// What a describer sees of a recording: the task hand's path in the world and what its
@@ -287,7 +287,7 @@ pub type Understood = (
 pub fn seen(
     obs: &Observation,
     scene: &Scene,
-) -> Result<(Vec<crate::task::articulation::PathPoint>, Tracked), ChainError> {
+) -> Result<(Vec<crate::demo::PathPoint>, Tracked), ChainError> {
     let path = hand_path_world(obs, scene).map_err(|e| err(Stage::Describe, e))?;
     let seen = tracked(obs, scene, frame_to_world(obs, scene)?);
     Ok((path, seen))

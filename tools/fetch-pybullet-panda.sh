@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fetches pybullet_data's Franka Panda (franka_panda/panda.urdf with its OBJ meshes) from PyPI's
 # pybullet==3.2.7 into third_party/pybullet_data/ (ignored by git), for the third-party URDF
-# test in tests/sim_robot.rs. Nothing is built: the data is unpacked from the wheel, or from the
+# test in tests/it/sim_robot.rs. Nothing is built: the data is unpacked from the wheel, or from the
 # sdist when no wheel fits this Python.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"

@@ -1,4 +1,4 @@
-//! URDF models: `lfo::sim::robot::load_urdf` (XML parsing, joint-type and structure checks,
+//! URDF models: `lfo::robot::load_urdf` (XML parsing, joint-type and structure checks,
 //! collision shapes from primitives) on a scratch `robot.urdf`. Meshes named in the input do not
 //! resolve (the scratch folder holds nothing else), so those inputs end in an `Err`, which is
 //! accepted like any other.
@@ -16,5 +16,5 @@ static FILE: OnceLock<PathBuf> = OnceLock::new();
 fuzz_target!(|data: &[u8]| {
     let path = FILE.get_or_init(|| common::scratch_dir("urdf").join("robot.urdf"));
     common::write(path, data);
-    let _ = lfo::sim::robot::load_urdf(path);
+    let _ = lfo::robot::load_urdf(path);
 });

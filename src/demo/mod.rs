@@ -6,15 +6,19 @@
 //! reader from the file's contents.
 
 pub mod calibration;
+mod error;
 pub mod kinect;
 pub mod mcap;
 mod sanity;
+mod truth;
 
+pub use error::{DemoError, InvalidDemo};
 pub use sanity::{measured_rate_hz, MAX_RATE_HZ, MAX_SPAN_NS};
+pub use truth::*;
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Nanoseconds since the start of the recording.
 pub type TimeNs = i64;
@@ -70,6 +74,30 @@ pub struct HandSample {
     pub position: [f64; 3],
     /// Tracking confidence in [0, 1] (1 = tracked, 0 = not tracked).
     pub confidence: f32,
+}
+
+/// One point of a hand path: a time and a position in metres.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct PathPoint {
+    /// Time of the point.
+    pub t_ns: TimeNs,
+    /// Position in metres (world frame, Z up).
+    pub position: [f64; 3],
+}
+
+impl From<HandSample> for PathPoint {
+    fn from(s: HandSample) -> Self {
+        PathPoint {
+            t_ns: s.t_ns,
+            position: s.position,
+        }
+    }
+}
+
+impl From<&HandSample> for PathPoint {
+    fn from(s: &HandSample) -> Self {
+        PathPoint::from(*s)
+    }
 }
 
 /// The frame of reference positions are given in.
@@ -194,132 +222,6 @@ impl Metadata {
     }
 }
 
-/// The caption of a ground-truth section that is not part of the task.
-pub const NOTHING: &str = "nothing";
-
-/// A ground-truth section of the demonstration with its caption.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-pub struct Section {
-    /// Start of the section.
-    pub start_ns: TimeNs,
-    /// End of the section.
-    pub end_ns: TimeNs,
-    /// One sentence describing the action, or [`NOTHING`] for unintended motion.
-    pub caption: String,
-    /// Index into the instructions of the instruction this section carries out, if any.
-    #[serde(default)]
-    pub instruction: Option<usize>,
-}
-
-impl Section {
-    /// True for sections of unintended motion (caption "nothing").
-    pub fn is_nothing(&self) -> bool {
-        self.caption.trim().eq_ignore_ascii_case(NOTHING)
-    }
-}
-
-/// Whether a contact began or ended.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum ContactChange {
-    /// The two entities started touching.
-    Begin,
-    /// The two entities stopped touching.
-    End,
-}
-
-/// A change in contact between two named entities (e.g. "hand_right" and "cup").
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-pub struct ContactEvent {
-    /// When the contact changed.
-    pub t_ns: TimeNs,
-    /// Begin or end of the contact.
-    pub change: ContactChange,
-    /// First entity.
-    pub a: String,
-    /// Second entity.
-    pub b: String,
-}
-
-/// A change of an articulation's discrete state (e.g. the door becomes "open").
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-pub struct ArticulationEvent {
-    /// When the state changed.
-    pub t_ns: TimeNs,
-    /// Articulation name (e.g. "door").
-    pub name: String,
-    /// The new state ("open" or "closed").
-    pub state: String,
-}
-
-/// What really happened in a demonstration, when known: for synthetic or annotated
-/// demonstrations only, and for evaluation only. No stage of the chain reads it.
-///
-/// In MCAP it lives under the topic prefix `/truth/` and in metadata keys that start with
-/// `truth.` (see [`mcap`]); everything else in a file is observation.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
-pub struct Truth {
-    /// Times at which the action changes (contact transitions), ascending.
-    #[serde(default)]
-    pub change_points_ns: Vec<TimeNs>,
-    /// Captioned sections in time order, including "nothing" sections.
-    #[serde(default)]
-    pub sections: Vec<Section>,
-    /// Contact-state events in time order.
-    #[serde(default)]
-    pub contact_events: Vec<ContactEvent>,
-    /// Articulation state changes in time order.
-    #[serde(default)]
-    pub articulation_events: Vec<ArticulationEvent>,
-    /// The true object poses (`/truth/object/<name>`), in the observation's frame.
-    #[serde(skip)]
-    pub objects: Vec<ObjectTrack>,
-    /// The true left-hand path (`/truth/hand/left`), where the observation's is noisy.
-    #[serde(skip)]
-    pub left: Vec<HandSample>,
-    /// The true right-hand path (`/truth/hand/right`), where the observation's is noisy.
-    #[serde(skip)]
-    pub right: Vec<HandSample>,
-    /// Further true facts, by key without the `truth.` prefix: `layout` (object placements),
-    /// `camera_to_world` (the true camera pose), `joint.<articulation>` (the true joint),
-    /// `script`, `params`.
-    #[serde(skip)]
-    pub keys: BTreeMap<String, String>,
-}
-
-/// The prefix of every truth topic in MCAP.
-pub const TRUTH_TOPIC_PREFIX: &str = "/truth/";
-/// The prefix of every truth key in a demonstration's metadata.
-pub const TRUTH_KEY_PREFIX: &str = "truth.";
-
-impl Truth {
-    /// Mutable access to one hand's true path.
-    pub fn hand_mut(&mut self, hand: Hand) -> &mut Vec<HandSample> {
-        match hand {
-            Hand::Left => &mut self.left,
-            Hand::Right => &mut self.right,
-        }
-    }
-
-    /// The true camera-to-world pose, when recorded.
-    pub fn camera_to_world(&self) -> Option<&str> {
-        self.keys.get("camera_to_world").map(String::as_str)
-    }
-
-    /// The true placement of objects (JSON `{"poses": {name: pose}}`), when recorded.
-    pub fn layout(&self) -> Option<&str> {
-        self.keys.get("layout").map(String::as_str)
-    }
-
-    /// The true joint of an articulation (JSON with `point_world`, `axis_world`,
-    /// `prismatic`), when recorded.
-    pub fn joint(&self, articulation: &str) -> Option<&str> {
-        self.keys
-            .get(&format!("joint.{articulation}"))
-            .map(String::as_str)
-    }
-}
-
 /// A timestamped pose of an object.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct PoseSample {
@@ -416,186 +318,6 @@ impl std::ops::DerefMut for Demonstration {
 }
 
 /// What is wrong with a demonstration's contents.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum InvalidDemo {
-    /// Neither hand has any samples.
-    #[error("no hand samples")]
-    NoHands,
-    /// A hand has too few samples to compute a speed.
-    #[error("the {hand} hand has {count} frame(s); at least 2 are needed")]
-    TooFewFrames {
-        /// The hand.
-        hand: Hand,
-        /// How many samples it has.
-        count: usize,
-    },
-    /// A position or confidence is NaN or infinite.
-    #[error("the {hand} hand has a non-finite value at frame {frame} (t = {t_ns} ns)")]
-    NonFinite {
-        /// The hand.
-        hand: Hand,
-        /// Sample index.
-        frame: usize,
-        /// Its time.
-        t_ns: TimeNs,
-    },
-    /// Timestamps are not strictly increasing.
-    #[error(
-        "the {hand} hand's timestamps are {what} at frame {frame} ({prev_ns} ns then {t_ns} ns)"
-    )]
-    Timestamps {
-        /// The hand.
-        hand: Hand,
-        /// Sample index of the offending sample.
-        frame: usize,
-        /// Previous timestamp.
-        prev_ns: TimeNs,
-        /// This timestamp.
-        t_ns: TimeNs,
-        /// "out of order" or "duplicated".
-        what: &'static str,
-    },
-    /// A confidence outside [0, 1].
-    #[error("the {hand} hand has confidence {confidence} outside [0, 1] at frame {frame}")]
-    Confidence {
-        /// The hand.
-        hand: Hand,
-        /// Sample index.
-        frame: usize,
-        /// The value.
-        confidence: f32,
-    },
-    /// A nominal frame rate no tracker has.
-    #[error("metadata frame rate {hz} Hz is not a rate in (0, 10000] Hz")]
-    FrameRate {
-        /// The value.
-        hz: f64,
-    },
-    /// Timestamps too far apart to belong to one recording.
-    #[error("{what}: timestamps {first_ns} ns and {last_ns} ns are {} apart; one recording spans at most a day", span_text(*.first_ns, *.last_ns))]
-    TimeSpan {
-        /// The stream holding the far timestamp.
-        what: String,
-        /// The earlier timestamp.
-        first_ns: TimeNs,
-        /// The later timestamp.
-        last_ns: TimeNs,
-    },
-    /// A metadata value that does not parse as what its key says.
-    #[error("metadata {key} {problem}")]
-    Metadata {
-        /// The key.
-        key: String,
-        /// What is wrong with its value.
-        problem: String,
-    },
-    /// An object pose that is not a pose, or a track out of order.
-    #[error("object {name} {problem} at pose {frame}")]
-    Object {
-        /// The object's name.
-        name: String,
-        /// Pose index.
-        frame: usize,
-        /// What is wrong.
-        problem: String,
-    },
-    /// A stream other than the hands is out of order.
-    #[error("{what}: {problem}")]
-    Stream {
-        /// The stream.
-        what: String,
-        /// What is wrong.
-        problem: String,
-    },
-    /// An instruction that cannot be matched.
-    #[error("instruction {index} {problem}")]
-    Instruction {
-        /// 1-based index.
-        index: usize,
-        /// What is wrong.
-        problem: String,
-    },
-    /// Ground truth that does not fit the observation it annotates.
-    #[error("truth {what} {problem}")]
-    Truth {
-        /// The annotation (e.g. "section 2").
-        what: String,
-        /// What is wrong.
-        problem: String,
-    },
-}
-
-/// A time span in words: seconds, days or years.
-fn span_text(a: TimeNs, b: TimeNs) -> String {
-    let s = b.abs_diff(a) as f64 / NS_PER_S;
-    let day = 86_400.0;
-    if s >= 365.25 * day {
-        format!("{:.1} years", s / (365.25 * day))
-    } else {
-        format!("{:.1} days", s / day)
-    }
-}
-
-/// Errors reading, importing or writing a demonstration; each names the file.
-#[derive(Debug, thiserror::Error)]
-pub enum DemoError {
-    /// The file could not be opened, read or written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
-    },
-    /// The file is empty.
-    #[error("{path}: the file is empty")]
-    Empty {
-        /// The file.
-        path: PathBuf,
-    },
-    /// The file is not a valid MCAP file or is truncated.
-    #[error("{path}: not a readable MCAP file: {message}")]
-    Mcap {
-        /// The file.
-        path: PathBuf,
-        /// What the MCAP reader reported.
-        message: String,
-    },
-    /// The MCAP file has no hand channel.
-    #[error("{path}: no hand channel (expected {expected}); the file has {found}")]
-    NoHandChannel {
-        /// The file.
-        path: PathBuf,
-        /// The topics looked for.
-        expected: String,
-        /// The channels the file does have.
-        found: String,
-    },
-    /// A message or record could not be decoded.
-    #[error("{path}: {message}")]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong, with the position in the file where known.
-        message: String,
-    },
-    /// The file was read but its contents are not a usable demonstration.
-    #[error("{path}: {problem}")]
-    Invalid {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        problem: InvalidDemo,
-    },
-    /// The file's format could not be recognised.
-    #[error("{path}: unrecognised format ({hint}); expected MCAP, Azure Kinect body-tracking JSON or Kinect v2 joint CSV")]
-    UnknownFormat {
-        /// The file.
-        path: PathBuf,
-        /// What the file looked like.
-        hint: String,
-    },
-}
 
 impl Observation {
     /// The samples of one hand.

@@ -20,10 +20,10 @@
 //! any scene that has them.
 
 use super::segment_points;
+use crate::demo::PathPoint;
 use crate::scene::surface_top;
 use crate::scene::Scene;
 use crate::split::Segment;
-use crate::task::articulation::PathPoint;
 use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
 

@@ -5,12 +5,11 @@
 //! only, never ground truth.
 
 use super::{segment_points, DescribeError, Describer, Description, Event};
+use crate::demo::PathPoint;
 use crate::geom::{radial, turn_about};
 use crate::scene::tracked::Tracked;
-use crate::scene::Scene;
+use crate::scene::{half_height, surface_top, Scene};
 use crate::split::Segment;
-use crate::synth::demonstrator::{half_height, surface_top};
-use crate::task::articulation::PathPoint;
 use rapier3d::glamx::DVec3;
 
 /// The describer's thresholds.

@@ -13,12 +13,12 @@ pub mod grammar;
 pub mod kinematic;
 pub mod onnx;
 
+use crate::demo::PathPoint;
 use crate::demo::{Hand, Observation, Reference};
 use crate::geom::Iso3;
 use crate::scene::tracked::Tracked;
 use crate::scene::Scene;
 use crate::split::Segment;
-use crate::task::articulation::PathPoint;
 use rapier3d::glamx::DVec3;
 use serde::{Deserialize, Serialize};
 

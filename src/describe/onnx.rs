@@ -23,9 +23,9 @@ use super::features::{
     kinematic_features, FeatureFrame, FeatureSpec, SegmentFeatures, KINEMATIC_V1,
 };
 use super::{DescribeError, Describer, Description, Event};
+use crate::demo::PathPoint;
 use crate::scene::Scene;
 use crate::split::Segment;
-use crate::task::articulation::PathPoint;
 use ort::session::builder::GraphOptimizationLevel;
 use ort::session::Session;
 use ort::value::Tensor;

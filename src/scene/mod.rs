@@ -7,7 +7,7 @@
 
 use crate::geom::Iso3;
 use crate::geom::{tool_rotation, Pose};
-use crate::sim::robot::{load_urdf, UrdfError, UrdfModel};
+use crate::robot::{load_urdf, UrdfError, UrdfModel};
 
 pub mod geometry;
 pub mod register;
@@ -728,10 +728,10 @@ impl Scene {
     }
 
     /// The robot's arm chain from its base to the tool frame.
-    pub fn chain(&self) -> crate::sim::control::Chain {
+    pub fn chain(&self) -> crate::robot::Chain {
         // Invariant: Scene::load builds this chain once and refuses the scene where it fails.
         #[allow(clippy::expect_used)]
-        crate::sim::control::Chain::new(
+        crate::robot::Chain::new(
             &self.robot,
             &self.robot_config.tool_link,
             self.robot_config.base.to_dpose(),
@@ -790,7 +790,7 @@ fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
             rc.finger_joint
         ));
     }
-    let chain = crate::sim::control::Chain::new(robot, &rc.tool_link, rc.base.to_dpose())?;
+    let chain = crate::robot::Chain::new(robot, &rc.tool_link, rc.base.to_dpose())?;
     if rc.home.len() != chain.dof() || rc.home.iter().any(|q| !q.is_finite()) {
         return Err(format!(
             "robot.home has {} values; the arm has {} joints",

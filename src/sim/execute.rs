@@ -5,10 +5,10 @@
 use super::contacts::{
     articulation_state, debounce, pair_name, ContactEvent, ContactRecorder, ContactState, StateSpan,
 };
-use super::control::{max_joint_delta, min_jerk, ToolPath};
 use super::world::World;
 use super::SimError;
 use crate::geom::{Iso3, Pose};
+use crate::plan::{max_joint_delta, min_jerk, ToolPath};
 use crate::scene::Scene;
 use crate::task::{Action, TaskModel};
 use rapier3d::dynamics::RigidBodyHandle;

@@ -1,18 +1,14 @@
 //! Simulation: a task model executed on the scene's robot in rapier, with the contact-state
 //! timeline recorded.
 //!
-//! [`world`] builds and steps the physics of one run, [`robot`] reads URDF models,
-//! [`control`] holds the kinematics (IK) and tool paths, [`skills`] the action vocabulary,
+//! [`world`] builds and steps the physics of one run, [`skills`] the action vocabulary,
 //! [`execute`] runs a task into a [`SimRun`], [`contacts`] debounces contact states and
-//! [`record`] writes a run as MCAP for Foxglove.
+//! [`record`] writes a run as MCAP for Foxglove. The robot's model is [`crate::robot`]'s, and
+//! the motions are planned with [`crate::plan`].
 
-pub mod collide;
 pub mod contacts;
-pub mod control;
 pub mod execute;
-pub mod plan;
 pub mod record;
-pub mod robot;
 pub mod skills;
 pub mod world;
 

@@ -2,11 +2,11 @@
 //! with a force-limited close, release and retreat, lift off and lower onto a surface, carry,
 //! and turn or slide a held handle.
 
-use super::control::{max_joint_delta, ToolPath};
 use super::execute::{fail, Held, Runner, StepError, StepFailure};
 use super::world::World;
 use super::SimError;
 use crate::geom::{angle_between, radial, turn_about, Iso3};
+use crate::plan::{max_joint_delta, ToolPath};
 use crate::scene::Scene;
 use crate::task::{Action, Joint, Step, TaskModel};
 use rapier3d::glamx::{DQuat, DVec3};
@@ -1157,7 +1157,7 @@ pub const VIA_LOWERING: [f64; 3] = [0.05, 0.1, 0.15];
 /// Where a free move's target is a little out of the arm's reach (`miss`, either way round
 /// the approach) and a motion step follows that plans its own way from wherever the arm is:
 /// why the move is left out. None when it must be made (and fail).
-fn skip_via(miss: &super::control::IkError, rest: &[Step]) -> Option<String> {
+fn skip_via(miss: &crate::plan::IkError, rest: &[Step]) -> Option<String> {
     (leads_on(rest) && miss.position_error_mm < VIA_SKIP_DISTANCE * 1000.0)
         .then(|| format!("left out, the way on being planned from here: {miss}"))
 }
@@ -1921,7 +1921,7 @@ fn sampled_route(
         if !valid(&start) {
             continue;
         }
-        let query = super::plan::Query {
+        let query = crate::plan::rrt::Query {
             chain,
             valid: &valid,
             project: held.map(|_| &project as &dyn Fn(&mut [f64]) -> bool),
@@ -1934,7 +1934,7 @@ fn sampled_route(
             continue;
         };
         let path = query.shortcut(path, 100);
-        return Some(super::plan::timed(&path, rate, r.world.dt));
+        return Some(crate::plan::rrt::timed(&path, rate, r.world.dt));
     }
     None
 }

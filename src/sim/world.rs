@@ -2,12 +2,11 @@
 //! multibodies, primitive objects as rigid bodies), stepped, and queried for joint positions,
 //! poses and contacts.
 
-use super::collide::Obstacle;
-use super::control::Chain;
-use super::robot::UrdfModel;
 use super::SimError;
 use crate::geom::Iso3;
 use crate::geom::{to_f32, to_f64};
+use crate::plan::collide::Obstacle;
+use crate::robot::{Chain, UrdfModel};
 use crate::scene::Scene;
 use rapier3d::dynamics::CoefficientCombineRule;
 use rapier3d::dynamics::{
@@ -112,7 +111,7 @@ pub struct World {
     /// Bodies of the finger links (the driven finger and its mimic followers).
     pub fingers: Vec<RigidBodyHandle>,
     /// The robot's collision geometry, for checking configurations before moving.
-    pub geometry: super::collide::ArmGeometry,
+    pub geometry: crate::plan::collide::ArmGeometry,
     /// The links whose contacts count as the gripper's.
     pub gripper_links: Vec<String>,
     gripper_closed: bool,
@@ -372,7 +371,8 @@ impl World {
         let finger_frame = on_body(&fj.parent.link);
 
         let arm_names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
-        let geometry = super::collide::ArmGeometry::new(&scene.robot, &arm_names, &rc.finger_joint);
+        let geometry =
+            crate::plan::collide::ArmGeometry::new(&scene.robot, &arm_names, &rc.finger_joint);
         let mut objects = Vec::new();
         for o in &scene.objects {
             let c = &o.config;
@@ -809,7 +809,7 @@ impl World {
         q: &[f64],
         ignore: &[usize],
         margin: f64,
-    ) -> Option<super::collide::ArmHit> {
+    ) -> Option<crate::plan::collide::ArmHit> {
         let obstacles = self.obstacles(ignore);
         self.geometry.first_hit(
             &self.chain.base,
@@ -829,7 +829,7 @@ impl World {
         ignore: &[usize],
         margin: f64,
         stride: usize,
-    ) -> Option<(usize, super::collide::ArmHit)> {
+    ) -> Option<(usize, crate::plan::collide::ArmHit)> {
         self.clearance(ignore, None, margin).path_hit(plan, stride)
     }
 
@@ -842,7 +842,7 @@ impl World {
         carried: (usize, RigidBodyHandle),
         margin: f64,
         stride: usize,
-    ) -> Option<(usize, super::collide::ArmHit)> {
+    ) -> Option<(usize, crate::plan::collide::ArmHit)> {
         self.clearance(&[], Some(carried), margin)
             .path_hit(plan, stride)
     }
@@ -914,7 +914,7 @@ pub struct Clearance<'a> {
 impl Clearance<'_> {
     /// The first robot link, or the carried body, within the margin of an obstacle at arm
     /// joints `q`.
-    pub fn hit(&self, q: &[f64]) -> Option<super::collide::ArmHit> {
+    pub fn hit(&self, q: &[f64]) -> Option<crate::plan::collide::ArmHit> {
         let w = self.world;
         if let Some(h) = w.geometry.first_hit(
             &w.chain.base,
@@ -930,10 +930,10 @@ impl Clearance<'_> {
         let at = w.chain.fk(q) * *body_in_tool;
         let scene_hit = shapes.iter().find_map(|(local, shape)| {
             let pose = to_f32(&(at * *local));
-            let bounds = super::collide::bounds(&pose, shape, self.margin);
+            let bounds = crate::plan::collide::bounds(&pose, shape, self.margin);
             self.obstacles.iter().find_map(|o| {
                 o.near(&pose, shape, &bounds, self.margin)
-                    .then(|| super::collide::ArmHit {
+                    .then(|| crate::plan::collide::ArmHit {
                         link: name.clone(),
                         entity: o.name.clone(),
                     })
@@ -965,7 +965,7 @@ impl Clearance<'_> {
         &self,
         plan: &[Vec<f64>],
         stride: usize,
-    ) -> Option<(usize, super::collide::ArmHit)> {
+    ) -> Option<(usize, crate::plan::collide::ArmHit)> {
         let n = plan.len();
         (0..n)
             .filter(|i| i % stride.max(1) == 0 || *i + 1 == n)

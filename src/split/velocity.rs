@@ -59,7 +59,7 @@ impl Default for VelocityParams {
     /// at any frame rate), and a 0.25 s separation rejects wobbles within one movement. A dip
     /// must fall by an eighth of the demonstration's speed scale: a hand that slows between two
     /// movements loses most of its speed, while a tracker's jitter, after the smoothing,
-    /// leaves wobbles of a small fraction of it (see `tests/split.rs`).
+    /// leaves wobbles of a small fraction of it (see `tests/it/split.rs`).
     fn default() -> Self {
         VelocityParams {
             hand: HandChoice::Right,

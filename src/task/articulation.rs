@@ -51,32 +51,9 @@
 //! circle from a line gains the revolute model too little likelihood to pay for its two extra
 //! parameters, so BIC then prefers prismatic.
 
-use crate::demo::{HandSample, TimeNs};
 use serde::{Deserialize, Serialize};
 
-/// One point of a hand path: a time and a position in metres.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
-pub struct PathPoint {
-    /// Time of the point.
-    pub t_ns: TimeNs,
-    /// Position in metres (world frame, Z up).
-    pub position: [f64; 3],
-}
-
-impl From<HandSample> for PathPoint {
-    fn from(s: HandSample) -> Self {
-        PathPoint {
-            t_ns: s.t_ns,
-            position: s.position,
-        }
-    }
-}
-
-impl From<&HandSample> for PathPoint {
-    fn from(s: &HandSample) -> Self {
-        PathPoint::from(*s)
-    }
-}
+pub use crate::demo::PathPoint;
 
 /// Settings of the articulation fits.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]

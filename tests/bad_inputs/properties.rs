@@ -142,7 +142,7 @@ proptest! {
         "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>", "name=\u{e9}", "\"",
     ])) {
         let (_d, p) = file("r.urdf", text.as_bytes());
-        if let Err(e) = lfo::sim::robot::load_urdf(&p) {
+        if let Err(e) = lfo::robot::load_urdf(&p) {
             names(e, &p)?;
         }
     }

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reference values of the caption metrics for tests/describe_eval.rs, from independent
+"""Reference values of the caption metrics for tests/it/describe_eval.rs, from independent
 implementations: pycocoevalcap's Bleu(4), Rouge and Cider (pure Python; the captions are
 given already tokenised, so its Java PTB tokenizer is not needed) and NLTK's meteor_score
 with stemming and WordNet synonyms turned off (exact matches, as lfo's METEOR).

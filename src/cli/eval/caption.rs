@@ -6,6 +6,7 @@ use crate::cli::chain::{BackendArgs, DEFAULT_SCENE};
 use crate::cli::{bad, print_json, CliError, CliResult};
 use clap::Args;
 use lfo::chain::scene_for;
+use lfo::demo::PathPoint;
 use lfo::describe::eval::{
     fold_of, mean_var, most_frequent, score_captions, CaptionScores, MeanVar,
 };
@@ -14,7 +15,6 @@ use lfo::describe::{hand_path_world, Describer, KinematicDescriber, OnnxDescribe
 use lfo::matching::eval::captions_for_segments;
 use lfo::scene::Scene;
 use lfo::split::{split_velocity, Segment, VelocityParams};
-use lfo::task::articulation::PathPoint;
 use serde::Serialize;
 use std::path::PathBuf;
 

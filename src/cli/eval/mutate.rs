@@ -51,7 +51,7 @@ struct FalsePass {
 
 /// Runs `lfo eval mutate`.
 pub fn run(a: EvalMutateArgs) -> CliResult {
-    let seeds = super::chain::parse_seeds(&a.seeds)?;
+    let seeds = lfo::eval::chain::parse_seeds(&a.seeds).map_err(crate::cli::bad)?;
     let scene = lfo::scene::Scene::load(&a.scene).map_err(bad)?;
     let jobs = a
         .jobs

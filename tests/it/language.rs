@@ -21,7 +21,7 @@ struct Pair {
 }
 
 fn fixture() -> Fixture {
-    let text = include_str!("fixtures/wmd_gensim.json");
+    let text = include_str!("../fixtures/wmd_gensim.json");
     serde_json::from_str(text).expect("fixture parses")
 }
 

@@ -1,5 +1,6 @@
 //! The command line: help, results, and bad input (one clear line, exit code 2, no panic).
 
+#[path = "../bad_inputs/mod.rs"]
 mod bad_inputs;
 
 use std::path::{Path, PathBuf};

@@ -3,8 +3,8 @@
 //! the limits respected; unreachable poses are errors that say so.
 
 use lfo::geom::{angle_between, Iso3};
+use lfo::plan::SplitMix;
 use lfo::scene::Scene;
-use lfo::sim::control::SplitMix;
 use rapier3d::glamx::{DQuat, DVec3};
 use std::path::Path;
 
@@ -84,7 +84,7 @@ fn projection_turns_the_tool_upright_within_the_limits() {
         assert!(tilt <= 0.01, "posture {i}: tilt {tilt}");
         assert!(chain.within_limits(&q), "posture {i}");
         // The projection moves only as far as the tilt needs (within a few times its angle).
-        let moved = lfo::sim::control::max_joint_delta(&q, &before);
+        let moved = lfo::plan::max_joint_delta(&q, &before);
         assert!(
             moved <= 3.0 * tilt0 + 0.05,
             "posture {i}: moved {moved} for {tilt0}"

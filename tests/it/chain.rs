@@ -251,7 +251,7 @@ fn an_instruction_naming_an_object_the_scene_lacks_is_an_error() {
 }
 
 /// The heat-cup demonstration's pieces with the opening turn's hand samples changed by `f`.
-fn with_turn_points(f: impl Fn(&mut Vec<lfo::task::articulation::PathPoint>)) -> ExtractError {
+fn with_turn_points(f: impl Fn(&mut Vec<lfo::demo::PathPoint>)) -> ExtractError {
     let (demo, scene) = load(HEAT_CUP);
     let m = default_matcher();
     let (segs, d, matched, path) = understand(&demo, &scene, &m).unwrap();
@@ -260,7 +260,7 @@ fn with_turn_points(f: impl Fn(&mut Vec<lfo::task::articulation::PathPoint>)) ->
         .find(|x| matches!(x.event, Some(lfo::describe::Event::Open { .. })))
         .unwrap();
     let s = segs.segments[turn.segment];
-    use lfo::task::articulation::PathPoint;
+    use lfo::demo::PathPoint;
     let (before, rest): (Vec<PathPoint>, Vec<PathPoint>) =
         path.iter().partition(|p| p.t_ns < s.start_ns);
     let (mut inside, after): (Vec<PathPoint>, Vec<PathPoint>) =

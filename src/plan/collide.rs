@@ -6,8 +6,8 @@
 //! moves that sweep the arm through the table or the microwave; the physics still decides what
 //! really happens.
 
-use super::robot::UrdfModel;
 use crate::geom::{to_f32, Iso3};
+use crate::robot::UrdfModel;
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d::parry::query;

@@ -8,7 +8,8 @@
 //! (the collision checker with a clearance) and returns waypoints whose straight joint-space
 //! segments pass that test at the given resolution.
 
-use super::control::{max_joint_delta, Chain, SplitMix};
+use super::motion::{max_joint_delta, SplitMix};
+use crate::robot::Chain;
 
 /// Moves a configuration onto a constraint in place; false where it cannot.
 pub type Projection<'a> = &'a dyn Fn(&mut [f64]) -> bool;
@@ -352,7 +353,7 @@ pub fn timed(path: &[Vec<f64>], rate: f64, dt: f64) -> Vec<Vec<f64>> {
     let mut seg = 0;
     let mut before = 0.0;
     for k in 1..=n {
-        let s = super::control::min_jerk(k as f64 / n as f64) * total;
+        let s = super::motion::min_jerk(k as f64 / n as f64) * total;
         while seg + 1 < lengths.len() && s > before + lengths[seg] {
             before += lengths[seg];
             seg += 1;
@@ -381,7 +382,7 @@ pub fn timed(path: &[Vec<f64>], rate: f64, dt: f64) -> Vec<Vec<f64>> {
 mod tests {
     use super::*;
     use crate::geom::Iso3;
-    use crate::sim::control::ChainJoint;
+    use crate::robot::ChainJoint;
     use rapier3d::glamx::DVec3;
 
     /// A planar two-link arm (unit links about z) for planning tests in the plane of its

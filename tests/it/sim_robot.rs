@@ -2,9 +2,9 @@
 //! mimic finger), and a third-party URDF with OBJ meshes behind package:// URIs (pybullet's
 //! Franka Panda, fetched by tools/fetch-pybullet-panda.sh; skipped with a note when absent).
 
+use lfo::robot::load_urdf;
+use lfo::robot::Chain;
 use lfo::scene::Scene;
-use lfo::sim::control::Chain;
-use lfo::sim::robot::load_urdf;
 use lfo::sim::world::World;
 use std::path::Path;
 

@@ -2,8 +2,8 @@
 //! problem, never a panic.
 
 use lfo::geom::Pose;
+use lfo::robot::load_urdf;
 use lfo::scene::Scene;
-use lfo::sim::robot::load_urdf;
 use lfo::sim::{simulate, SimOptions};
 use lfo::task::{Action, Step, TaskModel};
 use std::path::{Path, PathBuf};

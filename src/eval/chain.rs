@@ -1,0 +1,523 @@
+//! The whole chain over a dataset against its truth: whether each demonstration passes, the
+//! stage a failure comes from, the fitted hinges against the true ones, the registration and
+//! the observed contact states against truth; the figures over them; shards of an evaluation
+//! and their merge into the figures of the whole.
+
+use super::observation::{registration_errors, states_accuracy, PlacementError, StatesAccuracy};
+use super::shard::Shard;
+use crate::chain::{observed_states, run_chain_with, scene_registered, ChainOutput, Stage};
+use crate::demo::Demonstration;
+use crate::describe::{hand_path_world, segment_points, Describer};
+use crate::matching::Matcher;
+use crate::scene::Scene;
+use crate::synth::noise::NoiseProfile;
+use crate::task::{Action, Joint};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Why an evaluation cannot go on: its input is bad (a file, a seed range, a shard), or its
+/// describer does not load.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    /// Bad input, with the file or argument and the problem.
+    #[error("{0}")]
+    Input(String),
+}
+
+fn input(e: impl std::fmt::Display) -> EvalError {
+    EvalError::Input(e.to_string())
+}
+
+/// The result on one demonstration.
+#[derive(Serialize, Deserialize)]
+pub struct DemoResult {
+    /// The file.
+    pub file: String,
+    /// Whether validation passed.
+    pub pass: bool,
+    /// The stage a failure comes from (split, match, task, sim, or input/describe).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failed_at: Option<String>,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Hinge errors of each turning step against the true hinge.
+    pub hinge_errors: Vec<HingeError>,
+    /// The registered objects against their true placements.
+    pub registration: Vec<PlacementError>,
+    /// The observed contact-state sequence against the true one (where the chain got that
+    /// far and the demonstration has truth).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub states: Option<StatesAccuracy>,
+}
+
+/// One fitted hinge against the true one.
+#[derive(Serialize, Deserialize, Clone, Copy)]
+pub struct HingeError {
+    /// Angle between the fitted and the true axis (degrees).
+    pub axis_deg: f64,
+    /// Distance of the fitted point from the true axis line (cm).
+    pub point_cm: f64,
+    /// Fitted radius minus the hand's mean distance from the true axis in that turn (cm).
+    pub radius_cm: f64,
+}
+
+/// The figures of `lfo eval chain`.
+#[derive(Serialize)]
+pub struct ChainEval {
+    /// Demonstrations evaluated.
+    pub demos: usize,
+    /// Fraction that passed validation.
+    pub pass_rate: f64,
+    /// Failures by the stage they come from.
+    pub failures_by_stage: BTreeMap<String, usize>,
+    /// Median axis error (degrees).
+    pub median_axis_deg: Option<f64>,
+    /// Median hinge-point distance (cm).
+    pub median_point_cm: Option<f64>,
+    /// Median absolute radius error (cm).
+    pub median_radius_cm: Option<f64>,
+    /// Median registration error of the objects' positions (mm).
+    pub median_registration_mm: Option<f64>,
+    /// Median registration error of the objects' headings (degrees).
+    pub median_registration_deg: Option<f64>,
+    /// Fraction of demonstrations whose observed contact-state sequence equals the true one.
+    pub states_exact_rate: Option<f64>,
+    /// Mean edit distance between the observed and the true contact-state sequences.
+    pub mean_states_edit_distance: Option<f64>,
+    /// Median absolute timing error of the observed contact events (ms).
+    pub median_event_timing_ms: Option<f64>,
+    /// Per demonstration.
+    pub results: Vec<DemoResult>,
+}
+
+#[derive(Deserialize)]
+struct TrueHinge {
+    point_world: [f64; 3],
+    axis_world: [f64; 3],
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn unit(a: [f64; 3]) -> [f64; 3] {
+    let n = dot(a, a).sqrt();
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+/// Distance of `p` from the line through `q` along unit `u`.
+fn from_line(p: [f64; 3], q: [f64; 3], u: [f64; 3]) -> f64 {
+    let d = sub(p, q);
+    let t = dot(d, u);
+    (dot(d, d) - t * t).max(0.0).sqrt()
+}
+
+fn hinge_errors(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<HingeError> {
+    let Some(truth) = demo
+        .truth
+        .as_ref()
+        .and_then(|t| t.joint("door"))
+        .and_then(|t| serde_json::from_str::<TrueHinge>(t).ok())
+    else {
+        return vec![];
+    };
+    let ta = unit(truth.axis_world);
+    let path = hand_path_world(demo, scene).unwrap_or_default();
+    let mut errs = Vec::new();
+    for f in &out.extracted.fits {
+        let step = &out.extracted.task.steps[f.step];
+        let Some(Joint::Revolute {
+            axis,
+            point,
+            radius,
+            ..
+        }) = step.joint
+        else {
+            continue;
+        };
+        if !matches!(step.action, Action::OpenByRotate | Action::CloseByRotate) {
+            continue;
+        }
+        let pts = segment_points(&path, &out.segments.segments[f.segment]);
+        if pts.is_empty() {
+            continue;
+        }
+        let true_r = pts
+            .iter()
+            .map(|p| from_line(p.position, truth.point_world, ta))
+            .sum::<f64>()
+            / pts.len() as f64;
+        errs.push(HingeError {
+            axis_deg: dot(unit(axis), ta).abs().min(1.0).acos().to_degrees(),
+            point_cm: from_line(point, truth.point_world, ta) * 100.0,
+            radius_cm: (radius - true_r) * 100.0,
+        });
+    }
+    errs
+}
+
+/// Whether the simulated state where the verdict diverges has a contact that no expected
+/// state has.
+fn stray_contact(v: &crate::validate::Verdict) -> bool {
+    let Some(got) = v.divergence.as_ref().and_then(|d| d.got.as_ref()) else {
+        return false;
+    };
+    got.contacts
+        .iter()
+        .any(|c| !v.expected.iter().any(|e| e.contacts.contains(c)))
+}
+
+/// Whether the matched sections follow the ground-truth sections (IoU at least 0.5 each).
+fn matched_well(demo: &Demonstration, out: &ChainOutput) -> bool {
+    let Some(gt) = &demo.truth else {
+        return true;
+    };
+    gt.sections
+        .iter()
+        .filter_map(|s| s.instruction.map(|j| (j, s)))
+        .all(|(j, s)| {
+            out.matched
+                .sections
+                .iter()
+                .find(|m| m.instruction == j)
+                .is_some_and(|m| {
+                    let inter = (m.end_ns.min(s.end_ns) - m.start_ns.max(s.start_ns)).max(0) as f64;
+                    let union = (m.end_ns.max(s.end_ns) - m.start_ns.min(s.start_ns)).max(1) as f64;
+                    inter / union >= 0.5
+                })
+        })
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    })
+}
+
+/// Where the demonstrations of an evaluation come from.
+pub enum Source {
+    /// Files.
+    Files(Vec<PathBuf>),
+    /// Generated from these seeds with this noise profile (demonstration 0 of the dataset of
+    /// each seed, as `lfo synth dataset` makes it).
+    Seeds(std::ops::Range<u64>, Option<NoiseProfile>),
+}
+
+impl Source {
+    /// The number of demonstrations.
+    pub fn len(&self) -> usize {
+        match self {
+            Source::Files(f) => f.len(),
+            Source::Seeds(r, _) => (r.end - r.start) as usize,
+        }
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Demonstration `i` and its name.
+    fn demo(&self, i: usize, scene: Option<&Scene>) -> Result<(Demonstration, String), EvalError> {
+        match self {
+            Source::Files(f) => Ok((
+                crate::demo::load(&f[i]).map_err(input)?,
+                f[i].display().to_string(),
+            )),
+            Source::Seeds(r, noise) => {
+                let seed = r.start + i as u64;
+                let scene =
+                    scene.ok_or_else(|| input("generating demonstrations needs the scene"))?;
+                let (_, d) = crate::synth::dataset::generate_one_with(scene, seed, 0, *noise)
+                    .map_err(|e| input(format!("seed {seed}: {e}")))?;
+                Ok((d, format!("seed {seed}")))
+            }
+        }
+    }
+}
+
+/// Parses a seed range `A..B` (B not included, A < B, at most a million seeds).
+pub fn parse_seeds(text: &str) -> Result<std::ops::Range<u64>, EvalError> {
+    let bad_range = || input(format!("--seeds must be A..B with A < B (got {text:?})"));
+    let (a, b) = text.split_once("..").ok_or_else(bad_range)?;
+    let (a, b): (u64, u64) = (
+        a.trim().parse().map_err(|_| bad_range())?,
+        b.trim().parse().map_err(|_| bad_range())?,
+    );
+    if a >= b || b - a > 1_000_000 {
+        return Err(bad_range());
+    }
+    Ok(a..b)
+}
+
+/// The chain on one demonstration, as a result.
+pub fn evaluate(
+    demo: Demonstration,
+    name: String,
+    scene_arg: &Path,
+    matcher: &Matcher<'_>,
+    describer: &dyn Describer,
+) -> Result<DemoResult, EvalError> {
+    let (scene, reg) =
+        scene_registered(&demo, scene_arg).map_err(|e| input(format!("{name}: {e}")))?;
+    if let Some(t) = &demo.truth {
+        super::observation::check_truth_names(t, &scene)
+            .map_err(|e| input(format!("{name}: {e}")))?;
+    }
+    let registration = demo
+        .truth
+        .as_ref()
+        .map(|t| registration_errors(&reg, t))
+        .unwrap_or_default();
+    // The estimator against truth, whatever the chain makes of the demonstration: from the
+    // chain's output, or on its own where the chain stopped before it.
+    let chain = run_chain_with(&demo, &scene, "eval", matcher, describer);
+    let states = demo.truth.as_ref().and_then(|t| {
+        let accuracy =
+            |o: &crate::validate::observed::ObservedContacts| states_accuracy(o, t, &scene);
+        match &chain {
+            Ok(out) => Some(accuracy(&out.observed)),
+            Err(_) => observed_states(&demo, &scene)
+                .ok()
+                .map(|(o, _)| accuracy(&o)),
+        }
+    });
+    Ok(match chain {
+        Ok(out) => {
+            let hinge_errors = hinge_errors(&demo, &scene, &out);
+            // A step the robot could not do, or a contact the demonstration never has (the
+            // arm against the door or the table), is the simulation's; other contact
+            // states that differ after sections matched far from the true ones are the
+            // matching's.
+            let failed_at = (!out.verdict.pass).then(|| {
+                if out.verdict.sim_failure.is_some()
+                    || stray_contact(&out.verdict)
+                    || matched_well(&demo, &out)
+                {
+                    "sim"
+                } else {
+                    "match"
+                }
+                .to_string()
+            });
+            DemoResult {
+                file: name,
+                pass: out.verdict.pass,
+                failed_at,
+                reason: out.verdict.reason.clone(),
+                hinge_errors,
+                registration,
+                states,
+            }
+        }
+        Err(e) => DemoResult {
+            file: name,
+            pass: false,
+            failed_at: Some(
+                if e.stage == Stage::Describe {
+                    Stage::Split
+                } else {
+                    e.stage
+                }
+                .name()
+                .to_string(),
+            ),
+            reason: Some(e.message),
+            hinge_errors: vec![],
+            registration,
+            states,
+        },
+    })
+}
+
+/// An evaluation: where its demonstrations come from, their scene, and how they are described.
+pub struct Evaluation<'a> {
+    /// The demonstrations.
+    pub source: Source,
+    /// The scene (a folder with scene.toml, or the file).
+    pub scene: PathBuf,
+    /// What the evaluation is, in words: shards of one evaluation say the same, and merge only
+    /// with each other.
+    pub label: String,
+    /// Makes a describer; each worker makes its own (describers need not be shareable across
+    /// threads).
+    pub describer: &'a (dyn Fn() -> Result<Box<dyn Describer>, EvalError> + Sync),
+    /// Demonstrations run at once, each on its own thread.
+    pub jobs: usize,
+}
+
+/// The results of an evaluation (or of one shard of it): how many demonstrations the whole
+/// evaluation has, and the results by index.
+pub struct Collected {
+    /// Demonstrations in the whole evaluation.
+    pub total: usize,
+    /// (index in the whole evaluation, result), by index.
+    pub results: Vec<(usize, DemoResult)>,
+}
+
+/// Evaluates the demonstrations of `shard` (all of them without one), `jobs` at a time. The
+/// first error (a describer that does not load, a broken file) ends the run.
+pub fn collect(e: &Evaluation, shard: Option<Shard>) -> Result<Collected, EvalError> {
+    let base = match e.source {
+        Source::Seeds(..) => Some(Scene::load(&e.scene).map_err(input)?),
+        Source::Files(_) => None,
+    };
+    let total = e.source.len();
+    let mine: Vec<usize> = (0..total)
+        .filter(|&i| shard.is_none_or(|s| s.holds(i)))
+        .collect();
+    let jobs = e.jobs.clamp(1, mine.len().max(1));
+    // Each worker takes the next demonstration and returns what it found, by index.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let stop = || next.store(mine.len(), std::sync::atomic::Ordering::Relaxed);
+    type Found = Vec<(usize, Result<DemoResult, EvalError>)>;
+    let worker = || -> Found {
+        let describer = match (e.describer)() {
+            Ok(d) => d,
+            Err(err) => {
+                stop();
+                return vec![(0, Err(err))];
+            }
+        };
+        let matcher = crate::chain::default_matcher();
+        let mut out = Vec::new();
+        loop {
+            let at = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let Some(&i) = mine.get(at) else {
+                return out;
+            };
+            let r = e.source.demo(i, base.as_ref()).and_then(|(demo, name)| {
+                evaluate(demo, name, &e.scene, &matcher, describer.as_ref())
+            });
+            if r.is_err() {
+                stop();
+            }
+            out.push((i, r));
+        }
+    };
+    let mut found: Found = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs).map(|_| scope.spawn(worker)).collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    found.sort_by_key(|(i, r)| (r.is_ok(), *i));
+    let results = found
+        .into_iter()
+        .map(|(i, r)| r.map(|r| (i, r)))
+        .collect::<Result<Vec<(usize, DemoResult)>, _>>()?;
+    Ok(Collected { total, results })
+}
+
+/// The figures over the results, in index order.
+pub fn summarize(results: Vec<DemoResult>) -> ChainEval {
+    let n = results.len();
+    let mut by_stage = BTreeMap::new();
+    for r in &results {
+        if let Some(s) = &r.failed_at {
+            *by_stage.entry(s.clone()).or_insert(0) += 1;
+        }
+    }
+    let all: Vec<HingeError> = results
+        .iter()
+        .flat_map(|r| r.hinge_errors.iter().copied())
+        .collect();
+    let placed: Vec<PlacementError> = results
+        .iter()
+        .flat_map(|r| r.registration.iter().cloned())
+        .collect();
+    let states: Vec<StatesAccuracy> = results.iter().filter_map(|r| r.states.clone()).collect();
+    ChainEval {
+        demos: n,
+        pass_rate: results.iter().filter(|r| r.pass).count() as f64 / n.max(1) as f64,
+        failures_by_stage: by_stage,
+        median_axis_deg: median(all.iter().map(|h| h.axis_deg).collect()),
+        median_point_cm: median(all.iter().map(|h| h.point_cm).collect()),
+        median_radius_cm: median(all.iter().map(|h| h.radius_cm.abs()).collect()),
+        median_registration_mm: median(placed.iter().map(|p| p.position_mm).collect()),
+        median_registration_deg: median(placed.iter().map(|p| p.yaw_deg).collect()),
+        states_exact_rate: (!states.is_empty()).then(|| {
+            states
+                .iter()
+                .filter(|s| s.edit_distance_transitional == 0)
+                .count() as f64
+                / states.len() as f64
+        }),
+        mean_states_edit_distance: (!states.is_empty()).then(|| {
+            states
+                .iter()
+                .map(|s| s.edit_distance_transitional as f64)
+                .sum::<f64>()
+                / states.len() as f64
+        }),
+        median_event_timing_ms: median(
+            states
+                .iter()
+                .flat_map(|s| s.timing_errors_ms.iter().map(|t| t.abs()))
+                .collect(),
+        ),
+        results,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::stray_contact;
+    use crate::sim::contacts::ContactState;
+    use crate::validate::{Divergence, Verdict};
+
+    fn state(pairs: &[&str]) -> ContactState {
+        ContactState {
+            contacts: pairs.iter().map(|p| p.to_string()).collect(),
+            articulations: Default::default(),
+        }
+    }
+
+    fn verdict(expected: &[&[&str]], got: &[&str]) -> Verdict {
+        Verdict {
+            pass: false,
+            reason: None,
+            expected_from: "ground truth".into(),
+            expected: expected.iter().map(|s| state(s)).collect(),
+            got: vec![],
+            got_in_turn: vec![],
+            divergence: Some(Divergence {
+                index: 1,
+                expected: Some(state(expected[1])),
+                got: Some(state(got)),
+                step: Some(3),
+                action: None,
+                instruction: None,
+            }),
+            sim_failure: None,
+        }
+    }
+
+    #[test]
+    fn a_contact_no_expected_state_has_is_stray() {
+        let expected: &[&[&str]] = &[
+            &["cup-table"],
+            &["cup-gripper", "cup-table"],
+            &["cup-gripper"],
+        ];
+        // The arm against the table: the robot's doing.
+        assert!(stray_contact(&verdict(
+            expected,
+            &["cup-table", "robot-table"]
+        )));
+        // Holding the cup too early or too long: a contact the demonstration has, elsewhere.
+        assert!(!stray_contact(&verdict(expected, &["cup-gripper"])));
+        assert!(!stray_contact(&verdict(expected, &["cup-table"])));
+    }
+}
