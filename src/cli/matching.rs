@@ -171,16 +171,28 @@ pub fn read_descriptions(path: &Path) -> Result<Vec<String>, CliError> {
     };
     let mut list = Vec::with_capacity(items.len());
     for (i, item) in items.iter().enumerate() {
-        match item.as_str() {
-            Some(s) => list.push(s.to_owned()),
-            None => {
+        // A string, or an object with its "text" (as `lfo describe --json` writes them, each
+        // with its segment's index, which must follow the order).
+        let text = item
+            .as_str()
+            .or_else(|| item.get("text").and_then(|t| t.as_str()));
+        let Some(text) = text else {
+            return Err(bad(format!(
+                "{}: description {} is neither a string nor an object with a \"text\" string ({item})",
+                path.display(),
+                i + 1
+            )));
+        };
+        if let Some(segment) = item.get("segment") {
+            if segment.as_u64() != Some(i as u64) {
                 return Err(bad(format!(
-                    "{}: description {} is not a string ({item})",
+                    "{}: description {} is for segment {segment}, not segment {i}",
                     path.display(),
                     i + 1
-                )))
+                )));
             }
         }
+        list.push(text.to_owned());
     }
     if list.is_empty() {
         return Err(bad(format!("{}: no descriptions", path.display())));
@@ -319,6 +331,11 @@ mod tests {
         assert_eq!(read_descriptions(&p).unwrap(), ["open the door", "nothing"]);
         let (_d, p) = write(br#"{"descriptions": ["take the cup"], "model": "kinematic"}"#);
         assert_eq!(read_descriptions(&p).unwrap(), ["take the cup"]);
+        // What `lfo describe --json` writes.
+        let (_d, p) = write(
+            br#"[{"segment": 0, "text": "nothing"}, {"segment": 1, "text": "open the door", "event": {"kind": "turn"}}]"#,
+        );
+        assert_eq!(read_descriptions(&p).unwrap(), ["nothing", "open the door"]);
     }
 
     #[test]
@@ -328,7 +345,9 @@ mod tests {
         assert!(err(b"[\"a\",").contains("not valid JSON"));
         assert!(err(b"[]").ends_with("no descriptions"));
         assert!(err(br#"["a", "  "]"#).contains("description 2 is empty"));
-        assert!(err(br#"["a", 3]"#).contains("description 2 is not a string (3)"));
+        assert!(err(br#"["a", 3]"#).contains("description 2 is neither a string nor an object"));
+        assert!(err(br#"[{"segment": 1, "text": "a"}]"#)
+            .contains("description 1 is for segment 1, not segment 0"));
         assert!(err(br#"{"captions": []}"#).contains("has no \"descriptions\""));
         assert!(err(br#"{"descriptions": "a"}"#).contains("must be an array of strings"));
         assert!(err(br#""a""#).contains("expected a JSON array"));

@@ -12,6 +12,7 @@ mod describe_onnx;
 mod eval_split;
 mod language;
 mod layers;
+mod manual;
 mod render;
 mod report;
 mod scene;
