@@ -19,6 +19,8 @@
 // type system cannot carry are `#[allow]`ed where they stand, with the invariant beside them;
 // tests may unwrap (clippy.toml).
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+// Every public item says what it is.
+#![warn(missing_docs)]
 
 pub mod chain;
 pub mod demo;

@@ -3,6 +3,7 @@
 use super::{Hand, TimeNs, NS_PER_S};
 use std::path::PathBuf;
 
+/// What is wrong with a demonstration's contents.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum InvalidDemo {
     /// Neither hand has any samples.

@@ -317,8 +317,6 @@ impl std::ops::DerefMut for Demonstration {
     }
 }
 
-/// What is wrong with a demonstration's contents.
-
 impl Observation {
     /// The samples of one hand.
     pub fn hand(&self, hand: Hand) -> &[HandSample] {

@@ -9,6 +9,7 @@
 pub mod contacts;
 pub mod execute;
 pub mod record;
+pub mod run;
 pub mod skills;
 pub mod world;
 

@@ -3,7 +3,7 @@
 //! body's pose per sample) and the contact-state sequence, JSON-encoded, so a run can be
 //! scrubbed in Foxglove.
 
-use super::execute::{BodyGeometry, ShapeGeometry, SimRun};
+use super::run::{BodyGeometry, ShapeGeometry, SimRun};
 use super::world::World;
 use crate::geom::Iso3;
 use crate::geom::{to_f64, Pose};

@@ -1,6 +1,7 @@
 //! The manual's commands run: every `lfo …` (or `cargo run --release -- …`) line of a code
 //! block in README.md and docs/*.md is run, in order, in a scratch folder that sees the
-//! repository's files, and must exit as the line says (`# exit N` at its end; 0 without one).
+//! repository's files, and must exit as the line says (`# exit N …` at its end; 0 without
+//! one), never with the argument parser's usage message.
 //! So a stale line (a flag that went, a file that moved) fails the suite.
 //!
 //! To keep the suite fast, datasets and seed ranges are cut down before running: `--n N` to
@@ -81,10 +82,10 @@ fn commands(file: &str, text: &str) -> Vec<Line> {
     let mut out = Vec::new();
     for (n, line) in code_lines(text) {
         let (cmd, exit) = match line.split_once("# exit ") {
-            Some((c, e)) => (
-                c.trim(),
-                e.trim().parse().expect("`# exit N` with a number"),
-            ),
+            Some((c, e)) => {
+                let code = e.split_whitespace().next().and_then(|n| n.parse().ok());
+                (c.trim(), code.expect("`# exit N` with a number"))
+            }
             None => (line.as_str(), 0),
         };
         let rest = cmd
@@ -106,23 +107,24 @@ fn commands(file: &str, text: &str) -> Vec<Line> {
 }
 
 /// Cuts datasets to at most 6 demonstrations and seed ranges to at most 2 seeds.
-fn shrink(mut args: Vec<String>) -> Vec<String> {
-    for i in 1..args.len() {
-        let (flag, value) = (args[i - 1].as_str(), args[i].as_str());
+fn shrink(args: Vec<String>) -> Vec<String> {
+    let mut out = args.clone();
+    for (i, pair) in args.windows(2).enumerate() {
+        let (flag, value) = (pair[0].as_str(), pair[1].as_str());
         if flag == "--n" {
             if let Ok(n) = value.parse::<u64>() {
-                args[i] = n.min(6).to_string();
+                out[i + 1] = n.min(6).to_string();
             }
         }
         if flag == "--seeds" {
             if let Some((a, b)) = value.split_once("..") {
                 if let (Ok(a), Ok(b)) = (a.parse::<u64>(), b.parse::<u64>()) {
-                    args[i] = format!("{a}..{}", b.min(a + 2));
+                    out[i + 1] = format!("{a}..{}", b.min(a + 2));
                 }
             }
         }
     }
-    args
+    out
 }
 
 /// A scratch folder that sees the repository's inputs (and `../shared` beside it) through
@@ -160,7 +162,7 @@ fn manual_files() -> Vec<PathBuf> {
 
 #[test]
 fn the_scanner_finds_code_lines_exit_codes_and_shrinks_counts() {
-    let md = "Intro `lfo split X` in prose.\n\n    cargo run --release -- run\n    lfo eval chain --seeds 10..500 # exit 1\n\ntext\n```\nlfo synth dataset --n 200 -o 'a b'\npython3 x.py\nlfo describe d.mcap --json > d.json\n```\n";
+    let md = "Intro `lfo split X` in prose.\n\n    cargo run --release -- run\n    lfo eval chain --seeds 10..500  # exit 1 where it fails\n\ntext\n```\nlfo synth dataset --n 200 -o 'a b'\npython3 x.py\nlfo describe d.mcap --json > d.json\n```\n";
     let got = commands("M.md", md);
     assert_eq!(
         got,
@@ -226,8 +228,11 @@ fn every_command_of_the_manual_runs_as_written() {
                 std::fs::write(work.join(f), &out.stdout).unwrap();
             }
             let code = out.status.code().unwrap_or(-1);
-            if code != line.exit {
-                let err = String::from_utf8_lossy(&out.stderr);
+            let err = String::from_utf8_lossy(&out.stderr);
+            // A line the argument parser refuses is stale whatever its exit code.
+            if err.contains("Usage: lfo") {
+                wrong.push(format!("{}: lfo {}: {err}", line.at, line.args.join(" ")));
+            } else if code != line.exit {
                 wrong.push(format!(
                     "{}: lfo {} exited {code}, not {}: {}",
                     line.at,
