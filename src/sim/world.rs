@@ -19,6 +19,14 @@ use rapier3d::pipeline::PhysicsWorld;
 use rapier3d_urdf::{urdf_rs, UrdfCollider, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 use std::collections::HashMap;
 
+mod urdf;
+
+use urdf::*;
+
+mod clearance;
+
+pub use clearance::*;
+
 /// How near (rad or m) an arm joint must stand to one of its limits at the start of a step
 /// for the simulation to watch that limit in the step: farther than any planned motion moves a
 /// joint in one step (a slowed-down plan may run a joint at 10 rad/s, 0.17 rad in a two-step
@@ -135,146 +143,6 @@ fn entity_index(entities: &mut Vec<String>, name: &str) -> usize {
             entities.len() - 1
         }
     }
-}
-
-/// Where and how a URDF model goes into the world.
-struct Placement {
-    /// Pose of the root link.
-    base: Iso3,
-    /// Whether the root link is fixed.
-    fixed_root: bool,
-    /// Whether gravity acts on the links (off for the robot: gravity compensation).
-    gravity: bool,
-    /// Whether links fixed to their parents are merged into them (the robot: fewer multibody
-    /// links). An object keeps its links, which grasps may name.
-    merge_fixed: bool,
-}
-
-/// Inserts a URDF model as one multibody. `collider_for` names the entity of each collider
-/// from its link and collision names, and gives its friction.
-fn insert_urdf(
-    phys: &mut PhysicsWorld,
-    model: &UrdfModel,
-    place: Placement,
-    mut collider_for: impl FnMut(&str, &str) -> (String, f64),
-    entities: &mut Vec<String>,
-    collider_entity: &mut HashMap<ColliderHandle, usize>,
-) -> Articulated {
-    let Placement {
-        base,
-        fixed_root,
-        gravity,
-        merge_fixed,
-    } = place;
-    let dir = model.path.parent().unwrap_or(std::path::Path::new("."));
-    let options = UrdfLoaderOptions {
-        create_colliders_from_collision_shapes: false,
-        create_colliders_from_visual_shapes: false,
-        make_roots_fixed: fixed_root,
-        shift: to_f32(&base),
-        rigid_body_blueprint: RigidBodyBuilder::dynamic()
-            .gravity_scale(if gravity { 1.0 } else { 0.0 })
-            // The robot is always driven; objects may rest until touched.
-            .can_sleep(gravity),
-        ..Default::default()
-    };
-    // Links fixed to their parents become part of them: fewer bodies for the multibody solver.
-    let merged = if merge_fixed {
-        model.merged()
-    } else {
-        model.unmerged()
-    };
-    let mut urdf = UrdfRobot::from_robot(&merged.robot, options, dir);
-    let mut link_entities: Vec<Vec<usize>> = Vec::new();
-    for link in urdf.links.iter_mut() {
-        let li = link.urdf_link_index;
-        let mut ents = Vec::new();
-        for m in &merged.shapes[li] {
-            let s = &m.shape;
-            let (entity, friction) = collider_for(&m.link, &s.name);
-            let collider = ColliderBuilder::new(s.shape.clone())
-                .position(to_f32(&s.local))
-                .density(0.0)
-                .friction(friction as f32)
-                .friction_combine_rule(CoefficientCombineRule::Average)
-                .build();
-            link.colliders.push(UrdfCollider {
-                collider,
-                visual: None,
-            });
-            ents.push(entity_index(entities, &entity));
-        }
-        link_entities.push(ents);
-    }
-    let link_names: Vec<String> = urdf
-        .links
-        .iter()
-        .map(|l| merged.robot.links[l.urdf_link_index].name.clone())
-        .collect();
-    let joint_sources: Vec<usize> = urdf
-        .joints
-        .iter()
-        .map(|j| j.source_urdf_joint_index())
-        .collect();
-    let handles = urdf.insert_using_multibody_joints(
-        &mut phys.bodies,
-        &mut phys.colliders,
-        &mut phys.multibody_joints,
-        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-    );
-    let mut art = Articulated::default();
-    for ((lh, name), ents) in handles.links.iter().zip(&link_names).zip(&link_entities) {
-        art.bodies.insert(name.clone(), lh.body);
-        for (ch, e) in lh.colliders.iter().zip(ents) {
-            collider_entity.insert(ch.handle, *e);
-        }
-    }
-    for (jh, &src) in handles.joints.iter().zip(&joint_sources) {
-        let j = &merged.robot.joints[src];
-        let axis = match j.joint_type {
-            urdf_rs::JointType::Prismatic => JointAxis::LinX,
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointAxis::AngX,
-            _ => continue,
-        };
-        if let Some(h) = jh.joint {
-            art.joints
-                .insert(j.name.clone(), JointRef { handle: h, axis });
-        }
-    }
-    // Settle the root type (a fixed root drops the free 6-DoF joint) before any DoF indexing.
-    if let Some(first) = art.joints.values().next() {
-        if let Some((mb, _)) = phys.multibody_joints.get_mut(first.handle) {
-            mb.forward_kinematics(&phys.bodies, true);
-        }
-    }
-    // Mimic joints: couple their DoF to the mimicked one.
-    for j in &model.robot.joints {
-        let (Some(m), Some(follower)) = (&j.mimic, art.joints.get(&j.name)) else {
-            continue;
-        };
-        let Some(leader) = art.joints.get(&m.joint) else {
-            continue;
-        };
-        let (Some((_, l1)), Some((_, l2))) = (
-            phys.multibody_joints.get(leader.handle),
-            phys.multibody_joints.get(follower.handle),
-        ) else {
-            continue;
-        };
-        if let Some((mb, _)) = phys.multibody_joints.get_mut(follower.handle) {
-            mb.add_dof_coupling(MultibodyDofCoupling {
-                link1: l1,
-                dof1: 0,
-                axis1: leader.axis as usize,
-                link2: l2,
-                dof2: 0,
-                axis2: follower.axis as usize,
-                coeff: m.multiplier.unwrap_or(1.0) as f32,
-                offset: m.offset.unwrap_or(0.0) as f32,
-            });
-        }
-    }
-    art
 }
 
 impl World {
@@ -894,81 +762,5 @@ impl World {
             .colliders
             .get(*c)
             .map(|c| to_f64(c.position()).translation)
-    }
-}
-
-/// A carried body: its pose in the tool frame, its colliders in its own frame, its name.
-type Carried = (Iso3, Vec<(Iso3, SharedShape)>, String);
-
-/// A collision check of arm configurations (and of a carried body) against the scene's
-/// colliders as they were when it was made; see [`World::clearance`].
-pub struct Clearance<'a> {
-    world: &'a World,
-    obstacles: Vec<Obstacle>,
-    finger: f64,
-    /// The carried body: its pose in the tool frame, its colliders in its frame, its name.
-    carried: Option<Carried>,
-    margin: f64,
-}
-
-impl Clearance<'_> {
-    /// The first robot link, or the carried body, within the margin of an obstacle at arm
-    /// joints `q`.
-    pub fn hit(&self, q: &[f64]) -> Option<crate::plan::collide::ArmHit> {
-        let w = self.world;
-        if let Some(h) = w.geometry.first_hit(
-            &w.chain.base,
-            q,
-            self.finger,
-            &self.obstacles,
-            self.margin,
-            &[],
-        ) {
-            return Some(h);
-        }
-        let (body_in_tool, shapes, name) = self.carried.as_ref()?;
-        let at = w.chain.fk(q) * *body_in_tool;
-        let scene_hit = shapes.iter().find_map(|(local, shape)| {
-            let pose = to_f32(&(at * *local));
-            let bounds = crate::plan::collide::bounds(&pose, shape, self.margin);
-            self.obstacles.iter().find_map(|o| {
-                o.near(&pose, shape, &bounds, self.margin)
-                    .then(|| crate::plan::collide::ArmHit {
-                        link: name.clone(),
-                        entity: o.name.clone(),
-                    })
-            })
-        });
-        if scene_hit.is_some() {
-            return scene_hit;
-        }
-        // The arm's own links (the gripper's aside, which hold it) must not touch what it
-        // carries either: a forearm swung against the cup knocks it in the grasp.
-        let placed: Vec<Obstacle> = shapes
-            .iter()
-            .map(|(local, shape)| Obstacle::new(at * *local, shape.clone(), name.clone()))
-            .collect();
-        w.geometry.first_hit(
-            &w.chain.base,
-            q,
-            self.finger,
-            &placed,
-            self.margin.min(SELF_CLEARANCE),
-            &w.gripper_links,
-        )
-    }
-
-    /// The first configuration of `plan` (every `stride`-th and the last) that [`hit`]s.
-    ///
-    /// [`hit`]: Clearance::hit
-    pub fn path_hit(
-        &self,
-        plan: &[Vec<f64>],
-        stride: usize,
-    ) -> Option<(usize, crate::plan::collide::ArmHit)> {
-        let n = plan.len();
-        (0..n)
-            .filter(|i| i % stride.max(1) == 0 || *i + 1 == n)
-            .find_map(|i| self.hit(&plan[i]).map(|h| (i, h)))
     }
 }

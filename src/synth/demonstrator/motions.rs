@@ -1,0 +1,377 @@
+//! The demonstrator's hand motions: reaching, picking, placing, turning a door by its handle and sweeping it, and where the objects stand meanwhile.
+
+use super::*;
+
+pub(super) fn initial_objects(scene: &Scene) -> Vec<(String, Iso3)> {
+    scene
+        .objects
+        .iter()
+        .filter(|o| !o.config.fixed && o.model.is_none())
+        .map(|o| (o.config.name.clone(), o.config.pose.to_dpose()))
+        .collect()
+}
+
+pub(super) fn object_position(path: &Path, start: DVec3, carries: &[Carry], t: f64) -> DVec3 {
+    let mut p = start;
+    for c in carries {
+        if t >= c.t0 {
+            p = path.at(t.min(c.t1)) + c.offset;
+        }
+    }
+    p
+}
+
+pub(super) fn angle_at(turns: &[Turn], t: f64) -> f64 {
+    let mut a = 0.0;
+    for tr in turns {
+        if t >= tr.t0 {
+            let s = ((t - tr.t0) / (tr.t1 - tr.t0)).clamp(0.0, 1.0);
+            a = tr.a0 + (tr.a1 - tr.a0) * min_jerk([0.0; 3], [1.0, 0.0, 0.0], s)[0];
+        }
+    }
+    a
+}
+
+/// The hand's centre when holding a grasp: 4 cm behind the grasp point along the approach.
+pub(super) const PALM_OFFSET: f64 = 0.04;
+/// Length of the final approach from a pre-grasp point (m).
+pub(super) const APPROACH: f64 = 0.12;
+
+/// Opens (`Some(angle)`) or closes (`None`) an articulation through its handle grasp.
+pub(super) fn turn(
+    b: &mut Builder,
+    name: &str,
+    open_to: Option<f64>,
+    fail: &dyn Fn(String) -> SynthError,
+) -> Result<(), SynthError> {
+    let scene = b.scene;
+    let art = scene
+        .articulation(name)
+        .ok_or_else(|| fail(format!("the scene has no articulation '{name}'")))?;
+    let axis = scene
+        .articulation_axis(name)
+        .ok_or_else(|| fail(format!("articulation '{name}' has no joint axis")))?;
+    if axis.prismatic {
+        return Err(fail(format!(
+            "articulation '{name}' slides; the demonstrator turns hinged doors only"
+        )));
+    }
+    if b.objects.values().any(|o| o.held) {
+        return Err(fail("the hand is holding an object".into()));
+    }
+    let grasp = scene
+        .config
+        .grasps
+        .iter()
+        .find(|g| g.object == art.object && g.link.is_some())
+        .ok_or_else(|| fail(format!("no grasp on a link of '{}' (a handle)", art.object)))?;
+    let link_pose = scene
+        .link_pose(&art.object, grasp.link.as_deref())
+        .ok_or_else(|| fail("the handle's link is not in the object's model".into()))?;
+    let current = b.door_angle[name];
+    let target = match open_to {
+        Some(a) => {
+            if current.to_degrees() >= art.open_min_deg {
+                return Err(fail(format!("the {name} is already open")));
+            }
+            a
+        }
+        None => {
+            if current.to_degrees() <= art.closed_max_deg {
+                return Err(fail(format!("the {name} is already closed")));
+            }
+            0.0
+        }
+    };
+    let (hp, ha) = (v(axis.point), v(axis.axis).normalize());
+    let r = DQuat::from_axis_angle(ha, current);
+    let grasp_point = hp + r * (link_pose * v(grasp.point) - hp);
+    let approach = r * (link_pose.rotation * v(grasp.approach).normalize());
+    let palm = grasp_point - approach * PALM_OFFSET;
+    b.reach(palm - approach * APPROACH, false);
+    b.reach(palm, false);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::Begin, HAND, &grasp.name);
+    let t0 = b.t;
+    b.arc(hp, ha, target - current);
+    b.turns.entry(name.to_owned()).or_default().push(Turn {
+        t0,
+        t1: b.t,
+        a0: current,
+        a1: target,
+    });
+    b.change_points.push(b.t);
+    b.door_angle.insert(name.to_owned(), target);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::End, HAND, &grasp.name);
+    let out = DQuat::from_axis_angle(ha, target) * approach;
+    let here = b.pos;
+    b.reach(here - out * APPROACH, false);
+    Ok(())
+}
+
+/// Whether an articulation whose object contains `surface` is closed (blocking it).
+pub(super) fn blocked_by_closed_door(b: &Builder, surface_object: &str) -> Option<String> {
+    b.scene
+        .config
+        .articulations
+        .iter()
+        .find(|a| a.object == surface_object && b.door_angle[&a.name].to_degrees() < a.open_min_deg)
+        .map(|a| a.name.clone())
+}
+
+pub(super) fn pick(
+    b: &mut Builder,
+    object: &str,
+    fail: &dyn Fn(String) -> SynthError,
+) -> Result<(), SynthError> {
+    let scene = b.scene;
+    let state = b
+        .objects
+        .get(object)
+        .cloned()
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
+    if state.held {
+        return Err(fail(format!("the {object} is already held")));
+    }
+    if b.objects.values().any(|o| o.held) {
+        return Err(fail("the hand is already holding an object".into()));
+    }
+    let grasp = scene
+        .config
+        .grasps
+        .iter()
+        .find(|g| g.object == object)
+        .ok_or_else(|| fail(format!("the scene has no grasp for '{object}'")))?;
+    if let Some(on) = &state.on {
+        if let Some(owner) = scene
+            .config
+            .surfaces
+            .iter()
+            .find(|s| s.collision.as_deref() == Some(on.as_str()))
+            .map(|s| s.object.clone())
+        {
+            if let Some(door) = blocked_by_closed_door(b, &owner) {
+                return Err(fail(format!(
+                    "the {object} is inside the {owner} and the {door} is closed"
+                )));
+            }
+        }
+    }
+    let pose = Iso3::from_parts(state.position, state.orientation);
+    let approach = pose.rotation * v(grasp.approach).normalize();
+    let palm = pose * v(grasp.point) - approach * PALM_OFFSET;
+    b.reach(
+        palm - approach * APPROACH + DVec3::new(0.0, 0.0, 0.04),
+        false,
+    );
+    b.reach(palm, false);
+    b.dwell(0.15, 0.3);
+    b.event(ContactChange::Begin, HAND, object);
+    // The object starts moving with the hand: it leaves its surface.
+    let offset = state.position - b.pos;
+    let lift_start = b.t;
+    if let Some(on) = &state.on {
+        b.event(ContactChange::End, object, on);
+    }
+    let up = b.pos + DVec3::new(0.0, 0.0, b.rng.random_range(0.08..0.12));
+    b.reach(up, false);
+    b.carries.entry(object.to_owned()).or_default().push(Carry {
+        t0: lift_start,
+        t1: f64::INFINITY,
+        offset,
+    });
+    let s = b
+        .objects
+        .get_mut(object)
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
+    s.held = true;
+    s.on = None;
+    Ok(())
+}
+
+/// The hinge point of a turning articulation and the farthest its moving link reaches from the
+/// hinge (horizontally, m): the disc a door sweeps.
+pub(super) fn door_sweep(scene: &Scene, articulation: &str) -> Option<(DVec3, f64)> {
+    let axis = scene.articulation_axis(articulation)?;
+    if axis.prismatic {
+        return None;
+    }
+    let a = scene.articulation(articulation)?;
+    let o = scene.object(&a.object)?;
+    let m = o.model.as_ref()?;
+    let ji = m.joint_index(&a.joint)?;
+    let child = &m.robot.joints[ji].child.link;
+    let li = m.link_index(child)?;
+    let base = o.config.pose.to_dpose() * m.link_pose_at_zero(child)?;
+    let hinge = DVec3::from_array(axis.point);
+    let mut r: f64 = 0.0;
+    for sh in &m.shapes[li] {
+        let aabb = sh
+            .shape
+            .compute_aabb(&crate::geom::to_f32(&(base * sh.local)));
+        for x in [aabb.mins.x, aabb.maxs.x] {
+            for y in [aabb.mins.y, aabb.maxs.y] {
+                let d = DVec3::new(x as f64 - hinge.x, y as f64 - hinge.y, 0.0).length();
+                r = r.max(d);
+            }
+        }
+    }
+    (r > 0.0).then_some((hinge, r))
+}
+
+pub(super) fn place(
+    b: &mut Builder,
+    object: &str,
+    surface: &str,
+    at: Option<[f64; 2]>,
+    fail: &dyn Fn(String) -> SynthError,
+) -> Result<(), SynthError> {
+    let scene = b.scene;
+    let state = b
+        .objects
+        .get(object)
+        .cloned()
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
+    if !state.held {
+        return Err(fail(format!("the {object} is not held")));
+    }
+    let entity = surface_entity(scene, surface)
+        .ok_or_else(|| fail(format!("the scene has no surface '{surface}'")))?;
+    let (top, half) = surface_top(scene, surface)
+        .ok_or_else(|| fail(format!("the top of surface '{surface}' cannot be found")))?;
+    let owner = scene
+        .surface(surface)
+        .map(|s| s.object.clone())
+        .ok_or_else(|| fail(format!("the scene has no surface '{surface}'")))?;
+    if let Some(door) = blocked_by_closed_door(b, &owner) {
+        return Err(fail(format!(
+            "the {door} of the {owner} is closed, so nothing can be put on the {surface}"
+        )));
+    }
+    let carry = *b
+        .carries
+        .get(object)
+        .and_then(|c| c.last())
+        .ok_or_else(|| fail(format!("the {object} was never lifted")))?;
+    let inside = scene
+        .surface(surface)
+        .and_then(|s| s.collision.as_ref())
+        .is_some();
+    let spot = match at {
+        Some(xy) => top + DVec3::new(xy[0], xy[1], 0.0),
+        None if inside => {
+            top + DVec3::new(
+                b.rng.random_range(-0.02..0.02),
+                b.rng.random_range(-0.03..0.03),
+                0.0,
+            )
+        }
+        None => {
+            // A free spot on the table near the object's start, clear of the footprints of the
+            // objects with an opening (the microwave): an object taken out of one is put down
+            // in front of it.
+            let start = scene
+                .object_pose(object)
+                .ok_or_else(|| fail(format!("the scene has no object '{object}'")))?
+                .translation;
+            let footprints: Vec<(DVec3, [f64; 2])> = scene
+                .config
+                .surfaces
+                .iter()
+                .filter(|s| s.collision.is_some())
+                .filter_map(|s| surface_top(scene, &s.name))
+                .collect();
+            // Nor where a door sweeps when it turns.
+            let sweeps: Vec<(DVec3, f64)> = scene
+                .config
+                .articulations
+                .iter()
+                .filter_map(|a| door_sweep(scene, &a.name))
+                .collect();
+            let clear = |p: DVec3| {
+                footprints.iter().all(|(c, h)| {
+                    (p.x - c.x).abs() > h[0] + 0.08 || (p.y - c.y).abs() > h[1] + 0.08
+                }) && sweeps.iter().all(|(hinge, r)| {
+                    DVec3::new(p.x - hinge.x, p.y - hinge.y, 0.0).length() > r + 0.08
+                })
+            };
+            let mut spot = None;
+            for _ in 0..200 {
+                let ang: f64 = b.rng.random_range(0.0..std::f64::consts::TAU);
+                let d = b.rng.random_range(0.12..0.2);
+                let p = DVec3::new(start.x + d * ang.cos(), start.y + d * ang.sin(), top.z);
+                let p = DVec3::new(
+                    p.x.clamp(top.x - half[0] + 0.08, top.x + half[0] - 0.08),
+                    p.y.clamp(top.y - half[1] + 0.08, top.y + half[1] - 0.08),
+                    top.z,
+                );
+                if clear(p) {
+                    spot = Some(p);
+                    break;
+                }
+            }
+            if spot.is_none() {
+                // Out in front of the opening the object came out of (towards -x, where the
+                // demonstrator stands), beside the door's sweep.
+                if let Some((c, h)) = footprints
+                    .iter()
+                    .find(|(c, h)| (start.x - c.x).abs() <= h[0] && (start.y - c.y).abs() <= h[1])
+                    .copied()
+                {
+                    for _ in 0..200 {
+                        let p = DVec3::new(
+                            c.x - h[0] - b.rng.random_range(0.05..0.25),
+                            start.y + b.rng.random_range(-0.45..0.45),
+                            top.z,
+                        );
+                        let on_table = (p.x - top.x).abs() < half[0] - 0.08
+                            && (p.y - top.y).abs() < half[1] - 0.08;
+                        if on_table && clear(p) {
+                            spot = Some(p);
+                            break;
+                        }
+                    }
+                }
+            }
+            spot.ok_or_else(|| fail(format!("no free spot on the {surface} near the {object}")))?
+        }
+    };
+    if (spot.x - top.x).abs() > half[0] || (spot.y - top.y).abs() > half[1] {
+        return Err(fail(format!("the spot {at:?} is off the {surface}")));
+    }
+    let centre = spot + DVec3::new(0.0, 0.0, state.half_height);
+    let palm = centre - carry.offset;
+    let lift = DVec3::new(0.0, 0.0, 0.04);
+    if inside {
+        // In front of the opening at the height of the cavity, then in.
+        let front = DVec3::new(top.x - half[0] - 0.12, centre.y, centre.z) - carry.offset + lift;
+        b.reach(front, false);
+    }
+    b.reach(palm + lift, false);
+    b.reach(palm, false);
+    // Down on the surface: the object stops moving.
+    let c = b
+        .carries
+        .get_mut(object)
+        .and_then(|c| c.last_mut())
+        .ok_or_else(|| fail(format!("the {object} was never lifted")))?;
+    c.t1 = b.t;
+    b.event(ContactChange::Begin, object, &entity);
+    b.dwell(0.15, 0.3);
+    b.event(ContactChange::End, HAND, object);
+    let s = b
+        .objects
+        .get_mut(object)
+        .ok_or_else(|| fail(format!("the scene has no free object '{object}'")))?;
+    s.held = false;
+    s.on = Some(entity);
+    s.position = centre;
+    let here = b.pos;
+    b.reach(here + DVec3::new(0.0, 0.0, 0.08), false);
+    if inside {
+        let out = DVec3::new(top.x - half[0] - 0.15, here.y, here.z + 0.05);
+        b.reach(out, false);
+    }
+    Ok(())
+}
