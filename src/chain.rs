@@ -57,7 +57,7 @@ pub enum Outcome {
 
 impl Outcome {
     /// The process exit code of this outcome.
-    pub fn exit_code(self) -> u8 {
+    pub const fn exit_code(self) -> u8 {
         match self {
             Outcome::Pass => 0,
             Outcome::Failed => 1,

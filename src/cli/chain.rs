@@ -1,11 +1,11 @@
 //! `lfo describe`, `lfo task`, `lfo validate` and `lfo run`: the chain from a demonstration
 //! to a verdict, stage by stage or all at once.
 
-use super::{bad, print_json, CliError, CliResult, EXIT_FAILED};
+use super::{bad, chain_error, print_json, CliError, CliResult, EXIT_FAILED};
 use clap::Args;
 use lfo::chain::{
     default_matcher, learn_task, run_chain_with, scene_registered, understand_with,
-    validate_observed, ChainError,
+    validate_observed,
 };
 use lfo::demo::Demonstration;
 use lfo::describe::{Backend, Describer, KinematicDescriber, OnnxDescriber};
@@ -179,21 +179,6 @@ fn load_registered(
         );
     }
     Ok((d, s, r))
-}
-
-/// A chain failure as a CLI error, with the exit code its stage's outcome gives (1 failed
-/// validation, 2 bad input, 3 no task learned).
-pub fn chain_error(demo: &Path, e: ChainError) -> CliError {
-    let code = i32::from(e.stage.outcome().exit_code());
-    let lead = if code == super::EXIT_NO_TASK {
-        "no task learned: "
-    } else {
-        ""
-    };
-    CliError {
-        message: format!("{}: {lead}{e}", demo.display()),
-        code,
-    }
 }
 
 fn task_name(demo: &Path) -> String {

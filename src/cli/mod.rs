@@ -14,15 +14,15 @@ mod split;
 mod synth;
 
 use clap::{Parser, Subcommand};
+use lfo::chain::{ChainError, Outcome};
+use lfo::sim::SimError;
 use std::fmt::Display;
+use std::path::Path;
 
 /// Exit code for bad input (unreadable file, invalid parameter).
-pub const EXIT_BAD_INPUT: i32 = 2;
+pub const EXIT_BAD_INPUT: i32 = Outcome::BadInput.exit_code() as i32;
 /// Exit code for a completed run whose result is a failure (e.g. validation failed).
-pub const EXIT_FAILED: i32 = 1;
-/// Exit code for an input that is sound but from which no task could be learned (no
-/// instructions, no tracked objects, no action seen).
-pub const EXIT_NO_TASK: i32 = 3;
+pub const EXIT_FAILED: i32 = Outcome::Failed.exit_code() as i32;
 
 /// An error to print as one line, with the exit code to leave with.
 #[derive(Debug)]
@@ -49,6 +49,35 @@ pub type CliResult = Result<i32, CliError>;
 /// Converts any displayable library error into a bad-input error.
 pub fn bad<E: Display>(e: E) -> CliError {
     CliError::input(e)
+}
+
+/// A chain failure as a CLI error, with the exit code of its stage's outcome (1 failed
+/// validation, 2 bad input, 3 no task learned). This and [`sim_error`] are where library
+/// errors become exit codes; [`bad`] is exit 2.
+pub fn chain_error(demo: &Path, e: ChainError) -> CliError {
+    let outcome = e.stage.outcome();
+    let lead = if outcome == Outcome::NoTask {
+        "no task learned: "
+    } else {
+        ""
+    };
+    CliError {
+        message: format!("{}: {lead}{e}", demo.display()),
+        code: i32::from(outcome.exit_code()),
+    }
+}
+
+/// A simulation error as a CLI error: a diverged simulation is a failed run (exit 1), a task
+/// or scene that does not fit is bad input (exit 2).
+pub fn sim_error(task: &Path, e: SimError) -> CliError {
+    let outcome = match e {
+        SimError::Diverged { .. } => Outcome::Failed,
+        _ => Outcome::BadInput,
+    };
+    CliError {
+        message: format!("{}: {e}", task.display()),
+        code: i32::from(outcome.exit_code()),
+    }
 }
 
 #[derive(Parser)]

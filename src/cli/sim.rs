@@ -1,9 +1,9 @@
 //! `lfo sim`: execute a task model in a scene and report what happened.
 
-use super::{bad, print_json, CliError, CliResult, EXIT_FAILED};
+use super::{bad, print_json, sim_error, CliResult, EXIT_FAILED};
 use clap::Args;
 use lfo::scene::Scene;
-use lfo::sim::{record, simulate, SimError, SimOptions};
+use lfo::sim::{record, simulate, SimOptions};
 use lfo::task::TaskModel;
 use std::path::PathBuf;
 
@@ -25,18 +25,6 @@ pub struct SimArgs {
     /// Print JSON (the run without its sampled trajectories) instead of a table.
     #[arg(long)]
     pub json: bool,
-}
-
-/// Maps a simulation error to the CLI's: bad input for a task or scene that does not fit,
-/// a failed run for a diverged simulation.
-pub fn sim_error(task: &std::path::Path, e: SimError) -> CliError {
-    match e {
-        SimError::Diverged { .. } => CliError {
-            message: format!("{}: {e}", task.display()),
-            code: EXIT_FAILED,
-        },
-        _ => bad(format!("{}: {e}", task.display())),
-    }
 }
 
 /// Runs `lfo sim`.

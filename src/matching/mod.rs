@@ -7,6 +7,7 @@
 //! instruction is `C_nothing`, and so is its distance to a neighbouring description that is
 //! not "nothing" (two "nothing" descriptions in a row are at distance 0).
 
+pub mod descriptions;
 pub mod dp;
 pub mod eval;
 

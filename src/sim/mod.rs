@@ -10,10 +10,12 @@ pub mod contacts;
 pub mod execute;
 pub mod record;
 pub mod run;
+pub mod simulate;
 pub mod skills;
 pub mod world;
 
-pub use execute::{simulate, SimOptions, SimRun, StepOutcome};
+pub use run::{SimOptions, SimRun, StepOutcome};
+pub use simulate::simulate;
 
 /// An error that stops a simulation: bad setup, a task that does not fit the scene, or a
 /// diverged simulation.

@@ -1,6 +1,6 @@
 //! `lfo bench sim`.
 
-use crate::cli::sim::sim_error;
+use crate::cli::sim_error;
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
 use lfo::scene::Scene;

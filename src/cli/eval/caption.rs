@@ -1,21 +1,15 @@
 //! `lfo eval caption`: the paper's Table I (BLEU-4, METEOR, ROUGE-L, CIDEr) with K-fold
 //! cross-validation, for the most-frequent-caption baseline, the kinematic describer and a
-//! learned captioner; `--export` writes the features and reference captions for training.
+//! learned captioner; `--export` writes the features and reference captions for training
+//! ([`lfo::eval::caption`] does the work).
 
 use crate::cli::chain::{BackendArgs, DEFAULT_SCENE};
-use crate::cli::{bad, print_json, CliError, CliResult};
+use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
-use lfo::chain::scene_for;
-use lfo::demo::PathPoint;
-use lfo::describe::eval::{
-    fold_of, mean_var, most_frequent, score_captions, CaptionScores, MeanVar,
-};
-use lfo::describe::features::{kinematic_features, FeatureFrame, FeatureSpec, KINEMATIC_V1};
-use lfo::describe::{hand_path_world, Describer, KinematicDescriber, OnnxDescriber};
-use lfo::matching::eval::captions_for_segments;
+use lfo::describe::eval::CaptionScores;
+use lfo::describe::OnnxDescriber;
+use lfo::eval::caption::{caption_eval, export_features, prepare, Learned};
 use lfo::scene::Scene;
-use lfo::split::{split_velocity, Segment, VelocityParams};
-use serde::Serialize;
 use std::path::PathBuf;
 
 /// Arguments of `lfo eval caption`.
@@ -51,169 +45,6 @@ pub struct EvalCaptionArgs {
     pub json: bool,
 }
 
-/// One demonstration prepared for captioning.
-struct Prepared {
-    name: String,
-    fold: usize,
-    scene: Scene,
-    path: Vec<PathPoint>,
-    segments: Vec<Segment>,
-    references: Vec<String>,
-}
-
-/// One describer's figures.
-#[derive(Serialize)]
-pub struct DescriberScores {
-    /// The describer.
-    pub describer: String,
-    /// Scores of each fold.
-    pub folds: Vec<CaptionScores>,
-    /// BLEU-4 over folds.
-    pub bleu4: MeanVar,
-    /// METEOR over folds.
-    pub meteor: MeanVar,
-    /// ROUGE-L over folds.
-    pub rouge_l: MeanVar,
-    /// CIDEr-D over folds.
-    pub cider: MeanVar,
-}
-
-/// The figures of `lfo eval caption`.
-#[derive(Serialize)]
-pub struct CaptionEval {
-    /// Folds.
-    pub k: usize,
-    /// Demonstrations.
-    pub demos: usize,
-    /// Segments (velocity splitting), each with the caption of the ground-truth section it
-    /// overlaps most as its reference.
-    pub segments: usize,
-    /// Per describer.
-    pub describers: Vec<DescriberScores>,
-}
-
-fn prepare(a: &EvalCaptionArgs) -> Result<Vec<Prepared>, CliError> {
-    let mut out = Vec::new();
-    for (p, explicit) in super::collect_demos(&a.demos)? {
-        let demo = crate::cli::split::load_demo(&p, None)?;
-        let name = p.display().to_string();
-        let Some(gt) = demo.truth.as_ref().filter(|g| !g.sections.is_empty()) else {
-            if explicit {
-                return Err(bad(format!(
-                    "{name}: no ground-truth sections to caption against"
-                )));
-            }
-            eprintln!("lfo: note: {name}: skipped, no ground-truth sections");
-            continue;
-        };
-        let scene = scene_for(&demo, &a.scene).map_err(|e| bad(format!("{name}: {e}")))?;
-        let segments = split_velocity(&demo, &VelocityParams::default())
-            .map_err(|e| bad(format!("{name}: {e}")))?
-            .segments;
-        let path = hand_path_world(&demo, &scene).map_err(|e| bad(format!("{name}: {e}")))?;
-        let references = captions_for_segments(&gt.sections, &segments);
-        out.push(Prepared {
-            name,
-            fold: 0,
-            scene,
-            path,
-            segments,
-            references,
-        });
-    }
-    for (i, d) in out.iter_mut().enumerate() {
-        d.fold = fold_of(i, a.k);
-    }
-    Ok(out)
-}
-
-fn export(a: &EvalCaptionArgs, demos: &[Prepared], file: &std::path::Path) -> CliResult {
-    let base = Scene::load(&a.scene).map_err(bad)?;
-    let spec = FeatureSpec::for_scene(&base);
-    let dataset = a.demos.first().and_then(|d| {
-        let m = std::fs::read_to_string(d.join("manifest.json")).ok()?;
-        let m: lfo::synth::dataset::Manifest = serde_json::from_str(&m).ok()?;
-        Some(serde_json::json!({ "manifest": d.join("manifest.json"), "seed": m.seed, "demos": m.demos.len() }))
-    });
-    let header = serde_json::json!({
-        "format": "lfo.caption-features.v1",
-        "feature_kind": KINEMATIC_V1,
-        "spec": spec,
-        "dim": spec.dim(),
-        "k": a.k,
-        "demos": demos.len(),
-        "dataset": dataset,
-    });
-    let mut text = serde_json::to_string(&header).map_err(bad)?;
-    text.push('\n');
-    let mut rows = 0;
-    for d in demos {
-        let frame =
-            FeatureFrame::new(&spec, &d.scene).map_err(|e| bad(format!("{}: {e}", d.name)))?;
-        for (s, caption) in d.segments.iter().zip(&d.references) {
-            let f = kinematic_features(&d.path, s, &spec, &frame);
-            let row = serde_json::json!({
-                "demo": d.name,
-                "fold": d.fold,
-                "segment": s.index,
-                "caption": caption,
-                "frames": f.frames,
-                "features": f.values,
-            });
-            text.push_str(&serde_json::to_string(&row).map_err(bad)?);
-            text.push('\n');
-            rows += 1;
-        }
-    }
-    lfo::io::write_bytes_atomic(file, text.as_bytes())
-        .map_err(|e| bad(format!("{}: {e}", file.display())))?;
-    eprintln!(
-        "wrote {} ({rows} segments of {} demonstrations, {} features per frame, {} folds)",
-        file.display(),
-        demos.len(),
-        spec.dim(),
-        a.k
-    );
-    Ok(0)
-}
-
-fn describe_all(describer: &dyn Describer, d: &Prepared) -> Result<Vec<String>, CliError> {
-    Ok(describer
-        .describe(&d.path, &d.segments, &d.scene)
-        .map_err(|e| bad(format!("{}: {e}", d.name)))?
-        .into_iter()
-        .map(|x| x.text)
-        .collect())
-}
-
-fn summarise(name: &str, folds: Vec<CaptionScores>) -> DescriberScores {
-    let of = |f: fn(&CaptionScores) -> f64| mean_var(&folds.iter().map(f).collect::<Vec<_>>());
-    DescriberScores {
-        describer: name.to_string(),
-        bleu4: of(|s| s.bleu4),
-        meteor: of(|s| s.meteor),
-        rouge_l: of(|s| s.rouge_l),
-        cider: of(|s| s.cider),
-        folds,
-    }
-}
-
-/// Scores of `hyps(demo)` on every fold.
-fn per_fold(
-    demos: &[Prepared],
-    k: usize,
-    hyps: &mut dyn FnMut(&Prepared) -> Result<Vec<String>, CliError>,
-) -> Result<Vec<CaptionScores>, CliError> {
-    let mut h: Vec<Vec<String>> = vec![Vec::new(); k];
-    let mut r: Vec<Vec<Vec<String>>> = vec![Vec::new(); k];
-    for d in demos {
-        let texts = hyps(d)?;
-        h[d.fold].extend(texts);
-        r[d.fold].extend(d.references.iter().map(|x| vec![x.clone()]));
-    }
-    Ok((0..k).map(|f| score_captions(&h[f], &r[f])).collect())
-}
-
 /// Runs `lfo eval caption`.
 pub fn run(a: EvalCaptionArgs) -> CliResult {
     if a.k < 2 {
@@ -222,62 +53,56 @@ pub fn run(a: EvalCaptionArgs) -> CliResult {
     if a.model.is_some() && a.fold_models.is_some() {
         return Err(bad("give --model or --fold-models, not both"));
     }
-    let demos = prepare(&a)?;
+    let mut loaded = Vec::new();
+    for (p, explicit) in super::collect_demos(&a.demos)? {
+        let demo = crate::cli::split::load_demo(&p, None)?;
+        loaded.push((p.display().to_string(), demo, explicit));
+    }
+    let (demos, skipped) = prepare(loaded, &a.scene, a.k).map_err(bad)?;
+    for name in skipped {
+        eprintln!("lfo: note: {name}: skipped, no ground-truth sections");
+    }
     if let Some(file) = &a.export {
-        return export(&a, &demos, file);
-    }
-    if demos.len() < a.k {
-        return Err(bad(format!(
-            "{} demonstrations with ground truth make fewer than {} folds",
+        let base = Scene::load(&a.scene).map_err(bad)?;
+        let (text, rows) =
+            export_features(&base, &demos, a.k, a.demos.first().map(|d| d.as_path()))
+                .map_err(bad)?;
+        lfo::io::write_bytes_atomic(file, text.as_bytes())
+            .map_err(|e| bad(format!("{}: {e}", file.display())))?;
+        eprintln!(
+            "wrote {} ({rows} segments of {} demonstrations, {} features per frame, {} folds)",
+            file.display(),
             demos.len(),
+            lfo::describe::features::FeatureSpec::for_scene(&base).dim(),
             a.k
-        )));
+        );
+        return Ok(0);
     }
-    let mut rows = Vec::new();
-    // The trivial baseline: the most frequent reference caption of the other folds.
-    let baseline: Vec<String> = (0..a.k)
-        .map(|f| {
-            let train: Vec<String> = demos
-                .iter()
-                .filter(|d| d.fold != f)
-                .flat_map(|d| d.references.iter().cloned())
-                .collect();
-            most_frequent(&train).unwrap_or_else(|| lfo::demo::NOTHING.into())
+    let model = a.model.as_ref().map(|m| a.runtime.load(m)).transpose()?;
+    let fold_models: Option<Vec<OnnxDescriber>> = a
+        .fold_models
+        .as_ref()
+        .map(|dir| {
+            (0..a.k)
+                .map(|f| a.runtime.load(&dir.join(format!("fold-{f}.onnx"))))
+                .collect::<Result<_, _>>()
         })
-        .collect();
-    rows.push(summarise(
-        "most frequent caption",
-        per_fold(&demos, a.k, &mut |d| {
-            Ok(vec![baseline[d.fold].clone(); d.segments.len()])
-        })?,
-    ));
-    let kinematic = KinematicDescriber::default();
-    rows.push(summarise(
-        "kinematic",
-        per_fold(&demos, a.k, &mut |d| describe_all(&kinematic, d))?,
-    ));
-    if let Some(m) = &a.model {
-        let model = a.runtime.load(m)?;
-        rows.push(summarise(
-            &format!("onnx {}", m.display()),
-            per_fold(&demos, a.k, &mut |d| describe_all(&model, d))?,
+        .transpose()?;
+    let mut learned = Vec::new();
+    if let (Some(m), Some(path)) = (&model, &a.model) {
+        learned.push((format!("onnx {}", path.display()), Learned::All(m)));
+    }
+    if let (Some(ms), Some(dir)) = (&fold_models, &a.fold_models) {
+        let per = ms
+            .iter()
+            .map(|m| m as &dyn lfo::describe::Describer)
+            .collect();
+        learned.push((
+            format!("onnx per fold {}", dir.display()),
+            Learned::PerFold(per),
         ));
     }
-    if let Some(dir) = &a.fold_models {
-        let models: Vec<OnnxDescriber> = (0..a.k)
-            .map(|f| a.runtime.load(&dir.join(format!("fold-{f}.onnx"))))
-            .collect::<Result<_, _>>()?;
-        rows.push(summarise(
-            &format!("onnx per fold {}", dir.display()),
-            per_fold(&demos, a.k, &mut |d| describe_all(&models[d.fold], d))?,
-        ));
-    }
-    let e = CaptionEval {
-        k: a.k,
-        demos: demos.len(),
-        segments: demos.iter().map(|d| d.segments.len()).sum(),
-        describers: rows,
-    };
+    let e = caption_eval(&demos, a.k, &learned).map_err(bad)?;
     if a.json {
         return print_json(&e);
     }

@@ -523,57 +523,29 @@ impl<'a> Runner<'a> {
         self.wait(0.1)
     }
 
-    /// Runs the whole task.
-    pub fn run(mut self, task: &TaskModel) -> Result<SimRun, SimError> {
-        super::skills::check_task(self.scene, task)?;
+    /// Lets the scene settle before the first step; a scene that does not is a bad setup.
+    pub(crate) fn settle(&mut self) -> Result<(), SimError> {
         self.wait(0.2).map_err(|e| match e {
             StepError::Error(e) => e,
             StepError::Failed(f) => SimError::Setup(format!("the scene does not settle: {}", f.0)),
-        })?;
-        let mut outcomes = Vec::new();
-        let mut failure = None;
-        for (i, step) in task.steps.iter().enumerate() {
-            let start = self.world.time();
-            self.step_slip = 0.0;
-            self.step_label = format!("step {i} ({})", step.action.name());
-            self.articulating = step.action.opening_sign() != 0.0;
-            let res = super::skills::run_step(&mut self, step, &task.steps[i + 1..]);
-            let end = self.world.time();
-            let (ok, message) = match res {
-                Ok(m) => (true, m),
-                Err(StepError::Failed(f)) => (false, f.0),
-                Err(StepError::Error(e)) => return Err(e),
-            };
-            outcomes.push(StepOutcome {
-                index: i,
-                action: step.action,
-                object: step.object.clone(),
-                ok,
-                message: message.clone(),
-                start,
-                end,
-                max_slip_mm: self.step_slip * 1000.0,
-            });
-            if !ok {
-                // The target asked for, where the step has one: what the user would change.
-                let asked = step
-                    .target
-                    .as_ref()
-                    .map(|t| format!(" (the step's target: {t})"))
-                    .unwrap_or_default();
-                failure = Some(format!("{}: {message}{asked}", self.step_label));
-                break;
-            }
-        }
-        if failure.is_none() {
-            // Let things come to rest so the final state is a state.
-            if let Err(e) = self.wait(0.3) {
-                match e {
-                    StepError::Error(e) => return Err(e),
-                    StepError::Failed(f) => failure = Some(f.0),
-                }
-            }
-        }
+        })
+    }
+
+    /// Starts step `i` of a task: its label, the slip watch, whether it articulates.
+    pub(crate) fn begin_step(&mut self, i: usize, step: &crate::task::Step) {
+        self.step_slip = 0.0;
+        self.step_label = format!("step {i} ({})", step.action.name());
+        self.articulating = step.action.opening_sign() != 0.0;
+    }
+
+    /// The run this runner has recorded, with the steps' outcomes and the failure that ended
+    /// it, if any.
+    pub(crate) fn into_run(
+        self,
+        task: &TaskModel,
+        outcomes: Vec<StepOutcome>,
+        failure: Option<String>,
+    ) -> SimRun {
         let debounce_s = self
             .options
             .debounce_s
@@ -587,7 +559,7 @@ impl<'a> Runner<'a> {
         let final_articulations = (0..w.articulations.len())
             .map(|i| (w.articulations[i].name.clone(), w.articulation_position(i)))
             .collect();
-        Ok(SimRun {
+        SimRun {
             task: task.name.clone(),
             scene: self.scene.config.name.clone(),
             dt: w.dt,
@@ -603,13 +575,8 @@ impl<'a> Runner<'a> {
             contact_states: debounce(self.recorder.spans(), debounce_s),
             final_object_poses,
             final_articulations,
-        })
+        }
     }
-}
-
-/// Runs `task` in `scene` and returns what happened.
-pub fn simulate(scene: &Scene, task: &TaskModel, options: SimOptions) -> Result<SimRun, SimError> {
-    Runner::new(scene, options)?.run(task)
 }
 
 #[cfg(test)]
