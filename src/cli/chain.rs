@@ -134,8 +134,9 @@ pub struct RunArgs {
     /// The scene.
     #[arg(long, default_value = DEFAULT_SCENE)]
     pub scene: PathBuf,
-    /// Another robot URDF in place of the scene's (it must have the links and joints the
-    /// scene's [robot] settings name).
+    /// Another robot in place of the scene's, its base where the scene's stands: a robot
+    /// folder (robots/NAME, with its robot.toml), or a URDF that has the links and joints the
+    /// scene's [robot] settings name.
     #[arg(long)]
     pub robot: Option<PathBuf>,
     /// The folder for the artifacts.

@@ -56,11 +56,11 @@ impl Default for PhysicsConfig {
     }
 }
 
-/// The robot of a scene.
+/// The robot, resolved: from a robot folder, with what the scene's `[robot]` sets over it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotConfig {
-    /// The URDF file, relative to the scene file.
+    /// The URDF file (resolved against the scene file's folder).
     pub urdf: PathBuf,
     /// Pose of the robot's root link in the world.
     #[serde(default)]
@@ -79,13 +79,126 @@ pub struct RobotConfig {
     /// Friction coefficient of the gripper's links.
     #[serde(default = "default_pad_friction")]
     pub pad_friction: f64,
+    /// Speed limit of the arm's joints (rad/s).
+    #[serde(default = "default_max_joint_speed")]
+    pub max_joint_speed: f64,
+}
+
+/// The scene's `[robot]`: a robot folder (`robot = "../../robots/panda"`) and where its base
+/// stands, with any of the robot file's settings given again to override them; or, without a
+/// folder, every setting inline.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// A robot folder holding robot.toml (or the file), relative to the scene file.
+    pub robot: Option<PathBuf>,
+    /// The URDF file, relative to the scene file.
+    pub urdf: Option<PathBuf>,
+    /// Pose of the robot's root link in the world.
+    #[serde(default)]
+    pub base: Pose,
+    /// The tool frame's link.
+    pub tool_link: Option<String>,
+    /// Links whose contacts count as the gripper's.
+    pub gripper_links: Option<Vec<String>>,
+    /// The driven finger joint.
+    pub finger_joint: Option<String>,
+    /// Start positions of the arm joints.
+    pub home: Option<Vec<f64>>,
+    /// Grip force limit (N).
+    pub grip_force: Option<f64>,
+    /// Friction coefficient of the gripper's links.
+    pub pad_friction: Option<f64>,
+    /// Speed limit of the arm's joints (rad/s).
+    pub max_joint_speed: Option<f64>,
+}
+
+impl RobotConfig {
+    /// The robot a robot file (read from `at`) gives, its base at `base`.
+    pub fn from_file(file: &crate::robot::RobotFile, at: &Path, base: Pose) -> RobotConfig {
+        RobotConfig {
+            urdf: file.urdf_path(at),
+            base,
+            tool_link: file.tool_link.clone(),
+            gripper_links: file.gripper_links.clone(),
+            finger_joint: file.finger_joint.clone(),
+            home: file.home.clone(),
+            grip_force: file.grip_force,
+            pad_friction: file.pad_friction,
+            max_joint_speed: file.max_joint_speed,
+        }
+    }
+}
+
+impl RobotSection {
+    /// The robot these settings give, paths resolved against `dir` (the scene file's
+    /// folder); with a folder, the robot file's settings under the scene's.
+    pub fn resolve(&self, dir: &Path) -> Result<RobotConfig, String> {
+        let file = match &self.robot {
+            Some(folder) => {
+                let (f, at) = crate::robot::RobotFile::load(&dir.join(folder))
+                    .map_err(|e| format!("robot = {}: {e}", folder.display()))?;
+                Some((f.urdf_path(&at), f))
+            }
+            None => None,
+        };
+        let missing = |key: &str| {
+            format!("[robot] needs {key}, or a robot folder (robot = \"../../robots/NAME\") that gives it")
+        };
+        let pick = |scene: &Option<String>, from: Option<&String>, key: &str| {
+            scene
+                .clone()
+                .or_else(|| from.cloned())
+                .ok_or_else(|| missing(key))
+        };
+        let f = file.as_ref().map(|(_, f)| f);
+        Ok(RobotConfig {
+            urdf: match (&self.urdf, &file) {
+                (Some(u), _) => dir.join(u),
+                (None, Some((u, _))) => u.clone(),
+                (None, None) => return Err(missing("urdf")),
+            },
+            base: self.base,
+            tool_link: pick(&self.tool_link, f.map(|f| &f.tool_link), "tool_link")?,
+            gripper_links: self
+                .gripper_links
+                .clone()
+                .or_else(|| f.map(|f| f.gripper_links.clone()))
+                .ok_or_else(|| missing("gripper_links"))?,
+            finger_joint: pick(
+                &self.finger_joint,
+                f.map(|f| &f.finger_joint),
+                "finger_joint",
+            )?,
+            home: self
+                .home
+                .clone()
+                .or_else(|| f.map(|f| f.home.clone()))
+                .ok_or_else(|| missing("home"))?,
+            grip_force: self
+                .grip_force
+                .or(f.map(|f| f.grip_force))
+                .unwrap_or_else(default_grip),
+            pad_friction: self
+                .pad_friction
+                .or(f.map(|f| f.pad_friction))
+                .unwrap_or_else(default_pad_friction),
+            max_joint_speed: self
+                .max_joint_speed
+                .or(f.map(|f| f.max_joint_speed))
+                .unwrap_or_else(default_max_joint_speed),
+        })
+    }
 }
 
 pub(super) fn default_grip() -> f64 {
-    20.0
+    crate::robot::config::DEFAULT_GRIP_FORCE
 }
 pub(super) fn default_pad_friction() -> f64 {
-    1.0
+    crate::robot::config::DEFAULT_PAD_FRICTION
+}
+pub(super) fn default_max_joint_speed() -> f64 {
+    crate::robot::config::DEFAULT_MAX_JOINT_SPEED
 }
 
 /// A cylinder's size.
@@ -233,7 +346,7 @@ pub struct SceneConfig {
     #[serde(default)]
     pub physics: PhysicsConfig,
     /// The robot.
-    pub robot: Option<RobotConfig>,
+    pub robot: Option<RobotSection>,
     /// Objects.
     #[serde(default)]
     pub objects: Vec<ObjectConfig>,

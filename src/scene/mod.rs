@@ -200,8 +200,10 @@ impl Scene {
         let dir = file.parent().unwrap_or(Path::new("."));
         let robot_config = config
             .robot
-            .clone()
-            .ok_or_else(|| invalid("the scene has no [robot]".into()))?;
+            .as_ref()
+            .ok_or_else(|| invalid("the scene has no [robot]".into()))?
+            .resolve(dir)
+            .map_err(invalid)?;
         let p = &config.physics;
         if !(p.rate_hz.is_finite() && p.rate_hz >= 30.0 && p.rate_hz <= 10_000.0) {
             return Err(invalid(format!(
@@ -220,7 +222,7 @@ impl Scene {
                 "physics: solver_iterations, articulation_substeps and articulation_passes must be positive, debounce_s non-negative, gravity finite".into(),
             ));
         }
-        let robot = load_urdf(&dir.join(&robot_config.urdf))?;
+        let robot = load_urdf(&robot_config.urdf)?;
         check_robot(&robot, &robot_config).map_err(invalid)?;
         let mut objects = Vec::new();
         let mut names = vec!["gripper".to_string(), "robot".to_string()];
@@ -432,15 +434,44 @@ impl Scene {
         (Iso3::from_parts(p, tool_rotation(a)), a)
     }
 
-    /// Puts another robot model in the scene (`lfo run --robot`): it must have the links, the
-    /// finger joint and the arm joints the scene's `[robot]` settings name.
-    pub fn set_robot(&mut self, urdf: &Path) -> Result<(), SceneError> {
-        let robot = load_urdf(urdf)?;
-        check_robot(&robot, &self.robot_config).map_err(|message| SceneError::Invalid {
-            path: urdf.to_path_buf(),
-            message: format!("does not fit the scene's [robot] settings: {message}"),
+    /// Puts another robot in the scene, its base where the scene's stands: a robot folder
+    /// (`robots/NAME`, with its robot.toml), or a URDF that has the links and joints the
+    /// scene's `[robot]` settings name.
+    pub fn set_robot(&mut self, path: &Path) -> Result<(), SceneError> {
+        // A URDF by its extension; anything else is a robot folder (or its robot.toml).
+        let folder = !path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        let invalid = |message: String| SceneError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        };
+        let config = if folder {
+            let (file, at) = crate::robot::RobotFile::load(path).map_err(|e| match e {
+                crate::robot::RobotFileError::Read { path, source } => {
+                    SceneError::Read { path, source }
+                }
+                crate::robot::RobotFileError::Invalid { path, message } => {
+                    SceneError::Invalid { path, message }
+                }
+            })?;
+            RobotConfig::from_file(&file, &at, self.robot_config.base)
+        } else {
+            RobotConfig {
+                urdf: path.to_path_buf(),
+                ..self.robot_config.clone()
+            }
+        };
+        let robot = load_urdf(&config.urdf)?;
+        check_robot(&robot, &config).map_err(|message| {
+            invalid(if folder {
+                message
+            } else {
+                format!("does not fit the scene's [robot] settings: {message}")
+            })
         })?;
         self.robot = robot;
+        self.robot_config = config;
         Ok(())
     }
 
@@ -540,10 +571,17 @@ fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
             robot.path.display()
         )
     })?;
-    if robot.robot.joints[fj].joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
+    let joint = &robot.robot.joints[fj];
+    if joint.joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
         return Err(format!(
-            "robot.finger_joint '{}' is not prismatic",
-            rc.finger_joint
+            "robot.finger_joint '{}' is {:?}, not prismatic: lfo drives parallel grippers whose finger joint slides, closing towards its lower limit",
+            rc.finger_joint, joint.joint_type
+        ));
+    }
+    if joint.limit.upper.partial_cmp(&joint.limit.lower) != Some(std::cmp::Ordering::Greater) {
+        return Err(format!(
+            "robot.finger_joint '{}' has no range to open in (limits {} to {})",
+            rc.finger_joint, joint.limit.lower, joint.limit.upper
         ));
     }
     let chain = crate::robot::Chain::new(robot, &rc.tool_link, rc.base.to_dpose())?;
@@ -559,6 +597,9 @@ fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
     }
     if !(rc.grip_force > 0.0 && rc.pad_friction >= 0.0) {
         return Err("robot.grip_force must be positive".into());
+    }
+    if !(rc.max_joint_speed.is_finite() && rc.max_joint_speed > 0.0) {
+        return Err("robot.max_joint_speed must be positive".into());
     }
     Ok(())
 }

@@ -479,8 +479,8 @@ fn scene_copy(dir: &Path, name: &str, edit: impl FnOnce(&mut String, &mut String
     std::fs::create_dir_all(&to).unwrap();
     let mut scene = std::fs::read_to_string(root("scenes/microwave/scene.toml")).unwrap();
     scene = scene.replace(
-        "../../robots/panda/panda.urdf",
-        &root("robots/panda/panda.urdf"),
+        "\"../../robots/panda\"",
+        &format!("{:?}", root("robots/panda")),
     );
     let mut urdf = std::fs::read_to_string(root("scenes/microwave/microwave.urdf")).unwrap();
     edit(&mut scene, &mut urdf);

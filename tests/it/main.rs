@@ -15,6 +15,7 @@ mod layers;
 mod manual;
 mod render;
 mod report;
+mod robots;
 mod scene;
 mod sim_cli;
 mod sim_ik;

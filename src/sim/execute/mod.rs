@@ -28,10 +28,6 @@ const COMPLIANCE_GAIN: f64 = 4.0;
 /// The part of the way to its new offset the tool's target moves each physics step.
 const COMPLIANCE_SMOOTHING: f64 = 0.05;
 
-/// The fastest a planned arm joint may turn (rad/s): the Panda's slowest joints (2.175 rad/s)
-/// with a margin.
-pub const MAX_JOINT_SPEED: f64 = 2.5;
-
 /// How far a held object has slipped out of (or across) the grasp, from its displacement in
 /// the tool frame since it was taken: sliding deeper between the fingers (towards the palm,
 /// against the approach) keeps the grasp, and the palm bounds it, so it does not count.

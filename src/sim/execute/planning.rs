@@ -13,7 +13,7 @@ impl Runner<'_> {
     }
 
     /// Plans a tool path starting from arm joints `start`. A path that needs a joint faster
-    /// than [`MAX_JOINT_SPEED`] is slowed down; one that needs more than four times that
+    /// than the robot's `max_joint_speed` is slowed down; one that needs more than four times that
     /// (the arm flipping between configurations) fails.
     pub(crate) fn plan_from(
         &self,
@@ -49,7 +49,7 @@ impl Runner<'_> {
         diagnose: bool,
     ) -> Result<Vec<Vec<f64>>, StepError> {
         let (plan, peak, joint, at) = self.plan_timed(start, path, duration, diagnose)?;
-        if peak <= MAX_JOINT_SPEED {
+        if peak <= self.scene.robot_config.max_joint_speed {
             return Ok(plan);
         }
         let jump = |peak: f64, joint: usize, at: f64| {
@@ -59,18 +59,18 @@ impl Runner<'_> {
                 Pose::from_dpose(&path.at(at))
             ))
         };
-        if peak > 4.0 * MAX_JOINT_SPEED {
+        if peak > 4.0 * self.scene.robot_config.max_joint_speed {
             return jump(peak, joint, at);
         }
         let (plan, peak, joint, at) = self.plan_timed(
             start,
             path,
-            duration * peak / MAX_JOINT_SPEED * 1.05,
+            duration * peak / self.scene.robot_config.max_joint_speed * 1.05,
             diagnose,
         )?;
         // Slowed down, a path that still needs a fast joint flips the arm over (a wrist
         // crossing its singularity), however slowly it is run.
-        if peak > 4.0 * MAX_JOINT_SPEED {
+        if peak > 4.0 * self.scene.robot_config.max_joint_speed {
             return jump(peak, joint, at);
         }
         Ok(plan)
@@ -108,7 +108,9 @@ impl Runner<'_> {
                 return None;
             }
             let prev = out.last().map(|p| p.as_slice()).unwrap_or(from);
-            if max_joint_delta(&q, prev) / self.world.dt > 2.0 * MAX_JOINT_SPEED {
+            if max_joint_delta(&q, prev) / self.world.dt
+                > 2.0 * self.scene.robot_config.max_joint_speed
+            {
                 return None;
             }
             out.push(q);

@@ -1,0 +1,142 @@
+//! A robot folder: `robots/<name>/robot.toml` beside (or pointing to) the robot's URDF, with
+//! what lfo needs to drive it: the tool frame, the gripper's links and finger joint, the home
+//! posture, the grip, and the joints' speed limit.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The file a robot folder holds.
+pub const ROBOT_FILE: &str = "robot.toml";
+
+/// Default grip force limit of the finger motor (N).
+pub const DEFAULT_GRIP_FORCE: f64 = 20.0;
+/// Default friction coefficient of the gripper's links.
+pub const DEFAULT_PAD_FRICTION: f64 = 1.0;
+/// Default speed limit of the arm's joints (rad/s, or m/s for prismatic ones): the Panda's
+/// slowest joints (2.175 rad/s) with a margin.
+pub const DEFAULT_MAX_JOINT_SPEED: f64 = 2.5;
+
+fn default_grip() -> f64 {
+    DEFAULT_GRIP_FORCE
+}
+fn default_pad_friction() -> f64 {
+    DEFAULT_PAD_FRICTION
+}
+fn default_max_joint_speed() -> f64 {
+    DEFAULT_MAX_JOINT_SPEED
+}
+
+/// What `robot.toml` holds.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    /// The robot's name.
+    pub name: String,
+    /// Where it comes from and under what license, in words.
+    #[serde(default)]
+    pub source: String,
+    /// The URDF file, relative to `robot.toml`.
+    pub urdf: PathBuf,
+    /// The tool frame's link: the point between the fingertips that grasps are aimed with.
+    pub tool_link: String,
+    /// Links whose contacts count as the gripper's; the robot's other links count as "robot".
+    pub gripper_links: Vec<String>,
+    /// The driven finger joint: prismatic, closing towards its lower limit (mimic joints
+    /// follow it).
+    pub finger_joint: String,
+    /// Start positions of the arm joints, base first (rad or m).
+    pub home: Vec<f64>,
+    /// Grip force limit of the finger motor (N).
+    #[serde(default = "default_grip")]
+    pub grip_force: f64,
+    /// Friction coefficient of the gripper's links.
+    #[serde(default = "default_pad_friction")]
+    pub pad_friction: f64,
+    /// Speed limit of the arm's joints (rad/s): planned motions are slowed to keep within it.
+    #[serde(default = "default_max_joint_speed")]
+    pub max_joint_speed: f64,
+}
+
+/// A robot file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum RobotFileError {
+    /// The file cannot be read.
+    #[error("{}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not a robot file, or its values make no sense.
+    #[error("{}: {message}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl RobotFile {
+    /// Reads a robot folder's `robot.toml` (or a `.toml` file given itself); returns it and
+    /// the file's path.
+    pub fn load(path: &Path) -> Result<(RobotFile, PathBuf), RobotFileError> {
+        let file = if path.extension().is_some_and(|e| e == "toml") {
+            path.to_path_buf()
+        } else {
+            path.join(ROBOT_FILE)
+        };
+        let text = std::fs::read_to_string(&file).map_err(|source| RobotFileError::Read {
+            path: file.clone(),
+            source,
+        })?;
+        let invalid = |message: String| RobotFileError::Invalid {
+            path: file.clone(),
+            message,
+        };
+        let robot: RobotFile = toml::from_str(&text).map_err(|e| {
+            invalid(
+                e.to_string()
+                    .trim()
+                    .lines()
+                    .collect::<Vec<_>>()
+                    .join(" ")
+                    .replace("TOML parse error at ", "at "),
+            )
+        })?;
+        robot.check().map_err(invalid)?;
+        Ok((robot, file))
+    }
+
+    /// The URDF's path, given where `robot.toml` is.
+    pub fn urdf_path(&self, file: &Path) -> PathBuf {
+        file.parent().unwrap_or(Path::new(".")).join(&self.urdf)
+    }
+
+    /// The values that make no sense whatever the URDF: non-finite or non-positive numbers.
+    fn check(&self) -> Result<(), String> {
+        if self.home.iter().any(|q| !q.is_finite()) {
+            return Err("home has a non-finite value".into());
+        }
+        if !(self.grip_force.is_finite() && self.grip_force > 0.0) {
+            return Err(format!(
+                "grip_force must be positive, got {}",
+                self.grip_force
+            ));
+        }
+        if !(self.pad_friction.is_finite() && self.pad_friction >= 0.0) {
+            return Err(format!(
+                "pad_friction must be non-negative, got {}",
+                self.pad_friction
+            ));
+        }
+        if !(self.max_joint_speed.is_finite() && self.max_joint_speed > 0.0) {
+            return Err(format!(
+                "max_joint_speed must be positive, got {}",
+                self.max_joint_speed
+            ));
+        }
+        Ok(())
+    }
+}

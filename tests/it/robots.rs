@@ -1,0 +1,226 @@
+//! Robots as folders (`robots/NAME/robot.toml` beside or pointing to the URDF): the default
+//! scene takes its Panda from one, a scene's `[robot]` overrides it, `lfo run --robot` swaps in
+//! another (pybullet's Panda, a URDF written by other people), and a folder that cannot work
+//! says why.
+
+use lfo::robot::RobotFile;
+use lfo::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn lfo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_lfo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A scene file in `dir` whose `[robot]` is `robot` (TOML lines), with no objects.
+fn scene_with(dir: &Path, robot: &str) -> PathBuf {
+    let p = dir.join("scene.toml");
+    std::fs::write(&p, format!("name = \"s\"\n[robot]\n{robot}\n")).unwrap();
+    p
+}
+
+fn abs(p: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(p)
+        .display()
+        .to_string()
+}
+
+#[test]
+fn the_default_scene_takes_its_robot_from_the_panda_folder() {
+    let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let (file, at) = RobotFile::load(Path::new("robots/panda")).unwrap();
+    assert_eq!(at, Path::new("robots/panda/robot.toml"));
+    let rc = &scene.robot_config;
+    assert_eq!(rc.tool_link, file.tool_link);
+    assert_eq!(rc.tool_link, "panda_tcp");
+    assert_eq!(rc.home, file.home);
+    assert_eq!(rc.gripper_links, file.gripper_links);
+    assert_eq!(rc.finger_joint, "panda_finger_joint1");
+    assert_eq!(rc.max_joint_speed, 2.5);
+    // The URDF beside robot.toml; the base where the scene puts it.
+    assert_eq!(
+        rc.urdf.canonicalize().unwrap(),
+        Path::new("robots/panda/panda.urdf").canonicalize().unwrap()
+    );
+    assert!((rc.base.position[2] + 0.45).abs() < 1e-12);
+    assert_eq!(scene.chain().dof(), 7);
+}
+
+#[test]
+fn a_scene_overrides_what_the_robot_folder_says() {
+    let d = tempfile::tempdir().unwrap();
+    let p = scene_with(
+        d.path(),
+        &format!(
+            "robot = {:?}\ngrip_force = 7.5\nhome = [0.1, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]",
+            abs("robots/panda")
+        ),
+    );
+    let rc = Scene::load(&p).unwrap().robot_config;
+    assert_eq!(rc.grip_force, 7.5);
+    assert_eq!(rc.home[0], 0.1);
+    assert_eq!(rc.tool_link, "panda_tcp");
+    assert_eq!(rc.pad_friction, 1.0);
+}
+
+#[test]
+fn robot_folders_that_cannot_work_say_why() {
+    let d = tempfile::tempdir().unwrap();
+    let err = |robot: &str| {
+        Scene::load(&scene_with(d.path(), robot))
+            .unwrap_err()
+            .to_string()
+    };
+    // No folder and no settings.
+    let e = err("base = { position = [0.0, 0.0, 0.0] }");
+    assert!(e.contains("[robot] needs urdf"), "{e}");
+    // A folder without robot.toml.
+    let empty = d.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let e = err(&format!("robot = {:?}", empty.display().to_string()));
+    assert!(
+        e.contains("empty/robot.toml") && e.contains("No such file"),
+        "{e}"
+    );
+    // A robot file with a key lfo does not know, or a negative speed limit.
+    let write_robot = |name: &str, extra: &str| {
+        let f = d.path().join(name);
+        std::fs::create_dir_all(&f).unwrap();
+        let text = std::fs::read_to_string("robots/panda/robot.toml")
+            .unwrap()
+            .replace(
+                "urdf = \"panda.urdf\"",
+                &format!("urdf = {:?}", abs("robots/panda/panda.urdf")),
+            );
+        std::fs::write(f.join("robot.toml"), format!("{text}\n{extra}\n")).unwrap();
+        f
+    };
+    let f = write_robot("typo", "gripper_force = 3.0");
+    let e = err(&format!("robot = {:?}", f.display().to_string()));
+    assert!(
+        e.contains("typo/robot.toml") && e.contains("gripper_force"),
+        "{e}"
+    );
+    let f = write_robot("slow", "").join("robot.toml");
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace("max_joint_speed = 2.5", "max_joint_speed = -1.0");
+    std::fs::write(&f, text).unwrap();
+    let e = err(&format!("robot = {:?}", f.display().to_string()));
+    assert!(e.contains("max_joint_speed must be positive"), "{e}");
+    // A gripper whose finger joint turns (a linkage gripper such as the xArm's): lfo drives
+    // sliding parallel fingers only.
+    let urdf = d.path().join("turning.urdf");
+    let panda = std::fs::read_to_string("robots/panda/panda.urdf").unwrap();
+    let turned = panda.replacen(
+        "<joint name=\"panda_finger_joint1\" type=\"prismatic\">",
+        "<joint name=\"panda_finger_joint1\" type=\"revolute\">",
+        1,
+    );
+    assert_ne!(turned, panda);
+    std::fs::write(&urdf, turned.replace("package://", "")).unwrap();
+    let e = err(&format!(
+        "urdf = {:?}\ntool_link = \"panda_tcp\"\ngripper_links = [\"panda_hand\"]\nfinger_joint = \"panda_finger_joint1\"\nhome = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]",
+        urdf.display().to_string()
+    ));
+    assert!(
+        e.contains("panda_finger_joint1")
+            && e.contains("not prismatic")
+            && e.contains("parallel grippers"),
+        "{e}"
+    );
+}
+
+#[test]
+fn lfo_run_with_the_panda_folder_is_the_default_run() {
+    let d = tempfile::tempdir().unwrap();
+    let (a, b) = (d.path().join("a"), d.path().join("b"));
+    let o = lfo(&["run", "--out", &a.display().to_string(), "--no-report"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = lfo(&[
+        "run",
+        "--robot",
+        "robots/panda",
+        "--out",
+        &b.display().to_string(),
+        "--no-report",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for f in ["verdict.json", "task.json", "sim.json"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    let o = lfo(&[
+        "run",
+        "--robot",
+        "robots/no-such-robot",
+        "--out",
+        &d.path().join("c").display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("robots/no-such-robot/robot.toml"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn pybullets_panda_heats_the_cup_through_its_robot_folder() {
+    let urdf = Path::new("third_party/pybullet_data/franka_panda/panda.urdf");
+    if !urdf.exists() {
+        // CI fetches it and sets LFO_REQUIRE_PYBULLET=1: there the test must run, not skip.
+        assert!(
+            std::env::var("LFO_REQUIRE_PYBULLET").as_deref() != Ok("1"),
+            "LFO_REQUIRE_PYBULLET=1 but {} is absent (bash tools/fetch-pybullet-panda.sh)",
+            urdf.display()
+        );
+        eprintln!(
+            "note: skipped: {} is absent; run tools/fetch-pybullet-panda.sh",
+            urdf.display()
+        );
+        return;
+    }
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    let o = lfo(&[
+        "run",
+        "--robot",
+        "robots/pybullet-panda",
+        "--out",
+        &out.display().to_string(),
+        "--no-report",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let verdict: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("verdict.json")).unwrap()).unwrap();
+    assert_eq!(verdict["pass"], true);
+    // The door ends closed with the cup inside: the run's final state, from the physics.
+    let sim: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("sim.json")).unwrap()).unwrap();
+    let door = sim["final_articulations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a[0] == "door")
+        .and_then(|a| a[1].as_f64())
+        .unwrap();
+    assert!(door.abs() < 0.2, "door at {door} rad");
+    let states = sim["contact_states"].as_array().unwrap();
+    let last = states.last().unwrap().to_string();
+    assert!(
+        last.contains("cup-microwave_floor") && last.contains("closed"),
+        "{last}"
+    );
+}
