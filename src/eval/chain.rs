@@ -265,11 +265,16 @@ pub fn evaluate(
     demo: Demonstration,
     name: String,
     scene_arg: &Path,
+    robot: Option<&Path>,
     matcher: &Matcher<'_>,
     describer: &dyn Describer,
 ) -> Result<DemoResult, EvalError> {
     let (scene, reg) =
         scene_registered(&demo, scene_arg).map_err(|e| input(format!("{name}: {e}")))?;
+    let mut scene = scene;
+    if let Some(r) = robot {
+        scene.set_robot(r).map_err(input)?;
+    }
     if let Some(t) = &demo.truth {
         super::observation::check_truth_names(t, &scene)
             .map_err(|e| input(format!("{name}: {e}")))?;
@@ -346,6 +351,8 @@ pub struct Evaluation<'a> {
     pub source: Source,
     /// The scene (a folder with scene.toml, or the file).
     pub scene: PathBuf,
+    /// Another robot in place of the scene's (a robot folder, or a URDF).
+    pub robot: Option<PathBuf>,
     /// What the evaluation is, in words: shards of one evaluation say the same, and merge only
     /// with each other.
     pub label: String,
@@ -397,7 +404,14 @@ pub fn collect(e: &Evaluation, shard: Option<Shard>) -> Result<Collected, EvalEr
                 return out;
             };
             let r = e.source.demo(i, base.as_ref()).and_then(|(demo, name)| {
-                evaluate(demo, name, &e.scene, &matcher, describer.as_ref())
+                evaluate(
+                    demo,
+                    name,
+                    &e.scene,
+                    e.robot.as_deref(),
+                    &matcher,
+                    describer.as_ref(),
+                )
             });
             if r.is_err() {
                 stop();

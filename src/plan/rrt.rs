@@ -11,6 +11,12 @@
 use super::motion::{max_joint_delta, SplitMix};
 use crate::robot::Chain;
 
+/// The most configurations both trees of a query may hold together before it gives up. The
+/// nearest node is found by a linear scan, so a query costs the square of its trees' size; an
+/// infeasible query on an arm with little room (a 6-joint arm reaching into an opening) grew
+/// past a million nodes and ran for minutes. Below this cap a query costs well under a second.
+pub const MAX_TREE_NODES: usize = 20_000;
+
 /// Moves a configuration onto a constraint in place; false where it cannot.
 pub type Projection<'a> = &'a dyn Fn(&mut [f64]) -> bool;
 
@@ -192,6 +198,9 @@ impl Query<'_> {
         // Whether tree `a` is the start's.
         let mut a_is_start = true;
         for _ in 0..self.max_samples {
+            if a.len() + b.len() > MAX_TREE_NODES {
+                return None;
+            }
             let mut s = self.sample(&mut rng);
             if !self.constrain(&mut s) {
                 continue;

@@ -3,11 +3,11 @@
 
 use super::contacts::{ContactEvent, ContactState, StateSpan};
 use crate::geom::Pose;
+use crate::task::Action;
 use serde::{Deserialize, Serialize};
 
 /// Handle slip (m) above which a grasp counts as failed.
 pub const SLIP_LIMIT: f64 = 0.005;
-use crate::task::Action;
 
 /// Options of a run.
 #[derive(Clone, Debug)]

@@ -224,3 +224,43 @@ fn pybullets_panda_heats_the_cup_through_its_robot_folder() {
         "{last}"
     );
 }
+
+#[test]
+fn a_six_joint_arm_of_another_make_heats_the_cup() {
+    // The UR5e-like arm (robots/ur5e: 6 joints, an offset wrist) runs the scene's heat-cup
+    // task: the cup ends on the microwave's floor and the door closed.
+    let mut scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    scene.set_robot(Path::new("robots/ur5e")).unwrap();
+    assert_eq!(scene.chain().dof(), 6);
+    let task =
+        lfo::task::TaskModel::load(Path::new("scenes/microwave/tasks/heat-cup.json")).unwrap();
+    let run = lfo::sim::simulate(&scene, &task, Default::default()).unwrap();
+    assert!(run.success, "{:?}", run.failure);
+    let cup = run
+        .final_object_poses
+        .iter()
+        .find(|(n, _)| n == "cup")
+        .map(|(_, p)| p.position)
+        .unwrap();
+    let floor = scene.surface("microwave_floor").unwrap();
+    let (top, half) = lfo::scene::surface_top(&scene, &floor.name).unwrap();
+    assert!(
+        (cup[0] - top.x).abs() < half[0] && (cup[1] - top.y).abs() < half[1],
+        "cup at {cup:?}, floor centre {top:?} half {half:?}"
+    );
+    let door = run
+        .final_articulations
+        .iter()
+        .find(|(n, _)| n == "door")
+        .map(|(_, a)| *a)
+        .unwrap();
+    assert!(door.abs() < 0.1, "door at {door} rad");
+    let last = run.contact_states.last().unwrap();
+    assert!(
+        last.state
+            .contacts
+            .iter()
+            .any(|c| c == "cup-microwave_floor"),
+        "{last:?}"
+    );
+}

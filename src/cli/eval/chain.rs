@@ -25,6 +25,9 @@ pub struct EvalChainArgs {
     /// The scene.
     #[arg(long, default_value = "scenes/microwave")]
     pub scene: PathBuf,
+    /// Another robot in place of the scene's: a robot folder (robots/NAME) or a URDF.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -68,6 +71,7 @@ pub fn run(a: EvalChainArgs) -> CliResult {
     let evaluation = Evaluation {
         source,
         scene: a.scene.clone(),
+        robot: a.robot.clone(),
         label: evaluation_of(&a),
         describer: &describer,
         jobs: a
@@ -103,8 +107,13 @@ fn evaluation_of(a: &EvalChainArgs) -> String {
         Some(s) => format!("seeds {s} noise {:?}", a.noise),
         None => format!("files {:?}", a.paths),
     };
+    let robot = a
+        .robot
+        .as_ref()
+        .map(|r| format!("; robot {}", r.display()))
+        .unwrap_or_default();
     format!(
-        "{source}; scene {}; describer {}",
+        "{source}; scene {}{robot}; describer {}",
         a.scene.display(),
         a.describe.label()
     )
