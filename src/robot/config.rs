@@ -26,6 +26,85 @@ fn default_max_joint_speed() -> f64 {
     DEFAULT_MAX_JOINT_SPEED
 }
 
+/// How the skills move this robot: speeds, approach and retreat distances, and the clearance
+/// kept on free moves. `[skills]` in robot.toml overrides any of them; the defaults suit a
+/// Panda-sized arm at a kitchen counter.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SkillParams {
+    /// Tool speed of free moves (m/s).
+    pub free_speed: f64,
+    /// Peak joint speed of free moves in joint space (rad/s).
+    pub joint_rate: f64,
+    /// Peak tool speed when carrying an object (m/s).
+    pub carry_speed: f64,
+    /// Peak tool speed when turning or sliding a handle (m/s).
+    pub turn_speed: f64,
+    /// Tool speed of contact moves: lowering an object onto a surface (m/s).
+    pub contact_speed: f64,
+    /// Tool speed of lifting an object off a surface (m/s).
+    pub lift_speed: f64,
+    /// Tool speed of a grasp's last approach, from the pre-grasp pose to the grasp pose (m/s).
+    pub approach_speed: f64,
+    /// Approach distance before a grasp (m).
+    pub approach: f64,
+    /// Retreat after a release where the step gives none (m).
+    pub retreat: f64,
+    /// Lift of detach_from_plane where the step gives none (m).
+    pub lift: f64,
+    /// Longest descent of attach_to_plane where the step gives none (m).
+    pub descent: f64,
+    /// Clearance kept between the arm and the scene on free moves (m).
+    pub free_clearance: f64,
+    /// How many times a turn may let go of the handle and take it again when the arm runs out
+    /// of room.
+    pub max_regrasps: usize,
+}
+
+impl Default for SkillParams {
+    fn default() -> Self {
+        SkillParams {
+            free_speed: 0.5,
+            joint_rate: 2.0,
+            carry_speed: 0.25,
+            turn_speed: 0.3,
+            contact_speed: 0.06,
+            lift_speed: 0.16,
+            approach_speed: 0.12,
+            approach: 0.08,
+            retreat: 0.1,
+            lift: 0.08,
+            descent: 0.15,
+            free_clearance: 0.01,
+            max_regrasps: 2,
+        }
+    }
+}
+
+impl SkillParams {
+    /// The values that make no sense: speeds and distances that are not positive and finite.
+    pub fn check(&self) -> Result<(), String> {
+        let all = [
+            ("free_speed", self.free_speed),
+            ("joint_rate", self.joint_rate),
+            ("carry_speed", self.carry_speed),
+            ("turn_speed", self.turn_speed),
+            ("contact_speed", self.contact_speed),
+            ("lift_speed", self.lift_speed),
+            ("approach_speed", self.approach_speed),
+            ("approach", self.approach),
+            ("retreat", self.retreat),
+            ("lift", self.lift),
+            ("descent", self.descent),
+            ("free_clearance", self.free_clearance),
+        ];
+        match all.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            Some((k, v)) => Err(format!("skills.{k} must be positive, got {v}")),
+            None => Ok(()),
+        }
+    }
+}
+
 /// What `robot.toml` holds.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -55,6 +134,9 @@ pub struct RobotFile {
     /// Speed limit of the arm's joints (rad/s): planned motions are slowed to keep within it.
     #[serde(default = "default_max_joint_speed")]
     pub max_joint_speed: f64,
+    /// How the skills move the robot (`[skills]`; defaults where not given).
+    #[serde(default)]
+    pub skills: SkillParams,
 }
 
 /// A robot file that cannot be used.
@@ -137,6 +219,6 @@ impl RobotFile {
                 self.max_joint_speed
             ));
         }
-        Ok(())
+        self.skills.check()
     }
 }

@@ -6,5 +6,5 @@ pub mod config;
 pub mod urdf;
 
 pub use chain::{Chain, ChainJoint};
-pub use config::{RobotFile, RobotFileError, ROBOT_FILE};
+pub use config::{RobotFile, RobotFileError, SkillParams, ROBOT_FILE};
 pub use urdf::{load_urdf, UrdfError, UrdfModel};

@@ -82,6 +82,9 @@ pub struct RobotConfig {
     /// Speed limit of the arm's joints (rad/s).
     #[serde(default = "default_max_joint_speed")]
     pub max_joint_speed: f64,
+    /// How the skills move the robot.
+    #[serde(default)]
+    pub skills: crate::robot::SkillParams,
 }
 
 /// The scene's `[robot]`: a robot folder (`robot = "../../robots/panda"`) and where its base
@@ -111,6 +114,8 @@ pub struct RobotSection {
     pub pad_friction: Option<f64>,
     /// Speed limit of the arm's joints (rad/s).
     pub max_joint_speed: Option<f64>,
+    /// How the skills move the robot (all of the robot file's, where given here).
+    pub skills: Option<crate::robot::SkillParams>,
 }
 
 impl RobotConfig {
@@ -126,6 +131,7 @@ impl RobotConfig {
             grip_force: file.grip_force,
             pad_friction: file.pad_friction,
             max_joint_speed: file.max_joint_speed,
+            skills: file.skills.clone(),
         }
     }
 }
@@ -187,6 +193,11 @@ impl RobotSection {
                 .max_joint_speed
                 .or(f.map(|f| f.max_joint_speed))
                 .unwrap_or_else(default_max_joint_speed),
+            skills: self
+                .skills
+                .clone()
+                .or_else(|| f.map(|f| f.skills.clone()))
+                .unwrap_or_default(),
         })
     }
 }

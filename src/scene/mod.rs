@@ -601,5 +601,6 @@ fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
     if !(rc.max_joint_speed.is_finite() && rc.max_joint_speed > 0.0) {
         return Err("robot.max_joint_speed must be positive".into());
     }
+    rc.skills.check()?;
     Ok(())
 }

@@ -264,3 +264,34 @@ fn a_six_joint_arm_of_another_make_heats_the_cup() {
         "{last:?}"
     );
 }
+
+#[test]
+fn a_robot_files_skill_speeds_change_how_the_robot_moves() {
+    let task =
+        lfo::task::TaskModel::load(Path::new("scenes/microwave/tasks/heat-cup.json")).unwrap();
+    let turn_time = |turn_speed: f64| {
+        let mut scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+        scene.robot_config.skills.turn_speed = turn_speed;
+        let run = lfo::sim::simulate(&scene, &task, Default::default()).unwrap();
+        assert!(run.success, "{:?}", run.failure);
+        let o = run
+            .outcomes
+            .iter()
+            .find(|o| o.action == lfo::task::Action::OpenByRotate)
+            .unwrap();
+        o.end - o.start
+    };
+    let (normal, slow) = (turn_time(0.3), turn_time(0.15));
+    // Half the tool speed along the same arc: the turn takes longer by most of a factor 2.
+    assert!(
+        slow > 1.5 * normal,
+        "turn took {normal:.2} s at 0.3 m/s, {slow:.2} s at 0.15 m/s"
+    );
+    // A speed that makes no sense is refused, naming it.
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("robot.toml");
+    let text = std::fs::read_to_string("robots/panda/robot.toml").unwrap();
+    std::fs::write(&f, format!("{text}\n[skills]\ncarry_speed = 0.0\n")).unwrap();
+    let e = RobotFile::load(&f).unwrap_err().to_string();
+    assert!(e.contains("skills.carry_speed must be positive"), "{e}");
+}

@@ -129,6 +129,11 @@ pub struct Runner<'a> {
 }
 
 impl<'a> Runner<'a> {
+    /// How the skills move this robot (its robot file's `[skills]`).
+    pub(crate) fn params(&self) -> &crate::robot::SkillParams {
+        &self.scene.robot_config.skills
+    }
+
     /// A new run in `scene`.
     pub fn new(scene: &'a Scene, options: SimOptions) -> Result<Runner<'a>, SimError> {
         let world = World::new(scene)?;

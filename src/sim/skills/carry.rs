@@ -26,7 +26,7 @@ impl Skill for Carry {
         let next = next_carry(r, &held, rest);
         let prepared = match next {
             Some(then) => {
-                let lower = lowering_after_next(rest);
+                let lower = lowering_after_next(r, rest);
                 match carry_into_posture_for(r, &held, &tool, &to, &then, lower)? {
                     Some(note) => Some(note),
                     None => via_aside(r, &held, &tool, &to, &then, lower)?,
@@ -36,7 +36,7 @@ impl Skill for Carry {
         };
         let detour = match prepared {
             Some(note) => note,
-            None => match carry_route(r, &held, &tool, &to, lowering(rest))
+            None => match carry_route(r, &held, &tool, &to, lowering(r, rest))
                 .or_else(|| short_of(r, &held, object, &tool, &to, rest))
                 .or_else(|| touching_carry(r, &held, &tool, &to, rest))
             {
@@ -46,7 +46,7 @@ impl Skill for Carry {
                 }
                 // For the physics to decide.
                 None => {
-                    r.move_along(line(&tool, &to), CARRY_SPEED, &never)?;
+                    r.move_along(line(&tool, &to), r.params().carry_speed, &never)?;
                     "; no clear route was found: carried straight".into()
                 }
             },
@@ -149,7 +149,10 @@ pub(super) fn carry_into_posture_for(
     let carry = line(from, to);
     // The straight carry, where it is clear.
     let straight = r
-        .try_plan(&carry, Runner::path_duration(&carry, CARRY_SPEED))
+        .try_plan(
+            &carry,
+            Runner::path_duration(&carry, r.params().carry_speed),
+        )
         .filter(|p| clear(r, p));
     if let Some(plan) = &straight {
         let end = plan.last().cloned().unwrap_or_else(|| r.q.clone());
@@ -194,8 +197,11 @@ pub(super) fn carry_into_posture_for(
             continue;
         }
         let down = line(&above, to);
-        let Some(last) = r.try_plan_from(&q_up, &down, Runner::path_duration(&down, CARRY_SPEED))
-        else {
+        let Some(last) = r.try_plan_from(
+            &q_up,
+            &down,
+            Runner::path_duration(&down, r.params().carry_speed),
+        ) else {
             continue;
         };
         let end = last.last().cloned().unwrap_or_else(|| q_up.clone());
@@ -242,7 +248,7 @@ pub(super) fn next_clear(
 ) -> bool {
     let lowers_from = |end: &[f64], at: &Iso3, d: f64| descent(r, end, at, d).is_some();
     let whole = r
-        .try_plan_from(q, next, Runner::path_duration(next, CARRY_SPEED))
+        .try_plan_from(q, next, Runner::path_duration(next, r.params().carry_speed))
         .filter(|p| carry_clear(r, held, p));
     if let Some(plan) = &whole {
         let Some(d) = lower else { return true };
@@ -276,8 +282,8 @@ pub(super) fn next_clear(
 
 /// Where the step after the next lowers the held object onto a surface, the descent it plans
 /// (m).
-pub(super) fn lowering_after_next(rest: &[Step]) -> Option<f64> {
-    lowering(rest.get(1..).unwrap_or_default()).map(|(d, _)| d)
+pub(super) fn lowering_after_next(r: &Runner, rest: &[Step]) -> Option<f64> {
+    lowering(r, rest.get(1..).unwrap_or_default()).map(|(d, _)| d)
 }
 
 /// Offsets (m) of a carry's via point tried where the arm cannot pass through it clear of
@@ -329,12 +335,12 @@ pub(super) fn via_aside(
 /// When the next step lowers the held object onto a surface, the descent it plans (m) and
 /// the surface: the arm must be able to plan the descent from the end of a carry, though the
 /// object stops at the surface.
-pub(super) fn lowering(rest: &[Step]) -> Option<(f64, Option<&str>)> {
+pub(super) fn lowering<'s>(r: &Runner, rest: &'s [Step]) -> Option<(f64, Option<&'s str>)> {
     rest.first()
         .filter(|n| n.action == Action::AttachToPlane)
         .map(|n| {
             (
-                n.distance.unwrap_or(DESCENT),
+                n.distance.unwrap_or(r.params().descent),
                 n.surfaces.first().map(String::as_str),
             )
         })

@@ -88,12 +88,12 @@ pub(super) fn plan_grasp(
             }
             let to = match (n.action, n.joint) {
                 (Action::DetachFromPlane, _) => {
-                    translated(&at, DVec3::Z * n.distance.unwrap_or(LIFT))
+                    translated(&at, DVec3::Z * n.distance.unwrap_or(r.params().lift))
                 }
                 (Action::AttachToPlane, _) => {
                     // It stops at the surface: down to it (and a little farther), where the
                     // scene says where that is, else half the descent.
-                    let d = n.distance.unwrap_or(DESCENT);
+                    let d = n.distance.unwrap_or(r.params().descent);
                     let bottom = (at * tool_in_obj.inverse()).translation.z
                         - crate::scene::half_height(r.scene, object).unwrap_or(0.0);
                     let need = n
@@ -105,7 +105,7 @@ pub(super) fn plan_grasp(
                 }
                 (Action::ReleaseObject, _) => {
                     // Letting go ends the hold: the arm must still be able to back off.
-                    let back = at.rotation * DVec3::Z * -n.distance.unwrap_or(RETREAT);
+                    let back = at.rotation * DVec3::Z * -n.distance.unwrap_or(r.params().retreat);
                     paths.push((
                         ToolPath::Line {
                             from: at,
@@ -179,7 +179,7 @@ pub(super) fn plan_grasp(
             if *check && clear {
                 clear = r
                     .world
-                    .path_hit(&qs, &own, FREE_CLEARANCE, CHECK_STRIDE)
+                    .path_hit(&qs, &own, r.params().free_clearance, CHECK_STRIDE)
                     .is_none();
             }
             if f < 1.0 {
@@ -223,7 +223,7 @@ pub(super) fn plan_grasp(
     passes.push((flipped, Pass::Sampled));
     'outer: for (t, pass) in passes {
         let approach = t.rotation * DVec3::Z;
-        let pre = translated(&t, approach * -APPROACH);
+        let pre = translated(&t, approach * -r.params().approach);
         let l1 = ToolPath::Line { from, to: pre };
         let l2 = ToolPath::Line { from: pre, to: t };
         // To the approach pose: a straight line when it can be followed, else free motion in
@@ -266,18 +266,18 @@ pub(super) fn plan_grasp(
                 to: pre,
             };
             for g in backward_postures(r, &follow_up(&t), &l2, &own) {
-                firsts.push(r.plan_joint_move(&r.q.clone(), &g, JOINT_RATE));
+                firsts.push(r.plan_joint_move(&r.q.clone(), &g, r.params().joint_rate));
                 let mut q_high = g.clone();
                 if r.world.chain.ik_iterate(&high, &mut q_high, 100) {
-                    let duration = Runner::path_duration(&descent, FREE_SPEED);
+                    let duration = Runner::path_duration(&descent, r.params().free_speed);
                     if let Some(down) = r.try_plan_from(&q_high, &descent, duration) {
-                        let mut p = r.plan_joint_move(&r.q.clone(), &q_high, JOINT_RATE);
+                        let mut p = r.plan_joint_move(&r.q.clone(), &q_high, r.params().joint_rate);
                         p.extend(down.iter().cloned());
                         firsts.push(p);
                         // By way of the home posture, where the arm stands clear of it all.
                         let home = r.scene.robot_config.home.clone();
-                        let mut p = r.plan_joint_move(&r.q.clone(), &home, JOINT_RATE);
-                        p.extend(r.plan_joint_move(&home, &q_high, JOINT_RATE));
+                        let mut p = r.plan_joint_move(&r.q.clone(), &home, r.params().joint_rate);
+                        p.extend(r.plan_joint_move(&home, &q_high, r.params().joint_rate));
                         p.extend(down);
                         firsts.push(p);
                     }
@@ -287,7 +287,8 @@ pub(super) fn plan_grasp(
             // (Where only the room at the object is asked, the postures of the approach pose
             // are what counts, not the straight ways there.)
             if !room_only {
-                if let Some(p) = r.try_plan(&l1, Runner::path_duration(&l1, FREE_SPEED)) {
+                if let Some(p) = r.try_plan(&l1, Runner::path_duration(&l1, r.params().free_speed))
+                {
                     firsts.push(p);
                 }
             }
@@ -298,10 +299,12 @@ pub(super) fn plan_grasp(
                 let up = Iso3::from_parts(from.translation + DVec3::Z * 0.1, t.rotation);
                 let roll = ToolPath::Line { from, to: up };
                 let on = ToolPath::Line { from: up, to: pre };
-                if let Some(mut p) = r.try_plan(&roll, Runner::path_duration(&roll, FREE_SPEED)) {
+                if let Some(mut p) =
+                    r.try_plan(&roll, Runner::path_duration(&roll, r.params().free_speed))
+                {
                     let q = p.last().cloned().unwrap_or_else(|| r.q.clone());
                     if let Some(p2) =
-                        r.try_plan_from(&q, &on, Runner::path_duration(&on, FREE_SPEED))
+                        r.try_plan_from(&q, &on, Runner::path_duration(&on, r.params().free_speed))
                     {
                         p.extend(p2);
                         firsts.push(p);
@@ -311,7 +314,7 @@ pub(super) fn plan_grasp(
             match nearest_solutions(r, &pre, 12) {
                 Ok(goals) => {
                     for g in goals {
-                        firsts.push(r.plan_joint_move(&r.q.clone(), &g, JOINT_RATE));
+                        firsts.push(r.plan_joint_move(&r.q.clone(), &g, r.params().joint_rate));
                     }
                 }
                 Err(e) => {
@@ -319,7 +322,7 @@ pub(super) fn plan_grasp(
                 }
             }
         }
-        let l2_time = Runner::path_duration(&l2, APPROACH_SPEED);
+        let l2_time = Runner::path_duration(&l2, r.params().approach_speed);
         for p1 in firsts {
             let goal = p1.last().cloned().unwrap_or_else(|| r.q.clone());
             // Only the first failure is told: the others are not worth telling why.
@@ -337,7 +340,7 @@ pub(super) fn plan_grasp(
             let margin = r.world.chain.limit_margin(&end);
             let hit = r
                 .world
-                .path_hit(&p1, &[], FREE_CLEARANCE, CHECK_STRIDE)
+                .path_hit(&p1, &[], r.params().free_clearance, CHECK_STRIDE)
                 .or_else(|| r.world.path_hit(&p2, &own, 0.003, CHECK_STRIDE));
             if let Some((_, h)) = &hit {
                 first_err.get_or_insert(StepError::Failed(StepFailure(format!(
@@ -417,7 +420,10 @@ pub(super) fn grasp(
             from: r.world.tool_pose(),
             to,
         };
-        if let Some(p) = r.try_plan(&line, Runner::path_duration(&line, APPROACH_SPEED)) {
+        if let Some(p) = r.try_plan(
+            &line,
+            Runner::path_duration(&line, r.params().approach_speed),
+        ) {
             p2 = p;
             target = moved * target;
         }
@@ -504,7 +510,7 @@ pub(super) fn backward_postures(
     };
     let clear = |qs: &[Vec<f64>]| {
         r.world
-            .path_hit(qs, own, FREE_CLEARANCE, CHECK_STRIDE)
+            .path_hit(qs, own, r.params().free_clearance, CHECK_STRIDE)
             .is_none()
     };
     let mut out = Vec::new();

@@ -14,13 +14,13 @@ impl Skill for Lift {
         let object = step.object.as_deref().unwrap_or("");
         let surface = &step.surfaces[0];
         let tool = r.world.tool_pose();
-        let up = DVec3::Z * step.distance.unwrap_or(LIFT);
+        let up = DVec3::Z * step.distance.unwrap_or(r.params().lift);
         r.move_along(
             ToolPath::Line {
                 from: tool,
                 to: translated(&tool, up),
             },
-            LIFT_SPEED,
+            r.params().lift_speed,
             &never,
         )?;
         let (o, s) = (

@@ -34,42 +34,6 @@ use crate::scene::Scene;
 use crate::task::{Action, Joint, Step, TaskModel};
 use rapier3d::glamx::{DQuat, DVec3};
 
-/// Tool speed of free moves (m/s).
-pub const FREE_SPEED: f64 = 0.5;
-
-/// Peak joint speed of free moves in joint space (rad/s).
-pub const JOINT_RATE: f64 = 2.0;
-
-/// Peak tool speed when carrying an object (m/s).
-pub const CARRY_SPEED: f64 = 0.25;
-
-/// Peak tool speed when turning or sliding a handle (m/s).
-pub const TURN_SPEED: f64 = 0.3;
-
-/// Tool speed of contact moves: lowering an object onto a surface (m/s).
-pub const CONTACT_SPEED: f64 = 0.06;
-
-/// Tool speed of lifting an object off a surface (m/s).
-pub const LIFT_SPEED: f64 = 0.16;
-
-/// Tool speed of a grasp's last approach, from the pre-grasp pose to the grasp pose (m/s).
-pub const APPROACH_SPEED: f64 = 0.12;
-
-/// Approach distance before a grasp (m).
-pub const APPROACH: f64 = 0.08;
-
-/// Default retreat after a release (m).
-pub const RETREAT: f64 = 0.1;
-
-/// Default lift of detach_from_plane (m).
-pub const LIFT: f64 = 0.08;
-
-/// Default longest descent of attach_to_plane (m).
-pub const DESCENT: f64 = 0.15;
-
-/// Clearance the planner keeps between the arm and the scene on free moves (m).
-pub const FREE_CLEARANCE: f64 = 0.01;
-
 /// The least part of a demonstrated turn the robot must manage when the arm cannot follow the
 /// whole arc: the door is then left less far open than demonstrated, and the step says so.
 pub const MIN_TURN_FRACTION: f64 = 0.55;
@@ -80,9 +44,6 @@ pub const MIN_PASSAGE_FRACTION: f64 = 0.9;
 
 /// How far (rad) an opening goes on at a time when the arm needs a wider passage.
 pub const WIDEN_STEP: f64 = 5.0 * std::f64::consts::PI / 180.0;
-
-/// How many times a turn may let go of the handle and take it again to go on.
-pub const MAX_REGRASPS: usize = 2;
 
 /// Every how many configurations a planned path is checked for collisions.
 pub(super) const CHECK_STRIDE: usize = 4;
@@ -152,7 +113,11 @@ pub(super) fn line(a: &Iso3, b: &Iso3) -> ToolPath {
 /// at contact speed (None where the arm cannot follow it).
 pub(super) fn descent(r: &Runner, q: &[f64], at: &Iso3, drop: f64) -> Option<Vec<Vec<f64>>> {
     let down = line(at, &translated(at, DVec3::Z * -drop));
-    r.try_plan_from(q, &down, Runner::path_duration(&down, CONTACT_SPEED))
+    r.try_plan_from(
+        q,
+        &down,
+        Runner::path_duration(&down, r.params().contact_speed),
+    )
 }
 
 /// The same path run backwards.

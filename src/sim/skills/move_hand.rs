@@ -72,11 +72,11 @@ impl Skill for MoveHand {
             },
         }
         let line = ToolPath::Line { from, to: target };
-        let straight = r.plan(&line, Runner::path_duration(&line, FREE_SPEED));
+        let straight = r.plan(&line, Runner::path_duration(&line, r.params().free_speed));
         match straight {
             Ok(plan)
                 if r.world
-                    .path_hit(&plan, &[], FREE_CLEARANCE, CHECK_STRIDE)
+                    .path_hit(&plan, &[], r.params().free_clearance, CHECK_STRIDE)
                     .is_none() =>
             {
                 r.follow_free(&plan)?;
@@ -93,7 +93,7 @@ impl Skill for MoveHand {
                     (None, Ok(p)) => p,
                     (None, Err(_)) => {
                         let goal = nearest_roomy(r, &target)?;
-                        r.plan_joint_move(&r.q.clone(), &goal, JOINT_RATE)
+                        r.plan_joint_move(&r.q.clone(), &goal, r.params().joint_rate)
                     }
                 };
                 r.follow_free(&plan)?;

@@ -92,7 +92,7 @@ pub(super) fn passage_clear(r: &Runner, handle: &str, rest: &[Step]) -> bool {
             .is_some_and(|(rank, _, _, p2, _)| {
                 rank.1
                     && r.world
-                        .path_hit(&p2, &own, FREE_CLEARANCE, CHECK_STRIDE)
+                        .path_hit(&p2, &own, r.params().free_clearance, CHECK_STRIDE)
                         .is_none()
             })
     })
@@ -136,7 +136,7 @@ pub(super) fn put_clear(r: &Runner, handle: &str, rest: &[Step], i: usize) -> bo
         .find(|s| s.action == Action::ReleaseObject)
         .and_then(|s| s.distance)
         .unwrap_or(0.0);
-    let check = r.world.clearance(&[], None, FREE_CLEARANCE);
+    let check = r.world.clearance(&[], None, r.params().free_clearance);
     let mut q = r.q.clone();
     for k in 0..=4 {
         let at = translated(&tool, -approach * retreat * k as f64 / 4.0);

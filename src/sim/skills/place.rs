@@ -20,7 +20,7 @@ impl Skill for Place {
             return fail(format!("{object} or {surface} has no body"));
         };
         let tool = r.world.tool_pose();
-        let down = DVec3::Z * -step.distance.unwrap_or(DESCENT);
+        let down = DVec3::Z * -step.distance.unwrap_or(r.params().descent);
         let gripper = r.world.entity("gripper");
         let robot = r.world.entity("robot");
         // What the object touches besides the hand.
@@ -37,7 +37,10 @@ impl Skill for Place {
         // microwave), as far as it can, if that is still past where the object stands.
         let plan = |d: DVec3| {
             let path = line(&tool, &translated(&tool, d));
-            r.try_plan(&path, Runner::path_duration(&path, CONTACT_SPEED))
+            r.try_plan(
+                &path,
+                Runner::path_duration(&path, r.params().contact_speed),
+            )
         };
         let shorter = || {
             let held = r.held.as_ref()?;
@@ -59,7 +62,11 @@ impl Skill for Place {
             }
             // For a change of posture, or for the planner to name the pose.
             None => {
-                r.move_along(line(&tool, &translated(&tool, down)), CONTACT_SPEED, &stop)?;
+                r.move_along(
+                    line(&tool, &translated(&tool, down)),
+                    r.params().contact_speed,
+                    &stop,
+                )?;
             }
         }
         let on = supports(&r.world);

@@ -17,7 +17,7 @@ impl Skill for Release {
         r.held = None;
         r.let_go()?;
         let tool = r.world.tool_pose();
-        let distance = step.distance.unwrap_or(RETREAT);
+        let distance = step.distance.unwrap_or(r.params().retreat);
         let line = |d: f64| ToolPath::Line {
             from: tool,
             to: translated(&tool, tool.rotation * DVec3::Z * -d),
@@ -25,7 +25,7 @@ impl Skill for Release {
         // A cramped arm may back off only part of the way; the next move goes on from there.
         let mut reach = r.reachable_fraction(&r.q.clone(), &line(distance));
         if reach >= 1.0 {
-            match r.move_along(line(distance), FREE_SPEED, &never) {
+            match r.move_along(line(distance), r.params().free_speed, &never) {
                 Ok(_) => return Ok(format!("released {object}")),
                 // A line that cannot be timed (a wrist near its limits): in joint space.
                 Err(StepError::Failed(_)) => reach = 0.0,
@@ -34,7 +34,7 @@ impl Skill for Release {
         }
         let mut d = distance * (reach - 0.05).max(0.0);
         if d > 0.005 {
-            match r.move_along(line(d), FREE_SPEED, &never) {
+            match r.move_along(line(d), r.params().free_speed, &never) {
                 Ok(_) => {}
                 Err(StepError::Failed(_)) => (reach, d) = (0.0, 0.0),
                 Err(e) => return Err(e),

@@ -30,7 +30,11 @@ pub(super) fn carry_route(
         let mut plans = Vec::new();
         for w in via.windows(2) {
             let path = line(&w[0], &w[1]);
-            let plan = r.try_plan_from(&q, &path, Runner::path_duration(&path, CARRY_SPEED))?;
+            let plan = r.try_plan_from(
+                &q,
+                &path,
+                Runner::path_duration(&path, r.params().carry_speed),
+            )?;
             if !carry_clear(r, held, &plan) {
                 return None;
             }
@@ -137,9 +141,9 @@ pub(super) fn free_move(
     ignore: &[usize],
 ) -> Result<Option<Vec<Vec<f64>>>, StepError> {
     Ok(nearest_solutions(r, target, 12)?.into_iter().find_map(|g| {
-        let plan = r.plan_joint_move(&r.q.clone(), &g, JOINT_RATE);
+        let plan = r.plan_joint_move(&r.q.clone(), &g, r.params().joint_rate);
         r.world
-            .path_hit(&plan, ignore, FREE_CLEARANCE, CHECK_STRIDE)
+            .path_hit(&plan, ignore, r.params().free_clearance, CHECK_STRIDE)
             .is_none()
             .then_some(plan)
     }))
@@ -180,7 +184,7 @@ pub(super) fn sampled_route(
     // A start already close to something may leave it, at a smaller clearance.
     let margins = match held {
         Some(_) => [CARRY_CLEARANCE, 0.002],
-        None => [2.0 * FREE_CLEARANCE, FREE_CLEARANCE],
+        None => [2.0 * r.params().free_clearance, r.params().free_clearance],
     };
     for margin in margins {
         let check = r
@@ -215,7 +219,7 @@ pub(super) fn sampled_route(
 pub(super) fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -> Option<Route> {
     let mut goals = r.world.chain.ik_solutions(to, &r.q).ok()?;
     // A carry onto a surface ends in a posture from which the object can be lowered.
-    if let Some((d, _)) = lowering(rest) {
+    if let Some((d, _)) = lowering(r, rest) {
         let lower = line(to, &translated(to, DVec3::Z * -d));
         goals = preferred(goals, |g| r.reachable_fraction(g, &lower) >= 1.0);
     }
@@ -223,7 +227,7 @@ pub(super) fn sampled_carry(r: &Runner, held: &Held, to: &Iso3, rest: &[Step]) -
     // that one goes straight and clear: else the arm must swing round with the object again.
     if let Some(then) = next_carry(r, held, rest) {
         let next = line(to, &then);
-        let lower = lowering_after_next(rest);
+        let lower = lowering_after_next(r, rest);
         goals = preferred(goals, |g| next_clear(r, held, g, &next, lower));
     }
     let plan = sampled_route(r, &goals, Some(held), &[], CARRY_JOINT_RATE)?;
@@ -245,7 +249,7 @@ pub(super) fn touching_carry(
     rest: &[Step],
 ) -> Option<Route> {
     let path = line(from, to);
-    if let Some(plan) = r.try_plan(&path, Runner::path_duration(&path, CARRY_SPEED)) {
+    if let Some(plan) = r.try_plan(&path, Runner::path_duration(&path, r.params().carry_speed)) {
         let touches = r
             .world
             .carry_path_hit(&plan, (held.entity, held.body), 0.0, 1)

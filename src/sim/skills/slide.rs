@@ -23,7 +23,7 @@ impl Skill for Slide {
                 from: tool,
                 to: translated(&tool, d),
             },
-            TURN_SPEED,
+            r.params().turn_speed,
         )?;
         Ok(format!("slid {object} by {:.0} mm", travel * sign * 1000.0))
     }

@@ -42,9 +42,9 @@ impl Skill for Turn {
             angle = a;
             notes.push_str(&note);
         }
-        let speed = TURN_SPEED;
+        let speed = r.params().turn_speed;
         // Turn as far as the arm can follow the arc; where it runs out of room, let go and
-        // take the handle again in a posture that can go on (at most [`MAX_REGRASPS`] times).
+        // take the handle again in a posture that can go on (at most `skills.max_regrasps` times).
         let planned = angle;
         let mut remaining = angle;
         let mut done = 0.0;
@@ -89,7 +89,8 @@ impl Skill for Turn {
                         remaining -= part;
                     }
                     // Not where the handle slipped or was lost: that fails the step.
-                    Err(StepError::Failed(_)) if !r.grasp_failed && regrasps < MAX_REGRASPS => {}
+                    Err(StepError::Failed(_))
+                        if !r.grasp_failed && regrasps < r.params().max_regrasps => {}
                     Err(e) => return Err(e),
                 }
             }
@@ -107,7 +108,7 @@ impl Skill for Turn {
             if enough {
                 break;
             }
-            if regrasps >= MAX_REGRASPS {
+            if regrasps >= r.params().max_regrasps {
                 // Let the planner name the pose it cannot reach.
                 r.move_compliant(arc(remaining), speed)?;
                 break;
@@ -121,7 +122,7 @@ impl Skill for Turn {
                 to: translated(&tool, tool.rotation * DVec3::Z * -0.05),
             };
             if r.reachable_fraction(&r.q.clone(), &back) >= 1.0 {
-                r.move_along(back, FREE_SPEED, &never)?;
+                r.move_along(back, r.params().free_speed, &never)?;
             }
             let mut again = step.clone();
             again.action = Action::GraspObject;
