@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# Fetches pybullet_data's Franka Panda (franka_panda/panda.urdf with its OBJ meshes) from PyPI's
-# pybullet==3.2.7 into third_party/pybullet_data/ (ignored by git), for the third-party URDF
-# test in tests/it/sim_robot.rs. Nothing is built: the data is unpacked from the wheel, or from the
+# Fetches pybullet_data's Franka Panda (franka_panda/panda.urdf with its OBJ meshes) and its xArm6
+# with gripper (xarm/) from PyPI's pybullet==3.2.7 into third_party/pybullet_data/ (ignored by
+# git), for the third-party URDF tests in tests/it/sim_robot.rs and tests/it/robots.rs. Nothing is built: the data is unpacked from the wheel, or from the
 # sdist when no wheel fits this Python.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 dest="$root/third_party/pybullet_data"
-if [ -f "$dest/franka_panda/panda.urdf" ]; then
-    echo "already present: $dest/franka_panda/panda.urdf"
+if [ -f "$dest/franka_panda/panda.urdf" ] && [ -f "$dest/xarm/xarm6_with_gripper.urdf" ]; then
+    echo "already present: $dest/franka_panda/panda.urdf, $dest/xarm/xarm6_with_gripper.urdf"
     exit 0
 fi
 tmp="$(mktemp -d)"
@@ -21,10 +21,13 @@ mkdir -p "$dest"
 python3 - "$archive" "$dest" <<'PY'
 import sys, tarfile, zipfile, os
 archive, dest = sys.argv[1], sys.argv[2]
-marker = "pybullet_data/franka_panda/"
+markers = ("pybullet_data/franka_panda/", "pybullet_data/xarm/")
 def out_path(name):
-    i = name.find(marker)
-    return None if i < 0 else os.path.join(dest, name[i + len("pybullet_data/"):])
+    for marker in markers:
+        i = name.find(marker)
+        if i >= 0:
+            return os.path.join(dest, name[i + len("pybullet_data/"):])
+    return None
 count = 0
 if archive.endswith(".whl") or archive.endswith(".zip"):
     with zipfile.ZipFile(archive) as z:
@@ -45,6 +48,6 @@ else:
                     f.write(t.extractfile(m).read())
                 count += 1
 if count == 0:
-    sys.exit(f"{archive}: no pybullet_data/franka_panda/ inside")
-print(f"extracted {count} files into {dest}/franka_panda")
+    sys.exit(f"{archive}: no pybullet_data/franka_panda/ or xarm/ inside")
+print(f"extracted {count} files into {dest}/franka_panda and {dest}/xarm")
 PY

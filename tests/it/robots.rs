@@ -295,3 +295,41 @@ fn a_robot_files_skill_speeds_change_how_the_robot_moves() {
     let e = RobotFile::load(&f).unwrap_err().to_string();
     assert!(e.contains("skills.carry_speed must be positive"), "{e}");
 }
+
+#[test]
+fn pybullets_xarm6_is_refused_with_the_reason() {
+    let urdf = Path::new("third_party/pybullet_data/xarm/xarm6_with_gripper.urdf");
+    if !urdf.exists() {
+        assert!(
+            std::env::var("LFO_REQUIRE_PYBULLET").as_deref() != Ok("1"),
+            "LFO_REQUIRE_PYBULLET=1 but {} is absent (bash tools/fetch-pybullet-panda.sh)",
+            urdf.display()
+        );
+        eprintln!(
+            "note: skipped: {} is absent; run tools/fetch-pybullet-panda.sh",
+            urdf.display()
+        );
+        return;
+    }
+    // The URDF loads (STL and OBJ meshes, mimic joints with multipliers) ...
+    let m = lfo::robot::load_urdf(urdf).unwrap();
+    let chain =
+        lfo::robot::Chain::new(&m, "xarm_gripper_base_link", lfo::geom::Iso3::IDENTITY).unwrap();
+    assert_eq!(chain.dof(), 6);
+    // ... but its gripper is a linkage, which lfo cannot drive: exit 2, and why.
+    let d = tempfile::tempdir().unwrap();
+    let o = lfo(&[
+        "run",
+        "--robot",
+        "robots/pybullet-xarm6",
+        "--out",
+        &d.path().join("x").display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("robots/pybullet-xarm6")
+            && e.contains("'drive_joint' is Revolute, not prismatic"),
+        "{e}"
+    );
+}
