@@ -19,6 +19,9 @@ pub struct BenchSimArgs {
     /// The task.
     #[arg(long, default_value = "scenes/microwave/tasks/heat-cup.json")]
     pub task: PathBuf,
+    /// Another robot in place of the scene's: a robot folder (robots/NAME) or a URDF.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// Timed runs (after one warm-up run).
     #[arg(long, default_value_t = 3)]
     pub runs: usize,
@@ -55,7 +58,10 @@ pub fn run(a: BenchSimArgs) -> CliResult {
     if a.runs == 0 {
         return Err(bad("--runs must be at least 1"));
     }
-    let scene = Scene::load(&a.scene).map_err(bad)?;
+    let mut scene = Scene::load(&a.scene).map_err(bad)?;
+    if let Some(r) = &a.robot {
+        scene.set_robot(r).map_err(bad)?;
+    }
     let task = TaskModel::load(&a.task).map_err(bad)?;
     let warm = simulate(&scene, &task, SimOptions::default()).map_err(|e| sim_error(&a.task, e))?;
     let mut best = f64::INFINITY;
