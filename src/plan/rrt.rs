@@ -172,7 +172,7 @@ impl Query<'_> {
     }
 
     /// Waypoints from `start` to one of `goals` whose segments are valid, or None when none
-    /// is found within the sample budget. Invalid goals are left out; the start must be valid.
+    /// is found within the sample budget (or before the trees hold [`MAX_TREE_NODES`]). Invalid goals are left out; the start must be valid.
     pub fn connect_goals(&self, start: &[f64], goals: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
         let goals: Vec<&Vec<f64>> = goals.iter().filter(|g| (self.valid)(g)).collect();
         if goals.is_empty() {

@@ -60,7 +60,8 @@ impl Default for PhysicsConfig {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotConfig {
-    /// The URDF file (resolved against the scene file's folder).
+    /// The URDF file: resolved against the scene file's folder where the scene names it, and
+    /// against robot.toml's where the robot file does.
     pub urdf: PathBuf,
     /// Pose of the robot's root link in the world.
     #[serde(default)]
@@ -114,8 +115,8 @@ pub struct RobotSection {
     pub pad_friction: Option<f64>,
     /// Speed limit of the arm's joints (rad/s).
     pub max_joint_speed: Option<f64>,
-    /// How the skills move the robot (all of the robot file's, where given here).
-    pub skills: Option<crate::robot::SkillParams>,
+    /// How the skills move the robot: each key given here over the robot file's.
+    pub skills: Option<toml::Table>,
 }
 
 impl RobotConfig {
@@ -134,6 +135,27 @@ impl RobotConfig {
             skills: file.skills.clone(),
         }
     }
+}
+
+/// The robot file's skill settings (the defaults without one) with each key of `over` set
+/// over them.
+fn skills_over(
+    base: Option<&crate::robot::SkillParams>,
+    over: Option<&toml::Table>,
+) -> Result<crate::robot::SkillParams, String> {
+    let base = base.cloned().unwrap_or_default();
+    let Some(over) = over else {
+        return Ok(base);
+    };
+    let mut table = toml::Table::try_from(&base).map_err(|e| e.to_string())?;
+    for (k, v) in over {
+        table.insert(k.clone(), v.clone());
+    }
+    let skills: crate::robot::SkillParams = table
+        .try_into()
+        .map_err(|e: toml::de::Error| format!("[robot.skills]: {}", e.message()))?;
+    skills.check()?;
+    Ok(skills)
 }
 
 impl RobotSection {
@@ -193,11 +215,7 @@ impl RobotSection {
                 .max_joint_speed
                 .or(f.map(|f| f.max_joint_speed))
                 .unwrap_or_else(default_max_joint_speed),
-            skills: self
-                .skills
-                .clone()
-                .or_else(|| f.map(|f| f.skills.clone()))
-                .unwrap_or_default(),
+            skills: skills_over(f.map(|f| &f.skills), self.skills.as_ref())?,
         })
     }
 }

@@ -1,5 +1,5 @@
-//! Scenes: what exists before a run. A scene file (`scene.toml`) names the robot (a URDF and
-//! its base pose), the objects (URDF models or primitive shapes, fixed or free, with mass and
+//! Scenes: what exists before a run. A scene file (`scene.toml`) names the robot (a robot
+//! folder, or a URDF with its settings, and its base pose), the objects (URDF models or primitive shapes, fixed or free, with mass and
 //! friction) and their placements, where objects are grasped, the articulations (e.g. a
 //! microwave door) with their open/closed thresholds, named surfaces, and a camera with its
 //! intrinsics and pose. A [`Scene`] is loaded once (files parsed, meshes turned into convex
@@ -223,7 +223,12 @@ impl Scene {
             ));
         }
         let robot = load_urdf(&robot_config.urdf)?;
-        check_robot(&robot, &robot_config).map_err(invalid)?;
+        // A setting from a robot folder is named with the folder it comes from.
+        let from = match config.robot.as_ref().and_then(|r| r.robot.as_ref()) {
+            Some(folder) => format!("robot = {}: ", folder.display()),
+            None => String::new(),
+        };
+        check_robot(&robot, &robot_config).map_err(|m| invalid(format!("{from}{m}")))?;
         let mut objects = Vec::new();
         let mut names = vec!["gripper".to_string(), "robot".to_string()];
         for o in &config.objects {
@@ -438,15 +443,18 @@ impl Scene {
     /// (`robots/NAME`, with its robot.toml), or a URDF that has the links and joints the
     /// scene's `[robot]` settings name.
     pub fn set_robot(&mut self, path: &Path) -> Result<(), SceneError> {
-        // A URDF by its extension; anything else is a robot folder (or its robot.toml).
-        let folder = !path
+        // A URDF by its extension; anything else is a robot folder (or its robot.toml). Of
+        // the scene's own [robot], only where the base stands carries over to a folder's.
+        let urdf = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        let invalid = |message: String| SceneError::Invalid {
-            path: path.to_path_buf(),
-            message,
-        };
-        let config = if folder {
+        let (config, named) = if urdf {
+            let config = RobotConfig {
+                urdf: path.to_path_buf(),
+                ..self.robot_config.clone()
+            };
+            (config, path.to_path_buf())
+        } else {
             let (file, at) = crate::robot::RobotFile::load(path).map_err(|e| match e {
                 crate::robot::RobotFileError::Read { path, source } => {
                     SceneError::Read { path, source }
@@ -455,20 +463,19 @@ impl Scene {
                     SceneError::Invalid { path, message }
                 }
             })?;
-            RobotConfig::from_file(&file, &at, self.robot_config.base)
-        } else {
-            RobotConfig {
-                urdf: path.to_path_buf(),
-                ..self.robot_config.clone()
-            }
+            (
+                RobotConfig::from_file(&file, &at, self.robot_config.base),
+                at,
+            )
         };
         let robot = load_urdf(&config.urdf)?;
-        check_robot(&robot, &config).map_err(|message| {
-            invalid(if folder {
-                message
-            } else {
+        check_robot(&robot, &config).map_err(|message| SceneError::Invalid {
+            path: named,
+            message: if urdf {
                 format!("does not fit the scene's [robot] settings: {message}")
-            })
+            } else {
+                message
+            },
         })?;
         self.robot = robot;
         self.robot_config = config;

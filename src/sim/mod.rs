@@ -1,9 +1,10 @@
 //! Simulation: a task model executed on the scene's robot in rapier, with the contact-state
 //! timeline recorded.
 //!
-//! [`world`] builds and steps the physics of one run, [`skills`] the action vocabulary,
-//! [`execute`] runs a task into a [`SimRun`], [`contacts`] debounces contact states and
-//! [`record`] writes a run as MCAP for Foxglove. The robot's model is [`crate::robot`]'s, and
+//! [`world`] builds and steps the physics of one run, [`execute`] is the runner that steps it
+//! under control, [`skills`] the action vocabulary, [`simulate`](mod@simulate) runs a task into
+//! a [`SimRun`] (its types in [`run`]), [`contacts`] debounces contact states and [`record`]
+//! writes a run as MCAP for Foxglove. The robot's model is [`crate::robot`]'s, and
 //! the motions are planned with [`crate::plan`].
 
 pub mod contacts;

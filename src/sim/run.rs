@@ -107,7 +107,7 @@ pub enum ShapeGeometry {
 /// A body of the run and its shapes, for drawing.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BodyGeometry {
-    /// Frame name: "robot/<link>" or "<object>/<link>" or "<object>".
+    /// Frame name: `robot/<link>`, `<object>/<link>` or `<object>`.
     pub name: String,
     /// The shapes, each with its pose in the body frame.
     pub shapes: Vec<(Pose, ShapeGeometry)>,

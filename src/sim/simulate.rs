@@ -1,5 +1,5 @@
 //! Simulating a task: each step done by its skill on the runner, in order, until one fails;
-//! then the world comes to rest and the run is what the runner recorded.
+//! where none does, the world then comes to rest. The run is what the runner recorded.
 
 use super::execute::{Runner, StepError};
 use super::run::{SimOptions, SimRun, StepOutcome};

@@ -83,7 +83,8 @@ fn commands(file: &str, text: &str) -> Vec<Line> {
     for (n, line) in code_lines(text) {
         let (cmd, exit) = match line.split_once("# exit ") {
             Some((c, e)) => {
-                let code = e.split_whitespace().next().and_then(|n| n.parse().ok());
+                let digits: String = e.trim().chars().take_while(char::is_ascii_digit).collect();
+                let code = digits.parse().ok();
                 (c.trim(), code.expect("`# exit N` with a number"))
             }
             None => (line.as_str(), 0),

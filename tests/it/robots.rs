@@ -333,3 +333,112 @@ fn pybullets_xarm6_is_refused_with_the_reason() {
         "{e}"
     );
 }
+
+#[test]
+fn skill_settings_come_from_the_robot_file_and_the_scene_key_by_key() {
+    let d = tempfile::tempdir().unwrap();
+    let folder = d.path().join("slow-panda");
+    std::fs::create_dir(&folder).unwrap();
+    let text = std::fs::read_to_string("robots/panda/robot.toml")
+        .unwrap()
+        .replace(
+            "urdf = \"panda.urdf\"",
+            &format!("urdf = {:?}", abs("robots/panda/panda.urdf")),
+        );
+    std::fs::write(
+        folder.join("robot.toml"),
+        format!("{text}\n[skills]\nturn_speed = 0.15\n"),
+    )
+    .unwrap();
+    // From the robot file: its key, and the defaults for the rest.
+    let p = scene_with(
+        d.path(),
+        &format!("robot = {:?}", folder.display().to_string()),
+    );
+    let skills = Scene::load(&p).unwrap().robot_config.skills;
+    assert_eq!(skills.turn_speed, 0.15);
+    assert_eq!(
+        skills,
+        lfo::robot::SkillParams {
+            turn_speed: 0.15,
+            ..Default::default()
+        }
+    );
+    // The scene's [robot.skills] sets one key over the robot file's; the file's others stay.
+    let p = scene_with(
+        d.path(),
+        &format!(
+            "robot = {:?}\n[robot.skills]\ncarry_speed = 0.2",
+            folder.display().to_string()
+        ),
+    );
+    let skills = Scene::load(&p).unwrap().robot_config.skills;
+    assert_eq!(
+        (skills.turn_speed, skills.carry_speed, skills.free_speed),
+        (0.15, 0.2, 0.5)
+    );
+    // A key that is not a skill setting, or a speed of zero, is refused and named.
+    let p = scene_with(
+        d.path(),
+        &format!(
+            "robot = {:?}\n[robot.skills]\ncary_speed = 0.2",
+            folder.display().to_string()
+        ),
+    );
+    let e = Scene::load(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("[robot.skills]") && e.contains("cary_speed"),
+        "{e}"
+    );
+    let p = scene_with(
+        d.path(),
+        &format!(
+            "robot = {:?}\n[robot.skills]\nlift_speed = 0.0",
+            folder.display().to_string()
+        ),
+    );
+    let e = Scene::load(&p).unwrap_err().to_string();
+    assert!(e.contains("skills.lift_speed must be positive"), "{e}");
+}
+
+#[test]
+fn a_setting_from_a_robot_folder_that_does_not_fit_names_the_folder() {
+    let d = tempfile::tempdir().unwrap();
+    let folder = d.path().join("short-home");
+    std::fs::create_dir(&folder).unwrap();
+    let text = std::fs::read_to_string("robots/panda/robot.toml")
+        .unwrap()
+        .replace(
+            "urdf = \"panda.urdf\"",
+            &format!("urdf = {:?}", abs("robots/panda/panda.urdf")),
+        )
+        .replace(
+            "home = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]",
+            "home = [0.0, 0.0]",
+        );
+    std::fs::write(folder.join("robot.toml"), text).unwrap();
+    let p = scene_with(
+        d.path(),
+        &format!("robot = {:?}", folder.display().to_string()),
+    );
+    let e = Scene::load(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("short-home") && e.contains("robot.home has 2 values; the arm has 7 joints"),
+        "{e}"
+    );
+    // Swapped in with --robot, the error names its robot.toml.
+    let mut scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let e = scene.set_robot(&folder).unwrap_err().to_string();
+    assert!(
+        e.contains("short-home/robot.toml") && e.contains("robot.home has 2 values"),
+        "{e}"
+    );
+    // A urdf given in the scene is a path from the scene's folder.
+    std::fs::copy("robots/panda/panda.urdf", d.path().join("mine.urdf")).unwrap();
+    let p = scene_with(
+        d.path(),
+        &format!("robot = {:?}\nurdf = \"mine.urdf\"", abs("robots/panda")),
+    );
+    let rc = Scene::load(&p).unwrap().robot_config;
+    assert_eq!(rc.urdf, d.path().join("mine.urdf"));
+}

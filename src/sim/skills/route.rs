@@ -165,7 +165,7 @@ pub const SAMPLED_JOINT_RATE: f64 = 1.0;
 pub const CARRY_JOINT_RATE: f64 = 0.6;
 
 /// A clear joint-space path from the commanded joints to one of `goals`, found by sampling
-/// (see [`super::plan`]) and timed as one motion at `rate`. With `held`, the held object moves
+/// (see [`crate::plan::rrt`]) and timed as one motion at `rate`. With `held`, the held object moves
 /// with the tool, clear of the scene, and stays as upright as it is now.
 pub(super) fn sampled_route(
     r: &Runner,
