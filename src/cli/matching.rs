@@ -43,6 +43,11 @@ pub struct LanguageArgs {
     /// Distance between any instruction and a "nothing" description.
     #[arg(long, default_value_t = MatchParams::default().c_nothing)]
     pub c_nothing: f64,
+    /// The paper's reading of C_nothing: only between an instruction and a "nothing"
+    /// description; a "nothing" inside a group then adds no distance to it (by default it adds
+    /// C_nothing, the project's reading).
+    #[arg(long)]
+    pub paper_nothing: bool,
 }
 
 impl LanguageArgs {
@@ -102,6 +107,7 @@ impl LanguageArgs {
             c_group: self.c_group,
             c_skip: self.c_skip,
             c_nothing: self.c_nothing,
+            nothing_in_groups: !self.paper_nothing,
         };
         params.check().map_err(bad)?;
         Ok(Matcher::new(wmd, params))

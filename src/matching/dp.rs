@@ -55,6 +55,11 @@ pub struct MatchParams {
     pub c_skip: f64,
     /// Distance between any instruction (or description) and a "nothing" description.
     pub c_nothing: f64,
+    /// Whether `c_nothing` is also the distance between a "nothing" description and a
+    /// neighbouring description inside a group (the project's reading; default). The paper
+    /// sets `C_nothing` only between an instruction and "nothing"; without this, a "nothing"
+    /// inside a group adds no distance to it.
+    pub nothing_in_groups: bool,
 }
 
 impl Default for MatchParams {
@@ -79,6 +84,7 @@ impl Default for MatchParams {
             c_group: 1.0,
             c_skip: 0.7,
             c_nothing: 2.0,
+            nothing_in_groups: true,
         }
     }
 }
@@ -316,6 +322,7 @@ mod tests {
         c_group: 1.0,
         c_skip: 0.6,
         c_nothing: 2.0,
+        nothing_in_groups: true,
     };
 
     fn spans(a: &Alignment) -> Vec<(usize, usize)> {
@@ -477,6 +484,7 @@ mod tests {
                 c_group: 0.5 + next(),
                 c_skip: next(),
                 c_nothing: 2.0,
+                nothing_in_groups: true,
             };
             let a = align(&d, &c, &p).unwrap();
             let want = brute_force(&d, &c, &p);

@@ -5,7 +5,9 @@
 //! A description is *"nothing"* when, trimmed, it equals "nothing" in any case (the caption of
 //! unintended motion, as [`crate::demo::Section::is_nothing`]). Its distance to every
 //! instruction is `C_nothing`, and so is its distance to a neighbouring description that is
-//! not "nothing" (two "nothing" descriptions in a row are at distance 0).
+//! not "nothing" (two "nothing" descriptions in a row are at distance 0). The latter is the
+//! project's reading; with [`MatchParams::nothing_in_groups`] off, the paper's, a "nothing"
+//! inside a group adds no distance to it.
 
 pub mod descriptions;
 pub mod dp;
@@ -225,7 +227,8 @@ impl<'e> Matcher<'e> {
                     &mut cost,
                 ),
                 (None, None) => 0.0,
-                _ => c_nothing,
+                _ if self.params.nothing_in_groups => c_nothing,
+                _ => 0.0,
             })
             .collect();
         Ok(Distances {
@@ -350,6 +353,33 @@ mod tests {
         for s in &m.sections {
             assert!((s.confidence - 1.0 / (1.0 + s.cost)).abs() < 1e-15);
         }
+    }
+
+    #[test]
+    fn the_papers_reading_lets_a_pause_inside_a_group_cost_nothing() {
+        // One door opening split by a pause. The project's reading puts C_nothing (2) between
+        // the pause and each neighbour, so the pause and what follows are skipped (2 x 0.7);
+        // the paper's puts C_nothing only against instructions, so the group runs through the
+        // pause at no cost.
+        let instructions = strings(&["open the microwave door"]);
+        let descriptions = strings(&[
+            "open the microwave door",
+            "nothing",
+            "open the microwave door",
+        ]);
+        let mut m = matcher();
+        let ours = m
+            .match_segments(&instructions, &descriptions, &segs(3))
+            .unwrap();
+        assert_eq!(ours.sections[0].segments, [0]);
+        assert_eq!(ours.consecutive, [2.0, 2.0]);
+        m.params.nothing_in_groups = false;
+        let papers = m
+            .match_segments(&instructions, &descriptions, &segs(3))
+            .unwrap();
+        assert_eq!(papers.sections[0].segments, [0, 1, 2]);
+        assert_eq!(papers.consecutive, [0.0, 0.0]);
+        assert!(papers.sections[0].cost < ours.sections[0].cost + 1.4);
     }
 
     #[test]
