@@ -487,6 +487,49 @@ mod tests {
     }
 
     #[test]
+    fn ap_is_the_same_for_any_confidence_that_falls_with_the_cost() {
+        // AP uses only the ranking of the predictions, so the project's confidence 1/(1+cost)
+        // gives the same AP as ranking by the DP cost itself (or by exp(-cost)): the choice,
+        // which the paper does not state, has no effect on Table II.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200 {
+            let truths: Vec<TruthSpan> = (0..4)
+                .flat_map(|d| (0..3).map(move |i| (d, i)))
+                .map(|(d, i)| truth(d, i, i as f64 * 2.0, i as f64 * 2.0 + 1.5))
+                .collect();
+            let preds: Vec<(Prediction, f64)> = (0..12)
+                .map(|k| {
+                    let (s, len, cost) = (next() * 6.0, 0.5 + next() * 2.0, next() * 4.0);
+                    (pred(k / 3, k % 3, s, s + len, 0.0), cost)
+                })
+                .collect();
+            let with = |f: &dyn Fn(f64) -> f64| -> Vec<Prediction> {
+                preds
+                    .iter()
+                    .map(|(p, c)| Prediction {
+                        confidence: f(*c),
+                        ..p.clone()
+                    })
+                    .collect()
+            };
+            for iou in [0.5, 0.75, 0.95] {
+                let ours = average_precision(&with(&|c| 1.0 / (1.0 + c)), &truths, iou);
+                assert_eq!(ours, average_precision(&with(&|c| -c), &truths, iou));
+                assert_eq!(
+                    ours,
+                    average_precision(&with(&|c| (-c).exp()), &truths, iou)
+                );
+            }
+        }
+    }
+
+    #[test]
     fn a_ground_truth_is_taken_once() {
         // Two predictions of the same instruction (as from two runs merged): one TP, one FP.
         let t = [truth(0, 0, 0.0, 1.0)];
