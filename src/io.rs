@@ -3,6 +3,16 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// A TOML parse error as one line: where it is (line and column) and what is wrong.
+pub fn toml_message(e: &toml::de::Error) -> String {
+    e.to_string()
+        .trim()
+        .lines()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .replace("TOML parse error at ", "at ")
+}
+
 /// Plain data as compact JSON text.
 pub fn json_text<T: serde::Serialize + ?Sized>(value: &T) -> String {
     // Invariant: lfo's artifacts are structs, vectors and string-keyed maps of numbers and

@@ -3,7 +3,7 @@
 //! kinematic describer and learned captioners; and the segment features a captioner is
 //! trained on.
 
-use super::chain::EvalError;
+use super::chain::{input, EvalError};
 use crate::chain::scene_for;
 use crate::demo::{Demonstration, PathPoint};
 use crate::describe::eval::{
@@ -16,10 +16,6 @@ use crate::scene::Scene;
 use crate::split::{split_velocity, Segment, VelocityParams};
 use serde::Serialize;
 use std::path::Path;
-
-fn input(e: impl std::fmt::Display) -> EvalError {
-    EvalError::Input(e.to_string())
-}
 
 /// One demonstration prepared for captioning.
 pub struct Prepared {
@@ -68,17 +64,18 @@ pub struct CaptionEval {
     pub describers: Vec<DescriberScores>,
 }
 
-/// Splits and registers each demonstration (name, demonstration, given by name rather than
-/// found in a folder) against its truth, and deals them into `k` folds in order. A
+/// Splits and registers each demonstration as it comes (name, demonstration, given by name
+/// rather than found in a folder; or the error that reading it gave) against its truth, and deals them into `k` folds in order. A
 /// demonstration without ground-truth sections is an error where it was given by name, and
 /// skipped (its name in the second list) where it was found in a folder.
 pub fn prepare(
-    demos: Vec<(String, Demonstration, bool)>,
+    demos: impl IntoIterator<Item = Result<(String, Demonstration, bool), EvalError>>,
     scene: &Path,
     k: usize,
 ) -> Result<(Vec<Prepared>, Vec<String>), EvalError> {
     let (mut out, mut skipped) = (Vec::new(), Vec::new());
-    for (name, demo, explicit) in demos {
+    for d in demos {
+        let (name, demo, explicit) = d?;
         let Some(gt) = demo.truth.as_ref().filter(|g| !g.sections.is_empty()) else {
             if explicit {
                 return Err(input(format!(

@@ -25,7 +25,8 @@ pub enum EvalError {
     Input(String),
 }
 
-fn input(e: impl std::fmt::Display) -> EvalError {
+/// A bad-input error from anything displayable.
+pub(super) fn input(e: impl std::fmt::Display) -> EvalError {
     EvalError::Input(e.to_string())
 }
 
@@ -260,20 +261,21 @@ pub fn parse_seeds(text: &str) -> Result<std::ops::Range<u64>, EvalError> {
     Ok(a..b)
 }
 
-/// The chain on one demonstration, as a result.
+/// The chain on one demonstration, as a result; with `robot`, a scene whose robot stands in
+/// for the scene file's.
 pub fn evaluate(
     demo: Demonstration,
     name: String,
     scene_arg: &Path,
-    robot: Option<&Path>,
+    robot: Option<&Scene>,
     matcher: &Matcher<'_>,
     describer: &dyn Describer,
 ) -> Result<DemoResult, EvalError> {
-    let (scene, reg) =
+    let (mut scene, reg) =
         scene_registered(&demo, scene_arg).map_err(|e| input(format!("{name}: {e}")))?;
-    let mut scene = scene;
     if let Some(r) = robot {
-        scene.set_robot(r).map_err(input)?;
+        scene.robot = r.robot.clone();
+        scene.robot_config = r.robot_config.clone();
     }
     if let Some(t) = &demo.truth {
         super::observation::check_truth_names(t, &scene)
@@ -379,6 +381,15 @@ pub fn collect(e: &Evaluation, shard: Option<Shard>) -> Result<Collected, EvalEr
         Source::Seeds(..) => Some(Scene::load(&e.scene).map_err(input)?),
         Source::Files(_) => None,
     };
+    // The robot swapped in is read once, not once per demonstration.
+    let robot = match &e.robot {
+        Some(r) => {
+            let mut scene = Scene::load(&e.scene).map_err(input)?;
+            scene.set_robot(r).map_err(input)?;
+            Some(scene)
+        }
+        None => None,
+    };
     let total = e.source.len();
     let mine: Vec<usize> = (0..total)
         .filter(|&i| shard.is_none_or(|s| s.holds(i)))
@@ -408,7 +419,7 @@ pub fn collect(e: &Evaluation, shard: Option<Shard>) -> Result<Collected, EvalEr
                     demo,
                     name,
                     &e.scene,
-                    e.robot.as_deref(),
+                    robot.as_ref(),
                     &matcher,
                     describer.as_ref(),
                 )

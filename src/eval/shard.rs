@@ -1,13 +1,9 @@
 //! Shards of an evaluation: the K-th of N disjoint parts of a dataset (demonstrations K-1,
 //! K-1+N, ...), their result files, and their merge into the results of the whole run.
 
-use super::chain::{DemoResult, EvalError};
+use super::chain::{input, DemoResult, EvalError};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-fn input(e: impl std::fmt::Display) -> EvalError {
-    EvalError::Input(e.to_string())
-}
 
 /// Which demonstrations a shard holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -177,16 +177,8 @@ impl RobotFile {
             path: file.clone(),
             message,
         };
-        let robot: RobotFile = toml::from_str(&text).map_err(|e| {
-            invalid(
-                e.to_string()
-                    .trim()
-                    .lines()
-                    .collect::<Vec<_>>()
-                    .join(" ")
-                    .replace("TOML parse error at ", "at "),
-            )
-        })?;
+        let robot: RobotFile =
+            toml::from_str(&text).map_err(|e| invalid(crate::io::toml_message(&e)))?;
         robot.check().map_err(invalid)?;
         Ok((robot, file))
     }

@@ -88,136 +88,87 @@ pub struct RobotConfig {
     pub skills: crate::robot::SkillParams,
 }
 
-/// The scene's `[robot]`: a robot folder (`robot = "../../robots/panda"`) and where its base
-/// stands, with any of the robot file's settings given again to override them; or, without a
-/// folder, every setting inline.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RobotSection {
-    /// A robot folder holding robot.toml (or the file), relative to the scene file.
-    pub robot: Option<PathBuf>,
-    /// The URDF file, relative to the scene file.
-    pub urdf: Option<PathBuf>,
-    /// Pose of the robot's root link in the world.
-    #[serde(default)]
-    pub base: Pose,
-    /// The tool frame's link.
-    pub tool_link: Option<String>,
-    /// Links whose contacts count as the gripper's.
-    pub gripper_links: Option<Vec<String>>,
-    /// The driven finger joint.
-    pub finger_joint: Option<String>,
-    /// Start positions of the arm joints.
-    pub home: Option<Vec<f64>>,
-    /// Grip force limit (N).
-    pub grip_force: Option<f64>,
-    /// Friction coefficient of the gripper's links.
-    pub pad_friction: Option<f64>,
-    /// Speed limit of the arm's joints (rad/s).
-    pub max_joint_speed: Option<f64>,
-    /// How the skills move the robot: each key given here over the robot file's.
-    pub skills: Option<toml::Table>,
+/// The robot a scene's `[robot]` table gives, paths resolved against `dir` (the scene file's
+/// folder). With `robot = FOLDER`, the robot file's settings come first and every key of the
+/// table is set over them (tables such as `[robot.skills]` key by key); without one, the
+/// table gives every setting.
+pub fn resolve_robot(section: &toml::Table, dir: &Path) -> Result<RobotConfig, String> {
+    let mut section = section.clone();
+    let mut table = toml::Table::new();
+    if let Some(folder) = section.remove("robot") {
+        let folder = folder
+            .as_str()
+            .ok_or("robot must be the path of a robot folder")?;
+        table = robot_file_table(&dir.join(folder))
+            .map_err(|e| format!("robot = {folder}: {e}"))?
+            .0;
+    }
+    if let Some(urdf) = section.get("urdf").and_then(|u| u.as_str()) {
+        let urdf = path_value(&dir.join(urdf)).map_err(|e| e.to_string())?;
+        section.insert("urdf".into(), urdf);
+    }
+    overlay(&mut table, section);
+    robot_from_table(table)
 }
 
-impl RobotConfig {
-    /// The robot a robot file (read from `at`) gives, its base at `base`.
-    pub fn from_file(file: &crate::robot::RobotFile, at: &Path, base: Pose) -> RobotConfig {
-        RobotConfig {
-            urdf: file.urdf_path(at),
-            base,
-            tool_link: file.tool_link.clone(),
-            gripper_links: file.gripper_links.clone(),
-            finger_joint: file.finger_joint.clone(),
-            home: file.home.clone(),
-            grip_force: file.grip_force,
-            pad_friction: file.pad_friction,
-            max_joint_speed: file.max_joint_speed,
-            skills: file.skills.clone(),
+/// A robot folder's settings as a `[robot]` table (its URDF's path resolved), and where its
+/// robot.toml is.
+pub fn robot_file_table(
+    folder: &Path,
+) -> Result<(toml::Table, PathBuf), crate::robot::RobotFileError> {
+    let (file, at) = crate::robot::RobotFile::load(folder)?;
+    let invalid = |message: String| crate::robot::RobotFileError::Invalid {
+        path: at.clone(),
+        message,
+    };
+    let mut table = toml::Table::try_from(&file).map_err(|e| invalid(e.to_string()))?;
+    table.remove("name");
+    table.remove("source");
+    table.insert(
+        "urdf".into(),
+        path_value(&file.urdf_path(&at)).map_err(invalid)?,
+    );
+    Ok((table, at))
+}
+
+/// The robot a `[robot]` table gives, every setting in it (defaults aside).
+pub fn robot_from_table(table: toml::Table) -> Result<RobotConfig, String> {
+    if let Some(skills) = table.get("skills") {
+        skills
+            .clone()
+            .try_into::<crate::robot::SkillParams>()
+            .map_err(|e| format!("[robot.skills]: {}", e.message()))?;
+    }
+    table.try_into().map_err(|e: toml::de::Error| {
+        let message = e.message();
+        match message
+            .strip_prefix("missing field `")
+            .and_then(|m| m.strip_suffix('`'))
+        {
+            Some(key) => format!(
+                "[robot] needs {key}, or a robot folder (robot = \"../../robots/NAME\") that gives it"
+            ),
+            None => format!("[robot]: {message}"),
+        }
+    })
+}
+
+/// Sets every key of `over` over `into`, tables key by key.
+fn overlay(into: &mut toml::Table, over: toml::Table) {
+    for (key, value) in over {
+        match (into.get_mut(&key), value) {
+            (Some(toml::Value::Table(inner)), toml::Value::Table(more)) => overlay(inner, more),
+            (_, value) => {
+                into.insert(key, value);
+            }
         }
     }
 }
 
-/// The robot file's skill settings (the defaults without one) with each key of `over` set
-/// over them.
-fn skills_over(
-    base: Option<&crate::robot::SkillParams>,
-    over: Option<&toml::Table>,
-) -> Result<crate::robot::SkillParams, String> {
-    let base = base.cloned().unwrap_or_default();
-    let Some(over) = over else {
-        return Ok(base);
-    };
-    let mut table = toml::Table::try_from(&base).map_err(|e| e.to_string())?;
-    for (k, v) in over {
-        table.insert(k.clone(), v.clone());
-    }
-    let skills: crate::robot::SkillParams = table
-        .try_into()
-        .map_err(|e: toml::de::Error| format!("[robot.skills]: {}", e.message()))?;
-    skills.check()?;
-    Ok(skills)
-}
-
-impl RobotSection {
-    /// The robot these settings give, paths resolved against `dir` (the scene file's
-    /// folder); with a folder, the robot file's settings under the scene's.
-    pub fn resolve(&self, dir: &Path) -> Result<RobotConfig, String> {
-        let file = match &self.robot {
-            Some(folder) => {
-                let (f, at) = crate::robot::RobotFile::load(&dir.join(folder))
-                    .map_err(|e| format!("robot = {}: {e}", folder.display()))?;
-                Some((f.urdf_path(&at), f))
-            }
-            None => None,
-        };
-        let missing = |key: &str| {
-            format!("[robot] needs {key}, or a robot folder (robot = \"../../robots/NAME\") that gives it")
-        };
-        let pick = |scene: &Option<String>, from: Option<&String>, key: &str| {
-            scene
-                .clone()
-                .or_else(|| from.cloned())
-                .ok_or_else(|| missing(key))
-        };
-        let f = file.as_ref().map(|(_, f)| f);
-        Ok(RobotConfig {
-            urdf: match (&self.urdf, &file) {
-                (Some(u), _) => dir.join(u),
-                (None, Some((u, _))) => u.clone(),
-                (None, None) => return Err(missing("urdf")),
-            },
-            base: self.base,
-            tool_link: pick(&self.tool_link, f.map(|f| &f.tool_link), "tool_link")?,
-            gripper_links: self
-                .gripper_links
-                .clone()
-                .or_else(|| f.map(|f| f.gripper_links.clone()))
-                .ok_or_else(|| missing("gripper_links"))?,
-            finger_joint: pick(
-                &self.finger_joint,
-                f.map(|f| &f.finger_joint),
-                "finger_joint",
-            )?,
-            home: self
-                .home
-                .clone()
-                .or_else(|| f.map(|f| f.home.clone()))
-                .ok_or_else(|| missing("home"))?,
-            grip_force: self
-                .grip_force
-                .or(f.map(|f| f.grip_force))
-                .unwrap_or_else(default_grip),
-            pad_friction: self
-                .pad_friction
-                .or(f.map(|f| f.pad_friction))
-                .unwrap_or_else(default_pad_friction),
-            max_joint_speed: self
-                .max_joint_speed
-                .or(f.map(|f| f.max_joint_speed))
-                .unwrap_or_else(default_max_joint_speed),
-            skills: skills_over(f.map(|f| &f.skills), self.skills.as_ref())?,
-        })
-    }
+fn path_value(p: &Path) -> Result<toml::Value, String> {
+    p.to_str()
+        .map(toml::Value::from)
+        .ok_or_else(|| format!("{}: the path is not UTF-8", p.display()))
 }
 
 pub(super) fn default_grip() -> f64 {
@@ -374,8 +325,9 @@ pub struct SceneConfig {
     /// Physics settings.
     #[serde(default)]
     pub physics: PhysicsConfig,
-    /// The robot.
-    pub robot: Option<RobotSection>,
+    /// The robot: a robot folder and where its base stands, and settings over the folder's
+    /// ([`resolve_robot`]).
+    pub robot: Option<toml::Table>,
     /// Objects.
     #[serde(default)]
     pub objects: Vec<ObjectConfig>,

@@ -187,23 +187,14 @@ impl Scene {
             path: file.clone(),
             message,
         };
-        let config: SceneConfig = toml::from_str(&text).map_err(|e| {
-            invalid(
-                e.to_string()
-                    .trim()
-                    .lines()
-                    .collect::<Vec<_>>()
-                    .join(" ")
-                    .replace("TOML parse error at ", "at "),
-            )
-        })?;
+        let config: SceneConfig =
+            toml::from_str(&text).map_err(|e| invalid(crate::io::toml_message(&e)))?;
         let dir = file.parent().unwrap_or(Path::new("."));
         let robot_config = config
             .robot
             .as_ref()
-            .ok_or_else(|| invalid("the scene has no [robot]".into()))?
-            .resolve(dir)
-            .map_err(invalid)?;
+            .ok_or_else(|| invalid("the scene has no [robot]".into()))
+            .and_then(|r| resolve_robot(r, dir).map_err(invalid))?;
         let p = &config.physics;
         if !(p.rate_hz.is_finite() && p.rate_hz >= 30.0 && p.rate_hz <= 10_000.0) {
             return Err(invalid(format!(
@@ -224,8 +215,8 @@ impl Scene {
         }
         let robot = load_urdf(&robot_config.urdf)?;
         // A setting from a robot folder is named with the folder it comes from.
-        let from = match config.robot.as_ref().and_then(|r| r.robot.as_ref()) {
-            Some(folder) => format!("robot = {}: ", folder.display()),
+        let from = match config.robot.as_ref().and_then(|r| r.get("robot")) {
+            Some(folder) => format!("robot = {}: ", folder.as_str().unwrap_or_default()),
             None => String::new(),
         };
         check_robot(&robot, &robot_config).map_err(|m| invalid(format!("{from}{m}")))?;
@@ -455,7 +446,7 @@ impl Scene {
             };
             (config, path.to_path_buf())
         } else {
-            let (file, at) = crate::robot::RobotFile::load(path).map_err(|e| match e {
+            let (mut table, at) = robot_file_table(path).map_err(|e| match e {
                 crate::robot::RobotFileError::Read { path, source } => {
                     SceneError::Read { path, source }
                 }
@@ -463,10 +454,14 @@ impl Scene {
                     SceneError::Invalid { path, message }
                 }
             })?;
-            (
-                RobotConfig::from_file(&file, &at, self.robot_config.base),
-                at,
-            )
+            let invalid = |message: String| SceneError::Invalid {
+                path: at.clone(),
+                message,
+            };
+            let base = toml::Value::try_from(self.robot_config.base)
+                .map_err(|e| invalid(e.to_string()))?;
+            table.insert("base".into(), base);
+            (robot_from_table(table).map_err(invalid)?, at)
         };
         let robot = load_urdf(&config.urdf)?;
         check_robot(&robot, &config).map_err(|message| SceneError::Invalid {

@@ -33,6 +33,34 @@ fn abs(p: &str) -> String {
         .to_string()
 }
 
+/// robots/panda/robot.toml with its URDF's absolute path, to copy into another folder.
+fn panda_robot_toml() -> String {
+    std::fs::read_to_string("robots/panda/robot.toml")
+        .unwrap()
+        .replace(
+            "urdf = \"panda.urdf\"",
+            &format!("urdf = {:?}", abs("robots/panda/panda.urdf")),
+        )
+}
+
+/// Whether a file that tools/fetch-pybullet-panda.sh unpacks is here; a test without it is
+/// skipped with a note, except in CI (LFO_REQUIRE_PYBULLET=1), where it must run.
+pub(crate) fn fetched(path: &Path) -> bool {
+    if path.exists() {
+        return true;
+    }
+    assert!(
+        std::env::var("LFO_REQUIRE_PYBULLET").as_deref() != Ok("1"),
+        "LFO_REQUIRE_PYBULLET=1 but {} is absent (bash tools/fetch-pybullet-panda.sh)",
+        path.display()
+    );
+    eprintln!(
+        "note: skipped: {} is absent; run tools/fetch-pybullet-panda.sh",
+        path.display()
+    );
+    false
+}
+
 #[test]
 fn the_default_scene_takes_its_robot_from_the_panda_folder() {
     let scene = Scene::load(Path::new("scenes/microwave")).unwrap();
@@ -94,12 +122,7 @@ fn robot_folders_that_cannot_work_say_why() {
     let write_robot = |name: &str, extra: &str| {
         let f = d.path().join(name);
         std::fs::create_dir_all(&f).unwrap();
-        let text = std::fs::read_to_string("robots/panda/robot.toml")
-            .unwrap()
-            .replace(
-                "urdf = \"panda.urdf\"",
-                &format!("urdf = {:?}", abs("robots/panda/panda.urdf")),
-            );
+        let text = panda_robot_toml();
         std::fs::write(f.join("robot.toml"), format!("{text}\n{extra}\n")).unwrap();
         f
     };
@@ -179,17 +202,7 @@ fn lfo_run_with_the_panda_folder_is_the_default_run() {
 #[test]
 fn pybullets_panda_heats_the_cup_through_its_robot_folder() {
     let urdf = Path::new("third_party/pybullet_data/franka_panda/panda.urdf");
-    if !urdf.exists() {
-        // CI fetches it and sets LFO_REQUIRE_PYBULLET=1: there the test must run, not skip.
-        assert!(
-            std::env::var("LFO_REQUIRE_PYBULLET").as_deref() != Ok("1"),
-            "LFO_REQUIRE_PYBULLET=1 but {} is absent (bash tools/fetch-pybullet-panda.sh)",
-            urdf.display()
-        );
-        eprintln!(
-            "note: skipped: {} is absent; run tools/fetch-pybullet-panda.sh",
-            urdf.display()
-        );
+    if !fetched(urdf) {
         return;
     }
     let d = tempfile::tempdir().unwrap();
@@ -299,16 +312,7 @@ fn a_robot_files_skill_speeds_change_how_the_robot_moves() {
 #[test]
 fn pybullets_xarm6_is_refused_with_the_reason() {
     let urdf = Path::new("third_party/pybullet_data/xarm/xarm6_with_gripper.urdf");
-    if !urdf.exists() {
-        assert!(
-            std::env::var("LFO_REQUIRE_PYBULLET").as_deref() != Ok("1"),
-            "LFO_REQUIRE_PYBULLET=1 but {} is absent (bash tools/fetch-pybullet-panda.sh)",
-            urdf.display()
-        );
-        eprintln!(
-            "note: skipped: {} is absent; run tools/fetch-pybullet-panda.sh",
-            urdf.display()
-        );
+    if !fetched(urdf) {
         return;
     }
     // The URDF loads (STL and OBJ meshes, mimic joints with multipliers) ...
@@ -339,12 +343,7 @@ fn skill_settings_come_from_the_robot_file_and_the_scene_key_by_key() {
     let d = tempfile::tempdir().unwrap();
     let folder = d.path().join("slow-panda");
     std::fs::create_dir(&folder).unwrap();
-    let text = std::fs::read_to_string("robots/panda/robot.toml")
-        .unwrap()
-        .replace(
-            "urdf = \"panda.urdf\"",
-            &format!("urdf = {:?}", abs("robots/panda/panda.urdf")),
-        );
+    let text = panda_robot_toml();
     std::fs::write(
         folder.join("robot.toml"),
         format!("{text}\n[skills]\nturn_speed = 0.15\n"),
@@ -406,16 +405,10 @@ fn a_setting_from_a_robot_folder_that_does_not_fit_names_the_folder() {
     let d = tempfile::tempdir().unwrap();
     let folder = d.path().join("short-home");
     std::fs::create_dir(&folder).unwrap();
-    let text = std::fs::read_to_string("robots/panda/robot.toml")
-        .unwrap()
-        .replace(
-            "urdf = \"panda.urdf\"",
-            &format!("urdf = {:?}", abs("robots/panda/panda.urdf")),
-        )
-        .replace(
-            "home = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]",
-            "home = [0.0, 0.0]",
-        );
+    let text = panda_robot_toml().replace(
+        "home = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]",
+        "home = [0.0, 0.0]",
+    );
     std::fs::write(folder.join("robot.toml"), text).unwrap();
     let p = scene_with(
         d.path(),

@@ -109,17 +109,7 @@ fn diverged_simulation_is_an_error() {
 #[test]
 fn pybullet_panda_with_obj_meshes_loads() {
     let path = Path::new("third_party/pybullet_data/franka_panda/panda.urdf");
-    if !path.exists() {
-        // CI fetches it and sets LFO_REQUIRE_PYBULLET=1: there the test must run, not skip.
-        assert!(
-            std::env::var("LFO_REQUIRE_PYBULLET").as_deref() != Ok("1"),
-            "LFO_REQUIRE_PYBULLET=1 but {} is absent (bash tools/fetch-pybullet-panda.sh)",
-            path.display()
-        );
-        eprintln!(
-            "note: skipped: {} is absent; run tools/fetch-pybullet-panda.sh",
-            path.display()
-        );
+    if !crate::robots::fetched(path) {
         return;
     }
     let m = load_urdf(path).expect("pybullet's panda loads");

@@ -53,11 +53,14 @@ pub fn run(a: EvalCaptionArgs) -> CliResult {
     if a.model.is_some() && a.fold_models.is_some() {
         return Err(bad("give --model or --fold-models, not both"));
     }
-    let mut loaded = Vec::new();
-    for (p, explicit) in super::collect_demos(&a.demos)? {
-        let demo = crate::cli::split::load_demo(&p, None)?;
-        loaded.push((p.display().to_string(), demo, explicit));
-    }
+    // One demonstration in memory at a time: each is read as the preparation reaches it.
+    let loaded = super::collect_demos(&a.demos)?
+        .into_iter()
+        .map(|(p, explicit)| {
+            crate::cli::split::load_demo(&p, None)
+                .map(|demo| (p.display().to_string(), demo, explicit))
+                .map_err(|e| lfo::eval::chain::EvalError::Input(e.message))
+        });
     let (demos, skipped) = prepare(loaded, &a.scene, a.k).map_err(bad)?;
     for name in skipped {
         eprintln!("lfo: note: {name}: skipped, no ground-truth sections");
