@@ -210,6 +210,10 @@ pub fn running_median(times: &[i64], v: &[f64], half_ns: i64) -> Vec<f64> {
 /// per pose.
 pub const TURN_NOISE_RAD: f64 = 0.17;
 
+/// Position changes below this are within an object tracker's noise and bias (m): a few
+/// millimetres per pose, a centimetre or two between two tracked bodies.
+pub const SLIDE_NOISE_M: f64 = 0.03;
+
 /// How many leading poses a track's starting pose is first estimated from.
 const START_LEAD: usize = 30;
 

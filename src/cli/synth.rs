@@ -126,6 +126,26 @@ fn load_scene(path: &std::path::Path) -> Result<Scene, super::CliError> {
     Scene::load(path).map_err(bad)
 }
 
+/// A script file, or a built-in script acting on what the scene holds.
+fn load_script(
+    name: &str,
+    scene: &Scene,
+    scene_path: &std::path::Path,
+) -> Result<Script, super::CliError> {
+    let builtin = Script::builtin(name).is_some() && !std::path::Path::new(name).exists();
+    let roles = match lfo::synth::script::Roles::of(scene) {
+        Ok(r) => r,
+        Err(why) if builtin => {
+            return Err(bad(format!(
+                "{}: the built-in script {name} cannot run here: the scene {why}",
+                scene_path.display()
+            )))
+        }
+        Err(_) => Default::default(),
+    };
+    Script::load_with(name, &roles).map_err(bad)
+}
+
 /// Runs `lfo synth`.
 pub fn run(a: SynthArgs) -> CliResult {
     if let Some(SynthCommand::Dataset(d)) = a.command {
@@ -139,7 +159,7 @@ pub fn run(a: SynthArgs) -> CliResult {
         ));
     };
     let scene = load_scene(scene_path)?;
-    let script = Script::load(script_name).map_err(bad)?;
+    let script = load_script(script_name, &scene, scene_path)?;
     let noise = parse_noise(&o.noise)?;
     let jitter_mm = match noise {
         NoiseArg::JitterMm(v) => v,

@@ -115,7 +115,11 @@ pub fn parse(text: &str, scene: &Scene) -> Option<Intent> {
     let surface = cfg
         .surfaces
         .iter()
-        .find(|s| mentions(place, &s.object) || mentions(place, &s.name))
+        .find(|s| {
+            mentions(place, &s.object)
+                || mentions(place, &s.name)
+                || crate::scene::container_name(scene, &s.name).is_some_and(|c| mentions(place, &c))
+        })
         .map(|s| s.name.clone());
     Some(Intent {
         verb,

@@ -8,7 +8,7 @@ use super::{segment_points, DescribeError, Describer, Description, Event};
 use crate::demo::PathPoint;
 use crate::geom::{radial, turn_about};
 use crate::scene::tracked::Tracked;
-use crate::scene::{half_height, surface_top, Scene};
+use crate::scene::{container_name, half_height, surface_top, Scene};
 use crate::split::Segment;
 use rapier3d::glamx::DVec3;
 
@@ -188,10 +188,10 @@ fn put(
 
 /// Words for a surface: "in the microwave" for one inside an object, "on the table" otherwise.
 fn place_words(scene: &Scene, surface: &str) -> String {
-    match scene.surface(surface) {
-        Some(s) if s.collision.is_some() => format!("in the {}", s.object),
-        Some(s) => format!("on the {}", s.object),
-        None => format!("on the {surface}"),
+    match (container_name(scene, surface), scene.surface(surface)) {
+        (Some(c), _) => format!("in the {c}"),
+        (None, Some(s)) => format!("on the {}", s.object),
+        (None, None) => format!("on the {surface}"),
     }
 }
 
@@ -199,9 +199,9 @@ fn place_words(scene: &Scene, surface: &str) -> String {
 /// for an open surface ("take the cup"), whose name would make the sentence as near to
 /// putting the object back on it as to taking it.
 fn from_words(scene: &Scene, surface: &str) -> String {
-    match scene.surface(surface) {
-        Some(s) if s.collision.is_some() => format!(" out of the {}", s.object),
-        _ => String::new(),
+    match container_name(scene, surface) {
+        Some(c) => format!(" out of the {c}"),
+        None => String::new(),
     }
 }
 

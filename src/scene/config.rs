@@ -262,9 +262,12 @@ pub struct ArticulationConfig {
     pub object: String,
     /// Its joint.
     pub joint: String,
-    /// "closed" at or below this angle (degrees; metres for prismatic joints).
+    /// "closed" at or below this angle (degrees; metres for prismatic joints, which may
+    /// name it `closed_max_m`).
+    #[serde(alias = "closed_max_m")]
     pub closed_max_deg: f64,
-    /// "open" at or above this angle.
+    /// "open" at or above this angle (or opening, `open_min_m`).
+    #[serde(alias = "open_min_m")]
     pub open_min_deg: f64,
     /// Dry friction at the joint (N m or N).
     #[serde(default)]

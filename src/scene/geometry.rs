@@ -4,8 +4,51 @@
 use super::Scene;
 use rapier3d::glamx::DVec3;
 
-/// The top of a surface: its centre point and height in the world, and its half extents.
+/// The articulation whose moving part carries a surface (a drawer's floor), if any.
+pub fn surface_articulation<'a>(
+    scene: &'a Scene,
+    surface: &str,
+) -> Option<&'a super::ArticulationConfig> {
+    let s = scene.surface(surface)?;
+    let c = s.collision.as_deref()?;
+    let m = scene.object(&s.object)?.model.as_ref()?;
+    let li = m
+        .shapes
+        .iter()
+        .position(|shapes| shapes.iter().any(|sh| sh.name == c))?;
+    let link = &m.robot.links[li].name;
+    scene
+        .config
+        .articulations
+        .iter()
+        .filter(|a| a.object == s.object)
+        .find(|a| scene.articulation_link(&a.name).as_deref() == Some(link.as_str()))
+}
+
+/// The top of a surface: its centre point and height in the world, and its half extents. A
+/// surface on a sliding part (a drawer's floor) covers every place the slide can take it.
 pub fn surface_top(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
+    let (centre, half) = surface_top_at_zero(scene, name)?;
+    let Some(joint) = surface_articulation(scene, name)
+        .and_then(|a| scene.articulation_axis(&a.name))
+        .filter(|j| j.prismatic)
+    else {
+        return Some((centre, half));
+    };
+    let axis = DVec3::from_array(joint.axis).normalize_or_zero();
+    let (a, b) = (
+        centre + axis * joint.range[0],
+        centre + axis * joint.range[1],
+    );
+    let (lo, hi) = (a.min(b), a.max(b));
+    Some((
+        DVec3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, centre.z),
+        [half[0] + (hi.x - lo.x) / 2.0, half[1] + (hi.y - lo.y) / 2.0],
+    ))
+}
+
+/// The top of a surface with every articulation of the scene at zero (closed).
+pub fn surface_top_at_zero(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
     let s = scene.surface(name)?;
     let o = scene.object(&s.object)?;
     let base = o.config.pose.to_dpose();
@@ -38,6 +81,63 @@ pub fn surface_top(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
         }
         _ => None,
     }
+}
+
+/// What a surface is inside of, as people name it: the articulation whose part carries it
+/// ("drawer"), else its object ("microwave"); none for an open surface (a table top).
+pub fn container_name(scene: &Scene, surface: &str) -> Option<String> {
+    let s = scene.surface(surface)?;
+    s.collision.as_ref()?;
+    Some(
+        surface_articulation(scene, surface)
+            .map(|a| a.name.clone())
+            .unwrap_or_else(|| s.object.clone()),
+    )
+}
+
+/// Whether a surface lies inside an object and is reached through its opening (a
+/// microwave's floor), not from above (a table top, or a drawer's floor, pulled out).
+pub fn enclosed(scene: &Scene, surface: &str) -> bool {
+    let slides = surface_articulation(scene, surface)
+        .and_then(|a| scene.articulation_axis(&a.name))
+        .is_some_and(|j| j.prismatic);
+    scene
+        .surface(surface)
+        .is_some_and(|s| s.collision.is_some() && !slides)
+}
+
+/// How far (m) the other colliders of the part that carries a surface rise above its top
+/// (the walls of a drawer's tray); 0 for a surface on a whole object.
+pub fn rim_height(scene: &Scene, surface: &str) -> f64 {
+    let Some((top, _)) = surface_top_at_zero(scene, surface) else {
+        return 0.0;
+    };
+    let Some(s) = scene.surface(surface) else {
+        return 0.0;
+    };
+    let (Some(c), Some(o)) = (s.collision.as_deref(), scene.object(&s.object)) else {
+        return 0.0;
+    };
+    let Some(m) = o.model.as_ref() else {
+        return 0.0;
+    };
+    let base = o.config.pose.to_dpose();
+    let mut rim: f64 = 0.0;
+    for (li, shapes) in m.shapes.iter().enumerate() {
+        if !shapes.iter().any(|sh| sh.name == c) {
+            continue;
+        }
+        let Some(link) = m.link_pose_at_zero(&m.robot.links[li].name) else {
+            continue;
+        };
+        for sh in shapes.iter().filter(|sh| sh.name != c) {
+            let aabb = sh
+                .shape
+                .compute_aabb(&crate::geom::to_f32(&(base * link * sh.local)));
+            rim = rim.max(aabb.maxs.z as f64 - top.z);
+        }
+    }
+    rim
 }
 
 /// The entity a surface stands for in contact states (its collision name, or its object).

@@ -9,7 +9,7 @@
 
 use super::{half_height, surface_under, surfaces_over, Scene};
 use crate::demo::{ObjectTrack, Observation, TimeNs};
-use crate::geom::{mean_pose_near, start_pose, Iso3, Pose, TURN_NOISE_RAD};
+use crate::geom::{mean_pose_near, start_pose, Iso3, Pose, SLIDE_NOISE_M, TURN_NOISE_RAD};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
 use serde::{Deserialize, Serialize};
 
@@ -308,7 +308,16 @@ fn implied_by_parts(
         .filter_map(|a| {
             let link = model.link_pose_at_zero(&scene.articulation_link(&a.name)?)?;
             let (_, track) = tracks.iter().find(|t| t.0 == a.name)?;
-            let poses: Vec<Iso3> = track.iter().map(|p| p.1).collect();
+            let mut poses: Vec<Iso3> = track.iter().map(|p| p.1).collect();
+            // A sliding part keeps its orientation as it opens: its closed poses are also
+            // near the closed place.
+            let slides = scene
+                .articulation_axis(&a.name)
+                .is_some_and(|j| j.prismatic);
+            if slides {
+                let near = own.map_or(poses.first().copied(), |o| Some(o * link))?;
+                poses.retain(|p| (p.translation - near.translation).length() < SLIDE_NOISE_M);
+            }
             // Its closed poses: near where the object's own track puts the closed part, at
             // any time (a door opened at the start is closed later); without an own track,
             // those it starts in.

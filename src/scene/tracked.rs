@@ -373,9 +373,20 @@ impl ObjectSupport {
         out
     }
 
-    /// The rest on `surface` over samples `a..=end`: its centre the median of theirs.
+    /// The rest on `surface` over samples `a..=end`: its centre the median of theirs while it
+    /// stood where it came to rest (an object on a drawer's floor rides on with the drawer).
     fn rest(&self, a: usize, end: usize, left_ns: Option<TimeNs>, surface: String) -> Rest {
-        let mid = |k: usize| upper_median(self.centres[a..=end].iter().map(|c| c[k]).collect());
+        let first = (a + 9).min(end);
+        let at = |k: usize| upper_median(self.centres[a..=first].iter().map(|c| c[k]).collect());
+        let start = DVec3::new(at(0), at(1), at(2));
+        let moved = self.moved();
+        let still = self.centres[a..=end]
+            .iter()
+            .take_while(|c| (**c - start).length() <= moved)
+            .count()
+            .max(1);
+        let last = a + still - 1;
+        let mid = |k: usize| upper_median(self.centres[a..=last].iter().map(|c| c[k]).collect());
         Rest {
             start_ns: self.times[a],
             end_ns: self.times[end],

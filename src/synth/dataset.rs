@@ -4,7 +4,7 @@
 use super::demonstrator::{generate, SynthError, SynthParams};
 use super::noise::{observe, NoiseProfile};
 use super::reaches::Noise;
-use super::script::{Action, Script};
+use super::script::{Action, Roles, Script};
 use crate::geom::Pose;
 use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
@@ -92,15 +92,20 @@ pub fn draw(
         6..=7 => "open-close",
         _ => "move-cup",
     };
-    let mut script = Script::builtin(task)
+    let roles = Roles::of(scene).map_err(|why| SynthError::Scene(why.to_string()))?;
+    let mut script = Script::builtin_with(task, &roles)
         .ok_or_else(|| SynthError::Parameter(format!("no built-in script {task}")))?;
-    // Layout: the microwave within reach, the cup on the table (inside the microwave for
-    // take-out).
+    // Layout: the articulated object within reach, the free object on the table (inside the
+    // articulated object for take-out).
     let mut layout = Layout::default();
-    if let Some(mw) = scene.object("microwave") {
-        let p = mw.config.pose;
+    let container = scene
+        .articulation(&roles.articulation)
+        .map(|a| a.object.clone())
+        .unwrap_or_default();
+    if let Some(c) = scene.object(&container) {
+        let p = c.config.pose;
         layout.poses.insert(
-            "microwave".into(),
+            container.clone(),
             Pose::new(
                 [
                     p.position[0] + rng.random_range(-0.04..0.04),
@@ -111,19 +116,17 @@ pub fn draw(
             ),
         );
     }
-    if let Some(cup) = scene.object("cup") {
-        let p = cup.config.pose;
+    if let Some(object) = scene.object(&roles.object) {
+        let p = object.config.pose;
         let yaw = p.rpy[2] + rng.random_range(-0.2..0.2);
         let pos = if task == "take-out" {
-            // On the microwave floor, in the middle of the cavity.
-            let mw = layout.poses["microwave"];
-            let (s, c) = mw.rpy[2].sin_cos();
-            let local = [0.17, 0.0];
-            [
-                mw.position[0] + c * local[0] - s * local[1],
-                mw.position[1] + s * local[0] + c * local[1],
-                mw.position[2] + 0.02 + p.position[2],
-            ]
+            // In the middle of the surface inside, with the container where the layout has it.
+            let mut placed = scene.clone();
+            layout.apply(&mut placed)?;
+            let (top, _) = crate::scene::surface_top_at_zero(&placed, &roles.inside)
+                .ok_or_else(|| SynthError::Scene(format!("has no top for {}", roles.inside)))?;
+            let half = crate::scene::half_height(scene, &roles.object).unwrap_or(0.0);
+            [top.x, top.y, top.z + half]
         } else {
             [
                 p.position[0] + rng.random_range(-0.05..0.05),
@@ -133,7 +136,7 @@ pub fn draw(
         };
         layout
             .poses
-            .insert("cup".into(), Pose::new(pos, [0.0, 0.0, yaw]));
+            .insert(roles.object.clone(), Pose::new(pos, [0.0, 0.0, yaw]));
     }
     // Unintended actions: none to two, where a free hand can make them.
     let count = match rng.random_range(0..10) {
@@ -160,7 +163,7 @@ pub fn draw(
             0 => Action::Pause { seconds: None },
             1 => Action::Drift,
             _ if !held => Action::Touch {
-                surface: "table_top".into(),
+                surface: roles.table.clone(),
             },
             _ => Action::Pause { seconds: None },
         };

@@ -153,12 +153,15 @@ struct ObjectState {
     half_height: f64,
 }
 
-/// Motion intervals of an object: while `[t0, t1]`, it keeps `offset` from the hand.
+/// Motion intervals of an object: while `[t0, t1]`, it keeps `offset` from the hand; or,
+/// riding on a sliding part (`slide`: its unit direction and its travel), it starts at
+/// `offset` and moves as the part does.
 #[derive(Clone, Copy, Debug)]
 struct Carry {
     t0: f64,
     t1: f64,
     offset: DVec3,
+    slide: Option<(DVec3, Turn)>,
 }
 
 /// Turns of an articulation: angle goes from `a0` to `a1` over `[t0, t1]` (minimum jerk).
@@ -257,74 +260,134 @@ impl<'a> Builder<'a> {
     }
 }
 
+/// A scene name in words ("microwave_floor" reads "microwave floor").
+fn words(name: &str) -> String {
+    name.replace('_', " ")
+}
+
+/// An articulation's object and name in words, and whether it slides.
+fn articulation_words(scene: &Scene, articulation: &str) -> (String, String, bool) {
+    let owner = scene
+        .articulation(articulation)
+        .map(|a| words(&a.object))
+        .unwrap_or_default();
+    let slides = scene
+        .articulation_axis(articulation)
+        .is_some_and(|j| j.prismatic);
+    (owner, words(articulation), slides)
+}
+
 /// Captions of each kind of action, as a describer would say them (third person).
 fn caption(action: &Action, scene: &Scene) -> String {
-    let thing = |o: &str| o.replace('_', " ");
     match action {
-        Action::Open { articulation, .. } => {
-            let owner = scene
-                .articulation(articulation)
-                .map(|a| a.object.clone())
-                .unwrap_or_default();
-            format!("open the {} {}", thing(&owner), thing(articulation))
-        }
-        Action::Close { articulation } => {
-            let owner = scene
-                .articulation(articulation)
-                .map(|a| a.object.clone())
-                .unwrap_or_default();
-            format!("close the {} {}", thing(&owner), thing(articulation))
-        }
-        Action::Pick { object } => format!("take the {} from the table", thing(object)),
-        Action::Place {
-            object, surface, ..
-        } => {
-            if surface.contains("microwave") {
-                format!("put the {} in the microwave", thing(object))
+        Action::Open { articulation, .. } | Action::Close { articulation } => {
+            let verb = if matches!(action, Action::Open { .. }) {
+                "open"
             } else {
-                format!("put the {} on the table", thing(object))
+                "close"
+            };
+            let (owner, part, _) = articulation_words(scene, articulation);
+            if owner == part {
+                format!("{verb} the {part}")
+            } else {
+                format!("{verb} the {owner} {part}")
             }
         }
+        Action::Pick { object } => format!("take the {} from the table", words(object)),
+        Action::Place {
+            object, surface, ..
+        } => match crate::scene::container_name(scene, surface) {
+            Some(c) => format!("put the {} in the {}", words(object), words(&c)),
+            None => {
+                let on = scene
+                    .surface(surface)
+                    .map_or(surface.as_str(), |s| &s.object);
+                format!("put the {} on the {}", words(object), words(on))
+            }
+        },
         _ => crate::demo::NOTHING.to_owned(),
     }
 }
 
 /// Ways a person says each kind of instruction.
-fn paraphrases(action: &Action) -> Vec<String> {
-    let list: &[&str] = match action {
-        Action::Open { .. } => &[
-            "open the microwave",
-            "open the door of the microwave",
-            "open the microwave door",
-            "pull the microwave door open",
-        ],
-        Action::Close { .. } => &[
-            "close the microwave",
-            "close the door of the microwave",
-            "shut the microwave door",
-            "close the microwave door",
-        ],
-        Action::Pick { .. } => &[
-            "take the cup",
-            "pick up the cup",
-            "grab the cup from the table",
-            "take the cup from the table",
-        ],
-        Action::Place { surface, .. } if surface.contains("microwave") => &[
-            "put the cup inside",
-            "put the cup in the microwave",
-            "place the cup inside the microwave",
-            "put it into the microwave",
-        ],
-        Action::Place { .. } => &[
-            "put the cup on the table",
-            "place the cup on the table",
-            "set the cup down on the table",
-            "put it down on the table",
-        ],
-        _ => &[],
-    };
-    list.iter().map(|s| s.to_string()).collect()
+fn paraphrases(action: &Action, scene: &Scene) -> Vec<String> {
+    match action {
+        Action::Open { articulation, .. } => {
+            let (o, a, slides) = articulation_words(scene, articulation);
+            if slides {
+                vec![
+                    format!("open the {a}"),
+                    format!("pull the {a} open"),
+                    format!("pull out the {a}"),
+                    format!("open the {o} {a}"),
+                ]
+            } else {
+                vec![
+                    format!("open the {o}"),
+                    format!("open the {a} of the {o}"),
+                    format!("open the {o} {a}"),
+                    format!("pull the {o} {a} open"),
+                ]
+            }
+        }
+        Action::Close { articulation } => {
+            let (o, a, slides) = articulation_words(scene, articulation);
+            if slides {
+                vec![
+                    format!("close the {a}"),
+                    format!("push the {a} shut"),
+                    format!("push the {a} in"),
+                    format!("shut the {o} {a}"),
+                ]
+            } else {
+                vec![
+                    format!("close the {o}"),
+                    format!("close the {a} of the {o}"),
+                    format!("shut the {o} {a}"),
+                    format!("close the {o} {a}"),
+                ]
+            }
+        }
+        Action::Pick { object } => {
+            let o = words(object);
+            vec![
+                format!("take the {o}"),
+                format!("pick up the {o}"),
+                format!("grab the {o} from the table"),
+                format!("take the {o} from the table"),
+            ]
+        }
+        Action::Place {
+            object, surface, ..
+        } => {
+            let o = words(object);
+            match crate::scene::container_name(scene, surface) {
+                Some(c) => {
+                    let c = words(&c);
+                    vec![
+                        format!("put the {o} inside"),
+                        format!("put the {o} in the {c}"),
+                        format!("place the {o} inside the {c}"),
+                        format!("put it into the {c}"),
+                    ]
+                }
+                None => {
+                    let t = words(
+                        scene
+                            .surface(surface)
+                            .map_or(surface.as_str(), |s| &s.object),
+                    );
+                    vec![
+                        format!("put the {o} on the {t}"),
+                        format!("place the {o} on the {t}"),
+                        format!("set the {o} down on the {t}"),
+                        format!("put it down on the {t}"),
+                    ]
+                }
+            }
+        }
+        _ => Vec::new(),
+    }
 }
 
 /// Generates a demonstration of `script` in `scene`.
@@ -426,12 +489,28 @@ pub fn generate(
             Action::Open {
                 articulation,
                 angle_deg,
+                travel_m,
             } => {
-                let angle = match angle_deg {
-                    Some(a) => a.to_radians(),
-                    None => b.rng.random_range(75.0f64..100.0).to_radians(),
+                let slides = scene
+                    .articulation_axis(articulation)
+                    .is_some_and(|j| j.prismatic);
+                let to = if slides {
+                    match travel_m {
+                        Some(d) => *d,
+                        None => {
+                            let upper = scene
+                                .articulation_axis(articulation)
+                                .map_or(0.0, |j| j.range[1].abs().max(j.range[0].abs()));
+                            upper * b.rng.random_range(0.8..0.95)
+                        }
+                    }
+                } else {
+                    match angle_deg {
+                        Some(a) => a.to_radians(),
+                        None => b.rng.random_range(75.0f64..100.0).to_radians(),
+                    }
                 };
-                turn(&mut b, articulation, Some(angle), &fail)?;
+                turn(&mut b, articulation, Some(to), &fail)?;
             }
             Action::Close { articulation } => turn(&mut b, articulation, None, &fail)?,
             Action::Pick { object } => pick(&mut b, object, &fail)?,
@@ -501,7 +580,7 @@ pub fn generate(
         let instruction = if action.is_unintended() {
             None
         } else {
-            let p = paraphrases(action);
+            let p = paraphrases(action, scene);
             instructions.push(p[b.rng.random_range(0..p.len())].clone());
             Some(instructions.len() - 1)
         };
@@ -622,9 +701,15 @@ pub fn generate(
             .iter()
             .map(|&t| {
                 let ang = angle_at(&turns, t);
-                let r = DQuat::from_axis_angle(ha, ang);
-                let pose = Iso3::from_parts(hp + r * (door0.translation - hp), r * door0.rotation);
-                let deg = ang.to_degrees();
+                let (pose, deg) = if axis.prismatic {
+                    let moved = door0.translation + ha.normalize() * ang;
+                    (Iso3::from_parts(moved, door0.rotation), ang)
+                } else {
+                    let r = DQuat::from_axis_angle(ha, ang);
+                    let pose =
+                        Iso3::from_parts(hp + r * (door0.translation - hp), r * door0.rotation);
+                    (pose, ang.to_degrees())
+                };
                 let now = if deg >= a.open_min_deg {
                     "open"
                 } else if deg <= a.closed_max_deg {

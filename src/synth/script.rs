@@ -11,9 +11,13 @@ pub enum Action {
     Open {
         /// Articulation name in the scene (e.g. "door").
         articulation: String,
-        /// Opening angle in degrees (default: drawn between 75 and 100).
+        /// Opening angle in degrees of a hinged part (default: drawn between 75 and 100).
         #[serde(default)]
         angle_deg: Option<f64>,
+        /// How far (m) to pull a sliding part (default: drawn between 80 and 95 % of its
+        /// travel).
+        #[serde(default)]
+        travel_m: Option<f64>,
     },
     /// Close an articulation.
     Close {
@@ -112,6 +116,7 @@ fn open(a: &str) -> Action {
     Action::Open {
         articulation: a.into(),
         angle_deg: None,
+        travel_m: None,
     }
 }
 fn close(a: &str) -> Action {
@@ -130,21 +135,92 @@ fn place(o: &str, s: &str) -> Action {
     }
 }
 
-/// Names of the built-in scripts of the microwave scene.
+/// Names of the built-in scripts ("put-in" is another name for "heat-cup").
 pub const BUILTIN: [&str; 4] = ["heat-cup", "take-out", "open-close", "move-cup"];
+
+/// What the built-in scripts act on in a scene: the articulation opened and closed, the
+/// surface inside its object, the free object moved, and the open surface it starts on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Roles {
+    /// The articulation (e.g. "door", "drawer").
+    pub articulation: String,
+    /// The surface inside the articulated object (e.g. "microwave_floor", "drawer_floor").
+    pub inside: String,
+    /// The free object (e.g. "cup").
+    pub object: String,
+    /// The open surface (e.g. "table_top").
+    pub table: String,
+}
+
+impl Default for Roles {
+    /// The microwave scene's.
+    fn default() -> Self {
+        Roles {
+            articulation: "door".into(),
+            inside: "microwave_floor".into(),
+            object: "cup".into(),
+            table: "table_top".into(),
+        }
+    }
+}
+
+impl Roles {
+    /// The roles in a scene: its first articulation with a handle, the first surface on that
+    /// articulation's object, its first free object with a grasp, and the first open surface.
+    pub fn of(scene: &crate::scene::Scene) -> Result<Roles, String> {
+        let cfg = &scene.config;
+        let articulation = cfg
+            .articulations
+            .iter()
+            .find(|a| scene.articulation_grasp(&a.name).is_some())
+            .ok_or("has no articulation with a grasp on its moving part (a handle)")?;
+        let inside = cfg
+            .surfaces
+            .iter()
+            .find(|s| s.object == articulation.object && s.collision.is_some())
+            .ok_or_else(|| {
+                format!(
+                    "has no surface on a collision element of '{}' to put things in",
+                    articulation.object
+                )
+            })?;
+        let object = scene
+            .objects
+            .iter()
+            .filter(|o| !o.config.fixed && o.model.is_none())
+            .find(|o| cfg.grasps.iter().any(|g| g.object == o.config.name))
+            .ok_or("has no free object with a grasp")?;
+        let table = cfg
+            .surfaces
+            .iter()
+            .find(|s| s.collision.is_none())
+            .ok_or("has no open surface (a surface on a whole object, such as a table)")?;
+        Ok(Roles {
+            articulation: articulation.name.clone(),
+            inside: inside.name.clone(),
+            object: object.config.name.clone(),
+            table: table.name.clone(),
+        })
+    }
+}
 
 impl Script {
     /// Heating the cup in the microwave and bringing it back to the table, `rounds` times
     /// (about 20 s of demonstration a round): a long demonstration for benchmarks and tests.
     pub fn heat_and_return(rounds: usize) -> Script {
+        Script::put_in_and_return(rounds, &Roles::default())
+    }
+
+    /// Putting the object in and bringing it back, `rounds` times, with the given roles.
+    pub fn put_in_and_return(rounds: usize, roles: &Roles) -> Script {
         let mut actions = Vec::new();
         for _ in 0..rounds {
-            for surface in ["microwave_floor", "table_top"] {
+            for surface in [&roles.inside, &roles.table] {
                 actions.extend([
-                    open("door"),
-                    pick("cup"),
-                    place("cup", surface),
-                    close("door"),
+                    open(&roles.articulation),
+                    pick(&roles.object),
+                    place(&roles.object, surface),
+                    close(&roles.articulation),
                 ]);
             }
         }
@@ -156,23 +232,25 @@ impl Script {
 
     /// A built-in script of the microwave scene by name.
     pub fn builtin(name: &str) -> Option<Script> {
-        let actions = match name {
+        Script::builtin_with(name, &Roles::default())
+    }
+
+    /// A built-in script by name, acting on the given roles.
+    pub fn builtin_with(name: &str, roles: &Roles) -> Option<Script> {
+        let (a, o) = (roles.articulation.as_str(), roles.object.as_str());
+        let (name, actions) = match name {
             // Open the door, take the cup from the table, put it in, close the door.
-            "heat-cup" => vec![
-                open("door"),
-                pick("cup"),
-                place("cup", "microwave_floor"),
-                close("door"),
-            ],
-            // The cup starts in the microwave (see `Layout::cup_in_microwave`).
-            "take-out" => vec![
-                open("door"),
-                pick("cup"),
-                place("cup", "table_top"),
-                close("door"),
-            ],
-            "open-close" => vec![open("door"), close("door")],
-            "move-cup" => vec![pick("cup"), place("cup", "table_top")],
+            "heat-cup" | "put-in" => (
+                "heat-cup",
+                vec![open(a), pick(o), place(o, &roles.inside), close(a)],
+            ),
+            // The cup starts inside (see `dataset::draw`).
+            "take-out" => (
+                "take-out",
+                vec![open(a), pick(o), place(o, &roles.table), close(a)],
+            ),
+            "open-close" => ("open-close", vec![open(a), close(a)]),
+            "move-cup" => ("move-cup", vec![pick(o), place(o, &roles.table)]),
             _ => return None,
         };
         Some(Script {
@@ -181,10 +259,15 @@ impl Script {
         })
     }
 
-    /// Reads a script from a TOML or JSON file (`actions = [{ action = "open", ... }]`), or
-    /// takes a built-in name.
+    /// Reads a script from a file, or takes a built-in name for the microwave scene.
     pub fn load(path_or_name: &str) -> Result<Script, ScriptError> {
-        if let Some(s) = Script::builtin(path_or_name) {
+        Script::load_with(path_or_name, &Roles::default())
+    }
+
+    /// Reads a script from a TOML or JSON file (`actions = [{ action = "open", ... }]`), or
+    /// takes a built-in name, acting on the given roles.
+    pub fn load_with(path_or_name: &str, roles: &Roles) -> Result<Script, ScriptError> {
+        if let Some(s) = Script::builtin_with(path_or_name, roles) {
             if !Path::new(path_or_name).exists() {
                 return Ok(s);
             }

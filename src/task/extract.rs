@@ -40,6 +40,8 @@ pub const LIFT: f64 = 0.06;
 pub const DESCENT: f64 = 0.08;
 /// Height above its resting place at which a carried object arrives (m).
 pub const CLEARANCE: f64 = 0.035;
+/// How far (m) a put object's bottom clears the rim of the part it is put on, above the part.
+pub const RIM_CLEARANCE: f64 = 0.025;
 /// How deep past the front of an opening (the owner object's origin) the arm puts an object (m).
 pub const MAX_INSIDE_DEPTH: f64 = 0.13;
 /// How far to the side of an opening's middle line the arm puts an object (m): the hand is
@@ -585,10 +587,7 @@ pub fn extract_with(
                 ) {
                     c.z = top.z + half;
                 }
-                let inside = scene
-                    .surface(surface)
-                    .map(|s| s.collision.is_some())
-                    .unwrap_or(false);
+                let inside = crate::scene::enclosed(scene, surface);
                 let owner = scene
                     .surface(surface)
                     .map(|s| s.object.clone())
@@ -621,7 +620,13 @@ pub fn extract_with(
                         }
                     }
                 }
-                let above = c + DVec3::new(0.0, 0.0, CLEARANCE);
+                // Over the rim of the part that carries an open surface (a drawer's walls).
+                let rise = if inside {
+                    CLEARANCE
+                } else {
+                    CLEARANCE.max(crate::scene::rim_height(scene, surface) + RIM_CLEARANCE)
+                };
+                let above = c + DVec3::new(0.0, 0.0, rise);
                 // Into an opening the object turns to face it (the gripper reaches straight
                 // in); on an open surface it keeps the yaw it was taken with, or, when it is
                 // round, turns so that the gripper reaches out from the robot's base to it (the
@@ -643,6 +648,14 @@ pub fn extract_with(
                 };
                 if inside {
                     steps.push(carry(above - into * ENTRY));
+                } else {
+                    // Up to the height of the put first where that is above the lift, then
+                    // across: over the rim of the part it goes in (a drawer's walls).
+                    let taken =
+                        g.point - DQuat::from_rotation_z(g.yaw) * DVec3::from_array(spec.point);
+                    if above.z > taken.z + LIFT + 0.01 {
+                        steps.push(carry(DVec3::new(taken.x, taken.y, above.z)));
+                    }
                 }
                 steps.push(carry(above));
                 let mut attach = step(Action::AttachToPlane, &grasp_name, &origin);

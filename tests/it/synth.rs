@@ -343,6 +343,7 @@ fn impossible_scripts_name_the_step() {
     let e = run(vec![Action::Open {
         articulation: "lid".into(),
         angle_deg: None,
+        travel_m: None,
     }]);
     assert!(e.to_string().contains("lid"), "{e}");
 }

@@ -69,6 +69,7 @@ pub fn script() -> Script {
     let open = || Action::Open {
         articulation: door(),
         angle_deg: None,
+        travel_m: None,
     };
     let close = || Action::Close {
         articulation: door(),

@@ -35,6 +35,7 @@ fn minute_script() -> Script {
             actions.push(Action::Open {
                 articulation: "door".into(),
                 angle_deg: None,
+                travel_m: None,
             });
             actions.push(Action::Pick {
                 object: "cup".into(),

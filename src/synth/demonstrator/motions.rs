@@ -15,7 +15,10 @@ pub(super) fn object_position(path: &Path, start: DVec3, carries: &[Carry], t: f
     let mut p = start;
     for c in carries {
         if t >= c.t0 {
-            p = path.at(t.min(c.t1)) + c.offset;
+            p = match c.slide {
+                None => path.at(t.min(c.t1)) + c.offset,
+                Some((dir, turn)) => c.offset + dir * (angle_at(&[turn], t) - turn.a0),
+            };
         }
     }
     p
@@ -51,11 +54,6 @@ pub(super) fn turn(
     let axis = scene
         .articulation_axis(name)
         .ok_or_else(|| fail(format!("articulation '{name}' has no joint axis")))?;
-    if axis.prismatic {
-        return Err(fail(format!(
-            "articulation '{name}' slides; the demonstrator turns hinged doors only"
-        )));
-    }
     if b.objects.values().any(|o| o.held) {
         return Err(fail("the hand is holding an object".into()));
     }
@@ -69,20 +67,42 @@ pub(super) fn turn(
         .link_pose(&art.object, grasp.link.as_deref())
         .ok_or_else(|| fail("the handle's link is not in the object's model".into()))?;
     let current = b.door_angle[name];
+    // Openings in the scene's unit: degrees for a hinge, metres for a slide.
+    let unit = |x: f64| if axis.prismatic { x } else { x.to_degrees() };
     let target = match open_to {
         Some(a) => {
-            if current.to_degrees() >= art.open_min_deg {
+            if unit(current) >= art.open_min_deg {
                 return Err(fail(format!("the {name} is already open")));
+            }
+            let (lo, hi) = (axis.range[0].min(0.0), axis.range[1].max(0.0));
+            if !(a.is_finite() && a > 0.0 && a <= hi.max(-lo) + 1e-9) {
+                return Err(fail(format!(
+                    "opening to {:.3} is outside the joint's range {:.3}..{:.3}",
+                    unit(a),
+                    unit(lo),
+                    unit(hi)
+                )));
             }
             a
         }
         None => {
-            if current.to_degrees() <= art.closed_max_deg {
+            if unit(current) <= art.closed_max_deg {
                 return Err(fail(format!("the {name} is already closed")));
             }
             0.0
         }
     };
+    if axis.prismatic {
+        return slide(
+            b,
+            name,
+            grasp,
+            &link_pose,
+            v(axis.axis).normalize(),
+            current,
+            target,
+        );
+    }
     let (hp, ha) = (v(axis.point), v(axis.axis).normalize());
     let r = DQuat::from_axis_angle(ha, current);
     let grasp_point = hp + r * (link_pose * v(grasp.point) - hp);
@@ -110,13 +130,95 @@ pub(super) fn turn(
     Ok(())
 }
 
+/// Pulls (or pushes) the handle `grasp` of the sliding articulation `name` along `dir` from
+/// `current` to `target` (m); the objects resting on its part ride along.
+fn slide(
+    b: &mut Builder,
+    name: &str,
+    grasp: &crate::scene::GraspConfig,
+    link_pose: &Iso3,
+    dir: DVec3,
+    current: f64,
+    target: f64,
+) -> Result<(), SynthError> {
+    let scene = b.scene;
+    let grasp_point = *link_pose * v(grasp.point) + dir * current;
+    let approach = link_pose.rotation * v(grasp.approach).normalize();
+    let palm = grasp_point - approach * PALM_OFFSET;
+    b.reach(palm - approach * APPROACH, false);
+    b.reach(palm, false);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::Begin, HAND, &grasp.name);
+    let t0 = b.t;
+    // A pull is steadier than a free reach: about a second for 20 cm.
+    let d = target - current;
+    let dur =
+        b.rng.random_range(0.8..1.3) * (d.abs() / 0.2).clamp(0.6, 1.4) / b.params.speed.max(0.3);
+    b.path.prims.push(Prim::Linear {
+        t0,
+        dur,
+        delta: dir * d,
+    });
+    b.t += dur;
+    b.pos += dir * d;
+    b.can_overlap = false;
+    let turn = Turn {
+        t0,
+        t1: b.t,
+        a0: current,
+        a1: target,
+    };
+    b.turns.entry(name.to_owned()).or_default().push(turn);
+    // What rests on the sliding part moves with it.
+    let riding: Vec<String> = scene
+        .config
+        .surfaces
+        .iter()
+        .filter(|s| {
+            crate::scene::surface_articulation(scene, &s.name).is_some_and(|a| a.name == name)
+        })
+        .filter_map(|s| surface_entity(scene, &s.name))
+        .collect();
+    for (object, state) in b.objects.iter_mut() {
+        if state.held || !state.on.as_ref().is_some_and(|on| riding.contains(on)) {
+            continue;
+        }
+        b.carries.entry(object.clone()).or_default().push(Carry {
+            t0,
+            t1: b.t,
+            offset: state.position,
+            slide: Some((dir, turn)),
+        });
+        state.position += dir * d;
+    }
+    b.change_points.push(b.t);
+    b.door_angle.insert(name.to_owned(), target);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::End, HAND, &grasp.name);
+    let here = b.pos;
+    b.reach(here - approach * APPROACH, false);
+    Ok(())
+}
+
 /// Whether an articulation whose object contains `surface` is closed (blocking it).
 pub(super) fn blocked_by_closed_door(b: &Builder, surface_object: &str) -> Option<String> {
     b.scene
         .config
         .articulations
         .iter()
-        .find(|a| a.object == surface_object && b.door_angle[&a.name].to_degrees() < a.open_min_deg)
+        .filter(|a| a.object == surface_object)
+        .find(|a| {
+            let opening = b.door_angle[&a.name];
+            let slides = b
+                .scene
+                .articulation_axis(&a.name)
+                .is_some_and(|j| j.prismatic);
+            (if slides {
+                opening
+            } else {
+                opening.to_degrees()
+            }) < a.open_min_deg
+        })
         .map(|a| a.name.clone())
 }
 
@@ -180,6 +282,7 @@ pub(super) fn pick(
         t0: lift_start,
         t1: f64::INFINITY,
         offset,
+        slide: None,
     });
     let s = b
         .objects
@@ -254,13 +357,24 @@ pub(super) fn place(
         .get(object)
         .and_then(|c| c.last())
         .ok_or_else(|| fail(format!("the {object} was never lifted")))?;
-    let inside = scene
-        .surface(surface)
-        .and_then(|s| s.collision.as_ref())
-        .is_some();
+    // A surface on a sliding part (a drawer's floor) is where the part now stands, and is
+    // reached from above; one inside an object (a microwave's floor), through its front.
+    let sliding = crate::scene::surface_articulation(scene, surface).and_then(|a| {
+        let j = scene.articulation_axis(&a.name).filter(|j| j.prismatic)?;
+        Some(v(j.axis).normalize() * b.door_angle[&a.name])
+    });
+    let (top, half) = match sliding {
+        Some(moved) => {
+            let (zero, half) = crate::scene::surface_top_at_zero(scene, surface)
+                .ok_or_else(|| fail(format!("the top of surface '{surface}' cannot be found")))?;
+            (zero + moved, half)
+        }
+        None => (top, half),
+    };
+    let inside = crate::scene::enclosed(scene, surface);
     let spot = match at {
         Some(xy) => top + DVec3::new(xy[0], xy[1], 0.0),
-        None if inside => {
+        None if inside || sliding.is_some() => {
             top + DVec3::new(
                 b.rng.random_range(-0.02..0.02),
                 b.rng.random_range(-0.03..0.03),
@@ -333,6 +447,23 @@ pub(super) fn place(
                         }
                     }
                 }
+            }
+            if spot.is_none() {
+                // Anywhere on the surface clear of them, as near the start as can be (a drawer
+                // opens over the table in front of it).
+                let mut best: Option<(f64, DVec3)> = None;
+                for _ in 0..400 {
+                    let p = DVec3::new(
+                        top.x + b.rng.random_range(-1.0..1.0) * (half[0] - 0.08),
+                        top.y + b.rng.random_range(-1.0..1.0) * (half[1] - 0.08),
+                        top.z,
+                    );
+                    let d = DVec3::new(p.x - start.x, p.y - start.y, 0.0).length();
+                    if clear(p) && best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((d, p));
+                    }
+                }
+                spot = best.map(|(_, p)| p);
             }
             spot.ok_or_else(|| fail(format!("no free spot on the {surface} near the {object}")))?
         }

@@ -170,25 +170,37 @@ pub(super) fn hand_turn(
         .get(articulation)
         .map(|all| (all, signed_turn(pts, all)))
         .filter(|(_, swept)| swept.abs() >= MIN_SHARED_TURN.to_radians());
-    let motion = match (&shared, &fit.revolute) {
-        (Some((all, swept)), _) => Some(DVec3::from_array(all.axis) * swept.signum()),
-        (None, Some(r)) if own_hinge => {
+    if hinged == Some(false) && fit.choice != ModelKind::Prismatic {
+        return Err(ExtractError::Degenerate {
+            index: section.instruction,
+            text: section.text.clone(),
+            why: format!(
+                "the {articulation} slides, but the hand path fits a {} model better than a slide",
+                fit.choice.name()
+            ),
+        });
+    }
+    // The hand's motion: about the hinge (oriented the way it turned), or along the slide.
+    let motion = match (&shared, &fit.revolute, &fit.prismatic) {
+        (Some((all, swept)), ..) => Some(DVec3::from_array(all.axis) * swept.signum()),
+        (None, Some(r), _) if own_hinge => {
             Some(about_all.map_or(DVec3::from_array(r.axis), |(all, swept)| {
                 DVec3::from_array(all.axis) * swept.signum()
             }))
         }
+        (None, _, Some(p)) if hinged == Some(false) => Some(DVec3::from_array(p.direction)),
         _ => None,
     };
+    // The way the scene's joint opens: about its hinge, or along its slide.
     let hinge = scene
         .articulation_axis(articulation)
-        .filter(|a| !a.prismatic)
-        .map(|a| DVec3::from_array(a.axis));
+        .map(|a| DVec3::from_array(a.axis) * a.opening_sign());
     let opening = match (motion, hinge) {
         (Some(m), Some(h)) if m.normalize_or_zero().dot(h).abs() > 0.5 => {
             let turned_open = m.dot(h) > 0.0;
             if turned_open != said_opening {
                 notes.push(format!(
-                    "segment {}: described as {}, but the hand turned the {articulation} {}",
+                    "segment {}: described as {}, but the hand moved the {articulation} {}",
                     d.segment,
                     if said_opening { "opening" } else { "closing" },
                     if turned_open { "open" } else { "closed" }
@@ -344,7 +356,9 @@ pub(super) fn part_turn(
 /// of its object, such as the microwave's floor), None for an open surface.
 pub(super) fn inside_direction(scene: &Scene, surface: &str) -> Option<DVec3> {
     let s = scene.surface(surface)?;
-    s.collision.as_ref()?;
+    if !crate::scene::enclosed(scene, surface) {
+        return None;
+    }
     let p = scene.object_pose(&s.object)?;
     let mut into = p.rotation * DVec3::X;
     into.z = 0.0;
