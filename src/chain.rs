@@ -14,11 +14,10 @@ use crate::scene::Scene;
 use crate::sim::SimRun;
 use crate::split::{split_velocity, Segments, VelocityParams};
 use crate::task::extract::{extract_with, Extracted};
-use crate::task::part_track::{hinge_from_poses, TrackedHinge};
+use crate::task::part_track::{hinge_from_poses, slide_from_poses, TrackedParts};
 use crate::validate::observed::{observe_contacts, ObservedContacts};
 use crate::validate::{expected_from_events, validate, Verdict};
 use serde::Serialize;
-use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The stages of the chain.
@@ -217,7 +216,7 @@ pub fn validate_observed(
 }
 
 /// The task model from the understood demonstration, with the hinges of the parts the
-/// recording tracks ([`tracked_hinges`]) and how far their tracks show them turned.
+/// recording tracks ([`tracked_parts`]) and how far their tracks show them moved.
 pub fn learn_task(
     obs: &Observation,
     scene: &Scene,
@@ -229,7 +228,7 @@ pub fn learn_task(
         &[crate::demo::PathPoint],
     ),
 ) -> Result<Extracted, ChainError> {
-    let hinges = tracked_hinges(obs, scene)?;
+    let parts = tracked_parts(obs, scene)?;
     let openings = part_openings(obs, scene, frame_to_world(obs, scene)?);
     extract_with(
         name,
@@ -238,26 +237,26 @@ pub fn learn_task(
         &segments.segments,
         path,
         scene,
-        (&hinges, &openings),
+        (&parts, &openings),
     )
     .map_err(|e| err(Stage::Task, e))
 }
 
-/// The hinges of the scene's articulations whose turning part the recording tracks, from
-/// those tracks in the world (as registration refined the camera).
-pub fn tracked_hinges(
-    obs: &Observation,
-    scene: &Scene,
-) -> Result<BTreeMap<String, TrackedHinge>, ChainError> {
+/// What the tracks of the scene's articulated parts show: the hinges of those that turned
+/// and the slides of those that moved without turning, from the tracks in the world (as
+/// registration refined the camera).
+pub fn tracked_parts(obs: &Observation, scene: &Scene) -> Result<TrackedParts, ChainError> {
     let to_world = frame_to_world(obs, scene)?;
-    let mut out = BTreeMap::new();
+    let mut out = TrackedParts::default();
     for a in &scene.config.articulations {
         let Some(track) = world_poses(obs, &a.name, to_world) else {
             continue;
         };
         let poses: Vec<Iso3> = track.into_iter().map(|(_, p)| p).collect();
         if let Some(h) = hinge_from_poses(&poses) {
-            out.insert(a.name.clone(), h);
+            out.hinges.insert(a.name.clone(), h);
+        } else if let Some(s) = slide_from_poses(&poses) {
+            out.slides.insert(a.name.clone(), s);
         }
     }
     Ok(out)

@@ -5,7 +5,7 @@
   from the front, z up. Outer box 0.30 (x) by 0.40 (y) by 0.20 (z). The drawer is an open tray
   (its frame at the middle of its floor; inner 0.23 by 0.32, walls 0.02 high, its floor's top at z = 0.065) behind a front panel
   0.035 high, low enough for a wrist over it while a gripper sets a cup down inside; it slides out towards -x on a prismatic joint (0 = closed, 0.24 m at most). Its
-  handle is a vertical bar 0.03 in front of the panel, centred across it. The body's roof
+  handle is a vertical bar 0.05 long, 0.03 in front of the panel, centred across it. The body's roof
   (underside at z = 0.18) leaves room above the tray for a cup when the drawer is shut.
   Collision names are the entity names used in contact states.
 -->
@@ -65,14 +65,14 @@
     </collision>
     <collision name="handle">
       <origin xyz="-0.17 0 0.0125" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.01" length="0.03"/></geometry>
+      <geometry><cylinder radius="0.01" length="0.05"/></geometry>
     </collision>
     <collision name="handle">
-      <origin xyz="-0.155 0 0.0245" rpy="0 0 0"/>
+      <origin xyz="-0.155 0 0.0345" rpy="0 0 0"/>
       <geometry><box size="0.03 0.02 0.006"/></geometry>
     </collision>
     <collision name="handle">
-      <origin xyz="-0.155 0 0.0005" rpy="0 0 0"/>
+      <origin xyz="-0.155 0 -0.0095" rpy="0 0 0"/>
       <geometry><box size="0.03 0.02 0.006"/></geometry>
     </collision>
   </link>

@@ -302,6 +302,39 @@ fn seen_rest(
     )
 }
 
+/// After the part of handle target `part` moved in a segment, the free objects resting on a
+/// surface it carries (a cup in a drawer) stand where their tracks show them at the
+/// segment's end.
+fn ride_along(
+    scene: &Scene,
+    tracked: &Tracked,
+    targets: &mut [Target],
+    part: usize,
+    seg: &Segment,
+) {
+    let Some(articulation) = targets[part].articulation.clone() else {
+        return;
+    };
+    for t in targets.iter_mut().filter(|t| t.articulation.is_none()) {
+        let rides = t.surface.as_deref().is_some_and(|s| {
+            crate::scene::surface_articulation(scene, s).is_some_and(|a| a.name == articulation)
+        });
+        let Some(support) = tracked.object(&t.object).filter(|_| rides) else {
+            continue;
+        };
+        let i = support.times.partition_point(|&x| x <= seg.end_ns);
+        let Some(now) = i
+            .checked_sub(1)
+            .map(|i| support.centres[i] - DVec3::Z * support.offset)
+        else {
+            continue;
+        };
+        let shift = DVec3::new(now.x - t.centre.x, now.y - t.centre.y, 0.0);
+        t.centre += shift;
+        t.point += shift;
+    }
+}
+
 impl KinematicDescriber {
     fn nearest(&self, targets: &[Target], p: DVec3) -> Option<(usize, f64)> {
         targets
@@ -607,7 +640,9 @@ impl Describer for KinematicDescriber {
             let (text, event) = if pts.len() < 2 {
                 (crate::demo::NOTHING.to_string(), None)
             } else if let Some((target, opened, handle)) = turn {
-                self.turned_part(&mut targets, &mut holding, target, opened, handle)
+                let words = self.turned_part(&mut targets, &mut holding, target, opened, handle);
+                ride_along(scene, tracked, &mut targets, target, seg);
+                words
             } else if let Some(taken) = self.seen_take(tracked, &targets, &holding, seg, pts) {
                 self.took(scene, tracked, &mut targets, &mut holding, taken, seg)
             } else {

@@ -45,6 +45,12 @@ pub struct DemoResult {
     pub reason: Option<String>,
     /// Hinge errors of each turning step against the true hinge.
     pub hinge_errors: Vec<HingeError>,
+    /// Errors of each sliding step against the true slide.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub slide_errors: Vec<SlideError>,
+    /// The kinds of joint read for each articulation step and part track, against the truth.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub joint_kinds: Vec<KindCheck>,
     /// The registered objects against their true placements.
     pub registration: Vec<PlacementError>,
     /// The observed contact-state sequence against the true one (where the chain got that
@@ -64,6 +70,30 @@ pub struct HingeError {
     pub radius_cm: f64,
 }
 
+/// One fitted slide against the true one.
+#[derive(Serialize, Deserialize, Clone, Copy)]
+pub struct SlideError {
+    /// Angle between the learned and the true direction of the slide (degrees).
+    pub direction_deg: f64,
+    /// Learned travel minus the true part's travel over the step's section (cm).
+    pub travel_cm: f64,
+}
+
+/// Whether the kind of joint (hinge or slide) read from the observation is the true one.
+#[derive(Serialize, Deserialize, Clone)]
+pub struct KindCheck {
+    /// The articulation.
+    pub articulation: String,
+    /// What was read: "revolute" or "prismatic" (or "static", for a hand path that did not
+    /// move).
+    pub read: String,
+    /// Read from: "hand" (the BIC choice on a step's hand path) or "track" (the part's own
+    /// track).
+    pub from: String,
+    /// Whether it is the true kind.
+    pub correct: bool,
+}
+
 /// The figures of `lfo eval chain`.
 #[derive(Serialize)]
 pub struct ChainEval {
@@ -79,6 +109,16 @@ pub struct ChainEval {
     pub median_point_cm: Option<f64>,
     /// Median absolute radius error (cm).
     pub median_radius_cm: Option<f64>,
+    /// Median slide direction error (degrees), where there are slides.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub median_slide_deg: Option<f64>,
+    /// Median absolute slide travel error (cm), where there are slides.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub median_travel_cm: Option<f64>,
+    /// Fraction of articulation steps whose hand path's BIC choice is the true kind of joint.
+    pub kind_rate_hand: Option<f64>,
+    /// Fraction of tracked parts whose track shows the true kind of joint.
+    pub kind_rate_track: Option<f64>,
     /// Median registration error of the objects' positions (mm).
     pub median_registration_mm: Option<f64>,
     /// Median registration error of the objects' headings (degrees).
@@ -97,6 +137,13 @@ pub struct ChainEval {
 struct TrueHinge {
     point_world: [f64; 3],
     axis_world: [f64; 3],
+    #[serde(default)]
+    prismatic: bool,
+}
+
+fn true_joint(demo: &Demonstration, articulation: &str) -> Option<TrueHinge> {
+    let t = demo.truth.as_ref()?.joint(articulation)?;
+    serde_json::from_str(t).ok()
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -117,18 +164,13 @@ fn from_line(p: [f64; 3], q: [f64; 3], u: [f64; 3]) -> f64 {
 }
 
 fn hinge_errors(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<HingeError> {
-    let Some(truth) = demo
-        .truth
-        .as_ref()
-        .and_then(|t| t.joint("door"))
-        .and_then(|t| serde_json::from_str::<TrueHinge>(t).ok())
-    else {
-        return vec![];
-    };
-    let ta = unit(truth.axis_world);
     let path = hand_path_world(demo, scene).unwrap_or_default();
     let mut errs = Vec::new();
     for f in &out.extracted.fits {
+        let Some(truth) = true_joint(demo, &f.articulation).filter(|t| !t.prismatic) else {
+            continue;
+        };
+        let ta = unit(truth.axis_world);
         let step = &out.extracted.task.steps[f.step];
         let Some(Joint::Revolute {
             axis,
@@ -158,6 +200,102 @@ fn hinge_errors(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<H
         });
     }
     errs
+}
+
+/// Where the true track of `name` stood at `t` (the nearest pose at or after it, else the
+/// last), in the observation's frame.
+fn true_position(demo: &Demonstration, name: &str, t: i64) -> Option<[f64; 3]> {
+    let track = demo
+        .truth
+        .as_ref()?
+        .objects
+        .iter()
+        .find(|o| o.name == name)?;
+    let i = track.poses.partition_point(|p| p.t_ns < t);
+    track
+        .poses
+        .get(i)
+        .or(track.poses.last())
+        .map(|p| p.position)
+}
+
+fn slide_errors(demo: &Demonstration, out: &ChainOutput) -> Vec<SlideError> {
+    let mut errs = Vec::new();
+    for f in &out.extracted.fits {
+        let Some(truth) = true_joint(demo, &f.articulation).filter(|t| t.prismatic) else {
+            continue;
+        };
+        let step = &out.extracted.task.steps[f.step];
+        let Some(Joint::Prismatic { direction, travel }) = step.joint else {
+            continue;
+        };
+        // The true part's travel over the step's section (a distance: the same in any frame).
+        let Some([t0, t1]) = step.origin.as_ref().map(|o| o.time_span_ns) else {
+            continue;
+        };
+        let (Some(a), Some(b)) = (
+            true_position(demo, &f.articulation, t0 as i64),
+            true_position(demo, &f.articulation, t1 as i64),
+        ) else {
+            continue;
+        };
+        let d = sub(b, a);
+        errs.push(SlideError {
+            direction_deg: dot(unit(direction), unit(truth.axis_world))
+                .abs()
+                .min(1.0)
+                .acos()
+                .to_degrees(),
+            travel_cm: (travel - dot(d, d).sqrt()) * 100.0,
+        });
+    }
+    errs
+}
+
+/// The kinds of joint the chain read, from each step's hand path and from each part track,
+/// against the true kinds.
+fn joint_kinds(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<KindCheck> {
+    use crate::task::articulation::ModelKind;
+    let kind = |prismatic: bool| if prismatic { "prismatic" } else { "revolute" };
+    let mut checks = Vec::new();
+    for f in &out.extracted.fits {
+        let Some(truth) = true_joint(demo, &f.articulation) else {
+            continue;
+        };
+        let read = match f.fit.choice {
+            ModelKind::Prismatic => "prismatic",
+            ModelKind::Revolute => "revolute",
+            ModelKind::Static => "static",
+        };
+        checks.push(KindCheck {
+            articulation: f.articulation.clone(),
+            read: read.into(),
+            from: "hand".into(),
+            correct: read == kind(truth.prismatic),
+        });
+    }
+    if let Ok(parts) = crate::chain::tracked_parts(demo, scene) {
+        for a in &scene.config.articulations {
+            let Some(truth) = true_joint(demo, &a.name) else {
+                continue;
+            };
+            let read = match (
+                parts.hinges.contains_key(&a.name),
+                parts.slides.contains_key(&a.name),
+            ) {
+                (true, _) => "revolute",
+                (false, true) => "prismatic",
+                (false, false) => continue,
+            };
+            checks.push(KindCheck {
+                articulation: a.name.clone(),
+                read: read.into(),
+                from: "track".into(),
+                correct: read == kind(truth.prismatic),
+            });
+        }
+    }
+    checks
 }
 
 /// Whether the simulated state where the verdict diverges has a contact that no expected
@@ -302,6 +440,8 @@ pub fn evaluate(
     Ok(match chain {
         Ok(out) => {
             let hinge_errors = hinge_errors(&demo, &scene, &out);
+            let slide_errors = slide_errors(&demo, &out);
+            let joint_kinds = joint_kinds(&demo, &scene, &out);
             // A step the robot could not do, or a contact the demonstration never has (the
             // arm against the door or the table), is the simulation's; other contact
             // states that differ after sections matched far from the true ones are the
@@ -323,6 +463,8 @@ pub fn evaluate(
                 failed_at,
                 reason: out.verdict.reason.clone(),
                 hinge_errors,
+                slide_errors,
+                joint_kinds,
                 registration,
                 states,
             }
@@ -341,6 +483,8 @@ pub fn evaluate(
             ),
             reason: Some(e.message),
             hinge_errors: vec![],
+            slide_errors: vec![],
+            joint_kinds: vec![],
             registration,
             states,
         },
@@ -462,6 +606,20 @@ pub fn summarize(results: Vec<DemoResult>) -> ChainEval {
         .iter()
         .flat_map(|r| r.registration.iter().cloned())
         .collect();
+    let slides: Vec<SlideError> = results
+        .iter()
+        .flat_map(|r| r.slide_errors.iter().copied())
+        .collect();
+    let kind_rate = |from: &str| {
+        let checks: Vec<bool> = results
+            .iter()
+            .flat_map(|r| r.joint_kinds.iter())
+            .filter(|k| k.from == from)
+            .map(|k| k.correct)
+            .collect();
+        (!checks.is_empty())
+            .then(|| checks.iter().filter(|c| **c).count() as f64 / checks.len() as f64)
+    };
     let states: Vec<StatesAccuracy> = results.iter().filter_map(|r| r.states.clone()).collect();
     ChainEval {
         demos: n,
@@ -470,6 +628,10 @@ pub fn summarize(results: Vec<DemoResult>) -> ChainEval {
         median_axis_deg: median(all.iter().map(|h| h.axis_deg).collect()),
         median_point_cm: median(all.iter().map(|h| h.point_cm).collect()),
         median_radius_cm: median(all.iter().map(|h| h.radius_cm.abs()).collect()),
+        median_slide_deg: median(slides.iter().map(|e| e.direction_deg).collect()),
+        median_travel_cm: median(slides.iter().map(|e| e.travel_cm.abs()).collect()),
+        kind_rate_hand: kind_rate("hand"),
+        kind_rate_track: kind_rate("track"),
         median_registration_mm: median(placed.iter().map(|p| p.position_mm).collect()),
         median_registration_deg: median(placed.iter().map(|p| p.yaw_deg).collect()),
         states_exact_rate: (!states.is_empty()).then(|| {

@@ -241,7 +241,7 @@ impl Script {
         let (name, actions) = match name {
             // Open the door, take the cup from the table, put it in, close the door.
             "heat-cup" | "put-in" => (
-                "heat-cup",
+                name,
                 vec![open(a), pick(o), place(o, &roles.inside), close(a)],
             ),
             // The cup starts inside (see `dataset::draw`).

@@ -101,6 +101,9 @@ pub enum ExtractError {
     /// The events do not make a task (nothing to do, or a step on something not held).
     #[error("{0}")]
     Invalid(String),
+    /// A part's track shows a joint of another kind than the scene's.
+    #[error("{0}")]
+    JointKind(String),
 }
 
 /// A move of the free hand to `position` raised to the safe height, facing `approach`.
@@ -240,12 +243,12 @@ pub fn extract_with(
     segments: &[Segment],
     path: &[PathPoint],
     scene: &Scene,
-    (tracked, openings): (
-        &std::collections::BTreeMap<String, super::part_track::TrackedHinge>,
-        &[PartOpening],
-    ),
+    (parts, openings): (&super::part_track::TrackedParts, &[PartOpening]),
 ) -> Result<Extracted, ExtractError> {
     check_instruction_objects(&matched.instructions, scene)?;
+    if let Some(why) = joint_kind_conflict(scene, parts) {
+        return Err(ExtractError::JointKind(why));
+    }
     let params = FitParams::default();
     // Every turn of the same articulation turns about the same hinge: fit all of their hand
     // paths together for the hinge line (each turn keeps its own direction and angle).
@@ -276,6 +279,7 @@ pub fn extract_with(
                 Some((a.clone(), f.revolute?))
             })
             .collect();
+    let tracked = &parts.hinges;
     let mut tracked_notes = Vec::new();
     for (a, h) in tracked {
         if let Some(fit) = tracked_fit(scene, a, h) {
@@ -405,6 +409,18 @@ pub fn extract_with(
                             segments,
                             &opened,
                         )
+                    })
+                    .or_else(|| {
+                        let slide = parts.slides.get(articulation.as_str())?;
+                        part_slide(
+                            opening_direction(scene, articulation, slide),
+                            openings,
+                            articulation,
+                            d,
+                            descriptions,
+                            segments,
+                            &opened,
+                        )
                     });
                 let by_track = seen.is_some();
                 let (joint, opening, fit) = match seen {
@@ -451,7 +467,12 @@ pub fn extract_with(
                         fit,
                     });
                 }
-                if let Some(Joint::Revolute { angle, .. }) = turn.joint {
+                let moved_by = match turn.joint {
+                    Some(Joint::Revolute { angle, .. }) => Some(angle),
+                    Some(Joint::Prismatic { travel, .. }) => Some(travel),
+                    None => None,
+                };
+                if let Some(angle) = moved_by {
                     let o = opened.entry(articulation.clone()).or_insert(0.0);
                     *o = if opening {
                         *o + angle
@@ -459,11 +480,15 @@ pub fn extract_with(
                         (*o - angle).max(0.0)
                     };
                     if by_track {
+                        let to = if matches!(turn.joint, Some(Joint::Prismatic { .. })) {
+                            format!("{:.0} mm", *o * 1000.0)
+                        } else {
+                            format!("{:.1} degrees", o.to_degrees())
+                        };
                         notes.push(format!(
-                            "segment {}: the {articulation}'s track shows it {} to {:.1} degrees; the turn goes by that",
+                            "segment {}: the {articulation}'s track shows it {} to {to}; the step goes by that",
                             d.segment,
                             if opening { "opened" } else { "closed" },
-                            o.to_degrees()
                         ));
                     }
                 }
@@ -649,12 +674,16 @@ pub fn extract_with(
                 if inside {
                     steps.push(carry(above - into * ENTRY));
                 } else {
-                    // Up to the height of the put first where that is above the lift, then
+                    // Lifted as high as the put first where that is above the lift, then
                     // across: over the rim of the part it goes in (a drawer's walls).
                     let taken =
                         g.point - DQuat::from_rotation_z(g.yaw) * DVec3::from_array(spec.point);
-                    if above.z > taken.z + LIFT + 0.01 {
-                        steps.push(carry(DVec3::new(taken.x, taken.y, above.z)));
+                    let lift = steps.iter_mut().rev().find(|s| {
+                        s.action == Action::DetachFromPlane
+                            && s.object.as_deref() == Some(grasp_name.as_str())
+                    });
+                    if let Some(lift) = lift.filter(|_| above.z > taken.z + LIFT + 0.01) {
+                        lift.distance = Some(above.z - taken.z);
                     }
                 }
                 steps.push(carry(above));

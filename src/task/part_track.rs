@@ -2,6 +2,8 @@
 //! recording has one: the relative rotations of the part give the axis, and the point on the
 //! axis is the one every relative motion leaves in place (least squares). An object tracker
 //! sees a door's whole panel, which says more about its hinge than the hand on its handle.
+//! Likewise a slide from the track of a part that moves without turning (a drawer's): the
+//! principal direction of its displacements.
 
 use crate::geom::Iso3;
 use rapier3d::glamx::{DMat3, DVec3};
@@ -80,6 +82,87 @@ pub fn hinge_from_poses(poses: &[Iso3]) -> Option<TrackedHinge> {
         point: point.to_array(),
         max_angle: widest.2,
         poses: turned.len(),
+    })
+}
+
+/// A slide estimated from a part's track.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackedSlide {
+    /// Unit direction of the motion (the way the part moved from its first pose).
+    pub direction: [f64; 3],
+    /// The farthest the part moved along it from its first pose (m).
+    pub max_travel: f64,
+    /// How many poses the estimate rests on.
+    pub poses: usize,
+}
+
+/// What the tracks of a recording's articulated parts show of their joints, by articulation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrackedParts {
+    /// Parts that turned.
+    pub hinges: std::collections::BTreeMap<String, TrackedHinge>,
+    /// Parts that moved without turning.
+    pub slides: std::collections::BTreeMap<String, TrackedSlide>,
+}
+
+/// Poses that moved less than this from the first one say nothing of a slide (m).
+const MIN_SLIDE: f64 = crate::geom::SLIDE_NOISE_M;
+
+/// The slide of a part from its world poses in time order: the principal line of its
+/// positions, the first poses (their median) taken as where it starts; none where the part turned [`MIN_TURN`] from it or never moved
+/// [`MIN_SLIDE`] from it.
+pub fn slide_from_poses(poses: &[Iso3]) -> Option<TrackedSlide> {
+    let head = &poses[..poses.len().min(15)];
+    if head.is_empty() {
+        return None;
+    }
+    let med = |k: usize| {
+        crate::geom::upper_median(head.iter().map(|p| p.translation[k]).collect::<Vec<_>>())
+    };
+    let start = DVec3::new(med(0), med(1), med(2));
+    let first = head[0].rotation;
+    // A part that turned is no slide (a few poses off by a tracker's glitch aside).
+    let turned = poses
+        .iter()
+        .filter(|p| crate::geom::angle_between(first, p.rotation) >= MIN_TURN)
+        .count();
+    if turned * 10 > poses.len() {
+        return None;
+    }
+    let moved: Vec<DVec3> = poses
+        .iter()
+        .map(|p| p.translation - start)
+        .filter(|d| d.length() >= MIN_SLIDE)
+        .collect();
+    if moved.is_empty() {
+        return None;
+    }
+    // The principal direction of all positions about their centroid (power iteration on
+    // their scatter): the line through every pose, still ones included.
+    let centroid = poses.iter().map(|p| p.translation).sum::<DVec3>() / poses.len() as f64;
+    let scatter = poses.iter().fold(DMat3::ZERO, |m, p| {
+        let d = p.translation - centroid;
+        m + DMat3::from_cols(d * d.x, d * d.y, d * d.z)
+    });
+    let farthest = moved
+        .iter()
+        .copied()
+        .max_by(|a, b| a.length().total_cmp(&b.length()))?;
+    let mut dir = farthest.normalize_or_zero();
+    for _ in 0..50 {
+        dir = (scatter * dir).normalize_or_zero();
+    }
+    if dir == DVec3::ZERO {
+        return None;
+    }
+    if dir.dot(farthest) < 0.0 {
+        dir = -dir;
+    }
+    let max_travel = moved.iter().map(|d| d.dot(dir)).fold(0.0, f64::max);
+    Some(TrackedSlide {
+        direction: dir.to_array(),
+        max_travel,
+        poses: moved.len(),
     })
 }
 
@@ -168,6 +251,47 @@ mod tests {
             worst.0,
             worst.1 * 1e3
         );
+    }
+
+    #[test]
+    fn a_drawer_pulled_out_and_back_gives_its_slide_and_no_hinge() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        // A drawer still for 20 poses, pulled 0.2 m along -x (turned 20 degrees about z in
+        // the world) over 30 and pushed back over 30, each pose off by 5 mm per axis and 2
+        // degrees: a Kinect-class object tracker.
+        let dir = DQuat::from_rotation_z(20f64.to_radians()) * -DVec3::X;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let unit = Normal::new(0.0, 1.0).unwrap();
+        let poses: Vec<Iso3> = (0..80)
+            .map(|i| {
+                let k = ((i as f64 - 20.0) / 30.0).clamp(0.0, 1.0)
+                    - ((i as f64 - 50.0) / 30.0).clamp(0.0, 1.0);
+                let mut n = || unit.sample(&mut rng);
+                let jitter = DVec3::new(n(), n(), n()) * 0.005;
+                let axis = DVec3::new(n(), n(), n()).normalize();
+                let turn = DQuat::from_axis_angle(axis, 2f64.to_radians() * n());
+                Iso3::from_parts(DVec3::new(0.6, 0.0, 0.06) + dir * 0.2 * k + jitter, turn)
+            })
+            .collect();
+        let s = slide_from_poses(&poses).unwrap();
+        let angle = DVec3::from_array(s.direction)
+            .angle_between(dir)
+            .to_degrees();
+        assert!(angle < 2.0, "{s:?} is {angle:.2} degrees off");
+        assert!((s.max_travel - 0.2).abs() < 0.015, "{s:?}");
+        assert_eq!(hinge_from_poses(&poses), None);
+    }
+
+    #[test]
+    fn a_door_or_a_still_part_gives_no_slide() {
+        let still = vec![Iso3::IDENTITY; 20];
+        assert_eq!(slide_from_poses(&still), None);
+        // A door's frame on its hinge turns in place.
+        let door: Vec<Iso3> = (0..40)
+            .map(|i| Iso3::from_parts(DVec3::X, DQuat::from_rotation_z(0.04 * i as f64)))
+            .collect();
+        assert_eq!(slide_from_poses(&door), None);
     }
 
     #[test]

@@ -17,7 +17,7 @@ use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
 use crate::geom::Iso3;
 use crate::scene::tracked::{
-    object_support, part_opening, smooth, steady, ObjectSupport, SMOOTH_HALF_NS, STEADY_NS,
+    object_support, part_opening, smooth, steady, ObjectSupport, LOST_NS, SMOOTH_HALF_NS, STEADY_NS,
 };
 use crate::scene::Scene;
 use rapier3d::glamx::DVec3;
@@ -343,12 +343,36 @@ fn surface_contacts(scene: &Scene, support: &ObjectSupport, out: &mut ObservedCo
     for r in support.rests() {
         let surface = surface_entity(scene, &r.surface);
         let name = support.object.as_str();
-        out.contact_events
-            .push(event(r.start_ns, ContactChange::Begin, name, &surface));
+        out.contact_events.push(event(
+            rest_began(support, &r),
+            ContactChange::Begin,
+            name,
+            &surface,
+        ));
         if let Some(t) = r.left_ns {
             out.contact_events
                 .push(event(t, ContactChange::End, name, &surface));
         }
+    }
+}
+
+/// When a rest began: where the tracker lost the object before it and last saw it where it
+/// then rests (the hand covered it while it set it down there), just after that last
+/// sighting; else when the rest was first seen.
+fn rest_began(support: &ObjectSupport, r: &crate::scene::tracked::Rest) -> TimeNs {
+    let i = support.times.partition_point(|&t| t < r.start_ns);
+    let Some(before) = i.checked_sub(1) else {
+        return r.start_ns;
+    };
+    // Lost for a while, and not found moved (as a carried object is).
+    let lost = r.start_ns - support.times[before] > LOST_NS
+        && !support.found_moved.get(i).copied().unwrap_or(false);
+    let there = (support.centres[before] - DVec3::Z * support.offset - r.centre).length()
+        <= support.moved();
+    if lost && there {
+        support.times[before] + 1
+    } else {
+        r.start_ns
     }
 }
 

@@ -1,6 +1,7 @@
 //! The integration tests, one binary: each module tests one part of lfo through its public
 //! library or its command line (`cargo test --test it MODULE::`).
 
+mod articulated;
 mod articulation;
 mod caption_cli;
 mod chain;

@@ -403,13 +403,14 @@ pub(super) fn place(
                 .iter()
                 .filter_map(|a| door_sweep(scene, &a.name))
                 .collect();
-            let clear = |p: DVec3| {
+            let clear_by = |p: DVec3, margin: f64| {
                 footprints.iter().all(|(c, h)| {
-                    (p.x - c.x).abs() > h[0] + 0.08 || (p.y - c.y).abs() > h[1] + 0.08
+                    (p.x - c.x).abs() > h[0] + margin || (p.y - c.y).abs() > h[1] + margin
                 }) && sweeps.iter().all(|(hinge, r)| {
-                    DVec3::new(p.x - hinge.x, p.y - hinge.y, 0.0).length() > r + 0.08
+                    DVec3::new(p.x - hinge.x, p.y - hinge.y, 0.0).length() > r + margin
                 })
             };
+            let clear = |p: DVec3| clear_by(p, 0.08);
             let mut spot = None;
             for _ in 0..200 {
                 let ang: f64 = b.rng.random_range(0.0..std::f64::consts::TAU);
@@ -449,8 +450,9 @@ pub(super) fn place(
                 }
             }
             if spot.is_none() {
-                // Anywhere on the surface clear of them, as near the start as can be (a drawer
-                // opens over the table in front of it).
+                // Anywhere on the surface clear of them, as near to where the object is now as
+                // can be (a drawer opens over the table in front of it).
+                let start = state.position;
                 let mut best: Option<(f64, DVec3)> = None;
                 for _ in 0..400 {
                     let p = DVec3::new(
@@ -458,8 +460,9 @@ pub(super) fn place(
                         top.y + b.rng.random_range(-1.0..1.0) * (half[1] - 0.08),
                         top.z,
                     );
+                    // Beside an open part, with room for a hand between them.
                     let d = DVec3::new(p.x - start.x, p.y - start.y, 0.0).length();
-                    if clear(p) && best.is_none_or(|(bd, _)| d < bd) {
+                    if clear_by(p, 0.14) && best.is_none_or(|(bd, _)| d < bd) {
                         best = Some((d, p));
                     }
                 }

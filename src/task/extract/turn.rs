@@ -240,7 +240,7 @@ pub(super) fn hand_turn(
         }
         (None, ModelKind::Prismatic, _, Some(p)) => Joint::Prismatic {
             direction: (DVec3::from_array(p.direction) * sign).to_array(),
-            travel: p.travel,
+            travel: turn_angle(opened, articulation, opening, p.travel),
         },
         (None, _, Some(r), _) => {
             // The axis the hand turned about, oriented the way it turned (the
@@ -291,11 +291,86 @@ pub(super) fn hand_turn(
     Ok((joint, opening, fit))
 }
 
+/// Where a part's track shows a joint of the other kind than the scene's (a slide where the
+/// scene hinges the part, or the reverse), what is wrong, in words.
+pub fn joint_kind_conflict(
+    scene: &Scene,
+    parts: &super::super::part_track::TrackedParts,
+) -> Option<String> {
+    scene.config.articulations.iter().find_map(|a| {
+        let joint = scene.articulation_axis(&a.name)?;
+        let name = &a.name;
+        if joint.prismatic {
+            parts.hinges.get(name).map(|h| {
+                format!(
+                    "in the scene the {name} slides, but its track shows it turning about a hinge (by up to {:.0} degrees): the scene's joint '{}' is not the one the recording shows",
+                    h.max_angle.to_degrees(),
+                    a.joint
+                )
+            })
+        } else {
+            parts.slides.get(name).map(|s| {
+                format!(
+                    "in the scene the {name} turns on a hinge, but its track shows it sliding without turning (by up to {:.0} mm): the scene's joint '{}' is not the one the recording shows",
+                    s.max_travel * 1000.0,
+                    a.joint
+                )
+            })
+        }
+    })
+}
+
+/// Whether the part opened in a segment by its track, and the farthest it stood open (or the
+/// nearest to closed) from the segment's start until the next action: a door swings back a
+/// little when the hand lets go of it. None where the track shows no such motion.
+fn tracked_motion(
+    part: &PartOpening,
+    d: &Description,
+    descriptions: &[Description],
+    segments: &[Segment],
+) -> Option<(bool, f64)> {
+    let seg = segments.get(d.segment)?;
+    let change = part.change(seg.start_ns, seg.end_ns)?;
+    if change.abs() < part.closed_max {
+        return None;
+    }
+    let opening = change > 0.0;
+    let until = descriptions
+        .iter()
+        .filter(|x| x.segment > d.segment && x.event.as_ref().is_some_and(Event::is_action))
+        .find_map(|x| segments.get(x.segment))
+        .map(|s| s.start_ns);
+    let during = part.during(seg.start_ns, until.unwrap_or(TimeNs::MAX));
+    let fold = if opening { f64::max } else { f64::min };
+    let start = if opening {
+        f64::NEG_INFINITY
+    } else {
+        f64::INFINITY
+    };
+    let reached = during.iter().map(|s| s.1).fold(start, fold);
+    reached.is_finite().then_some((opening, reached.max(0.0)))
+}
+
+/// How far a step moves a part from where the task left it to where its track shows it
+/// reached: an opening by the difference, a closing back by what the task opened.
+fn tracked_amount(
+    opened: &std::collections::BTreeMap<String, f64>,
+    articulation: &str,
+    opening: bool,
+    reached: f64,
+) -> f64 {
+    let before = opened.get(articulation).copied().unwrap_or(0.0);
+    if opening {
+        reached - before
+    } else {
+        turn_angle(opened, articulation, false, before - reached)
+    }
+}
+
 /// The joint of a turn of an articulation whose part the recording tracks, by that track:
 /// which way the part turned in the segment, and how far the hand turned it (the farthest
 /// open, or nearest to closed, the part stood before the next action begins or the recording
-/// ends). None where the track does
-/// not show the part turn, or the joint slides.
+/// ends). None where the track does not show the part turn, or the joint slides.
 pub(super) fn part_turn(
     hinge: &super::super::articulation::RevoluteFit,
     openings: &[PartOpening],
@@ -308,48 +383,56 @@ pub(super) fn part_turn(
     let part = openings
         .iter()
         .find(|p| p.articulation == articulation && !p.prismatic)?;
-    let seg = segments.get(d.segment)?;
-    let change = part.change(seg.start_ns, seg.end_ns)?;
-    if change.abs() < part.closed_max {
-        return None;
+    let (opening, reached) = tracked_motion(part, d, descriptions, segments)?;
+    let angle = tracked_amount(opened, articulation, opening, reached);
+    (angle > 0.0).then_some((
+        Joint::Revolute {
+            axis: hinge.axis,
+            point: hinge.point,
+            radius: hinge.radius,
+            angle,
+        },
+        opening,
+    ))
+}
+
+/// The direction a tracked slide opens: the track's, turned the way the scene's slide opens.
+pub(super) fn opening_direction(
+    scene: &Scene,
+    articulation: &str,
+    slide: &super::super::part_track::TrackedSlide,
+) -> DVec3 {
+    let direction = DVec3::from_array(slide.direction);
+    match scene.articulation_axis(articulation) {
+        Some(j) if direction.dot(DVec3::from_array(j.axis) * j.opening_sign()) < 0.0 => -direction,
+        _ => direction,
     }
-    let opening = change > 0.0;
-    let until = descriptions
+}
+
+/// The joint of a slide of an articulation whose part the recording tracks, by that track:
+/// along `direction` (the way it opens, [`opening_direction`]), as far as its opening shows
+/// (see [`part_turn`]). None where the track does not show the part slide in the segment.
+pub(super) fn part_slide(
+    direction: DVec3,
+    openings: &[PartOpening],
+    articulation: &str,
+    d: &Description,
+    descriptions: &[Description],
+    segments: &[Segment],
+    opened: &std::collections::BTreeMap<String, f64>,
+) -> Option<(Joint, bool)> {
+    let part = openings
         .iter()
-        .filter(|x| x.segment > d.segment && x.event.as_ref().is_some_and(Event::is_action))
-        .find_map(|x| segments.get(x.segment))
-        .map(|s| s.start_ns);
-    // The farthest the part stood open (or the nearest to closed) from the segment's start
-    // until the next action: a door swings back a little when the hand lets go of it.
-    let during = part.during(seg.start_ns, until.unwrap_or(TimeNs::MAX));
-    let fold = if opening { f64::max } else { f64::min };
-    let start = if opening {
-        f64::NEG_INFINITY
-    } else {
-        f64::INFINITY
-    };
-    let reached = during.iter().map(|s| s.1).fold(start, fold);
-    if !reached.is_finite() {
-        return None;
-    }
-    let reached = reached.max(0.0);
-    let before = opened.get(articulation).copied().unwrap_or(0.0);
-    let angle = if opening {
-        reached - before
-    } else {
-        turn_angle(opened, articulation, false, before - reached)
-    };
-    (angle > 0.0).then_some({
-        (
-            Joint::Revolute {
-                axis: hinge.axis,
-                point: hinge.point,
-                radius: hinge.radius,
-                angle,
-            },
-            opening,
-        )
-    })
+        .find(|p| p.articulation == articulation && p.prismatic)?;
+    let (opening, reached) = tracked_motion(part, d, descriptions, segments)?;
+    let travel = tracked_amount(opened, articulation, opening, reached);
+    (travel > 0.0).then_some((
+        Joint::Prismatic {
+            direction: direction.to_array(),
+            travel,
+        },
+        opening,
+    ))
 }
 
 /// The horizontal direction into the opening a surface lies in (a surface that is a collider
