@@ -80,7 +80,11 @@ pub fn run(a: SimArgs) -> CliResult {
         println!("final {name}: {p}");
     }
     for (name, v) in &run.final_articulations {
-        println!("final {name}: {:.1} degrees", v.to_degrees());
+        if scene.articulation_axis(name).is_some_and(|j| j.prismatic) {
+            println!("final {name}: {:.1} mm", v * 1000.0);
+        } else {
+            println!("final {name}: {:.1} degrees", v.to_degrees());
+        }
     }
     if let Some(f) = &run.failure {
         eprintln!("lfo: {}: {f}", a.task.display());

@@ -30,8 +30,8 @@ struct OneArgs {
     /// The scene (a folder with scene.toml, or the file).
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// The script: a TOML or JSON file, or a built-in name (heat-cup, take-out, open-close,
-    /// move-cup).
+    /// The script: a TOML or JSON file, or a built-in name acting on what the scene holds
+    /// (put-in, also called heat-cup; take-out; open-close; move-cup).
     #[arg(long)]
     script: Option<String>,
     /// Seed of every random draw (same seed, same bytes).

@@ -322,7 +322,7 @@ pub fn extract_with(
         path,
         descriptions,
         joint_fits: &joint_fits,
-        tracked,
+        tracked: parts,
         params: &params,
     };
     let section_of = |seg: usize| matched.sections.iter().find(|s| s.segments.contains(&seg));

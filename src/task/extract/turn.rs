@@ -92,8 +92,7 @@ pub(super) struct TurnContext<'a> {
     pub(super) descriptions: &'a [Description],
     pub(super) joint_fits:
         &'a std::collections::BTreeMap<String, super::super::articulation::RevoluteFit>,
-    pub(super) tracked:
-        &'a std::collections::BTreeMap<String, super::super::part_track::TrackedHinge>,
+    pub(super) tracked: &'a super::super::part_track::TrackedParts,
     pub(super) params: &'a FitParams,
 }
 
@@ -145,6 +144,7 @@ pub(super) fn hand_turn(
             turn_on_hinge(all, d.segment, descriptions, segments, path)
                 .or_else(|| {
                     tracked
+                        .hinges
                         .contains_key(articulation)
                         .then(|| pts.to_vec())
                 })
@@ -170,7 +170,20 @@ pub(super) fn hand_turn(
         .get(articulation)
         .map(|all| (all, signed_turn(pts, all)))
         .filter(|(_, swept)| swept.abs() >= MIN_SHARED_TURN.to_radians());
-    if hinged == Some(false) && fit.choice != ModelKind::Prismatic {
+    // A slide the part's track shows keeps the hand path's line fit, whatever model the
+    // path alone fits best (the track shows no motion in this segment, which its ends cut).
+    let slide_seen = hinged == Some(false) && tracked.slides.contains_key(articulation);
+    let choice = if slide_seen && fit.choice != ModelKind::Prismatic && fit.prismatic.is_some() {
+        notes.push(format!(
+            "segment {}: the hand path of this slide alone fits a {} model better than a line; the {articulation}'s track shows it sliding, so it slides along the line fitted to the path",
+            d.segment,
+            fit.choice.name()
+        ));
+        ModelKind::Prismatic
+    } else {
+        fit.choice
+    };
+    if hinged == Some(false) && choice != ModelKind::Prismatic {
         return Err(ExtractError::Degenerate {
             index: section.instruction,
             text: section.text.clone(),
@@ -228,7 +241,7 @@ pub(super) fn hand_turn(
             why: format!("the {articulation} turns on a hinge, but {why}"),
         });
     }
-    let joint = match (shared, fit.choice, &fit.revolute, &fit.prismatic) {
+    let joint = match (shared, choice, &fit.revolute, &fit.prismatic) {
         (Some((all, swept)), ..) => {
             let motion = DVec3::from_array(all.axis) * swept.signum();
             Joint::Revolute {
