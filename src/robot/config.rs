@@ -105,6 +105,21 @@ impl SkillParams {
     }
 }
 
+/// The farthest (m) a robot's grasp offset may move its tool from a scene's grasp point.
+pub const MAX_GRASP_OFFSET: f64 = 0.05;
+
+/// Checks a grasp offset: finite and within [`MAX_GRASP_OFFSET`].
+pub fn check_grasp_offset(o: [f64; 3]) -> Result<(), String> {
+    let n = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt();
+    if n.is_finite() && n <= MAX_GRASP_OFFSET {
+        Ok(())
+    } else {
+        Err(format!(
+            "grasp_offset {o:?} must be finite and within {MAX_GRASP_OFFSET} m of the grasp point"
+        ))
+    }
+}
+
 /// What `robot.toml` holds.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -134,6 +149,10 @@ pub struct RobotFile {
     /// Speed limit of the arm's joints (rad/s): planned motions are slowed to keep within it.
     #[serde(default = "default_max_joint_speed")]
     pub max_joint_speed: f64,
+    /// Where this robot's tool frame stands at a grasp, from the scene's grasp point, in the
+    /// tool frame (m; z along the approach): for fingers that hold best deeper or shallower.
+    #[serde(default)]
+    pub grasp_offset: [f64; 3],
     /// How the skills move the robot (`[skills]`; defaults where not given).
     #[serde(default)]
     pub skills: SkillParams,
@@ -205,6 +224,7 @@ impl RobotFile {
                 self.pad_friction
             ));
         }
+        check_grasp_offset(self.grasp_offset)?;
         if !(self.max_joint_speed.is_finite() && self.max_joint_speed > 0.0) {
             return Err(format!(
                 "max_joint_speed must be positive, got {}",

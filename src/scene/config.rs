@@ -83,6 +83,9 @@ pub struct RobotConfig {
     /// Speed limit of the arm's joints (rad/s).
     #[serde(default = "default_max_joint_speed")]
     pub max_joint_speed: f64,
+    /// The tool frame's offset at a grasp from the scene's grasp point, in the tool frame (m).
+    #[serde(default)]
+    pub grasp_offset: [f64; 3],
     /// How the skills move the robot.
     #[serde(default)]
     pub skills: crate::robot::SkillParams,

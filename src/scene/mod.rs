@@ -428,7 +428,10 @@ impl Scene {
     pub fn grasp_tool_pose(&self, grasp: &GraspConfig, link_pose: &Iso3) -> (Iso3, DVec3) {
         let p = *link_pose * DVec3::from_array(grasp.point);
         let a = link_pose.rotation * DVec3::from_array(grasp.approach).normalize();
-        (Iso3::from_parts(p, tool_rotation(a)), a)
+        let r = tool_rotation(a);
+        // The robot's own offset at a grasp, in the tool frame.
+        let p = p + r * DVec3::from_array(self.robot_config.grasp_offset);
+        (Iso3::from_parts(p, r), a)
     }
 
     /// Puts another robot in the scene, its base where the scene's stands: a robot folder
@@ -604,6 +607,7 @@ fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
     if !(rc.max_joint_speed.is_finite() && rc.max_joint_speed > 0.0) {
         return Err("robot.max_joint_speed must be positive".into());
     }
+    crate::robot::config::check_grasp_offset(rc.grasp_offset).map_err(|m| format!("robot.{m}"))?;
     rc.skills.check()?;
     Ok(())
 }

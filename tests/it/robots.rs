@@ -435,3 +435,58 @@ fn a_setting_from_a_robot_folder_that_does_not_fit_names_the_folder() {
     let rc = Scene::load(&p).unwrap().robot_config;
     assert_eq!(rc.urdf, d.path().join("mine.urdf"));
 }
+
+#[test]
+fn a_robots_grasp_offset_moves_its_tool_at_every_grasp() {
+    // 1 cm deeper along the approach (the tool's z) at every grasp of the scene, handles and
+    // cups alike; the scene's grasps stay where they are.
+    let plain = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let mut deeper = plain.clone();
+    deeper.robot_config.grasp_offset = [0.0, 0.0, 0.01];
+    for g in &plain.config.grasps {
+        let link = plain.link_pose(&g.object, g.link.as_deref()).unwrap();
+        let (a, approach) = plain.grasp_tool_pose(g, &link);
+        let (b, _) = deeper.grasp_tool_pose(g, &link);
+        let moved = b.translation - a.translation;
+        assert!(
+            (moved - approach * 0.01).length() < 1e-12,
+            "{}: {moved:?}",
+            g.name
+        );
+        assert!((b.rotation.dot(a.rotation).abs() - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn a_grasp_offset_in_robot_toml_is_read_checked_and_run() {
+    let d = tempfile::tempdir().unwrap();
+    let folder = |name: &str, offset: &str| {
+        let f = d.path().join(name);
+        std::fs::create_dir_all(&f).unwrap();
+        let text = format!("{}\ngrasp_offset = {offset}\n", panda_robot_toml());
+        std::fs::write(f.join("robot.toml"), text).unwrap();
+        f
+    };
+    // Too far from the grasp point to be an offset: refused, naming the file.
+    let far = folder("far", "[0.0, 0.0, 0.2]");
+    let mut scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let e = scene.set_robot(&far).unwrap_err().to_string();
+    assert!(
+        e.contains("far/robot.toml") && e.contains("grasp_offset"),
+        "{e}"
+    );
+    // 4 mm shallower: read into the scene's robot, and the default demo still passes.
+    let near = folder("near", "[0.0, 0.0, -0.004]");
+    scene.set_robot(&near).unwrap();
+    assert_eq!(scene.robot_config.grasp_offset, [0.0, 0.0, -0.004]);
+    let out = d.path().join("run");
+    let o = lfo(&[
+        "run",
+        "--robot",
+        near.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-report",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
