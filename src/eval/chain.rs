@@ -68,6 +68,10 @@ pub struct HingeError {
     pub point_cm: f64,
     /// Fitted radius minus the hand's mean distance from the true axis in that turn (cm).
     pub radius_cm: f64,
+    /// The step's angle minus how far the true part turned over the step's section
+    /// (degrees), where the truth has the part's poses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle_deg: Option<f64>,
 }
 
 /// One fitted slide against the true one.
@@ -109,6 +113,9 @@ pub struct ChainEval {
     pub median_point_cm: Option<f64>,
     /// Median absolute radius error (cm).
     pub median_radius_cm: Option<f64>,
+    /// Median absolute error of the turns' angles against the true parts' (degrees).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub median_angle_deg: Option<f64>,
     /// Median slide direction error (degrees), where there are slides.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub median_slide_deg: Option<f64>,
@@ -176,7 +183,7 @@ fn hinge_errors(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<H
             axis,
             point,
             radius,
-            ..
+            angle,
         }) = step.joint
         else {
             continue;
@@ -197,6 +204,7 @@ fn hinge_errors(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<H
             axis_deg: dot(unit(axis), ta).abs().min(1.0).acos().to_degrees(),
             point_cm: from_line(point, truth.point_world, ta) * 100.0,
             radius_cm: (radius - true_r) * 100.0,
+            angle_deg: true_turn(demo, &f.articulation, step).map(|t| angle.to_degrees() - t),
         });
     }
     errs
@@ -204,7 +212,11 @@ fn hinge_errors(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<H
 
 /// Where the true track of `name` stood at `t` (the nearest pose at or after it, else the
 /// last), in the observation's frame.
-fn true_position(demo: &Demonstration, name: &str, t: i64) -> Option<[f64; 3]> {
+fn true_pose<'a>(
+    demo: &'a Demonstration,
+    name: &str,
+    t: i64,
+) -> Option<&'a crate::demo::PoseSample> {
     let track = demo
         .truth
         .as_ref()?
@@ -212,11 +224,23 @@ fn true_position(demo: &Demonstration, name: &str, t: i64) -> Option<[f64; 3]> {
         .iter()
         .find(|o| o.name == name)?;
     let i = track.poses.partition_point(|p| p.t_ns < t);
-    track
-        .poses
-        .get(i)
-        .or(track.poses.last())
-        .map(|p| p.position)
+    track.poses.get(i).or(track.poses.last())
+}
+
+fn true_position(demo: &Demonstration, name: &str, t: i64) -> Option<[f64; 3]> {
+    true_pose(demo, name, t).map(|p| p.position)
+}
+
+/// How far (degrees) the true part turned over a step's section.
+fn true_turn(demo: &Demonstration, name: &str, step: &crate::task::Step) -> Option<f64> {
+    let [t0, t1] = step.origin.as_ref()?.time_span_ns;
+    let q = |t: u64| {
+        true_pose(demo, name, t as i64).map(|p| {
+            let [x, y, z, w] = p.orientation;
+            rapier3d::glamx::DQuat::from_xyzw(x, y, z, w)
+        })
+    };
+    Some(crate::geom::angle_between(q(t0)?, q(t1)?).to_degrees())
 }
 
 fn slide_errors(demo: &Demonstration, out: &ChainOutput) -> Vec<SlideError> {
@@ -628,6 +652,11 @@ pub fn summarize(results: Vec<DemoResult>) -> ChainEval {
         median_axis_deg: median(all.iter().map(|h| h.axis_deg).collect()),
         median_point_cm: median(all.iter().map(|h| h.point_cm).collect()),
         median_radius_cm: median(all.iter().map(|h| h.radius_cm.abs()).collect()),
+        median_angle_deg: median(
+            all.iter()
+                .filter_map(|h| h.angle_deg.map(f64::abs))
+                .collect(),
+        ),
         median_slide_deg: median(slides.iter().map(|e| e.direction_deg).collect()),
         median_travel_cm: median(slides.iter().map(|e| e.travel_cm.abs()).collect()),
         kind_rate_hand: kind_rate("hand"),

@@ -138,6 +138,12 @@ pub struct RobotFile {
     /// The driven finger joint: prismatic, closing towards its lower limit (mimic joints
     /// follow it).
     pub finger_joint: String,
+    /// The finger joint's open position (m; default its URDF upper limit).
+    #[serde(default)]
+    pub finger_open: Option<f64>,
+    /// The finger joint's closed position (m; default its URDF lower limit).
+    #[serde(default)]
+    pub finger_closed: Option<f64>,
     /// Start positions of the arm joints, base first (rad or m).
     pub home: Vec<f64>,
     /// Grip force limit of the finger motor (N).

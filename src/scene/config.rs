@@ -72,6 +72,12 @@ pub struct RobotConfig {
     pub gripper_links: Vec<String>,
     /// The driven finger joint (mimic joints follow it).
     pub finger_joint: String,
+    /// The finger joint's open position (m; default its URDF upper limit).
+    #[serde(default)]
+    pub finger_open: Option<f64>,
+    /// The finger joint's closed position (m; default its URDF lower limit).
+    #[serde(default)]
+    pub finger_closed: Option<f64>,
     /// Start positions of the arm joints, base first.
     pub home: Vec<f64>,
     /// Grip force limit of the finger motor (N).

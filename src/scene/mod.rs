@@ -147,6 +147,15 @@ pub struct Scene {
     pub recording_camera: Option<Iso3>,
 }
 
+/// The finger joint's closed and open positions: the robot's settings, else the joint's URDF
+/// limits.
+pub fn finger_range(rc: &RobotConfig, joint: &rapier3d_urdf::urdf_rs::Joint) -> (f64, f64) {
+    (
+        rc.finger_closed.unwrap_or(joint.limit.lower),
+        rc.finger_open.unwrap_or(joint.limit.upper),
+    )
+}
+
 /// The hinge (or slide) of an articulation in world coordinates at the scene's start.
 #[derive(Clone, Copy, Debug)]
 pub struct JointAxisWorld {
@@ -588,6 +597,14 @@ fn check_robot(robot: &UrdfModel, rc: &RobotConfig) -> Result<(), String> {
         return Err(format!(
             "robot.finger_joint '{}' has no range to open in (limits {} to {})",
             rc.finger_joint, joint.limit.lower, joint.limit.upper
+        ));
+    }
+    let (closed, open) = finger_range(rc, joint);
+    let within = |v: f64| v.is_finite() && v >= joint.limit.lower && v <= joint.limit.upper;
+    if !(within(closed) && within(open) && open > closed) {
+        return Err(format!(
+            "robot.finger_closed {closed} and finger_open {open} must lie within the finger joint's limits {} to {}, open above closed",
+            joint.limit.lower, joint.limit.upper
         ));
     }
     let chain = crate::robot::Chain::new(robot, &rc.tool_link, rc.base.to_dpose())?;

@@ -197,7 +197,7 @@ impl World {
         })?;
         let fj_index = scene.robot.joint_index(&rc.finger_joint).unwrap_or(0);
         let fj = &scene.robot.robot.joints[fj_index];
-        let finger_range = (fj.limit.lower, fj.limit.upper);
+        let finger_range = crate::scene::finger_range(rc, fj);
         let fingers: Vec<RigidBodyHandle> = scene
             .robot
             .robot

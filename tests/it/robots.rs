@@ -490,3 +490,55 @@ fn a_grasp_offset_in_robot_toml_is_read_checked_and_run() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+#[test]
+fn the_fingers_open_no_wider_than_robot_toml_says() {
+    let d = tempfile::tempdir().unwrap();
+    let folder = |name: &str, extra: &str| {
+        let f = d.path().join(name);
+        std::fs::create_dir_all(&f).unwrap();
+        std::fs::write(
+            f.join("robot.toml"),
+            format!("{}\n{extra}\n", panda_robot_toml()),
+        )
+        .unwrap();
+        f
+    };
+    // Past the finger joint's URDF limit (0.04 m): refused, naming the setting.
+    let wide = folder("wide", "finger_open = 0.5");
+    let mut scene = Scene::load(Path::new("scenes/microwave")).unwrap();
+    let e = scene.set_robot(&wide).unwrap_err().to_string();
+    assert!(
+        e.contains("wide/robot.toml") && e.contains("finger_open"),
+        "{e}"
+    );
+    // Opened to 2 x 30 mm, the fingers cannot take the 66 mm cup: the default demo fails at
+    // the cup, while the handle (a 20 mm bar) is still turned.
+    let narrow = folder("narrow", "finger_open = 0.03");
+    let out = d.path().join("run");
+    let o = lfo(&[
+        "run",
+        "--robot",
+        narrow.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-report",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let sim: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sim.json")).unwrap()).unwrap();
+    let failed = sim["outcomes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["ok"] == false)
+        .unwrap();
+    assert_eq!(failed["object"], "cup", "{failed}");
+    let turned = sim["outcomes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|s| s["action"] == "open_by_rotate" && s["ok"] == true);
+    assert!(turned);
+}

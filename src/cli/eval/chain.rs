@@ -153,11 +153,33 @@ pub fn print_eval(e: &ChainEval, json: bool) -> CliResult {
     );
     println!("failures by stage: {:?}", e.failures_by_stage);
     println!(
-        "hinge, median over {} turns: axis {} deg (target < 3), point {} cm (< 1.5), radius {} cm (< 1)",
+        "hinge, median over {} turns: axis {} deg (target < 3), point {} cm (< 1.5), radius {} cm (< 1), angle {} deg",
         all.len(),
         f(e.median_axis_deg),
         f(e.median_point_cm),
-        f(e.median_radius_cm)
+        f(e.median_radius_cm),
+        f(e.median_angle_deg)
+    );
+    let slides = e
+        .results
+        .iter()
+        .map(|r| r.slide_errors.len())
+        .sum::<usize>();
+    if slides > 0 {
+        println!(
+            "slide, median over {slides} slides: direction {} deg, travel {} cm",
+            f(e.median_slide_deg),
+            f(e.median_travel_cm)
+        );
+    }
+    let pct = |v: Option<f64>| {
+        v.map(|x| format!("{:.0}%", x * 100.0))
+            .unwrap_or_else(|| "-".into())
+    };
+    println!(
+        "kind of joint read right: from hand paths {}, from part tracks {}",
+        pct(e.kind_rate_hand),
+        pct(e.kind_rate_track)
     );
     println!(
         "registration against truth, median over {} objects: position {} mm, heading {} deg",
