@@ -513,7 +513,7 @@ fn the_fingers_open_no_wider_than_robot_toml_says() {
         "{e}"
     );
     // Opened to 2 x 30 mm, the fingers cannot take the 66 mm cup: the default demo fails at
-    // the cup, while the handle (a 20 mm bar) is still turned.
+    // the cup's grasp, saying so, while the handle (a 20 mm bar) is still turned.
     let narrow = folder("narrow", "finger_open = 0.03");
     let out = d.path().join("run");
     let o = lfo(&[
@@ -535,6 +535,12 @@ fn the_fingers_open_no_wider_than_robot_toml_says() {
         .find(|s| s["ok"] == false)
         .unwrap();
     assert_eq!(failed["object"], "cup", "{failed}");
+    assert_eq!(failed["action"], "grasp_object", "{failed}");
+    let why = failed["message"].as_str().unwrap();
+    assert!(
+        why.contains("the cup is 66 mm across, wider than the fingers open (60 mm)"),
+        "{why}"
+    );
     let turned = sim["outcomes"]
         .as_array()
         .unwrap()

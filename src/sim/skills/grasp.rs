@@ -396,6 +396,9 @@ pub(super) fn grasp(
     let Some(mut target) = grasp_target(r, step) else {
         return fail(format!("{object} has no grasp pose"));
     };
+    if let Some(why) = too_wide(r, &g) {
+        return fail(why);
+    }
     if r.world.gripper_closed() {
         r.world.set_gripper(false);
         r.wait(0.3)?;
@@ -476,6 +479,25 @@ pub(super) fn grasp(
         2000.0 * finger,
         miss * 1000.0
     ))
+}
+
+/// Where a free round object (a cylinder or a sphere) is wider than the two fingers open
+/// (each opens by the finger joint's open position), why it cannot be taken.
+fn too_wide(r: &Runner, g: &crate::scene::GraspConfig) -> Option<String> {
+    if g.link.is_some() {
+        return None;
+    }
+    let c = &r.scene.object(&g.object)?.config;
+    let width = 2.0 * c.cylinder.map(|cy| cy.radius).or(c.sphere)?;
+    let span = 2.0 * r.world.finger_range.1;
+    (width > span).then(|| {
+        format!(
+            "the {} is {:.0} mm across, wider than the fingers open ({:.0} mm)",
+            g.object,
+            width * 1000.0,
+            span * 1000.0
+        )
+    })
 }
 
 /// How a grasp's approach is looked for.
