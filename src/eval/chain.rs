@@ -243,7 +243,7 @@ fn true_turn(demo: &Demonstration, name: &str, step: &crate::task::Step) -> Opti
     Some(crate::geom::angle_between(q(t0)?, q(t1)?).to_degrees())
 }
 
-fn slide_errors(demo: &Demonstration, out: &ChainOutput) -> Vec<SlideError> {
+fn slide_errors(demo: &Demonstration, scene: &Scene, out: &ChainOutput) -> Vec<SlideError> {
     let mut errs = Vec::new();
     for f in &out.extracted.fits {
         let Some(truth) = true_joint(demo, &f.articulation).filter(|t| t.prismatic) else {
@@ -264,10 +264,15 @@ fn slide_errors(demo: &Demonstration, out: &ChainOutput) -> Vec<SlideError> {
             continue;
         };
         let d = sub(b, a);
+        // A learned direction is the way the part opens: the true axis, turned the way the
+        // scene's joint opens (its limits).
+        let sign = scene
+            .articulation_axis(&f.articulation)
+            .map_or(1.0, |j| j.opening_sign());
+        let opens = unit(truth.axis_world).map(|c| c * sign);
         errs.push(SlideError {
-            direction_deg: dot(unit(direction), unit(truth.axis_world))
-                .abs()
-                .min(1.0)
+            direction_deg: dot(unit(direction), opens)
+                .clamp(-1.0, 1.0)
                 .acos()
                 .to_degrees(),
             travel_cm: (travel - dot(d, d).sqrt()) * 100.0,
@@ -464,7 +469,7 @@ pub fn evaluate(
     Ok(match chain {
         Ok(out) => {
             let hinge_errors = hinge_errors(&demo, &scene, &out);
-            let slide_errors = slide_errors(&demo, &out);
+            let slide_errors = slide_errors(&demo, &scene, &out);
             let joint_kinds = joint_kinds(&demo, &scene, &out);
             // A step the robot could not do, or a contact the demonstration never has (the
             // arm against the door or the table), is the simulation's; other contact

@@ -141,7 +141,8 @@ pub struct RobotFile {
     /// The finger joint's open position (m; default its URDF upper limit).
     #[serde(default)]
     pub finger_open: Option<f64>,
-    /// The finger joint's closed position (m; default its URDF lower limit).
+    /// The finger joint's position at or below which the fingers count as closed on nothing
+    /// (m; default its URDF lower limit).
     #[serde(default)]
     pub finger_closed: Option<f64>,
     /// Start positions of the arm joints, base first (rad or m).
@@ -155,8 +156,9 @@ pub struct RobotFile {
     /// Speed limit of the arm's joints (rad/s): planned motions are slowed to keep within it.
     #[serde(default = "default_max_joint_speed")]
     pub max_joint_speed: f64,
-    /// Where this robot's tool frame stands at a grasp, from the scene's grasp point, in the
+    /// Where this robot's tool frame stands at a grasp, from the task's grasp pose, in the
     /// tool frame (m; z along the approach): for fingers that hold best deeper or shallower.
+    /// Task models stay robot-independent: only the simulation applies it.
     #[serde(default)]
     pub grasp_offset: [f64; 3],
     /// How the skills move the robot (`[skills]`; defaults where not given).

@@ -75,7 +75,8 @@ pub struct RobotConfig {
     /// The finger joint's open position (m; default its URDF upper limit).
     #[serde(default)]
     pub finger_open: Option<f64>,
-    /// The finger joint's closed position (m; default its URDF lower limit).
+    /// The finger joint's position at or below which the fingers count as closed on nothing
+    /// (m; default its URDF lower limit).
     #[serde(default)]
     pub finger_closed: Option<f64>,
     /// Start positions of the arm joints, base first.

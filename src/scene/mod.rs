@@ -324,11 +324,29 @@ impl Scene {
                     m.path.display()
                 )));
             }
+            let joint = m.joint_index(&a.joint).map(|ji| &m.robot.joints[ji]);
+            let slides =
+                joint.is_some_and(|j| j.joint_type == rapier3d_urdf::urdf_rs::JointType::Prismatic);
+            let (closed, open) = if slides {
+                ("closed_max_m", "open_min_m")
+            } else {
+                ("closed_max_deg", "open_min_deg")
+            };
             if a.closed_max_deg > a.open_min_deg {
                 return Err(invalid(format!(
-                    "articulation '{}': closed_max_deg is above open_min_deg",
+                    "articulation '{}': {closed} is above {open}",
                     a.name
                 )));
+            }
+            // A slide's thresholds are metres: one beyond its travel was written in degrees.
+            if let Some(j) = joint.filter(|_| slides) {
+                let travel = j.limit.upper.abs().max(j.limit.lower.abs());
+                if a.open_min_deg > travel {
+                    return Err(invalid(format!(
+                        "articulation '{}': {open} {} is beyond the joint '{}''s travel of {travel} m (a slide's thresholds are in metres)",
+                        a.name, a.open_min_deg, a.joint
+                    )));
+                }
             }
             if let Some(p) = a.passage_deg {
                 let Some(ji) = m.joint_index(&a.joint) else {
@@ -437,10 +455,14 @@ impl Scene {
     pub fn grasp_tool_pose(&self, grasp: &GraspConfig, link_pose: &Iso3) -> (Iso3, DVec3) {
         let p = *link_pose * DVec3::from_array(grasp.point);
         let a = link_pose.rotation * DVec3::from_array(grasp.approach).normalize();
-        let r = tool_rotation(a);
-        // The robot's own offset at a grasp, in the tool frame.
-        let p = p + r * DVec3::from_array(self.robot_config.grasp_offset);
-        (Iso3::from_parts(p, r), a)
+        (Iso3::from_parts(p, tool_rotation(a)), a)
+    }
+
+    /// Where this scene's robot puts its tool to take a grasp whose tool pose is `tool`: moved
+    /// by the robot's grasp offset, in that tool frame.
+    pub fn robot_grasp_pose(&self, tool: &Iso3) -> Iso3 {
+        let offset = DVec3::from_array(self.robot_config.grasp_offset);
+        Iso3::from_parts(tool.translation + tool.rotation * offset, tool.rotation)
     }
 
     /// Puts another robot in the scene, its base where the scene's stands: a robot folder

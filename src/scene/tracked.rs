@@ -379,11 +379,17 @@ impl ObjectSupport {
         let first = (a + 9).min(end);
         let at = |k: usize| upper_median(self.centres[a..=first].iter().map(|c| c[k]).collect());
         let start = DVec3::new(at(0), at(1), at(2));
+        // Until it leaves that place for good: three samples in a row beyond the tracker's
+        // reach of it (a single outlier does not end the rest).
         let moved = self.moved();
-        let still = self.centres[a..=end]
+        let away: Vec<bool> = self.centres[a..=end]
             .iter()
-            .take_while(|c| (**c - start).length() <= moved)
-            .count()
+            .map(|c| (*c - start).length() > moved)
+            .collect();
+        let still = away
+            .windows(3)
+            .position(|w| w.iter().all(|x| *x))
+            .unwrap_or(away.len())
             .max(1);
         let last = a + still - 1;
         let mid = |k: usize| upper_median(self.centres[a..=last].iter().map(|c| c[k]).collect());

@@ -689,7 +689,8 @@ pub fn generate(
         let Some(axis) = scene.articulation_axis(&a.name) else {
             continue;
         };
-        let (hp, ha) = (v(axis.point), v(axis.axis));
+        // Openings are positive the way the joint opens.
+        let (hp, ha) = (v(axis.point), v(axis.axis) * axis.opening_sign());
         let link = scene.articulation_link(&a.name);
         let door0 = link
             .as_deref()

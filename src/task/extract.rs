@@ -314,7 +314,7 @@ pub fn extract_with(
     let mut fits = Vec::new();
     let mut notes = tracked_notes;
     let mut held: Option<String> = None;
-    // How far each articulation has been opened by the task so far (rad).
+    // How far each articulation has been opened by the task so far (rad, or m for a slide).
     let mut opened: std::collections::BTreeMap<String, f64> = Default::default();
     let turn_context = TurnContext {
         scene,

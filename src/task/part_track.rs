@@ -26,6 +26,10 @@ pub struct TrackedHinge {
 /// orientation noise is a few degrees.
 const MIN_TURN: f64 = crate::geom::TURN_NOISE_RAD;
 
+/// The fewest poses turned [`MIN_TURN`] or more that make a hinge: fewer are a tracker's
+/// glitches (a sixth of a second at 30 Hz).
+const MIN_TURNED_POSES: usize = 5;
+
 /// The hinge of a part from its world poses in time order, the first taken as the reference
 /// (the part closed); none where the part never turned [`MIN_TURN`] from it.
 pub fn hinge_from_poses(poses: &[Iso3]) -> Option<TrackedHinge> {
@@ -42,6 +46,10 @@ pub fn hinge_from_poses(poses: &[Iso3]) -> Option<TrackedHinge> {
             (angle >= MIN_TURN && axis.is_finite()).then_some((p, axis, angle))
         })
         .collect();
+    // A pose or two turned by a tracker's glitch are no hinge.
+    if turned.len() < MIN_TURNED_POSES {
+        return None;
+    }
     let widest = turned.iter().max_by(|a, b| a.2.total_cmp(&b.2))?;
     // The axes of the relative rotations, weighted by the angle (a larger turn fixes the axis
     // better), all oriented as the widest turn's.
@@ -92,7 +100,8 @@ pub struct TrackedSlide {
     pub direction: [f64; 3],
     /// The farthest the part moved along it from its first pose (m).
     pub max_travel: f64,
-    /// How many poses the estimate rests on.
+    /// How many poses moved [`MIN_SLIDE`] or more from the start (the direction is fitted to
+    /// all of them).
     pub poses: usize,
 }
 
@@ -109,8 +118,8 @@ pub struct TrackedParts {
 const MIN_SLIDE: f64 = crate::geom::SLIDE_NOISE_M;
 
 /// The slide of a part from its world poses in time order: the principal line of its
-/// positions, the first poses (their median) taken as where it starts; none where the part turned [`MIN_TURN`] from it or never moved
-/// [`MIN_SLIDE`] from it.
+/// positions, the first poses (their median) taken as where it starts; none where more than a
+/// tenth of the poses turned [`MIN_TURN`] from the start or none moved [`MIN_SLIDE`] from it.
 pub fn slide_from_poses(poses: &[Iso3]) -> Option<TrackedSlide> {
     let head = &poses[..poses.len().min(15)];
     if head.is_empty() {
@@ -120,7 +129,8 @@ pub fn slide_from_poses(poses: &[Iso3]) -> Option<TrackedSlide> {
         crate::geom::upper_median(head.iter().map(|p| p.translation[k]).collect::<Vec<_>>())
     };
     let start = DVec3::new(med(0), med(1), med(2));
-    let first = head[0].rotation;
+    // The reference orientation: the mean of the first poses near the first one.
+    let first = crate::geom::start_pose(head, MIN_TURN).map_or(head[0].rotation, |p| p.rotation);
     // A part that turned is no slide (a few poses off by a tracker's glitch aside).
     let turned = poses
         .iter()

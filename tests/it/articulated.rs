@@ -239,10 +239,15 @@ fn a_cabinet_demo_in_a_scene_that_slides_the_door_is_refused() {
         r#"<joint name="door_hinge" type="revolute">"#,
         r#"<joint name="door_hinge" type="prismatic">"#,
     );
-    // How far the door may open for the arm to pass is a hinge's setting.
+    // How far the door may open for the arm to pass is a hinge's setting, and a slide's
+    // thresholds are metres.
     let toml = dir.path().join("scene.toml");
-    let text = std::fs::read_to_string(&toml).unwrap();
-    std::fs::write(&toml, text.replace("passage_deg = 100.0", "")).unwrap();
+    let text = std::fs::read_to_string(&toml)
+        .unwrap()
+        .replace("passage_deg = 100.0", "")
+        .replace("closed_max_deg = 5.0", "closed_max_m = 0.01")
+        .replace("open_min_deg = 10.0", "open_min_m = 0.03");
+    std::fs::write(&toml, text).unwrap();
     let out = tempfile::tempdir().unwrap();
     let o = lfo_run(
         "scenes/cabinet/demos/open-close.mcap",
@@ -254,5 +259,27 @@ fn a_cabinet_demo_in_a_scene_that_slides_the_door_is_refused() {
     assert!(
         err.contains("in the scene the door slides, but its track shows it turning about a hinge"),
         "{err}"
+    );
+}
+
+#[test]
+fn a_slides_threshold_written_in_degrees_is_refused_naming_the_unit() {
+    let dir = variant(
+        "scenes/drawer",
+        "dresser.urdf",
+        "drawer_slide",
+        "drawer_slide",
+    );
+    let toml = dir.path().join("scene.toml");
+    let text = std::fs::read_to_string(&toml).unwrap();
+    std::fs::write(
+        &toml,
+        text.replace("open_min_m = 0.03", "open_min_deg = 10.0"),
+    )
+    .unwrap();
+    let e = Scene::load(dir.path()).unwrap_err().to_string();
+    assert!(
+        e.contains("open_min_m 10 is beyond the joint 'drawer_slide''s travel of 0.24 m"),
+        "{e}"
     );
 }

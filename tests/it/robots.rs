@@ -439,14 +439,16 @@ fn a_setting_from_a_robot_folder_that_does_not_fit_names_the_folder() {
 #[test]
 fn a_robots_grasp_offset_moves_its_tool_at_every_grasp() {
     // 1 cm deeper along the approach (the tool's z) at every grasp of the scene, handles and
-    // cups alike; the scene's grasps stay where they are.
+    // cups alike; the grasp poses a task is learned from stay where they are.
     let plain = Scene::load(Path::new("scenes/microwave")).unwrap();
     let mut deeper = plain.clone();
     deeper.robot_config.grasp_offset = [0.0, 0.0, 0.01];
     for g in &plain.config.grasps {
         let link = plain.link_pose(&g.object, g.link.as_deref()).unwrap();
         let (a, approach) = plain.grasp_tool_pose(g, &link);
-        let (b, _) = deeper.grasp_tool_pose(g, &link);
+        let (same, _) = deeper.grasp_tool_pose(g, &link);
+        assert_eq!(same.translation, a.translation, "{}", g.name);
+        let b = deeper.robot_grasp_pose(&a);
         let moved = b.translation - a.translation;
         assert!(
             (moved - approach * 0.01).length() < 1e-12,

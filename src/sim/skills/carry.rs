@@ -89,7 +89,7 @@ pub(super) fn short_of(
         .first()
         .filter(|n| n.action == Action::AttachToPlane)
         .and_then(|n| n.surfaces.first())?;
-    let (top, half) = crate::scene::surface_top(r.scene, surface)?;
+    let (top, half) = surface_top_now(r, surface)?;
     let radius = crate::scene::footprint_radius(r.scene, object)?;
     let obj_in_tool = r.world.tool_pose().inverse() * r.world.body_pose(held.body);
     let along = DVec3::new(

@@ -18,7 +18,7 @@ impl Skill for Grasp {
 }
 
 /// The tool pose a grasp step aims at: the scene's grasp of the object where it is now, or the
-/// step's own target. A grasp on an upright object's axis (a cup) takes the approach the task
+/// step's own target, moved by the robot's grasp offset. A grasp on an upright object's axis (a cup) takes the approach the task
 /// gives at the point where the object is now, which the robot may have set down a little
 /// away from where the demonstration had it.
 pub(super) fn grasp_target(r: &Runner, step: &Step) -> Option<Iso3> {
@@ -27,16 +27,18 @@ pub(super) fn grasp_target(r: &Runner, step: &Step) -> Option<Iso3> {
     let link_pose = r.world.body_pose(body);
     let (at_object, _) = r.scene.grasp_tool_pose(g, &link_pose);
     let Some(t) = step.target else {
-        return Some(at_object);
+        return Some(r.scene.robot_grasp_pose(&at_object));
     };
     let t = t.to_dpose();
     let on_axis = g.link.is_none() && g.point[0].abs() < 1e-9 && g.point[1].abs() < 1e-9;
     let upright = (link_pose.rotation * DVec3::Z).z > 0.99;
-    Some(if on_axis && upright {
+    let tool = if on_axis && upright {
         Iso3::from_parts(at_object.translation, t.rotation)
     } else {
         t
-    })
+    };
+    // The robot's own offset, in the tool frame it takes the grasp with.
+    Some(r.scene.robot_grasp_pose(&tool))
 }
 
 /// A planned grasp: ((collision-free, the whole follow-up can be followed, its carries keep

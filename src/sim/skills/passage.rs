@@ -15,7 +15,7 @@ pub(super) fn reach_ins(r: &Runner, handle: &str, rest: &[Step]) -> Vec<usize> {
         .config
         .surfaces
         .iter()
-        .filter(|s| s.object == owner && s.collision.is_some())
+        .filter(|s| s.object == owner && crate::scene::enclosed(r.scene, &s.name))
         .map(|s| s.name.as_str())
         .collect();
     let mut out = Vec::new();

@@ -74,8 +74,10 @@ pub(super) fn turn(
             if unit(current) >= art.open_min_deg {
                 return Err(fail(format!("the {name} is already open")));
             }
+            // A continuous hinge (limits 0 to 0) turns any way.
             let (lo, hi) = (axis.range[0].min(0.0), axis.range[1].max(0.0));
-            if !(a.is_finite() && a > 0.0 && a <= hi.max(-lo) + 1e-9) {
+            let limited = hi - lo > 0.0;
+            if !(a.is_finite() && a > 0.0 && (!limited || a <= hi.max(-lo) + 1e-9)) {
                 return Err(fail(format!(
                     "opening to {:.3} is outside the joint's range {:.3}..{:.3}",
                     unit(a),
@@ -98,12 +100,16 @@ pub(super) fn turn(
             name,
             grasp,
             &link_pose,
-            v(axis.axis).normalize(),
+            v(axis.axis).normalize() * axis.opening_sign(),
             current,
             target,
         );
     }
-    let (hp, ha) = (v(axis.point), v(axis.axis).normalize());
+    // Openings are positive the way the joint opens (its limits say which).
+    let (hp, ha) = (
+        v(axis.point),
+        v(axis.axis).normalize() * axis.opening_sign(),
+    );
     let r = DQuat::from_axis_angle(ha, current);
     let grasp_point = hp + r * (link_pose * v(grasp.point) - hp);
     let approach = r * (link_pose.rotation * v(grasp.approach).normalize());

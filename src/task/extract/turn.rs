@@ -96,8 +96,8 @@ pub(super) struct TurnContext<'a> {
     pub(super) params: &'a FitParams,
 }
 
-/// The joint of a turn from the hand's path in its segment (its own fit, or the hinge fitted
-/// to every turn of the articulation), whether it opened, and the fit.
+/// The joint of a turn or a slide from the hand's path in its segment (its own fit, or the
+/// hinge fitted to every turn of the articulation), whether it opened, and the fit.
 pub(super) fn hand_turn(
     cx: &TurnContext,
     d: &Description,
