@@ -117,6 +117,23 @@ pub struct TrackedParts {
 /// Poses that moved less than this from the first one say nothing of a slide (m).
 const MIN_SLIDE: f64 = crate::geom::SLIDE_NOISE_M;
 
+/// Half the window (poses) of the running median a slide's motion is read through: 4 either
+/// way, about a quarter of a second at 30 Hz.
+const SMOOTH_POSES: usize = 4;
+
+/// The running median of each coordinate of the poses' positions, `half` poses either way.
+fn running_median_positions(poses: &[Iso3], half: usize) -> Vec<DVec3> {
+    (0..poses.len())
+        .map(|i| {
+            let w = &poses[i.saturating_sub(half)..(i + half + 1).min(poses.len())];
+            let med = |k: usize| {
+                crate::geom::upper_median(w.iter().map(|p| p.translation[k]).collect::<Vec<_>>())
+            };
+            DVec3::new(med(0), med(1), med(2))
+        })
+        .collect()
+}
+
 /// The slide of a part from its world poses in time order: the principal line of its
 /// positions, the first poses (their median) taken as where it starts; none where more than a
 /// tenth of the poses turned [`MIN_TURN`] from the start or none moved [`MIN_SLIDE`] from it.
@@ -139,9 +156,13 @@ pub fn slide_from_poses(poses: &[Iso3]) -> Option<TrackedSlide> {
     if turned * 10 > poses.len() {
         return None;
     }
-    let moved: Vec<DVec3> = poses
+    // Moved, by the running median of the positions: a tracker's jitter (a centimetre per
+    // axis and pose, twice a Kinect-class one's) does not reach that far, a part that slides
+    // does.
+    let smoothed = running_median_positions(poses, SMOOTH_POSES);
+    let moved: Vec<DVec3> = smoothed
         .iter()
-        .map(|p| p.translation - start)
+        .map(|p| *p - start)
         .filter(|d| d.length() >= MIN_SLIDE)
         .collect();
     if moved.is_empty() {
@@ -168,7 +189,12 @@ pub fn slide_from_poses(poses: &[Iso3]) -> Option<TrackedSlide> {
     if dir.dot(farthest) < 0.0 {
         dir = -dir;
     }
-    let max_travel = moved.iter().map(|d| d.dot(dir)).fold(0.0, f64::max);
+    // How far along it the part went, by the poses themselves (a running median clips a
+    // quick turn-round).
+    let max_travel = poses
+        .iter()
+        .map(|p| (p.translation - start).dot(dir))
+        .fold(0.0, f64::max);
     Some(TrackedSlide {
         direction: dir.to_array(),
         max_travel,
@@ -291,6 +317,26 @@ mod tests {
         assert!(angle < 2.0, "{s:?} is {angle:.2} degrees off");
         assert!((s.max_travel - 0.2).abs() < 0.015, "{s:?}");
         assert_eq!(hinge_from_poses(&poses), None);
+    }
+
+    #[test]
+    fn a_still_part_tracked_with_a_centimetre_of_jitter_gives_no_slide() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        // 1 cm per axis and pose (twice a Kinect-class tracker), 20 tracks of 60 s at 30 Hz:
+        // single poses land 3 cm and more from the start, and none of it is a slide.
+        let unit = Normal::new(0.0, 1.0).unwrap();
+        for seed in 0..20 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let poses: Vec<Iso3> = (0..1800)
+                .map(|_| {
+                    let mut n = || unit.sample(&mut rng);
+                    let jitter = DVec3::new(n(), n(), n()) * 0.01;
+                    Iso3::from_parts(DVec3::new(0.6, -0.15, 0.0) + jitter, DQuat::IDENTITY)
+                })
+                .collect();
+            assert_eq!(slide_from_poses(&poses), None, "seed {seed}");
+        }
     }
 
     #[test]
