@@ -133,7 +133,8 @@ fn turned_enough(scene: &Scene, t: &Target, p0: DVec3, p1: DVec3) -> bool {
     let (Some(a), Some(joint)) = (scene.articulation(name), scene.articulation_axis(name)) else {
         return true;
     };
-    let axis = DVec3::from_array(joint.axis).normalize();
+    // Positive the way the joint opens (its limits say which).
+    let axis = DVec3::from_array(joint.axis).normalize() * joint.opening_sign();
     let (opened, least) = if joint.prismatic {
         ((p1 - p0).dot(axis), a.open_min_deg)
     } else {
