@@ -25,6 +25,24 @@ pub fn surface_articulation<'a>(
         .find(|a| scene.articulation_link(&a.name).as_deref() == Some(link.as_str()))
 }
 
+/// The sliding articulation whose part carries a surface (a drawer's floor), if any.
+pub fn surface_slide<'a>(scene: &'a Scene, surface: &str) -> Option<&'a super::ArticulationConfig> {
+    surface_articulation(scene, surface).filter(|a| {
+        scene
+            .articulation_axis(&a.name)
+            .is_some_and(|j| j.prismatic)
+    })
+}
+
+/// The top of a surface carried by a sliding part (see [`surface_slide`]) with the part's
+/// joint at `q` (m, the joint's own coordinate): where a drawer's floor is with the drawer
+/// there.
+pub fn slid_surface_top(scene: &Scene, surface: &str, q: f64) -> Option<(DVec3, [f64; 2])> {
+    let a = surface_slide(scene, surface)?;
+    let axis = DVec3::from_array(scene.articulation_axis(&a.name)?.axis).normalize_or_zero();
+    surface_top_at_zero(scene, surface).map(|(top, half)| (top + axis * q, half))
+}
+
 /// The top of a surface: its centre point and height in the world, and its half extents. A
 /// surface on a sliding part (a drawer's floor) covers every place the slide can take it.
 pub fn surface_top(scene: &Scene, name: &str) -> Option<(DVec3, [f64; 2])> {
@@ -98,9 +116,7 @@ pub fn container_name(scene: &Scene, surface: &str) -> Option<String> {
 /// Whether a surface lies inside an object and is reached through its opening (a
 /// microwave's floor), not from above (a table top, or a drawer's floor, pulled out).
 pub fn enclosed(scene: &Scene, surface: &str) -> bool {
-    let slides = surface_articulation(scene, surface)
-        .and_then(|a| scene.articulation_axis(&a.name))
-        .is_some_and(|j| j.prismatic);
+    let slides = surface_slide(scene, surface).is_some();
     scene
         .surface(surface)
         .is_some_and(|s| s.collision.is_some() && !slides)

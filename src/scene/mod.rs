@@ -13,8 +13,9 @@ pub mod geometry;
 pub mod register;
 pub mod tracked;
 pub use geometry::{
-    container_name, enclosed, footprint_radius, half_height, rim_height, surface_articulation,
-    surface_entity, surface_top, surface_top_at_zero, surface_under, surfaces_over,
+    container_name, enclosed, footprint_radius, half_height, rim_height, slid_surface_top,
+    surface_articulation, surface_entity, surface_slide, surface_top, surface_top_at_zero,
+    surface_under, surfaces_over,
 };
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};

@@ -235,7 +235,7 @@ pub fn extract(
 /// Like [`extract`], with the hinges of articulations whose turning part the recording
 /// tracks ([`super::part_track`]) and those parts' openings: every turn of such an
 /// articulation turns about that hinge instead of the one fitted to the hand paths (see
-/// `tracked_fit` for its radius), as far as the opening shows (`part_turn`).
+/// `tracked_fit` for its radius), as far as the opening shows (`part_step`).
 pub fn extract_with(
     name: &str,
     matched: &MatchedSections,
@@ -323,6 +323,7 @@ pub fn extract_with(
         descriptions,
         joint_fits: &joint_fits,
         tracked: parts,
+        openings,
         params: &params,
     };
     let section_of = |seg: usize| matched.sections.iter().find(|s| s.segments.contains(&seg));
@@ -396,32 +397,7 @@ pub fn extract_with(
         match event {
             Event::Open { articulation, .. } | Event::Close { articulation, .. } => {
                 let said_opening = matches!(event, Event::Open { .. });
-                let seen = joint_fits
-                    .get(articulation.as_str())
-                    .filter(|_| tracked.contains_key(articulation.as_str()))
-                    .and_then(|hinge| {
-                        part_turn(
-                            hinge,
-                            openings,
-                            articulation,
-                            d,
-                            descriptions,
-                            segments,
-                            &opened,
-                        )
-                    })
-                    .or_else(|| {
-                        let slide = parts.slides.get(articulation.as_str())?;
-                        part_slide(
-                            opening_direction(scene, articulation, slide),
-                            openings,
-                            articulation,
-                            d,
-                            descriptions,
-                            segments,
-                            &opened,
-                        )
-                    });
+                let seen = part_step(&turn_context, articulation, d, &opened);
                 let by_track = seen.is_some();
                 let (joint, opening, fit) = match seen {
                     Some((joint, opening)) => {

@@ -187,15 +187,20 @@ fn variant(scene: &str, file: &str, from: &str, to: &str) -> tempfile::TempDir {
     dir
 }
 
-fn lfo_run(demo: &str, scene: &Path, out: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lfo"))
+/// `lfo run DEMO --scene SCENE`, which must exit 3 (no task learned): its stderr.
+fn refused(demo: &str, scene: &Path) -> String {
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_lfo"))
         .args(["run", demo, "--scene"])
         .arg(scene)
         .arg("--out")
-        .arg(out)
+        .arg(out.path().join("r"))
         .arg("--no-report")
         .output()
-        .unwrap()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    err
 }
 
 #[test]
@@ -217,14 +222,7 @@ fn a_drawer_demo_in_a_scene_that_hinges_the_drawer_is_refused() {
     <axis xyz="0 0 1"/>
     <limit lower="0" upper="1.5" effort="50" velocity="1"/>"#,
     );
-    let out = tempfile::tempdir().unwrap();
-    let o = lfo_run(
-        "scenes/drawer/demos/open-close.mcap",
-        dir.path(),
-        &out.path().join("r"),
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
+    let err = refused("scenes/drawer/demos/open-close.mcap", dir.path());
     assert!(
         err.contains("in the scene the drawer turns on a hinge, but its track shows it sliding"),
         "{err}"
@@ -248,14 +246,7 @@ fn a_cabinet_demo_in_a_scene_that_slides_the_door_is_refused() {
         .replace("closed_max_deg = 5.0", "closed_max_m = 0.01")
         .replace("open_min_deg = 10.0", "open_min_m = 0.03");
     std::fs::write(&toml, text).unwrap();
-    let out = tempfile::tempdir().unwrap();
-    let o = lfo_run(
-        "scenes/cabinet/demos/open-close.mcap",
-        dir.path(),
-        &out.path().join("r"),
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
+    let err = refused("scenes/cabinet/demos/open-close.mcap", dir.path());
     assert!(
         err.contains("in the scene the door slides, but its track shows it turning about a hinge"),
         "{err}"

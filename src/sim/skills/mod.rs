@@ -93,18 +93,16 @@ pub(super) fn grasp_entity(world: &World, scene: &Scene, name: &str) -> Option<u
 /// The top of a surface where it is now: a surface on a sliding part (a drawer's floor)
 /// where the part's joint stands, any other as the scene places it.
 pub(super) fn surface_top_now(r: &Runner, surface: &str) -> Option<(DVec3, [f64; 2])> {
-    let sliding = crate::scene::surface_articulation(r.scene, surface).and_then(|a| {
-        let j = r.scene.articulation_axis(&a.name).filter(|j| j.prismatic)?;
+    let q = crate::scene::surface_slide(r.scene, surface).and_then(|a| {
         let i = r
             .world
             .articulations
             .iter()
             .position(|w| w.name == a.name)?;
-        Some(DVec3::from_array(j.axis).normalize_or_zero() * r.world.articulation_position(i))
+        Some(r.world.articulation_position(i))
     });
-    match sliding {
-        Some(moved) => crate::scene::surface_top_at_zero(r.scene, surface)
-            .map(|(top, half)| (top + moved, half)),
+    match q {
+        Some(q) => crate::scene::slid_surface_top(r.scene, surface, q),
         None => crate::scene::surface_top(r.scene, surface),
     }
 }

@@ -113,27 +113,39 @@ pub(super) fn turn(
     let r = DQuat::from_axis_angle(ha, current);
     let grasp_point = hp + r * (link_pose * v(grasp.point) - hp);
     let approach = r * (link_pose.rotation * v(grasp.approach).normalize());
-    let palm = grasp_point - approach * PALM_OFFSET;
-    b.reach(palm - approach * APPROACH, false);
-    b.reach(palm, false);
-    b.dwell(0.1, 0.25);
-    b.event(ContactChange::Begin, HAND, &grasp.name);
+    take_handle(b, grasp_point, approach, &grasp.name);
     let t0 = b.t;
     b.arc(hp, ha, target - current);
-    b.turns.entry(name.to_owned()).or_default().push(Turn {
+    let turn = Turn {
         t0,
         t1: b.t,
         a0: current,
         a1: target,
-    });
-    b.change_points.push(b.t);
-    b.door_angle.insert(name.to_owned(), target);
-    b.dwell(0.1, 0.25);
-    b.event(ContactChange::End, HAND, &grasp.name);
+    };
     let out = DQuat::from_axis_angle(ha, target) * approach;
+    let_go_of_handle(b, name, turn, &grasp.name, out);
+    Ok(())
+}
+
+/// Reaches a handle at `grasp_point` along `approach` and takes it.
+fn take_handle(b: &mut Builder, grasp_point: DVec3, approach: DVec3, handle: &str) {
+    let palm = grasp_point - approach * PALM_OFFSET;
+    b.reach(palm - approach * APPROACH, false);
+    b.reach(palm, false);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::Begin, HAND, handle);
+}
+
+/// Ends the motion `turn` of articulation `name`: the part stays where it went, the hand lets
+/// go of its handle and backs off against `out` (the approach as the part left it).
+fn let_go_of_handle(b: &mut Builder, name: &str, turn: Turn, handle: &str, out: DVec3) {
+    b.turns.entry(name.to_owned()).or_default().push(turn);
+    b.change_points.push(b.t);
+    b.door_angle.insert(name.to_owned(), turn.a1);
+    b.dwell(0.1, 0.25);
+    b.event(ContactChange::End, HAND, handle);
     let here = b.pos;
     b.reach(here - out * APPROACH, false);
-    Ok(())
 }
 
 /// Pulls (or pushes) the handle `grasp` of the sliding articulation `name` along `dir` from
@@ -150,11 +162,7 @@ fn slide(
     let scene = b.scene;
     let grasp_point = *link_pose * v(grasp.point) + dir * current;
     let approach = link_pose.rotation * v(grasp.approach).normalize();
-    let palm = grasp_point - approach * PALM_OFFSET;
-    b.reach(palm - approach * APPROACH, false);
-    b.reach(palm, false);
-    b.dwell(0.1, 0.25);
-    b.event(ContactChange::Begin, HAND, &grasp.name);
+    take_handle(b, grasp_point, approach, &grasp.name);
     let t0 = b.t;
     // A pull is steadier than a free reach: about a second for 20 cm.
     let d = target - current;
@@ -174,7 +182,6 @@ fn slide(
         a0: current,
         a1: target,
     };
-    b.turns.entry(name.to_owned()).or_default().push(turn);
     // What rests on the sliding part moves with it.
     let riding: Vec<String> = scene
         .config
@@ -197,12 +204,7 @@ fn slide(
         });
         state.position += dir * d;
     }
-    b.change_points.push(b.t);
-    b.door_angle.insert(name.to_owned(), target);
-    b.dwell(0.1, 0.25);
-    b.event(ContactChange::End, HAND, &grasp.name);
-    let here = b.pos;
-    b.reach(here - approach * APPROACH, false);
+    let_go_of_handle(b, name, turn, &grasp.name, approach);
     Ok(())
 }
 
@@ -365,16 +367,16 @@ pub(super) fn place(
         .ok_or_else(|| fail(format!("the {object} was never lifted")))?;
     // A surface on a sliding part (a drawer's floor) is where the part now stands, and is
     // reached from above; one inside an object (a microwave's floor), through its front.
-    let sliding = crate::scene::surface_articulation(scene, surface).and_then(|a| {
-        let j = scene.articulation_axis(&a.name).filter(|j| j.prismatic)?;
-        Some(v(j.axis).normalize() * b.door_angle[&a.name])
+    let sliding = crate::scene::surface_slide(scene, surface).map(|a| {
+        // The joint's coordinate: the opening, signed the way the joint opens.
+        let sign = scene
+            .articulation_axis(&a.name)
+            .map_or(1.0, |j| j.opening_sign());
+        sign * b.door_angle[&a.name]
     });
     let (top, half) = match sliding {
-        Some(moved) => {
-            let (zero, half) = crate::scene::surface_top_at_zero(scene, surface)
-                .ok_or_else(|| fail(format!("the top of surface '{surface}' cannot be found")))?;
-            (zero + moved, half)
-        }
+        Some(q) => crate::scene::slid_surface_top(scene, surface, q)
+            .ok_or_else(|| fail(format!("the top of surface '{surface}' cannot be found")))?,
         None => (top, half),
     };
     let inside = crate::scene::enclosed(scene, surface);

@@ -93,6 +93,7 @@ pub(super) struct TurnContext<'a> {
     pub(super) joint_fits:
         &'a std::collections::BTreeMap<String, super::super::articulation::RevoluteFit>,
     pub(super) tracked: &'a super::super::part_track::TrackedParts,
+    pub(super) openings: &'a [PartOpening],
     pub(super) params: &'a FitParams,
 }
 
@@ -115,6 +116,7 @@ pub(super) fn hand_turn(
         joint_fits,
         tracked,
         params,
+        ..
     } = *cx;
     let pts = segment_points(path, &segments[d.segment]);
     if pts.len() < params.min_points.max(5) {
@@ -364,88 +366,61 @@ fn tracked_motion(
     reached.is_finite().then_some((opening, reached.max(0.0)))
 }
 
-/// How far a step moves a part from where the task left it to where its track shows it
-/// reached: an opening by the difference, a closing back by what the task opened.
-fn tracked_amount(
-    opened: &std::collections::BTreeMap<String, f64>,
+/// The joint of a turn or a slide of an articulation whose part the recording tracks, by that
+/// track: which way the part moved in the segment, and how far (from where the task left it
+/// to the farthest open, or nearest to closed, the part stood before the next action; a
+/// closing goes back by what the task opened). A turn goes about the hinge seen in the track,
+/// a slide along the track's direction turned the way the scene's slide opens. None where the
+/// track does not show the part move in the segment.
+pub(super) fn part_step(
+    cx: &TurnContext,
     articulation: &str,
-    opening: bool,
-    reached: f64,
-) -> f64 {
+    d: &Description,
+    opened: &std::collections::BTreeMap<String, f64>,
+) -> Option<(Joint, bool)> {
+    let part = cx
+        .openings
+        .iter()
+        .find(|p| p.articulation == articulation)?;
+    let (opening, reached) = tracked_motion(part, d, cx.descriptions, cx.segments)?;
     let before = opened.get(articulation).copied().unwrap_or(0.0);
-    if opening {
+    let amount = if opening {
         reached - before
     } else {
         turn_angle(opened, articulation, false, before - reached)
+    };
+    if amount <= 0.0 {
+        return None;
     }
-}
-
-/// The joint of a turn of an articulation whose part the recording tracks, by that track:
-/// which way the part turned in the segment, and how far the hand turned it (the farthest
-/// open, or nearest to closed, the part stood before the next action begins or the recording
-/// ends). None where the track does not show the part turn, or the joint slides.
-pub(super) fn part_turn(
-    hinge: &super::super::articulation::RevoluteFit,
-    openings: &[PartOpening],
-    articulation: &str,
-    d: &Description,
-    descriptions: &[Description],
-    segments: &[Segment],
-    opened: &std::collections::BTreeMap<String, f64>,
-) -> Option<(Joint, bool)> {
-    let part = openings
-        .iter()
-        .find(|p| p.articulation == articulation && !p.prismatic)?;
-    let (opening, reached) = tracked_motion(part, d, descriptions, segments)?;
-    let angle = tracked_amount(opened, articulation, opening, reached);
-    (angle > 0.0).then_some((
+    let joint = if part.prismatic {
+        let slide = cx.tracked.slides.get(articulation)?;
+        let direction = DVec3::from_array(slide.direction);
+        let opens = cx
+            .scene
+            .articulation_axis(articulation)
+            .map_or(direction, |j| DVec3::from_array(j.axis) * j.opening_sign());
+        let direction = if direction.dot(opens) < 0.0 {
+            -direction
+        } else {
+            direction
+        };
+        Joint::Prismatic {
+            direction: direction.to_array(),
+            travel: amount,
+        }
+    } else {
+        let hinge = cx
+            .joint_fits
+            .get(articulation)
+            .filter(|_| cx.tracked.hinges.contains_key(articulation))?;
         Joint::Revolute {
             axis: hinge.axis,
             point: hinge.point,
             radius: hinge.radius,
-            angle,
-        },
-        opening,
-    ))
-}
-
-/// The direction a tracked slide opens: the track's, turned the way the scene's slide opens.
-pub(super) fn opening_direction(
-    scene: &Scene,
-    articulation: &str,
-    slide: &super::super::part_track::TrackedSlide,
-) -> DVec3 {
-    let direction = DVec3::from_array(slide.direction);
-    match scene.articulation_axis(articulation) {
-        Some(j) if direction.dot(DVec3::from_array(j.axis) * j.opening_sign()) < 0.0 => -direction,
-        _ => direction,
-    }
-}
-
-/// The joint of a slide of an articulation whose part the recording tracks, by that track:
-/// along `direction` (the way it opens, [`opening_direction`]), as far as its opening shows
-/// (see [`part_turn`]). None where the track does not show the part slide in the segment.
-pub(super) fn part_slide(
-    direction: DVec3,
-    openings: &[PartOpening],
-    articulation: &str,
-    d: &Description,
-    descriptions: &[Description],
-    segments: &[Segment],
-    opened: &std::collections::BTreeMap<String, f64>,
-) -> Option<(Joint, bool)> {
-    let part = openings
-        .iter()
-        .find(|p| p.articulation == articulation && p.prismatic)?;
-    let (opening, reached) = tracked_motion(part, d, descriptions, segments)?;
-    let travel = tracked_amount(opened, articulation, opening, reached);
-    (travel > 0.0).then_some((
-        Joint::Prismatic {
-            direction: direction.to_array(),
-            travel,
-        },
-        opening,
-    ))
+            angle: amount,
+        }
+    };
+    Some((joint, opening))
 }
 
 /// The horizontal direction into the opening a surface lies in (a surface that is a collider
