@@ -20,6 +20,8 @@ use crate::validate::{expected_from_events, validate, Verdict};
 use serde::Serialize;
 use std::path::Path;
 
+pub mod video;
+
 /// The stages of the chain.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, PartialOrd, Ord)]
 #[serde(rename_all = "snake_case")]

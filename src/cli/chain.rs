@@ -183,7 +183,8 @@ impl RunArgs {
                 backend,
                 ..Default::default()
             };
-            super::track::track_demonstration(path, &options, &self.video)?
+            let scene = Scene::load(&self.scene).map_err(bad)?;
+            super::track::track_demonstration(path, &options, &self.video, Some(&scene))?
         } else {
             let mut demo = lfo::demo::load(path).map_err(bad)?;
             if let Some(cal) = &self.video.calibration {

@@ -23,6 +23,14 @@ pub struct TrackArgs {
     /// Also write every frame into the demonstration (JPEG, on /lfo/camera/image).
     #[arg(long)]
     pub frames: bool,
+    /// Also write every frame with what was tracked drawn over it (the hands' landmarks, each
+    /// part's fitted outline and the corners followed on it) into this folder, as JPEG.
+    #[arg(long)]
+    pub overlay: Option<PathBuf>,
+    /// With --calibration: also follow this scene's articulated parts (a door, a drawer)
+    /// through the video, into the demonstration's object tracks.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// How hands are tracked.
     #[command(flatten)]
     pub tracking: TrackingArgs,
@@ -123,15 +131,123 @@ pub fn video_demonstration(
     Ok(demo)
 }
 
-/// Tracks `video` and makes its demonstration, with `options` for the tracker.
+/// Tracks `video` and makes its demonstration, with `options` for the tracker; where a
+/// scene and a calibration are given, the scene's articulated parts are followed too and
+/// become the demonstration's object tracks.
 pub fn track_demonstration(
     video: &Path,
     options: &TrackOptions,
     v: &VideoArgs,
+    scene: Option<&lfo::scene::Scene>,
 ) -> Result<lfo::demo::Demonstration, CliError> {
     let setup = v.setup()?;
-    let tracks = lfo::track::track_video(video, options, |_, _| {}).map_err(bad)?;
-    video_demonstration(video, &tracks, &setup)
+    let (tracks, parts) = track_parts(video, options, &setup, scene, |_, _| {})?;
+    let mut demo = video_demonstration(video, &tracks, &setup)?;
+    demo.objects = part_tracks(parts);
+    Ok(demo)
+}
+
+/// The object tracks of the parts whose fitted joint describes them.
+fn part_tracks(parts: Vec<lfo::chain::video::PartFit>) -> Vec<lfo::demo::ObjectTrack> {
+    parts.into_iter().filter_map(|f| f.track).collect()
+}
+
+/// Tracks the hands of `video`, and the scene's articulated parts where a scene and a
+/// calibration are given; `each` sees every frame.
+fn track_parts(
+    video: &Path,
+    options: &TrackOptions,
+    setup: &VideoSetup,
+    scene: Option<&lfo::scene::Scene>,
+    mut each: impl FnMut(&lfo::track::TrackedFrame, &lfo::track::roi::Image),
+) -> Result<(lfo::track::VideoTracks, Vec<lfo::chain::video::PartFit>), CliError> {
+    let mut watch = match (scene, &setup.calibration) {
+        (Some(scene), Some(camera)) => {
+            let (w, h) = lfo::track::video_size(video).map_err(bad)?;
+            let k = setup.camera.resolve(w, h);
+            Some(
+                lfo::chain::video::PartWatch::new(scene, camera, k)
+                    .map_err(|e| bad(format!("{}: {e}", scene.path.display())))?,
+            )
+        }
+        _ => None,
+    };
+    let tracks = lfo::track::track_video(video, options, |f, image| {
+        if let Some(w) = &mut watch {
+            w.step(f, image);
+        }
+        each(f, image);
+    })
+    .map_err(bad)?;
+    let fits = watch.map(|w| w.fits()).unwrap_or_default();
+    let to_world = setup.calibration.unwrap_or(lfo::geom::Iso3::IDENTITY);
+    for part in &fits {
+        eprintln!("{}: {}", video.display(), part_line(part, &to_world));
+        if let Some(why) = part.problem() {
+            eprintln!(
+                "{}: the {} is not tracked: {why}",
+                video.display(),
+                part.name
+            );
+        }
+    }
+    Ok((tracks, fits))
+}
+
+/// One line on what the video showed of a part: its joint in the world, and the other
+/// hypotheses' errors.
+fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> String {
+    let Some((kind, axis, point, lo, hi)) = part.joint_in_camera() else {
+        return format!("the {} was not followed", part.name);
+    };
+    let axis = to_world.rotation * axis;
+    let f = |v: rapier3d::glamx::DVec3| format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z);
+    let best = &part.fits[0];
+    let (range, unit) = match point {
+        Some(_) => (
+            format!("{:.1} to {:.1}", lo.to_degrees(), hi.to_degrees()),
+            "deg",
+        ),
+        None => (format!("{lo:.3} to {hi:.3}"), "m"),
+    };
+    let through = point.map_or(String::new(), |p| format!(" through {}", f(*to_world * p)));
+    let others: Vec<String> = part.fits[1..]
+        .iter()
+        .map(|o| format!("{} {:.2} px", o.joint.kind(), o.rms_px))
+        .collect();
+    format!(
+        "the {} is {kind} along {}{through}, {range} {unit}, in {} of {} frames ({:.2} px over {} of {} corner sightings; other fits: {})",
+        part.name,
+        f(axis),
+        best.values.iter().flatten().count(),
+        part.frames,
+        best.rms_px,
+        best.inliers,
+        best.sightings,
+        others.join(", ")
+    )
+}
+
+/// Writes the frames drawn over into `dir`.
+fn write_overlays(
+    video: &Path,
+    tracks: &lfo::track::VideoTracks,
+    parts: &[lfo::chain::video::PartFit],
+    dir: &Path,
+) -> Result<usize, CliError> {
+    #[cfg(feature = "video")]
+    {
+        lfo::chain::video::write_overlays(video, tracks, parts, dir)
+            .map_err(|e| bad(format!("{}: {e}", video.display())))
+    }
+    #[cfg(not(feature = "video"))]
+    {
+        let _ = (tracks, parts, dir);
+        Err(bad(format!(
+            "{}: this build of lfo reads no video",
+            video.display()
+        )))
+    }
 }
 
 /// The tracker's options.
@@ -245,35 +361,54 @@ impl CameraSpec {
 
 /// Runs `lfo track`.
 pub fn run(a: TrackArgs) -> CliResult {
-    if a.out.is_none() && a.json.is_none() {
+    if a.out.is_none() && a.json.is_none() && a.overlay.is_none() {
         return Err(bad(
-            "lfo track: give --out DEMO.mcap, --json TRACKS.json, or both",
+            "lfo track: give --out DEMO.mcap, --json TRACKS.json or --overlay DIR",
         ));
     }
     let options = a.tracking.options()?;
     let setup = a.video.setup()?;
     let mut frames = Vec::new();
     let mut encoding: Result<(), String> = Ok(());
-    let tracks = lfo::track::track_video(&a.video_path, &options, |f, image| {
-        if a.frames && a.out.is_some() && encoding.is_ok() {
-            match lfo::track::roi::encode_jpeg(image, 85) {
-                Ok(data) => frames.push(lfo::demo::RgbFrame {
-                    t_ns: lfo::demo::s_to_ns(f.t),
-                    format: "jpeg".into(),
-                    data,
-                }),
-                Err(e) => encoding = Err(e),
+    let scene = match &a.scene {
+        Some(path) => Some(lfo::scene::Scene::load(path).map_err(bad)?),
+        None => None,
+    };
+    if scene.is_some() && setup.calibration.is_none() {
+        return Err(bad(
+            "lfo track: --scene needs --calibration, to know where the scene stands in the video",
+        ));
+    }
+    let (tracks, parts) = track_parts(
+        &a.video_path,
+        &options,
+        &setup,
+        scene.as_ref(),
+        |f, image| {
+            if a.frames && a.out.is_some() && encoding.is_ok() {
+                match lfo::track::roi::encode_jpeg(image, 85) {
+                    Ok(data) => frames.push(lfo::demo::RgbFrame {
+                        t_ns: lfo::demo::s_to_ns(f.t),
+                        format: "jpeg".into(),
+                        data,
+                    }),
+                    Err(e) => encoding = Err(e),
+                }
             }
-        }
-    })
-    .map_err(bad)?;
+        },
+    )?;
     encoding.map_err(|e| bad(format!("{}: {e}", a.video_path.display())))?;
     if let Some(path) = &a.json {
         lfo::io::write_bytes_atomic(path, &lfo::io::json_pretty(&tracks.json())).map_err(bad)?;
     }
+    if let Some(dir) = &a.overlay {
+        let n = write_overlays(&a.video_path, &tracks, &parts, dir)?;
+        println!("{}: {n} frames drawn over", dir.display());
+    }
     if let Some(out) = &a.out {
         let mut demo = video_demonstration(&a.video_path, &tracks, &setup)?;
         demo.frames = frames;
+        demo.objects = part_tracks(parts.clone());
         lfo::demo::mcap::write(&demo, out, &Default::default()).map_err(bad)?;
     }
     let n = tracks.frames.len();

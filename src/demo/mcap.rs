@@ -436,31 +436,6 @@ mod fox {
         pub metadata: Vec<KeyValue<'static>>,
     }
 
-    /// The bones of a hand between its 21 landmarks.
-    const BONES: [(usize, usize); 21] = [
-        (0, 1),
-        (1, 2),
-        (2, 3),
-        (3, 4),
-        (0, 5),
-        (5, 6),
-        (6, 7),
-        (7, 8),
-        (5, 9),
-        (9, 10),
-        (10, 11),
-        (11, 12),
-        (9, 13),
-        (13, 14),
-        (14, 15),
-        (15, 16),
-        (13, 17),
-        (0, 17),
-        (17, 18),
-        (18, 19),
-        (19, 20),
-    ];
-
     impl ImageAnnotations {
         /// One hand's landmarks as points and its bones as lines.
         pub fn of(l: &super::HandLandmarkSample) -> ImageAnnotations {
@@ -482,7 +457,7 @@ mod fox {
                 thickness,
                 metadata: vec![],
             };
-            let bones = BONES
+            let bones = crate::demo::HAND_BONES
                 .iter()
                 .filter(|&&(a, b)| a < l.image.len() && b < l.image.len())
                 .flat_map(|&(a, b)| [at(a), at(b)])

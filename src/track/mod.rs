@@ -3,10 +3,14 @@
 //! scheme: a hand found in one frame gives the region its landmarks are looked for in the
 //! next, and the palm detector runs only while fewer hands than wanted are tracked.
 
+pub mod articulated;
 pub mod depth;
+pub mod flow;
 pub mod landmark;
 pub mod observe;
+pub mod overlay;
 pub mod palm;
+pub mod part;
 pub mod pnp;
 pub mod roi;
 #[cfg(feature = "video")]
@@ -483,6 +487,20 @@ pub fn track_video(
     _options: &TrackOptions,
     _each: impl FnMut(&TrackedFrame, &Image),
 ) -> Result<VideoTracks, TrackError> {
+    Err(TrackError::Input {
+        path: path.to_path_buf(),
+        message: "this build of lfo reads no video (build it with the video feature)".into(),
+    })
+}
+
+/// The size of a video's frames (width, height in pixels).
+pub fn video_size(path: &Path) -> Result<(usize, usize), TrackError> {
+    #[cfg(feature = "video")]
+    {
+        let reader = video::VideoReader::open(path)?;
+        Ok((reader.width, reader.height))
+    }
+    #[cfg(not(feature = "video"))]
     Err(TrackError::Input {
         path: path.to_path_buf(),
         message: "this build of lfo reads no video (build it with the video feature)".into(),

@@ -83,6 +83,31 @@ pub fn solve(k: &Intrinsics, points: &[Correspondence]) -> Result<CameraPose, St
         }
     };
     let (r, t) = refine(k, points, r, t);
+    finish(k, points, r, t)
+}
+
+/// The pose refined by Gauss-Newton on the reprojection error from `start`, as [`solve`]
+/// refines its first estimate; an error where a point falls behind the camera.
+pub fn refine_from(
+    k: &Intrinsics,
+    points: &[Correspondence],
+    start: &CameraPose,
+) -> Result<CameraPose, String> {
+    let (r, t) = refine(
+        k,
+        points,
+        mat(&start.rotation),
+        Vector3::from(start.translation),
+    );
+    finish(k, points, r, t)
+}
+
+fn finish(
+    k: &Intrinsics,
+    points: &[Correspondence],
+    r: Matrix3<f64>,
+    t: Vector3<f64>,
+) -> Result<CameraPose, String> {
     let errors: Vec<f64> = points
         .iter()
         .map(|c| reprojection(k, &r, &t, c).map_or(f64::INFINITY, |e| e[0].hypot(e[1])))

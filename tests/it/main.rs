@@ -15,6 +15,7 @@ mod eval_split;
 mod language;
 mod layers;
 mod manual;
+mod part;
 mod render;
 mod report;
 mod robots;

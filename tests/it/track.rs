@@ -227,6 +227,87 @@ fn bad_videos_and_missing_models_exit_2_naming_the_file() {
         &lfo(&["track", video, "--json", json, "--fov-deg", "0"]),
         &["--fov-deg"],
     );
+    let scene = root().join("scenes/microwave");
+    assert_bad(
+        &lfo(&[
+            "track",
+            video,
+            "--json",
+            json,
+            "--scene",
+            scene.to_str().unwrap(),
+        ]),
+        &["--scene", "--calibration"],
+    );
+}
+
+#[test]
+fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
+    if !ready(false) {
+        return;
+    }
+    // The RBO microwave video, calibrated by its marked points: the door is followed, and its
+    // fitted joint is reported; where the joint does not explain the corners followed on the
+    // door, the door is left out with why, and the chain says the recording tracks nothing.
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("cal.toml");
+    let made = lfo(&[
+        "calibrate",
+        "--points",
+        root()
+            .join("data/rbo/microwave01.points.toml")
+            .to_str()
+            .unwrap(),
+        "--scene",
+        root().join("scenes/microwave").to_str().unwrap(),
+        "--out",
+        cal.to_str().unwrap(),
+    ]);
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let (demo, frames) = (dir.path().join("m.mcap"), dir.path().join("frames"));
+    let track = lfo(&[
+        "track",
+        rbo("microwave01.avi").to_str().unwrap(),
+        "--instructions",
+        "open the microwave",
+        "--calibration",
+        cal.to_str().unwrap(),
+        "--scene",
+        root().join("scenes/microwave").to_str().unwrap(),
+        "--out",
+        demo.to_str().unwrap(),
+        "--overlay",
+        frames.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&track.stderr);
+    assert!(track.status.success(), "{err}");
+    assert!(
+        err.contains("the door is revolute") || err.contains("the door is prismatic"),
+        "{err}"
+    );
+    // Every frame drawn over, as a JPEG.
+    let jpegs: Vec<_> = std::fs::read_dir(&frames).unwrap().collect();
+    assert_eq!(jpegs.len(), 267);
+    let first = std::fs::read(frames.join("frame_00000.jpg")).unwrap();
+    assert_eq!(&first[..2], &[0xFF, 0xD8]);
+    let run = lfo(&[
+        "run",
+        demo.to_str().unwrap(),
+        "--out",
+        dir.path().join("run").to_str().unwrap(),
+    ]);
+    let chain = String::from_utf8_lossy(&run.stderr);
+    if err.contains("the door is not tracked") {
+        assert!(err.contains("px"), "{err}");
+        assert_eq!(run.status.code(), Some(3), "{chain}");
+        assert!(chain.contains("tracks no objects"), "{chain}");
+    } else {
+        assert!(!chain.contains("tracks no objects"), "{chain}");
+    }
 }
 
 #[test]

@@ -1,0 +1,301 @@
+//! What a calibrated video shows of the scene's articulated parts: each part's visible face,
+//! taken from its object's model, is followed through the frames ([`crate::track::part`]),
+//! and the poses become the recording's object tracks, as an object tracker's would.
+
+use crate::demo::{Intrinsics, ObjectTrack};
+use crate::geom::Iso3;
+use crate::scene::Scene;
+use crate::track::articulated::{Joint, JointFit, JointParams};
+use crate::track::part::{Occluder, PartModel, PartParams, PartTracker};
+use crate::track::roi::Image;
+use crate::track::TrackedFrame;
+use rapier3d::glamx::DVec3;
+
+/// The face of an articulated part that a camera sees largest when every joint is at zero,
+/// in the part link's frame, and the part's pose in the camera frame; none where the part
+/// has no box-shaped collision facing the camera.
+pub fn part_model(
+    scene: &Scene,
+    articulation: &str,
+    camera_to_world: &Iso3,
+    k: &Intrinsics,
+) -> Option<PartModel> {
+    let a = scene.articulation(articulation)?;
+    let link = scene.articulation_link(articulation)?;
+    let model = scene.object(&a.object)?.model.as_ref()?;
+    let index = model.robot.links.iter().position(|l| l.name == link)?;
+    let link_world = scene.link_pose(&a.object, Some(&link))?;
+    let start = camera_to_world.inverse() * link_world;
+    let eye = start.inverse_transform_point(DVec3::ZERO);
+    let project = |p: DVec3| {
+        let c = start * p;
+        (c.z > 1e-3).then(|| [k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy])
+    };
+    let mut best: Option<(f64, Vec<DVec3>)> = None;
+    for shape in &model.shapes[index] {
+        let Some(cuboid) = shape.shape.as_cuboid() else {
+            continue;
+        };
+        let h = cuboid.half_extents;
+        let half = [h.x as f64, h.y as f64, h.z as f64];
+        for axis in 0..3 {
+            for sign in [-1.0, 1.0] {
+                let face = box_face(half, axis, sign).map(|p| shape.local * p).to_vec();
+                let centre = face.iter().sum::<DVec3>() / 4.0;
+                let normal = shape.local.rotation * (DVec3::AXES[axis] * sign);
+                if normal.dot(eye - centre) <= 0.0 {
+                    continue;
+                }
+                let Some(pixels) = face.iter().map(|p| project(*p)).collect::<Option<Vec<_>>>()
+                else {
+                    continue;
+                };
+                let area = shoelace(&pixels);
+                if best.as_ref().is_none_or(|(b, _)| area > *b) {
+                    best = Some((area, face));
+                }
+            }
+        }
+    }
+    let (_, face) = best?;
+    Some(PartModel {
+        name: articulation.to_owned(),
+        face,
+        start,
+    })
+}
+
+/// The four corners of the face of a box of half extents `half` normal to `axis` on the
+/// `sign` side, in order around it.
+fn box_face(half: [f64; 3], axis: usize, sign: f64) -> [DVec3; 4] {
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+    [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(a, b)| {
+        let mut p = [0.0; 3];
+        p[axis] = sign * half[axis];
+        p[u] = a * half[u];
+        p[v] = b * half[v];
+        DVec3::from_array(p)
+    })
+}
+
+/// The area of a polygon in the image (px²).
+fn shoelace(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| p[i][0] * p[(i + 1) % n][1] - p[(i + 1) % n][0] * p[i][1])
+        .sum::<f64>()
+        .abs()
+        / 2.0
+}
+
+/// The scene's articulated parts followed through a calibrated video, frame by frame.
+pub struct PartWatch {
+    trackers: Vec<PartTracker>,
+}
+
+impl PartWatch {
+    /// Watches every articulated part of `scene` that a camera at `camera_to_world` with
+    /// intrinsics `k` sees; an error names a part that cannot be followed.
+    pub fn new(scene: &Scene, camera_to_world: &Iso3, k: Intrinsics) -> Result<PartWatch, String> {
+        let mut trackers = Vec::new();
+        for a in &scene.config.articulations {
+            let Some(model) = part_model(scene, &a.name, camera_to_world, &k) else {
+                continue;
+            };
+            trackers.push(PartTracker::new(k, model, PartParams::default())?);
+        }
+        Ok(PartWatch { trackers })
+    }
+
+    /// Follows the parts into the next frame, with the hands tracked in it.
+    pub fn step(&mut self, frame: &TrackedFrame, image: &Image) {
+        let (w, h) = (image.width as f64, image.height as f64);
+        let occluders: Vec<Occluder> = frame
+            .hands
+            .iter()
+            .flat_map(|hand| Occluder::of_hand(&hand.pixels(w, h)))
+            .collect();
+        for t in &mut self.trackers {
+            t.step(frame.t, image, &occluders);
+        }
+    }
+
+    /// Each part's joint fitted to what was followed ([`PartTracker::fit`]), the best first.
+    pub fn fits(&self) -> Vec<PartFit> {
+        self.trackers
+            .iter()
+            .map(|t| {
+                let fits = t.fit(&JointParams::default());
+                let track = fits
+                    .first()
+                    .filter(|f| fit_problem(f, t.frames()).is_none())
+                    .map(|f| t.fitted_track(f));
+                PartFit {
+                    name: t.name().to_owned(),
+                    start: t.start(),
+                    face: t.face().to_vec(),
+                    intrinsics: t.intrinsics(),
+                    corners: t.history().iter().map(|f| f.seen.clone()).collect(),
+                    followed: t.samples().len(),
+                    frames: t.frames(),
+                    fits,
+                    track,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Largest root mean square reprojection error of a joint that explains the corners (px):
+/// three times the bound a corner's forward-backward flow error is held to.
+pub const MAX_JOINT_RMS_PX: f64 = 3.0;
+
+/// Fewest corners moving with a part that its joint is told from: twice the corners a frame's
+/// value is solved from.
+pub const MIN_MOVING_CORNERS: usize = 12;
+
+/// Why a fitted joint does not describe the part: its corners reproject too far, or too few
+/// frames had corners enough to place it; none where it does.
+pub fn fit_problem(fit: &JointFit, frames: usize) -> Option<String> {
+    let placed = fit.values.iter().flatten().count();
+    let moving = fit.moving.iter().filter(|m| **m).count();
+    if moving < MIN_MOVING_CORNERS {
+        Some(format!(
+            "{moving} of the {} corners followed on it move with it, fewer than {MIN_MOVING_CORNERS}",
+            fit.moving.len()
+        ))
+    } else if fit.rms_px > MAX_JOINT_RMS_PX {
+        Some(format!(
+            "its best joint ({}) reprojects the corners followed on it to {:.1} px, more than {MAX_JOINT_RMS_PX} px: what moved on its face is not the part alone (something seen through it, or held in front of it)",
+            fit.joint.kind(),
+            fit.rms_px
+        ))
+    } else if 2 * placed < frames {
+        Some(format!(
+            "corners enough to place it were followed in {placed} of {frames} frames, under half"
+        ))
+    } else {
+        None
+    }
+}
+
+/// What a video showed of one part.
+#[derive(Clone, Debug)]
+pub struct PartFit {
+    /// The part (the scene's articulation).
+    pub name: String,
+    /// Its pose in the camera frame at the first frame.
+    pub start: Iso3,
+    /// Its face's corners in its frame.
+    pub face: Vec<DVec3>,
+    /// The camera's intrinsics.
+    pub intrinsics: Intrinsics,
+    /// Each corner followed on it: (frame, pixel) of its sightings.
+    pub corners: Vec<Vec<(usize, [f64; 2])>>,
+    /// Frames in which its free pose was solved.
+    pub followed: usize,
+    /// Frames in all.
+    pub frames: usize,
+    /// Every joint hypothesis fitted, the best first.
+    pub fits: Vec<JointFit>,
+    /// Its poses in the camera frame as the best joint moves it.
+    pub track: Option<ObjectTrack>,
+}
+
+impl PartFit {
+    /// The face's outline in frame `frame` as the best joint places it (px).
+    pub fn outline(&self, frame: usize) -> Option<Vec<[f64; 2]>> {
+        let best = self.fits.first()?;
+        let pose = self.start
+            * best
+                .joint
+                .motion(best.values.get(frame).copied().flatten()?);
+        let k = &self.intrinsics;
+        self.face
+            .iter()
+            .map(|p| {
+                let c = pose * *p;
+                (c.z > 1e-6).then(|| [k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy])
+            })
+            .collect()
+    }
+
+    /// Why the part's track was left out of the demonstration, if it was.
+    pub fn problem(&self) -> Option<String> {
+        match self.fits.first() {
+            None => Some("no corners were followed on it".into()),
+            Some(f) => fit_problem(f, self.frames),
+        }
+    }
+
+    /// The best joint in the camera frame: its kind, unit axis and (revolute) a point on it,
+    /// and the range of its values (rad or m).
+    pub fn joint_in_camera(&self) -> Option<(&'static str, DVec3, Option<DVec3>, f64, f64)> {
+        let best = self.fits.first()?;
+        let r = self.start.rotation;
+        let (axis, point) = match best.joint {
+            Joint::Revolute { axis, point } => (r * axis, Some(self.start * point)),
+            Joint::Prismatic { axis } => (r * axis, None),
+        };
+        let values: Vec<f64> = best.values.iter().flatten().copied().collect();
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Some((best.joint.kind(), axis, point, lo, hi))
+    }
+}
+
+/// Draws onto `image` (frame `index` of a video) the hands tracked in it, each part's outline
+/// as its fitted joint places it, and the corners followed on the part (moving with it, or
+/// standing still).
+pub fn draw_frame(image: &mut Image, index: usize, frame: &TrackedFrame, parts: &[PartFit]) {
+    use crate::track::overlay;
+    let (w, h) = (image.width as f64, image.height as f64);
+    for part in parts {
+        let moving = part
+            .fits
+            .first()
+            .map(|f| f.moving.as_slice())
+            .unwrap_or(&[]);
+        for (c, seen) in part.corners.iter().enumerate() {
+            if let Some((_, px)) = seen.iter().find(|(f, _)| *f == index) {
+                let colour = if moving.get(c).copied().unwrap_or(false) {
+                    overlay::MOVING
+                } else {
+                    overlay::STILL
+                };
+                overlay::disc(image, *px, 1.5, colour);
+            }
+        }
+        if let Some(outline) = part.outline(index) {
+            overlay::polygon(image, &outline, 2.0, overlay::PART);
+        }
+    }
+    for hand in &frame.hands {
+        overlay::hand(image, &hand.pixels(w, h));
+    }
+}
+
+/// Writes every frame of the video at `path`, drawn over as [`draw_frame`] draws it, into
+/// `dir` as `frame_00000.jpg`, ...; returns how many were written.
+#[cfg(feature = "video")]
+pub fn write_overlays(
+    path: &std::path::Path,
+    tracks: &crate::track::VideoTracks,
+    parts: &[PartFit],
+    dir: &std::path::Path,
+) -> Result<usize, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut reader = crate::track::video::VideoReader::open(path).map_err(|e| e.to_string())?;
+    let mut index = 0;
+    while let Some((_, mut image)) = reader.next_frame().map_err(|e| e.to_string())? {
+        let Some(frame) = tracks.frames.get(index) else {
+            break;
+        };
+        draw_frame(&mut image, index, frame, parts);
+        let jpeg = crate::track::roi::encode_jpeg(&image, 85)?;
+        let out = dir.join(format!("frame_{index:05}.jpg"));
+        crate::io::write_bytes_atomic(&out, &jpeg).map_err(|e| e.to_string())?;
+        index += 1;
+    }
+    Ok(index)
+}

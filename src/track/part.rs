@@ -1,0 +1,606 @@
+//! An object's moving part (a door, a drawer front) followed through a calibrated video: corners
+//! on the part's visible face are tracked by optical flow ([`super::flow`]), and in each frame
+//! the part's pose is the rigid motion of the face that best reprojects them (robust PnP from
+//! the previous frame's pose). The pose is free in six dimensions: whether the part turned
+//! about a hinge or slid along a rail is left to what reads the track.
+//!
+//! The face's corners come from the object's model and the part's pose at the first frame
+//! from the camera's calibration, so the part must be at rest in its model's pose when the
+//! video starts (a closed door). Corners are looked for only on the face and away from the
+//! hands and forearms the hand tracker found; where too few remain, new ones are found on the
+//! face where the current pose puts it.
+
+use super::articulated::{fit_joint, FeatureTrack, JointFit, JointParams};
+use super::flow::{corners, track_points, CornerParams, FlowParams, Gray, Pyramid, Region};
+use super::pnp::{refine_from, CameraPose, Correspondence};
+use super::roi::Image;
+use crate::demo::{s_to_ns, Intrinsics, ObjectTrack, PoseSample};
+use crate::geom::Iso3;
+use rapier3d::glamx::{DMat3, DQuat, DVec3};
+
+/// A part to follow: its name, its visible face, and where it is at the first frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartModel {
+    /// The track's name (the scene's articulation).
+    pub name: String,
+    /// The face's corners in the part's frame, in order around it, on one plane.
+    pub face: Vec<DVec3>,
+    /// The part's pose in the camera frame (OpenCV axes) at the first frame.
+    pub start: Iso3,
+}
+
+/// Settings of the part tracker.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartParams {
+    /// The optical flow.
+    pub flow: FlowParams,
+    /// The corner detector.
+    pub corners: CornerParams,
+    /// Corners are looked for again when fewer than this fraction of the most are tracked.
+    pub reseed_fraction: f64,
+    /// Fewest corners a pose is solved from.
+    pub min_points: usize,
+    /// How far inside the face's outline corners are taken (px).
+    pub margin_px: f64,
+    /// A corner farther than this from its reprojection is an outlier (px), or farther than
+    /// three robust standard deviations where those are larger.
+    pub max_error_px: f64,
+    /// Largest turn of the part between two frames (degrees); a larger one is a lost frame.
+    pub max_turn_deg: f64,
+    /// Largest shift of the part between two frames (m); a larger one is a lost frame.
+    pub max_shift_m: f64,
+}
+
+impl Default for PartParams {
+    fn default() -> Self {
+        PartParams {
+            flow: FlowParams::default(),
+            corners: CornerParams {
+                max_corners: 200,
+                quality: 0.005,
+                min_response: 2.0,
+                ..CornerParams::default()
+            },
+            reseed_fraction: 0.6,
+            min_points: 8,
+            margin_px: 6.0,
+            max_error_px: 2.0,
+            max_turn_deg: 10.0,
+            max_shift_m: 0.05,
+        }
+    }
+}
+
+/// Something in front of the part in one frame: a disc or a thick segment (px).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Occluder {
+    /// One end.
+    pub a: [f64; 2],
+    /// The other end (equal to `a` for a disc).
+    pub b: [f64; 2],
+    /// Half the thickness.
+    pub radius: f64,
+}
+
+impl Occluder {
+    /// Whether `p` lies within the occluder.
+    pub fn covers(&self, p: [f64; 2]) -> bool {
+        let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+        let len2 = dx * dx + dy * dy;
+        let s = if len2 > 0.0 {
+            (((p[0] - self.a[0]) * dx + (p[1] - self.a[1]) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (cx, cy) = (self.a[0] + s * dx, self.a[1] + s * dy);
+        (p[0] - cx).hypot(p[1] - cy) <= self.radius
+    }
+
+    /// What a tracked hand hides: its landmarks' disc, what it holds (a segment from the
+    /// wrist through the middle fingertip, as far again beyond it), and its forearm (a segment
+    /// from the wrist away from the middle finger's knuckle, three hand lengths long).
+    pub fn of_hand(landmarks: &[[f64; 2]]) -> Vec<Occluder> {
+        if landmarks.len() < 13 {
+            return Vec::new();
+        }
+        let n = landmarks.len() as f64;
+        let c = [
+            landmarks.iter().map(|p| p[0]).sum::<f64>() / n,
+            landmarks.iter().map(|p| p[1]).sum::<f64>() / n,
+        ];
+        let reach = landmarks
+            .iter()
+            .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
+            .fold(0.0, f64::max);
+        let (wrist, knuckle, tip) = (landmarks[0], landmarks[9], landmarks[12]);
+        let along = [wrist[0] - knuckle[0], wrist[1] - knuckle[1]];
+        let length = along[0].hypot(along[1]).max(1e-9);
+        let elbow = [
+            wrist[0] + along[0] / length * 6.0 * reach,
+            wrist[1] + along[1] / length * 6.0 * reach,
+        ];
+        let beyond = [2.0 * tip[0] - wrist[0], 2.0 * tip[1] - wrist[1]];
+        vec![
+            Occluder {
+                a: c,
+                b: c,
+                radius: 1.3 * reach + 8.0,
+            },
+            Occluder {
+                a: wrist,
+                b: beyond,
+                radius: 0.8 * reach + 8.0,
+            },
+            Occluder {
+                a: wrist,
+                b: elbow,
+                radius: 0.8 * reach + 8.0,
+            },
+        ]
+    }
+}
+
+/// The part's pose in one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartSample {
+    /// Time (s).
+    pub t: f64,
+    /// The part's pose in the camera frame.
+    pub pose: Iso3,
+    /// Corners the pose was solved from.
+    pub inliers: usize,
+    /// Their root mean square reprojection error (px).
+    pub rms_px: f64,
+}
+
+/// A corner on the part: where it is on the part and where it was last seen.
+#[derive(Clone, Copy, Debug)]
+struct Feature {
+    id: usize,
+    local: DVec3,
+    pixel: [f64; 2],
+}
+
+/// Follows one part through the frames of a video.
+pub struct PartTracker {
+    k: Intrinsics,
+    model: PartModel,
+    params: PartParams,
+    pose: Iso3,
+    normal: DVec3,
+    features: Vec<Feature>,
+    previous: Option<Pyramid>,
+    samples: Vec<PartSample>,
+    frames: usize,
+    times: Vec<f64>,
+    history: Vec<FeatureTrack>,
+}
+
+/// The unit normal of a planar polygon (Newell's method); none for a degenerate one.
+fn polygon_normal(face: &[DVec3]) -> Option<DVec3> {
+    let mut n = DVec3::ZERO;
+    for (i, a) in face.iter().enumerate() {
+        let b = face[(i + 1) % face.len()];
+        n += DVec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    (n.length() > 1e-9 && n.is_finite()).then(|| n.normalize())
+}
+
+fn to_camera_pose(pose: &Iso3) -> CameraPose {
+    let m = DMat3::from_quat(pose.rotation);
+    CameraPose {
+        rotation: [0, 1, 2].map(|i| [0, 1, 2].map(|j| m.col(j)[i])),
+        translation: pose.translation.to_array(),
+        rms_px: 0.0,
+        errors_px: Vec::new(),
+    }
+}
+
+fn from_camera_pose(pose: &CameraPose) -> Iso3 {
+    let r = pose.rotation;
+    let m = DMat3::from_cols(
+        DVec3::new(r[0][0], r[1][0], r[2][0]),
+        DVec3::new(r[0][1], r[1][1], r[2][1]),
+        DVec3::new(r[0][2], r[1][2], r[2][2]),
+    );
+    Iso3::from_parts(
+        DVec3::from_array(pose.translation),
+        DQuat::from_mat3(&m).normalize(),
+    )
+}
+
+impl PartTracker {
+    /// A tracker of `model` seen through a camera of intrinsics `k`; an error where the face
+    /// is not a polygon on one plane or is not in front of the camera.
+    pub fn new(k: Intrinsics, model: PartModel, params: PartParams) -> Result<PartTracker, String> {
+        if model.face.len() < 3 || model.face.iter().any(|p| !p.is_finite()) {
+            return Err(format!(
+                "{}: the face needs at least 3 finite corners",
+                model.name
+            ));
+        }
+        let normal = polygon_normal(&model.face)
+            .ok_or_else(|| format!("{}: the face has no area", model.name))?;
+        let extent = model
+            .face
+            .iter()
+            .map(|p| (*p - model.face[0]).length())
+            .fold(0.0, f64::max);
+        if model
+            .face
+            .iter()
+            .any(|p| (*p - model.face[0]).dot(normal).abs() > 0.01 * extent)
+        {
+            return Err(format!(
+                "{}: the face's corners are not on one plane",
+                model.name
+            ));
+        }
+        if model.face.iter().any(|p| (model.start * *p).z <= 1e-3) {
+            return Err(format!(
+                "{}: the face is not in front of the camera at the first frame",
+                model.name
+            ));
+        }
+        Ok(PartTracker {
+            k,
+            pose: model.start,
+            model,
+            params,
+            normal,
+            features: Vec::new(),
+            previous: None,
+            samples: Vec::new(),
+            frames: 0,
+            times: Vec::new(),
+            history: Vec::new(),
+        })
+    }
+
+    fn project(&self, p_camera: DVec3) -> Option<[f64; 2]> {
+        (p_camera.z > 1e-6).then(|| {
+            [
+                self.k.fx * p_camera.x / p_camera.z + self.k.cx,
+                self.k.fy * p_camera.y / p_camera.z + self.k.cy,
+            ]
+        })
+    }
+
+    /// The face's outline in the image at the current pose.
+    fn outline(&self) -> Option<Vec<[f64; 2]>> {
+        self.model
+            .face
+            .iter()
+            .map(|p| self.project(self.pose * *p))
+            .collect()
+    }
+
+    /// The point of the face (in the part's frame) seen at `pixel`, at the current pose.
+    fn on_face(&self, pixel: [f64; 2]) -> Option<DVec3> {
+        let ray = DVec3::new(
+            (pixel[0] - self.k.cx) / self.k.fx,
+            (pixel[1] - self.k.cy) / self.k.fy,
+            1.0,
+        );
+        let n = self.pose.rotation * self.normal;
+        let origin = self.pose * self.model.face[0];
+        let denom = ray.dot(n);
+        if denom.abs() < 1e-6 {
+            return None;
+        }
+        let s = origin.dot(n) / denom;
+        (s > 0.0).then(|| self.pose.inverse_transform_point(ray * s))
+    }
+
+    /// Follows the part into the next frame (time `t` in seconds), with what hides it there.
+    pub fn step(&mut self, t: f64, image: &Image, occluders: &[Occluder]) {
+        let pyramid = Pyramid::new(Gray::from_rgb(image), self.params.flow.levels);
+        let hidden = |p: [f64; 2]| occluders.iter().any(|o| o.covers(p));
+        if let Some(previous) = &self.previous {
+            let pixels: Vec<[f64; 2]> = self.features.iter().map(|f| f.pixel).collect();
+            let moved = track_points(previous, &pyramid, &pixels, &self.params.flow);
+            self.features = self
+                .features
+                .iter()
+                .zip(moved)
+                .filter_map(|(f, m)| {
+                    m.filter(|&p| !hidden(p))
+                        .map(|pixel| Feature { pixel, ..*f })
+                })
+                .collect();
+            if let Some(sample) = self.solve(t) {
+                self.pose = sample.pose;
+                self.samples.push(sample);
+            }
+        } else {
+            self.samples.push(PartSample {
+                t,
+                pose: self.pose,
+                inliers: 0,
+                rms_px: 0.0,
+            });
+        }
+        let wanted = self.params.corners.max_corners;
+        if (self.features.len() as f64) < self.params.reseed_fraction * wanted as f64 {
+            self.reseed(pyramid.base(), &hidden);
+        }
+        for f in &self.features {
+            self.history[f.id].seen.push((self.frames, f.pixel));
+        }
+        self.previous = Some(pyramid);
+        self.times.push(t);
+        self.frames += 1;
+    }
+
+    /// The pose at time `t` from the tracked corners; none where too few agree or the part
+    /// would have jumped. Outliers are dropped from the corners.
+    fn solve(&mut self, t: f64) -> Option<PartSample> {
+        let p = self.params;
+        if self.features.len() < p.min_points {
+            return None;
+        }
+        let mut keep = vec![true; self.features.len()];
+        let mut pose = to_camera_pose(&self.pose);
+        for _ in 0..3 {
+            let points: Vec<Correspondence> = self
+                .features
+                .iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(f, _)| Correspondence {
+                    world: f.local.to_array(),
+                    pixel: f.pixel,
+                })
+                .collect();
+            if points.len() < p.min_points {
+                return None;
+            }
+            pose = refine_from(&self.k, &points, &pose).ok()?;
+            let iso = from_camera_pose(&pose);
+            let errors: Vec<f64> = self
+                .features
+                .iter()
+                .map(|f| {
+                    self.project(iso * f.local).map_or(f64::INFINITY, |q| {
+                        (q[0] - f.pixel[0]).hypot(q[1] - f.pixel[1])
+                    })
+                })
+                .collect();
+            let mut sorted: Vec<f64> = errors.iter().copied().filter(|e| e.is_finite()).collect();
+            sorted.sort_by(f64::total_cmp);
+            let median = sorted
+                .get(sorted.len() / 2)
+                .copied()
+                .unwrap_or(f64::INFINITY);
+            let limit = p.max_error_px.max(3.0 * 1.4826 * median);
+            keep = errors.iter().map(|&e| e <= limit).collect();
+        }
+        let iso = from_camera_pose(&pose);
+        let turn = self.pose.rotation.angle_between(iso.rotation).to_degrees();
+        let shift = (iso.translation - self.pose.translation).length();
+        if turn > p.max_turn_deg || shift > p.max_shift_m {
+            return None;
+        }
+        let inliers: Vec<Feature> = self
+            .features
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(f, _)| *f)
+            .collect();
+        if inliers.len() < p.min_points {
+            return None;
+        }
+        let rms = (inliers
+            .iter()
+            .map(|f| {
+                let q = self.project(iso * f.local).unwrap_or([f64::INFINITY; 2]);
+                (q[0] - f.pixel[0]).powi(2) + (q[1] - f.pixel[1]).powi(2)
+            })
+            .sum::<f64>()
+            / inliers.len() as f64)
+            .sqrt();
+        self.features = inliers;
+        Some(PartSample {
+            t,
+            pose: iso,
+            inliers: self.features.len(),
+            rms_px: rms,
+        })
+    }
+
+    /// Finds new corners on the face where the current pose puts it.
+    fn reseed(&mut self, image: &Gray, hidden: &dyn Fn([f64; 2]) -> bool) {
+        let Some(outline) = self.outline() else {
+            return;
+        };
+        let margin = self.params.margin_px;
+        let keep = |x: f64, y: f64| inside(&outline, [x, y], margin) && !hidden([x, y]);
+        let have: Vec<[f64; 2]> = self.features.iter().map(|f| f.pixel).collect();
+        let params = CornerParams {
+            max_corners: self.params.corners.max_corners - self.features.len(),
+            ..self.params.corners
+        };
+        let (xs, ys) = (outline.iter().map(|p| p[0]), outline.iter().map(|p| p[1]));
+        let clamp = |v: f64, hi: usize| v.clamp(0.0, hi as f64) as usize;
+        let region = Region {
+            x0: clamp(
+                xs.clone().fold(f64::INFINITY, f64::min).floor(),
+                image.width,
+            ),
+            y0: clamp(
+                ys.clone().fold(f64::INFINITY, f64::min).floor(),
+                image.height,
+            ),
+            x1: clamp(
+                xs.fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0,
+                image.width,
+            ),
+            y1: clamp(
+                ys.fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0,
+                image.height,
+            ),
+        };
+        for pixel in corners(image, region, keep, &have, &params) {
+            if let Some(local) = self.on_face(pixel) {
+                let id = self.history.len();
+                self.history.push(FeatureTrack {
+                    local,
+                    seen: Vec::new(),
+                });
+                self.features.push(Feature { id, local, pixel });
+            }
+        }
+    }
+
+    /// The poses found so far, one per frame where the part was seen.
+    pub fn samples(&self) -> &[PartSample] {
+        &self.samples
+    }
+
+    /// Frames stepped through.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// The part's joint fitted to every corner followed, the best first
+    /// ([`fit_joint`]).
+    pub fn fit(&self, params: &JointParams) -> Vec<JointFit> {
+        fit_joint(
+            &self.k,
+            self.model.start,
+            &self.model.face,
+            &self.history,
+            self.frames,
+            params,
+        )
+    }
+
+    /// The part's poses in the camera frame as a fitted joint moves it, named as the model:
+    /// one per frame with a joint value.
+    pub fn fitted_track(&self, fit: &JointFit) -> ObjectTrack {
+        ObjectTrack {
+            name: self.model.name.clone(),
+            poses: fit
+                .values
+                .iter()
+                .zip(&self.times)
+                .filter_map(|(v, &t)| {
+                    let pose = self.model.start * fit.joint.motion((*v)?);
+                    Some(PoseSample {
+                        t_ns: s_to_ns(t),
+                        position: pose.translation.to_array(),
+                        orientation: pose.rotation.to_array(),
+                    })
+                })
+                .collect(),
+        }
+    }
+
+    /// The face's corners in the part's frame.
+    pub fn face(&self) -> &[DVec3] {
+        &self.model.face
+    }
+
+    /// The camera's intrinsics.
+    pub fn intrinsics(&self) -> Intrinsics {
+        self.k
+    }
+
+    /// Every corner followed, with where it showed in each frame.
+    pub fn history(&self) -> &[FeatureTrack] {
+        &self.history
+    }
+
+    /// The part's name.
+    pub fn name(&self) -> &str {
+        &self.model.name
+    }
+
+    /// The part's pose in the camera frame at the first frame.
+    pub fn start(&self) -> Iso3 {
+        self.model.start
+    }
+
+    /// The free poses as an object track in the camera frame, named as the model.
+    pub fn track(&self) -> ObjectTrack {
+        ObjectTrack {
+            name: self.model.name.clone(),
+            poses: self
+                .samples
+                .iter()
+                .map(|s| PoseSample {
+                    t_ns: s_to_ns(s.t),
+                    position: s.pose.translation.to_array(),
+                    orientation: s.pose.rotation.to_array(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Whether `p` lies inside the polygon `poly` and at least `margin` from its edges.
+fn inside(poly: &[[f64; 2]], p: [f64; 2], margin: f64) -> bool {
+    let mut crossings = false;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                crossings = !crossings;
+            }
+        }
+        let edge = Occluder {
+            a,
+            b,
+            radius: margin,
+        };
+        if edge.covers(p) {
+            return false;
+        }
+    }
+    crossings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_point_inside_a_square_and_off_its_edges_is_inside() {
+        let sq = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+        assert!(inside(&sq, [5.0, 5.0], 2.0));
+        assert!(!inside(&sq, [1.0, 5.0], 2.0));
+        assert!(!inside(&sq, [12.0, 5.0], 0.0));
+    }
+
+    #[test]
+    fn a_forearm_reaches_away_from_the_fingers() {
+        // A hand pointing up: the wrist below the knuckles; the forearm hides what is below.
+        let mut lm = vec![[100.0, 100.0]; 21];
+        lm[0] = [100.0, 120.0];
+        lm[9] = [100.0, 90.0];
+        lm[12] = [100.0, 70.0];
+        let occ = Occluder::of_hand(&lm);
+        assert!(occ.iter().any(|o| o.covers([100.0, 200.0])));
+        // What it holds, up to a hand length beyond the fingertips.
+        assert!(occ.iter().any(|o| o.covers([100.0, 30.0])));
+        assert!(!occ.iter().any(|o| o.covers([100.0, -40.0])));
+        assert!(!occ.iter().any(|o| o.covers([200.0, 100.0])));
+    }
+
+    #[test]
+    fn camera_poses_convert_both_ways() {
+        let pose = Iso3::from_parts(
+            DVec3::new(0.1, -0.2, 0.8),
+            DQuat::from_euler(rapier3d::glamx::EulerRot::XYZ, 0.3, -0.5, 1.1),
+        );
+        let back = from_camera_pose(&to_camera_pose(&pose));
+        let p = DVec3::new(0.3, 0.1, -0.2);
+        assert!((back * p - pose * p).length() < 1e-12);
+    }
+}

@@ -1,0 +1,181 @@
+//! The part tracker on rendered frames whose truth is known: a textured door turning about
+//! its hinge, and a drawer front sliding out, in front of a textured wall, ray-cast here
+//! independently of the tracker. The fitted joint must be the one rendered.
+
+use lfo::demo::Intrinsics;
+use lfo::geom::Iso3;
+use lfo::track::articulated::{Joint, JointParams};
+use lfo::track::part::{Occluder, PartModel, PartParams, PartTracker};
+use lfo::track::roi::Image;
+use rapier3d::glamx::{DMat3, DQuat, DVec3};
+
+/// The face: 0.36 m wide (y), 0.28 m tall (z), in the part's plane x = 0, its normal +x
+/// towards the camera.
+const WIDTH: f64 = 0.36;
+const HEIGHT: f64 = 0.28;
+
+fn face() -> Vec<DVec3> {
+    vec![
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(0.0, WIDTH, 0.0),
+        DVec3::new(0.0, WIDTH, HEIGHT),
+        DVec3::new(0.0, 0.0, HEIGHT),
+    ]
+}
+
+/// A smooth checkerboard of `cell` metres (values 60 to 200).
+fn checker(u: f64, v: f64, cell: f64) -> f64 {
+    let s = |x: f64| (3.0 * (x * std::f64::consts::PI / cell).sin()).tanh();
+    130.0 + 70.0 * s(u) * s(v)
+}
+
+/// The camera (intrinsics, and the part's pose in its frame at rest): 0.8 m in front of the
+/// face, a little to its side and above.
+fn camera() -> (Intrinsics, Iso3) {
+    let k = Intrinsics::from_fov(320, 240, 60.0);
+    let eye = DVec3::new(0.8, 0.3, 0.3);
+    let z = (DVec3::new(0.0, WIDTH / 2.0, HEIGHT / 2.0) - eye).normalize();
+    let x = z.cross(DVec3::Z).normalize();
+    let rot = DQuat::from_mat3(&DMat3::from_cols(x, z.cross(x), z));
+    (k, Iso3::from_parts(eye, rot).inverse())
+}
+
+/// A see-through window in the face (y and z ranges, m), as a microwave door has.
+type Window = Option<([f64; 2], [f64; 2])>;
+
+/// The frame with the part moved by `motion` (in its frame at rest): the face's checker where
+/// the ray meets the face outside its window, else a wall 0.3 m behind it with a coarser
+/// checker.
+fn render(k: &Intrinsics, start: &Iso3, motion: &Iso3, window: Window) -> Image {
+    let pose = *start * *motion;
+    let inv = pose.inverse();
+    let wall = start.inverse();
+    let mut rgb = Vec::with_capacity((k.width * k.height * 3) as usize);
+    for py in 0..k.height {
+        for px in 0..k.width {
+            let ray = DVec3::new((px as f64 - k.cx) / k.fx, (py as f64 - k.cy) / k.fy, 1.0);
+            // The ray in the part's frame: origin and direction.
+            let (o, d) = (inv * DVec3::ZERO, inv.rotation * ray);
+            let on_face = (d.x.abs() > 1e-9)
+                .then(|| o + d * (-o.x / d.x))
+                .filter(|p| (0.0..=WIDTH).contains(&p.y) && (0.0..=HEIGHT).contains(&p.z))
+                .filter(|p| {
+                    window.is_none_or(|(y, z)| {
+                        !((y[0]..=y[1]).contains(&p.y) && (z[0]..=z[1]).contains(&p.z))
+                    })
+                });
+            let value = match on_face {
+                Some(p) => checker(p.y, p.z, 0.03),
+                None => {
+                    let (o, d) = (wall * DVec3::ZERO, wall.rotation * ray);
+                    let p = o + d * ((-0.3 - o.x) / d.x);
+                    0.6 * checker(p.y + 0.013, p.z + 0.007, 0.05) + 20.0
+                }
+            };
+            let g = value.clamp(0.0, 255.0) as u8;
+            rgb.extend([g, g, g]);
+        }
+    }
+    Image {
+        width: k.width as usize,
+        height: k.height as usize,
+        rgb,
+    }
+}
+
+/// Tracks the part moved by `joint` through `values`, with an occluder in some frames, and
+/// returns the best fit.
+fn follow(joint: Joint, values: &[f64], window: Window) -> lfo::track::articulated::JointFit {
+    let (k, start) = camera();
+    let model = PartModel {
+        name: "part".into(),
+        face: face(),
+        start,
+    };
+    let mut tracker = PartTracker::new(k, model, PartParams::default()).expect("tracker");
+    for (i, &v) in values.iter().enumerate() {
+        let image = render(&k, &start, &joint.motion(v), window);
+        // A hand-sized disc over the face's middle for a third of the frames.
+        let hidden = if (10..20).contains(&i) {
+            vec![Occluder {
+                a: [160.0, 120.0],
+                b: [160.0, 120.0],
+                radius: 25.0,
+            }]
+        } else {
+            Vec::new()
+        };
+        tracker.step(i as f64 / 30.0, &image, &hidden);
+    }
+    let fits = tracker.fit(&JointParams::default());
+    fits.into_iter().next().expect("a fit")
+}
+
+/// A smooth opening from 0 to `to` over `n` frames.
+fn ramp(to: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| to * 0.5 * (1.0 - (std::f64::consts::PI * i as f64 / (n - 1) as f64).cos()))
+        .collect()
+}
+
+#[test]
+fn a_door_turned_before_the_camera_is_fitted_as_its_hinge() {
+    // The hinge along the face's left edge (seen from the camera), 1 cm behind the face,
+    // opening towards the camera by 40 degrees; the wall shows through a window in the door,
+    // and the corners seen through it stand still.
+    let truth = Joint::Revolute {
+        axis: DVec3::new(0.0, 0.0, -1.0),
+        point: DVec3::new(-0.01, WIDTH, 0.0),
+    };
+    let values = ramp(40f64.to_radians(), 40);
+    let fit = follow(truth, &values, Some(([0.08, 0.28], [0.07, 0.21])));
+    let moving = fit.moving.iter().filter(|m| **m).count();
+    let still = fit.moving.len() - moving;
+    assert!(moving >= 12 && still >= 5, "{moving} moving, {still} still");
+    let Joint::Revolute { axis, point } = fit.joint else {
+        panic!("fitted {:?}", fit.joint)
+    };
+    let sign = -axis.z.signum();
+    let tilt = (axis * sign)
+        .angle_between(DVec3::new(0.0, 0.0, -1.0))
+        .to_degrees();
+    assert!(tilt < 2.0, "axis {axis} tilted {tilt:.2} deg");
+    let off = (point - DVec3::new(-0.01, WIDTH, 0.0))
+        .reject_from(axis)
+        .length();
+    assert!(off < 0.01, "hinge {point} is {off:.4} m from the true one");
+    let last = fit.values.last().copied().flatten().expect("last frame") * sign;
+    assert!(
+        (last - 40f64.to_radians()).abs() < 1.5f64.to_radians(),
+        "opened {:.2} deg",
+        last.to_degrees()
+    );
+    assert!(fit.rms_px < 1.0, "{} px", fit.rms_px);
+    eprintln!(
+        "door: axis {tilt:.2} deg off, hinge {:.1} mm off, opening {:+.2} deg off, {:.2} px, {moving} corners moving, {still} still",
+        off * 1e3,
+        (last - 40f64.to_radians()).to_degrees(),
+        fit.rms_px
+    );
+}
+
+#[test]
+fn a_drawer_pulled_out_is_fitted_as_a_slide() {
+    let truth = Joint::Prismatic {
+        axis: DVec3::new(1.0, 0.0, 0.0),
+    };
+    let values = ramp(0.2, 30);
+    let fit = follow(truth, &values, None);
+    let Joint::Prismatic { axis } = fit.joint else {
+        panic!("fitted {:?}", fit.joint)
+    };
+    assert!(axis.x.abs() > (2f64.to_radians()).cos(), "axis {axis}");
+    let last = fit.values.last().copied().flatten().expect("last frame") * axis.x.signum();
+    assert!((last - 0.2).abs() < 0.01, "pulled out {last:.4} m");
+    eprintln!(
+        "drawer: axis {:.2} deg off, travel {:+.1} mm off, {:.2} px",
+        axis.x.abs().min(1.0).acos().to_degrees(),
+        (last - 0.2) * 1e3,
+        fit.rms_px
+    );
+}
