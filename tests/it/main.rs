@@ -25,6 +25,7 @@ mod sim_ik;
 mod sim_inputs;
 mod sim_robot;
 mod sim_tasks;
+mod slurm;
 mod split;
 mod synth;
 mod track;
