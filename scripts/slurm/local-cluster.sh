@@ -17,8 +17,14 @@ mkdir -p "$2"
 dir="$(cd "$2" && pwd)"
 conf="$dir/slurm.conf"
 if [ "$action" = stop ]; then
+    # munged stays: other users of munge on the machine may need it.
     for d in slurmd slurmctld; do
-        if [ -f "$dir/$d.pid" ]; then kill "$(cat "$dir/$d.pid")" 2>/dev/null || true; fi
+        if [ -f "$dir/$d.pid" ]; then
+            pid="$(cat "$dir/$d.pid")"
+            kill "$pid" 2>/dev/null || true
+            for _ in $(seq 1 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+            rm -f "$dir/$d.pid"
+        fi
     done
     exit 0
 fi
@@ -35,8 +41,9 @@ if [ ! -s /etc/munge/munge.key ]; then
     chmod 400 /etc/munge/munge.key
 fi
 mkdir -p /run/munge /var/log/munge /var/lib/munge
+# The daemons' own output goes to stderr: stdout is the one line the caller evaluates.
 if ! munge -n >/dev/null 2>&1; then
-    munged --force
+    munged --force >&2
 fi
 munge -n | unmunge >/dev/null
 host="$(hostname -s)"
@@ -71,13 +78,13 @@ NodeName=$host CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=local Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF="$conf"
-slurmctld -f "$conf"
-slurmd -f "$conf"
+slurmctld -f "$conf" >&2
+slurmd -f "$conf" >&2
 # Wait until the node takes jobs.
 for _ in $(seq 1 60); do
     state="$(sinfo -h -N -o %t 2>/dev/null | head -1 || true)"
     case "$state" in
-        idle* | mix* | alloc*) echo "export SLURM_CONF=$conf"; exit 0 ;;
+        idle* | mix* | alloc*) printf 'export SLURM_CONF=%q\n' "$conf"; exit 0 ;;
     esac
     sleep 1
 done

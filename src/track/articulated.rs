@@ -113,7 +113,7 @@ pub struct JointFit {
     pub inliers: usize,
     /// Sightings of the corners moving with the part.
     pub sightings: usize,
-    /// Per corner seen (in the order given): whether it moves with the part; the others stood
+    /// Per corner (in the order given): whether it moves with the part; the others stood
     /// still (what is seen through the part or beside it).
     pub moving: Vec<bool>,
     /// The Bayesian information criterion (smaller is better).
@@ -219,8 +219,11 @@ impl Problem<'_> {
             .map(|((track, local), first)| {
                 let (mut moving, mut still) = (0.0, 0.0);
                 for &(f, px) in track {
-                    let Some(pose) = poses[f] else { continue };
-                    let e = local.map_or(bound, |l| self.error(&pose, l, px));
+                    // A frame the joint does not place leaves the corner unexplained there.
+                    let e = match (poses[f], local) {
+                        (Some(pose), Some(l)) => self.error(&pose, *l, px),
+                        _ => bound,
+                    };
                     moving += e.min(bound).powi(2);
                     let d = (px[0] - first.1[0]).hypot(px[1] - first.1[1]);
                     still += d.min(bound).powi(2);
@@ -266,6 +269,7 @@ impl Problem<'_> {
 
     /// The best value of frame `f`: a search over the range, then golden-section refinement.
     fn search(&self, joint: &Joint, f: usize, range: f64, steps: usize, bound: f64) -> f64 {
+        let steps = steps.max(1);
         let step = 2.0 * range / steps as f64;
         let mut best = (f64::INFINITY, 0.0);
         for i in 0..=steps {
@@ -409,7 +413,10 @@ fn fit_one(problem: &mut Problem, first: Joint, p: &JointParams) -> JointFit {
     problem.member = vec![true; problem.firsts.len()];
     problem.place(&joint, &vec![Some(0.0); usable.len()]);
     let mut values: Vec<Option<f64>> = (0..problem.frames.len())
-        .map(|f| usable[f].then(|| problem.search(&joint, f, range, p.search_steps, bound)))
+        .map(|f| {
+            (usable[f] && problem.frames[f].len() >= p.min_points)
+                .then(|| problem.search(&joint, f, range, p.search_steps, bound))
+        })
         .collect();
     for round in 0..p.rounds {
         problem.place(&joint, &values);
@@ -424,7 +431,7 @@ fn fit_one(problem: &mut Problem, first: Joint, p: &JointParams) -> JointFit {
         let sigma = robust_sigma(&problem.errors(&joint, &values));
         bound = (3.0 * sigma).max(p.min_outlier_px);
         joint = problem.refine_axis(joint, &values, bound);
-        let step = 2.0 * range / p.search_steps as f64;
+        let step = 2.0 * range / p.search_steps.max(1) as f64;
         for (f, v) in values.iter_mut().enumerate() {
             if let Some(v) = v {
                 *v = problem.refine(&joint, f, *v, step, bound);
@@ -432,6 +439,18 @@ fn fit_one(problem: &mut Problem, first: Joint, p: &JointParams) -> JointFit {
         }
         problem.place(&joint, &values);
         problem.assign(&joint, &values, bound);
+        problem.place(&joint, &values);
+        // A frame is valued only while enough corners moving with the part were seen in it.
+        for (f, v) in values.iter_mut().enumerate() {
+            let enough = problem.frames[f].len() >= p.min_points;
+            match (enough, &v) {
+                (false, Some(_)) => *v = None,
+                (true, None) if usable[f] => {
+                    *v = Some(problem.search(&joint, f, range, p.search_steps, bound))
+                }
+                _ => {}
+            }
+        }
     }
     problem.place(&joint, &values);
     let errors = problem.errors(&joint, &values);
@@ -473,7 +492,7 @@ fn hypotheses(face: &[DVec3]) -> Vec<Joint> {
         out.push(Joint::Prismatic { axis: normal });
     }
     for i in 0..n.min(2) {
-        let axis = (face[i + 1] - face[i]).normalize_or_zero();
+        let axis = (face[(i + 1) % n] - face[i]).normalize_or_zero();
         if axis != DVec3::ZERO {
             out.push(Joint::Prismatic { axis });
         }
@@ -495,7 +514,8 @@ pub fn fit_joint(
     let mut sightings = vec![Vec::new(); frames];
     let mut firsts = Vec::new();
     let mut tracks = Vec::new();
-    for f in features {
+    let mut kept = Vec::new();
+    for (index, f) in features.iter().enumerate() {
         let seen: Vec<(usize, [f64; 2])> =
             f.seen.iter().copied().filter(|s| s.0 < frames).collect();
         let Some(&first) = seen.first() else {
@@ -506,6 +526,7 @@ pub fn fit_joint(
         }
         firsts.push(first);
         tracks.push(seen);
+        kept.push(index);
     }
     let normal = face_normal(face);
     let mut problem = Problem {
@@ -536,6 +557,14 @@ pub fn fit_joint(
         f.bic = cost + f.joint.params() as f64 * (f.sightings.max(1) as f64).ln();
     }
     fits.sort_by(|a, b| a.bic.total_cmp(&b.bic));
+    // The corners never seen were left out of the fit: they move with nothing.
+    for f in &mut fits {
+        let mut moving = vec![false; features.len()];
+        for (m, &index) in f.moving.iter().zip(&kept) {
+            moving[index] = *m;
+        }
+        f.moving = moving;
+    }
     fits
 }
 

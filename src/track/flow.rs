@@ -32,6 +32,9 @@ impl Gray {
     }
 
     fn at(&self, x: isize, y: isize) -> f32 {
+        if self.width == 0 || self.height == 0 {
+            return 0.0;
+        }
         let x = x.clamp(0, self.width as isize - 1) as usize;
         let y = y.clamp(0, self.height as isize - 1) as usize;
         self.data[y * self.width + x]
@@ -199,7 +202,13 @@ fn lucas_kanade(from: &Pyramid, to: &Pyramid, point: [f64; 2], p: &FlowParams) -
         let det = gxx * gyy - gxy * gxy;
         let min_eig = 0.5 * (gxx + gyy - ((gxx - gyy).powi(2) + 4.0 * gxy * gxy).sqrt());
         if min_eig.is_nan() || min_eig / n < p.min_eigen || det <= 0.0 {
-            return None;
+            // Fine texture blurred away at a coarse level: that level says nothing, the
+            // finer ones still may. Only the full image decides that a point is lost.
+            if level == 0 {
+                return None;
+            }
+            g = [2.0 * g[0], 2.0 * g[1]];
+            continue;
         }
         let (mean_i, sd_i) = mean_sd(template.iter().map(|t| t.0));
         let mut v = [0.0f64; 2];

@@ -36,7 +36,8 @@ pub struct PartParams {
     pub flow: FlowParams,
     /// The corner detector.
     pub corners: CornerParams,
-    /// Corners are looked for again when fewer than this fraction of the most are tracked.
+    /// Corners are looked for again when fewer than this fraction of the most are tracked
+    /// (and the frame's pose was solved, or too few are left to solve one).
     pub reseed_fraction: f64,
     /// Fewest corners a pose is solved from.
     pub min_points: usize,
@@ -172,6 +173,8 @@ pub struct PartTracker {
     previous: Option<Pyramid>,
     samples: Vec<PartSample>,
     frames: usize,
+    /// Frames since the last pose solved.
+    lost: usize,
     times: Vec<f64>,
     history: Vec<FeatureTrack>,
 }
@@ -256,6 +259,7 @@ impl PartTracker {
             previous: None,
             samples: Vec::new(),
             frames: 0,
+            lost: 0,
             times: Vec::new(),
             history: Vec::new(),
         })
@@ -312,9 +316,13 @@ impl PartTracker {
                         .map(|pixel| Feature { pixel, ..*f })
                 })
                 .collect();
-            if let Some(sample) = self.solve(t) {
-                self.pose = sample.pose;
-                self.samples.push(sample);
+            match self.solve(t) {
+                Some(sample) => {
+                    self.pose = sample.pose;
+                    self.samples.push(sample);
+                    self.lost = 0;
+                }
+                None => self.lost += 1,
             }
         } else {
             self.samples.push(PartSample {
@@ -324,8 +332,11 @@ impl PartTracker {
                 rms_px: 0.0,
             });
         }
+        // New corners where this frame's pose says the face is; from the last pose solved only
+        // where too few corners are left to solve one.
         let wanted = self.params.corners.max_corners;
-        if (self.features.len() as f64) < self.params.reseed_fraction * wanted as f64 {
+        let current = self.lost == 0 || self.features.len() < self.params.min_points;
+        if current && (self.features.len() as f64) < self.params.reseed_fraction * wanted as f64 {
             self.reseed(pyramid.base(), &hidden);
         }
         for f in &self.features {
@@ -382,7 +393,10 @@ impl PartTracker {
         let iso = from_camera_pose(&pose);
         let turn = self.pose.rotation.angle_between(iso.rotation).to_degrees();
         let shift = (iso.translation - self.pose.translation).length();
-        if turn > p.max_turn_deg || shift > p.max_shift_m {
+        // The part may have moved on while it was lost: the bounds grow with the frames since
+        // its last pose.
+        let frames = (self.lost + 1) as f64;
+        if turn > p.max_turn_deg * frames || shift > p.max_shift_m * frames {
             return None;
         }
         let inliers: Vec<Feature> = self
@@ -422,7 +436,11 @@ impl PartTracker {
         let keep = |x: f64, y: f64| inside(&outline, [x, y], margin) && !hidden([x, y]);
         let have: Vec<[f64; 2]> = self.features.iter().map(|f| f.pixel).collect();
         let params = CornerParams {
-            max_corners: self.params.corners.max_corners - self.features.len(),
+            max_corners: self
+                .params
+                .corners
+                .max_corners
+                .saturating_sub(self.features.len()),
             ..self.params.corners
         };
         let (xs, ys) = (outline.iter().map(|p| p[0]), outline.iter().map(|p| p[1]));
