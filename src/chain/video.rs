@@ -6,6 +6,7 @@ use crate::demo::{Intrinsics, ObjectTrack};
 use crate::geom::Iso3;
 use crate::scene::Scene;
 use crate::track::articulated::{Joint, JointFit, JointParams};
+use crate::track::depth::project_front;
 use crate::track::part::{Occluder, PartModel, PartParams, PartTracker};
 use crate::track::roi::Image;
 use crate::track::TrackedFrame;
@@ -27,10 +28,7 @@ pub fn part_model(
     let link_world = scene.link_pose(&a.object, Some(&link))?;
     let start = camera_to_world.inverse() * link_world;
     let eye = start.inverse_transform_point(DVec3::ZERO);
-    let project = |p: DVec3| {
-        let c = start * p;
-        (c.z > 1e-3).then(|| [k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy])
-    };
+    let project = |p: DVec3| project_front(k, (start * p).to_array());
     let mut best: Option<(f64, Vec<DVec3>)> = None;
     for shape in &model.shapes[index] {
         let Some(cuboid) = shape.shape.as_cuboid() else {
@@ -136,7 +134,6 @@ impl PartWatch {
                     face: t.face().to_vec(),
                     intrinsics: t.intrinsics(),
                     corners: t.history().iter().map(|f| f.seen.clone()).collect(),
-                    followed: t.samples().len(),
                     frames: t.frames(),
                     fits,
                     track,
@@ -192,8 +189,6 @@ pub struct PartFit {
     pub intrinsics: Intrinsics,
     /// Each corner followed on it: (frame, pixel) of its sightings.
     pub corners: Vec<Vec<(usize, [f64; 2])>>,
-    /// Frames in which its free pose was solved.
-    pub followed: usize,
     /// Frames in all.
     pub frames: usize,
     /// Every joint hypothesis fitted, the best first.
@@ -210,13 +205,9 @@ impl PartFit {
             * best
                 .joint
                 .motion(best.values.get(frame).copied().flatten()?);
-        let k = &self.intrinsics;
         self.face
             .iter()
-            .map(|p| {
-                let c = pose * *p;
-                (c.z > 1e-6).then(|| [k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy])
-            })
+            .map(|p| project_front(&self.intrinsics, (pose * *p).to_array()))
             .collect()
     }
 
@@ -277,25 +268,32 @@ pub fn draw_frame(image: &mut Image, index: usize, frame: &TrackedFrame, parts: 
 
 /// Writes every frame of the video at `path`, drawn over as [`draw_frame`] draws it, into
 /// `dir` as `frame_00000.jpg`, ...; returns how many were written.
-#[cfg(feature = "video")]
 pub fn write_overlays(
     path: &std::path::Path,
     tracks: &crate::track::VideoTracks,
     parts: &[PartFit],
     dir: &std::path::Path,
 ) -> Result<usize, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut reader = crate::track::video::VideoReader::open(path).map_err(|e| e.to_string())?;
-    let mut index = 0;
-    while let Some((_, mut image)) = reader.next_frame().map_err(|e| e.to_string())? {
-        let Some(frame) = tracks.frames.get(index) else {
-            break;
-        };
-        draw_frame(&mut image, index, frame, parts);
-        let jpeg = crate::track::roi::encode_jpeg(&image, 85)?;
-        let out = dir.join(format!("frame_{index:05}.jpg"));
-        crate::io::write_bytes_atomic(&out, &jpeg).map_err(|e| e.to_string())?;
-        index += 1;
+    #[cfg(feature = "video")]
+    {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut reader = crate::track::video::VideoReader::open(path).map_err(|e| e.to_string())?;
+        let mut index = 0;
+        while let Some((_, mut image)) = reader.next_frame().map_err(|e| e.to_string())? {
+            let Some(frame) = tracks.frames.get(index) else {
+                break;
+            };
+            draw_frame(&mut image, index, frame, parts);
+            let jpeg = crate::track::roi::encode_jpeg(&image, 85)?;
+            let out = dir.join(format!("frame_{index:05}.jpg"));
+            crate::io::write_bytes_atomic(&out, &jpeg).map_err(|e| e.to_string())?;
+            index += 1;
+        }
+        Ok(index)
     }
-    Ok(index)
+    #[cfg(not(feature = "video"))]
+    {
+        let _ = (path, tracks, parts, dir);
+        Err("this build of lfo reads no video (build it with the video feature)".into())
+    }
 }

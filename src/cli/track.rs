@@ -228,28 +228,6 @@ fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> S
     )
 }
 
-/// Writes the frames drawn over into `dir`.
-fn write_overlays(
-    video: &Path,
-    tracks: &lfo::track::VideoTracks,
-    parts: &[lfo::chain::video::PartFit],
-    dir: &Path,
-) -> Result<usize, CliError> {
-    #[cfg(feature = "video")]
-    {
-        lfo::chain::video::write_overlays(video, tracks, parts, dir)
-            .map_err(|e| bad(format!("{}: {e}", video.display())))
-    }
-    #[cfg(not(feature = "video"))]
-    {
-        let _ = (tracks, parts, dir);
-        Err(bad(format!(
-            "{}: this build of lfo reads no video",
-            video.display()
-        )))
-    }
-}
-
 /// The tracker's options.
 #[derive(Args, Clone, Debug)]
 pub struct TrackingArgs {
@@ -402,7 +380,8 @@ pub fn run(a: TrackArgs) -> CliResult {
         lfo::io::write_bytes_atomic(path, &lfo::io::json_pretty(&tracks.json())).map_err(bad)?;
     }
     if let Some(dir) = &a.overlay {
-        let n = write_overlays(&a.video_path, &tracks, &parts, dir)?;
+        let n = lfo::chain::video::write_overlays(&a.video_path, &tracks, &parts, dir)
+            .map_err(|e| bad(format!("{}: {e}", a.video_path.display())))?;
         println!("{}: {n} frames drawn over", dir.display());
     }
     if let Some(out) = &a.out {

@@ -16,6 +16,7 @@
 //! camera does not move), whichever explains its whole track better, and the joint is fitted
 //! to the corners moving with the part.
 
+use super::depth::project_front;
 use crate::demo::Intrinsics;
 use crate::geom::Iso3;
 use rapier3d::glamx::{DQuat, DVec3};
@@ -181,15 +182,7 @@ impl Problem<'_> {
             .iter()
             .map(|&(f, px)| {
                 let pose = self.start * joint.motion(values.get(f).copied().flatten()?);
-                let ray = DVec3::new(
-                    (px[0] - self.k.cx) / self.k.fx,
-                    (px[1] - self.k.cy) / self.k.fy,
-                    1.0,
-                );
-                let (o, n) = (pose * self.plane.0, pose.rotation * self.plane.1);
-                let denom = ray.dot(n);
-                let s = o.dot(n) / denom;
-                (denom.abs() > 1e-6 && s > 0.0).then(|| pose.inverse_transform_point(ray * s))
+                on_plane(self.k, &pose, self.plane, px)
             })
             .collect();
         self.frames = self
@@ -244,13 +237,10 @@ impl Problem<'_> {
     /// The pixel distance between where `pose` (the part in the camera frame) shows `local`
     /// and `pixel`.
     fn error(&self, pose: &Iso3, local: DVec3, pixel: [f64; 2]) -> f64 {
-        let p = *pose * local;
-        if p.z <= 1e-6 {
-            return 1e6;
+        match project_front(self.k, (*pose * local).to_array()) {
+            Some(q) => (q[0] - pixel[0]).hypot(q[1] - pixel[1]),
+            None => 1e6,
         }
-        let u = self.k.fx * p.x / p.z + self.k.cx;
-        let w = self.k.fy * p.y / p.z + self.k.cy;
-        (u - pixel[0]).hypot(w - pixel[1])
     }
 
     /// The part's pose in the camera frame at joint value `v`.
@@ -467,13 +457,34 @@ fn fit_one(problem: &mut Problem, first: Joint, p: &JointParams) -> JointFit {
     }
 }
 
-/// The unit normal of a polygon (zero for a degenerate one).
-fn face_normal(face: &[DVec3]) -> DVec3 {
+/// The unit normal of a polygon (Newell's method); none for a degenerate one.
+pub fn face_normal(face: &[DVec3]) -> Option<DVec3> {
     let mut n = DVec3::ZERO;
-    for i in 0..face.len() {
-        n += (face[i] - face[0]).cross(face[(i + 1) % face.len()] - face[0]);
+    for (i, a) in face.iter().enumerate() {
+        let b = face[(i + 1) % face.len()];
+        n += DVec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
     }
-    n.normalize_or_zero()
+    (n.length() > 1e-9 && n.is_finite()).then(|| n.normalize())
+}
+
+/// Where the ray of `pixel` meets the plane `(point, normal)` of a part (in its frame) posed
+/// at `pose` in the camera frame, in the part's frame; none where it runs along the plane or
+/// meets it behind the camera.
+pub fn on_plane(
+    k: &Intrinsics,
+    pose: &Iso3,
+    (point, normal): (DVec3, DVec3),
+    pixel: [f64; 2],
+) -> Option<DVec3> {
+    let ray = DVec3::new((pixel[0] - k.cx) / k.fx, (pixel[1] - k.cy) / k.fy, 1.0);
+    let (o, n) = (*pose * point, pose.rotation * normal);
+    let denom = ray.dot(n);
+    let s = o.dot(n) / denom;
+    (denom.abs() > 1e-6 && s > 0.0).then(|| pose.inverse_transform_point(ray * s))
 }
 
 /// The first axes tried for a part whose face has corners `face` (in the part's frame).
@@ -487,8 +498,7 @@ fn hypotheses(face: &[DVec3]) -> Vec<Joint> {
             out.push(Joint::Revolute { axis, point: a });
         }
     }
-    let normal = face_normal(face);
-    if normal != DVec3::ZERO {
+    if let Some(normal) = face_normal(face) {
         out.push(Joint::Prismatic { axis: normal });
     }
     for i in 0..n.min(2) {
@@ -528,7 +538,7 @@ pub fn fit_joint(
         tracks.push(seen);
         kept.push(index);
     }
-    let normal = face_normal(face);
+    let normal = face_normal(face).unwrap_or(DVec3::ZERO);
     let mut problem = Problem {
         k,
         start,

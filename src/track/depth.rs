@@ -20,6 +20,11 @@ pub fn project(k: &Intrinsics, p: [f64; 3]) -> [f64; 2] {
     [k.fx * p[0] / p[2] + k.cx, k.fy * p[1] / p[2] + k.cy]
 }
 
+/// The pixel where a point in the camera's frame projects; none at or behind the camera.
+pub fn project_front(k: &Intrinsics, p: [f64; 3]) -> Option<[f64; 2]> {
+    (p[2] > 1e-6).then(|| project(k, p))
+}
+
 /// The translation (camera frame, metres) that carries the metric landmarks `metric` onto
 /// the image landmarks `image` best, or `None` when there is no solution in front of the
 /// camera (too few points, a degenerate shape, or a fit that does not converge).

@@ -316,16 +316,17 @@ pub struct Region {
     pub y1: usize,
 }
 
-/// Shi-Tomasi corners of `image` within `region` where `keep` allows (a pixel's centre),
-/// strongest first, none nearer than [`CornerParams::min_distance`] to each other or to a
-/// point of `avoid`.
+/// Shi-Tomasi corners of a pyramid's full-resolution image (from the gradients it holds)
+/// within `region` where `keep` allows (a pixel's centre), strongest first, none nearer than
+/// [`CornerParams::min_distance`] to each other or to a point of `avoid`.
 pub fn corners(
-    image: &Gray,
+    pyramid: &Pyramid,
     region: Region,
     keep: impl Fn(f64, f64) -> bool,
     avoid: &[[f64; 2]],
     p: &CornerParams,
 ) -> Vec<[f64; 2]> {
+    let (image, gx, gy) = &pyramid.levels[0];
     let r = p.half_window;
     // The region grown by the window and a pixel, within the image; the work is done there.
     let x0 = region.x0.saturating_sub(r + 1);
@@ -336,14 +337,13 @@ pub fn corners(
         return Vec::new();
     }
     let (w, h) = (x1 - x0, y1 - y0);
-    let at = |x: usize, y: usize| image.at((x0 + x) as isize, (y0 + y) as isize);
     // Integral images of the gradient products.
     let mut sums = vec![[0.0f64; 3]; (w + 1) * (h + 1)];
     for y in 0..h {
         let mut row = [0.0f64; 3];
         for x in 0..w {
-            let a = 0.5 * (at(x + 1, y) - if x == 0 { at(x, y) } else { at(x - 1, y) }) as f64;
-            let b = 0.5 * (at(x, y + 1) - if y == 0 { at(x, y) } else { at(x, y - 1) }) as f64;
+            let i = (y0 + y) * image.width + x0 + x;
+            let (a, b) = (gx.data[i] as f64, gy.data[i] as f64);
             row[0] += a * a;
             row[1] += a * b;
             row[2] += b * b;
@@ -514,6 +514,7 @@ mod tests {
             x1: w,
             y1: h,
         };
+        let image = Pyramid::new(image, 1);
         let found = corners(&image, all, |_, _| true, &[], &CornerParams::default());
         assert_eq!(found.len(), 4, "{found:?}");
         // The smallest eigenvalue over a box window peaks inside the corner, by up to the

@@ -10,7 +10,8 @@
 //! hands and forearms the hand tracker found; where too few remain, new ones are found on the
 //! face where the current pose puts it.
 
-use super::articulated::{fit_joint, FeatureTrack, JointFit, JointParams};
+use super::articulated::{face_normal, fit_joint, on_plane, FeatureTrack, JointFit, JointParams};
+use super::depth::project_front;
 use super::flow::{corners, track_points, CornerParams, FlowParams, Gray, Pyramid, Region};
 use super::pnp::{refine_from, CameraPose, Correspondence};
 use super::roi::Image;
@@ -141,19 +142,6 @@ impl Occluder {
     }
 }
 
-/// The part's pose in one frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PartSample {
-    /// Time (s).
-    pub t: f64,
-    /// The part's pose in the camera frame.
-    pub pose: Iso3,
-    /// Corners the pose was solved from.
-    pub inliers: usize,
-    /// Their root mean square reprojection error (px).
-    pub rms_px: f64,
-}
-
 /// A corner on the part: where it is on the part and where it was last seen.
 #[derive(Clone, Copy, Debug)]
 struct Feature {
@@ -171,26 +159,11 @@ pub struct PartTracker {
     normal: DVec3,
     features: Vec<Feature>,
     previous: Option<Pyramid>,
-    samples: Vec<PartSample>,
-    frames: usize,
     /// Frames since the last pose solved.
     lost: usize,
+    /// The time of each frame stepped through (s).
     times: Vec<f64>,
     history: Vec<FeatureTrack>,
-}
-
-/// The unit normal of a planar polygon (Newell's method); none for a degenerate one.
-fn polygon_normal(face: &[DVec3]) -> Option<DVec3> {
-    let mut n = DVec3::ZERO;
-    for (i, a) in face.iter().enumerate() {
-        let b = face[(i + 1) % face.len()];
-        n += DVec3::new(
-            (a.y - b.y) * (a.z + b.z),
-            (a.z - b.z) * (a.x + b.x),
-            (a.x - b.x) * (a.y + b.y),
-        );
-    }
-    (n.length() > 1e-9 && n.is_finite()).then(|| n.normalize())
 }
 
 fn to_camera_pose(pose: &Iso3) -> CameraPose {
@@ -226,7 +199,7 @@ impl PartTracker {
                 model.name
             ));
         }
-        let normal = polygon_normal(&model.face)
+        let normal = face_normal(&model.face)
             .ok_or_else(|| format!("{}: the face has no area", model.name))?;
         let extent = model
             .face
@@ -257,8 +230,6 @@ impl PartTracker {
             normal,
             features: Vec::new(),
             previous: None,
-            samples: Vec::new(),
-            frames: 0,
             lost: 0,
             times: Vec::new(),
             history: Vec::new(),
@@ -266,12 +237,7 @@ impl PartTracker {
     }
 
     fn project(&self, p_camera: DVec3) -> Option<[f64; 2]> {
-        (p_camera.z > 1e-6).then(|| {
-            [
-                self.k.fx * p_camera.x / p_camera.z + self.k.cx,
-                self.k.fy * p_camera.y / p_camera.z + self.k.cy,
-            ]
-        })
+        project_front(&self.k, p_camera.to_array())
     }
 
     /// The face's outline in the image at the current pose.
@@ -285,19 +251,12 @@ impl PartTracker {
 
     /// The point of the face (in the part's frame) seen at `pixel`, at the current pose.
     fn on_face(&self, pixel: [f64; 2]) -> Option<DVec3> {
-        let ray = DVec3::new(
-            (pixel[0] - self.k.cx) / self.k.fx,
-            (pixel[1] - self.k.cy) / self.k.fy,
-            1.0,
-        );
-        let n = self.pose.rotation * self.normal;
-        let origin = self.pose * self.model.face[0];
-        let denom = ray.dot(n);
-        if denom.abs() < 1e-6 {
-            return None;
-        }
-        let s = origin.dot(n) / denom;
-        (s > 0.0).then(|| self.pose.inverse_transform_point(ray * s))
+        on_plane(
+            &self.k,
+            &self.pose,
+            (self.model.face[0], self.normal),
+            pixel,
+        )
     }
 
     /// Follows the part into the next frame (time `t` in seconds), with what hides it there.
@@ -316,40 +275,31 @@ impl PartTracker {
                         .map(|pixel| Feature { pixel, ..*f })
                 })
                 .collect();
-            match self.solve(t) {
-                Some(sample) => {
-                    self.pose = sample.pose;
-                    self.samples.push(sample);
+            match self.solve() {
+                Some(pose) => {
+                    self.pose = pose;
                     self.lost = 0;
                 }
                 None => self.lost += 1,
             }
-        } else {
-            self.samples.push(PartSample {
-                t,
-                pose: self.pose,
-                inliers: 0,
-                rms_px: 0.0,
-            });
         }
         // New corners where this frame's pose says the face is; from the last pose solved only
         // where too few corners are left to solve one.
         let wanted = self.params.corners.max_corners;
         let current = self.lost == 0 || self.features.len() < self.params.min_points;
         if current && (self.features.len() as f64) < self.params.reseed_fraction * wanted as f64 {
-            self.reseed(pyramid.base(), &hidden);
+            self.reseed(&pyramid, &hidden);
         }
         for f in &self.features {
-            self.history[f.id].seen.push((self.frames, f.pixel));
+            self.history[f.id].seen.push((self.times.len(), f.pixel));
         }
         self.previous = Some(pyramid);
         self.times.push(t);
-        self.frames += 1;
     }
 
-    /// The pose at time `t` from the tracked corners; none where too few agree or the part
-    /// would have jumped. Outliers are dropped from the corners.
-    fn solve(&mut self, t: f64) -> Option<PartSample> {
+    /// The pose from the tracked corners; none where too few agree or the part would have
+    /// jumped. Outliers are dropped from the corners.
+    fn solve(&mut self) -> Option<Iso3> {
         let p = self.params;
         if self.features.len() < p.min_points {
             return None;
@@ -409,26 +359,13 @@ impl PartTracker {
         if inliers.len() < p.min_points {
             return None;
         }
-        let rms = (inliers
-            .iter()
-            .map(|f| {
-                let q = self.project(iso * f.local).unwrap_or([f64::INFINITY; 2]);
-                (q[0] - f.pixel[0]).powi(2) + (q[1] - f.pixel[1]).powi(2)
-            })
-            .sum::<f64>()
-            / inliers.len() as f64)
-            .sqrt();
         self.features = inliers;
-        Some(PartSample {
-            t,
-            pose: iso,
-            inliers: self.features.len(),
-            rms_px: rms,
-        })
+        Some(iso)
     }
 
     /// Finds new corners on the face where the current pose puts it.
-    fn reseed(&mut self, image: &Gray, hidden: &dyn Fn([f64; 2]) -> bool) {
+    fn reseed(&mut self, pyramid: &Pyramid, hidden: &dyn Fn([f64; 2]) -> bool) {
+        let image = pyramid.base();
         let Some(outline) = self.outline() else {
             return;
         };
@@ -463,7 +400,7 @@ impl PartTracker {
                 image.height,
             ),
         };
-        for pixel in corners(image, region, keep, &have, &params) {
+        for pixel in corners(pyramid, region, keep, &have, &params) {
             if let Some(local) = self.on_face(pixel) {
                 let id = self.history.len();
                 self.history.push(FeatureTrack {
@@ -475,14 +412,9 @@ impl PartTracker {
         }
     }
 
-    /// The poses found so far, one per frame where the part was seen.
-    pub fn samples(&self) -> &[PartSample] {
-        &self.samples
-    }
-
     /// Frames stepped through.
     pub fn frames(&self) -> usize {
-        self.frames
+        self.times.len()
     }
 
     /// The part's joint fitted to every corner followed, the best first
@@ -493,7 +425,7 @@ impl PartTracker {
             self.model.start,
             &self.model.face,
             &self.history,
-            self.frames,
+            self.times.len(),
             params,
         )
     }
@@ -542,22 +474,6 @@ impl PartTracker {
     /// The part's pose in the camera frame at the first frame.
     pub fn start(&self) -> Iso3 {
         self.model.start
-    }
-
-    /// The free poses as an object track in the camera frame, named as the model.
-    pub fn track(&self) -> ObjectTrack {
-        ObjectTrack {
-            name: self.model.name.clone(),
-            poses: self
-                .samples
-                .iter()
-                .map(|s| PoseSample {
-                    t_ns: s_to_ns(s.t),
-                    position: s.pose.translation.to_array(),
-                    orientation: s.pose.rotation.to_array(),
-                })
-                .collect(),
-        }
     }
 }
 

@@ -3,13 +3,10 @@
 //! `scripts/slurm/local-cluster.sh` (CI starts it), must give the unsharded run's output byte
 //! for byte.
 
-use std::path::{Path, PathBuf};
+use super::video_common::root;
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// Whether a Slurm cluster answers here; with LFO_REQUIRE_SLURM=1 it must.
 fn cluster() -> bool {

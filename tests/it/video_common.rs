@@ -1,5 +1,5 @@
-//! Helpers of the video tests (`track`, `calibrate`): lfo run from the checkout, and the
-//! bad-input check they share.
+//! Helpers of the tests that run lfo from the checkout (`track`, `calibrate`, `slurm`), and
+//! the bad-input check the video tests share.
 
 use std::path::Path;
 use std::process::{Command, Output};
