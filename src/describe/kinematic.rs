@@ -7,7 +7,7 @@
 use super::{segment_points, DescribeError, Describer, Description, Event};
 use crate::demo::PathPoint;
 use crate::geom::{radial, turn_about};
-use crate::scene::tracked::Tracked;
+use crate::scene::tracked::{PartOpening, Tracked};
 use crate::scene::{container_name, half_height, surface_top, Scene};
 use crate::split::Segment;
 use rapier3d::glamx::DVec3;
@@ -278,8 +278,8 @@ const SEEN_LATE_NS: i64 = 250_000_000;
 
 /// Where a held object taken at `taken_ns` from `from` came to rest in a segment, by its own
 /// track: the surface and the centre of a rest that begins in the segment (or just after
-/// it), away from where it was taken. Some(None) where the track shows no such rest; None
-/// where the object is not tracked.
+/// it), away from where it was taken or after the track showed it lifted. Some(None) where the
+/// track shows no such rest; None where the object is not tracked.
 fn seen_rest(
     tracked: &Tracked,
     object: &str,
@@ -297,10 +297,23 @@ fn seen_rest(
                 r.start_ns > taken_ns
                     && r.start_ns >= seg.start_ns
                     && r.start_ns <= seg.end_ns + SEEN_LATE_NS
-                    && (r.centre - from).length() > moved
+                    && ((r.centre - from).length() > moved
+                        || support.lifted_between(taken_ns, r.start_ns))
             })
             .map(|r| (r.surface, r.centre)),
     )
+}
+
+/// When a part turned within a segment: from its last sample still within a quarter of the
+/// segment's change of where it stood at the start, to its first within a quarter of where
+/// it stood at the end.
+fn turn_span(part: &PartOpening, seg: &Segment) -> Option<(i64, i64)> {
+    let (from, to) = (part.at(seg.start_ns)?, part.at(seg.end_ns)?);
+    let quarter = 0.25 * (to - from).abs();
+    let samples = part.during(seg.start_ns, seg.end_ns);
+    let t0 = samples.iter().rev().find(|s| (s.1 - from).abs() <= quarter)?.0;
+    let t1 = samples.iter().find(|s| (s.1 - to).abs() <= quarter)?.0;
+    (t0 < t1).then_some((t0, t1))
 }
 
 /// After the part of handle target `part` moved in a segment, the free objects resting on a
@@ -509,7 +522,12 @@ impl KinematicDescriber {
                 .collect();
             off.sort_by(f64::total_cmp);
             let near = off.get(off.len() / 2).is_some_and(|d| *d <= self.hold);
-            near.then(|| (i, change > 0.0, handle(part.at(seg.end_ns).unwrap_or(0.0))))
+            // A part turns only in a hand: one that turned while the tracker had lost the
+            // hand throughout was turned by it.
+            let unseen = turn_span(part, seg)
+                .is_some_and(|(t0, t1)| !pts.iter().any(|p| p.t_ns >= t0 && p.t_ns <= t1));
+            (near || unseen)
+                .then(|| (i, change > 0.0, handle(part.at(seg.end_ns).unwrap_or(0.0))))
         })
     }
 
@@ -533,6 +551,7 @@ impl KinematicDescriber {
                 return None;
             }
             let support = tracked.object(&t.object)?;
+            eprintln!("DEBUG seg {:?} rests {:?}", (seg.start_ns, seg.end_ns), support.rests().iter().map(|r| (r.start_ns, r.end_ns, r.left_ns)).collect::<Vec<_>>());
             let rest = support.rests().into_iter().find(|r| {
                 r.end_ns >= seg.start_ns
                     && r.end_ns <= seg.end_ns + SEEN_LATE_NS

@@ -231,7 +231,9 @@ pub fn object_support(
         .map(|i| {
             i > 0
                 && times[i] - times[i - 1] > LOST_NS
-                && (centres[i].1 - centres[i - 1].1).length() > moved
+                && (side_median(&raw, &on, i - 1, false) - side_median(&raw, &on, i, true))
+                    .length()
+                    > moved
         })
         .collect();
     Some(ObjectSupport {
@@ -243,6 +245,38 @@ pub fn object_support(
         sigma,
         offset,
     })
+}
+
+/// How many samples on one side of a tracking loss say where the object stood there.
+const SIDE_SAMPLES: usize = 5;
+
+/// Where a track stood on one side of sample `i`: the median of each coordinate over up to
+/// [`SIDE_SAMPLES`] raw samples from `i` on (`forward`) or up to `i` (backward), within
+/// [`SMOOTH_HALF_NS`] twice over, on the surface sample `i` is on (`on`, or on none), and not
+/// across another loss. A single glimpse between two losses says little; the smoothed centre
+/// there is that glimpse alone.
+fn side_median(
+    raw: &[(TimeNs, DVec3)],
+    on: &[Option<String>],
+    i: usize,
+    forward: bool,
+) -> DVec3 {
+    let mut picked = vec![raw[i].1];
+    let mut k = i;
+    while picked.len() < SIDE_SAMPLES {
+        let next = if forward { k + 1 } else { k.wrapping_sub(1) };
+        let Some(s) = raw.get(next) else {
+            break;
+        };
+        let step = (s.0 - raw[k].0).abs();
+        if step > LOST_NS || (s.0 - raw[i].0).abs() > 2 * SMOOTH_HALF_NS || on[next] != on[i] {
+            break;
+        }
+        picked.push(s.1);
+        k = next;
+    }
+    let at = |c: usize| upper_median(picked.iter().map(|p| p[c]).collect());
+    DVec3::new(at(0), at(1), at(2))
 }
 
 /// A track that misses this long (ns) lost its object for a while.
@@ -338,6 +372,15 @@ impl ObjectSupport {
     /// How far (m) this object must move to have moved, above its tracker's jitter.
     pub fn moved(&self) -> f64 {
         moved_beyond(self.sigma)
+    }
+
+    /// Whether the track shows the object off every surface at some sample after `t0` and
+    /// before `t1` (it was lifted then).
+    pub fn lifted_between(&self, t0: TimeNs, t1: TimeNs) -> bool {
+        self.times
+            .iter()
+            .zip(&self.on)
+            .any(|(t, on)| *t > t0 && *t < t1 && on.is_none())
     }
 
     /// The runs of samples on one surface, a run broken where the tracker found the object

@@ -189,8 +189,35 @@ const ENDS_WINDOW_NS: TimeNs = 1_000_000_000;
 /// or not seen, the distance at the run's ends (the farther of the hand's closest approach
 /// to where the run starts and to where it ends). The ends speak where the hand and the
 /// object are not both seen during the run: an object tracker loses what a hand covers, so
-/// the samples left are those with the hand away.
+/// the samples left are those with the hand away. Where no tracked hand was near, the one
+/// hand the tracker lost throughout the run ([`lost_holder`]).
 fn holder(
+    hands: &[(Hand, HandTrack)],
+    points: &[(TimeNs, DVec3)],
+    a: usize,
+    b: usize,
+) -> Option<(usize, f64)> {
+    seen_holder(hands, points, a, b).or_else(|| lost_holder(hands, points[a].0, points[b].0))
+}
+
+/// Where no tracked hand was near a moving thing: the one hand the tracker lost from `t0`
+/// to `t1` (nothing moves by itself), said to hold it at [`MAX_HOLD_M`].
+fn lost_holder(hands: &[(Hand, HandTrack)], t0: TimeNs, t1: TimeNs) -> Option<(usize, f64)> {
+    let lost: Vec<usize> = (0..hands.len())
+        .filter(|&k| {
+            let track = &hands[k].1;
+            let lo = track.partition_point(|s| s.0 < t0);
+            track.get(lo).is_none_or(|s| s.0 > t1)
+        })
+        .collect();
+    match lost[..] {
+        [k] => Some((k, MAX_HOLD_M)),
+        _ => None,
+    }
+}
+
+/// The tracked hand near a moving thing ([`holder`]).
+fn seen_holder(
     hands: &[(Hand, HandTrack)],
     points: &[(TimeNs, DVec3)],
     a: usize,
