@@ -551,7 +551,6 @@ impl KinematicDescriber {
                 return None;
             }
             let support = tracked.object(&t.object)?;
-            eprintln!("DEBUG seg {:?} rests {:?}", (seg.start_ns, seg.end_ns), support.rests().iter().map(|r| (r.start_ns, r.end_ns, r.left_ns)).collect::<Vec<_>>());
             let rest = support.rests().into_iter().find(|r| {
                 r.end_ns >= seg.start_ns
                     && r.end_ns <= seg.end_ns + SEEN_LATE_NS

@@ -188,6 +188,16 @@ pub fn surfaces_over<'a>(
     object: &'a str,
     at: DVec3,
 ) -> impl Iterator<Item = (&'a super::SurfaceConfig, f64)> + 'a {
+    surfaces_near(scene, object, at, 0.0)
+}
+
+/// Like [`surfaces_over`], each surface's extent grown by `margin` (m) on every side.
+pub fn surfaces_near<'a>(
+    scene: &'a Scene,
+    object: &'a str,
+    at: DVec3,
+    margin: f64,
+) -> impl Iterator<Item = (&'a super::SurfaceConfig, f64)> + 'a {
     scene
         .config
         .surfaces
@@ -195,7 +205,7 @@ pub fn surfaces_over<'a>(
         .filter(move |s| s.object != object)
         .filter_map(move |s| {
             let (top, half) = surface_top(scene, &s.name)?;
-            ((at.x - top.x).abs() <= half[0] && (at.y - top.y).abs() <= half[1])
+            ((at.x - top.x).abs() <= half[0] + margin && (at.y - top.y).abs() <= half[1] + margin)
                 .then_some((s, top.z))
         })
 }
@@ -210,7 +220,20 @@ pub fn surface_under(
     bottom: f64,
     tolerance: f64,
 ) -> Option<(String, f64)> {
-    surfaces_over(scene, object, at)
+    surface_under_near(scene, object, at, bottom, tolerance, 0.0)
+}
+
+/// Like [`surface_under`], each surface's extent grown by `margin` (m) on every side: where a
+/// tracked point may lie that far off.
+pub fn surface_under_near(
+    scene: &Scene,
+    object: &str,
+    at: DVec3,
+    bottom: f64,
+    tolerance: f64,
+    margin: f64,
+) -> Option<(String, f64)> {
+    surfaces_near(scene, object, at, margin)
         .filter(|(_, top)| (bottom - top).abs() <= tolerance)
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(s, top)| (s.name.clone(), top))

@@ -7,7 +7,9 @@
 //! surface it stands on (upright, its bottom on the surface's top). Nothing is read from the
 //! recording's truth.
 
-use super::{half_height, surface_under, surfaces_over, Scene};
+use super::{
+    footprint_radius, half_height, surface_top, surface_under, surfaces_near, surfaces_over, Scene,
+};
 use crate::demo::{ObjectTrack, Observation, TimeNs};
 use crate::geom::{mean_pose_near, start_pose, Iso3, Pose, SLIDE_NOISE_M, TURN_NOISE_RAD};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
@@ -49,6 +51,11 @@ pub struct Registration {
     /// How far the tracked objects stood above their supports on median after that (m): the
     /// height error of the calibration, also taken out.
     pub height_shift_m: f64,
+    /// The horizontal shift (m, world) that brought every tracked object standing on an
+    /// untracked surface (the table) over it: the part of the calibration's error across
+    /// that the objects reveal, taken out (zero where they all stood over it).
+    #[serde(default)]
+    pub across_shift_m: [f64; 3],
 }
 
 /// Why a scene could not be registered.
@@ -103,6 +110,14 @@ pub fn register(
             p.translation.z -= pre_shift;
         }
     }
+    // The calibration's error across: every object standing on the table stands over it.
+    let across = support_shift(scene, &tracks);
+    reg.across_shift_m = across.to_array();
+    for (_, poses) in &mut tracks {
+        for (_, p) in poses.iter_mut() {
+            p.translation += across;
+        }
+    }
     for t in &tracks {
         if scene.object(&t.0).is_none() {
             reg.unmatched.push(t.0.clone());
@@ -138,7 +153,8 @@ pub fn register(
     if !heights.is_empty() {
         reg.height_shift_m += median(heights);
     }
-    let correction = Iso3::from_parts(-DVec3::Z * reg.height_shift_m, DQuat::IDENTITY) * level;
+    let correction =
+        Iso3::from_parts(across - DVec3::Z * reg.height_shift_m, DQuat::IDENTITY) * level;
     scene.recording_camera = to_world.map(|w| correction * w);
     Ok(reg)
 }
@@ -209,6 +225,56 @@ fn height_error(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> f64 
     } else {
         median(above)
     }
+}
+
+/// The smallest horizontal shift that puts every tracked object whose bottom stands at the
+/// height of an untracked surface (the table the scene file places) with its footprint
+/// over that surface, each at the median of the still period it starts in. Where no shift
+/// satisfies them all, the middle of what they ask. A calibration turned by a degree or two
+/// about the vertical moves objects 1.5 m away by centimetres, past a table's edge.
+fn support_shift(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> DVec3 {
+    let tracked = |object: &str| tracks.iter().any(|t| t.0 == object);
+    let (mut lo, mut hi) = ([f64::NEG_INFINITY; 2], [f64::INFINITY; 2]);
+    for (name, poses) in tracks {
+        if scene.object(name).is_none() || poses.is_empty() {
+            continue;
+        }
+        let position = median_position(&poses[..still_prefix(poses)]);
+        let bottom = position.z - bottom_below_origin(scene, name);
+        let radius = footprint_radius(scene, name).unwrap_or(0.0);
+        let under: Vec<_> = surfaces_near(scene, name, position, SINK_M)
+            .filter(|(_, top)| (bottom - top).abs() <= SUPPORT_GAP_M)
+            .collect();
+        // Over a tracked object's surface (a cup in the microwave), it may stand on that.
+        if under.iter().any(|(s, _)| tracked(&s.object)) {
+            continue;
+        }
+        let Some((top, half)) = under
+            .iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .and_then(|(s, _)| surface_top(scene, &s.name))
+        else {
+            continue;
+        };
+        for k in 0..2 {
+            let room = half[k] - radius;
+            if room < 0.0 {
+                continue;
+            }
+            lo[k] = lo[k].max(top[k] - room - position[k]);
+            hi[k] = hi[k].min(top[k] + room - position[k]);
+        }
+    }
+    let pick = |k: usize| {
+        if !lo[k].is_finite() && !hi[k].is_finite() {
+            0.0
+        } else if lo[k] <= hi[k] {
+            0.0_f64.clamp(lo[k], hi[k])
+        } else {
+            0.5 * (lo[k] + hi[k])
+        }
+    };
+    DVec3::new(pick(0), pick(1), 0.0)
 }
 
 fn world_poses(

@@ -2,7 +2,7 @@
 //! (a door's panel, a drawer's front) against its closed pose in the registered scene.
 
 use super::Scene;
-use super::{half_height, surface_under};
+use super::{half_height, surface_under_near};
 use crate::demo::{Observation, TimeNs};
 use crate::geom::{running_median, twist_about, upper_median, Iso3};
 use rapier3d::glamx::DVec3;
@@ -190,8 +190,9 @@ pub struct ObjectSupport {
 }
 
 /// Where a free object stood over a track of its world poses (time order): on a surface while
-/// its bottom is within a tolerance of the surface's top and over it ([`STAND_TOLERANCE_M`],
-/// or three times the tracker's jitter if that is more); none for too few poses.
+/// its bottom is within a tolerance of the surface's top and its centre over the surface's
+/// extent grown by the same tolerance ([`STAND_TOLERANCE_M`], or three times the tracker's
+/// jitter if that is more); none for too few poses.
 pub fn object_support(
     scene: &Scene,
     name: &str,
@@ -223,7 +224,7 @@ pub fn object_support(
         .iter()
         .map(|(_, c)| {
             let c = *c - DVec3::Z * offset;
-            surface_under(scene, name, c, c.z - hh, tolerance).map(|(s, _)| s)
+            surface_under_near(scene, name, c, c.z - hh, tolerance, tolerance).map(|(s, _)| s)
         })
         .collect();
     let moved = moved_beyond(sigma);
