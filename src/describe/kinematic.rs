@@ -592,6 +592,37 @@ impl KinematicDescriber {
         (text, Some(event))
     }
 
+    /// The words for a segment in which the hand was not seen: a put where the held object's
+    /// own track shows it come to rest in the segment (the hand where the grasp offset puts
+    /// it), else nothing.
+    fn put_unseen(
+        &self,
+        scene: &Scene,
+        tracked: &Tracked,
+        targets: &mut [Target],
+        holding: &mut Holding,
+        taken_ns: i64,
+        seg: &Segment,
+    ) -> (String, Option<Event>) {
+        let Holding::Object {
+            target,
+            offset,
+            lifted: true,
+            set_down: None,
+        } = *holding
+        else {
+            return (crate::demo::NOTHING.into(), None);
+        };
+        let t = &mut targets[target];
+        match seen_rest(tracked, &t.object, t.centre, taken_ns, seg) {
+            Some(Some((surface, centre))) => {
+                *holding = Holding::Nothing;
+                put(scene, t, surface, centre, centre - offset)
+            }
+            _ => (crate::demo::NOTHING.into(), None),
+        }
+    }
+
     /// The words for a segment in which the hand turned a tracked part: opening or closing it,
     /// or nothing where it goes on turning it the way it already did in the segment before.
     fn turned_part(
@@ -657,7 +688,7 @@ impl Describer for KinematicDescriber {
             };
             let turn = self.part_turn(scene, &targets, tracked, seg, pts);
             let (text, event) = if pts.len() < 2 {
-                (crate::demo::NOTHING.to_string(), None)
+                self.put_unseen(scene, tracked, &mut targets, &mut holding, taken_ns, seg)
             } else if let Some((target, opened, handle)) = turn {
                 let words = self.turned_part(&mut targets, &mut holding, target, opened, handle);
                 ride_along(scene, tracked, &mut targets, target, seg);
