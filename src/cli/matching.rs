@@ -48,6 +48,10 @@ pub struct LanguageArgs {
     /// C_nothing, the project's reading).
     #[arg(long)]
     pub paper_nothing: bool,
+    /// The paper's skip cost: C_skip for every skipped description, each piece of an idle
+    /// period counted (by default a run of "nothing" descriptions is matched or skipped as one).
+    #[arg(long)]
+    pub paper_skips: bool,
 }
 
 impl LanguageArgs {
@@ -108,6 +112,7 @@ impl LanguageArgs {
             c_skip: self.c_skip,
             c_nothing: self.c_nothing,
             nothing_in_groups: !self.paper_nothing,
+            nothing_runs_once: !self.paper_skips,
         };
         params.check().map_err(bad)?;
         Ok(Matcher::new(wmd, params))

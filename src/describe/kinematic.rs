@@ -311,7 +311,11 @@ fn turn_span(part: &PartOpening, seg: &Segment) -> Option<(i64, i64)> {
     let (from, to) = (part.at(seg.start_ns)?, part.at(seg.end_ns)?);
     let quarter = 0.25 * (to - from).abs();
     let samples = part.during(seg.start_ns, seg.end_ns);
-    let t0 = samples.iter().rev().find(|s| (s.1 - from).abs() <= quarter)?.0;
+    let t0 = samples
+        .iter()
+        .rev()
+        .find(|s| (s.1 - from).abs() <= quarter)?
+        .0;
     let t1 = samples.iter().find(|s| (s.1 - to).abs() <= quarter)?.0;
     (t0 < t1).then_some((t0, t1))
 }
@@ -526,8 +530,7 @@ impl KinematicDescriber {
             // hand throughout was turned by it.
             let unseen = turn_span(part, seg)
                 .is_some_and(|(t0, t1)| !pts.iter().any(|p| p.t_ns >= t0 && p.t_ns <= t1));
-            (near || unseen)
-                .then(|| (i, change > 0.0, handle(part.at(seg.end_ns).unwrap_or(0.0))))
+            (near || unseen).then(|| (i, change > 0.0, handle(part.at(seg.end_ns).unwrap_or(0.0))))
         })
     }
 

@@ -60,6 +60,10 @@ pub struct MatchParams {
     /// sets `C_nothing` only between an instruction and "nothing"; without this, a "nothing"
     /// inside a group adds no distance to it.
     pub nothing_in_groups: bool,
+    /// Whether a run of consecutive "nothing" descriptions is matched or skipped as one
+    /// description (the project's reading; default): one idle period costs one `C_skip`
+    /// however many pieces the splitter cut it into. The paper counts every description.
+    pub nothing_runs_once: bool,
 }
 
 impl Default for MatchParams {
@@ -85,6 +89,7 @@ impl Default for MatchParams {
             c_skip: 0.7,
             c_nothing: 2.0,
             nothing_in_groups: true,
+            nothing_runs_once: true,
         }
     }
 }

@@ -254,7 +254,11 @@ impl<'e> Matcher<'e> {
             });
         }
         let dist = self.distances(instructions, descriptions)?;
-        let alignment = align(&dist.matrix, &dist.consecutive, &self.params)?;
+        let alignment = if self.params.nothing_runs_once {
+            align_runs(&dist, descriptions, &self.params)?
+        } else {
+            align(&dist.matrix, &dist.consecutive, &self.params)?
+        };
         let sections = alignment
             .groups
             .iter()
@@ -283,6 +287,59 @@ impl<'e> Matcher<'e> {
             without_known_words: dist.without_known_words,
         })
     }
+}
+
+/// The descriptions' runs: each run of consecutive "nothing" descriptions as one, every
+/// other description alone (first and last index of each).
+fn nothing_runs(descriptions: &[String]) -> Vec<(usize, usize)> {
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for (i, d) in descriptions.iter().enumerate() {
+        match runs.last_mut() {
+            Some(last) if is_nothing(d) && is_nothing(&descriptions[last.1]) => last.1 = i,
+            _ => runs.push((i, i)),
+        }
+    }
+    runs
+}
+
+/// The DP over the descriptions with each run of "nothing" as one description
+/// ([`MatchParams::nothing_runs_once`]), its groups and skips given back per description.
+/// Inside a run every distance is `C_nothing` and consecutive ones are 0, so only the count
+/// of skipped descriptions differs from the DP over all of them.
+fn align_runs(
+    dist: &Distances,
+    descriptions: &[String],
+    params: &MatchParams,
+) -> Result<Alignment, MatchError> {
+    let runs = nothing_runs(descriptions);
+    if runs.len() < dist.matrix.len() {
+        // Too few runs for one each: as many descriptions may still do.
+        return align(&dist.matrix, &dist.consecutive, params);
+    }
+    let matrix: Vec<Vec<f64>> = dist
+        .matrix
+        .iter()
+        .map(|row| runs.iter().map(|r| row[r.0]).collect())
+        .collect();
+    let consecutive: Vec<f64> = runs.windows(2).map(|w| dist.consecutive[w[0].1]).collect();
+    let a = align(&matrix, &consecutive, params)?;
+    Ok(Alignment {
+        groups: a
+            .groups
+            .iter()
+            .map(|g| Group {
+                first: runs[g.first].0,
+                last: runs[g.last].1,
+                ..g.clone()
+            })
+            .collect(),
+        skipped: a
+            .skipped
+            .iter()
+            .flat_map(|&k| runs[k].0..=runs[k].1)
+            .collect(),
+        total_cost: a.total_cost,
+    })
 }
 
 #[cfg(test)]

@@ -232,8 +232,7 @@ pub fn object_support(
         .map(|i| {
             i > 0
                 && times[i] - times[i - 1] > LOST_NS
-                && (side_median(&raw, &on, i - 1, false) - side_median(&raw, &on, i, true))
-                    .length()
+                && (side_median(&raw, &on, i - 1, false) - side_median(&raw, &on, i, true)).length()
                     > moved
         })
         .collect();
@@ -256,12 +255,7 @@ const SIDE_SAMPLES: usize = 5;
 /// [`SMOOTH_HALF_NS`] twice over, on the surface sample `i` is on (`on`, or on none), and not
 /// across another loss. A single glimpse between two losses says little; the smoothed centre
 /// there is that glimpse alone.
-fn side_median(
-    raw: &[(TimeNs, DVec3)],
-    on: &[Option<String>],
-    i: usize,
-    forward: bool,
-) -> DVec3 {
+fn side_median(raw: &[(TimeNs, DVec3)], on: &[Option<String>], i: usize, forward: bool) -> DVec3 {
     let mut picked = vec![raw[i].1];
     let mut k = i;
     while picked.len() < SIDE_SAMPLES {
