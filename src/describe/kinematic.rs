@@ -536,7 +536,7 @@ impl KinematicDescriber {
 
     /// The free object a hand takes in a segment by the object's own track: the rest it stood
     /// in ends in the segment (or just after it, the hand covering it), and the hand came
-    /// within `hold` of its grasp point. Gives the target, the surface it left and the sample
+    /// within `hold` of its grasp point or was not seen while the object left its rest. Gives the target, the surface it left and the sample
     /// of the hand nearest to it. None while the hand carries something.
     fn seen_take(
         &self,
@@ -564,7 +564,16 @@ impl KinematicDescriber {
                 .enumerate()
                 .map(|(k, p)| (k, (v(p) - t.point).length()))
                 .min_by(|a, b| a.1.total_cmp(&b.1))?;
-            (d <= self.hold).then(|| (i, rest.surface, v(&pts[k])))
+            if d <= self.hold {
+                return Some((i, rest.surface, v(&pts[k])));
+            }
+            // An object leaves its rest only in a hand: one that left it while the tracker
+            // had lost the hand was taken by it, at its grasp point.
+            let left = rest.left_ns.unwrap_or(rest.end_ns);
+            let unseen = !pts
+                .iter()
+                .any(|p| p.t_ns >= rest.end_ns && p.t_ns <= left);
+            unseen.then(|| (i, rest.surface, t.point))
         })
     }
 

@@ -328,6 +328,7 @@ mod tests {
         c_skip: 0.6,
         c_nothing: 2.0,
         nothing_in_groups: true,
+        nothing_runs_once: false,
     };
 
     fn spans(a: &Alignment) -> Vec<(usize, usize)> {
@@ -490,6 +491,7 @@ mod tests {
                 c_skip: next(),
                 c_nothing: 2.0,
                 nothing_in_groups: true,
+                nothing_runs_once: false,
             };
             let a = align(&d, &c, &p).unwrap();
             let want = brute_force(&d, &c, &p);

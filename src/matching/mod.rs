@@ -440,6 +440,45 @@ mod tests {
     }
 
     #[test]
+    fn an_idle_period_cut_into_pieces_costs_one_skip() {
+        // Five pieces of idle motion before the door: the paper's count makes skipping them
+        // (5 x 0.7) dearer than giving the instruction a group of "nothing" (C_nothing = 2),
+        // so the opening goes to the next instruction's group; counted once, the idle period
+        // is skipped and the opening matched.
+        let instructions = strings(&["open the microwave door", "take the cup"]);
+        let mut descriptions = vec!["nothing".to_string(); 5];
+        descriptions.extend(strings(&[
+            "reach for the microwave door",
+            "open the microwave door",
+            "nothing",
+            "take the cup",
+        ]));
+        let mut m = matcher();
+        let ours = m
+            .match_segments(&instructions, &descriptions, &segs(9))
+            .unwrap();
+        assert!(ours.sections[0].segments.contains(&6), "{:?}", ours.sections);
+        assert_eq!(ours.sections[1].segments, [8]);
+        assert_eq!(ours.skipped[..5], [0, 1, 2, 3, 4]);
+        m.params.nothing_runs_once = false;
+        let papers = m
+            .match_segments(&instructions, &descriptions, &segs(9))
+            .unwrap();
+        assert_eq!(papers.sections[0].segments, [0, 1, 2, 3, 4]);
+    }
+
+    #[test]
+    fn a_run_of_nothing_alone_still_serves_as_many_instructions_as_it_has_pieces() {
+        let instructions = strings(&["open the door", "take the cup"]);
+        let descriptions = strings(&["nothing", "nothing"]);
+        let m = matcher()
+            .match_segments(&instructions, &descriptions, &segs(2))
+            .unwrap();
+        assert_eq!(m.sections[0].segments, [0]);
+        assert_eq!(m.sections[1].segments, [1]);
+    }
+
+    #[test]
     fn matched_sections_round_trip_through_json() {
         let m = matcher()
             .match_segments(
