@@ -570,10 +570,8 @@ impl KinematicDescriber {
             // An object leaves its rest only in a hand: one that left it while the tracker
             // had lost the hand was taken by it, at its grasp point.
             let left = rest.left_ns.unwrap_or(rest.end_ns);
-            let unseen = !pts
-                .iter()
-                .any(|p| p.t_ns >= rest.end_ns && p.t_ns <= left);
-            unseen.then(|| (i, rest.surface, t.point))
+            let unseen = !pts.iter().any(|p| p.t_ns >= rest.end_ns && p.t_ns <= left);
+            unseen.then_some((i, rest.surface, t.point))
         })
     }
 

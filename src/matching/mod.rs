@@ -457,7 +457,11 @@ mod tests {
         let ours = m
             .match_segments(&instructions, &descriptions, &segs(9))
             .unwrap();
-        assert!(ours.sections[0].segments.contains(&6), "{:?}", ours.sections);
+        assert!(
+            ours.sections[0].segments.contains(&6),
+            "{:?}",
+            ours.sections
+        );
         assert_eq!(ours.sections[1].segments, [8]);
         assert_eq!(ours.skipped[..5], [0, 1, 2, 3, 4]);
         m.params.nothing_runs_once = false;
