@@ -552,6 +552,55 @@ mod tests {
     }
 
     #[test]
+    fn a_cup_registered_past_the_tables_edge_brings_everything_back_over_it() {
+        // The table's near edge is at x = 0.28 and the cup's footprint 3.3 cm across: a cup
+        // seen at x = 0.26 (a calibration turned about the vertical) and the microwave seen
+        // with it are shifted together by what brings the cup's footprint onto the table.
+        let mut scene = scene();
+        let obs = Observation {
+            metadata: Metadata {
+                reference: Reference::World,
+                ..Default::default()
+            },
+            objects: vec![
+                still("cup", DVec3::new(0.26, 0.30, 0.045), DQuat::IDENTITY, 60),
+                still(
+                    "microwave",
+                    DVec3::new(0.62, 0.05, 0.0),
+                    DQuat::IDENTITY,
+                    60,
+                ),
+            ],
+            ..Default::default()
+        };
+        let reg = register(&mut scene, &obs, None).unwrap();
+        let want = 0.28 + 0.033 - 0.26;
+        assert!(
+            (reg.across_shift_m[0] - want).abs() < 1e-9,
+            "{:?}",
+            reg.across_shift_m
+        );
+        assert_eq!(reg.across_shift_m[1], 0.0);
+        let at = |name: &str| reg.objects.iter().find(|r| r.object == name).unwrap();
+        assert_eq!(at("cup").support.as_deref(), Some("table_top"));
+        assert!((at("cup").pose.position[0] - 0.313).abs() < 1e-9);
+        assert!((at("microwave").pose.position[0] - (0.62 + want)).abs() < 1e-9);
+        // Objects already over the table are left where they are seen.
+        let mut scene2 = self::scene();
+        let obs2 = Observation {
+            objects: vec![still(
+                "cup",
+                DVec3::new(0.40, 0.30, 0.045),
+                DQuat::IDENTITY,
+                60,
+            )],
+            ..obs
+        };
+        let reg2 = register(&mut scene2, &obs2, None).unwrap();
+        assert_eq!(reg2.across_shift_m, [0.0; 3]);
+    }
+
+    #[test]
     fn a_cup_inside_the_microwave_stands_on_its_floor_and_untracked_objects_are_listed() {
         let mut scene = scene();
         let floor = surface_top(&scene, "microwave_floor").unwrap().0;

@@ -549,4 +549,75 @@ mod tests {
         assert!((rests[1].centre - b).length() < 1e-9);
         assert_eq!(rests[1].start_ns, ms(2500));
     }
+
+    /// The cup's track in the scene's world: poses at `times` and `centres`, upright.
+    fn cup_track(times: &[TimeNs], centres: &[DVec3]) -> Vec<(TimeNs, Iso3)> {
+        times
+            .iter()
+            .zip(centres)
+            .map(|(t, c)| (*t, Iso3::from_parts(*c, rapier3d::glamx::DQuat::IDENTITY)))
+            .collect()
+    }
+
+    #[test]
+    fn one_stray_glimpse_after_a_loss_does_not_move_a_standing_object() {
+        // The cup stands at A (its bottom on the table), seen with +-4 mm of jitter; the
+        // tracker loses it for 0.4 s, glimpses it once 3.6 cm off, misses it for 0.2 s and
+        // sees it at A from then on. Judged by its neighbours the glimpse is a stray: one
+        // rest, not a take and a put.
+        let ms = |m: i64| m * 1_000_000;
+        let scene = scene();
+        let a = scene.object_pose("cup").unwrap().translation;
+        let jitter = |i: usize| DVec3::new(0.004 * ((i % 3) as f64 - 1.0), 0.0, 0.0);
+        let mut times: Vec<TimeNs> = (0..20).map(|i| ms(33 * i)).collect();
+        let mut centres: Vec<DVec3> = (0..20).map(|i| a + jitter(i)).collect();
+        times.push(ms(660 + 400));
+        centres.push(a + DVec3::new(0.025, 0.025, -0.008));
+        for i in 0..20 {
+            times.push(ms(1060 + 200 + 33 * i as i64));
+            centres.push(a + jitter(i));
+        }
+        let support = object_support(&scene, "cup", &cup_track(&times, &centres)).unwrap();
+        assert!(
+            support.found_moved.iter().all(|f| !f),
+            "{:?}",
+            support.found_moved
+        );
+        assert_eq!(support.rests().len(), 1, "{:?}", support.rests());
+    }
+
+    #[test]
+    fn an_object_found_elsewhere_after_a_loss_was_moved() {
+        // The same, but found 10 cm across and seen there from then on: two rests.
+        let ms = |m: i64| m * 1_000_000;
+        let scene = scene();
+        let a = scene.object_pose("cup").unwrap().translation;
+        let b = a + DVec3::new(0.1, 0.0, 0.0);
+        let mut times: Vec<TimeNs> = (0..20).map(|i| ms(33 * i)).collect();
+        let mut centres = vec![a; 20];
+        for i in 0..20 {
+            times.push(ms(1500 + 33 * i));
+            centres.push(b);
+        }
+        let support = object_support(&scene, "cup", &cup_track(&times, &centres)).unwrap();
+        assert!(support.found_moved[20]);
+        let rests = support.rests();
+        assert_eq!(rests.len(), 2, "{rests:?}");
+        assert!(!support.lifted_between(0, ms(1500)));
+    }
+
+    #[test]
+    fn an_object_just_past_the_table_edge_within_the_tolerance_stands_on_it() {
+        // The table's near edge is at x = 0.28; a cup tracked with its centre 1 cm short of
+        // it, its bottom on the table's top, stands on the table (tolerance 1.5 cm).
+        let scene = scene();
+        let ms = |m: i64| m * 1_000_000;
+        let at = DVec3::new(0.27, 0.3, 0.045);
+        let times: Vec<TimeNs> = (0..20).map(|i| ms(33 * i)).collect();
+        let support = object_support(&scene, "cup", &cup_track(&times, &vec![at; 20])).unwrap();
+        assert!(support.on.iter().all(|s| s.as_deref() == Some("table_top")));
+        let far = DVec3::new(0.24, 0.3, 0.045);
+        let support = object_support(&scene, "cup", &cup_track(&times, &vec![far; 20])).unwrap();
+        assert!(support.on.iter().all(Option::is_none));
+    }
 }

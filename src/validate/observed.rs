@@ -596,6 +596,31 @@ mod tests {
     }
 
     #[test]
+    fn a_carry_with_the_only_hand_lost_throughout_is_held_by_that_hand() {
+        // The body tracker loses the hand from 0.9 s to 2.1 s (confidence 0), the object
+        // tracker the cup in it: nothing moves by itself, so the lost hand carried it.
+        let mut obs = pick_and_place(true);
+        for s in &mut obs.right {
+            if (900_000_000..2_100_000_000).contains(&s.t_ns) {
+                s.confidence = 0.0;
+            }
+        }
+        let o = observe_contacts(&obs, &scene(), None);
+        assert!(
+            !o.notes.iter().any(|n| n.contains("no hand")),
+            "{:?}",
+            o.notes
+        );
+        let held: Vec<_> = o
+            .contact_events
+            .iter()
+            .filter(|e| e.a == "hand_right" && e.b == "cup")
+            .collect();
+        assert_eq!(held.len(), 2, "{:?}", o.contact_events);
+        assert!(held[0].t_ns <= 1_100_000_000 && held[1].t_ns >= 1_900_000_000);
+    }
+
+    #[test]
     fn a_pick_and_place_reads_as_grasp_lift_set_down_release() {
         let want = PICK_AND_PLACE;
         assert_eq!(states(&pick_and_place(false)), want);

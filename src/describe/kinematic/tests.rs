@@ -305,3 +305,62 @@ fn a_cup_in_the_microwave_rests_on_its_floor_even_when_seen_low() {
     let c = DVec3::new(0.78, 0.03, 0.07 + half);
     assert_eq!(resting_surface(&s, c, half, 0.025), None);
 }
+
+#[test]
+fn a_put_while_the_hand_is_lost_is_seen_in_the_objects_track() {
+    // The hand reaches the cup, takes it and carries it 20 cm across, lifted; the body
+    // tracker loses the hand while it sets the cup down (no hand sample in that segment);
+    // the object tracker sees the cup come to rest there. The object's track makes it a put.
+    let s = scene();
+    let a = s.object_pose("cup").unwrap().translation;
+    let b = a - DVec3::Y * 0.2;
+    let grip = DVec3::new(0.0, 0.0, 0.03);
+    let lift = DVec3::Z * 0.1;
+    let (mut path, segments) = legs(&[
+        a + grip + DVec3::new(-0.3, 0.0, 0.2),
+        a + grip,
+        b + grip + lift,
+        b + grip,
+        b + grip + DVec3::new(-0.3, 0.0, 0.2),
+    ]);
+    let lost = segments[2];
+    path.retain(|p| p.t_ns < lost.start_ns || p.t_ns > lost.end_ns);
+    let mut poses = Vec::new();
+    for p in &path {
+        let cup = if p.t_ns < segments[1].start_ns {
+            Some(a)
+        } else if p.t_ns <= segments[1].end_ns {
+            Some(DVec3::from_array(p.position) - grip)
+        } else {
+            None
+        };
+        if let Some(c) = cup {
+            poses.push((
+                p.t_ns,
+                crate::geom::Iso3::from_parts(c, rapier3d::glamx::DQuat::IDENTITY),
+            ));
+        }
+    }
+    // Seen at rest at B from half a second into the lost segment to the end.
+    let dt = 33_333_333;
+    let mut t = lost.start_ns + 500_000_000;
+    while t <= segments[3].end_ns {
+        poses.push((
+            t,
+            crate::geom::Iso3::from_parts(b, rapier3d::glamx::DQuat::IDENTITY),
+        ));
+        t += dt;
+    }
+    let tracked = Tracked {
+        parts: Vec::new(),
+        objects: vec![crate::scene::tracked::object_support(&s, "cup", &poses).unwrap()],
+    };
+    let words: Vec<String> = KinematicDescriber::default()
+        .describe_seen(&path, &tracked, &segments, &s)
+        .unwrap()
+        .into_iter()
+        .map(|d| d.text)
+        .collect();
+    assert_eq!(words[..2], ["take the cup", "carry the cup"], "{words:?}");
+    assert_eq!(words[2], "put the cup on the table", "{words:?}");
+}
