@@ -200,11 +200,7 @@ pub struct PartFit {
 impl PartFit {
     /// The face's outline in frame `frame` as the best joint places it (px).
     pub fn outline(&self, frame: usize) -> Option<Vec<[f64; 2]>> {
-        let best = self.fits.first()?;
-        let pose = self.start
-            * best
-                .joint
-                .motion(best.values.get(frame).copied().flatten()?);
+        let pose = self.fits.first()?.pose(self.start, frame)?;
         self.face
             .iter()
             .map(|p| project_front(&self.intrinsics, (pose * *p).to_array()))

@@ -387,7 +387,7 @@ pub fn run(a: TrackArgs) -> CliResult {
     if let Some(out) = &a.out {
         let mut demo = video_demonstration(&a.video_path, &tracks, &setup)?;
         demo.frames = frames;
-        demo.objects = part_tracks(parts.clone());
+        demo.objects = part_tracks(parts);
         lfo::demo::mcap::write(&demo, out, &Default::default()).map_err(bad)?;
     }
     let n = tracks.frames.len();

@@ -304,6 +304,13 @@ fn seen_rest(
     )
 }
 
+/// Whether the hand path `pts` (time order) has no sample from `t0` to `t1`: the tracker had
+/// lost the hand then.
+fn unseen(pts: &[PathPoint], t0: i64, t1: i64) -> bool {
+    let i = pts.partition_point(|p| p.t_ns < t0);
+    pts.get(i).is_none_or(|p| p.t_ns > t1)
+}
+
 /// When a part turned within a segment: from its last sample still within a quarter of the
 /// segment's change of where it stood at the start, to its first within a quarter of where
 /// it stood at the end.
@@ -528,16 +535,16 @@ impl KinematicDescriber {
             let near = off.get(off.len() / 2).is_some_and(|d| *d <= self.hold);
             // A part turns only in a hand: one that turned while the tracker had lost the
             // hand throughout was turned by it.
-            let unseen = turn_span(part, seg)
-                .is_some_and(|(t0, t1)| !pts.iter().any(|p| p.t_ns >= t0 && p.t_ns <= t1));
+            let unseen = turn_span(part, seg).is_some_and(|(t0, t1)| unseen(pts, t0, t1));
             (near || unseen).then(|| (i, change > 0.0, handle(part.at(seg.end_ns).unwrap_or(0.0))))
         })
     }
 
     /// The free object a hand takes in a segment by the object's own track: the rest it stood
     /// in ends in the segment (or just after it, the hand covering it), and the hand came
-    /// within `hold` of its grasp point or was not seen while the object left its rest. Gives the target, the surface it left and the sample
-    /// of the hand nearest to it. None while the hand carries something.
+    /// within `hold` of its grasp point or was not seen while the object left its rest. Gives
+    /// the target, the surface it left and the sample of the hand nearest to it (the grasp
+    /// point for an unseen hand). None while the hand carries something.
     fn seen_take(
         &self,
         tracked: &Tracked,
@@ -569,9 +576,11 @@ impl KinematicDescriber {
             }
             // An object leaves its rest only in a hand: one that left it while the tracker
             // had lost the hand was taken by it, at its grasp point.
-            let left = rest.left_ns.unwrap_or(rest.end_ns);
-            let unseen = !pts.iter().any(|p| p.t_ns >= rest.end_ns && p.t_ns <= left);
-            unseen.then_some((i, rest.surface, t.point))
+            unseen(pts, rest.end_ns, rest.left_ns.unwrap_or(rest.end_ns)).then_some((
+                i,
+                rest.surface,
+                t.point,
+            ))
         })
     }
 

@@ -182,17 +182,9 @@ pub fn footprint_radius(scene: &Scene, object: &str) -> Option<f64> {
 }
 
 /// The surfaces of other objects than `object` whose tops lie over or under the point `at`
-/// (within their extents across), with the heights of their tops.
+/// (within their extents across, grown by `margin` (m) on every side), with the heights of
+/// their tops.
 pub fn surfaces_over<'a>(
-    scene: &'a Scene,
-    object: &'a str,
-    at: DVec3,
-) -> impl Iterator<Item = (&'a super::SurfaceConfig, f64)> + 'a {
-    surfaces_near(scene, object, at, 0.0)
-}
-
-/// Like [`surfaces_over`], each surface's extent grown by `margin` (m) on every side.
-pub fn surfaces_near<'a>(
     scene: &'a Scene,
     object: &'a str,
     at: DVec3,
@@ -210,22 +202,10 @@ pub fn surfaces_near<'a>(
         })
 }
 
-/// The highest surface of another object than `object` that lies under the point `at` and
-/// whose top is within `tolerance` of `bottom` (above or below it): its name and the height of
-/// its top.
+/// The highest surface of another object than `object` that lies under the point `at` (its
+/// extent grown by `margin` (m): where a tracked point may lie that far off) and whose top is
+/// within `tolerance` of `bottom` (above or below it): its name and the height of its top.
 pub fn surface_under(
-    scene: &Scene,
-    object: &str,
-    at: DVec3,
-    bottom: f64,
-    tolerance: f64,
-) -> Option<(String, f64)> {
-    surface_under_near(scene, object, at, bottom, tolerance, 0.0)
-}
-
-/// Like [`surface_under`], each surface's extent grown by `margin` (m) on every side: where a
-/// tracked point may lie that far off.
-pub fn surface_under_near(
     scene: &Scene,
     object: &str,
     at: DVec3,
@@ -233,7 +213,7 @@ pub fn surface_under_near(
     tolerance: f64,
     margin: f64,
 ) -> Option<(String, f64)> {
-    surfaces_near(scene, object, at, margin)
+    surfaces_over(scene, object, at, margin)
         .filter(|(_, top)| (bottom - top).abs() <= tolerance)
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(s, top)| (s.name.clone(), top))

@@ -15,7 +15,7 @@ pub mod tracked;
 pub use geometry::{
     container_name, enclosed, footprint_radius, half_height, rim_height, slid_surface_top,
     surface_articulation, surface_entity, surface_slide, surface_top, surface_top_at_zero,
-    surface_under, surface_under_near, surfaces_near, surfaces_over,
+    surface_under, surfaces_over,
 };
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};

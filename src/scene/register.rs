@@ -7,9 +7,7 @@
 //! surface it stands on (upright, its bottom on the surface's top). Nothing is read from the
 //! recording's truth.
 
-use super::{
-    footprint_radius, half_height, surface_top, surface_under, surfaces_near, surfaces_over, Scene,
-};
+use super::{footprint_radius, half_height, surface_top, surface_under, surfaces_over, Scene};
 use crate::demo::{ObjectTrack, Observation, TimeNs};
 use crate::geom::{mean_pose_near, start_pose, Iso3, Pose, SLIDE_NOISE_M, TURN_NOISE_RAD};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
@@ -192,6 +190,25 @@ fn levelling(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> Iso3 {
     Iso3::from_parts(centre - r * centre, r)
 }
 
+/// Each tracked object of the scene where it stands at the start: its name, the median of
+/// its positions over the still period it starts in, and the height of its bottom there.
+fn starts<'a>(
+    scene: &'a Scene,
+    tracks: &'a [(String, Vec<(TimeNs, Iso3)>)],
+) -> impl Iterator<Item = (&'a str, DVec3, f64)> + 'a {
+    tracks
+        .iter()
+        .filter(|(name, poses)| scene.object(name).is_some() && !poses.is_empty())
+        .map(|(name, poses)| {
+            let position = median_position(&poses[..still_prefix(poses)]);
+            (
+                name.as_str(),
+                position,
+                position.z - bottom_below_origin(scene, name),
+            )
+        })
+}
+
 /// The calibration's height error: the median height of the tracked objects' bottoms, over
 /// the still periods they start in, above the tops of the surfaces of untracked objects under
 /// them (the table the scene file places), where one lies within [`SINK_M`] either way; 0
@@ -200,13 +217,8 @@ fn levelling(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> Iso3 {
 fn height_error(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> f64 {
     let tracked = |object: &str| tracks.iter().any(|t| t.0 == object);
     let mut above = Vec::new();
-    for (name, poses) in tracks {
-        if scene.object(name).is_none() || poses.is_empty() {
-            continue;
-        }
-        let position = median_position(&poses[..still_prefix(poses)]);
-        let bottom = position.z - bottom_below_origin(scene, name);
-        let under: Vec<(bool, f64)> = surfaces_over(scene, name, position)
+    for (name, position, bottom) in starts(scene, tracks) {
+        let under: Vec<(bool, f64)> = surfaces_over(scene, name, position, 0.0)
             .map(|(s, top)| (tracked(&s.object), bottom - top))
             .collect();
         // Over a tracked object's surface (a cup in the microwave), it may stand on that.
@@ -235,14 +247,9 @@ fn height_error(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> f64 
 fn support_shift(scene: &Scene, tracks: &[(String, Vec<(TimeNs, Iso3)>)]) -> DVec3 {
     let tracked = |object: &str| tracks.iter().any(|t| t.0 == object);
     let (mut lo, mut hi) = ([f64::NEG_INFINITY; 2], [f64::INFINITY; 2]);
-    for (name, poses) in tracks {
-        if scene.object(name).is_none() || poses.is_empty() {
-            continue;
-        }
-        let position = median_position(&poses[..still_prefix(poses)]);
-        let bottom = position.z - bottom_below_origin(scene, name);
+    for (name, position, bottom) in starts(scene, tracks) {
         let radius = footprint_radius(scene, name).unwrap_or(0.0);
-        let under: Vec<_> = surfaces_near(scene, name, position, SINK_M)
+        let under: Vec<_> = surfaces_over(scene, name, position, SINK_M)
             .filter(|(_, top)| (bottom - top).abs() <= SUPPORT_GAP_M)
             .collect();
         // Over a tracked object's surface (a cup in the microwave), it may stand on that.
@@ -435,8 +442,8 @@ fn place(
     let bottom = position.z - bottom_offset;
     // An object cannot stand inside a surface: where the tracker puts its bottom below a
     // surface's top by more than the gap (a calibration's height error), it stands on it.
-    let support = surface_under(scene, name, position, bottom, SUPPORT_GAP_M).or_else(|| {
-        surface_under(scene, name, position, bottom, SINK_M).filter(|(_, top)| *top > bottom)
+    let support = surface_under(scene, name, position, bottom, SUPPORT_GAP_M, 0.0).or_else(|| {
+        surface_under(scene, name, position, bottom, SINK_M, 0.0).filter(|(_, top)| *top > bottom)
     });
     let above = support.as_ref().map(|(_, top)| bottom - top);
     if let Some((_, top)) = &support {

@@ -2,7 +2,7 @@
 //! (a door's panel, a drawer's front) against its closed pose in the registered scene.
 
 use super::Scene;
-use super::{half_height, surface_under_near};
+use super::{half_height, surface_under};
 use crate::demo::{Observation, TimeNs};
 use crate::geom::{running_median, twist_about, upper_median, Iso3};
 use rapier3d::glamx::DVec3;
@@ -224,7 +224,7 @@ pub fn object_support(
         .iter()
         .map(|(_, c)| {
             let c = *c - DVec3::Z * offset;
-            surface_under_near(scene, name, c, c.z - hh, tolerance, tolerance).map(|(s, _)| s)
+            surface_under(scene, name, c, c.z - hh, tolerance, tolerance).map(|(s, _)| s)
         })
         .collect();
     let moved = moved_beyond(sigma);
@@ -555,7 +555,7 @@ mod tests {
         times
             .iter()
             .zip(centres)
-            .map(|(t, c)| (*t, Iso3::from_parts(*c, rapier3d::glamx::DQuat::IDENTITY)))
+            .map(|(t, c)| (*t, Iso3::from_translation(*c)))
             .collect()
     }
 

@@ -397,15 +397,18 @@ pub fn extract_with(
         match event {
             Event::Open { articulation, .. } | Event::Close { articulation, .. } => {
                 let said_opening = matches!(event, Event::Open { .. });
-                if part_already_there(&turn_context, articulation, d, &opened) {
-                    notes.push(format!(
-                        "segment {}: the {articulation}'s track shows it no farther {} than the task has already turned it; no step",
-                        d.segment,
-                        if said_opening { "open" } else { "closed" },
-                    ));
-                    continue;
-                }
-                let seen = part_step(&turn_context, articulation, d, &opened);
+                let seen = match part_step(&turn_context, articulation, d, &opened) {
+                    Some(PartMotion::Made) => {
+                        notes.push(format!(
+                            "segment {}: the {articulation}'s track shows it no farther {} than the task has already turned it; no step",
+                            d.segment,
+                            if said_opening { "open" } else { "closed" },
+                        ));
+                        continue;
+                    }
+                    Some(PartMotion::Step(joint, opening)) => Some((joint, opening)),
+                    None => None,
+                };
                 let by_track = seen.is_some();
                 let (joint, opening, fit) = match seen {
                     Some((joint, opening)) => {

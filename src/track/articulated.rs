@@ -18,15 +18,13 @@
 
 use super::depth::project_front;
 use crate::demo::Intrinsics;
-use crate::geom::Iso3;
+use crate::geom::{upper_median, Iso3};
 use rapier3d::glamx::{DQuat, DVec3};
 
-/// A corner followed on the part: where it is on the part, and where it showed in the frames
-/// it was seen in.
+/// A corner followed on the part: where it showed in the frames it was seen in (the fit
+/// places it on the part from its first sighting).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FeatureTrack {
-    /// The corner in the part's frame.
-    pub local: DVec3,
     /// (frame index, pixel) where it was seen.
     pub seen: Vec<(usize, [f64; 2])>,
 }
@@ -121,6 +119,19 @@ pub struct JointFit {
     pub bic: f64,
 }
 
+impl JointFit {
+    /// The part's pose in the camera frame at frame `frame`, from its pose at rest `start`;
+    /// none where the frame has no value.
+    pub fn pose(&self, start: Iso3, frame: usize) -> Option<Iso3> {
+        Some(
+            start
+                * self
+                    .joint
+                    .motion(self.values.get(frame).copied().flatten()?),
+        )
+    }
+}
+
 /// Settings of the joint fit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointParams {
@@ -158,8 +169,6 @@ struct Problem<'a> {
     start: Iso3,
     /// A point of the face and its normal, in the part's frame.
     plane: (DVec3, DVec3),
-    /// Each corner's first sighting: (frame, pixel).
-    firsts: Vec<(usize, [f64; 2])>,
     /// Per frame: (corner, pixel).
     sightings: Vec<Vec<(usize, [f64; 2])>>,
     /// Per corner: (frame, pixel) of each sighting.
@@ -178,9 +187,10 @@ impl Problem<'_> {
     /// places it: a corner first seen with the part moved is placed by that motion.
     fn place(&mut self, joint: &Joint, values: &[Option<f64>]) {
         let locals: Vec<Option<DVec3>> = self
-            .firsts
+            .tracks
             .iter()
-            .map(|&(f, px)| {
+            .map(|track| {
+                let (f, px) = track[0];
                 let pose = self.start * joint.motion(values.get(f).copied().flatten()?);
                 on_plane(self.k, &pose, self.plane, px)
             })
@@ -208,8 +218,8 @@ impl Problem<'_> {
         self.tracks
             .iter()
             .zip(&self.locals)
-            .zip(&self.firsts)
-            .map(|((track, local), first)| {
+            .map(|(track, local)| {
+                let first = track[0];
                 let (mut moving, mut still) = (0.0, 0.0);
                 for &(f, px) in track {
                     // A frame the joint does not place leaves the corner unexplained there.
@@ -377,13 +387,12 @@ impl Problem<'_> {
 }
 
 /// The robust standard deviation of errors (1.4826 times their median).
-fn robust_sigma(errors: &[f64]) -> f64 {
-    let mut e: Vec<f64> = errors.iter().copied().filter(|v| v.is_finite()).collect();
+pub(super) fn robust_sigma(errors: &[f64]) -> f64 {
+    let e: Vec<f64> = errors.iter().copied().filter(|v| v.is_finite()).collect();
     if e.is_empty() {
         return f64::INFINITY;
     }
-    e.sort_by(f64::total_cmp);
-    1.4826 * e[e.len() / 2]
+    1.4826 * upper_median(e)
 }
 
 /// Fits one joint hypothesis from its first axis.
@@ -392,19 +401,14 @@ fn fit_one(problem: &mut Problem, first: Joint, p: &JointParams) -> JointFit {
         Joint::Revolute { .. } => p.max_angle,
         Joint::Prismatic { .. } => p.max_travel,
     };
-    let usable: Vec<bool> = problem
-        .sightings
-        .iter()
-        .map(|f| f.len() >= p.min_points)
-        .collect();
     let mut joint = first;
     let mut bound = 4.0 * p.min_outlier_px;
     // Every corner on the part, and the part at rest, until the fit says otherwise.
-    problem.member = vec![true; problem.firsts.len()];
-    problem.place(&joint, &vec![Some(0.0); usable.len()]);
+    problem.member = vec![true; problem.tracks.len()];
+    problem.place(&joint, &vec![Some(0.0); problem.sightings.len()]);
     let mut values: Vec<Option<f64>> = (0..problem.frames.len())
         .map(|f| {
-            (usable[f] && problem.frames[f].len() >= p.min_points)
+            (problem.frames[f].len() >= p.min_points)
                 .then(|| problem.search(&joint, f, range, p.search_steps, bound))
         })
         .collect();
@@ -435,9 +439,7 @@ fn fit_one(problem: &mut Problem, first: Joint, p: &JointParams) -> JointFit {
             let enough = problem.frames[f].len() >= p.min_points;
             match (enough, &v) {
                 (false, Some(_)) => *v = None,
-                (true, None) if usable[f] => {
-                    *v = Some(problem.search(&joint, f, range, p.search_steps, bound))
-                }
+                (true, None) => *v = Some(problem.search(&joint, f, range, p.search_steps, bound)),
                 _ => {}
             }
         }
@@ -522,19 +524,17 @@ pub fn fit_joint(
     p: &JointParams,
 ) -> Vec<JointFit> {
     let mut sightings = vec![Vec::new(); frames];
-    let mut firsts = Vec::new();
-    let mut tracks = Vec::new();
+    let mut tracks: Vec<Vec<(usize, [f64; 2])>> = Vec::new();
     let mut kept = Vec::new();
     for (index, f) in features.iter().enumerate() {
         let seen: Vec<(usize, [f64; 2])> =
             f.seen.iter().copied().filter(|s| s.0 < frames).collect();
-        let Some(&first) = seen.first() else {
+        if seen.is_empty() {
             continue;
-        };
-        for &(i, px) in &seen {
-            sightings[i].push((firsts.len(), px));
         }
-        firsts.push(first);
+        for &(i, px) in &seen {
+            sightings[i].push((tracks.len(), px));
+        }
         tracks.push(seen);
         kept.push(index);
     }
@@ -543,9 +543,8 @@ pub fn fit_joint(
         k,
         start,
         plane: (face.first().copied().unwrap_or(DVec3::ZERO), normal),
-        member: vec![true; firsts.len()],
-        locals: vec![None; firsts.len()],
-        firsts,
+        member: vec![true; tracks.len()],
+        locals: vec![None; tracks.len()],
         sightings,
         tracks,
         frames: Vec::new(),
@@ -582,9 +581,10 @@ pub fn fit_joint(
 mod tests {
     use super::*;
 
-    /// Corners on a 0.36 x 0.28 m door face seen from 0.8 m, moved by `joint` through
-    /// `values`, projected exactly.
-    fn scene(joint: Joint, values: &[f64]) -> (Intrinsics, Iso3, Vec<DVec3>, Vec<FeatureTrack>) {
+    /// Every hypothesis fitted to corners on a 0.36 x 0.28 m door face seen from 0.8 m,
+    /// moved by `joint` through `values`, projected exactly and then moved by up to `noise`
+    /// pixels (deterministic).
+    fn fitted(joint: Joint, values: &[f64], noise: f64) -> Vec<JointFit> {
         let k = Intrinsics::from_fov(640, 480, 60.0);
         // Part frame: x out of the face (towards the camera), y along it, z up. The camera
         // looks along -x at the face, a little from the side.
@@ -608,13 +608,26 @@ mod tests {
                     .enumerate()
                     .map(|(f, &v)| {
                         let c = start * (joint.motion(v) * local);
-                        (f, [k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy])
+                        (f, crate::track::depth::project(&k, c.to_array()))
                     })
                     .collect();
-                features.push(FeatureTrack { local, seen });
+                features.push(FeatureTrack { seen });
             }
         }
-        (k, start, face, features)
+        for (n, f) in features.iter_mut().enumerate() {
+            for (m, s) in f.seen.iter_mut().enumerate() {
+                s.1[0] += noise * ((n * 7 + m * 13) as f64).sin();
+                s.1[1] += noise * ((n * 11 + m * 5) as f64).cos();
+            }
+        }
+        fit_joint(
+            &k,
+            start,
+            &face,
+            &features,
+            values.len(),
+            &JointParams::default(),
+        )
     }
 
     #[test]
@@ -625,15 +638,7 @@ mod tests {
             point: DVec3::new(-0.01, 0.36, 0.0),
         };
         let values: Vec<f64> = (0..30).map(|i| 0.6 * (i as f64 / 29.0)).collect();
-        let (k, start, face, features) = scene(joint, &values);
-        let fits = fit_joint(
-            &k,
-            start,
-            &face,
-            &features,
-            values.len(),
-            &JointParams::default(),
-        );
+        let fits = fitted(joint, &values, 0.0);
         let best = &fits[0];
         let Joint::Revolute { axis, point } = best.joint else {
             panic!("{:?}", best.joint)
@@ -664,22 +669,8 @@ mod tests {
             axis: DVec3::new(1.0, 0.0, 0.0),
         };
         let values: Vec<f64> = (0..30).map(|i| 0.25 * (i as f64 / 29.0)).collect();
-        let (k, start, face, mut features) = scene(joint, &values);
         // Half a pixel of noise, deterministic.
-        for (n, f) in features.iter_mut().enumerate() {
-            for (m, s) in f.seen.iter_mut().enumerate() {
-                s.1[0] += 0.5 * ((n * 7 + m * 13) as f64).sin();
-                s.1[1] += 0.5 * ((n * 11 + m * 5) as f64).cos();
-            }
-        }
-        let fits = fit_joint(
-            &k,
-            start,
-            &face,
-            &features,
-            values.len(),
-            &JointParams::default(),
-        );
+        let fits = fitted(joint, &values, 0.5);
         let Joint::Prismatic { axis } = fits[0].joint else {
             panic!("{:?}", fits[0].joint)
         };

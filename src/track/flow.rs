@@ -200,7 +200,7 @@ fn lucas_kanade(from: &Pyramid, to: &Pyramid, point: [f64; 2], p: &FlowParams) -
             }
         }
         let det = gxx * gyy - gxy * gxy;
-        let min_eig = 0.5 * (gxx + gyy - ((gxx - gyy).powi(2) + 4.0 * gxy * gxy).sqrt());
+        let min_eig = smaller_eigenvalue(gxx, gxy, gyy);
         if min_eig.is_nan() || min_eig / n < p.min_eigen || det <= 0.0 {
             // Fine texture blurred away at a coarse level: that level says nothing, the
             // finer ones still may. Only the full image decides that a point is lost.
@@ -368,8 +368,7 @@ pub fn corners(
                 s(x + r + 1, y + r + 1),
             );
             let m = [0, 1, 2].map(|k| (d[k] - b[k] - c[k] + a[k]) / n);
-            response[y * w + x] =
-                0.5 * (m[0] + m[2] - ((m[0] - m[2]).powi(2) + 4.0 * m[1] * m[1]).sqrt());
+            response[y * w + x] = smaller_eigenvalue(m[0], m[1], m[2]);
         }
     }
     let strongest = response.iter().cloned().fold(0.0f64, f64::max);
@@ -405,6 +404,12 @@ pub fn corners(
         }
     }
     out
+}
+
+/// The smaller eigenvalue of the symmetric 2x2 matrix [[xx, xy], [xy, yy]] (a gradient
+/// structure tensor): how well a window's texture pins its motion down.
+fn smaller_eigenvalue(xx: f64, xy: f64, yy: f64) -> f64 {
+    0.5 * (xx + yy - ((xx - yy).powi(2) + 4.0 * xy * xy).sqrt())
 }
 
 #[cfg(test)]

@@ -10,7 +10,9 @@
 //! hands and forearms the hand tracker found; where too few remain, new ones are found on the
 //! face where the current pose puts it.
 
-use super::articulated::{face_normal, fit_joint, on_plane, FeatureTrack, JointFit, JointParams};
+use super::articulated::{
+    face_normal, fit_joint, on_plane, robust_sigma, FeatureTrack, JointFit, JointParams,
+};
 use super::depth::project_front;
 use super::flow::{corners, track_points, CornerParams, FlowParams, Gray, Pyramid, Region};
 use super::pnp::{refine_from, CameraPose, Correspondence};
@@ -331,13 +333,7 @@ impl PartTracker {
                     })
                 })
                 .collect();
-            let mut sorted: Vec<f64> = errors.iter().copied().filter(|e| e.is_finite()).collect();
-            sorted.sort_by(f64::total_cmp);
-            let median = sorted
-                .get(sorted.len() / 2)
-                .copied()
-                .unwrap_or(f64::INFINITY);
-            let limit = p.max_error_px.max(3.0 * 1.4826 * median);
+            let limit = p.max_error_px.max(3.0 * robust_sigma(&errors));
             keep = errors.iter().map(|&e| e <= limit).collect();
         }
         let iso = from_camera_pose(&pose);
@@ -403,10 +399,7 @@ impl PartTracker {
         for pixel in corners(pyramid, region, keep, &have, &params) {
             if let Some(local) = self.on_face(pixel) {
                 let id = self.history.len();
-                self.history.push(FeatureTrack {
-                    local,
-                    seen: Vec::new(),
-                });
+                self.history.push(FeatureTrack { seen: Vec::new() });
                 self.features.push(Feature { id, local, pixel });
             }
         }
@@ -435,12 +428,12 @@ impl PartTracker {
     pub fn fitted_track(&self, fit: &JointFit) -> ObjectTrack {
         ObjectTrack {
             name: self.model.name.clone(),
-            poses: fit
-                .values
+            poses: self
+                .times
                 .iter()
-                .zip(&self.times)
-                .filter_map(|(v, &t)| {
-                    let pose = self.model.start * fit.joint.motion((*v)?);
+                .enumerate()
+                .filter_map(|(f, &t)| {
+                    let pose = fit.pose(self.model.start, f)?;
                     Some(PoseSample {
                         t_ns: s_to_ns(t),
                         position: pose.translation.to_array(),

@@ -4,7 +4,6 @@
 //! for byte.
 
 use super::video_common::root;
-use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -56,8 +55,15 @@ fn wait_for(id: &str, limit: Duration) -> String {
     }
 }
 
-fn tail(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_default()
+/// Runs a command and asserts that it succeeded, its stderr the message where not.
+fn succeeded(cmd: &mut Command) -> std::process::Output {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
 }
 
 #[test]
@@ -71,18 +77,13 @@ fn forty_demos_in_four_shards_on_slurm_merge_into_the_unsharded_result() {
     // The scene by its full path: the jobs run in the scratch folder.
     let scene = root().join("scenes/microwave");
     let args = ["--seeds", seeds, "--scene", scene.to_str().unwrap()];
-    let submit = Command::new("bash")
-        .arg(root().join("scripts/slurm/submit.sh"))
-        .args(["4", out.to_str().unwrap(), "--"])
-        .args(args)
-        .current_dir(dir.path())
-        .env("LFO", env!("CARGO_BIN_EXE_lfo"))
-        .output()
-        .unwrap();
-    assert!(
-        submit.status.success(),
-        "{}",
-        String::from_utf8_lossy(&submit.stderr)
+    let submit = succeeded(
+        Command::new("bash")
+            .arg(root().join("scripts/slurm/submit.sh"))
+            .args(["4", out.to_str().unwrap(), "--"])
+            .args(args)
+            .current_dir(dir.path())
+            .env("LFO", env!("CARGO_BIN_EXE_lfo")),
     );
     let ids = String::from_utf8_lossy(&submit.stdout).to_string();
     let ids: Vec<&str> = ids.split_whitespace().collect();
@@ -93,7 +94,10 @@ fn forty_demos_in_four_shards_on_slurm_merge_into_the_unsharded_result() {
             let log = dir
                 .path()
                 .join(format!("lfo-eval-chain-{}_{k}.out", ids[0]));
-            format!("shard {k}: {}", tail(&log))
+            format!(
+                "shard {k}: {}",
+                std::fs::read_to_string(&log).unwrap_or_default()
+            )
         })
         .collect();
     assert_eq!(
@@ -108,16 +112,11 @@ fn forty_demos_in_four_shards_on_slurm_merge_into_the_unsharded_result() {
             "shard {k} wrote no result"
         );
     }
-    let whole = Command::new(env!("CARGO_BIN_EXE_lfo"))
-        .args(["eval", "chain", "--json"])
-        .args(args)
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        whole.status.success(),
-        "{}",
-        String::from_utf8_lossy(&whole.stderr)
+    let whole = succeeded(
+        Command::new(env!("CARGO_BIN_EXE_lfo"))
+            .args(["eval", "chain", "--json"])
+            .args(args)
+            .current_dir(dir.path()),
     );
     let merged = std::fs::read(out.join("eval.json")).unwrap();
     assert_eq!(

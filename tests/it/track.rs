@@ -227,7 +227,6 @@ fn bad_videos_and_missing_models_exit_2_naming_the_file() {
         &lfo(&["track", video, "--json", json, "--fov-deg", "0"]),
         &["--fov-deg"],
     );
-    let scene = root().join("scenes/microwave");
     assert_bad(
         &lfo(&[
             "track",
@@ -235,7 +234,7 @@ fn bad_videos_and_missing_models_exit_2_naming_the_file() {
             "--json",
             json,
             "--scene",
-            scene.to_str().unwrap(),
+            "scenes/microwave",
         ]),
         &["--scene", "--calibration"],
     );
@@ -254,12 +253,9 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
     let made = lfo(&[
         "calibrate",
         "--points",
-        root()
-            .join("data/rbo/microwave01.points.toml")
-            .to_str()
-            .unwrap(),
+        "data/rbo/microwave01.points.toml",
         "--scene",
-        root().join("scenes/microwave").to_str().unwrap(),
+        "scenes/microwave",
         "--out",
         cal.to_str().unwrap(),
     ]);
@@ -277,7 +273,7 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
         "--calibration",
         cal.to_str().unwrap(),
         "--scene",
-        root().join("scenes/microwave").to_str().unwrap(),
+        "scenes/microwave",
         "--out",
         demo.to_str().unwrap(),
         "--overlay",

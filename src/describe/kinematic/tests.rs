@@ -335,20 +335,14 @@ fn a_put_while_the_hand_is_lost_is_seen_in_the_objects_track() {
             None
         };
         if let Some(c) = cup {
-            poses.push((
-                p.t_ns,
-                crate::geom::Iso3::from_parts(c, rapier3d::glamx::DQuat::IDENTITY),
-            ));
+            poses.push((p.t_ns, crate::geom::Iso3::from_translation(c)));
         }
     }
     // Seen at rest at B from half a second into the lost segment to the end.
     let dt = 33_333_333;
     let mut t = lost.start_ns + 500_000_000;
     while t <= segments[3].end_ns {
-        poses.push((
-            t,
-            crate::geom::Iso3::from_parts(b, rapier3d::glamx::DQuat::IDENTITY),
-        ));
+        poses.push((t, crate::geom::Iso3::from_translation(b)));
         t += dt;
     }
     let tracked = Tracked {

@@ -366,39 +366,13 @@ fn tracked_motion(
     reached.is_finite().then_some((opening, reached.max(0.0)))
 }
 
-/// How far the tracked part of `articulation` moved in a description's segment beyond where
-/// the task has left it: the part's track, whether it opened, and by how much (none or less
-/// where the task already moved it that far). None where the track does not show it move.
-fn tracked_amount<'a>(
-    cx: &TurnContext<'a>,
-    articulation: &str,
-    d: &Description,
-    opened: &std::collections::BTreeMap<String, f64>,
-) -> Option<(&'a PartOpening, bool, f64)> {
-    let part = cx
-        .openings
-        .iter()
-        .find(|p| p.articulation == articulation)?;
-    let (opening, reached) = tracked_motion(part, d, cx.descriptions, cx.segments)?;
-    let before = opened.get(articulation).copied().unwrap_or(0.0);
-    let amount = if opening {
-        reached - before
-    } else {
-        turn_angle(opened, articulation, false, before - reached)
-    };
-    Some((part, opening, amount))
-}
-
-/// Whether the track of `articulation`'s part shows it move in a description's segment only
-/// as far as the task has already moved it (a turn the describer saw twice, the hand lost
-/// between): the step would add nothing.
-pub(super) fn part_already_there(
-    cx: &TurnContext,
-    articulation: &str,
-    d: &Description,
-    opened: &std::collections::BTreeMap<String, f64>,
-) -> bool {
-    tracked_amount(cx, articulation, d, opened).is_some_and(|(_, _, amount)| amount <= 0.0)
+/// What the track of a turned part says of a turn or slide step.
+pub(super) enum PartMotion {
+    /// The step's joint, and whether it opens.
+    Step(Joint, bool),
+    /// The part moved only as far as the task has already moved it (a turn the describer saw
+    /// twice, the hand lost between): the step would add nothing.
+    Made,
 }
 
 /// The joint of a turn or a slide of an articulation whose part the recording tracks, by that
@@ -412,10 +386,20 @@ pub(super) fn part_step(
     articulation: &str,
     d: &Description,
     opened: &std::collections::BTreeMap<String, f64>,
-) -> Option<(Joint, bool)> {
-    let (part, opening, amount) = tracked_amount(cx, articulation, d, opened)?;
+) -> Option<PartMotion> {
+    let part = cx
+        .openings
+        .iter()
+        .find(|p| p.articulation == articulation)?;
+    let (opening, reached) = tracked_motion(part, d, cx.descriptions, cx.segments)?;
+    let before = opened.get(articulation).copied().unwrap_or(0.0);
+    let amount = if opening {
+        reached - before
+    } else {
+        turn_angle(opened, articulation, false, before - reached)
+    };
     if amount <= 0.0 {
-        return None;
+        return Some(PartMotion::Made);
     }
     let joint = if part.prismatic {
         let slide = cx.tracked.slides.get(articulation)?;
@@ -445,7 +429,7 @@ pub(super) fn part_step(
             angle: amount,
         }
     };
-    Some((joint, opening))
+    Some(PartMotion::Step(joint, opening))
 }
 
 /// The horizontal direction into the opening a surface lies in (a surface that is a collider
