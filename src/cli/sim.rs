@@ -3,6 +3,7 @@
 use super::{bad, print_json, sim_error, CliResult, EXIT_FAILED};
 use clap::Args;
 use lfo::scene::Scene;
+use lfo::sim::simulate::simulate_commanded;
 use lfo::sim::{record, simulate, SimOptions};
 use lfo::task::TaskModel;
 use std::path::PathBuf;
@@ -19,6 +20,10 @@ pub struct SimArgs {
     /// Write the run as MCAP (Foxglove: foxglove.SceneUpdate, foxglove.FrameTransforms).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Write what the motors were told in every physics step as JSON (arm joint targets and
+    /// velocities, the finger's target and force), for replaying the run in another simulator.
+    #[arg(long, value_name = "FILE")]
+    pub joints: Option<PathBuf>,
     /// Contact states shorter than this (s) are dropped; default from the scene.
     #[arg(long)]
     pub debounce: Option<f64>,
@@ -42,7 +47,15 @@ pub fn run(a: SimArgs) -> CliResult {
         debounce_s: a.debounce,
         ..Default::default()
     };
-    let run = simulate(&scene, &task, options).map_err(|e| sim_error(&a.task, e))?;
+    let run = match &a.joints {
+        Some(path) => {
+            let (run, commands) =
+                simulate_commanded(&scene, &task, options).map_err(|e| sim_error(&a.task, e))?;
+            record::write_commands(&run, &commands, path).map_err(bad)?;
+            run
+        }
+        None => simulate(&scene, &task, options).map_err(|e| sim_error(&a.task, e))?,
+    };
     if let Some(out) = &a.output {
         record::write_mcap(&run, out).map_err(bad)?;
     }
@@ -89,7 +102,7 @@ pub fn run(a: SimArgs) -> CliResult {
     if let Some(f) = &run.failure {
         eprintln!("lfo: {}: {f}", a.task.display());
     }
-    if let Some(out) = &a.output {
+    for out in a.output.iter().chain(&a.joints) {
         eprintln!("wrote {}", out.display());
     }
     Ok(code)

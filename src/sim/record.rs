@@ -1,10 +1,10 @@
 //! The geometry of a run's bodies and the MCAP writer of a [`SimRun`]: `foxglove.SceneUpdate`
 //! (the shapes, once, each locked to its body's frame), `foxglove.FrameTransforms` (every
 //! body's pose per sample) and the contact-state sequence, JSON-encoded, so a run can be
-//! scrubbed in Foxglove.
+//! scrubbed in Foxglove; and the motor commands of a run as JSON, for replaying it elsewhere.
 
 use super::run::{BodyGeometry, ShapeGeometry, SimRun};
-use super::world::World;
+use super::world::{MotorCommand, World};
 use crate::geom::Iso3;
 use crate::geom::{to_f64, Pose};
 use rapier3d::dynamics::RigidBodyHandle;
@@ -319,5 +319,34 @@ pub fn write_mcap(run: &SimRun, path: &Path) -> Result<(), RecordError> {
         message: e.to_string(),
     })?;
     crate::io::write_bytes_atomic(path, &bytes)?;
+    Ok(())
+}
+
+/// The motor commands of a run as JSON: the run's task, scene, time step and arm joint names,
+/// the motors' models and gains, and each physics step's command in order (the arm starts at
+/// the first command's targets with the fingers at the first's finger target).
+pub fn commands_json(run: &SimRun, commands: &[MotorCommand]) -> Value {
+    use super::world::{ARM_DAMPING, ARM_STIFFNESS, FINGER_DAMPING, FINGER_STIFFNESS};
+    json!({
+        "task": run.task,
+        "scene": run.scene,
+        "dt": run.dt,
+        "steps": run.steps,
+        "physics_steps": commands.len(),
+        "arm_joints": run.joint_names,
+        "arm_motor": {"model": "acceleration", "stiffness": ARM_STIFFNESS, "damping": ARM_DAMPING},
+        "finger_motor": {"model": "force", "stiffness": FINGER_STIFFNESS, "damping": FINGER_DAMPING},
+        "commands": commands,
+    })
+}
+
+/// Writes the motor commands of a run as JSON ([`commands_json`]), atomically.
+pub fn write_commands(
+    run: &SimRun,
+    commands: &[MotorCommand],
+    path: &Path,
+) -> Result<(), RecordError> {
+    let text = commands_json(run, commands).to_string();
+    crate::io::write_bytes_atomic(path, text.as_bytes())?;
     Ok(())
 }

@@ -1,16 +1,40 @@
 //! Simulating a task: each step done by its skill on the runner, in order, until one fails;
-//! where none does, the world then comes to rest. The run is what the runner recorded.
+//! where none does, the world then comes to rest. The run is what the runner recorded, and on
+//! request what the motors were told in each physics step.
 
 use super::execute::{Runner, StepError};
 use super::run::{SimOptions, SimRun, StepOutcome};
 use super::skills::{check_task, run_step};
+use super::world::MotorCommand;
 use super::SimError;
 use crate::scene::Scene;
 use crate::task::TaskModel;
 
 /// Runs `task` in `scene` and returns what happened.
 pub fn simulate(scene: &Scene, task: &TaskModel, options: SimOptions) -> Result<SimRun, SimError> {
+    run(scene, task, options, false).map(|(run, _)| run)
+}
+
+/// Runs `task` in `scene` as [`simulate`] does, and also returns what the motors were told in
+/// every physics step, from the start.
+pub fn simulate_commanded(
+    scene: &Scene,
+    task: &TaskModel,
+    options: SimOptions,
+) -> Result<(SimRun, Vec<MotorCommand>), SimError> {
+    run(scene, task, options, true).map(|(run, commands)| (run, commands.unwrap_or_default()))
+}
+
+fn run(
+    scene: &Scene,
+    task: &TaskModel,
+    options: SimOptions,
+    record: bool,
+) -> Result<(SimRun, Option<Vec<MotorCommand>>), SimError> {
     let mut runner = Runner::new(scene, options)?;
+    if record {
+        runner.world.commands = Some(Vec::new());
+    }
     check_task(scene, task)?;
     runner.settle()?;
     let mut outcomes = Vec::new();
@@ -55,5 +79,6 @@ pub fn simulate(scene: &Scene, task: &TaskModel, options: SimOptions) -> Result<
             }
         }
     }
-    Ok(runner.into_run(task, outcomes, failure))
+    let commands = runner.world.commands.take();
+    Ok((runner.into_run(task, outcomes, failure), commands))
 }

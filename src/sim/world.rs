@@ -84,6 +84,27 @@ pub struct WorldArticulation {
     pub open_min: f64,
 }
 
+/// What the motors were told for one physics step (what `lfo sim --joints` writes).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct MotorCommand {
+    /// The time step at which the physics step starts.
+    pub step: u64,
+    /// Time steps the physics step spans.
+    pub span: u64,
+    /// Solver substeps of the step.
+    pub substeps: usize,
+    /// Solver passes in each substep.
+    pub passes: usize,
+    /// Target positions of the arm's joints (rad or m), in chain order.
+    pub q: Vec<f64>,
+    /// Target velocities of the arm's joints.
+    pub qd: Vec<f64>,
+    /// Target position of the driven finger joint (m).
+    pub finger: f64,
+    /// The most force the finger motor gives (N).
+    pub finger_force: f64,
+}
+
 /// The physics world of one run.
 pub struct World {
     /// rapier's world.
@@ -122,6 +143,8 @@ pub struct World {
     pub geometry: crate::plan::collide::ArmGeometry,
     /// The links whose contacts count as the gripper's.
     pub gripper_links: Vec<String>,
+    /// The motor commands of every physics step since recording began, where it did.
+    pub commands: Option<Vec<MotorCommand>>,
     gripper_closed: bool,
 }
 
@@ -365,6 +388,7 @@ impl World {
             fingers,
             geometry,
             gripper_links: rc.gripper_links.clone(),
+            commands: None,
             gripper_closed: false,
         };
         // The fingers' closing axis in the tool frame (the hand as it stands at the start).
@@ -614,6 +638,12 @@ impl World {
     pub fn step_span(&mut self, span: u64) -> Result<(), SimError> {
         let span = span.max(1);
         self.watch_arm_limits();
+        if self.commands.is_some() {
+            let c = self.motor_command(span);
+            if let Some(list) = &mut self.commands {
+                list.push(c);
+            }
+        }
         self.phys.integration_parameters.dt = (self.dt * span as f64) as f32;
         self.phys.step();
         self.phys.integration_parameters.dt = self.dt as f32;
@@ -632,6 +662,32 @@ impl World {
             }
         }
         Ok(())
+    }
+
+    /// The motors' targets and the solver's settings for a physics step `span` time steps long
+    /// starting now.
+    fn motor_command(&self, span: u64) -> MotorCommand {
+        let motor = |j: &JointRef| {
+            self.phys
+                .multibody_joints
+                .get(j.handle)
+                .and_then(|(mb, l)| mb.link(l))
+                .map(|l| l.joint.data.motors[j.axis as usize])
+                .unwrap_or_default()
+        };
+        let arm: Vec<_> = self.arm.iter().map(motor).collect();
+        let finger = motor(&self.finger);
+        let p = &self.phys.integration_parameters;
+        MotorCommand {
+            step: self.steps,
+            span,
+            substeps: p.num_solver_iterations,
+            passes: p.num_internal_pgs_iterations,
+            q: arm.iter().map(|m| m.target_pos as f64).collect(),
+            qd: arm.iter().map(|m| m.target_vel as f64).collect(),
+            finger: finger.target_pos as f64,
+            finger_force: finger.max_force as f64,
+        }
     }
 
     fn body_name(&self, rb: &rapier3d::dynamics::RigidBody) -> String {
