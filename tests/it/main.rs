@@ -16,6 +16,7 @@ mod language;
 mod layers;
 mod manual;
 mod part;
+mod peers;
 mod render;
 mod report;
 mod robots;
