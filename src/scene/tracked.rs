@@ -227,13 +227,14 @@ pub fn object_support(
             surface_under(scene, name, c, c.z - hh, tolerance, tolerance).map(|(s, _)| s)
         })
         .collect();
-    let moved = moved_beyond(sigma);
     let found_moved = (0..times.len())
         .map(|i| {
-            i > 0
-                && times[i] - times[i - 1] > LOST_NS
-                && (side_median(&raw, &on, i - 1, false) - side_median(&raw, &on, i, true)).length()
-                    > moved
+            if i == 0 || times[i] - times[i - 1] <= LOST_NS {
+                return false;
+            }
+            let (before, m) = side_median(&raw, &on, i - 1, false);
+            let (after, n) = side_median(&raw, &on, i, true);
+            (before - after).length() > moved_beyond(sigma * sides_spread(m, n))
         })
         .collect();
     Some(ObjectSupport {
@@ -255,7 +256,12 @@ const SIDE_SAMPLES: usize = 5;
 /// [`SMOOTH_HALF_NS`] twice over, on the surface sample `i` is on (`on`, or on none), and not
 /// across another loss. A single glimpse between two losses says little; the smoothed centre
 /// there is that glimpse alone.
-fn side_median(raw: &[(TimeNs, DVec3)], on: &[Option<String>], i: usize, forward: bool) -> DVec3 {
+fn side_median(
+    raw: &[(TimeNs, DVec3)],
+    on: &[Option<String>],
+    i: usize,
+    forward: bool,
+) -> (DVec3, usize) {
     let mut picked = vec![raw[i].1];
     let mut k = i;
     while picked.len() < SIDE_SAMPLES {
@@ -271,7 +277,15 @@ fn side_median(raw: &[(TimeNs, DVec3)], on: &[Option<String>], i: usize, forward
         k = next;
     }
     let at = |c: usize| upper_median(picked.iter().map(|p| p[c]).collect());
-    DVec3::new(at(0), at(1), at(2))
+    (DVec3::new(at(0), at(1), at(2)), picked.len())
+}
+
+/// How many times the jitter of the difference between two side medians of `m` and `n`
+/// samples is that of two full sides ([`SIDE_SAMPLES`] each): a glimpse jitters more than a
+/// median of five, so it must lie farther off to show a move.
+fn sides_spread(m: usize, n: usize) -> f64 {
+    let full = 2.0 / SIDE_SAMPLES as f64;
+    ((1.0 / m.max(1) as f64 + 1.0 / n.max(1) as f64) / full).sqrt()
 }
 
 /// A track that misses this long (ns) lost its object for a while.
@@ -578,6 +592,50 @@ mod tests {
             centres.push(a + jitter(i));
         }
         let support = object_support(&scene, "cup", &cup_track(&times, &centres)).unwrap();
+        assert!(
+            support.found_moved.iter().all(|f| !f),
+            "{:?}",
+            support.found_moved
+        );
+        assert_eq!(support.rests().len(), 1, "{:?}", support.rests());
+    }
+
+    #[test]
+    fn a_glimpse_between_two_losses_must_lie_farther_off_to_show_a_move() {
+        // A median of five on each side is the yardstick; a lone glimpse jitters as one
+        // sample does, and the difference of two glimpses more still.
+        assert!((sides_spread(SIDE_SAMPLES, SIDE_SAMPLES) - 1.0).abs() < 1e-12);
+        assert!((sides_spread(1, 1) - 5f64.sqrt()).abs() < 1e-12);
+        assert!((sides_spread(1, SIDE_SAMPLES) - 3f64.sqrt()).abs() < 1e-12);
+        // The cup stands at A, tracked with about a centimetre of jitter across the table; the tracker loses it for 0.4 s, glimpses it once farther off than a move
+        // between full sides, loses it for 0.4 s again and sees it at A from then on: the
+        // glimpse is that jitter, not a take and a put.
+        let ms = |m: i64| m * 1_000_000;
+        let scene = scene();
+        let a = scene.object_pose("cup").unwrap().translation;
+        // Spread evenly over +-2 cm (+-5 mm up), in an order no window repeats.
+        let spread = |i: usize, step: f64| 2.0 * ((i as f64 * step).fract() - 0.5);
+        let jitter = |i: usize| {
+            DVec3::new(
+                0.02 * spread(i, 0.618),
+                0.02 * spread(i + 7, 0.414),
+                0.005 * spread(i + 3, 0.732),
+            )
+        };
+        let track = |glimpse: DVec3| {
+            let mut times: Vec<TimeNs> = (0..20).map(|i| ms(33 * i)).collect();
+            let mut centres: Vec<DVec3> = (0..20).map(|i| a + jitter(i)).collect();
+            times.push(ms(660 + 400));
+            centres.push(a + glimpse);
+            for i in 0..20 {
+                times.push(ms(1060 + 400 + 33 * i as i64));
+                centres.push(a + jitter(i));
+            }
+            object_support(&scene, "cup", &cup_track(&times, &centres)).unwrap()
+        };
+        let moved = track(DVec3::ZERO).moved();
+        assert!(moved > MOVED_M, "{moved}: jitter must set the yardstick");
+        let support = track(DVec3::new(1.0, 0.5, 0.0).normalize() * 1.3 * moved);
         assert!(
             support.found_moved.iter().all(|f| !f),
             "{:?}",

@@ -340,6 +340,12 @@ fn free_object(
         .zip(poses)
         .map(|(c, p)| (c.0, c.1 + p.1.rotation * grasp_point))
         .collect();
+    // When each rest began: a carry that ends with the object lifted lasts until the next.
+    let rest_starts: Vec<TimeNs> = support
+        .rests()
+        .iter()
+        .map(|r| rest_began(&support, r))
+        .collect();
     let mut spans: Vec<Span> = Vec::new();
     for (a, b) in runs(times, &carried, 500_000_000) {
         // A run that neither lifts the object nor leaves it elsewhere is the tracker's
@@ -358,7 +364,15 @@ fn free_object(
             continue;
         };
         let (t0, t1) = hold_span(&hands[k].1, &points, a, b, hold);
-        join_span(&mut spans, k, t0.min(times[a] - 1), t1.max(times[b] + 1));
+        let mut t1 = t1.max(times[b] + 1);
+        if on[b].is_none() {
+            // Nothing stays in the air by itself: the hand held the lifted object until
+            // it stood again, however early the hand is seen to leave it.
+            if let Some(&rest) = rest_starts.iter().find(|&&r| r > times[b]) {
+                t1 = t1.max(rest + 1);
+            }
+        }
+        join_span(&mut spans, k, t0.min(times[a] - 1), t1);
     }
     push_spans(&spans, hands, name, out);
 }
@@ -485,10 +499,32 @@ fn articulation(
             continue;
         };
         let (t0, t1) = hold_span(&hands[k].1, &handle, a, b, hold);
+        let before = spans.last().map_or(TimeNs::MIN, |s| s.2);
+        let t0 = held_from_change(&out.articulation_events, name, t0, before);
         let t1 = held_through_change(&out.articulation_events, name, t1);
         join_span(&mut spans, k, t0, t1);
     }
     push_spans(&spans, hands, &grasp.name, out);
+}
+
+/// The start of a hold of a part's handle that the hand is seen to take at `t0`, reaching
+/// back to a state change of the part seen just before it (within the estimator's time
+/// resolution, as in [`held_through_change`]) and after `before`, the end of the hold
+/// before: the part changed state in this hand, which the trackers' lag shows late.
+fn held_from_change(
+    events: &[ArticulationEvent],
+    name: &str,
+    t0: TimeNs,
+    before: TimeNs,
+) -> TimeNs {
+    let resolution = SMOOTH_HALF_NS + STEADY_NS;
+    events
+        .iter()
+        .filter(|e| e.name == name && e.t_ns < t0 && e.t_ns >= t0 - resolution)
+        .filter(|e| e.t_ns > before)
+        .map(|e| e.t_ns - 1)
+        .min()
+        .unwrap_or(t0)
 }
 
 /// The end of a hold of a part's handle that the hand let go of at `t1`, reaching the part's state change
@@ -702,6 +738,62 @@ mod tests {
         assert_eq!(held_through_change(&events, "drawer", s(2.8)), s(2.8));
         // A change before the hold's end is already in it.
         assert_eq!(held_through_change(&events, "door", s(1.2)), s(1.2));
+    }
+
+    #[test]
+    fn a_hold_of_a_handle_reaches_back_to_the_state_change_seen_just_before_it() {
+        let ev = |t: f64, state: &str| ArticulationEvent {
+            t_ns: crate::demo::s_to_ns(t),
+            name: "door".into(),
+            state: state.into(),
+        };
+        let events = [ev(1.0, "open"), ev(3.0, "closed")];
+        let s = crate::demo::s_to_ns;
+        let none = TimeNs::MIN;
+        // Seen to take the handle 0.13 s after the door read open: within the 0.35 s
+        // resolution, so the door opened in this hand.
+        assert_eq!(held_from_change(&events, "door", s(1.13), none), s(1.0) - 1);
+        // 0.5 s after: the door stood open when the hand took it.
+        assert_eq!(held_from_change(&events, "door", s(1.5), none), s(1.5));
+        // A change the hold before reached is that hold's.
+        assert_eq!(
+            held_from_change(&events, "door", s(1.13), s(1.0) + 1),
+            s(1.13)
+        );
+        // Another articulation's change is none of this hold's.
+        assert_eq!(held_from_change(&events, "drawer", s(1.13), none), s(1.13));
+    }
+
+    #[test]
+    fn a_lifted_cup_is_held_until_it_stands_again_however_early_the_hand_leaves() {
+        // The object tracker loses the cup from 1.8 s (still 6 cm up) until it stands at
+        // 2.1 s, and the hand is seen 30 cm away from 1.8 s on: the cup did not come down
+        // by itself, so the hand held it until it stood.
+        let mut obs = pick_and_place(false);
+        obs.objects[0]
+            .poses
+            .retain(|p| !(1_800_000_000..2_100_000_000).contains(&p.t_ns));
+        for h in &mut obs.right {
+            if h.t_ns >= 1_800_000_000 {
+                h.position = [0.1, 0.3, 0.4];
+            }
+        }
+        let o = observe_contacts(&obs, &scene(), None);
+        let at = |change: ContactChange, a: &str, b: &str| {
+            o.contact_events
+                .iter()
+                .rfind(|e| e.change == change && e.a == a && e.b == b)
+                .map(|e| e.t_ns)
+                .unwrap()
+        };
+        let down = at(ContactChange::Begin, "cup", "table");
+        let release = at(ContactChange::End, "hand_right", "cup");
+        assert!(down >= 2_000_000_000, "{down}");
+        assert!(
+            release > down,
+            "let go at {release} before the cup stood at {down}"
+        );
+        assert_eq!(states(&obs), PICK_AND_PLACE);
     }
 
     #[test]

@@ -173,6 +173,39 @@ fn hinge_moved_15_cm_fails_with_the_slip_reported() {
 }
 
 #[test]
+fn hinge_6_cm_off_is_felt_in_the_turn_and_the_door_opens() {
+    // A hinge estimated 6 cm off along the door's normal (a poor recording's error): the
+    // wrist feels the real hinge in the first 15 degrees of the turn and goes on about it.
+    let r = run(&with_hinge(|_, p| p[0] -= 0.06));
+    assert!(r.success, "{}", report(&r));
+    let open = &r.outcomes[1];
+    let felt: f64 = open
+        .message
+        .split("felt the hinge ")
+        .nth(1)
+        .and_then(|m| m.split(" mm").next())
+        .and_then(|m| m.parse().ok())
+        .unwrap_or_else(|| panic!("{}", open.message));
+    assert!((55.0..=65.0).contains(&felt), "{}", open.message);
+    assert!(open.max_slip_mm < 5.0, "{}", report(&r));
+    let door = open
+        .message
+        .split("door at ")
+        .nth(1)
+        .and_then(|m| m.split(" degrees").next())
+        .and_then(|m| m.parse::<f64>().ok())
+        .unwrap();
+    assert!((85.0..95.0).contains(&door), "{}", open.message);
+    let closed = r
+        .final_articulations
+        .iter()
+        .find(|a| a.0 == "door")
+        .unwrap()
+        .1;
+    assert!(closed.to_degrees() < 5.0, "{}", report(&r));
+}
+
+#[test]
 fn hinge_axis_tilted_30_degrees_fails_with_the_slip_reported() {
     let a = 30f64.to_radians();
     let r = run(&with_hinge(|axis, _| *axis = [a.sin(), 0.0, a.cos()]));

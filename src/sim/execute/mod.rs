@@ -58,6 +58,54 @@ pub const FAR_JOINT_STEP: f64 = 0.2;
 /// and where along the path (0 to 1).
 type TimedPlan = (Vec<Vec<f64>>, f64, usize, f64);
 
+/// How far (rad) a turn goes before its hinge is fitted to where the handle went: an arc
+/// this long places the circle's centre well.
+pub(crate) const FEEL_ANGLE: f64 = 15.0 * std::f64::consts::PI / 180.0;
+
+/// The most (rad) a felt hinge's axis may lie from the given one: farther is not this hinge.
+const FELT_AXIS_MAX: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// The most (m, RMS) the handle's path may lie off the felt hinge's circle.
+const FELT_RMS: f64 = 0.002;
+
+/// The most (m) a felt hinge's line may lie from the given one's: farther, the given hinge is
+/// wrong (a third of the microwave door's width off), not an estimate's error, and the turn
+/// goes on about it as the task says.
+const FELT_POINT_MAX: f64 = 0.10;
+
+/// A turn's feel of its hinge: where the held grasp point went, and the hinge fitted to it.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Feeling {
+    /// The grasp point's world positions, one per physics step.
+    trace: Vec<crate::demo::PathPoint>,
+    /// Whether the fit was tried.
+    tried: bool,
+    /// The felt hinge (axis, point; world), the axis pointing as the given one.
+    pub felt: Option<(DVec3, DVec3)>,
+}
+
+/// The hinge a held handle turned about, from where its grasp point went (`trace`): what a
+/// compliant wrist feels from its own path. The axis points as `axis` does; `None` where the
+/// path is no circle about an axis near the given hinge (`axis` through `point`).
+fn felt_hinge(
+    trace: &[crate::demo::PathPoint],
+    axis: DVec3,
+    point: DVec3,
+) -> Option<(DVec3, DVec3)> {
+    use crate::task::articulation::{fit_revolute, FitParams};
+    let fit = fit_revolute(trace, &FitParams::default()).ok()?;
+    let mut a = DVec3::from_array(fit.axis).normalize();
+    if a.dot(axis) < 0.0 {
+        a = -a;
+    }
+    let p = DVec3::from_array(fit.point);
+    let sound = a.angle_between(axis) <= FELT_AXIS_MAX
+        && fit.residuals.rms <= FELT_RMS
+        && fit.angle_span >= FEEL_ANGLE / 2.0
+        && crate::geom::radial(p, point, axis).length() <= FELT_POINT_MAX;
+    sound.then_some((a, p))
+}
+
 /// A held object.
 #[derive(Clone, Debug)]
 pub(crate) struct Held {
@@ -117,6 +165,10 @@ pub struct Runner<'a> {
     pub(crate) turned: std::collections::BTreeMap<String, f64>,
     /// Where the tool held each handle when the robot first turned it open (world).
     pub(crate) closed_at: std::collections::BTreeMap<String, DVec3>,
+    /// The hinge each handle was felt to turn about (axis, point; world), by grasp.
+    pub(crate) felt_hinges: std::collections::BTreeMap<String, (DVec3, DVec3)>,
+    /// What a turn asks a compliant move to feel of its hinge, while it asks.
+    pub(crate) feel: Option<Feeling>,
     /// Entity pairs in real contact after the last step.
     contacts_now: Vec<(usize, usize)>,
     gripper: Option<usize>,
@@ -168,6 +220,8 @@ impl<'a> Runner<'a> {
             step_label: String::new(),
             turned: Default::default(),
             closed_at: Default::default(),
+            felt_hinges: Default::default(),
+            feel: None,
             contacts_now: Vec::new(),
             gripper: None,
             robot_entity: None,
@@ -489,9 +543,14 @@ impl<'a> Runner<'a> {
     /// Moves the tool along a path while it holds a handle, yielding to where the handle
     /// really goes by up to [`COMPLIANCE`]: the target follows the handle's drift in the
     /// gripper, so that a hinge estimated a few millimetres off does not pull the handle out of
-    /// the fingers, while a wrong one still does.
+    /// the fingers, while a wrong one still does. Where a turn asks to feel its hinge
+    /// ([`Runner::feel`]), the rest of an arc goes about the hinge fitted to where the handle
+    /// went in its first [`FEEL_ANGLE`].
     pub(crate) fn move_compliant(&mut self, path: ToolPath, speed: f64) -> Result<(), StepError> {
         let plan = self.plan_or_reconfigure(&path, speed)?;
+        let mut path = path;
+        // Where along the move (its min-jerk fraction) `path` begins: 0 until it is felt.
+        let mut begun = 0.0;
         let dt = self.world.dt;
         let n = plan.len();
         // The handle's drift in the gripper since the move began (world frame).
@@ -509,9 +568,15 @@ impl<'a> Runner<'a> {
                 }
                 offset += (want - offset) * COMPLIANCE_SMOOTHING;
             }
-            let pose = path.at(min_jerk((k + 1) as f64 / n as f64));
+            let s = min_jerk((k + 1) as f64 / n as f64);
+            let pose = path.at((s - begun) / (1.0 - begun));
             let target = Iso3::from_parts(pose.translation + offset, pose.rotation);
-            let mut q = planned.clone();
+            // Off the planned path once it is felt: from the last posture.
+            let mut q = if begun > 0.0 {
+                self.q.clone()
+            } else {
+                planned.clone()
+            };
             if !self.world.chain.ik_iterate(&target, &mut q, 20) {
                 q = planned.clone();
             }
@@ -519,9 +584,50 @@ impl<'a> Runner<'a> {
             self.world.set_arm_targets(&q, Some(&qd));
             self.q = q;
             self.step()?;
+            if let Some(felt) = self.feel_step(&path, (s - begun) / (1.0 - begun)) {
+                let (ToolPath::Arc { angle, .. }, Some(h)) = (&path, &self.held) else {
+                    continue;
+                };
+                // The rest of the arc about the felt hinge, from where the tool holds the
+                // handle as it took it; the target moves there as the compliance lets it.
+                let handle = self.world.body_pose(h.body) * h.point;
+                let from =
+                    Iso3::from_parts(handle - pose.rotation * h.point_in_tool, pose.rotation);
+                offset = pose.translation + offset - from.translation;
+                path = ToolPath::Arc {
+                    from,
+                    point: felt.1,
+                    axis: felt.0,
+                    angle: angle * (1.0 - (s - begun) / (1.0 - begun)),
+                };
+                begun = s;
+            }
         }
         self.world.set_arm_targets(&self.q.clone(), None);
         self.wait(0.1)
+    }
+
+    /// Records where the held grasp point is while a turn feels its hinge, and fits the hinge
+    /// once an arc `path` has gone [`FEEL_ANGLE`] (at fraction `s`): the felt hinge, where
+    /// it was fitted now.
+    fn feel_step(&mut self, path: &ToolPath, s: f64) -> Option<(DVec3, DVec3)> {
+        let (feel, h) = (self.feel.as_mut()?, self.held.as_ref()?);
+        feel.trace.push(crate::demo::PathPoint {
+            t_ns: (self.world.time() * 1e9).round() as i64,
+            position: (self.world.body_pose(h.body) * h.point).to_array(),
+        });
+        let ToolPath::Arc {
+            axis, point, angle, ..
+        } = path
+        else {
+            return None;
+        };
+        if feel.tried || (s * angle).abs() < FEEL_ANGLE {
+            return None;
+        }
+        feel.tried = true;
+        feel.felt = felt_hinge(&feel.trace, *axis, *point);
+        feel.felt
     }
 
     /// Lets the scene settle before the first step; a scene that does not is a bad setup.

@@ -2,7 +2,7 @@
 //! with a force-limited close, release and retreat, lift off and lower onto a surface, carry,
 //! and turn or slide a held handle.
 
-use crate::sim::execute::{fail, Held, Runner, StepError, StepFailure};
+use crate::sim::execute::{fail, Feeling, Held, Runner, StepError, StepFailure};
 
 mod carry;
 mod grasp;

@@ -22,8 +22,13 @@ impl Skill for Turn {
         else {
             return fail("needs a revolute joint");
         };
-        let axis = DVec3::from_array(axis).normalize();
-        let point = DVec3::from_array(point);
+        // A hinge felt in an earlier turn of this handle stands for the task's estimate.
+        r.feel = None;
+        let mut felt = r.felt_hinges.get(object).copied();
+        let (mut axis, mut point) = felt.unwrap_or((
+            DVec3::from_array(axis).normalize(),
+            DVec3::from_array(point),
+        ));
         let sign = step.action.opening_sign();
         let tool = r.world.tool_pose();
         let actual_radius = radial(tool.translation, point, axis).length();
@@ -52,7 +57,7 @@ impl Skill for Turn {
         let small = 0.5f64.to_radians();
         loop {
             let from = r.world.tool_pose();
-            let arc = |a: f64| ToolPath::Arc {
+            let arc = move |a: f64| ToolPath::Arc {
                 from,
                 point,
                 axis,
@@ -73,6 +78,10 @@ impl Skill for Turn {
                 remaining * (reach - 0.1).max(0.0)
             };
             if part > small {
+                // Where the hinge has not been felt yet, the turn feels it on the way.
+                if felt.is_none() {
+                    r.feel = Some(Feeling::default());
+                }
                 let mut turned = r.move_compliant(arc(part), speed);
                 if matches!(turned, Err(StepError::Failed(_))) && !r.grasp_failed {
                     // The arc cannot be timed from this posture (a wrist that would flip
@@ -82,6 +91,16 @@ impl Skill for Turn {
                         r.follow(&motion, &never)?;
                         turned = r.move_compliant(arc(part), speed);
                     }
+                }
+                if let Some((a, p)) = r.feel.take().and_then(|f| f.felt) {
+                    notes.push_str(&format!(
+                        "; felt the hinge {:.0} mm and {:.1} degrees from the given one",
+                        radial(p, point, axis).length() * 1000.0,
+                        a.angle_between(axis).to_degrees()
+                    ));
+                    (axis, point) = (a, p);
+                    felt = Some((a, p));
+                    r.felt_hinges.insert(object.to_string(), (a, p));
                 }
                 match turned {
                     Ok(()) => {
