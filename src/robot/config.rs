@@ -59,6 +59,9 @@ pub struct SkillParams {
     /// How many times a turn may let go of the handle and take it again when the arm runs out
     /// of room.
     pub max_regrasps: usize,
+    /// The farthest (m) the hinge a turn feels may lie from the task's for the rest of the turn
+    /// to go about it (a compliant wrist); 0: the robot turns about the task's hinge only.
+    pub feel_hinge: f64,
 }
 
 impl Default for SkillParams {
@@ -77,6 +80,7 @@ impl Default for SkillParams {
             descent: 0.15,
             free_clearance: 0.01,
             max_regrasps: 2,
+            feel_hinge: 0.10,
         }
     }
 }
@@ -98,10 +102,16 @@ impl SkillParams {
             ("descent", self.descent),
             ("free_clearance", self.free_clearance),
         ];
-        match all.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-            Some((k, v)) => Err(format!("skills.{k} must be positive, got {v}")),
-            None => Ok(()),
+        if let Some((k, v)) = all.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            return Err(format!("skills.{k} must be positive, got {v}"));
         }
+        if !(self.feel_hinge.is_finite() && self.feel_hinge >= 0.0) {
+            return Err(format!(
+                "skills.feel_hinge must be 0 or more, got {}",
+                self.feel_hinge
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -206,6 +206,17 @@ fn hinge_6_cm_off_is_felt_in_the_turn_and_the_door_opens() {
 }
 
 #[test]
+fn hinge_6_cm_off_fails_on_a_robot_that_does_not_feel_it() {
+    // The same task on a robot whose wrist turns about the task's hinge only
+    // (`skills.feel_hinge = 0`): the handle is pulled out of the fingers.
+    let mut stiff = scene().clone();
+    stiff.robot_config.skills.feel_hinge = 0.0;
+    let task = with_hinge(|_, p| p[0] -= 0.06);
+    let r = simulate(&stiff, &task, SimOptions::default()).unwrap();
+    assert_hinge_failure(&r);
+}
+
+#[test]
 fn hinge_axis_tilted_30_degrees_fails_with_the_slip_reported() {
     let a = 30f64.to_radians();
     let r = run(&with_hinge(|axis, _| *axis = [a.sin(), 0.0, a.cos()]));

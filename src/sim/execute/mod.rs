@@ -68,14 +68,12 @@ const FELT_AXIS_MAX: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// The most (m, RMS) the handle's path may lie off the felt hinge's circle.
 const FELT_RMS: f64 = 0.002;
 
-/// The most (m) a felt hinge's line may lie from the given one's: farther, the given hinge is
-/// wrong (a third of the microwave door's width off), not an estimate's error, and the turn
-/// goes on about it as the task says.
-const FELT_POINT_MAX: f64 = 0.10;
-
 /// A turn's feel of its hinge: where the held grasp point went, and the hinge fitted to it.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Feeling {
+    /// The farthest (m) the felt hinge's line may lie from the given one's (`skills.feel_hinge`):
+    /// farther, the given hinge is wrong, not an estimate's error.
+    pub max_off: f64,
     /// The grasp point's world positions, one per physics step.
     trace: Vec<crate::demo::PathPoint>,
     /// Whether the fit was tried.
@@ -84,13 +82,25 @@ pub(crate) struct Feeling {
     pub felt: Option<(DVec3, DVec3)>,
 }
 
+impl Feeling {
+    /// A feel of a hinge that trusts what it feels within `max_off` (m) of the given hinge.
+    pub fn within(max_off: f64) -> Feeling {
+        Feeling {
+            max_off,
+            ..Default::default()
+        }
+    }
+}
+
 /// The hinge a held handle turned about, from where its grasp point went (`trace`): what a
 /// compliant wrist feels from its own path. The axis points as `axis` does; `None` where the
-/// path is no circle about an axis near the given hinge (`axis` through `point`).
+/// path is no circle about an axis near the given hinge (`axis` through `point`; its line
+/// within `max_off`).
 fn felt_hinge(
     trace: &[crate::demo::PathPoint],
     axis: DVec3,
     point: DVec3,
+    max_off: f64,
 ) -> Option<(DVec3, DVec3)> {
     use crate::task::articulation::{fit_revolute, FitParams};
     let fit = fit_revolute(trace, &FitParams::default()).ok()?;
@@ -102,7 +112,7 @@ fn felt_hinge(
     let sound = a.angle_between(axis) <= FELT_AXIS_MAX
         && fit.residuals.rms <= FELT_RMS
         && fit.angle_span >= FEEL_ANGLE / 2.0
-        && crate::geom::radial(p, point, axis).length() <= FELT_POINT_MAX;
+        && crate::geom::radial(p, point, axis).length() <= max_off;
     sound.then_some((a, p))
 }
 
@@ -626,7 +636,7 @@ impl<'a> Runner<'a> {
             return None;
         }
         feel.tried = true;
-        feel.felt = felt_hinge(&feel.trace, *axis, *point);
+        feel.felt = felt_hinge(&feel.trace, *axis, *point, feel.max_off);
         feel.felt
     }
 

@@ -79,8 +79,9 @@ impl Skill for Turn {
             };
             if part > small {
                 // Where the hinge has not been felt yet, the turn feels it on the way.
-                if felt.is_none() {
-                    r.feel = Some(Feeling::default());
+                let max_off = r.params().feel_hinge;
+                if felt.is_none() && max_off > 0.0 {
+                    r.feel = Some(Feeling::within(max_off));
                 }
                 let mut turned = r.move_compliant(arc(part), speed);
                 if matches!(turned, Err(StepError::Failed(_))) && !r.grasp_failed {
