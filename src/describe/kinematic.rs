@@ -566,13 +566,12 @@ impl KinematicDescriber {
                     && r.end_ns <= seg.end_ns + SEEN_LATE_NS
                     && support.times.last().is_some_and(|l| r.end_ns < *l)
             })?;
-            let (k, d) = pts
+            let nearest = pts
                 .iter()
-                .enumerate()
-                .map(|(k, p)| (k, (v(p) - t.point).length()))
-                .min_by(|a, b| a.1.total_cmp(&b.1))?;
-            if d <= self.hold {
-                return Some((i, rest.surface, v(&pts[k])));
+                .map(|p| (v(p), (v(p) - t.point).length()))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((at, _)) = nearest.filter(|n| n.1 <= self.hold) {
+                return Some((i, rest.surface, at));
             }
             // An object leaves its rest only in a hand: one that left it while the tracker
             // had lost the hand was taken by it, at its grasp point.
@@ -707,7 +706,13 @@ impl Describer for KinematicDescriber {
             };
             let turn = self.part_turn(scene, &targets, tracked, seg, pts);
             let (text, event) = if pts.len() < 2 {
-                self.put_unseen(scene, tracked, &mut targets, &mut holding, taken_ns, seg)
+                // Unseen, the hand may still have taken what left its rest meanwhile.
+                match self.seen_take(tracked, &targets, &holding, seg, pts) {
+                    Some(taken) => self.took(scene, tracked, &mut targets, &mut holding, taken, seg),
+                    None => {
+                        self.put_unseen(scene, tracked, &mut targets, &mut holding, taken_ns, seg)
+                    }
+                }
             } else if let Some((target, opened, handle)) = turn {
                 let words = self.turned_part(&mut targets, &mut holding, target, opened, handle);
                 ride_along(scene, tracked, &mut targets, target, seg);

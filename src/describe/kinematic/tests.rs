@@ -358,3 +358,56 @@ fn a_put_while_the_hand_is_lost_is_seen_in_the_objects_track() {
     assert_eq!(words[..2], ["take the cup", "carry the cup"], "{words:?}");
     assert_eq!(words[2], "put the cup on the table", "{words:?}");
 }
+
+#[test]
+fn a_take_while_the_hand_is_lost_is_seen_in_the_objects_track() {
+    // The hand stops 12 cm short of the cup; the body tracker then loses it for a whole
+    // segment, in which it takes the cup and lifts it (the object tracker, the hand over the
+    // cup, loses the cup too once it has left the table); the hand is seen again carrying it
+    // 20 cm across and setting it down. An object leaves its rest only in a hand: the unseen
+    // segment is the take.
+    let s = scene();
+    let a = s.object_pose("cup").unwrap().translation;
+    let b = a - DVec3::Y * 0.2;
+    let grip = DVec3::new(0.0, 0.0, 0.03);
+    let lift = DVec3::Z * 0.1;
+    let (mut path, segments) = legs(&[
+        a + grip + DVec3::new(-0.3, 0.0, 0.2),
+        a + grip + DVec3::new(-0.12, 0.0, 0.0),
+        a + grip + lift,
+        b + grip + lift,
+        b + grip,
+        b + grip + DVec3::new(-0.3, 0.0, 0.2),
+    ]);
+    let lost = segments[1];
+    path.retain(|p| p.t_ns < lost.start_ns || p.t_ns > lost.end_ns);
+    let mut poses = Vec::new();
+    let dt = 33_333_333;
+    // At rest until 0.4 s into the lost segment, then not seen until the hand is again.
+    let mut t = 0;
+    while t <= lost.start_ns + 400_000_000 {
+        poses.push((t, crate::geom::Iso3::from_translation(a)));
+        t += dt;
+    }
+    for p in path.iter().filter(|p| p.t_ns > lost.end_ns) {
+        let cup = if p.t_ns <= segments[3].end_ns {
+            DVec3::from_array(p.position) - grip
+        } else {
+            b
+        };
+        poses.push((p.t_ns, crate::geom::Iso3::from_translation(cup)));
+    }
+    let tracked = Tracked {
+        parts: Vec::new(),
+        objects: vec![crate::scene::tracked::object_support(&s, "cup", &poses).unwrap()],
+    };
+    let words: Vec<String> = KinematicDescriber::default()
+        .describe_seen(&path, &tracked, &segments, &s)
+        .unwrap()
+        .into_iter()
+        .map(|d| d.text)
+        .collect();
+    assert_eq!(words[1], "take the cup", "{words:?}");
+    assert_eq!(words[2], "carry the cup", "{words:?}");
+    assert_eq!(words[3], "put the cup on the table", "{words:?}");
+}
