@@ -708,7 +708,9 @@ impl Describer for KinematicDescriber {
             let (text, event) = if pts.len() < 2 {
                 // Unseen, the hand may still have taken what left its rest meanwhile.
                 match self.seen_take(tracked, &targets, &holding, seg, pts) {
-                    Some(taken) => self.took(scene, tracked, &mut targets, &mut holding, taken, seg),
+                    Some(taken) => {
+                        self.took(scene, tracked, &mut targets, &mut holding, taken, seg)
+                    }
                     None => {
                         self.put_unseen(scene, tracked, &mut targets, &mut holding, taken_ns, seg)
                     }

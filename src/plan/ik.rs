@@ -87,6 +87,20 @@ impl Chain {
     /// Damped least-squares iterations from `q`, at most `iters`; returns whether the
     /// tolerances were reached. `q` stays within the joint limits.
     pub fn ik_iterate(&self, target: &Iso3, q: &mut [f64], iters: usize) -> bool {
+        self.ik_solve(target, q, iters, usize::MAX)
+    }
+
+    /// [`Chain::ik_iterate`] for one sample of a path the arm follows: the pull towards the
+    /// preferred posture acts in the first iteration only, so that the arm drifts towards it
+    /// by the same amount in every sample, however many iterations each needs (a pull in
+    /// every iteration moves the joints more in samples that need two than in those that need
+    /// one, and the commanded joint velocities alternate from step to step).
+    pub fn ik_follow(&self, target: &Iso3, q: &mut [f64], iters: usize) -> bool {
+        self.ik_solve(target, q, iters, 1)
+    }
+
+    /// Damped least-squares iterations, the null-space pull in the first `pulled` of them.
+    fn ik_solve(&self, target: &Iso3, q: &mut [f64], iters: usize, pulled: usize) -> bool {
         type V6 = na::SVector<f64, 6>;
         let n = self.dof();
         // Scratch on the stack for arms of up to 16 joints (this runs for every planned sample).
@@ -131,7 +145,7 @@ impl Chain {
             // of the ranges), away from the joint limits.
             for (i, j) in self.joints.iter().enumerate() {
                 z[i] = 0.0;
-                if j.upper - j.lower < 1e6 {
+                if k < pulled && j.upper - j.lower < 1e6 {
                     let mid = 0.5 * (j.lower + j.upper);
                     let goal = self.rest.as_ref().map(|r| r[i]).unwrap_or(mid);
                     let half = 0.5 * (j.upper - j.lower);

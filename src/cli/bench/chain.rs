@@ -104,7 +104,7 @@ pub fn run(a: BenchChainArgs) -> CliResult {
     }
     let each: Vec<String> = b.runs_s.iter().map(|t| format!("{t:.2}")).collect();
     println!(
-        "chain on a {:.1} s demonstration ({} segments, {} steps): {:.3} s in all, median of {} runs ({} s) (target < 2 s)",
+        "chain on a {:.1} s demonstration ({} segments, {} steps): {:.3} s in all, median of {} runs ({} s) (target < 0.4 s)",
         b.demo_s,
         b.segments,
         b.steps,

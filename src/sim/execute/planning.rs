@@ -165,7 +165,7 @@ impl Runner<'_> {
         let mut peak = (0.0, 0, 0.0);
         for k in 1..=n {
             let pose = path.at(min_jerk(k as f64 / n as f64));
-            if !chain.ik_iterate(&pose, &mut q, 60) {
+            if !chain.ik_follow(&pose, &mut q, 60) {
                 let why = if diagnose {
                     self.plan_miss(&pose, &q)
                 } else {
