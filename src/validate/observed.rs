@@ -135,14 +135,36 @@ fn speeds(points: &[(TimeNs, DVec3)]) -> Vec<f64> {
 }
 
 /// The speed above which a smoothed track moves: [`MOVING_SPEED`], or more where the track's
-/// own speeds while still (their median, robustly spread) say its noise reaches that far.
+/// own speeds while still (their median, robustly spread) say its noise reaches that far: six
+/// spreads above the median. The still speeds are found by clipping those more than three
+/// spreads above the median until none is left to clip: the median and spread of all speeds,
+/// moves included, put a part that moves a third of the time at rest through a slow turn.
 fn moving_threshold(v: &[f64]) -> f64 {
-    if v.is_empty() {
+    let spread = |x: &[f64]| {
+        let m = median(x.to_vec());
+        (
+            m,
+            1.4826 * median(x.iter().map(|s| (s - m).abs()).collect()),
+        )
+    };
+    let mut still = v.to_vec();
+    while !still.is_empty() {
+        let (m, s) = spread(&still);
+        let kept: Vec<f64> = still
+            .iter()
+            .copied()
+            .filter(|x| *x <= m + 3.0 * s)
+            .collect();
+        if kept.len() == still.len() || kept.is_empty() {
+            break;
+        }
+        still = kept;
+    }
+    if still.is_empty() {
         return MOVING_SPEED;
     }
-    let m = median(v.to_vec());
-    let mad = median(v.iter().map(|x| (x - m).abs()).collect());
-    MOVING_SPEED.max(m + 6.0 * 1.4826 * mad)
+    let (m, s) = spread(&still);
+    MOVING_SPEED.max(m + 6.0 * s)
 }
 
 /// The hand's position at time `t` (the nearest sample), if it was tracked within 0.2 s.
@@ -547,6 +569,40 @@ mod tests {
     use super::*;
     use crate::demo::{HandSample, Metadata, ObjectTrack, PoseSample, Reference};
     use crate::validate::{describe_state, expected_from_events};
+
+    /// Speeds (m/s) of a still track's jitter: a 3-D Gaussian's length, 4 cm/s per axis.
+    fn jitter_speeds(n: usize, seed: u64) -> Vec<f64> {
+        let mut rng = crate::plan::SplitMix(seed);
+        let mut gauss = || {
+            let (u, v) = (rng.uniform().max(1e-12), rng.uniform());
+            (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        };
+        (0..n)
+            .map(|_| 0.04 * DVec3::new(gauss(), gauss(), gauss()).length())
+            .collect()
+    }
+
+    #[test]
+    fn a_slow_move_a_third_of_the_time_is_above_the_still_tracks_noise() {
+        // Jitter alone: the threshold lies above 99 % of its speeds.
+        let still = jitter_speeds(600, 3);
+        let t = moving_threshold(&still);
+        let above = still.iter().filter(|v| **v > t).count();
+        assert!(above <= 6, "{above} of 600 still speeds above {t}");
+        // The same jitter with a move at 0.3 m/s for a third of the track: the move's
+        // samples must not raise the threshold past the move (all speeds, moves included,
+        // gave m + 6 MAD above 0.3 here).
+        let mut track = jitter_speeds(400, 4);
+        track.extend(std::iter::repeat_n(0.3, 200));
+        let t = moving_threshold(&track);
+        assert!(t < 0.3, "threshold {t} m/s hides a move at 0.3 m/s");
+        let m = median(track.clone());
+        let mad = median(track.iter().map(|x| (x - m).abs()).collect());
+        assert!(
+            m + 6.0 * 1.4826 * mad > 0.3,
+            "the unclipped estimate would see it too"
+        );
+    }
 
     fn scene() -> Scene {
         Scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/microwave"))
