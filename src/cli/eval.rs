@@ -5,6 +5,7 @@ mod chain;
 mod matching;
 mod merge;
 mod mutate;
+mod noise;
 mod split;
 
 use super::CliResult;
@@ -28,6 +29,9 @@ pub enum EvalCommand {
     /// How often validation catches a learned task changed on purpose (hinge moved or
     /// tilted, radius wrong, steps swapped or dropped, wrong object, release before place).
     Mutate(mutate::EvalMutateArgs),
+    /// The whole chain on the same seeds under each sensor noise profile (none, mocap, kinect,
+    /// kinect2x): pass rate, observed states, registration and hinge errors, and their curve.
+    Noise(noise::EvalNoiseArgs),
     /// Merges the shard results of `lfo eval chain --shard K/N --output F` into the figures
     /// of the whole evaluation.
     Merge(merge::EvalMergeArgs),
@@ -41,6 +45,7 @@ pub fn run(c: EvalCommand) -> CliResult {
         EvalCommand::Chain(a) => chain::run(a),
         EvalCommand::Caption(a) => caption::run(a),
         EvalCommand::Mutate(a) => mutate::run(a),
+        EvalCommand::Noise(a) => noise::run(a),
         EvalCommand::Merge(a) => merge::run(a),
     }
 }

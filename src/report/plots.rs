@@ -594,5 +594,78 @@ pub fn mutation_curve(panels: &[CurvePanel]) -> Result<String, ReportError> {
     })
 }
 
+/// A named line of a curve, in its colour.
+type CurveLine<'a> = (&'a str, RGBColor, Vec<(f64, f64)>);
+
+/// The chain against sensor noise: for each profile (cleanest first), the fraction of
+/// demonstrations that pass and the fraction whose observed contact states equal the true
+/// ones, as two lines over the profiles, each point labelled with its percentage.
+pub fn noise_curve(profiles: &[(String, f64, Option<f64>)]) -> Result<String, ReportError> {
+    let n = profiles.len().max(1);
+    svg(560, 340, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .margin(16)
+            .x_label_area_size(16)
+            .y_label_area_size(52)
+            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..1.1)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .y_desc("of the demonstrations")
+            .y_label_formatter(&|v| format!("{:.0}%", v * 100.0))
+            .max_light_lines(0)
+            .bold_line_style(LIGHT)
+            .axis_desc_style(text(13.0, INK, HPos::Center, VPos::Center))
+            .label_style(text(12.0, GREY, HPos::Center, VPos::Center))
+            .draw()?;
+        let lines: [CurveLine; 2] = [
+            (
+                "chain passes",
+                FIT,
+                profiles
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| (i as f64, p.1))
+                    .collect(),
+            ),
+            (
+                "observed states = true",
+                TRUTH,
+                profiles
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, p)| Some((i as f64, p.2?)))
+                    .collect(),
+            ),
+        ];
+        for (k, (name, color, points)) in lines.iter().enumerate() {
+            chart.draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))?;
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+            chart.draw_series(points.iter().map(|&(x, y)| {
+                let dy = if k == 0 { -0.05 } else { 0.05 };
+                Text::new(
+                    format!("{:.1}%", y * 100.0),
+                    (x, (y + dy).clamp(0.02, 1.08)),
+                    text(11.0, *color, HPos::Center, VPos::Center),
+                )
+            }))?;
+            chart.draw_series(std::iter::once(Text::new(
+                format!("- {name}"),
+                (-0.4, 0.3 - 0.07 * k as f64),
+                text(12.0, *color, HPos::Left, VPos::Center),
+            )))?;
+        }
+        chart.draw_series(profiles.iter().enumerate().map(|(i, p)| {
+            Text::new(
+                p.0.clone(),
+                (i as f64, 0.04),
+                text(13.0, INK, HPos::Center, VPos::Center),
+            )
+        }))?;
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests;

@@ -462,6 +462,73 @@ fn eval_mutate_tallies_every_change() {
 }
 
 #[test]
+fn eval_noise_sweeps_the_four_profiles_as_eval_chain_runs_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("noise.svg");
+    let seeds = "13000..13002";
+    let out = lfo(&[
+        "eval",
+        "noise",
+        "--seeds",
+        seeds,
+        "--svg",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let points = v.as_array().unwrap();
+    let names: Vec<&str> = points
+        .iter()
+        .map(|p| p["profile"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["none", "mocap", "kinect", "kinect2x"]);
+    // Each profile's figures are those of `lfo eval chain` on the same seeds and profile.
+    for p in points {
+        let profile = p["profile"].as_str().unwrap();
+        let one = lfo(&[
+            "eval", "chain", "--seeds", seeds, "--noise", profile, "--json",
+        ]);
+        let one: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+        for key in [
+            "demos",
+            "pass_rate",
+            "states_exact_rate",
+            "median_registration_mm",
+        ] {
+            assert_eq!(p[key], one[key], "{profile}: {key}");
+        }
+    }
+    // The curve: an SVG (read by another XML parser) naming every profile.
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let texts: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.text())
+        .map(str::trim)
+        .collect();
+    for want in names {
+        assert!(texts.contains(&want), "{want} in {texts:?}");
+    }
+    // A seed range that ends before it starts is bad input, and no curve is written.
+    let none = dir.path().join("none.svg");
+    let bad = lfo(&[
+        "eval",
+        "noise",
+        "--seeds",
+        "20..10",
+        "--svg",
+        none.to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(!none.exists());
+}
+
+#[test]
 fn sharded_evaluation_merges_to_the_unsharded_one_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
     let seeds = ["--seeds", "13000..13004"];
