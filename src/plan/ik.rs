@@ -91,10 +91,11 @@ impl Chain {
     }
 
     /// [`Chain::ik_iterate`] for one sample of a path the arm follows: the pull towards the
-    /// preferred posture acts in the first iteration only, so that the arm drifts towards it
-    /// by the same amount in every sample, however many iterations each needs (a pull in
-    /// every iteration moves the joints more in samples that need two than in those that need
-    /// one, and the commanded joint velocities alternate from step to step).
+    /// preferred posture acts in the first iteration only, so that a sample that needs more
+    /// iterations does not drift towards it further (a pull in every iteration moves the
+    /// joints more in samples that need two than in those that need one, and the commanded
+    /// joint velocities alternate from step to step). A sample already within the tolerance
+    /// takes no iteration, and no pull.
     pub fn ik_follow(&self, target: &Iso3, q: &mut [f64], iters: usize) -> bool {
         self.ik_solve(target, q, iters, 1)
     }

@@ -646,7 +646,7 @@ pub fn noise_curve(profiles: &[(String, f64, Option<f64>)]) -> Result<String, Re
                 let dy = if k == 0 { -0.05 } else { 0.05 };
                 Text::new(
                     format!("{:.1}%", y * 100.0),
-                    (x, (y + dy).clamp(0.02, 1.08)),
+                    (x, (y + dy).clamp(0.1, 1.08)),
                     text(11.0, *color, HPos::Center, VPos::Center),
                 )
             }))?;

@@ -493,6 +493,11 @@ fn eval_noise_sweeps_the_four_profiles_as_eval_chain_runs_each() {
         let one = lfo(&[
             "eval", "chain", "--seeds", seeds, "--noise", profile, "--json",
         ]);
+        assert!(
+            one.status.success(),
+            "{}",
+            String::from_utf8_lossy(&one.stderr)
+        );
         let one: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
         for key in [
             "demos",

@@ -178,4 +178,9 @@ fn a_followed_line_gives_joint_velocities_that_do_not_chatter() {
     );
     assert!(lines >= 15, "only {lines} of 40 lines could be followed");
     assert_eq!(chatter, 0, "{chatter} chattering steps over {lines} lines");
+    // The count sees chatter where there is some: with the pull in every iteration.
+    assert!(
+        chatter_iterated > 0,
+        "no chatter seen with the pull in every iteration"
+    );
 }

@@ -42,16 +42,22 @@ pub fn run(a: EvalNoiseArgs) -> CliResult {
             .map_err(|e| lfo::eval::chain::EvalError::Input(e.message))
     };
     let template = Evaluation {
-        source: Source::Seeds(seeds.clone(), None),
+        source: Source::Seeds(seeds, None),
         scene: a.scene.clone(),
         robot: a.robot.clone(),
-        label: format!("seeds {}; scene {}", a.seeds, a.scene.display()),
+        label: format!(
+            "seeds {}; scene {}; robot {:?}; describer {}",
+            a.seeds,
+            a.scene.display(),
+            a.robot,
+            a.describe.label()
+        ),
         describer: &describer,
         jobs: a
             .jobs
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
-    let points = noise_sweep(seeds, &template).map_err(bad)?;
+    let points = noise_sweep(&template).map_err(bad)?;
     if let Some(path) = &a.svg {
         let curve: Vec<(String, f64, Option<f64>)> = points
             .iter()
@@ -69,7 +75,10 @@ pub fn run(a: EvalNoiseArgs) -> CliResult {
 
 /// The profile's name as the command line spells it.
 fn profile_name(p: &NoisePoint) -> String {
-    format!("{:?}", p.profile).to_lowercase()
+    use clap::ValueEnum;
+    p.profile
+        .to_possible_value()
+        .map_or_else(|| format!("{:?}", p.profile), |v| v.get_name().to_owned())
 }
 
 fn print_table(seeds: &str, points: &[NoisePoint]) {
