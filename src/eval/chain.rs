@@ -136,7 +136,8 @@ pub struct ChainEval {
     pub mean_states_edit_distance: Option<f64>,
     /// Median absolute timing error of the observed contact events (ms).
     pub median_event_timing_ms: Option<f64>,
-    /// Per demonstration.
+    /// Per demonstration (left out where there are none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub results: Vec<DemoResult>,
 }
 
@@ -692,47 +693,28 @@ pub fn summarize(results: Vec<DemoResult>) -> ChainEval {
     }
 }
 
-/// The noise profiles `lfo eval noise` sweeps, cleanest first.
-pub const SWEPT_PROFILES: [NoiseProfile; 4] = [
-    NoiseProfile::None,
-    NoiseProfile::Mocap,
-    NoiseProfile::Kinect,
-    NoiseProfile::Kinect2x,
-];
-
-/// The chain's figures under one noise profile (`lfo eval noise`).
+/// The chain's figures under one noise profile (`lfo eval noise`): those of `lfo eval chain`
+/// but the per-demonstration results.
 #[derive(Serialize)]
 pub struct NoisePoint {
     /// The profile.
     pub profile: NoiseProfile,
-    /// Demonstrations evaluated.
-    pub demos: usize,
-    /// Fraction that passed validation.
-    pub pass_rate: f64,
-    /// Failures by the stage they come from.
-    pub failures_by_stage: BTreeMap<String, usize>,
-    /// Fraction whose observed contact-state sequence equals the true one.
-    pub states_exact_rate: Option<f64>,
-    /// Median registration error of the objects' positions (mm).
-    pub median_registration_mm: Option<f64>,
-    /// Median hinge axis error (degrees).
-    pub median_axis_deg: Option<f64>,
-    /// Median hinge-point distance (cm).
-    pub median_point_cm: Option<f64>,
-    /// Median absolute timing error of the observed contact events (ms).
-    pub median_event_timing_ms: Option<f64>,
+    /// The figures.
+    #[serde(flatten)]
+    pub figures: ChainEval,
 }
 
-/// The chain on the demonstrations of the same seeds under each of [`SWEPT_PROFILES`]: one
-/// evaluation per profile, as `lfo eval chain --seeds A..B --noise PROFILE` makes it.
-/// The template's source gives the seeds; its noise profile is replaced.
+/// The chain on the demonstrations of the same seeds under each noise profile, cleanest
+/// first: one evaluation per profile, as `lfo eval chain --seeds A..B --noise PROFILE` makes
+/// it. The template's source gives the seeds; its noise profile is replaced.
 pub fn noise_sweep(template: &Evaluation) -> Result<Vec<NoisePoint>, EvalError> {
+    use clap::ValueEnum;
     let Source::Seeds(seeds, _) = &template.source else {
         return Err(EvalError::Input(
             "a noise sweep generates its demonstrations: give it seeds, not files".into(),
         ));
     };
-    SWEPT_PROFILES
+    NoiseProfile::value_variants()
         .iter()
         .map(|&profile| {
             let e = Evaluation {
@@ -743,24 +725,15 @@ pub fn noise_sweep(template: &Evaluation) -> Result<Vec<NoisePoint>, EvalError> 
                 describer: template.describer,
                 jobs: template.jobs,
             };
-            let c = summarize(
+            let mut figures = summarize(
                 collect(&e, None)?
                     .results
                     .into_iter()
                     .map(|(_, r)| r)
                     .collect(),
             );
-            Ok(NoisePoint {
-                profile,
-                demos: c.demos,
-                pass_rate: c.pass_rate,
-                failures_by_stage: c.failures_by_stage,
-                states_exact_rate: c.states_exact_rate,
-                median_registration_mm: c.median_registration_mm,
-                median_axis_deg: c.median_axis_deg,
-                median_point_cm: c.median_point_cm,
-                median_event_timing_ms: c.median_event_timing_ms,
-            })
+            figures.results.clear();
+            Ok(NoisePoint { profile, figures })
         })
         .collect()
 }

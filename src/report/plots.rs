@@ -550,6 +550,29 @@ pub struct CurvePanel {
     pub points: Vec<(f64, f64, usize)>,
 }
 
+/// A chart axis of reals.
+type F64 = plotters::coord::types::RangedCoordf64;
+
+/// The mesh of a chart of rates (0 to 1) shown in percent, in the plots' styles, its y axis
+/// called `y_desc`.
+fn rate_mesh<'a, 'b, DB: DrawingBackend>(
+    mut mesh: plotters::chart::MeshStyle<'a, 'b, F64, F64, DB>,
+    y_desc: &str,
+) -> plotters::chart::MeshStyle<'a, 'b, F64, F64, DB> {
+    mesh.y_desc(y_desc)
+        .y_label_formatter(&percent)
+        .max_light_lines(0)
+        .bold_line_style(LIGHT)
+        .axis_desc_style(text(13.0, INK, HPos::Center, VPos::Center))
+        .label_style(text(12.0, GREY, HPos::Center, VPos::Center));
+    mesh
+}
+
+/// A rate (0 to 1) in whole percent.
+fn percent(v: &f64) -> String {
+    format!("{:.0}%", v * 100.0)
+}
+
 /// The mutation curve: for each kind of change, the fraction the validation catches against
 /// the size of the change, one panel per kind side by side.
 pub fn mutation_curve(panels: &[CurvePanel]) -> Result<String, ReportError> {
@@ -563,15 +586,8 @@ pub fn mutation_curve(panels: &[CurvePanel]) -> Result<String, ReportError> {
                 .x_label_area_size(40)
                 .y_label_area_size(48)
                 .build_cartesian_2d(0f64..x_max.max(1.0), 0f64..1.05)?;
-            chart
-                .configure_mesh()
+            rate_mesh(chart.configure_mesh(), "caught")
                 .x_desc(p.x_desc.as_str())
-                .y_desc("caught")
-                .y_label_formatter(&|v| format!("{:.0}%", v * 100.0))
-                .max_light_lines(0)
-                .bold_line_style(LIGHT)
-                .axis_desc_style(text(13.0, INK, HPos::Center, VPos::Center))
-                .label_style(text(12.0, GREY, HPos::Center, VPos::Center))
                 .draw()?;
             chart.draw_series(LineSeries::new(
                 p.points.iter().map(|q| (q.0, q.1)),
@@ -608,16 +624,9 @@ pub fn noise_curve(profiles: &[(String, f64, Option<f64>)]) -> Result<String, Re
             .x_label_area_size(16)
             .y_label_area_size(52)
             .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..1.1)?;
-        chart
-            .configure_mesh()
+        rate_mesh(chart.configure_mesh(), "of the demonstrations")
             .disable_x_mesh()
             .x_labels(0)
-            .y_desc("of the demonstrations")
-            .y_label_formatter(&|v| format!("{:.0}%", v * 100.0))
-            .max_light_lines(0)
-            .bold_line_style(LIGHT)
-            .axis_desc_style(text(13.0, INK, HPos::Center, VPos::Center))
-            .label_style(text(12.0, GREY, HPos::Center, VPos::Center))
             .draw()?;
         let lines: [CurveLine; 2] = [
             (

@@ -607,9 +607,10 @@ mod tests {
         assert!((sides_spread(SIDE_SAMPLES, SIDE_SAMPLES) - 1.0).abs() < 1e-12);
         assert!((sides_spread(1, 1) - 5f64.sqrt()).abs() < 1e-12);
         assert!((sides_spread(1, SIDE_SAMPLES) - 3f64.sqrt()).abs() < 1e-12);
-        // The cup stands at A, tracked with about a centimetre of jitter across the table; the tracker loses it for 0.4 s, glimpses it once farther off than a move
-        // between full sides, loses it for 0.4 s again and sees it at A from then on: the
-        // glimpse is that jitter, not a take and a put.
+        // The cup stands at A, tracked with about a centimetre of jitter across the table;
+        // the tracker loses it for 0.4 s, glimpses it once farther off than a move between
+        // full sides, loses it for 0.4 s again and sees it at A from then on: the glimpse is
+        // that jitter, not a take and a put.
         let ms = |m: i64| m * 1_000_000;
         let scene = scene();
         let a = scene.object_pose("cup").unwrap().translation;

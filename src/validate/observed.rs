@@ -539,14 +539,15 @@ fn held_from_change(
     t0: TimeNs,
     before: TimeNs,
 ) -> TimeNs {
-    let resolution = SMOOTH_HALF_NS + STEADY_NS;
-    events
-        .iter()
-        .filter(|e| e.name == name && e.t_ns < t0 && e.t_ns >= t0 - resolution)
-        .filter(|e| e.t_ns > before)
-        .map(|e| e.t_ns - 1)
-        .min()
-        .unwrap_or(t0)
+    changes_within(
+        events,
+        name,
+        (t0 - CHANGE_RESOLUTION_NS).max(before + 1),
+        t0 - 1,
+    )
+    .map(|t| t - 1)
+    .min()
+    .unwrap_or(t0)
 }
 
 /// The end of a hold of a part's handle that the hand let go of at `t1`, reaching the part's state change
@@ -555,13 +556,28 @@ fn held_from_change(
 /// hand, so a change seen just after the hand let go happened while it held the handle,
 /// and the order the two are seen in is the trackers' lag and smoothing.
 fn held_through_change(events: &[ArticulationEvent], name: &str, t1: TimeNs) -> TimeNs {
-    let resolution = SMOOTH_HALF_NS + STEADY_NS;
-    events
-        .iter()
-        .filter(|e| e.name == name && e.t_ns > t1 && e.t_ns <= t1 + resolution)
-        .map(|e| e.t_ns + 1)
+    changes_within(events, name, t1 + 1, t1 + CHANGE_RESOLUTION_NS)
+        .map(|t| t + 1)
         .max()
         .unwrap_or(t1)
+}
+
+/// How near (ns) to a hold's end a state change of the part may be seen and still be the
+/// hold's: the estimator's time resolution, the smoothing half-window and the shortest steady
+/// state.
+const CHANGE_RESOLUTION_NS: TimeNs = SMOOTH_HALF_NS + STEADY_NS;
+
+/// When articulation `name` was seen to change state from `from` to `to` (ns, both included).
+fn changes_within<'a>(
+    events: &'a [ArticulationEvent],
+    name: &'a str,
+    from: TimeNs,
+    to: TimeNs,
+) -> impl Iterator<Item = TimeNs> + 'a {
+    events
+        .iter()
+        .filter(move |e| e.name == name && (from..=to).contains(&e.t_ns))
+        .map(|e| e.t_ns)
 }
 
 #[cfg(test)]
@@ -777,14 +793,19 @@ mod tests {
         assert_eq!(states(&obs), want);
     }
 
-    #[test]
-    fn a_hold_of_a_handle_reaches_the_state_change_seen_just_after_it() {
+    /// The door seen to open at 1 s and to close at 3 s.
+    fn door_opened_and_closed() -> [ArticulationEvent; 2] {
         let ev = |t: f64, state: &str| ArticulationEvent {
             t_ns: crate::demo::s_to_ns(t),
             name: "door".into(),
             state: state.into(),
         };
-        let events = [ev(1.0, "open"), ev(3.0, "closed")];
+        [ev(1.0, "open"), ev(3.0, "closed")]
+    }
+
+    #[test]
+    fn a_hold_of_a_handle_reaches_the_state_change_seen_just_after_it() {
+        let events = door_opened_and_closed();
         let s = crate::demo::s_to_ns;
         // Let go 0.2 s before the door reads closed: within the 0.35 s resolution.
         assert_eq!(held_through_change(&events, "door", s(2.8)), s(3.0) + 1);
@@ -798,12 +819,7 @@ mod tests {
 
     #[test]
     fn a_hold_of_a_handle_reaches_back_to_the_state_change_seen_just_before_it() {
-        let ev = |t: f64, state: &str| ArticulationEvent {
-            t_ns: crate::demo::s_to_ns(t),
-            name: "door".into(),
-            state: state.into(),
-        };
-        let events = [ev(1.0, "open"), ev(3.0, "closed")];
+        let events = door_opened_and_closed();
         let s = crate::demo::s_to_ns;
         let none = TimeNs::MIN;
         // Seen to take the handle 0.13 s after the door read open: within the 0.35 s

@@ -410,6 +410,16 @@ fn run_writes_its_folder_whole_or_not_at_all() {
     assert_eq!(names, ["run"], "no staging folder left beside it");
 }
 
+/// The texts of an SVG file, trimmed, as another XML parser (roxmltree) reads them.
+fn svg_texts(path: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    doc.descendants()
+        .filter_map(|n| n.text())
+        .map(|t| t.trim().to_owned())
+        .collect()
+}
+
 #[test]
 fn eval_mutate_tallies_every_change() {
     let dir = tempfile::tempdir().unwrap();
@@ -429,12 +439,10 @@ fn eval_mutate_tallies_every_change() {
         String::from_utf8_lossy(&out.stderr)
     );
     // The curve: an SVG (read by another XML parser) with one panel per kind of size.
-    let text = std::fs::read_to_string(&svg).unwrap();
-    let doc = roxmltree::Document::parse(&text).unwrap();
-    let labels: Vec<&str> = doc
-        .descendants()
-        .filter_map(|n| n.text())
-        .map(str::trim)
+    let texts = svg_texts(&svg);
+    let labels: Vec<&str> = texts
+        .iter()
+        .map(String::as_str)
         .filter(|t| t.ends_with(')'))
         .collect();
     for want in [
@@ -509,15 +517,9 @@ fn eval_noise_sweeps_the_four_profiles_as_eval_chain_runs_each() {
         }
     }
     // The curve: an SVG (read by another XML parser) naming every profile.
-    let text = std::fs::read_to_string(&svg).unwrap();
-    let doc = roxmltree::Document::parse(&text).unwrap();
-    let texts: Vec<&str> = doc
-        .descendants()
-        .filter_map(|n| n.text())
-        .map(str::trim)
-        .collect();
+    let texts = svg_texts(&svg);
     for want in names {
-        assert!(texts.contains(&want), "{want} in {texts:?}");
+        assert!(texts.iter().any(|t| t == want), "{want} in {texts:?}");
     }
     // A seed range that ends before it starts is bad input, and no curve is written.
     let none = dir.path().join("none.svg");

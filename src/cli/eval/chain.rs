@@ -4,7 +4,9 @@
 
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
-use lfo::eval::chain::{collect, parse_seeds, ChainEval, Evaluation, HingeError, Source};
+use lfo::eval::chain::{
+    collect, parse_seeds, ChainEval, EvalError, Evaluation, HingeError, Source,
+};
 use lfo::eval::observation::{PlacementError, StatesAccuracy};
 use lfo::eval::shard::{write_shard, Shard, ShardResult};
 use std::path::PathBuf;
@@ -22,21 +24,12 @@ pub struct EvalChainArgs {
     /// The sensor noise profile of the generated demonstrations (with --seeds).
     #[arg(long, value_enum, requires = "seeds")]
     pub noise: Option<lfo::synth::noise::NoiseProfile>,
-    /// The scene.
-    #[arg(long, default_value = "scenes/microwave")]
-    pub scene: PathBuf,
-    /// Another robot in place of the scene's: a robot folder (robots/NAME) or a URDF.
-    #[arg(long)]
-    pub robot: Option<PathBuf>,
+    /// The scene, the robot, the describer and the threads.
+    #[command(flatten)]
+    pub setup: ChainSetup,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
-    /// The describer.
-    #[command(flatten)]
-    pub describe: crate::cli::chain::DescriberArgs,
-    /// Demonstrations run at once, each on its own thread (default: the cores available).
-    #[arg(long, short = 'j')]
-    pub jobs: Option<usize>,
     /// Evaluate only the K-th of N disjoint shards (demonstrations K-1, K-1+N, ...) and write
     /// the shard's results to --output, for `lfo eval merge`.
     #[arg(long, value_name = "K/N", requires = "output")]
@@ -63,21 +56,8 @@ pub fn run(a: EvalChainArgs) -> CliResult {
                 .collect(),
         ),
     };
-    let describer = || {
-        a.describe
-            .load()
-            .map_err(|e| lfo::eval::chain::EvalError::Input(e.message))
-    };
-    let evaluation = Evaluation {
-        source,
-        scene: a.scene.clone(),
-        robot: a.robot.clone(),
-        label: evaluation_of(&a),
-        describer: &describer,
-        jobs: a
-            .jobs
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
-    };
+    let describer = a.setup.describer();
+    let evaluation = a.setup.evaluation(source, evaluation_of(&a), &describer);
     let collected = collect(&evaluation, shard).map_err(bad)?;
     if let (Some(shard), Some(path)) = (shard, &a.output) {
         let r = ShardResult {
@@ -107,16 +87,75 @@ fn evaluation_of(a: &EvalChainArgs) -> String {
         Some(s) => format!("seeds {s} noise {:?}", a.noise),
         None => format!("files {:?}", a.paths),
     };
-    let robot = a
-        .robot
-        .as_ref()
-        .map(|r| format!("; robot {}", r.display()))
-        .unwrap_or_default();
-    format!(
-        "{source}; scene {}{robot}; describer {}",
-        a.scene.display(),
-        a.describe.label()
-    )
+    format!("{source}{}", a.setup.label())
+}
+
+/// Where and how the chain runs over demonstrations: the scene, the robot, the describer and
+/// the threads (`lfo eval chain` and `lfo eval noise`).
+#[derive(Args)]
+pub struct ChainSetup {
+    /// The scene.
+    #[arg(long, default_value = "scenes/microwave")]
+    pub scene: PathBuf,
+    /// Another robot in place of the scene's: a robot folder (robots/NAME) or a URDF.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// The describer.
+    #[command(flatten)]
+    pub describe: crate::cli::chain::DescriberArgs,
+    /// Demonstrations run at once, each on its own thread (default: the cores available).
+    #[arg(long, short = 'j')]
+    pub jobs: Option<usize>,
+}
+
+/// What makes a describer for each worker of an evaluation.
+pub type MakeDescriber<'a> =
+    dyn Fn() -> Result<Box<dyn lfo::describe::Describer>, EvalError> + Sync + 'a;
+
+impl ChainSetup {
+    /// Makes the describer the arguments name.
+    pub fn describer(
+        &self,
+    ) -> impl Fn() -> Result<Box<dyn lfo::describe::Describer>, EvalError> + Sync + '_ {
+        || {
+            self.describe
+                .load()
+                .map_err(|e| EvalError::Input(e.message))
+        }
+    }
+
+    /// The evaluation of `source` in this setup, called `label`.
+    pub fn evaluation<'a>(
+        &'a self,
+        source: Source,
+        label: String,
+        describer: &'a MakeDescriber<'a>,
+    ) -> Evaluation<'a> {
+        Evaluation {
+            source,
+            scene: self.scene.clone(),
+            robot: self.robot.clone(),
+            label,
+            describer,
+            jobs: self
+                .jobs
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        }
+    }
+
+    /// The setup in words, after what is evaluated: shards of the same evaluation say the same.
+    pub fn label(&self) -> String {
+        let robot = self
+            .robot
+            .as_ref()
+            .map(|r| format!("; robot {}", r.display()))
+            .unwrap_or_default();
+        format!(
+            "; scene {}{robot}; describer {}",
+            self.scene.display(),
+            self.describe.label()
+        )
+    }
 }
 
 /// Prints the figures (a table, or JSON).

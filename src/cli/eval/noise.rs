@@ -3,7 +3,7 @@
 
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
-use lfo::eval::chain::{noise_sweep, parse_seeds, Evaluation, NoisePoint, Source};
+use lfo::eval::chain::{noise_sweep, parse_seeds, NoisePoint, Source};
 use std::path::PathBuf;
 
 /// Arguments of `lfo eval noise`.
@@ -13,55 +13,33 @@ pub struct EvalNoiseArgs {
     /// demonstration 0 of the dataset with that seed, as `lfo eval chain --seeds` makes it.
     #[arg(long, value_name = "A..B")]
     pub seeds: String,
-    /// The scene.
-    #[arg(long, default_value = "scenes/microwave")]
-    pub scene: PathBuf,
-    /// Another robot in place of the scene's: a robot folder (robots/NAME) or a URDF.
-    #[arg(long)]
-    pub robot: Option<PathBuf>,
+    /// The scene, the robot, the describer and the threads.
+    #[command(flatten)]
+    pub setup: super::chain::ChainSetup,
     /// Draw the pass rate and the observed states' accuracy against the profile as SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub svg: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
-    /// The describer.
-    #[command(flatten)]
-    pub describe: crate::cli::chain::DescriberArgs,
-    /// Demonstrations run at once, each on its own thread (default: the cores available).
-    #[arg(long, short = 'j')]
-    pub jobs: Option<usize>,
 }
 
 /// Runs `lfo eval noise`.
 pub fn run(a: EvalNoiseArgs) -> CliResult {
     let seeds = parse_seeds(&a.seeds).map_err(bad)?;
-    let describer = || {
-        a.describe
-            .load()
-            .map_err(|e| lfo::eval::chain::EvalError::Input(e.message))
-    };
-    let template = Evaluation {
-        source: Source::Seeds(seeds, None),
-        scene: a.scene.clone(),
-        robot: a.robot.clone(),
-        label: format!(
-            "seeds {}; scene {}; robot {:?}; describer {}",
-            a.seeds,
-            a.scene.display(),
-            a.robot,
-            a.describe.label()
-        ),
-        describer: &describer,
-        jobs: a
-            .jobs
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
-    };
+    let describer = a.setup.describer();
+    let label = format!("seeds {}{}", a.seeds, a.setup.label());
+    let template = a
+        .setup
+        .evaluation(Source::Seeds(seeds, None), label, &describer);
     let points = noise_sweep(&template).map_err(bad)?;
     if let Some(path) = &a.svg {
         let curve: Vec<(String, f64, Option<f64>)> = points
             .iter()
-            .map(|p| (profile_name(p), p.pass_rate, p.states_exact_rate))
+            .map(|p| {
+                let f = &p.figures;
+                (profile_name(p), f.pass_rate, f.states_exact_rate)
+            })
             .collect();
         let svg = lfo::report::plots::noise_curve(&curve).map_err(bad)?;
         lfo::io::write_bytes_atomic(path, svg.as_bytes()).map_err(bad)?;
@@ -96,16 +74,17 @@ fn print_table(seeds: &str, points: &[NoisePoint]) {
         "event timing"
     );
     for p in points {
+        let f = &p.figures;
         println!(
             "{:<9} {:>6} {:>8} {:>13} {:>10} mm {:>7} deg/{:>5} cm {:>10} ms",
             profile_name(p),
-            p.demos,
-            pct(Some(p.pass_rate)),
-            pct(p.states_exact_rate),
-            num(p.median_registration_mm, 1),
-            num(p.median_axis_deg, 2),
-            num(p.median_point_cm, 2),
-            num(p.median_event_timing_ms, 0),
+            f.demos,
+            pct(Some(f.pass_rate)),
+            pct(f.states_exact_rate),
+            num(f.median_registration_mm, 1),
+            num(f.median_axis_deg, 2),
+            num(f.median_point_cm, 2),
+            num(f.median_event_timing_ms, 0),
         );
     }
 }

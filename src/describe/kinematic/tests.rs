@@ -306,6 +306,25 @@ fn a_cup_in_the_microwave_rests_on_its_floor_even_when_seen_low() {
     assert_eq!(resting_surface(&s, c, half, 0.025), None);
 }
 
+/// The words for the hand path `path` with the cup tracked at `poses`.
+fn words_with_cup_track(
+    s: &Scene,
+    path: &[PathPoint],
+    segments: &[Segment],
+    poses: &[(i64, crate::geom::Iso3)],
+) -> Vec<String> {
+    let tracked = Tracked {
+        parts: Vec::new(),
+        objects: vec![crate::scene::tracked::object_support(s, "cup", poses).unwrap()],
+    };
+    KinematicDescriber::default()
+        .describe_seen(path, &tracked, segments, s)
+        .unwrap()
+        .into_iter()
+        .map(|d| d.text)
+        .collect()
+}
+
 #[test]
 fn a_put_while_the_hand_is_lost_is_seen_in_the_objects_track() {
     // The hand reaches the cup, takes it and carries it 20 cm across, lifted; the body
@@ -345,16 +364,7 @@ fn a_put_while_the_hand_is_lost_is_seen_in_the_objects_track() {
         poses.push((t, crate::geom::Iso3::from_translation(b)));
         t += dt;
     }
-    let tracked = Tracked {
-        parts: Vec::new(),
-        objects: vec![crate::scene::tracked::object_support(&s, "cup", &poses).unwrap()],
-    };
-    let words: Vec<String> = KinematicDescriber::default()
-        .describe_seen(&path, &tracked, &segments, &s)
-        .unwrap()
-        .into_iter()
-        .map(|d| d.text)
-        .collect();
+    let words = words_with_cup_track(&s, &path, &segments, &poses);
     assert_eq!(words[..2], ["take the cup", "carry the cup"], "{words:?}");
     assert_eq!(words[2], "put the cup on the table", "{words:?}");
 }
@@ -397,16 +407,7 @@ fn a_take_while_the_hand_is_lost_is_seen_in_the_objects_track() {
         };
         poses.push((p.t_ns, crate::geom::Iso3::from_translation(cup)));
     }
-    let tracked = Tracked {
-        parts: Vec::new(),
-        objects: vec![crate::scene::tracked::object_support(&s, "cup", &poses).unwrap()],
-    };
-    let words: Vec<String> = KinematicDescriber::default()
-        .describe_seen(&path, &tracked, &segments, &s)
-        .unwrap()
-        .into_iter()
-        .map(|d| d.text)
-        .collect();
+    let words = words_with_cup_track(&s, &path, &segments, &poses);
     assert_eq!(words[1], "take the cup", "{words:?}");
     assert_eq!(words[2], "carry the cup", "{words:?}");
     assert_eq!(words[3], "put the cup on the table", "{words:?}");

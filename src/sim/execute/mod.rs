@@ -579,7 +579,9 @@ impl<'a> Runner<'a> {
                 offset += (want - offset) * COMPLIANCE_SMOOTHING;
             }
             let s = min_jerk((k + 1) as f64 / n as f64);
-            let pose = path.at((s - begun) / (1.0 - begun));
+            // How far along `path` (0 to 1) the move is now.
+            let along = (s - begun) / (1.0 - begun);
+            let pose = path.at(along);
             let target = Iso3::from_parts(pose.translation + offset, pose.rotation);
             // Off the planned path once it is felt: from the last posture.
             let mut q = if begun > 0.0 {
@@ -594,7 +596,7 @@ impl<'a> Runner<'a> {
             self.world.set_arm_targets(&q, Some(&qd));
             self.q = q;
             self.step()?;
-            if let Some(felt) = self.feel_step(&path, (s - begun) / (1.0 - begun)) {
+            if let Some(felt) = self.feel_step(&path, along) {
                 let (ToolPath::Arc { angle, .. }, Some(h)) = (&path, &self.held) else {
                     continue;
                 };
@@ -608,7 +610,7 @@ impl<'a> Runner<'a> {
                     from,
                     point: felt.1,
                     axis: felt.0,
-                    angle: angle * (1.0 - (s - begun) / (1.0 - begun)),
+                    angle: angle * (1.0 - along),
                 };
                 begun = s;
             }
@@ -622,6 +624,10 @@ impl<'a> Runner<'a> {
     /// it was fitted now.
     fn feel_step(&mut self, path: &ToolPath, s: f64) -> Option<(DVec3, DVec3)> {
         let (feel, h) = (self.feel.as_mut()?, self.held.as_ref()?);
+        if feel.tried {
+            // Fitted once: the path after it is not needed.
+            return None;
+        }
         feel.trace.push(crate::demo::PathPoint {
             t_ns: (self.world.time() * 1e9).round() as i64,
             position: (self.world.body_pose(h.body) * h.point).to_array(),
@@ -632,7 +638,7 @@ impl<'a> Runner<'a> {
         else {
             return None;
         };
-        if feel.tried || (s * angle).abs() < FEEL_ANGLE {
+        if (s * angle).abs() < FEEL_ANGLE {
             return None;
         }
         feel.tried = true;

@@ -24,8 +24,7 @@ impl Skill for Turn {
         };
         // A hinge felt in an earlier turn of this handle stands for the task's estimate.
         r.feel = None;
-        let mut felt = r.felt_hinges.get(object).copied();
-        let (mut axis, mut point) = felt.unwrap_or((
+        let (mut axis, mut point) = r.felt_hinges.get(object).copied().unwrap_or((
             DVec3::from_array(axis).normalize(),
             DVec3::from_array(point),
         ));
@@ -80,7 +79,7 @@ impl Skill for Turn {
             if part > small {
                 // Where the hinge has not been felt yet, the turn feels it on the way.
                 let max_off = r.params().feel_hinge;
-                if felt.is_none() && max_off > 0.0 {
+                if !r.felt_hinges.contains_key(object) && max_off > 0.0 {
                     r.feel = Some(Feeling::within(max_off));
                 }
                 let mut turned = r.move_compliant(arc(part), speed);
@@ -100,7 +99,6 @@ impl Skill for Turn {
                         a.angle_between(axis).to_degrees()
                     ));
                     (axis, point) = (a, p);
-                    felt = Some((a, p));
                     r.felt_hinges.insert(object.to_string(), (a, p));
                 }
                 match turned {
