@@ -2,6 +2,7 @@
 
 mod caption;
 mod chain;
+mod depth;
 mod matching;
 mod merge;
 mod mutate;
@@ -32,6 +33,9 @@ pub enum EvalCommand {
     /// The whole chain on the same seeds under each sensor noise profile (none, mocap, kinect,
     /// kinect2x): pass rate, observed states, registration and hinge errors, and their curve.
     Noise(noise::EvalNoiseArgs),
+    /// The hand's depth from one camera against truth: a synthetic hand drawn at known
+    /// places, each image through the hand tracker and the depth solver.
+    Depth(depth::EvalDepthArgs),
     /// Merges the shard results of `lfo eval chain --shard K/N --output F` into the figures
     /// of the whole evaluation.
     Merge(merge::EvalMergeArgs),
@@ -46,6 +50,7 @@ pub fn run(c: EvalCommand) -> CliResult {
         EvalCommand::Caption(a) => caption::run(a),
         EvalCommand::Mutate(a) => mutate::run(a),
         EvalCommand::Noise(a) => noise::run(a),
+        EvalCommand::Depth(a) => depth::run(a),
         EvalCommand::Merge(a) => merge::run(a),
     }
 }

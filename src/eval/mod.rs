@@ -3,6 +3,7 @@
 
 pub mod caption;
 pub mod chain;
+pub mod depth;
 pub mod mutate;
 pub mod observation;
 pub mod shard;

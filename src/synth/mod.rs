@@ -7,6 +7,7 @@
 
 pub mod dataset;
 pub mod demonstrator;
+pub mod hand;
 pub mod noise;
 pub mod reaches;
 pub mod script;

@@ -107,12 +107,13 @@ fn commands(file: &str, text: &str) -> Vec<Line> {
     out
 }
 
-/// Cuts datasets to at most 6 demonstrations and seed ranges to at most 2 seeds.
+/// Cuts datasets to at most 6 demonstrations (and drawn hands to 6 views) and seed ranges to
+/// at most 2 seeds.
 fn shrink(args: Vec<String>) -> Vec<String> {
     let mut out = args.clone();
     for (i, pair) in args.windows(2).enumerate() {
         let (flag, value) = (pair[0].as_str(), pair[1].as_str());
-        if flag == "--n" {
+        if flag == "--n" || flag == "--views" {
             if let Ok(n) = value.parse::<u64>() {
                 out[i + 1] = n.min(6).to_string();
             }
@@ -203,12 +204,15 @@ fn the_scanner_finds_code_lines_exit_codes_and_shrinks_counts() {
     );
 }
 
-/// Whether a command runs the video hand tracker (`lfo track`, `lfo bench track`, or a
-/// command on a video), whose models `tools/hands/make-models.sh` makes.
+/// Whether a command runs the video hand tracker (`lfo track`, `lfo bench track`, `lfo eval
+/// depth`, or a command on a video), whose models `tools/hands/make-models.sh` makes.
 fn needs_hand_models(args: &[String]) -> bool {
     let a: Vec<&str> = args.iter().map(String::as_str).collect();
     let video = a.iter().any(|w| w.ends_with(".avi") || w.ends_with(".mp4"));
-    a.first() == Some(&"track") || a.starts_with(&["bench", "track"]) || video
+    a.first() == Some(&"track")
+        || a.starts_with(&["bench", "track"])
+        || a.starts_with(&["eval", "depth"])
+        || video
 }
 
 /// Whether the hand models and MediaPipe's reference are here; a note where they are not (and

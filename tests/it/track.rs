@@ -372,3 +372,63 @@ fn lfo_run_on_a_video_tracks_it_and_says_why_no_task_is_learned() {
     );
     assert!(!out.exists());
 }
+
+fn eval_depth(args: &[&str]) -> lfo::eval::depth::DepthReport {
+    let mut all = vec!["eval", "depth", "--json"];
+    all.extend_from_slice(args);
+    let run = lfo(&all);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    serde_json::from_slice(&run.stdout).unwrap()
+}
+
+#[test]
+fn a_drawn_hand_is_placed_near_where_it_was_and_as_far_as_its_size_says() {
+    if !ready(false) {
+        return;
+    }
+    let views = ["--views", "24", "--seed", "7"];
+    let ordinary = eval_depth(&[&views[..], &["--hand-scale", "1.0"]].concat());
+    let f = &ordinary.overall;
+    eprintln!("ordinary hand: {f:?}");
+    assert_eq!(ordinary.views.len(), 24);
+    assert!(f.found >= 20, "{f:?}");
+    // The metric hand shape is the landmark model's estimate of an average hand, so the depth
+    // is off by how far this hand differs from it; across the line of sight the ray is right.
+    assert!(f.median_depth_error.unwrap() < 0.15, "{f:?}");
+    assert!(f.median_lateral_m.unwrap() < 0.02, "{f:?}");
+    assert!(f.median_landmark_px.unwrap() < 10.0, "{f:?}");
+    // A hand 1.25 times as large at the same place looks like the ordinary hand 1.25 times as
+    // far: the solver, knowing one size of hand, puts it nearer by that factor.
+    let large = eval_depth(&[&views[..], &["--hand-scale", "1.25"]].concat());
+    let (r1, r2) = (
+        f.median_depth_ratio.unwrap(),
+        large.overall.median_depth_ratio.unwrap(),
+    );
+    assert!(
+        ((r2 * 1.25) / r1 - 1.0).abs() < 0.06,
+        "depth ratios {r1:.3} and {r2:.3} at 1.25x"
+    );
+    for (a, b) in ordinary.views.iter().zip(&large.views) {
+        let d: f64 = (0..3).map(|i| (a.truth[i] - b.truth[i]).abs()).sum();
+        assert!(d < 1e-9, "the same places at either size");
+    }
+}
+
+#[test]
+fn eval_depth_refuses_what_makes_no_sense_naming_it() {
+    assert_bad(&lfo(&["eval", "depth", "--views", "0"]), &["--views 0"]);
+    assert_bad(&lfo(&["eval", "depth", "--far", "0.2"]), &["--far 0.2"]);
+    assert_bad(&lfo(&["eval", "depth", "--size", "640x"]), &["--size"]);
+    assert_bad(
+        &lfo(&["eval", "depth", "--hand-scale=-1"]),
+        &["--hand-scale"],
+    );
+    assert_bad(
+        &lfo(&["eval", "depth", "--models", "/nonexistent"]),
+        &["/nonexistent"],
+    );
+}
