@@ -12,9 +12,10 @@ use crate::track::roi::Image;
 use crate::track::TrackedFrame;
 use rapier3d::glamx::DVec3;
 
-/// The face of an articulated part that a camera sees largest when every joint is at zero,
-/// in the part link's frame, and the part's pose in the camera frame; none where the part
-/// has no box-shaped collision facing the camera.
+/// The face of an articulated part that a camera sees largest when every joint is at zero
+/// (its image area times the share of it that no other box of the object hides), in the part
+/// link's frame, and the part's pose in the camera frame; none where the part has no
+/// box-shaped collision facing the camera.
 pub fn part_model(
     scene: &Scene,
     articulation: &str,
@@ -29,6 +30,7 @@ pub fn part_model(
     let start = camera_to_world.inverse() * link_world;
     let eye = start.inverse_transform_point(DVec3::ZERO);
     let project = |p: DVec3| project_front(k, (start * p).to_array());
+    let boxes = object_boxes(scene, &a.object, &link_world);
     let mut best: Option<(f64, Vec<DVec3>)> = None;
     for shape in &model.shapes[index] {
         let Some(cuboid) = shape.shape.as_cuboid() else {
@@ -48,7 +50,7 @@ pub fn part_model(
                 else {
                     continue;
                 };
-                let area = shoelace(&pixels);
+                let area = shoelace(&pixels) * unhidden(&face, eye, &boxes);
                 if best.as_ref().is_none_or(|(b, _)| area > *b) {
                     best = Some((area, face));
                 }
@@ -61,6 +63,78 @@ pub fn part_model(
         face,
         start,
     })
+}
+
+/// Every box-shaped collision of an object with its joints at zero, as (pose, half extents)
+/// in the frame of the link at `frame` (world).
+fn object_boxes(scene: &Scene, object: &str, frame: &Iso3) -> Vec<(Iso3, DVec3)> {
+    let Some(model) = scene.object(object).and_then(|o| o.model.as_ref()) else {
+        return Vec::new();
+    };
+    let to_frame = frame.inverse();
+    let mut out = Vec::new();
+    for (link, shapes) in model.robot.links.iter().zip(&model.shapes) {
+        let Some(world) = scene.link_pose(object, Some(&link.name)) else {
+            continue;
+        };
+        for shape in shapes {
+            if let Some(c) = shape.shape.as_cuboid() {
+                let h = c.half_extents;
+                let half = DVec3::new(h.x as f64, h.y as f64, h.z as f64);
+                out.push((to_frame * world * shape.local, half));
+            }
+        }
+    }
+    out
+}
+
+/// The share of a face's points (a 5 x 5 grid over it) that `eye` sees, no box of `boxes`
+/// lying between (the face's own box, which the face bounds, never hides it).
+fn unhidden(face: &[DVec3], eye: DVec3, boxes: &[(Iso3, DVec3)]) -> f64 {
+    let n = 5;
+    let mut seen = 0;
+    for i in 0..n {
+        for j in 0..n {
+            let (u, v) = ((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64);
+            let p = face[0] + (face[1] - face[0]) * u + (face[3] - face[0]) * v;
+            let to = p - eye;
+            let hidden = boxes
+                .iter()
+                .any(|(pose, half)| ray_enters_before(pose, *half, eye, to));
+            if !hidden {
+                seen += 1;
+            }
+        }
+    }
+    seen as f64 / (n * n) as f64
+}
+
+/// Whether the segment from `from` along `to` passes through the box at `pose` of half
+/// extents `half` before 99 % of its length (slab test in the box's frame).
+fn ray_enters_before(pose: &Iso3, half: DVec3, from: DVec3, to: DVec3) -> bool {
+    let inv = pose.inverse();
+    let o = inv * from;
+    let d = inv.rotation * to;
+    let (mut t0, mut t1) = (0.0f64, 0.99f64);
+    for a in 0..3 {
+        let (oa, da, ha) = (o[a], d[a], half[a]);
+        if da.abs() < 1e-12 {
+            if oa.abs() > ha {
+                return false;
+            }
+            continue;
+        }
+        let (mut near, mut far) = ((-ha - oa) / da, (ha - oa) / da);
+        if near > far {
+            std::mem::swap(&mut near, &mut far);
+        }
+        t0 = t0.max(near);
+        t1 = t1.min(far);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
 }
 
 /// The four corners of the face of a box of half extents `half` normal to `axis` on the
@@ -291,5 +365,40 @@ pub fn write_overlays(
     {
         let _ = (path, tracks, parts, dir);
         Err("this build of lfo reads no video (build it with the video feature)".into())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 0.2 m square face at x = 0 facing -x, seen from 1 m in front of it.
+    fn face() -> (Vec<DVec3>, DVec3) {
+        let face = box_face([0.01, 0.1, 0.1], 0, -1.0)
+            .map(|p| p + DVec3::new(0.01, 0.0, 0.0))
+            .to_vec();
+        (face, DVec3::new(-1.0, 0.0, 0.0))
+    }
+
+    fn slab(centre: DVec3, half: DVec3) -> (Iso3, DVec3) {
+        (Iso3::from_translation(centre), half)
+    }
+
+    #[test]
+    fn a_face_is_seen_whole_past_its_own_box_and_not_through_another() {
+        let (face, eye) = face();
+        let own = slab(DVec3::new(0.01, 0.0, 0.0), DVec3::new(0.01, 0.1, 0.1));
+        assert_eq!(unhidden(&face, eye, &[own]), 1.0);
+        // A plate between the eye and the face hides all of it.
+        let before = slab(DVec3::new(-0.3, 0.0, 0.0), DVec3::new(0.01, 0.5, 0.5));
+        assert_eq!(unhidden(&face, eye, &[own, before]), 0.0);
+        // One over its top (z from 0.01 up, 0.1 m before it) hides the grid's two upper rows
+        // (z = 0.04 and 0.08, met at 0.9 of the way: 0.036 and 0.072), not the middle one.
+        let upper = slab(DVec3::new(-0.1, 0.0, 0.07), DVec3::new(0.005, 0.2, 0.06));
+        assert_eq!(unhidden(&face, eye, &[own, upper]), 15.0 / 25.0);
+        // A box behind the face, or beside the line of sight, hides nothing.
+        let behind = slab(DVec3::new(0.3, 0.0, 0.0), DVec3::new(0.1, 0.5, 0.5));
+        let beside = slab(DVec3::new(-0.5, 0.5, 0.0), DVec3::new(0.05, 0.05, 0.05));
+        assert_eq!(unhidden(&face, eye, &[own, behind, beside]), 1.0);
     }
 }

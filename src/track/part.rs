@@ -100,9 +100,10 @@ impl Occluder {
         (p[0] - cx).hypot(p[1] - cy) <= self.radius
     }
 
-    /// What a tracked hand hides: its landmarks' disc, what it holds (a segment from the
-    /// wrist through the middle fingertip, as far again beyond it), and its forearm (a segment
-    /// from the wrist away from the middle finger's knuckle, three hand lengths long).
+    /// What a tracked hand hides: its landmarks' disc and its forearm (a segment from the
+    /// wrist away from the middle finger's knuckle, three hand lengths long). What it holds
+    /// is not hidden: a handle it pulls moves with the part and is the part's best texture,
+    /// and a tool that moves otherwise is told apart by the joint fit, corner by corner.
     pub fn of_hand(landmarks: &[[f64; 2]]) -> Vec<Occluder> {
         if landmarks.len() < 13 {
             return Vec::new();
@@ -116,24 +117,18 @@ impl Occluder {
             .iter()
             .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
             .fold(0.0, f64::max);
-        let (wrist, knuckle, tip) = (landmarks[0], landmarks[9], landmarks[12]);
+        let (wrist, knuckle) = (landmarks[0], landmarks[9]);
         let along = [wrist[0] - knuckle[0], wrist[1] - knuckle[1]];
         let length = along[0].hypot(along[1]).max(1e-9);
         let elbow = [
             wrist[0] + along[0] / length * 6.0 * reach,
             wrist[1] + along[1] / length * 6.0 * reach,
         ];
-        let beyond = [2.0 * tip[0] - wrist[0], 2.0 * tip[1] - wrist[1]];
         vec![
             Occluder {
                 a: c,
                 b: c,
                 radius: 1.3 * reach + 8.0,
-            },
-            Occluder {
-                a: wrist,
-                b: beyond,
-                radius: 0.8 * reach + 8.0,
             },
             Occluder {
                 a: wrist,
@@ -506,7 +501,7 @@ mod tests {
     }
 
     #[test]
-    fn a_forearm_reaches_away_from_the_fingers() {
+    fn a_forearm_reaches_away_from_the_fingers_and_what_is_held_stays_in_view() {
         // A hand pointing up: the wrist below the knuckles; the forearm hides what is below.
         let mut lm = vec![[100.0, 100.0]; 21];
         lm[0] = [100.0, 120.0];
@@ -514,9 +509,8 @@ mod tests {
         lm[12] = [100.0, 70.0];
         let occ = Occluder::of_hand(&lm);
         assert!(occ.iter().any(|o| o.covers([100.0, 200.0])));
-        // What it holds, up to a hand length beyond the fingertips.
-        assert!(occ.iter().any(|o| o.covers([100.0, 30.0])));
-        assert!(!occ.iter().any(|o| o.covers([100.0, -40.0])));
+        // Beyond the fingertips lies what it holds, which moves with a pulled part: not hidden.
+        assert!(!occ.iter().any(|o| o.covers([100.0, 30.0])));
         assert!(!occ.iter().any(|o| o.covers([200.0, 100.0])));
     }
 

@@ -274,3 +274,34 @@ fn a_slides_threshold_written_in_degrees_is_refused_naming_the_unit() {
         "{e}"
     );
 }
+
+#[test]
+fn the_panda_opens_and_shuts_the_rbo_cabinets_top_drawer() {
+    let scene = Scene::load(Path::new("scenes/rbo-cabinet")).unwrap();
+    let task =
+        lfo::task::TaskModel::load(Path::new("scenes/rbo-cabinet/tasks/open-close.json")).unwrap();
+    let run = lfo::sim::simulate(&scene, &task, Default::default()).unwrap();
+    assert!(run.success, "{:?}", run.failure);
+    // Held by its handle the whole time the drawer is open, and shut again at the end.
+    let open: Vec<_> = run
+        .contact_states
+        .iter()
+        .filter(|s| s.state.articulations.get("drawer").map(String::as_str) == Some("open"))
+        .collect();
+    assert!(!open.is_empty());
+    for s in &open {
+        assert!(
+            s.state.contacts.iter().any(|c| c == "gripper-handle"),
+            "{s:?}"
+        );
+    }
+    let shut = run
+        .final_articulations
+        .iter()
+        .find(|(n, _)| n == "drawer")
+        .unwrap()
+        .1;
+    assert!(shut.abs() < 0.01, "{shut} m open at the end");
+    let slid = run.outcomes[1].message.clone();
+    assert!(slid.contains("250 mm"), "{slid}");
+}

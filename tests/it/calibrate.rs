@@ -107,6 +107,66 @@ fn the_marked_rbo_microwave_frame_calibrates_in_front_of_the_oven() {
 }
 
 #[test]
+fn the_marked_rbo_cabinet_frame_calibrates_to_a_pixel_and_sees_the_top_drawers_front() {
+    let points = root().join("data/rbo/cabinet01.points.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("cal.toml");
+    let out = lfo(&[
+        "calibrate",
+        "--points",
+        points.to_str().unwrap(),
+        "--scene",
+        "scenes/rbo-cabinet",
+        "--out",
+        cal.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Ten marks on a model made from the same frame: they agree to about the marking's 2 px.
+    let text = std::fs::read_to_string(&cal).unwrap();
+    let rms: f64 = text
+        .split("reprojection RMS ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap();
+    assert!(rms < 2.0, "{text}");
+    let pose = lfo::demo::calibration::Calibration::load(&cal).unwrap();
+    let c = pose.translation;
+    // In front of the cabinet's front (x = 0.73) and between its top and bottom, looking at it.
+    assert!(c.x < 0.3 && c.z > 0.05 && c.z < 0.55, "{c:?}");
+    assert!((pose.rotation * rapier3d::glamx::DVec3::Z).x > 0.8);
+    // The camera stands below the top drawer's floor, whose underside faces it; the face
+    // followed is the drawer's front, which hides that underside.
+    let scene = lfo::scene::Scene::load(&root().join("scenes/rbo-cabinet")).unwrap();
+    let k = lfo::demo::Intrinsics::from_fov(640, 480, 60.0);
+    let part = lfo::chain::video::part_model(&scene, "drawer", &pose, &k).unwrap();
+    let normal = lfo::track::articulated::face_normal(&part.face).unwrap();
+    let eye = part
+        .start
+        .inverse_transform_point(rapier3d::glamx::DVec3::ZERO);
+    let centre = part.face.iter().sum::<rapier3d::glamx::DVec3>() / 4.0;
+    let facing = if normal.dot(eye - centre) > 0.0 {
+        normal
+    } else {
+        -normal
+    };
+    assert!(facing.x < -0.99, "the face followed faces {facing:?}");
+    let (w, h) = (
+        (part.face[1] - part.face[0]).length(),
+        (part.face[2] - part.face[1]).length(),
+    );
+    let (long, short) = (w.max(h), w.min(h));
+    assert!(
+        (long - 0.42).abs() < 1e-6 && (short - 0.064).abs() < 1e-6,
+        "{w} x {h}"
+    );
+}
+
+#[test]
 fn bad_points_files_exit_2_naming_the_file_and_the_point() {
     let dir = tempfile::tempdir().unwrap();
     let cal = dir.path().join("cal.toml");
