@@ -301,8 +301,16 @@ impl PartTracker {
         if self.features.len() < p.min_points {
             return None;
         }
+        // Solved about the face's centre, so that neither the solve nor the bounds on a
+        // frame's motion depend on where the part's link frame lies.
+        let centre = self.model.face.iter().sum::<DVec3>() / self.model.face.len() as f64;
+        let (to_centre, from_centre) = (
+            Iso3::from_translation(centre),
+            Iso3::from_translation(-centre),
+        );
         let mut keep = vec![true; self.features.len()];
-        let mut pose = to_camera_pose(&self.pose);
+        let mut pose = to_camera_pose(&(self.pose * to_centre));
+        let mut iso = self.pose;
         for _ in 0..3 {
             let points: Vec<Correspondence> = self
                 .features
@@ -310,7 +318,7 @@ impl PartTracker {
                 .zip(&keep)
                 .filter(|(_, k)| **k)
                 .map(|(f, _)| Correspondence {
-                    world: f.local.to_array(),
+                    world: (f.local - centre).to_array(),
                     pixel: f.pixel,
                 })
                 .collect();
@@ -318,7 +326,7 @@ impl PartTracker {
                 return None;
             }
             pose = refine_from(&self.k, &points, &pose).ok()?;
-            let iso = from_camera_pose(&pose);
+            iso = from_camera_pose(&pose) * from_centre;
             let errors: Vec<f64> = self
                 .features
                 .iter()
@@ -331,9 +339,8 @@ impl PartTracker {
             let limit = p.max_error_px.max(3.0 * robust_sigma(&errors));
             keep = errors.iter().map(|&e| e <= limit).collect();
         }
-        let iso = from_camera_pose(&pose);
         let turn = self.pose.rotation.angle_between(iso.rotation).to_degrees();
-        let shift = (iso.translation - self.pose.translation).length();
+        let shift = (iso * centre - self.pose * centre).length();
         // The part may have moved on while it was lost: the bounds grow with the frames since
         // its last pose.
         let frames = (self.lost + 1) as f64;

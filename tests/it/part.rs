@@ -86,11 +86,22 @@ fn render(k: &Intrinsics, start: &Iso3, motion: &Iso3, window: Window) -> Image 
 /// Tracks the part moved by `joint` through `values`, with an occluder in some frames, and
 /// returns the best fit.
 fn follow(joint: Joint, values: &[f64], window: Window) -> lfo::track::articulated::JointFit {
+    follow_in(joint, values, window, Iso3::IDENTITY)
+}
+
+/// As [`follow`], with the part's frame moved: the face is given in a frame where a point
+/// `p` of the part's own is `moved * p`, and the fit is in that frame.
+fn follow_in(
+    joint: Joint,
+    values: &[f64],
+    window: Window,
+    moved: Iso3,
+) -> lfo::track::articulated::JointFit {
     let (k, start) = camera();
     let model = PartModel {
         name: "part".into(),
-        face: face(),
-        start,
+        face: face().into_iter().map(|p| moved * p).collect(),
+        start: start * moved.inverse(),
     };
     let mut tracker = PartTracker::new(k, model, PartParams::default()).expect("tracker");
     for (i, &v) in values.iter().enumerate() {
@@ -178,4 +189,38 @@ fn a_drawer_pulled_out_is_fitted_as_a_slide() {
         (last - 0.2) * 1e3,
         fit.rms_px
     );
+}
+
+#[test]
+fn where_the_parts_frame_lies_changes_nothing_the_tracker_finds() {
+    // The drawer of the test above, its frame once on the face and once 0.4 m below and
+    // 0.15 m behind it and turned (as a model's link frame may lie anywhere on the part).
+    let truth = Joint::Prismatic {
+        axis: DVec3::new(1.0, 0.0, 0.0),
+    };
+    let values = ramp(0.2, 30);
+    let here = follow(truth, &values, None);
+    let moved = Iso3::from_parts(
+        DVec3::new(0.9, -1.2, 1.5),
+        DQuat::from_rotation_z(0.7) * DQuat::from_rotation_x(0.3),
+    );
+    let there = follow_in(truth, &values, None, moved);
+    let (Joint::Prismatic { axis: a }, Joint::Prismatic { axis: b }) = (here.joint, there.joint)
+    else {
+        panic!("fitted {:?} and {:?}", here.joint, there.joint)
+    };
+    let turned = (moved.rotation * a).angle_between(b).to_degrees();
+    assert!(
+        turned.min(180.0 - turned) < 0.05,
+        "axes {turned:.3} deg apart"
+    );
+    let sign = (moved.rotation * a).dot(b).signum();
+    assert_eq!(here.values.len(), there.values.len());
+    for (u, v) in here.values.iter().zip(&there.values) {
+        match (u, v) {
+            (Some(u), Some(v)) => assert!((u - sign * v).abs() < 1e-4, "{u} against {v}"),
+            _ => assert_eq!(u.is_some(), v.is_some()),
+        }
+    }
+    assert_eq!(here.moving, there.moving);
 }
