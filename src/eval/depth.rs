@@ -2,9 +2,12 @@
 //! known places before a camera, each image through the hand tracker and the depth solver
 //! as a video frame would go, and where the solver puts the hand against where it was.
 
-use crate::demo::Intrinsics;
+use crate::demo::{HandSample, Intrinsics, Metadata, Observation, Reference, TimeNs};
 use crate::geom::Iso3;
+use crate::split::eval::score_change_points;
+use crate::split::{split_velocity, VelocityParams};
 use crate::synth::hand::view;
+use crate::synth::reaches::{total_duration, trajectory, Reach};
 use crate::track::depth::{hand_position, project, PALM};
 use crate::track::HandTracker;
 use rand::{Rng, SeedableRng};
@@ -257,6 +260,192 @@ pub fn evaluate(tracker: &mut HandTracker, params: &DepthParams) -> Result<Depth
     })
 }
 
+/// What the moving hand does: reaches between drawn places, tracked as a video.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PathParams {
+    /// Reaches drawn.
+    pub reaches: usize,
+    /// Frames per second.
+    pub rate_hz: f64,
+    /// A split within this of a true change point finds it (s).
+    pub margin_s: f64,
+}
+
+impl Default for PathParams {
+    fn default() -> Self {
+        PathParams {
+            reaches: 12,
+            rate_hz: 30.0,
+            margin_s: 0.2,
+        }
+    }
+}
+
+/// The splitter's change points against the path's true ones.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SplitAgreement {
+    /// Splits found.
+    pub splits: usize,
+    /// Of the true change points, those a split lies within the margin of.
+    pub found: usize,
+    /// `found` over the true change points.
+    pub recall: Option<f64>,
+    /// The share of splits that find no true change point.
+    pub false_positive_rate: Option<f64>,
+}
+
+/// A tracked path against the drawn one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PathReport {
+    /// What was drawn.
+    pub params: DepthParams,
+    /// How it moved.
+    pub path: PathParams,
+    /// The path's figures, frame by frame as [`DepthFigures`] counts views.
+    pub figures: DepthFigures,
+    /// The path's true change points (each reach's start and end where a rest lies between).
+    pub change_points: usize,
+    /// lfo's velocity splitter on the tracked path.
+    pub split_tracked: SplitAgreement,
+    /// The same splitter on the drawn path sampled at the same times, for reference.
+    pub split_drawn: SplitAgreement,
+}
+
+/// Reaches between places drawn as [`draw_pose`] draws a hand's point, 0.6 to 1.2 s each,
+/// half of them followed by a rest of 0.2 to 0.5 s, from a first place.
+fn draw_reaches(rng: &mut impl Rng, p: &DepthParams, n: usize) -> ([f64; 3], Vec<Reach>) {
+    let k = &p.camera;
+    let mut place = || {
+        let z = rng.random_range(p.near..p.far);
+        let u = k.cx + rng.random_range(-0.3..0.3) * k.width as f64;
+        let v = k.cy + rng.random_range(-0.3..0.3) * k.height as f64;
+        [(u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z]
+    };
+    let start = place();
+    let targets: Vec<[f64; 3]> = (0..n).map(|_| place()).collect();
+    let reaches = targets
+        .into_iter()
+        .map(|to| {
+            let duration_s = rng.random_range(0.6..1.2);
+            let dwell_s = if rng.random_bool(0.5) {
+                rng.random_range(0.2..0.5)
+            } else {
+                0.0
+            };
+            Reach {
+                to,
+                duration_s,
+                dwell_s,
+            }
+        })
+        .collect();
+    (start, reaches)
+}
+
+/// An observation of one hand through `points` (time in s, camera-frame position or none).
+fn hand_observation(points: &[(f64, Option<[f64; 3]>)], rate_hz: f64) -> Observation {
+    let mut obs = Observation {
+        metadata: Metadata {
+            source: "lfo eval depth --path".into(),
+            frame_rate_hz: rate_hz,
+            reference: Reference::Camera,
+            frame_id: "camera".into(),
+            extra: Default::default(),
+        },
+        ..Observation::default()
+    };
+    for (t, p) in points {
+        if let Some(position) = p {
+            obs.right.push(HandSample {
+                t_ns: (t * 1e9).round() as TimeNs,
+                position: *position,
+                confidence: 1.0,
+            });
+        }
+    }
+    obs
+}
+
+/// How the velocity splitter's splits of `points` agree with `truth` (s).
+fn split_agreement(
+    points: &[(f64, Option<[f64; 3]>)],
+    truth: &[f64],
+    path: &PathParams,
+) -> Result<SplitAgreement, String> {
+    let obs = hand_observation(points, path.rate_hz);
+    let segments = split_velocity(&obs, &VelocityParams::default()).map_err(|e| e.to_string())?;
+    let to_ns = |s: f64| (s * 1e9).round() as TimeNs;
+    let truth: Vec<TimeNs> = truth.iter().map(|t| to_ns(*t)).collect();
+    let splits = segments.split_times_ns();
+    let score = score_change_points(&truth, &splits, to_ns(path.margin_s));
+    Ok(SplitAgreement {
+        splits: splits.len(),
+        found: score.n_cr,
+        recall: score.recall(),
+        false_positive_rate: score.false_positive_rate(),
+    })
+}
+
+/// Draws the hand moving through reaches, tracks the frames as a video (the landmark
+/// regions carried from frame to frame), solves each frame's position, and splits the tracked
+/// path and the drawn one; the error says what the tracker or the splitter could not do.
+pub fn evaluate_path(
+    tracker: &mut HandTracker,
+    params: &DepthParams,
+    path: &PathParams,
+) -> Result<PathReport, String> {
+    if let Some(p) = params.problem() {
+        return Err(p);
+    }
+    if path.reaches == 0 || !(path.rate_hz >= 5.0 && path.rate_hz <= 240.0) {
+        return Err(format!(
+            "a path needs a reach or more (--reaches {}) at 5 to 240 frames/s (--rate {})",
+            path.reaches, path.rate_hz
+        ));
+    }
+    let k = params.camera;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(params.seed);
+    let (start, reaches) = draw_reaches(&mut rng, params, path.reaches);
+    let (pose, palm_facing) = draw_pose(&mut rng, params);
+    let rotation = pose.rotation;
+    let joints = crate::synth::hand::joints();
+    let point = PALM.iter().map(|&i| joints[i]).sum::<DVec3>() / PALM.len() as f64;
+    let (at, boundaries) = trajectory(start, &reaches);
+    let frames = (total_duration(&reaches) * path.rate_hz).ceil() as usize + 1;
+    tracker.reset();
+    let (mut views, mut tracked, mut drawn) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..frames {
+        let t = i as f64 / path.rate_hz;
+        let target = DVec3::from_array(at(t));
+        let wrist = target - rotation * (point * params.hand_scale);
+        let hand = view(&k, &Iso3::from_parts(wrist, rotation), params.hand_scale);
+        let (found, _) = tracker.track(&hand.image, t).map_err(|e| e.to_string())?;
+        let best = found
+            .iter()
+            .max_by(|a, b| a.presence.total_cmp(&b.presence));
+        let estimate = best.and_then(|hl| {
+            hand_position(&k, &hl.world, &hl.pixels(k.width as f64, k.height as f64))
+        });
+        views.push(DepthView {
+            truth: target.to_array(),
+            estimate,
+            palm_facing,
+            landmark_px: None,
+        });
+        tracked.push((t, estimate));
+        drawn.push((t, Some(target.to_array())));
+    }
+    let truth = boundaries;
+    Ok(PathReport {
+        figures: figures(&views, params.near, params.far + 1e-9),
+        change_points: truth.len(),
+        split_tracked: split_agreement(&tracked, &truth, path)?,
+        split_drawn: split_agreement(&drawn, &truth, path)?,
+        params: params.clone(),
+        path: path.clone(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -314,6 +503,44 @@ mod tests {
                 project(&p.camera, j[12].to_array())[1] < project(&p.camera, j[0].to_array())[1]
             );
         }
+    }
+
+    #[test]
+    fn drawn_reaches_stay_in_view_and_take_human_times() {
+        let p = DepthParams::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (start, reaches) = draw_reaches(&mut rng, &p, 40);
+        for to in std::iter::once(start).chain(reaches.iter().map(|r| r.to)) {
+            assert!((p.near..p.far).contains(&to[2]), "{to:?}");
+            let px = project(&p.camera, to);
+            assert!((px[0] - 320.0).abs() <= 0.3 * 640.0 + 1e-9, "{px:?}");
+            assert!((px[1] - 240.0).abs() <= 0.3 * 480.0 + 1e-9, "{px:?}");
+        }
+        assert!(reaches.iter().all(|r| (0.6..1.2).contains(&r.duration_s)));
+        let rests = reaches.iter().filter(|r| r.dwell_s > 0.0).count();
+        assert!((10..30).contains(&rests), "{rests} rests of 40");
+    }
+
+    #[test]
+    fn a_path_through_two_rests_splits_at_them() {
+        // Three reaches with short rests between: the splitter finds each rest (one split in
+        // it, within the margin of both its ends, scoring one of them).
+        let reaches = [[0.3, 0.0, 0.6], [-0.3, 0.0, 0.6], [0.3, 0.1, 0.8]].map(|to| Reach {
+            to,
+            duration_s: 1.0,
+            dwell_s: 0.2,
+        });
+        let (at, truth) = trajectory([-0.3, -0.1, 0.8], &reaches);
+        let points: Vec<(f64, Option<[f64; 3]>)> = (0..150)
+            .map(|i| {
+                let t = i as f64 / 30.0;
+                (t, Some(at(t)))
+            })
+            .collect();
+        let s = split_agreement(&points, &truth, &PathParams::default()).unwrap();
+        assert!(s.found <= s.splits && s.found <= truth.len(), "{s:?}");
+        assert_eq!(s.recall, Some(s.found as f64 / truth.len() as f64));
+        assert!(s.found >= 2, "{s:?} against {truth:?}");
     }
 
     #[test]

@@ -107,13 +107,13 @@ fn commands(file: &str, text: &str) -> Vec<Line> {
     out
 }
 
-/// Cuts datasets to at most 6 demonstrations (and drawn hands to 6 views) and seed ranges to
-/// at most 2 seeds.
+/// Cuts datasets to at most 6 demonstrations (and drawn hands to 6 views or reaches) and seed
+/// ranges to at most 2 seeds.
 fn shrink(args: Vec<String>) -> Vec<String> {
     let mut out = args.clone();
     for (i, pair) in args.windows(2).enumerate() {
         let (flag, value) = (pair[0].as_str(), pair[1].as_str());
-        if flag == "--n" || flag == "--views" {
+        if flag == "--n" || flag == "--views" || flag == "--reaches" {
             if let Ok(n) = value.parse::<u64>() {
                 out[i + 1] = n.min(6).to_string();
             }

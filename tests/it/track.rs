@@ -432,3 +432,44 @@ fn eval_depth_refuses_what_makes_no_sense_naming_it() {
         &["/nonexistent"],
     );
 }
+
+#[test]
+fn a_drawn_hand_tracked_through_reaches_splits_as_its_drawn_path_does() {
+    if !ready(false) {
+        return;
+    }
+    let run = lfo(&[
+        "eval",
+        "depth",
+        "--path",
+        "--reaches",
+        "5",
+        "--seed",
+        "7",
+        "--json",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r: lfo::eval::depth::PathReport = serde_json::from_slice(&run.stdout).unwrap();
+    let f = &r.figures;
+    eprintln!(
+        "path: {f:?}\ntracked {:?}\ndrawn {:?}",
+        r.split_tracked, r.split_drawn
+    );
+    // Tracked from frame to frame, the hand is kept in nearly every frame, on its ray.
+    assert!(f.found as f64 >= 0.9 * f.views as f64, "{f:?}");
+    assert!(f.median_lateral_m.unwrap() < 0.02, "{f:?}");
+    assert!(f.median_depth_error.unwrap() < 0.15, "{f:?}");
+    // A depth off by about one scale keeps the path's speed minima: the splitter finds on the
+    // tracked path about the change points it finds on the drawn one.
+    assert!(r.change_points >= 5);
+    assert!(
+        r.split_tracked.found + 1 >= r.split_drawn.found,
+        "{:?} against {:?}",
+        r.split_tracked,
+        r.split_drawn
+    );
+}

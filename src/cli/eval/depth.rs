@@ -5,7 +5,10 @@ use crate::cli::track::TrackingArgs;
 use crate::cli::{bad, print_json, CliResult};
 use clap::Args;
 use lfo::demo::Intrinsics;
-use lfo::eval::depth::{evaluate, DepthFigures, DepthParams, DepthReport};
+use lfo::eval::depth::{
+    evaluate, evaluate_path, DepthFigures, DepthParams, DepthReport, PathParams, PathReport,
+    SplitAgreement,
+};
 use lfo::track::HandTracker;
 
 /// Arguments of `lfo eval depth`.
@@ -36,6 +39,13 @@ pub struct EvalDepthArgs {
     /// The tracker.
     #[command(flatten)]
     pub tracking: TrackingArgs,
+    /// Move the hand through reaches between drawn places instead, track the frames as a
+    /// video, and split the tracked path as the chain would.
+    #[arg(long)]
+    pub path: bool,
+    /// With --path: the reaches.
+    #[arg(long, default_value_t = 12)]
+    pub reaches: usize,
     /// Print JSON (every view, and the figures).
     #[arg(long)]
     pub json: bool,
@@ -72,6 +82,18 @@ pub fn run(a: EvalDepthArgs) -> CliResult {
         return Err(bad(p));
     }
     let mut tracker = HandTracker::new(a.tracking.options()?).map_err(bad)?;
+    if a.path {
+        let path = PathParams {
+            reaches: a.reaches,
+            ..PathParams::default()
+        };
+        let report = evaluate_path(&mut tracker, &params, &path).map_err(bad)?;
+        if a.json {
+            return print_json(&report);
+        }
+        print_path(&report);
+        return Ok(0);
+    }
     let report = evaluate(&mut tracker, &params).map_err(bad)?;
     if a.json {
         return print_json(&report);
@@ -119,4 +141,37 @@ fn print_row(f: &DepthFigures) {
         cm(f.median_lateral_m),
         num(f.median_landmark_px, 2),
     );
+}
+
+fn print_path(r: &PathReport) {
+    let p = &r.params;
+    let f = &r.figures;
+    println!(
+        "a synthetic hand ({:.2}x an ordinary hand) through {} reaches at {:.2} to {:.2} m, {} frames at {} Hz tracked as a video, seed {}",
+        p.hand_scale, r.path.reaches, p.near, p.far, f.views, r.path.rate_hz, p.seed
+    );
+    let cm = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.1} cm", 100.0 * x));
+    println!(
+        "found in {:.1} % of the frames; median error {} (p90 {}), {} across the ray; depth {:.1} % off, ratio {}",
+        100.0 * f.found as f64 / f.views.max(1) as f64,
+        cm(f.median_error_m),
+        cm(f.p90_error_m),
+        cm(f.median_lateral_m),
+        100.0 * f.median_depth_error.unwrap_or(f64::NAN),
+        f.median_depth_ratio.map_or("-".into(), |x| format!("{x:.3}")),
+    );
+    let row = |name: &str, s: &SplitAgreement| {
+        let pct = |x: Option<f64>| x.map_or("-".into(), |x| format!("{:.1} %", 100.0 * x));
+        println!(
+            "velocity splitting on the {name} path: {} splits, {} of {} change points within {} s (recall {}, false positives {})",
+            s.splits,
+            s.found,
+            r.change_points,
+            r.path.margin_s,
+            pct(s.recall),
+            pct(s.false_positive_rate)
+        );
+    };
+    row("tracked", &r.split_tracked);
+    row("drawn", &r.split_drawn);
 }
