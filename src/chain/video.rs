@@ -11,6 +11,8 @@ use crate::track::part::{Occluder, PartModel, PartParams, PartTracker};
 use crate::track::roi::Image;
 use crate::track::TrackedFrame;
 use rapier3d::glamx::DVec3;
+use rapier3d::parry::query::{Ray, RayCast};
+use rapier3d::parry::shape::Cuboid;
 
 /// The face of an articulated part that a camera sees largest when every joint is at zero
 /// (its image area times the share of it that no other box of the object hides), in the part
@@ -36,8 +38,7 @@ pub fn part_model(
         let Some(cuboid) = shape.shape.as_cuboid() else {
             continue;
         };
-        let h = cuboid.half_extents;
-        let half = [h.x as f64, h.y as f64, h.z as f64];
+        let half = cuboid.half_extents.as_dvec3().to_array();
         for axis in 0..3 {
             for sign in [-1.0, 1.0] {
                 let face = box_face(half, axis, sign).map(|p| shape.local * p).to_vec();
@@ -65,9 +66,9 @@ pub fn part_model(
     })
 }
 
-/// Every box-shaped collision of an object with its joints at zero, as (pose, half extents)
-/// in the frame of the link at `frame` (world).
-fn object_boxes(scene: &Scene, object: &str, frame: &Iso3) -> Vec<(Iso3, DVec3)> {
+/// Every box-shaped collision of an object with its joints at zero, and its pose in the frame
+/// of the link at `frame` (world).
+fn object_boxes(scene: &Scene, object: &str, frame: &Iso3) -> Vec<(Iso3, Cuboid)> {
     let Some(model) = scene.object(object).and_then(|o| o.model.as_ref()) else {
         return Vec::new();
     };
@@ -79,9 +80,7 @@ fn object_boxes(scene: &Scene, object: &str, frame: &Iso3) -> Vec<(Iso3, DVec3)>
         };
         for shape in shapes {
             if let Some(c) = shape.shape.as_cuboid() {
-                let h = c.half_extents;
-                let half = DVec3::new(h.x as f64, h.y as f64, h.z as f64);
-                out.push((to_frame * world * shape.local, half));
+                out.push((to_frame * world * shape.local, *c));
             }
         }
     }
@@ -90,18 +89,14 @@ fn object_boxes(scene: &Scene, object: &str, frame: &Iso3) -> Vec<(Iso3, DVec3)>
 
 /// The share of a face's points (a 5 x 5 grid over it) that `eye` sees, no box of `boxes`
 /// lying between (the face's own box, which the face bounds, never hides it).
-fn unhidden(face: &[DVec3], eye: DVec3, boxes: &[(Iso3, DVec3)]) -> f64 {
+fn unhidden(face: &[DVec3], eye: DVec3, boxes: &[(Iso3, Cuboid)]) -> f64 {
     let n = 5;
     let mut seen = 0;
     for i in 0..n {
         for j in 0..n {
             let (u, v) = ((i as f64 + 0.5) / n as f64, (j as f64 + 0.5) / n as f64);
             let p = face[0] + (face[1] - face[0]) * u + (face[3] - face[0]) * v;
-            let to = p - eye;
-            let hidden = boxes
-                .iter()
-                .any(|(pose, half)| ray_enters_before(pose, *half, eye, to));
-            if !hidden {
+            if !boxes.iter().any(|(pose, c)| hides(pose, c, eye, p - eye)) {
                 seen += 1;
             }
         }
@@ -109,32 +104,12 @@ fn unhidden(face: &[DVec3], eye: DVec3, boxes: &[(Iso3, DVec3)]) -> f64 {
     seen as f64 / (n * n) as f64
 }
 
-/// Whether the segment from `from` along `to` passes through the box at `pose` of half
-/// extents `half` before 99 % of its length (slab test in the box's frame).
-fn ray_enters_before(pose: &Iso3, half: DVec3, from: DVec3, to: DVec3) -> bool {
+/// Whether the box `c` at `pose` lies on the segment from `from` along `to`, short of 99 %
+/// of its length (where the point looked at, on a box's own face, is reached).
+fn hides(pose: &Iso3, c: &Cuboid, from: DVec3, to: DVec3) -> bool {
     let inv = pose.inverse();
-    let o = inv * from;
-    let d = inv.rotation * to;
-    let (mut t0, mut t1) = (0.0f64, 0.99f64);
-    for a in 0..3 {
-        let (oa, da, ha) = (o[a], d[a], half[a]);
-        if da.abs() < 1e-12 {
-            if oa.abs() > ha {
-                return false;
-            }
-            continue;
-        }
-        let (mut near, mut far) = ((-ha - oa) / da, (ha - oa) / da);
-        if near > far {
-            std::mem::swap(&mut near, &mut far);
-        }
-        t0 = t0.max(near);
-        t1 = t1.min(far);
-        if t0 > t1 {
-            return false;
-        }
-    }
-    true
+    let ray = Ray::new((inv * from).as_vec3(), (inv.rotation * to).as_vec3());
+    c.cast_local_ray(&ray, 0.99, true).is_some()
 }
 
 /// The four corners of the face of a box of half extents `half` normal to `axis` on the
@@ -380,8 +355,8 @@ mod tests {
         (face, DVec3::new(-1.0, 0.0, 0.0))
     }
 
-    fn slab(centre: DVec3, half: DVec3) -> (Iso3, DVec3) {
-        (Iso3::from_translation(centre), half)
+    fn slab(centre: DVec3, half: DVec3) -> (Iso3, Cuboid) {
+        (Iso3::from_translation(centre), Cuboid::new(half.as_vec3()))
     }
 
     #[test]

@@ -2,13 +2,15 @@
 //! known places before a camera, each image through the hand tracker and the depth solver
 //! as a video frame would go, and where the solver puts the hand against where it was.
 
-use crate::demo::{HandSample, Intrinsics, Metadata, Observation, Reference, TimeNs};
+use super::quantile;
+use crate::demo::{s_to_ns, HandSample, Intrinsics, Metadata, Observation, Reference, TimeNs};
 use crate::geom::Iso3;
 use crate::split::eval::score_change_points;
 use crate::split::{split_velocity, VelocityParams};
 use crate::synth::hand::view;
 use crate::synth::reaches::{total_duration, trajectory, Reach};
 use crate::track::depth::{hand_position, project, PALM};
+use crate::track::landmark::HandLandmarks;
 use crate::track::HandTracker;
 use rand::{Rng, SeedableRng};
 use rapier3d::glamx::{DQuat, DVec3};
@@ -145,47 +147,67 @@ pub struct DepthReport {
     pub by_distance: Vec<DepthFigures>,
 }
 
-/// The `q` quantile of `values` (nearest rank); none when empty.
-fn quantile(mut values: Vec<f64>, q: f64) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    values.sort_by(f64::total_cmp);
-    Some(values[((values.len() - 1) as f64 * q).round() as usize])
-}
-
 /// The figures of the views whose true depth lies in `from..to`.
 pub fn figures(views: &[DepthView], from: f64, to: f64) -> DepthFigures {
     let within: Vec<&DepthView> = views
         .iter()
         .filter(|v| (from..to).contains(&v.truth[2]))
         .collect();
+    // The values of the views that have one, sorted.
     let of = |f: &dyn Fn(&DepthView) -> Option<f64>| -> Vec<f64> {
-        within.iter().filter_map(|v| f(v)).collect()
+        let mut v: Vec<f64> = within.iter().filter_map(|v| f(v)).collect();
+        v.sort_by(f64::total_cmp);
+        v
     };
+    let median = |f: &dyn Fn(&DepthView) -> Option<f64>| quantile(&of(f), 0.5);
     let errors = of(&|v| v.error());
     DepthFigures {
         from_m: from,
         to_m: to,
         views: within.len(),
         found: within.iter().filter(|v| v.estimate.is_some()).count(),
-        median_error_m: quantile(errors.clone(), 0.5),
-        p90_error_m: quantile(errors, 0.9),
-        median_depth_error: quantile(of(&|v| Some((v.depth_ratio()? - 1.0).abs())), 0.5),
-        median_depth_ratio: quantile(of(&|v| v.depth_ratio()), 0.5),
-        median_lateral_m: quantile(of(&|v| v.lateral()), 0.5),
-        median_landmark_px: quantile(of(&|v| v.landmark_px), 0.5),
+        median_error_m: quantile(&errors, 0.5),
+        p90_error_m: quantile(&errors, 0.9),
+        median_depth_error: median(&|v| Some((v.depth_ratio()? - 1.0).abs())),
+        median_depth_ratio: median(&|v| v.depth_ratio()),
+        median_lateral_m: median(&|v| v.lateral()),
+        median_landmark_px: median(&|v| v.landmark_px),
     }
 }
 
-/// A pose of the hand for view `i`: its point at a drawn depth and image place (within the
-/// middle 60 % of the image), fingers up and turned by up to 35 degrees in the image, tilted
-/// by up to 25 degrees either way, the palm or the back towards the camera.
-fn draw_pose(rng: &mut impl Rng, p: &DepthParams) -> (Iso3, bool) {
+/// A place for the hand's point: a drawn depth and image place (within the middle 60 % of the
+/// image), in the camera's frame.
+fn draw_place(rng: &mut impl Rng, p: &DepthParams) -> DVec3 {
     let k = &p.camera;
     let z = rng.random_range(p.near..p.far);
     let u = k.cx + rng.random_range(-0.3..0.3) * k.width as f64;
     let v = k.cy + rng.random_range(-0.3..0.3) * k.height as f64;
+    DVec3::new((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z)
+}
+
+/// The hand's point of joints in MediaPipe's order: the mean of the wrist and the four
+/// knuckles, as the depth solver takes it.
+fn palm_point(joints: &[DVec3; 21]) -> DVec3 {
+    PALM.iter().map(|&i| joints[i]).sum::<DVec3>() / PALM.len() as f64
+}
+
+/// The most present of the hands the tracker found, and where the solver puts it.
+fn best_hand<'a>(
+    k: &Intrinsics,
+    found: &'a [HandLandmarks],
+) -> Option<(&'a HandLandmarks, Option<[f64; 3]>)> {
+    let hl = found
+        .iter()
+        .max_by(|a, b| a.presence.total_cmp(&b.presence))?;
+    let position = hand_position(k, &hl.world, &hl.pixels(k.width as f64, k.height as f64));
+    Some((hl, position))
+}
+
+/// A pose of the hand: its point at a drawn place ([`draw_place`]), fingers up and turned by
+/// up to 35 degrees in the image, tilted by up to 25 degrees either way, the palm or the back
+/// towards the camera.
+fn draw_pose(rng: &mut impl Rng, p: &DepthParams) -> (Iso3, bool) {
+    let target = draw_place(rng, p);
     let palm_facing = rng.random_bool(0.5);
     let tilt = 25f64.to_radians();
     // Hand frame to camera frame: fingers up (camera -y), the palm's normal towards the camera.
@@ -196,10 +218,8 @@ fn draw_pose(rng: &mut impl Rng, p: &DepthParams) -> (Iso3, bool) {
     if !palm_facing {
         rotation *= DQuat::from_rotation_y(std::f64::consts::PI);
     }
-    // The wrist placed so that the hand's point lands on the drawn pixel.
-    let joints = crate::synth::hand::joints();
-    let point = PALM.iter().map(|&i| joints[i]).sum::<DVec3>() / PALM.len() as f64;
-    let target = DVec3::new((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+    // The wrist placed so that the hand's point lands on the drawn place.
+    let point = palm_point(&crate::synth::hand::joints());
     let wrist = target - rotation * (point * p.hand_scale);
     (Iso3::from_parts(wrist, rotation), palm_facing)
 }
@@ -216,16 +236,13 @@ pub fn evaluate(tracker: &mut HandTracker, params: &DepthParams) -> Result<Depth
     for _ in 0..params.views {
         let (pose, palm_facing) = draw_pose(&mut rng, params);
         let hand = view(&k, &pose, params.hand_scale);
-        let truth = PALM.iter().map(|&i| hand.joints[i]).sum::<DVec3>() / PALM.len() as f64;
+        let truth = palm_point(&hand.joints);
         tracker.reset();
         let (found, _) = tracker.track(&hand.image, 0.0).map_err(|e| e.to_string())?;
-        let best = found
-            .iter()
-            .max_by(|a, b| a.presence.total_cmp(&b.presence));
-        let (estimate, landmark_px) = match best {
-            Some(hl) => {
-                let pixels = hl.pixels(k.width as f64, k.height as f64);
-                let dist: Vec<f64> = pixels
+        let (estimate, landmark_px) = match best_hand(&k, &found) {
+            Some((hl, estimate)) => {
+                let mut dist: Vec<f64> = hl
+                    .pixels(k.width as f64, k.height as f64)
                     .iter()
                     .zip(&hand.joints)
                     .map(|(px, j)| {
@@ -233,7 +250,8 @@ pub fn evaluate(tracker: &mut HandTracker, params: &DepthParams) -> Result<Depth
                         (px[0] - q[0]).hypot(px[1] - q[1])
                     })
                     .collect();
-                (hand_position(&k, &hl.world, &pixels), quantile(dist, 0.5))
+                dist.sort_by(f64::total_cmp);
+                (estimate, quantile(&dist, 0.5))
             }
             None => (None, None),
         };
@@ -314,15 +332,8 @@ pub struct PathReport {
 /// Reaches between places drawn as [`draw_pose`] draws a hand's point, 0.6 to 1.2 s each,
 /// half of them followed by a rest of 0.2 to 0.5 s, from a first place.
 fn draw_reaches(rng: &mut impl Rng, p: &DepthParams, n: usize) -> ([f64; 3], Vec<Reach>) {
-    let k = &p.camera;
-    let mut place = || {
-        let z = rng.random_range(p.near..p.far);
-        let u = k.cx + rng.random_range(-0.3..0.3) * k.width as f64;
-        let v = k.cy + rng.random_range(-0.3..0.3) * k.height as f64;
-        [(u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z]
-    };
-    let start = place();
-    let targets: Vec<[f64; 3]> = (0..n).map(|_| place()).collect();
+    let start = draw_place(rng, p).to_array();
+    let targets: Vec<[f64; 3]> = (0..n).map(|_| draw_place(rng, p).to_array()).collect();
     let reaches = targets
         .into_iter()
         .map(|to| {
@@ -357,7 +368,7 @@ fn hand_observation(points: &[(f64, Option<[f64; 3]>)], rate_hz: f64) -> Observa
     for (t, p) in points {
         if let Some(position) = p {
             obs.right.push(HandSample {
-                t_ns: (t * 1e9).round() as TimeNs,
+                t_ns: s_to_ns(*t),
                 position: *position,
                 confidence: 1.0,
             });
@@ -374,10 +385,9 @@ fn split_agreement(
 ) -> Result<SplitAgreement, String> {
     let obs = hand_observation(points, path.rate_hz);
     let segments = split_velocity(&obs, &VelocityParams::default()).map_err(|e| e.to_string())?;
-    let to_ns = |s: f64| (s * 1e9).round() as TimeNs;
-    let truth: Vec<TimeNs> = truth.iter().map(|t| to_ns(*t)).collect();
+    let truth: Vec<TimeNs> = truth.iter().map(|t| s_to_ns(*t)).collect();
     let splits = segments.split_times_ns();
-    let score = score_change_points(&truth, &splits, to_ns(path.margin_s));
+    let score = score_change_points(&truth, &splits, s_to_ns(path.margin_s));
     Ok(SplitAgreement {
         splits: splits.len(),
         found: score.n_cr,
@@ -399,7 +409,7 @@ pub fn evaluate_path(
     }
     if path.reaches == 0 || !(path.rate_hz >= 5.0 && path.rate_hz <= 240.0) {
         return Err(format!(
-            "a path needs a reach or more (--reaches {}) at 5 to 240 frames/s (--rate {})",
+            "a path needs a reach or more (--reaches {}) at 5 to 240 frames/s ({} given)",
             path.reaches, path.rate_hz
         ));
     }
@@ -408,8 +418,7 @@ pub fn evaluate_path(
     let (start, reaches) = draw_reaches(&mut rng, params, path.reaches);
     let (pose, palm_facing) = draw_pose(&mut rng, params);
     let rotation = pose.rotation;
-    let joints = crate::synth::hand::joints();
-    let point = PALM.iter().map(|&i| joints[i]).sum::<DVec3>() / PALM.len() as f64;
+    let point = palm_point(&crate::synth::hand::joints());
     let (at, boundaries) = trajectory(start, &reaches);
     let frames = (total_duration(&reaches) * path.rate_hz).ceil() as usize + 1;
     tracker.reset();
@@ -420,12 +429,7 @@ pub fn evaluate_path(
         let wrist = target - rotation * (point * params.hand_scale);
         let hand = view(&k, &Iso3::from_parts(wrist, rotation), params.hand_scale);
         let (found, _) = tracker.track(&hand.image, t).map_err(|e| e.to_string())?;
-        let best = found
-            .iter()
-            .max_by(|a, b| a.presence.total_cmp(&b.presence));
-        let estimate = best.and_then(|hl| {
-            hand_position(&k, &hl.world, &hl.pixels(k.width as f64, k.height as f64))
-        });
+        let estimate = best_hand(&k, &found).and_then(|(_, p)| p);
         views.push(DepthView {
             truth: target.to_array(),
             estimate,
@@ -435,12 +439,11 @@ pub fn evaluate_path(
         tracked.push((t, estimate));
         drawn.push((t, Some(target.to_array())));
     }
-    let truth = boundaries;
     Ok(PathReport {
         figures: figures(&views, params.near, params.far + 1e-9),
-        change_points: truth.len(),
-        split_tracked: split_agreement(&tracked, &truth, path)?,
-        split_drawn: split_agreement(&drawn, &truth, path)?,
+        change_points: boundaries.len(),
+        split_tracked: split_agreement(&tracked, &boundaries, path)?,
+        split_drawn: split_agreement(&drawn, &boundaries, path)?,
         params: params.clone(),
         path: path.clone(),
     })

@@ -2,6 +2,7 @@
 //! `mp.solutions.hands`, run by `tools/hands/reference.py`): how often it finds the hands the
 //! reference finds, how far its landmarks lie from the reference's, and the two speeds.
 
+use super::quantile;
 use crate::track::JsonFrame;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -34,13 +35,6 @@ fn mean_distance(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
         .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]))
         .sum::<f64>()
         / n as f64
-}
-
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
 
 /// Compares `ours` with `reference`, frame by frame (both from the same video's frames in
@@ -90,8 +84,8 @@ pub fn agreement(ours: &[JsonFrame], reference: &[JsonFrame]) -> Result<Agreemen
         found,
         detection_rate: found as f64 / reference_frames.max(1) as f64,
         extra,
-        median_px: quantile(&distances, 0.5),
-        p90_px: quantile(&distances, 0.9),
+        median_px: quantile(&distances, 0.5).unwrap_or(f64::NAN),
+        p90_px: quantile(&distances, 0.9).unwrap_or(f64::NAN),
         handedness_rate: same_label as f64 / matched.max(1) as f64,
     })
 }

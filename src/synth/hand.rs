@@ -7,6 +7,7 @@
 
 use crate::demo::Intrinsics;
 use crate::geom::Iso3;
+use crate::track::depth::project;
 use crate::track::roi::Image;
 use rapier3d::glamx::DVec3;
 
@@ -156,7 +157,7 @@ fn footprint(k: &Intrinsics, c: &Capsule) -> Option<[usize; 4]> {
             if i & 2 == 0 { lo.y } else { hi.y },
             if i & 4 == 0 { lo.z } else { hi.z },
         );
-        let (u, v) = (k.fx * p.x / p.z + k.cx, k.fy * p.y / p.z + k.cy);
+        let [u, v] = project(k, p.to_array());
         (x0, y0, x1, y1) = (x0.min(u), y0.min(v), x1.max(u), y1.max(v));
     }
     let clamp = |v: f64, n: u32| v.floor().clamp(0.0, n as f64) as usize;
@@ -235,11 +236,18 @@ mod tests {
     use super::*;
     use rapier3d::glamx::DQuat;
 
+    /// Whether a pixel is the skin's colour (red well above blue), not the background's.
+    fn is_skin(p: &[u8]) -> bool {
+        p[0] as i32 - p[2] as i32 > 20
+    }
+
+    /// Whether the pixel at (x, y) is skin.
+    fn skin_at(img: &Image, x: usize, y: usize) -> bool {
+        is_skin(&img.rgb[(y * img.width + x) * 3..])
+    }
+
     fn skin_pixels(img: &Image) -> usize {
-        img.rgb
-            .chunks(3)
-            .filter(|p| p[0] as i32 - p[2] as i32 > 20)
-            .count()
+        img.rgb.chunks(3).filter(|p| is_skin(p)).count()
     }
 
     #[test]
@@ -272,23 +280,11 @@ mod tests {
             radius: 0.02,
         };
         let img = render(&k, &[c]);
-        let row = |y: usize| -> usize {
-            (0..img.width)
-                .filter(|&x| {
-                    let p = &img.rgb[(y * img.width + x) * 3..];
-                    p[0] as i32 - p[2] as i32 > 20
-                })
-                .count()
-        };
+        let row = |y: usize| -> usize { (0..img.width).filter(|&x| skin_at(&img, x, y)).count() };
         // Through its axis: from one end cap to the other, 0.24 m at 0.8 m.
         let long = row(k.cy as usize) as f64;
         assert!((long - k.fx * 0.24 / z).abs() < 3.0, "{long}");
-        let col = (0..img.height)
-            .filter(|&y| {
-                let p = &img.rgb[(y * img.width + 160) * 3..];
-                p[0] as i32 - p[2] as i32 > 20
-            })
-            .count() as f64;
+        let col = (0..img.height).filter(|&y| skin_at(&img, 160, y)).count() as f64;
         assert!((col - k.fx * 0.04 / z).abs() < 2.0, "{col}");
     }
 
@@ -325,10 +321,9 @@ mod tests {
         );
         let v = view(&k, &pose, 1.0);
         for (i, p) in v.joints.iter().enumerate() {
-            let (u, w) = (k.fx * p.x / p.z + k.cx, k.fy * p.y / p.z + k.cy);
-            let px = &v.image.rgb[((w as usize) * 640 + u as usize) * 3..][..3];
+            let [u, w] = project(&k, p.to_array());
             assert!(
-                px[0] as i32 - px[2] as i32 > 20,
+                skin_at(&v.image, u as usize, w as usize),
                 "joint {i} at ({u:.0}, {w:.0}) is not on the hand"
             );
         }

@@ -2,7 +2,7 @@
 //! pose is known (the microwave scene's, from its position and look-at point), on the marked
 //! RBO frame, and on bad points files.
 
-use super::video_common::{assert_bad, lfo, root};
+use super::video_common::{assert_bad, assert_ok, lfo, root};
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -20,6 +20,30 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 fn unit(a: [f64; 3]) -> [f64; 3] {
     let n = dot(a, a).sqrt();
     [a[0] / n, a[1] / n, a[2] / n]
+}
+
+/// Runs `lfo calibrate --points POINTS [--scene SCENE] --out DIR/cal.toml`, checks it
+/// succeeds, and returns its stdout, the calibration file's text and the pose it gives.
+fn calibrate(
+    points: &std::path::Path,
+    scene: Option<&str>,
+    dir: &std::path::Path,
+) -> (String, String, lfo::geom::Iso3) {
+    let cal = dir.join("cal.toml");
+    let mut args = vec!["calibrate", "--points", points.to_str().unwrap()];
+    if let Some(scene) = scene {
+        args.extend(["--scene", scene]);
+    }
+    args.extend(["--out", cal.to_str().unwrap()]);
+    let out = lfo(&args);
+    assert_ok(&out);
+    let text = std::fs::read_to_string(&cal).unwrap();
+    let pose = lfo::demo::calibration::Calibration::load(&cal).unwrap();
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        text,
+        pose,
+    )
 }
 
 #[test]
@@ -55,24 +79,9 @@ fn the_scene_cameras_view_of_the_microwave_gives_its_pose_back() {
     let dir = tempfile::tempdir().unwrap();
     let points = dir.path().join("points.toml");
     std::fs::write(&points, text).unwrap();
-    let cal = dir.path().join("cal.toml");
-    let out = lfo(&[
-        "calibrate",
-        "--points",
-        points.to_str().unwrap(),
-        "--scene",
-        "scenes/microwave",
-        "--out",
-        cal.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (_, _, pose) = calibrate(&points, Some("scenes/microwave"), dir.path());
     // The written calibration reads back as the camera's pose: its position, and its optical
     // axis towards the look-at point.
-    let pose = lfo::demo::calibration::Calibration::load(&cal).unwrap();
     let c = pose.translation.to_array();
     assert!(sub(c, eye).iter().all(|v| v.abs() < 1e-3), "{c:?}");
     let axis = (pose.rotation * rapier3d::glamx::DVec3::Z).to_array();
@@ -83,21 +92,7 @@ fn the_scene_cameras_view_of_the_microwave_gives_its_pose_back() {
 fn the_marked_rbo_microwave_frame_calibrates_in_front_of_the_oven() {
     let points = root().join("data/rbo/microwave01.points.toml");
     let dir = tempfile::tempdir().unwrap();
-    let cal = dir.path().join("cal.toml");
-    let out = lfo(&[
-        "calibrate",
-        "--points",
-        points.to_str().unwrap(),
-        "--out",
-        cal.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let pose = lfo::demo::calibration::Calibration::load(&cal).unwrap();
+    let (stdout, _, pose) = calibrate(&points, None, dir.path());
     let c = pose.translation.to_array();
     // In front of the oven's front (x = 0.60), above the table, looking towards the oven.
     assert!(c[0] < 0.5 && c[2] > 0.2 && c[2] < 1.5, "{c:?}");
@@ -110,23 +105,8 @@ fn the_marked_rbo_microwave_frame_calibrates_in_front_of_the_oven() {
 fn the_marked_rbo_cabinet_frame_calibrates_to_a_pixel_and_sees_the_top_drawers_front() {
     let points = root().join("data/rbo/cabinet01.points.toml");
     let dir = tempfile::tempdir().unwrap();
-    let cal = dir.path().join("cal.toml");
-    let out = lfo(&[
-        "calibrate",
-        "--points",
-        points.to_str().unwrap(),
-        "--scene",
-        "scenes/rbo-cabinet",
-        "--out",
-        cal.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (_, text, pose) = calibrate(&points, Some("scenes/rbo-cabinet"), dir.path());
     // Ten marks on a model made from the same frame: they agree to about the marking's 2 px.
-    let text = std::fs::read_to_string(&cal).unwrap();
     let rms: f64 = text
         .split("reprojection RMS ")
         .nth(1)
@@ -134,7 +114,6 @@ fn the_marked_rbo_cabinet_frame_calibrates_to_a_pixel_and_sees_the_top_drawers_f
         .and_then(|v| v.parse().ok())
         .unwrap();
     assert!(rms < 2.0, "{text}");
-    let pose = lfo::demo::calibration::Calibration::load(&cal).unwrap();
     let c = pose.translation;
     // In front of the cabinet's front (x = 0.73) and between its top and bottom, looking at it.
     assert!(c.x < 0.3 && c.z > 0.05 && c.z < 0.55, "{c:?}");

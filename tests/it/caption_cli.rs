@@ -1,6 +1,7 @@
 //! `lfo eval caption` and the learned describer on the command line: K-fold figures, the
 //! training export, and bad input.
 
+use super::video_common::assert_ok;
 use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -31,7 +32,7 @@ fn dataset(dir: &Path, n: usize, seed: u64) -> String {
         "-o",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ok(&o);
     out.to_string_lossy().into_owned()
 }
 
@@ -50,7 +51,7 @@ fn eval_caption_reports_every_describer_per_fold() {
         "models/captioner.onnx",
         "--json",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ok(&o);
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["k"], 3);
     assert_eq!(v["demos"], 6);
@@ -99,7 +100,7 @@ fn export_writes_one_row_per_segment_with_its_fold() {
         "--export",
         file.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ok(&o);
     let text = std::fs::read_to_string(&file).unwrap();
     let mut lines = text.lines();
     let header: Value = serde_json::from_str(lines.next().unwrap()).unwrap();

@@ -3,6 +3,7 @@
 #[path = "../bad_inputs/mod.rs"]
 mod bad_inputs;
 
+use super::video_common::assert_ok;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -111,11 +112,7 @@ fn import_then_split_gives_the_same_segments() {
         "--instructions",
         "wave; wave again",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let a = lfo(&["split", &csv, "--json"]);
     let b = lfo(&["split", out_path.to_str().unwrap(), "--json"]);
     assert_eq!(a.stdout, b.stdout);
@@ -289,11 +286,7 @@ fn eval_chain_gives_the_same_results_on_one_thread_and_on_two() {
     let demos = data("scenes/microwave/demos");
     let run = |jobs: &str| {
         let out = lfo(&["eval", "chain", &demos, "--json", "--jobs", jobs]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert_ok(&out);
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         v
     };
@@ -345,11 +338,7 @@ fn bench_chain_reports_the_median_of_its_runs() {
         "3",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let mut runs: Vec<f64> = v["runs_s"]
         .as_array()
@@ -433,11 +422,7 @@ fn eval_mutate_tallies_every_change() {
         svg.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     // The curve: an SVG (read by another XML parser) with one panel per kind of size.
     let texts = svg_texts(&svg);
     let labels: Vec<&str> = texts
@@ -483,11 +468,7 @@ fn eval_noise_sweeps_the_four_profiles_as_eval_chain_runs_each() {
         svg.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let points = v.as_array().unwrap();
     let names: Vec<&str> = points
@@ -501,11 +482,7 @@ fn eval_noise_sweeps_the_four_profiles_as_eval_chain_runs_each() {
         let one = lfo(&[
             "eval", "chain", "--seeds", seeds, "--noise", profile, "--json",
         ]);
-        assert!(
-            one.status.success(),
-            "{}",
-            String::from_utf8_lossy(&one.stderr)
-        );
+        assert_ok(&one);
         let one: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
         for key in [
             "demos",
@@ -546,7 +523,7 @@ fn sharded_evaluation_merges_to_the_unsharded_one_byte_for_byte() {
             args.push("--json");
         }
         let o = lfo(&args);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_ok(&o);
         o.stdout
     };
     let shards = dir.path().join("shards");
@@ -557,7 +534,7 @@ fn sharded_evaluation_merges_to_the_unsharded_one_byte_for_byte() {
         args.extend(seeds);
         args.extend(["--shard", &shard, "--output", file.to_str().unwrap()]);
         let o = lfo(&args);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_ok(&o);
     }
     let s = shards.to_str().unwrap();
     let merged = lfo(&["eval", "merge", s, "--json"]);
@@ -655,7 +632,7 @@ echo 1
         .env("FAKE_LOG", &log)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ok(&o);
     assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "1 2");
     // The merge waited for the array: it was submitted with afterok on the array's job id.
     let deps = std::fs::read_to_string(&log).unwrap();

@@ -7,6 +7,7 @@
 //! PyPI's onnxruntime wheel (`tools/requirements-test.txt`); without it the test is skipped
 //! with a note, unless `LFO_REQUIRE_ORT=1` (set by `.ci/run`).
 
+use super::video_common::assert_ok;
 use lfo::chain::scene_for;
 use lfo::describe::eval::{most_frequent, score_captions};
 use lfo::describe::onnx::{find_onnxruntime, OnnxError};
@@ -134,8 +135,8 @@ fn tract_and_onnxruntime_give_the_same_captions() {
     ] {
         let t = lfo_describe(&demos.join(name), "tract");
         let o = lfo_describe(&demos.join(name), "onnxruntime");
-        assert!(t.status.success(), "{}", String::from_utf8_lossy(&t.stderr));
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_ok(&t);
+        assert_ok(&o);
         let parse = |b: &[u8]| -> Vec<String> {
             let v: serde_json::Value = serde_json::from_slice(b).unwrap();
             v.as_array()

@@ -1,6 +1,7 @@
 //! Change-point metrics of the paper's section V-A, worked by hand and against a brute-force
 //! maximum matching, and `lfo eval split` over a folder of demonstrations.
 
+use super::video_common::assert_ok;
 use lfo::demo::TimeNs;
 use lfo::split::eval::score_change_points;
 use proptest::prelude::*;
@@ -101,11 +102,7 @@ fn eval_split_over_a_folder_prints_both_methods_and_the_curves() {
         .args(["eval", "split", dir.path().to_str().unwrap(), "--json"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["demos"], 4);
     let vr = v["velocity"]["recall"].as_f64().unwrap();

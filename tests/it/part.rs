@@ -170,12 +170,17 @@ fn a_door_turned_before_the_camera_is_fitted_as_its_hinge() {
     );
 }
 
-#[test]
-fn a_drawer_pulled_out_is_fitted_as_a_slide() {
+/// A drawer front pulled 0.2 m straight out towards the camera over 30 frames.
+fn drawer_pull() -> (Joint, Vec<f64>) {
     let truth = Joint::Prismatic {
         axis: DVec3::new(1.0, 0.0, 0.0),
     };
-    let values = ramp(0.2, 30);
+    (truth, ramp(0.2, 30))
+}
+
+#[test]
+fn a_drawer_pulled_out_is_fitted_as_a_slide() {
+    let (truth, values) = drawer_pull();
     let fit = follow(truth, &values, None);
     let Joint::Prismatic { axis } = fit.joint else {
         panic!("fitted {:?}", fit.joint)
@@ -193,12 +198,9 @@ fn a_drawer_pulled_out_is_fitted_as_a_slide() {
 
 #[test]
 fn where_the_parts_frame_lies_changes_nothing_the_tracker_finds() {
-    // The drawer of the test above, its frame once on the face and once 0.4 m below and
-    // 0.15 m behind it and turned (as a model's link frame may lie anywhere on the part).
-    let truth = Joint::Prismatic {
-        axis: DVec3::new(1.0, 0.0, 0.0),
-    };
-    let values = ramp(0.2, 30);
+    // The drawer of the test above, its frame once on the face and once about 2 m from it
+    // and turned (as a model's link frame may lie anywhere on the part).
+    let (truth, values) = drawer_pull();
     let here = follow(truth, &values, None);
     let moved = Iso3::from_parts(
         DVec3::new(0.9, -1.2, 1.5),

@@ -3,7 +3,7 @@
 //! `scripts/slurm/local-cluster.sh` (CI starts it), must give the unsharded run's output byte
 //! for byte.
 
-use super::video_common::root;
+use super::video_common::{assert_ok, root};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -58,11 +58,7 @@ fn wait_for(id: &str, limit: Duration) -> String {
 /// Runs a command and asserts that it succeeded, its stderr the message where not.
 fn succeeded(cmd: &mut Command) -> std::process::Output {
     let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     out
 }
 

@@ -1,6 +1,7 @@
 //! The synthetic demonstrator: human-like reaches, ground truth that agrees with the generated
 //! object poses, determinism, readable files, and scripts that cannot be done.
 
+use super::video_common::assert_ok;
 use lfo::demo::{Demonstration, NOTHING};
 use lfo::scene::Scene;
 use lfo::synth::reaches::Noise;
@@ -285,11 +286,7 @@ fn generated_demos_read_back_and_open_in_the_python_reader() {
         .arg(&p)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["topics"]["/lfo/hand/right"]["count"], d.right.len());
     assert_eq!(

@@ -6,7 +6,7 @@
 //! them the tests that need them are skipped with a note, unless `LFO_REQUIRE_HANDS=1` (set by
 //! `.ci/run`).
 
-use super::video_common::{assert_bad, lfo, root};
+use super::video_common::{assert_bad, assert_ok, lfo, root};
 use lfo::eval::track::{agreement, Reference};
 use lfo::track::{models_present, JsonFrame};
 use std::path::{Path, PathBuf};
@@ -44,11 +44,7 @@ fn track_json(video: &Path, dir: &Path) -> Vec<JsonFrame> {
         "--json",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
 }
 
@@ -132,11 +128,7 @@ fn a_tracked_video_is_a_demonstration_with_its_landmarks_camera_and_hand_path() 
         "--instructions",
         "open the microwave",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let demo = lfo::demo::load(&out).unwrap();
     let k = demo.intrinsics.unwrap();
     assert_eq!((k.width, k.height, k.fx, k.cy), (640, 480, 525.0, 239.5));
@@ -259,11 +251,7 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
         "--out",
         cal.to_str().unwrap(),
     ]);
-    assert!(
-        made.status.success(),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
-    );
+    assert_ok(&made);
     let (demo, frames) = (dir.path().join("m.mcap"), dir.path().join("frames"));
     let track = lfo(&[
         "track",
@@ -377,11 +365,7 @@ fn eval_depth(args: &[&str]) -> lfo::eval::depth::DepthReport {
     let mut all = vec!["eval", "depth", "--json"];
     all.extend_from_slice(args);
     let run = lfo(&all);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     serde_json::from_slice(&run.stdout).unwrap()
 }
 
@@ -448,11 +432,7 @@ fn a_drawn_hand_tracked_through_reaches_splits_as_its_drawn_path_does() {
         "7",
         "--json",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let r: lfo::eval::depth::PathReport = serde_json::from_slice(&run.stdout).unwrap();
     let f = &r.figures;
     eprintln!(

@@ -1,5 +1,5 @@
-//! Helpers of the tests that run lfo from the checkout (`track`, `calibrate`, `slurm`), and
-//! the bad-input check the video tests share.
+//! Helpers of the tests that run lfo from the checkout (`track`, `calibrate`, `slurm`), the
+//! bad-input check the video tests share, and the success check every command test uses.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -16,6 +16,15 @@ pub fn lfo(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("lfo runs")
+}
+
+/// Asserts success, showing the command's stderr where it failed.
+pub fn assert_ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// Asserts exit 2, each of `needles` on stderr, and no panic.

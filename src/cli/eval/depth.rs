@@ -53,10 +53,8 @@ pub struct EvalDepthArgs {
 
 /// Runs `lfo eval depth`.
 pub fn run(a: EvalDepthArgs) -> CliResult {
-    let (w, h) = a
-        .size
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+    let (w, h) = lfo::render::parse_size(&a.size)
+        .ok()
         .filter(|&(w, h)| (32..=8192).contains(&w) && (32..=8192).contains(&h))
         .ok_or_else(|| {
             bad(format!(

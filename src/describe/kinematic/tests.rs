@@ -306,6 +306,18 @@ fn a_cup_in_the_microwave_rests_on_its_floor_even_when_seen_low() {
     assert_eq!(resting_surface(&s, c, half, 0.025), None);
 }
 
+/// A move of the cup 20 cm across: where it rests (A), where it goes (B), the hand's grip
+/// above the cup's origin, and how high it is lifted.
+fn cup_move(s: &Scene) -> (DVec3, DVec3, DVec3, DVec3) {
+    let a = s.object_pose("cup").unwrap().translation;
+    (
+        a,
+        a - DVec3::Y * 0.2,
+        DVec3::new(0.0, 0.0, 0.03),
+        DVec3::Z * 0.1,
+    )
+}
+
 /// The words for the hand path `path` with the cup tracked at `poses`.
 fn words_with_cup_track(
     s: &Scene,
@@ -331,10 +343,7 @@ fn a_put_while_the_hand_is_lost_is_seen_in_the_objects_track() {
     // tracker loses the hand while it sets the cup down (no hand sample in that segment);
     // the object tracker sees the cup come to rest there. The object's track makes it a put.
     let s = scene();
-    let a = s.object_pose("cup").unwrap().translation;
-    let b = a - DVec3::Y * 0.2;
-    let grip = DVec3::new(0.0, 0.0, 0.03);
-    let lift = DVec3::Z * 0.1;
+    let (a, b, grip, lift) = cup_move(&s);
     let (mut path, segments) = legs(&[
         a + grip + DVec3::new(-0.3, 0.0, 0.2),
         a + grip,
@@ -377,10 +386,7 @@ fn a_take_while_the_hand_is_lost_is_seen_in_the_objects_track() {
     // 20 cm across and setting it down. An object leaves its rest only in a hand: the unseen
     // segment is the take.
     let s = scene();
-    let a = s.object_pose("cup").unwrap().translation;
-    let b = a - DVec3::Y * 0.2;
-    let grip = DVec3::new(0.0, 0.0, 0.03);
-    let lift = DVec3::Z * 0.1;
+    let (a, b, grip, lift) = cup_move(&s);
     let (mut path, segments) = legs(&[
         a + grip + DVec3::new(-0.3, 0.0, 0.2),
         a + grip + DVec3::new(-0.12, 0.0, 0.0),
