@@ -1,12 +1,15 @@
 //! What a calibrated video shows of the scene's articulated parts: each part's visible face,
-//! taken from its object's model, is followed through the frames ([`crate::track::part`]),
-//! and the poses become the recording's object tracks, as an object tracker's would.
+//! taken from its object's model, is followed through the frames by the corners on it
+//! ([`crate::track::part`]) and by the edges on it ([`crate::track::edges`]), and the poses of
+//! the joint that explains them become the recording's object tracks, as an object tracker's
+//! would.
 
 use crate::demo::{Intrinsics, ObjectTrack};
 use crate::geom::Iso3;
 use crate::scene::Scene;
 use crate::track::articulated::{Joint, JointFit, JointParams};
 use crate::track::depth::project_front;
+use crate::track::edges::{EdgeFit, EdgeParams, EdgeTracker};
 use crate::track::part::{Occluder, PartModel, PartParams, PartTracker};
 use crate::track::roi::Image;
 use crate::track::TrackedFrame;
@@ -137,7 +140,7 @@ fn shoelace(p: &[[f64; 2]]) -> f64 {
 
 /// The scene's articulated parts followed through a calibrated video, frame by frame.
 pub struct PartWatch {
-    trackers: Vec<PartTracker>,
+    trackers: Vec<(PartTracker, EdgeTracker)>,
 }
 
 impl PartWatch {
@@ -149,7 +152,8 @@ impl PartWatch {
             let Some(model) = part_model(scene, &a.name, camera_to_world, &k) else {
                 continue;
             };
-            trackers.push(PartTracker::new(k, model, PartParams::default())?);
+            let edges = EdgeTracker::new(k, model.clone(), EdgeParams::default())?;
+            trackers.push((PartTracker::new(k, model, PartParams::default())?, edges));
         }
         Ok(PartWatch { trackers })
     }
@@ -162,20 +166,38 @@ impl PartWatch {
             .iter()
             .flat_map(|hand| Occluder::of_hand(&hand.pixels(w, h)))
             .collect();
-        for t in &mut self.trackers {
-            t.step(frame.t, image, &occluders);
+        for (corners, edges) in &mut self.trackers {
+            corners.step(frame.t, image, &occluders);
+            edges.step(image, &occluders);
         }
     }
 
-    /// Each part's joint fitted to what was followed ([`PartTracker::fit`]), the best first.
+    /// What was followed of each part: the joint fitted to its corners
+    /// ([`PartTracker::fit`]) where that explains them, else the joint its edges follow where
+    /// that explains them, else neither, with why.
     pub fn fits(&self) -> Vec<PartFit> {
         self.trackers
             .iter()
-            .map(|t| {
+            .map(|(t, e)| {
                 let fits = t.fit(&JointParams::default());
+                let corner_problem = match fits.first() {
+                    None => Some("no corners were followed on it".to_owned()),
+                    Some(f) => fit_problem(f, t.frames()),
+                };
+                let edges = e.fit();
+                let edge_problem = edge_problem(&edges, e.frames());
+                let (method, fits, why) = match (&corner_problem, &edge_problem) {
+                    (None, _) => ("corners", fits, None),
+                    (Some(_), None) => ("edges", edges.fits.clone(), None),
+                    (Some(c), Some(e)) => (
+                        "corners",
+                        fits,
+                        Some(format!("by its corners, {c}; by its edges, {e}")),
+                    ),
+                };
                 let track = fits
                     .first()
-                    .filter(|f| fit_problem(f, t.frames()).is_none())
+                    .filter(|_| why.is_none())
                     .map(|f| t.fitted_track(f));
                 PartFit {
                     name: t.name().to_owned(),
@@ -183,12 +205,91 @@ impl PartWatch {
                     face: t.face().to_vec(),
                     intrinsics: t.intrinsics(),
                     corners: t.history().iter().map(|f| f.seen.clone()).collect(),
+                    edge_points: e.points().iter().map(|p| p.local).collect(),
                     frames: t.frames(),
+                    method,
                     fits,
+                    edges,
+                    why,
                     track,
                 }
             })
             .collect()
+    }
+}
+
+/// Fewest of the edge points looked for that must land on an edge (within the inlier bound),
+/// on average over the frames where the part is away from rest, for its edges to describe it.
+pub const MIN_EDGE_SHARE: f64 = 0.5;
+
+/// Largest cost of the edges where the part is away from rest, as a share of what standing
+/// still costs in the same frames: its motion must explain the edges clearly better.
+pub const MAX_EDGE_COST_SHARE: f64 = 0.75;
+
+/// Fewest edge points a part's joint is told from.
+pub const MIN_EDGE_POINTS: usize = 24;
+
+/// A joint value farther than this from rest is away from it (rad, or m for a slide): a
+/// degree, or half a centimetre.
+fn away(fit: &JointFit, v: f64) -> bool {
+    match fit.joint {
+        Joint::Revolute { .. } => v.abs() > 1f64.to_radians(),
+        Joint::Prismatic { .. } => v.abs() > 0.005,
+    }
+}
+
+/// Why the joint the edges on a part followed does not describe it: too few edges on its
+/// face, too few frames placed, or, where it moved, edges not found where the joint puts them
+/// or no better explained than by standing still; none where it does.
+pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
+    let Some(best) = fit.fits.first() else {
+        return Some("it has no joint hypothesis".into());
+    };
+    let placed = best.values.iter().flatten().count();
+    if fit.points < MIN_EDGE_POINTS {
+        return Some(format!(
+            "{} edge points were found on its face, fewer than {MIN_EDGE_POINTS}",
+            fit.points
+        ));
+    }
+    if 2 * placed < frames {
+        return Some(format!(
+            "edges enough to place it were found in {placed} of {frames} frames, under half"
+        ));
+    }
+    let moved: Vec<usize> = (0..best.values.len())
+        .filter(|&i| best.values[i].is_some_and(|v| away(best, v)))
+        .collect();
+    if moved.is_empty() {
+        return None;
+    }
+    let mean = |v: &[f64]| {
+        moved
+            .iter()
+            .map(|&i| v.get(i).copied().unwrap_or(0.0))
+            .sum::<f64>()
+            / moved.len() as f64
+    };
+    let (share, cost, still) = (
+        mean(&fit.frame_shares),
+        mean(&fit.frame_costs),
+        mean(&fit.still_frame_costs),
+    );
+    if share < MIN_EDGE_SHARE {
+        Some(format!(
+            "where its best joint ({}) moves it, {:.0} % of its edge points lie on an edge, under {:.0} %",
+            best.joint.kind(),
+            100.0 * share,
+            100.0 * MIN_EDGE_SHARE
+        ))
+    } else if cost > MAX_EDGE_COST_SHARE * still {
+        Some(format!(
+            "where its best joint ({}) moves it, its edges cost {cost:.2} px² a point against {still:.2} standing still: the motion explains them no better than {:.0} % of that",
+            best.joint.kind(),
+            100.0 * MAX_EDGE_COST_SHARE
+        ))
+    } else {
+        None
     }
 }
 
@@ -238,10 +339,18 @@ pub struct PartFit {
     pub intrinsics: Intrinsics,
     /// Each corner followed on it: (frame, pixel) of its sightings.
     pub corners: Vec<Vec<(usize, [f64; 2])>>,
+    /// The edge points sampled on its face, in its frame.
+    pub edge_points: Vec<DVec3>,
     /// Frames in all.
     pub frames: usize,
-    /// Every joint hypothesis fitted, the best first.
+    /// What its joint was told from: "corners" or "edges".
+    pub method: &'static str,
+    /// Every joint hypothesis fitted by that method, the best first.
     pub fits: Vec<JointFit>,
+    /// What its edges showed.
+    pub edges: EdgeFit,
+    /// Why it was left out of the demonstration, if it was.
+    pub why: Option<String>,
     /// Its poses in the camera frame as the best joint moves it.
     pub track: Option<ObjectTrack>,
 }
@@ -249,8 +358,13 @@ pub struct PartFit {
 impl PartFit {
     /// The face's outline in frame `frame` as the best joint places it (px).
     pub fn outline(&self, frame: usize) -> Option<Vec<[f64; 2]>> {
+        self.placed(&self.face, frame)
+    }
+
+    /// Points of the part (in its frame) in frame `frame` as the best joint places them (px).
+    fn placed(&self, points: &[DVec3], frame: usize) -> Option<Vec<[f64; 2]>> {
         let pose = self.fits.first()?.pose(self.start, frame)?;
-        self.face
+        points
             .iter()
             .map(|p| project_front(&self.intrinsics, (pose * *p).to_array()))
             .collect()
@@ -258,10 +372,7 @@ impl PartFit {
 
     /// Why the part's track was left out of the demonstration, if it was.
     pub fn problem(&self) -> Option<String> {
-        match self.fits.first() {
-            None => Some("no corners were followed on it".into()),
-            Some(f) => fit_problem(f, self.frames),
-        }
+        self.why.clone()
     }
 
     /// The best joint in the camera frame: its kind, unit axis and (revolute) a point on it,
@@ -281,18 +392,29 @@ impl PartFit {
 }
 
 /// Draws onto `image` (frame `index` of a video) the hands tracked in it, each part's outline
-/// as its fitted joint places it, and the corners followed on the part (moving with it, or
-/// standing still).
+/// as its fitted joint places it, and what the joint was told from: the corners followed on
+/// the part (moving with it, or standing still), or its edge points where the joint places
+/// them.
 pub fn draw_frame(image: &mut Image, index: usize, frame: &TrackedFrame, parts: &[PartFit]) {
     use crate::track::overlay;
     let (w, h) = (image.width as f64, image.height as f64);
     for part in parts {
+        if part.method == "edges" {
+            for p in part.placed(&part.edge_points, index).unwrap_or_default() {
+                overlay::disc(image, p, 1.5, overlay::MOVING);
+            }
+        }
+        let corners: &[Vec<(usize, [f64; 2])>] = if part.method == "corners" {
+            &part.corners
+        } else {
+            &[]
+        };
         let moving = part
             .fits
             .first()
             .map(|f| f.moving.as_slice())
             .unwrap_or(&[]);
-        for (c, seen) in part.corners.iter().enumerate() {
+        for (c, seen) in corners.iter().enumerate() {
             if let Some((_, px)) = seen.iter().find(|(f, _)| *f == index) {
                 let colour = if moving.get(c).copied().unwrap_or(false) {
                     overlay::MOVING

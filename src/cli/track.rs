@@ -215,12 +215,20 @@ fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> S
         .iter()
         .map(|o| format!("{} {:.2} px", o.joint.kind(), o.rms_px))
         .collect();
+    let (seen, still) = match part.method {
+        "edges" => (
+            "edge point sightings",
+            format!(", standing still {:.2} px²", part.edges.still_cost),
+        ),
+        _ => ("corner sightings", String::new()),
+    };
     format!(
-        "the {} is {kind} along {}{through}, {range} {unit}, in {} of {} frames ({:.2} px over {} of {} corner sightings; other fits: {})",
+        "the {} is {kind} along {}{through}, {range} {unit}, in {} of {} frames, by its {} ({:.2} px over {} of {} {seen}; other fits: {}{still})",
         part.name,
         f(axis),
         best.values.iter().flatten().count(),
         part.frames,
+        part.method,
         best.rms_px,
         best.inliers,
         best.sightings,

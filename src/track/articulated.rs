@@ -490,7 +490,7 @@ pub fn on_plane(
 }
 
 /// The first axes tried for a part whose face has corners `face` (in the part's frame).
-fn hypotheses(face: &[DVec3]) -> Vec<Joint> {
+pub(crate) fn hypotheses(face: &[DVec3]) -> Vec<Joint> {
     let n = face.len();
     let mut out = Vec::new();
     for i in 0..n {

@@ -85,6 +85,31 @@ impl Gray {
         }
     }
 
+    /// The image blurred by the binomial kernel [1 4 6 4 1] / 16 in each direction, at full
+    /// size.
+    pub fn blurred(&self) -> Gray {
+        const K: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
+        let (w, h) = (self.width, self.height);
+        let pass = |src: &Gray, dx: isize, dy: isize| {
+            let mut data = vec![0.0f32; w * h];
+            for y in 0..h as isize {
+                for x in 0..w as isize {
+                    data[y as usize * w + x as usize] = (0..5)
+                        .map(|i| {
+                            K[i] * src.at(x + (i as isize - 2) * dx, y + (i as isize - 2) * dy)
+                        })
+                        .sum();
+                }
+            }
+            Gray {
+                width: w,
+                height: h,
+                data,
+            }
+        };
+        pass(&pass(self, 1, 0), 0, 1)
+    }
+
     /// The image's derivatives along x and y (central differences, the border repeated).
     fn gradients(&self) -> (Gray, Gray) {
         let mut gx = vec![0.0f32; self.data.len()];

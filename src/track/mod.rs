@@ -5,6 +5,7 @@
 
 pub mod articulated;
 pub mod depth;
+pub mod edges;
 pub mod flow;
 pub mod landmark;
 pub mod observe;

@@ -473,7 +473,7 @@ impl PartTracker {
 }
 
 /// Whether `p` lies inside the polygon `poly` and at least `margin` from its edges.
-fn inside(poly: &[[f64; 2]], p: [f64; 2], margin: f64) -> bool {
+pub(crate) fn inside(poly: &[[f64; 2]], p: [f64; 2], margin: f64) -> bool {
     let mut crossings = false;
     for i in 0..poly.len() {
         let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);

@@ -5,6 +5,7 @@
 use lfo::demo::Intrinsics;
 use lfo::geom::Iso3;
 use lfo::track::articulated::{Joint, JointParams};
+use lfo::track::edges::{EdgeFit, EdgeParams, EdgeTracker};
 use lfo::track::part::{Occluder, PartModel, PartParams, PartTracker};
 use lfo::track::roi::Image;
 use rapier3d::glamx::{DMat3, DQuat, DVec3};
@@ -47,6 +48,22 @@ type Window = Option<([f64; 2], [f64; 2])>;
 /// the ray meets the face outside its window, else a wall 0.3 m behind it with a coarser
 /// checker.
 fn render(k: &Intrinsics, start: &Iso3, motion: &Iso3, window: Window) -> Image {
+    let in_window = |y: f64, z: f64| {
+        window.is_some_and(|(wy, wz)| (wy[0]..=wy[1]).contains(&y) && (wz[0]..=wz[1]).contains(&z))
+    };
+    render_with(k, start, motion, |y, z| {
+        (!in_window(y, z)).then(|| checker(y, z, 0.03))
+    })
+}
+
+/// The frame with the part moved by `motion`: the face's shade at a point (y, z) of it as
+/// `shade` gives it (none: see-through), else the wall behind.
+fn render_with(
+    k: &Intrinsics,
+    start: &Iso3,
+    motion: &Iso3,
+    shade: impl Fn(f64, f64) -> Option<f64>,
+) -> Image {
     let pose = *start * *motion;
     let inv = pose.inverse();
     let wall = start.inverse();
@@ -59,19 +76,12 @@ fn render(k: &Intrinsics, start: &Iso3, motion: &Iso3, window: Window) -> Image 
             let on_face = (d.x.abs() > 1e-9)
                 .then(|| o + d * (-o.x / d.x))
                 .filter(|p| (0.0..=WIDTH).contains(&p.y) && (0.0..=HEIGHT).contains(&p.z))
-                .filter(|p| {
-                    window.is_none_or(|(y, z)| {
-                        !((y[0]..=y[1]).contains(&p.y) && (z[0]..=z[1]).contains(&p.z))
-                    })
-                });
-            let value = match on_face {
-                Some(p) => checker(p.y, p.z, 0.03),
-                None => {
-                    let (o, d) = (wall * DVec3::ZERO, wall.rotation * ray);
-                    let p = o + d * ((-0.3 - o.x) / d.x);
-                    0.6 * checker(p.y + 0.013, p.z + 0.007, 0.05) + 20.0
-                }
-            };
+                .and_then(|p| shade(p.y, p.z));
+            let value = on_face.unwrap_or_else(|| {
+                let (o, d) = (wall * DVec3::ZERO, wall.rotation * ray);
+                let p = o + d * ((-0.3 - o.x) / d.x);
+                0.6 * checker(p.y + 0.013, p.z + 0.007, 0.05) + 20.0
+            });
             let g = value.clamp(0.0, 255.0) as u8;
             rgb.extend([g, g, g]);
         }
@@ -225,4 +235,129 @@ fn where_the_parts_frame_lies_changes_nothing_the_tracker_finds() {
         }
     }
     assert_eq!(here.moving, there.moving);
+}
+
+/// A plain door as a microwave's is: a pale frame about a dark window, no texture.
+fn plain_door(y: f64, z: f64) -> Option<f64> {
+    let window = (0.05..=0.27).contains(&y) && (0.05..=0.23).contains(&z);
+    Some(if window { 45.0 } else { 205.0 })
+}
+
+/// The edge tracker's fit of the plain door moved by `joint` through `values`, with a
+/// hand-sized disc over the window's corner for a third of the frames.
+fn follow_edges(joint: Joint, values: &[f64]) -> EdgeFit {
+    let (k, start) = camera();
+    let model = PartModel {
+        name: "door".into(),
+        face: face(),
+        start,
+    };
+    let mut tracker = EdgeTracker::new(k, model, EdgeParams::default()).expect("tracker");
+    for (i, &v) in values.iter().enumerate() {
+        let image = render_with(&k, &start, &joint.motion(v), plain_door);
+        let hidden = if (10..20).contains(&i) {
+            vec![Occluder {
+                a: [200.0, 110.0],
+                b: [200.0, 110.0],
+                radius: 25.0,
+            }]
+        } else {
+            Vec::new()
+        };
+        tracker.step(&image, &hidden);
+    }
+    tracker.fit()
+}
+
+#[test]
+fn a_plain_door_is_followed_by_its_edges_about_its_hinge() {
+    // The plain door has four corners in all (its window's), too few for the corner tracker;
+    // its edges are many. Hinge along the left edge seen from the camera, opening 35 degrees
+    // towards the camera.
+    let truth = Joint::Revolute {
+        axis: DVec3::new(0.0, 0.0, -1.0),
+        point: DVec3::new(0.0, WIDTH, 0.0),
+    };
+    let values = ramp(35f64.to_radians(), 40);
+    let fit = follow_edges(truth, &values);
+    assert!(fit.points >= 30, "{} edge points", fit.points);
+    let best = &fit.fits[0];
+    let Joint::Revolute { axis, point } = best.joint else {
+        panic!("fitted {:?}", best.joint)
+    };
+    assert!(axis.cross(DVec3::Z).length() < 1e-9, "axis {axis}");
+    assert!(
+        (point - DVec3::new(0.0, WIDTH, 0.0))
+            .reject_from(axis)
+            .length()
+            < 1e-9
+    );
+    let sign = -axis.z.signum();
+    let worst = best
+        .values
+        .iter()
+        .zip(&values)
+        .map(|(got, want)| (got.expect("every frame placed") * sign - want).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1f64.to_radians(),
+        "{:.2} deg off",
+        worst.to_degrees()
+    );
+    assert!(best.rms_px < 0.7, "{} px", best.rms_px);
+    // Standing still explains the edges far worse, and so does the next hypothesis.
+    assert!(fit.still_cost > 4.0 * fit.costs[0], "{fit:?}");
+    assert!(fit.costs[1] > 2.0 * fit.costs[0], "{:?}", fit.costs);
+    assert_eq!(lfo::chain::video::edge_problem(&fit, values.len()), None);
+    eprintln!(
+        "plain door by edges: {} points, worst frame {:.2} deg off, {:.2} px; costs {:?}, still {:.2}",
+        fit.points,
+        worst.to_degrees(),
+        best.rms_px,
+        fit.costs,
+        fit.still_cost
+    );
+}
+
+#[test]
+fn a_plain_drawer_front_pulled_out_is_followed_by_its_edges_as_a_slide() {
+    let (truth, values) = drawer_pull();
+    let fit = follow_edges(truth, &values);
+    let best = &fit.fits[0];
+    let Joint::Prismatic { axis } = best.joint else {
+        panic!("fitted {:?}", best.joint)
+    };
+    assert!(axis.x.abs() > 0.999, "axis {axis}");
+    let last = best.values.last().copied().flatten().expect("last frame") * axis.x.signum();
+    assert!((last - 0.2).abs() < 0.005, "pulled out {last:.4} m");
+    assert!(fit.still_cost > 4.0 * fit.costs[0], "{fit:?}");
+}
+
+#[test]
+fn a_plain_door_left_shut_is_followed_as_standing_still() {
+    let truth = Joint::Revolute {
+        axis: DVec3::new(0.0, 0.0, -1.0),
+        point: DVec3::new(0.0, WIDTH, 0.0),
+    };
+    let fit = follow_edges(truth, &[0.0; 20]);
+    // The best hypothesis holds still; none wanders far.
+    for (i, f) in fit.fits.iter().enumerate() {
+        let most = f
+            .values
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        eprintln!(
+            "{} {:?}: most {most:.4}, cost {:.3}",
+            i, f.joint, fit.costs[i]
+        );
+        assert!(
+            most < if i == 0 { 0.003 } else { 0.03 },
+            "{} moved {most}",
+            f.joint.kind()
+        );
+    }
+    assert!(fit.still_cost <= fit.costs[0] * 1.05 + 1e-3, "{fit:?}");
+    // Standing still describes it: nothing moved that the edges would have to explain.
+    assert_eq!(lfo::chain::video::edge_problem(&fit, 20), None);
 }
