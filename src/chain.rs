@@ -203,8 +203,19 @@ pub fn observed_states(
         &observed.contact_events,
         &observed.articulation_events,
         scene,
+        recording_start(obs),
     );
     Ok((observed, expected))
+}
+
+/// The recording's first instant: its first hand or object sample.
+pub fn recording_start(obs: &Observation) -> Option<crate::demo::TimeNs> {
+    let hands = obs.time_range().map(|r| r.0);
+    let objects = obs
+        .objects
+        .iter()
+        .filter_map(|o| o.poses.first().map(|p| p.t_ns));
+    hands.into_iter().chain(objects).min()
 }
 
 /// Simulates a task and judges it against the contact states the recording shows.

@@ -353,6 +353,7 @@ pub fn mutate_demo(
         &out.observed.contact_events,
         &out.observed.articulation_events,
         &scene,
+        crate::chain::recording_start(obs),
     );
     Ok(Some(trials(&out.extracted.task, &scene, &expected, seed)))
 }

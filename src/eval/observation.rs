@@ -108,11 +108,17 @@ pub fn states_accuracy(
     truth: &Truth,
     scene: &Scene,
 ) -> StatesAccuracy {
-    let want = expected_from_events(&truth.contact_events, &truth.articulation_events, scene);
+    let want = expected_from_events(
+        &truth.contact_events,
+        &truth.articulation_events,
+        scene,
+        None,
+    );
     let got = expected_from_events(
         &observed.contact_events,
         &observed.articulation_events,
         scene,
+        None,
     );
     let (timing, missed) = event_timing(&observed.contact_events, &truth.contact_events);
     StatesAccuracy {

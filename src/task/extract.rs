@@ -314,6 +314,9 @@ pub fn extract_with(
     let mut fits = Vec::new();
     let mut notes = tracked_notes;
     let mut held: Option<String> = None;
+    // The part whose handle the hand let go of after its last turn, where nothing has
+    // happened since: a next turn of it goes on holding, as the demonstrator did.
+    let mut turned: Option<String> = None;
     // How far each articulation has been opened by the task so far (rad, or m for a slide).
     let mut opened: std::collections::BTreeMap<String, f64> = Default::default();
     let turn_context = TurnContext {
@@ -330,6 +333,8 @@ pub fn extract_with(
     for d in descriptions {
         let Some(event) = &d.event else { continue };
         if !event.is_action() {
+            // A reach or a carry: the hand moved away from what it last turned.
+            turned = None;
             continue;
         }
         // An event on a segment the matching skipped, right after a matched section (a put
@@ -435,8 +440,14 @@ pub fn extract_with(
                         section.instruction, section.text
                     )));
                 }
-                pre_grasp(&mut steps, &g);
-                steps.push(step(Action::GraspObject, &grasp_name, &origin));
+                if turned.as_deref() == Some(grasp_name.as_str()) {
+                    // Turned again straight after its last turn: the release and the retreat
+                    // after that turn are undone, and the hand holds on.
+                    steps.truncate(steps.len().saturating_sub(2));
+                } else {
+                    pre_grasp(&mut steps, &g);
+                    steps.push(step(Action::GraspObject, &grasp_name, &origin));
+                }
                 let action = match (&joint, opening) {
                     (Joint::Revolute { .. }, true) => Action::OpenByRotate,
                     (Joint::Revolute { .. }, false) => Action::CloseByRotate,
@@ -510,6 +521,8 @@ pub fn extract_with(
                     moved.point - moved.approach * HANDLE_RETREAT,
                     moved.approach,
                 ));
+                turned = Some(grasp_name.clone());
+                continue;
             }
             Event::Take { surface, .. } => {
                 if let Some(h) = &held {
@@ -701,6 +714,7 @@ pub fn extract_with(
             }
             Event::Reach { .. } | Event::Carry { .. } => {}
         }
+        turned = None;
     }
     if steps.is_empty() {
         return Err(ExtractError::Invalid(

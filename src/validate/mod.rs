@@ -82,11 +82,14 @@ fn initial_articulations(scene: &Scene) -> BTreeMap<String, String> {
 /// The demonstration's contact-state sequence from contact and articulation events (observed,
 /// or true for evaluation), in the simulation's names: the demonstrator's hands are the
 /// "gripper"; contacts of the hand with anything but a grasp of the scene (a touch of the
-/// table) are not part of the task and are left out.
+/// table) are not part of the task and are left out. Where `start_ns` (the recording's first
+/// instant) is given and nothing changes then, the sequence begins with the state before any
+/// change: no contacts, every part closed.
 pub fn expected_from_events(
     contact_events: &[ContactEvent],
     articulation_events: &[ArticulationEvent],
     scene: &Scene,
+    start_ns: Option<crate::demo::TimeNs>,
 ) -> Vec<ContactState> {
     let grasps: BTreeSet<String> = scene.config.grasps.iter().map(|g| g.name.clone()).collect();
     let rename = |e: &str| -> String {
@@ -119,6 +122,12 @@ pub fn expected_from_events(
     let mut contacts: BTreeSet<String> = BTreeSet::new();
     let mut arts = initial_articulations(scene);
     let mut out: Vec<ContactState> = Vec::new();
+    if start_ns.is_some_and(|s| changes.first().is_some_and(|c| c.0 > s)) {
+        out.push(ContactState {
+            contacts: Vec::new(),
+            articulations: arts.clone(),
+        });
+    }
     let mut i = 0;
     while i < changes.len() {
         let t = changes[i].0;

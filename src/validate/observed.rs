@@ -697,7 +697,7 @@ mod tests {
     fn states(obs: &Observation) -> Vec<String> {
         let scene = scene();
         let o = observe_contacts(obs, &scene, None);
-        expected_from_events(&o.contact_events, &o.articulation_events, &scene)
+        expected_from_events(&o.contact_events, &o.articulation_events, &scene, None)
             .iter()
             .map(describe_state)
             .collect()
