@@ -441,9 +441,54 @@ pub fn write_overlays(
     parts: &[PartFit],
     dir: &std::path::Path,
 ) -> Result<usize, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    drawn(path, tracks, parts, |index, image| {
+        let jpeg = crate::track::roi::encode_jpeg(image, 85)?;
+        let out = dir.join(format!("frame_{index:05}.jpg"));
+        crate::io::write_bytes_atomic(&out, &jpeg).map_err(|e| e.to_string())
+    })
+}
+
+/// `count` frames of the video at `path` spread evenly over it, drawn over as [`draw_frame`]
+/// draws them, as JPEG camera images of a demonstration.
+pub fn drawn_frames(
+    path: &std::path::Path,
+    tracks: &crate::track::VideoTracks,
+    parts: &[PartFit],
+    count: usize,
+) -> Result<Vec<crate::demo::RgbFrame>, String> {
+    let n = tracks.frames.len();
+    let wanted: Vec<usize> = match (count, n) {
+        (0, _) | (_, 0) => Vec::new(),
+        (1, _) => vec![0],
+        _ => (0..count.min(n))
+            .map(|i| i * (n - 1) / (count.min(n) - 1))
+            .collect(),
+    };
+    let mut out = Vec::new();
+    drawn(path, tracks, parts, |index, image| {
+        if wanted.contains(&index) {
+            out.push(crate::demo::RgbFrame {
+                t_ns: crate::demo::s_to_ns(tracks.frames[index].t),
+                format: "jpeg".into(),
+                data: crate::track::roi::encode_jpeg(image, 85)?,
+            });
+        }
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// Decodes the video at `path` and hands each frame that was tracked, drawn over, to `each`;
+/// returns how many.
+fn drawn(
+    path: &std::path::Path,
+    tracks: &crate::track::VideoTracks,
+    parts: &[PartFit],
+    mut each: impl FnMut(usize, &Image) -> Result<(), String>,
+) -> Result<usize, String> {
     #[cfg(feature = "video")]
     {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let mut reader = crate::track::video::VideoReader::open(path).map_err(|e| e.to_string())?;
         let mut index = 0;
         while let Some((_, mut image)) = reader.next_frame().map_err(|e| e.to_string())? {
@@ -451,16 +496,14 @@ pub fn write_overlays(
                 break;
             };
             draw_frame(&mut image, index, frame, parts);
-            let jpeg = crate::track::roi::encode_jpeg(&image, 85)?;
-            let out = dir.join(format!("frame_{index:05}.jpg"));
-            crate::io::write_bytes_atomic(&out, &jpeg).map_err(|e| e.to_string())?;
+            each(index, &image)?;
             index += 1;
         }
         Ok(index)
     }
     #[cfg(not(feature = "video"))]
     {
-        let _ = (path, tracks, parts, dir);
+        let _ = (path, tracks, parts, &mut each);
         Err("this build of lfo reads no video (build it with the video feature)".into())
     }
 }

@@ -131,6 +131,10 @@ pub fn video_demonstration(
     Ok(demo)
 }
 
+/// Frames of a video drawn over (landmarks, the parts' fitted outlines) that its
+/// demonstration carries as camera images, for the report.
+const DRAWN_FRAMES: usize = 12;
+
 /// Tracks `video` and makes its demonstration, with `options` for the tracker; where a
 /// scene and a calibration are given, the scene's articulated parts are followed too and
 /// become the demonstration's object tracks.
@@ -143,6 +147,8 @@ pub fn track_demonstration(
     let setup = v.setup()?;
     let (tracks, parts) = track_parts(video, options, &setup, scene, |_, _| {})?;
     let mut demo = video_demonstration(video, &tracks, &setup)?;
+    demo.frames = lfo::chain::video::drawn_frames(video, &tracks, &parts, DRAWN_FRAMES)
+        .map_err(|e| bad(format!("{}: {e}", video.display())))?;
     demo.objects = part_tracks(parts);
     Ok(demo)
 }

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 /// The manifest: where the run came from.
 pub const MANIFEST: &str = "run.json";
-/// The demonstration as the chain read it (without camera images).
+/// The demonstration as the chain read it (without its camera images, unless they are few).
 pub const DEMO: &str = "demo.mcap";
 /// The segments (`lfo split --json`).
 pub const SEGMENTS: &str = "segments.json";
@@ -192,6 +192,9 @@ fn write_json<T: Serialize>(dir: &Path, name: &str, v: &T) -> Result<(), ReportE
     Ok(())
 }
 
+/// Most camera images of a demonstration its copy in the folder keeps.
+pub const KEPT_IMAGES: usize = 12;
+
 /// Writes every artifact of a run of the chain on `demo` (read from `demo_path`, in the
 /// scene at `scene_path`) into `dir`, each file atomically; returns the manifest.
 pub fn write_folder(
@@ -225,7 +228,12 @@ pub fn write_folder(
         remove_stale(dir, TRUTH)?;
     }
     let mut copy = Demonstration::observed(demo.observation.clone());
-    let images = std::mem::take(&mut copy.frames).len();
+    // A few images (a video's drawn keyframes) stay for the report; a camera stream does not.
+    let images = if copy.frames.len() > KEPT_IMAGES {
+        std::mem::take(&mut copy.frames).len()
+    } else {
+        0
+    };
     crate::demo::mcap::write(&copy, &dir.join(DEMO), &Default::default()).map_err(|e| {
         ReportError::Corrupt {
             path: dir.join(DEMO),

@@ -504,6 +504,49 @@ fn contacts_section(html: &mut String, a: &Artifacts) {
     html.push_str("</table></section>\n");
 }
 
+/// Most camera images the report shows.
+const CAMERA_IMAGES: usize = 12;
+
+/// The demonstration's camera images, where it has any (for a video: its frames drawn over
+/// with the hands tracked and the parts' fitted joints), evenly spread over the recording.
+fn camera_section(html: &mut String, a: &Artifacts) {
+    let frames = &a.demo.frames;
+    if frames.is_empty() {
+        return;
+    }
+    html.push_str("<section id=\"camera\"><h2>Camera</h2>\n");
+    let _ = writeln!(
+        html,
+        "<p class=\"caption\">{} of the recording's {} images: for a video, the hand's landmarks \
+         (red) and each articulated part's outline as its fitted joint places it (green), with \
+         the points it was followed by (yellow).</p>",
+        frames.len().min(CAMERA_IMAGES),
+        frames.len()
+    );
+    html.push_str("<div class=\"frames\">\n");
+    let b64 = base64::engine::general_purpose::STANDARD;
+    let n = frames.len().min(CAMERA_IMAGES);
+    for i in 0..n {
+        let f = &frames[if n > 1 {
+            i * (frames.len() - 1) / (n - 1)
+        } else {
+            0
+        }];
+        let mime = match f.format.as_str() {
+            "jpeg" | "jpg" => "image/jpeg",
+            "png" => "image/png",
+            _ => continue,
+        };
+        let t = crate::demo::ns_to_s(f.t_ns);
+        let _ = writeln!(
+            html,
+            "<figure><img alt=\"camera at {t:.2} s\" src=\"data:{mime};base64,{}\"><figcaption>t = {t:.2} s</figcaption></figure>",
+            b64.encode(&f.data)
+        );
+    }
+    html.push_str("</div></section>\n");
+}
+
 fn keyframes_section(html: &mut String, k: &Keyframes) {
     html.push_str("<section id=\"keyframes\"><h2>Simulation keyframes</h2>\n");
     match k {
@@ -657,6 +700,7 @@ pub fn build_html(a: &Artifacts, scene: Option<&Scene>, keyframes: &Keyframes) -
          <a href=\"#contacts\">contact states</a><a href=\"#keyframes\">keyframes</a><a href=\"#verdict\">verdict</a></nav>\n",
     );
     demo_section(&mut html, a);
+    camera_section(&mut html, a);
     speed_section(&mut html, a);
     matching_section(&mut html, a);
     timeline_section(&mut html, a);

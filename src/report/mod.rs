@@ -68,7 +68,10 @@ impl Artifacts {
             message: e.to_string(),
         })?;
         let mut demo = demo.clone();
-        demo.frames.clear();
+        // As the folder's copy of the demonstration keeps them.
+        if demo.frames.len() > artifacts::KEPT_IMAGES {
+            demo.frames.clear();
+        }
         demo.truth = demo.truth.as_ref().map(artifacts::report_truth);
         let a = Artifacts {
             dir: dir.to_path_buf(),
