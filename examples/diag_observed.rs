@@ -30,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(t) = &demo.truth {
         print_events("true", &t.contact_events, &t.articulation_events);
         println!("true states:");
-        for s in expected_from_events(&t.contact_events, &t.articulation_events, &scene) {
+        for s in expected_from_events(&t.contact_events, &t.articulation_events, &scene, None) {
             println!("  {}", describe_state(&s));
         }
     }

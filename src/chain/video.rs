@@ -218,9 +218,14 @@ impl PartWatch {
     }
 }
 
-/// Fewest of the edge points looked for that must land on an edge (within the inlier bound),
-/// on average over the frames where the part is away from rest, for its edges to describe it.
+/// Fewest of the edge points looked for in a frame that must land on an edge (within the
+/// inlier bound) for the frame to be explained: half.
 pub const MIN_EDGE_SHARE: f64 = 0.5;
+
+/// Fewest of the frames where the part is away from rest that its joint must explain, for its
+/// edges to describe it: a joint that explains some stretches of a video and loses the part in
+/// others (the same hinge turned the other way explaining those) is not the part's.
+pub const MIN_EXPLAINED_FRAMES: f64 = 0.8;
 
 /// Largest cost of the edges where the part is away from rest, as a share of what standing
 /// still costs in the same frames: its motion must explain the edges clearly better.
@@ -238,9 +243,40 @@ fn away(fit: &JointFit, v: f64) -> bool {
     }
 }
 
+/// The frames where the best joint the edges followed moves the part away from rest.
+fn moved_frames(fit: &EdgeFit) -> Vec<usize> {
+    let Some(best) = fit.fits.first() else {
+        return Vec::new();
+    };
+    (0..best.values.len())
+        .filter(|&i| best.values[i].is_some_and(|v| away(best, v)))
+        .collect()
+}
+
+/// The share of `frames` in which at least half the edge points looked for lie on an edge.
+fn explained_share(fit: &EdgeFit, frames: &[usize]) -> f64 {
+    frames
+        .iter()
+        .filter(|&&i| {
+            fit.frame_shares
+                .get(i)
+                .is_some_and(|s| *s >= MIN_EDGE_SHARE)
+        })
+        .count() as f64
+        / frames.len().max(1) as f64
+}
+
+/// Of the frames where the best joint the edges followed moves the part away from rest, how
+/// many there are and the share it explains (half its edge points on an edge).
+pub fn edge_explained(fit: &EdgeFit) -> (usize, f64) {
+    let moved = moved_frames(fit);
+    (moved.len(), explained_share(fit, &moved))
+}
+
 /// Why the joint the edges on a part followed does not describe it: too few edges on its
-/// face, too few frames placed, or, where it moved, edges not found where the joint puts them
-/// or no better explained than by standing still; none where it does.
+/// face, too few frames placed, or, where it moved, too many frames whose edges are not found
+/// where the joint puts them, or edges no better explained than by standing still; none where
+/// it does.
 pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
     let Some(best) = fit.fits.first() else {
         return Some("it has no joint hypothesis".into());
@@ -257,9 +293,7 @@ pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
             "edges enough to place it were found in {placed} of {frames} frames, under half"
         ));
     }
-    let moved: Vec<usize> = (0..best.values.len())
-        .filter(|&i| best.values[i].is_some_and(|v| away(best, v)))
-        .collect();
+    let moved = moved_frames(fit);
     if moved.is_empty() {
         return None;
     }
@@ -270,17 +304,15 @@ pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
             .sum::<f64>()
             / moved.len() as f64
     };
-    let (share, cost, still) = (
-        mean(&fit.frame_shares),
-        mean(&fit.frame_costs),
-        mean(&fit.still_frame_costs),
-    );
-    if share < MIN_EDGE_SHARE {
+    let explained = explained_share(fit, &moved);
+    let (cost, still) = (mean(&fit.frame_costs), mean(&fit.still_frame_costs));
+    if explained < MIN_EXPLAINED_FRAMES {
         Some(format!(
-            "where its best joint ({}) moves it, {:.0} % of its edge points lie on an edge, under {:.0} %",
+            "its best joint ({}) explains {:.0} % of the {} frames where it moves it (half its edge points on an edge), under {:.0} %: it loses the part in the others",
             best.joint.kind(),
-            100.0 * share,
-            100.0 * MIN_EDGE_SHARE
+            100.0 * explained,
+            moved.len(),
+            100.0 * MIN_EXPLAINED_FRAMES
         ))
     } else if cost > MAX_EDGE_COST_SHARE * still {
         Some(format!(

@@ -222,10 +222,17 @@ fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> S
         .map(|o| format!("{} {:.2} px", o.joint.kind(), o.rms_px))
         .collect();
     let (seen, still) = match part.method {
-        "edges" => (
-            "edge point sightings",
-            format!(", standing still {:.2} px²", part.edges.still_cost),
-        ),
+        "edges" => {
+            let (moved, share) = lfo::chain::video::edge_explained(&part.edges);
+            (
+                "edge point sightings",
+                format!(
+                    ", standing still {:.2} px²; it explains {:.0} % of the {moved} frames where it moves the part",
+                    part.edges.still_cost,
+                    100.0 * share
+                ),
+            )
+        }
         _ => ("corner sightings", String::new()),
     };
     format!(

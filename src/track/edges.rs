@@ -148,7 +148,14 @@ impl EdgeTracker {
             inliers: 0,
             looked: 0,
         };
-        let follows = hypotheses(&model.face).into_iter().map(follow).collect();
+        // Each joint both ways, each kept to its own side of rest: a part turns or slides one
+        // way from its closed pose, and a door seen from the front looks nearly alike turned
+        // as far either way, which a follow free to cross rest would mix up.
+        let follows = hypotheses(&model.face)
+            .into_iter()
+            .flat_map(|j| [j, reversed(j)])
+            .map(follow)
+            .collect();
         // The part standing still: a slide held at zero.
         let mut still = follow(Joint::Prismatic { axis: normal });
         still.limit = 0.0;
@@ -257,7 +264,10 @@ impl EdgeTracker {
         }
         let mut strengths: Vec<f64> = candidates.iter().map(|c| c.0).collect();
         strengths.sort_by(f64::total_cmp);
-        let top = crate::eval::quantile(&strengths, 0.95).unwrap_or(0.0);
+        let top = match strengths.len() {
+            0 => 0.0,
+            n => strengths[((n - 1) as f64 * 0.95).round() as usize],
+        };
         candidates.retain(|c| c.0 >= p.relative_gradient * top);
         candidates.sort_by(|a, b| b.0.total_cmp(&a.0));
         let mut kept: Vec<[f64; 2]> = Vec::new();
@@ -289,6 +299,14 @@ impl EdgeTracker {
             }
         }
         points
+    }
+}
+
+/// The joint turned the other way: its values negated.
+fn reversed(joint: Joint) -> Joint {
+    match joint {
+        Joint::Revolute { axis, point } => Joint::Revolute { axis: -axis, point },
+        Joint::Prismatic { axis } => Joint::Prismatic { axis: -axis },
     }
 }
 
@@ -409,13 +427,14 @@ impl View<'_> {
         let reach = p.search_px;
         let mut best: Option<(f64, f64)> = None;
         for s in [-1.0, -0.5, 0.0, 0.5, 1.0] {
-            let v = f.value + s * f.limit;
+            let v = (f.value + s * f.limit).max(f.floor());
             let c = self.measure(&f.joint, v, reach).cost(p.inlier_px, 0.0);
             if best.is_none_or(|(bc, _)| c < bc) {
                 best = Some((c, v));
             }
         }
         let (_, mut v) = best?;
+        let floor = f.floor();
         for iteration in 0..5 {
             let m = self.measure(
                 &f.joint,
@@ -438,7 +457,9 @@ impl View<'_> {
                 break;
             }
             let step = (num / den).clamp(-f.limit, f.limit);
-            v = (v + step).clamp(f.value - 2.0 * f.limit, f.value + 2.0 * f.limit);
+            v = (v + step)
+                .clamp(f.value - 2.0 * f.limit, f.value + 2.0 * f.limit)
+                .max(floor);
             if step.abs() < 1e-6 {
                 break;
             }
@@ -487,6 +508,12 @@ impl View<'_> {
 }
 
 impl Follow {
+    /// The lowest value it may take: a tenth of a frame's largest change behind rest, room
+    /// for noise about the closed pose.
+    fn floor(&self) -> f64 {
+        -0.1 * self.limit
+    }
+
     /// The mean over the frames of each frame's mean cost per edge point: every frame counts
     /// alike, however many of its points were hidden.
     fn mean_cost(&self) -> f64 {

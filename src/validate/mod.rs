@@ -525,6 +525,45 @@ mod tests {
     }
 
     #[test]
+    fn a_recording_that_starts_before_any_contact_begins_with_the_empty_state() {
+        let scene = crate::scene::Scene::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/microwave"),
+        )
+        .unwrap();
+        let contact = |t_ns, change| ContactEvent {
+            t_ns,
+            change,
+            a: "hand_right".into(),
+            b: "handle".into(),
+        };
+        let events = [
+            contact(2_000_000_000, ContactChange::Begin),
+            contact(5_000_000_000, ContactChange::End),
+        ];
+        let opened = [ArticulationEvent {
+            t_ns: 3_000_000_000,
+            name: "door".into(),
+            state: "open".into(),
+        }];
+        let held = [
+            state(&["gripper-handle"], "closed"),
+            state(&["gripper-handle"], "open"),
+            state(&[], "open"),
+        ];
+        // Started at 0 s, two seconds before the hand took the handle: the state before it.
+        let from_start = expected_from_events(&events, &opened, &scene, Some(0));
+        assert_eq!(from_start[0], state(&[], "closed"));
+        assert_eq!(from_start[1..], held);
+        // Started as the hand took it (or with no start given): the first change is the
+        // first state, as before.
+        assert_eq!(
+            expected_from_events(&events, &opened, &scene, Some(2_000_000_000)),
+            held
+        );
+        assert_eq!(expected_from_events(&events, &opened, &scene, None), held);
+    }
+
+    #[test]
     fn a_regrasp_of_the_held_handle_is_one_hold() {
         let expected = [
             state(&["cup-table"], "open"),

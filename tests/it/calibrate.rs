@@ -92,13 +92,21 @@ fn the_scene_cameras_view_of_the_microwave_gives_its_pose_back() {
 fn the_marked_rbo_microwave_frame_calibrates_in_front_of_the_oven() {
     let points = root().join("data/rbo/microwave01.points.toml");
     let dir = tempfile::tempdir().unwrap();
-    let (stdout, _, pose) = calibrate(&points, None, dir.path());
+    let (stdout, text, pose) = calibrate(&points, Some("scenes/rbo-microwave"), dir.path());
     let c = pose.translation.to_array();
-    // In front of the oven's front (x = 0.60), above the table, looking towards the oven.
+    // In front of the oven's front (x = 0.58), above the table, looking towards the oven.
     assert!(c[0] < 0.5 && c[2] > 0.2 && c[2] < 1.5, "{c:?}");
     let axis = (pose.rotation * rapier3d::glamx::DVec3::Z).to_array();
     assert!(axis[0] > 0.5, "{axis:?}");
     assert!(stdout.contains("RMS"), "{stdout}");
+    // Five marks to about 3 px on a model made from them agree to about that.
+    let rms: f64 = text
+        .split("reprojection RMS ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap();
+    assert!(rms < 3.0, "{text}");
 }
 
 #[test]

@@ -247,7 +247,7 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
         "--points",
         "data/rbo/microwave01.points.toml",
         "--scene",
-        "scenes/microwave",
+        "scenes/rbo-microwave",
         "--out",
         cal.to_str().unwrap(),
     ]);
@@ -261,7 +261,7 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
         "--calibration",
         cal.to_str().unwrap(),
         "--scene",
-        "scenes/microwave",
+        "scenes/rbo-microwave",
         "--out",
         demo.to_str().unwrap(),
         "--overlay",
@@ -359,6 +359,94 @@ fn lfo_run_on_a_video_tracks_it_and_says_why_no_task_is_learned() {
         "{err}"
     );
     assert!(!out.exists());
+}
+
+#[test]
+fn lfo_run_on_the_rbo_cabinet_video_learns_the_drawers_slide_and_the_panda_does_it() {
+    if !ready(false) {
+        return;
+    }
+    // The person pulls the top drawer out and pushes it back twice, holding its handle
+    // throughout. Its front is followed by its edges; the slide it shows must be the one of
+    // the cabinet's model (its front's normal, chosen among seven joints), and the Panda must
+    // do the four steps with the contact states the video shows.
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("cal.toml");
+    assert_ok(&lfo(&[
+        "calibrate",
+        "--points",
+        "data/rbo/cabinet01.points.toml",
+        "--scene",
+        "scenes/rbo-cabinet",
+        "--out",
+        cal.to_str().unwrap(),
+    ]));
+    let out = dir.path().join("run");
+    let run = lfo(&[
+        "run",
+        rbo("cabinet01.avi").to_str().unwrap(),
+        "--scene",
+        "scenes/rbo-cabinet",
+        "--instructions",
+        "open the drawer; close the drawer; open the drawer again; close the drawer",
+        "--calibration",
+        cal.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    let said = String::from_utf8_lossy(&run.stdout);
+    assert!(err.contains("the drawer is prismatic"), "{err}");
+    assert_eq!(run.status.code(), Some(0), "{said}\n{err}");
+    assert!(said.contains("PASS"), "{said}");
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(name)).unwrap()).unwrap()
+    };
+    let task = read("task.json");
+    let steps = task["steps"].as_array().unwrap();
+    let actions: Vec<&str> = steps
+        .iter()
+        .map(|s| s["action"].as_str().unwrap())
+        .collect();
+    let turns: Vec<&&str> = actions
+        .iter()
+        .filter(|a| a.ends_with("_by_slide"))
+        .collect();
+    assert_eq!(
+        turns,
+        [
+            &"open_by_slide",
+            &"close_by_slide",
+            &"open_by_slide",
+            &"close_by_slide"
+        ],
+        "{actions:?}"
+    );
+    // One grasp and one release: the hand holds on between the turns, as in the video.
+    assert_eq!(
+        actions.iter().filter(|a| **a == "grasp_object").count(),
+        1,
+        "{actions:?}"
+    );
+    for s in steps.iter().filter(|s| s["action"] == "open_by_slide") {
+        let j = &s["joint"]["prismatic"];
+        let d: Vec<f64> = j["direction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        // The model's slide: -x in the world (cabinet.urdf's axis, the cabinet unturned).
+        assert!(-d[0] > 5f64.to_radians().cos(), "direction {d:?}");
+        let travel = j["travel"].as_f64().unwrap();
+        assert!((0.1..=0.36).contains(&travel), "travel {travel}");
+    }
+    let verdict = read("verdict.json");
+    assert_eq!(verdict["expected_from"], "observation");
+    assert!(verdict["pass"].as_bool().unwrap());
+    // The report shows the video's frames drawn over.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.matches("data:image/jpeg;base64,").count() >= 10);
 }
 
 fn eval_depth(args: &[&str]) -> lfo::eval::depth::DepthReport {
