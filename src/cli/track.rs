@@ -227,7 +227,8 @@ fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> S
             (
                 "edge point sightings",
                 format!(
-                    ", standing still {:.2} px²; it explains {:.0} % of the {moved} frames where it moves the part",
+                    "; {:.2} px² a point against {:.2} standing still; it explains {:.0} % of the {moved} frames where it moves the part",
+                    part.edges.costs.first().copied().unwrap_or(f64::NAN),
                     part.edges.still_cost,
                     100.0 * share
                 ),

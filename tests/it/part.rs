@@ -340,22 +340,20 @@ fn a_plain_door_left_shut_is_followed_as_standing_still() {
         point: DVec3::new(0.0, WIDTH, 0.0),
     };
     let fit = follow_edges(truth, &[0.0; 20]);
-    // The best hypothesis holds still; none wanders far.
+    // The best hypothesis stays within a degree of rest (or 5 mm), where nothing counts as
+    // moved; none wanders far.
     for (i, f) in fit.fits.iter().enumerate() {
         let most = f
             .values
             .iter()
             .flatten()
             .fold(0.0f64, |m, v| m.max(v.abs()));
-        eprintln!(
-            "{} {:?}: most {most:.4}, cost {:.3}",
-            i, f.joint, fit.costs[i]
-        );
-        assert!(
-            most < if i == 0 { 0.003 } else { 0.03 },
-            "{} moved {most}",
-            f.joint.kind()
-        );
+        let bound = match (i, f.joint) {
+            (0, Joint::Revolute { .. }) => 1f64.to_radians(),
+            (0, Joint::Prismatic { .. }) => 0.005,
+            _ => 0.03,
+        };
+        assert!(most < bound, "{i} {:?} moved {most}", f.joint);
     }
     assert!(fit.still_cost <= fit.costs[0] * 1.05 + 1e-3, "{fit:?}");
     // Standing still describes it: nothing moved that the edges would have to explain.
