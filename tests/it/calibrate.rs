@@ -88,6 +88,15 @@ fn the_scene_cameras_view_of_the_microwave_gives_its_pose_back() {
     assert!(dot(axis, z) > 0.99999, "{axis:?} against {z:?}");
 }
 
+/// The reprojection RMS (px) a calibration file's header states.
+fn rms_of(text: &str) -> f64 {
+    text.split("reprojection RMS ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap()
+}
+
 #[test]
 fn the_marked_rbo_microwave_frame_calibrates_in_front_of_the_oven() {
     let points = root().join("data/rbo/microwave01.points.toml");
@@ -100,12 +109,7 @@ fn the_marked_rbo_microwave_frame_calibrates_in_front_of_the_oven() {
     assert!(axis[0] > 0.5, "{axis:?}");
     assert!(stdout.contains("RMS"), "{stdout}");
     // Five marks to about 3 px on a model made from them agree to about that.
-    let rms: f64 = text
-        .split("reprojection RMS ")
-        .nth(1)
-        .and_then(|r| r.split(' ').next())
-        .and_then(|v| v.parse().ok())
-        .unwrap();
+    let rms = rms_of(&text);
     assert!(rms < 3.0, "{text}");
 }
 
@@ -115,12 +119,7 @@ fn the_marked_rbo_cabinet_frame_calibrates_to_a_pixel_and_sees_the_top_drawers_f
     let dir = tempfile::tempdir().unwrap();
     let (_, text, pose) = calibrate(&points, Some("scenes/rbo-cabinet"), dir.path());
     // Ten marks on a model made from the same frame: they agree to about the marking's 2 px.
-    let rms: f64 = text
-        .split("reprojection RMS ")
-        .nth(1)
-        .and_then(|r| r.split(' ').next())
-        .and_then(|v| v.parse().ok())
-        .unwrap();
+    let rms = rms_of(&text);
     assert!(rms < 2.0, "{text}");
     let c = pose.translation;
     // In front of the cabinet's front (x = 0.73) and between its top and bottom, looking at it.
