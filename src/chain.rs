@@ -272,7 +272,45 @@ pub fn tracked_parts(obs: &Observation, scene: &Scene) -> Result<TrackedParts, C
             out.slides.insert(a.name.clone(), s);
         }
     }
+    if !obs.objects.is_empty() {
+        out.held = held_spans(&observe_contacts(obs, scene, to_world).contact_events);
+    }
     Ok(out)
+}
+
+/// The spans of the hands' observed contacts, by what they touched: from each begin to its end
+/// (or on past the recording's end).
+fn held_spans(
+    events: &[crate::demo::ContactEvent],
+) -> std::collections::BTreeMap<String, Vec<(crate::demo::TimeNs, crate::demo::TimeNs)>> {
+    use crate::demo::ContactChange;
+    let mut open = std::collections::BTreeMap::new();
+    let mut out: std::collections::BTreeMap<String, Vec<_>> = std::collections::BTreeMap::new();
+    let mut sorted: Vec<&crate::demo::ContactEvent> = events.iter().collect();
+    sorted.sort_by_key(|e| e.t_ns);
+    for e in sorted {
+        let other = match (e.a.starts_with("hand_"), e.b.starts_with("hand_")) {
+            (true, false) => &e.b,
+            (false, true) => &e.a,
+            _ => continue,
+        };
+        match e.change {
+            ContactChange::Begin => {
+                open.entry(other.clone()).or_insert(e.t_ns);
+            }
+            ContactChange::End => {
+                if let Some(from) = open.remove(other) {
+                    out.entry(other.clone()).or_default().push((from, e.t_ns));
+                }
+            }
+        }
+    }
+    for (other, from) in open {
+        out.entry(other)
+            .or_default()
+            .push((from, crate::demo::TimeNs::MAX));
+    }
+    out
 }
 
 /// The matcher the chain uses: the embedded word vectors and the default coefficients.

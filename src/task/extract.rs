@@ -314,9 +314,10 @@ pub fn extract_with(
     let mut fits = Vec::new();
     let mut notes = tracked_notes;
     let mut held: Option<String> = None;
-    // The part whose handle the hand let go of after its last turn, where nothing has
-    // happened since: a next turn of it goes on holding, as the demonstrator did.
-    let mut turned: Option<String> = None;
+    // The handle the hand let go of after its last turn, where nothing has happened since,
+    // and when that turn's segment ended: a next turn of it goes on holding where the
+    // recording shows the hand on it in between.
+    let mut turned: Option<(String, crate::demo::TimeNs)> = None;
     // How far each articulation has been opened by the task so far (rad, or m for a slide).
     let mut opened: std::collections::BTreeMap<String, f64> = Default::default();
     let turn_context = TurnContext {
@@ -440,7 +441,11 @@ pub fn extract_with(
                         section.instruction, section.text
                     )));
                 }
-                if turned.as_deref() == Some(grasp_name.as_str()) {
+                let start = segments[d.segment].start_ns;
+                let held_on = turned.as_ref().is_some_and(|(g, end)| {
+                    *g == grasp_name && parts.held_throughout(&grasp_name, *end, start)
+                });
+                if held_on {
                     // Turned again straight after its last turn: the release and the retreat
                     // after that turn are undone, and the hand holds on.
                     steps.truncate(steps.len().saturating_sub(2));
@@ -521,7 +526,7 @@ pub fn extract_with(
                     moved.point - moved.approach * HANDLE_RETREAT,
                     moved.approach,
                 ));
-                turned = Some(grasp_name.clone());
+                turned = Some((grasp_name.clone(), segments[d.segment].end_ns));
                 continue;
             }
             Event::Take { surface, .. } => {

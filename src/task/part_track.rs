@@ -112,6 +112,23 @@ pub struct TrackedParts {
     pub hinges: std::collections::BTreeMap<String, TrackedHinge>,
     /// Parts that moved without turning.
     pub slides: std::collections::BTreeMap<String, TrackedSlide>,
+    /// When the recording shows a hand on each object it touched (by the object's contact
+    /// name): the intervals from a contact's begin to its end.
+    pub held: std::collections::BTreeMap<String, Vec<(crate::demo::TimeNs, crate::demo::TimeNs)>>,
+}
+
+impl TrackedParts {
+    /// Whether the recording shows a hand on `entity` throughout `from` to `to`.
+    pub fn held_throughout(
+        &self,
+        entity: &str,
+        from: crate::demo::TimeNs,
+        to: crate::demo::TimeNs,
+    ) -> bool {
+        self.held
+            .get(entity)
+            .is_some_and(|spans| spans.iter().any(|&(a, b)| a <= from && b >= to))
+    }
 }
 
 /// Poses that moved less than this from the first one say nothing of a slide (m).
