@@ -229,8 +229,26 @@ pub fn validate_observed(
 }
 
 /// The task model from the understood demonstration, with the hinges of the parts the
-/// recording tracks ([`tracked_parts`]) and how far their tracks show them moved.
+/// recording tracks ([`tracked_parts`]), how far their tracks show them moved, and where the
+/// hands held on ([`observed_states`]).
 pub fn learn_task(
+    obs: &Observation,
+    scene: &Scene,
+    name: &str,
+    understood: (
+        &Segments,
+        &[Description],
+        &MatchedSections,
+        &[crate::demo::PathPoint],
+    ),
+) -> Result<Extracted, ChainError> {
+    let seen = observed_states(obs, scene).ok();
+    learn_task_seen(obs, scene, name, understood, seen.as_ref().map(|s| &s.0))
+}
+
+/// [`learn_task`] with the recording's observed contacts given (none where it tracks no
+/// objects).
+fn learn_task_seen(
     obs: &Observation,
     scene: &Scene,
     name: &str,
@@ -240,8 +258,12 @@ pub fn learn_task(
         &MatchedSections,
         &[crate::demo::PathPoint],
     ),
+    observed: Option<&ObservedContacts>,
 ) -> Result<Extracted, ChainError> {
-    let parts = tracked_parts(obs, scene)?;
+    let mut parts = tracked_parts(obs, scene)?;
+    if let Some(o) = observed {
+        parts.held = o.hand_spans();
+    }
     let openings = part_openings(obs, scene, frame_to_world(obs, scene)?);
     extract_with(
         name,
@@ -272,45 +294,7 @@ pub fn tracked_parts(obs: &Observation, scene: &Scene) -> Result<TrackedParts, C
             out.slides.insert(a.name.clone(), s);
         }
     }
-    if !obs.objects.is_empty() {
-        out.held = held_spans(&observe_contacts(obs, scene, to_world).contact_events);
-    }
     Ok(out)
-}
-
-/// The spans of the hands' observed contacts, by what they touched: from each begin to its end
-/// (or on past the recording's end).
-fn held_spans(
-    events: &[crate::demo::ContactEvent],
-) -> std::collections::BTreeMap<String, Vec<(crate::demo::TimeNs, crate::demo::TimeNs)>> {
-    use crate::demo::ContactChange;
-    let mut open = std::collections::BTreeMap::new();
-    let mut out: std::collections::BTreeMap<String, Vec<_>> = std::collections::BTreeMap::new();
-    let mut sorted: Vec<&crate::demo::ContactEvent> = events.iter().collect();
-    sorted.sort_by_key(|e| e.t_ns);
-    for e in sorted {
-        let other = match (e.a.starts_with("hand_"), e.b.starts_with("hand_")) {
-            (true, false) => &e.b,
-            (false, true) => &e.a,
-            _ => continue,
-        };
-        match e.change {
-            ContactChange::Begin => {
-                open.entry(other.clone()).or_insert(e.t_ns);
-            }
-            ContactChange::End => {
-                if let Some(from) = open.remove(other) {
-                    out.entry(other.clone()).or_default().push((from, e.t_ns));
-                }
-            }
-        }
-    }
-    for (other, from) in open {
-        out.entry(other)
-            .or_default()
-            .push((from, crate::demo::TimeNs::MAX));
-    }
-    out
 }
 
 /// The matcher the chain uses: the embedded word vectors and the default coefficients.
@@ -417,13 +401,17 @@ pub fn run_chain_with(
     describer: &dyn Describer,
 ) -> Result<ChainOutput, ChainError> {
     let (segments, descriptions, matched, path) = understand_with(demo, scene, matcher, describer)?;
-    let extracted = learn_task(
+    // Observed once, for the task (where the hands held on) and for the verdict; a task that
+    // cannot be learned is the error to report first.
+    let seen = observed_states(demo, scene);
+    let extracted = learn_task_seen(
         demo,
         scene,
         name,
         (&segments, &descriptions, &matched, &path),
+        seen.as_ref().ok().map(|s| &s.0),
     )?;
-    let (observed, expected) = observed_states(demo, scene)?;
+    let (observed, expected) = seen?;
     let (run, verdict) =
         validate(scene, &extracted.task, &expected).map_err(|e| err(Stage::Sim, e))?;
     Ok(ChainOutput {

@@ -158,6 +158,16 @@ pub fn twist_about(q: DQuat, axis: DVec3) -> f64 {
     a.sin().atan2(a.cos())
 }
 
+/// The indices of `count` of `n` items spread evenly over them, the first and the last
+/// included (all of them where `count` is `n` or more).
+pub fn spread(n: usize, count: usize) -> Vec<usize> {
+    match (count.min(n), n) {
+        (0, _) => Vec::new(),
+        (1, _) => vec![0],
+        (k, n) => (0..k).map(|i| i * (n - 1) / (k - 1)).collect(),
+    }
+}
+
 /// Angle of the rotation between two orientations (rad).
 pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
     let d = (a.inverse() * b).normalize();
@@ -248,4 +258,18 @@ pub fn mean_pose_near(poses: &[Iso3], near: &Iso3, tolerance: f64) -> Option<Iso
             }
         });
     Some(Iso3::from_parts(t, q.normalize()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_takes_the_ends_and_even_steps_between() {
+        assert_eq!(spread(10, 3), vec![0, 4, 9]);
+        assert_eq!(spread(13, 4), vec![0, 4, 8, 12]);
+        assert_eq!(spread(5, 12), vec![0, 1, 2, 3, 4]);
+        assert_eq!(spread(7, 1), vec![0]);
+        assert!(spread(0, 3).is_empty() && spread(4, 0).is_empty());
+    }
 }

@@ -187,10 +187,10 @@ impl PartWatch {
                 let edges = e.fit();
                 let edge_problem = edge_problem(&edges, e.frames());
                 let (method, fits, why) = match (&corner_problem, &edge_problem) {
-                    (None, _) => ("corners", fits, None),
-                    (Some(_), None) => ("edges", edges.fits.clone(), None),
+                    (None, _) => (FollowedBy::Corners, fits, None),
+                    (Some(_), None) => (FollowedBy::Edges, edges.fits.clone(), None),
                     (Some(c), Some(e)) => (
-                        "corners",
+                        FollowedBy::Corners,
                         fits,
                         Some(format!("by its corners, {c}; by its edges, {e}")),
                     ),
@@ -358,6 +358,25 @@ pub fn fit_problem(fit: &JointFit, frames: usize) -> Option<String> {
     }
 }
 
+/// What a part's joint was told from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FollowedBy {
+    /// The corners followed on its face by optical flow.
+    Corners,
+    /// The edges on its face.
+    Edges,
+}
+
+impl FollowedBy {
+    /// "corners" or "edges".
+    pub fn name(self) -> &'static str {
+        match self {
+            FollowedBy::Corners => "corners",
+            FollowedBy::Edges => "edges",
+        }
+    }
+}
+
 /// What a video showed of one part.
 #[derive(Clone, Debug)]
 pub struct PartFit {
@@ -375,8 +394,8 @@ pub struct PartFit {
     pub edge_points: Vec<DVec3>,
     /// Frames in all.
     pub frames: usize,
-    /// What its joint was told from: "corners" or "edges".
-    pub method: &'static str,
+    /// What its joint was told from.
+    pub method: FollowedBy,
     /// Every joint hypothesis fitted by that method, the best first.
     pub fits: Vec<JointFit>,
     /// What its edges showed.
@@ -431,12 +450,12 @@ pub fn draw_frame(image: &mut Image, index: usize, frame: &TrackedFrame, parts: 
     use crate::track::overlay;
     let (w, h) = (image.width as f64, image.height as f64);
     for part in parts {
-        if part.method == "edges" {
+        if part.method == FollowedBy::Edges {
             for p in part.placed(&part.edge_points, index).unwrap_or_default() {
                 overlay::disc(image, p, 1.5, overlay::MOVING);
             }
         }
-        let corners: &[Vec<(usize, [f64; 2])>] = if part.method == "corners" {
+        let corners: &[Vec<(usize, [f64; 2])>] = if part.method == FollowedBy::Corners {
             &part.corners
         } else {
             &[]
@@ -489,14 +508,7 @@ pub fn drawn_frames(
     parts: &[PartFit],
     count: usize,
 ) -> Result<Vec<crate::demo::RgbFrame>, String> {
-    let n = tracks.frames.len();
-    let wanted: Vec<usize> = match (count, n) {
-        (0, _) | (_, 0) => Vec::new(),
-        (1, _) => vec![0],
-        _ => (0..count.min(n))
-            .map(|i| i * (n - 1) / (count.min(n) - 1))
-            .collect(),
-    };
+    let wanted = crate::geom::spread(tracks.frames.len(), count);
     let mut out = Vec::new();
     drawn(path, tracks, parts, |index, image| {
         if wanted.contains(&index) {

@@ -131,10 +131,6 @@ pub fn video_demonstration(
     Ok(demo)
 }
 
-/// Frames of a video drawn over (landmarks, the parts' fitted outlines) that its
-/// demonstration carries as camera images, for the report.
-const DRAWN_FRAMES: usize = 12;
-
 /// Tracks `video` and makes its demonstration, with `options` for the tracker; where a
 /// scene and a calibration are given, the scene's articulated parts are followed too and
 /// become the demonstration's object tracks.
@@ -147,8 +143,13 @@ pub fn track_demonstration(
     let setup = v.setup()?;
     let (tracks, parts) = track_parts(video, options, &setup, scene, |_, _| {})?;
     let mut demo = video_demonstration(video, &tracks, &setup)?;
-    demo.frames = lfo::chain::video::drawn_frames(video, &tracks, &parts, DRAWN_FRAMES)
-        .map_err(|e| bad(format!("{}: {e}", video.display())))?;
+    demo.frames = lfo::chain::video::drawn_frames(
+        video,
+        &tracks,
+        &parts,
+        lfo::report::artifacts::KEPT_IMAGES,
+    )
+    .map_err(|e| bad(format!("{}: {e}", video.display())))?;
     demo.objects = part_tracks(parts);
     Ok(demo)
 }
@@ -222,19 +223,19 @@ fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> S
         .map(|o| format!("{} {:.2} px", o.joint.kind(), o.rms_px))
         .collect();
     let (seen, still) = match part.method {
-        "edges" => {
+        lfo::chain::video::FollowedBy::Edges => {
             let (moved, share) = lfo::chain::video::edge_explained(&part.edges);
             (
                 "edge point sightings",
                 format!(
                     "; {:.2} px² a point against {:.2} standing still; it explains {:.0} % of the {moved} frames where it moves the part",
                     part.edges.costs.first().copied().unwrap_or(f64::NAN),
-                    part.edges.still_cost,
+                    part.edges.still_cost(),
                     100.0 * share
                 ),
             )
         }
-        _ => ("corner sightings", String::new()),
+        lfo::chain::video::FollowedBy::Corners => ("corner sightings", String::new()),
     };
     format!(
         "the {} is {kind} along {}{through}, {range} {unit}, in {} of {} frames, by its {} ({:.2} px over {} of {} {seen}; other fits: {}{still})",
@@ -242,7 +243,7 @@ fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> S
         f(axis),
         best.values.iter().flatten().count(),
         part.frames,
-        part.method,
+        part.method.name(),
         best.rms_px,
         best.inliers,
         best.sightings,

@@ -504,9 +504,6 @@ fn contacts_section(html: &mut String, a: &Artifacts) {
     html.push_str("</table></section>\n");
 }
 
-/// Most camera images the report shows.
-const CAMERA_IMAGES: usize = 12;
-
 /// The demonstration's camera images, where it has any (for a video: its frames drawn over
 /// with the hands tracked and the parts' fitted joints), evenly spread over the recording.
 fn camera_section(html: &mut String, a: &Artifacts) {
@@ -520,18 +517,13 @@ fn camera_section(html: &mut String, a: &Artifacts) {
         "<p class=\"caption\">{} of the recording's {} images: for a video, the hand's landmarks \
          (red) and each articulated part's outline as its fitted joint places it (green), with \
          the points it was followed by (yellow).</p>",
-        frames.len().min(CAMERA_IMAGES),
+        frames.len().min(super::artifacts::KEPT_IMAGES),
         frames.len()
     );
     html.push_str("<div class=\"frames\">\n");
     let b64 = base64::engine::general_purpose::STANDARD;
-    let n = frames.len().min(CAMERA_IMAGES);
-    for i in 0..n {
-        let f = &frames[if n > 1 {
-            i * (frames.len() - 1) / (n - 1)
-        } else {
-            0
-        }];
+    for i in crate::geom::spread(frames.len(), super::artifacts::KEPT_IMAGES) {
+        let f = &frames[i];
         let mime = match f.format.as_str() {
             "jpeg" | "jpg" => "image/jpeg",
             "png" => "image/png",

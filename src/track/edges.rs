@@ -15,7 +15,7 @@
 
 use super::articulated::{face_normal, hypotheses, on_plane, Joint, JointFit};
 use super::depth::project_front;
-use super::flow::Gray;
+use super::flow::{Gray, Region};
 use super::part::{inside, Occluder, PartModel};
 use super::roi::Image;
 use crate::demo::Intrinsics;
@@ -88,16 +88,12 @@ struct Measured {
 impl Measured {
     /// The mean robust cost per point looked for: the squared distance, capped at the inlier
     /// bound's square, which is also what a point whose edge was not found costs.
-    fn cost(&self, bound: f64, shift: f64) -> f64 {
+    fn cost(&self, bound: f64) -> f64 {
         if self.looked == 0 {
             return f64::INFINITY;
         }
         let c2 = bound * bound;
-        let found: f64 = self
-            .found
-            .iter()
-            .map(|(r, j)| (r - j * shift).powi(2).min(c2))
-            .sum();
+        let found: f64 = self.found.iter().map(|(r, _)| (r * r).min(c2)).sum();
         (found + (self.looked - self.found.len()) as f64 * c2) / self.looked as f64
     }
 }
@@ -207,14 +203,13 @@ impl EdgeTracker {
     }
 
     /// Every hypothesis as followed, the best (the smallest mean robust cost per edge point
-    /// over the frames) first; `still` is the cost of the part standing still throughout.
+    /// over the frames) first, with what standing still costs.
     pub fn fit(&self) -> EdgeFit {
         let mut follows: Vec<&Follow> = self.follows.iter().collect();
         follows.sort_by(|a, b| a.mean_cost().total_cmp(&b.mean_cost()));
         EdgeFit {
             costs: follows.iter().map(|f| f.mean_cost()).collect(),
             fits: follows.iter().map(|f| f.joint_fit()).collect(),
-            still_cost: self.still.mean_cost(),
             frame_costs: follows.first().map(|f| f.costs.clone()).unwrap_or_default(),
             frame_shares: follows
                 .first()
@@ -239,10 +234,11 @@ impl EdgeTracker {
         else {
             return Vec::new();
         };
-        let (lo, hi) = bounds(&outline, gray);
+        // A pixel's gradient needs its neighbours: the image's border rows are left out.
+        let r = Region::around(&outline, gray.width, gray.height);
         let mut candidates = Vec::new();
-        for y in lo[1]..hi[1] {
-            for x in lo[0]..hi[0] {
+        for y in r.y0.max(1)..r.y1.min(gray.height.saturating_sub(1)) {
+            for x in r.x0.max(1)..r.x1.min(gray.width.saturating_sub(1)) {
                 let px = [x as f64, y as f64];
                 if !inside(&outline, px, p.margin_px) || occluders.iter().any(|o| o.covers(px)) {
                     continue;
@@ -310,22 +306,6 @@ fn reversed(joint: Joint) -> Joint {
     }
 }
 
-/// The pixel box (lowest and one past the highest) of a polygon, within the image.
-fn bounds(outline: &[[f64; 2]], gray: &Gray) -> ([usize; 2], [usize; 2]) {
-    let clamp = |v: f64, n: usize| v.clamp(1.0, n.saturating_sub(1) as f64) as usize;
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in outline {
-        for i in 0..2 {
-            lo[i] = lo[i].min(p[i]);
-            hi[i] = hi[i].max(p[i]);
-        }
-    }
-    (
-        [clamp(lo[0], gray.width), clamp(lo[1], gray.height)],
-        [clamp(hi[0], gray.width), clamp(hi[1], gray.height)],
-    )
-}
-
 /// The image's gradient at a sub-pixel place (central differences of bilinear samples).
 fn gradient(gray: &Gray, p: [f64; 2]) -> [f64; 2] {
     let s = |x: f64, y: f64| gray.sample(x, y) as f64;
@@ -346,12 +326,11 @@ struct View<'a> {
 }
 
 impl View<'_> {
-    /// Where an edge point shows under the joint at value `v`: its pixel and its unit normal
-    /// towards the brighter side.
-    fn place(&self, joint: &Joint, v: f64, e: &EdgePoint) -> Option<([f64; 2], [f64; 2])> {
-        let pose = self.start * joint.motion(v);
-        let a = project_front(self.k, (pose * e.local).to_array())?;
-        let b = project_front(self.k, (pose * (e.local + e.across * 0.002)).to_array())?;
+    /// Where an edge point shows with the part at `pose` (camera frame): its pixel and its
+    /// unit normal towards the brighter side.
+    fn place(&self, pose: &Iso3, e: &EdgePoint) -> Option<([f64; 2], [f64; 2])> {
+        let a = project_front(self.k, (*pose * e.local).to_array())?;
+        let b = project_front(self.k, (*pose * (e.local + e.across * 0.002)).to_array())?;
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let len = dx.hypot(dy);
         (len > 0.05).then_some((a, [dx / len, dy / len]))
@@ -392,12 +371,16 @@ impl View<'_> {
     fn measure(&self, joint: &Joint, v: f64, reach: f64) -> Measured {
         let (w, h) = (self.gray.width as f64, self.gray.height as f64);
         let dv = 1e-4;
+        let (pose, nudged) = (
+            self.start * joint.motion(v),
+            self.start * joint.motion(v + dv),
+        );
         let mut m = Measured::default();
         let margin = reach + 2.0;
         for e in self.points {
             // A point put behind the camera, out of the image or onto a face seen edge-on
             // finds no edge: a joint value cannot gain by hiding the points it does not fit.
-            let placed = self.place(joint, v, e).filter(|(at, _)| {
+            let placed = self.place(&pose, e).filter(|(at, _)| {
                 at[0] >= margin && at[1] >= margin && at[0] <= w - margin && at[1] <= h - margin
             });
             if let Some((at, _)) = placed {
@@ -412,7 +395,7 @@ impl View<'_> {
             let Some(d) = self.edge_along(at, n, reach) else {
                 continue;
             };
-            let j = self.place(joint, v + dv, e).map_or(0.0, |(b, _)| {
+            let j = project_front(self.k, (nudged * e.local).to_array()).map_or(0.0, |b| {
                 ((b[0] - at[0]) * n[0] + (b[1] - at[1]) * n[1]) / dv
             });
             m.found.push((d, j));
@@ -428,7 +411,7 @@ impl View<'_> {
         let mut best: Option<(f64, f64)> = None;
         for s in [-1.0, -0.5, 0.0, 0.5, 1.0] {
             let v = (f.value + s * f.limit).max(f.floor());
-            let c = self.measure(&f.joint, v, reach).cost(p.inlier_px, 0.0);
+            let c = self.measure(&f.joint, v, reach).cost(p.inlier_px);
             if best.is_none_or(|(bc, _)| c < bc) {
                 best = Some((c, v));
             }
@@ -492,7 +475,7 @@ impl View<'_> {
         // A frame with every point hidden tells nothing: it costs as if none was found.
         f.costs.push(match m.looked {
             0 => p.inlier_px * p.inlier_px,
-            _ => m.cost(p.inlier_px, 0.0),
+            _ => m.cost(p.inlier_px),
         });
         f.looked += m.looked;
         let mut inliers = 0;
@@ -517,11 +500,7 @@ impl Follow {
     /// The mean over the frames of each frame's mean cost per edge point: every frame counts
     /// alike, however many of its points were hidden.
     fn mean_cost(&self) -> f64 {
-        if self.costs.is_empty() {
-            f64::INFINITY
-        } else {
-            self.costs.iter().sum::<f64>() / self.costs.len() as f64
-        }
+        mean_or_infinity(&self.costs)
     }
 
     fn joint_fit(&self) -> JointFit {
@@ -537,6 +516,23 @@ impl Follow {
     }
 }
 
+/// The mean of `costs`, infinite where there are none.
+fn mean_or_infinity(costs: &[f64]) -> f64 {
+    if costs.is_empty() {
+        f64::INFINITY
+    } else {
+        costs.iter().sum::<f64>() / costs.len() as f64
+    }
+}
+
+impl EdgeFit {
+    /// The mean robust cost per edge point over the frames with the part standing still
+    /// throughout (px²).
+    pub fn still_cost(&self) -> f64 {
+        mean_or_infinity(&self.still_frame_costs)
+    }
+}
+
 /// What the edges on a part's face showed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EdgeFit {
@@ -545,8 +541,6 @@ pub struct EdgeFit {
     pub fits: Vec<JointFit>,
     /// Each one's mean robust cost per edge point looked for (px²), in the same order.
     pub costs: Vec<f64>,
-    /// The same cost with the part standing still throughout.
-    pub still_cost: f64,
     /// The best hypothesis' mean cost per edge point in each frame (px²).
     pub frame_costs: Vec<f64>,
     /// The share of the edge points looked for in each frame that the best hypothesis finds

@@ -5,6 +5,9 @@
 
 use super::roi::Image;
 
+/// The binomial kernel [1 4 6 4 1] / 16 the image is blurred by.
+const BINOMIAL: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
+
 /// A grey image in floating point (0 to 255), rows top to bottom.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gray {
@@ -52,7 +55,6 @@ impl Gray {
 
     /// The image blurred by the binomial kernel [1 4 6 4 1] / 16 and halved in each direction.
     fn half(&self) -> Gray {
-        const K: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
         let (w, h) = (self.width.div_ceil(2), self.height.div_ceil(2));
         // Horizontal pass at the kept columns, then vertical at the kept rows.
         let mut rows = vec![0.0f32; w * self.height];
@@ -60,7 +62,7 @@ impl Gray {
             for x in 0..w {
                 let cx = 2 * x as isize;
                 rows[y * w + x] = (0..5)
-                    .map(|i| K[i] * self.at(cx + i as isize - 2, y as isize))
+                    .map(|i| BINOMIAL[i] * self.at(cx + i as isize - 2, y as isize))
                     .sum();
             }
         }
@@ -74,7 +76,7 @@ impl Gray {
             for x in 0..w {
                 let cy = 2 * y as isize;
                 data[y * w + x] = (0..5)
-                    .map(|i| K[i] * horizontal.at(x as isize, cy + i as isize - 2))
+                    .map(|i| BINOMIAL[i] * horizontal.at(x as isize, cy + i as isize - 2))
                     .sum();
             }
         }
@@ -88,7 +90,6 @@ impl Gray {
     /// The image blurred by the binomial kernel [1 4 6 4 1] / 16 in each direction, at full
     /// size.
     pub fn blurred(&self) -> Gray {
-        const K: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
         let (w, h) = (self.width, self.height);
         let pass = |src: &Gray, dx: isize, dy: isize| {
             let mut data = vec![0.0f32; w * h];
@@ -96,7 +97,8 @@ impl Gray {
                 for x in 0..w as isize {
                     data[y as usize * w + x as usize] = (0..5)
                         .map(|i| {
-                            K[i] * src.at(x + (i as isize - 2) * dx, y + (i as isize - 2) * dy)
+                            BINOMIAL[i]
+                                * src.at(x + (i as isize - 2) * dx, y + (i as isize - 2) * dy)
                         })
                         .sum();
                 }
@@ -339,6 +341,20 @@ pub struct Region {
     pub x1: usize,
     /// One past the last row.
     pub y1: usize,
+}
+
+impl Region {
+    /// The pixels of a `width` x `height` image that a polygon's box covers.
+    pub fn around(outline: &[[f64; 2]], width: usize, height: usize) -> Region {
+        let (xs, ys) = (outline.iter().map(|p| p[0]), outline.iter().map(|p| p[1]));
+        let clamp = |v: f64, hi: usize| v.clamp(0.0, hi as f64) as usize;
+        Region {
+            x0: clamp(xs.clone().fold(f64::INFINITY, f64::min).floor(), width),
+            y0: clamp(ys.clone().fold(f64::INFINITY, f64::min).floor(), height),
+            x1: clamp(xs.fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, width),
+            y1: clamp(ys.fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, height),
+        }
+    }
 }
 
 /// Shi-Tomasi corners of a pyramid's full-resolution image (from the gradients it holds)

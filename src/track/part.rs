@@ -378,26 +378,7 @@ impl PartTracker {
                 .saturating_sub(self.features.len()),
             ..self.params.corners
         };
-        let (xs, ys) = (outline.iter().map(|p| p[0]), outline.iter().map(|p| p[1]));
-        let clamp = |v: f64, hi: usize| v.clamp(0.0, hi as f64) as usize;
-        let region = Region {
-            x0: clamp(
-                xs.clone().fold(f64::INFINITY, f64::min).floor(),
-                image.width,
-            ),
-            y0: clamp(
-                ys.clone().fold(f64::INFINITY, f64::min).floor(),
-                image.height,
-            ),
-            x1: clamp(
-                xs.fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0,
-                image.width,
-            ),
-            y1: clamp(
-                ys.fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0,
-                image.height,
-            ),
-        };
+        let region = Region::around(&outline, image.width, image.height);
         for pixel in corners(pyramid, region, keep, &have, &params) {
             if let Some(local) = self.on_face(pixel) {
                 let id = self.history.len();

@@ -93,7 +93,7 @@ pub fn expected_from_events(
 ) -> Vec<ContactState> {
     let grasps: BTreeSet<String> = scene.config.grasps.iter().map(|g| g.name.clone()).collect();
     let rename = |e: &str| -> String {
-        if e == "hand_right" || e == "hand_left" {
+        if observed::is_hand_entity(e) {
             "gripper".into()
         } else {
             e.to_string()

@@ -35,6 +35,41 @@ pub struct ObservedContacts {
     pub notes: Vec<String>,
 }
 
+impl ObservedContacts {
+    /// The spans of the hands' contacts, by what they touched: from each begin to its end (or
+    /// on past the recording's end).
+    pub fn hand_spans(&self) -> std::collections::BTreeMap<String, Vec<(TimeNs, TimeNs)>> {
+        let mut open = std::collections::BTreeMap::new();
+        let mut out: std::collections::BTreeMap<String, Vec<_>> = Default::default();
+        for e in &self.contact_events {
+            let other = match (is_hand_entity(&e.a), is_hand_entity(&e.b)) {
+                (true, false) => &e.b,
+                (false, true) => &e.a,
+                _ => continue,
+            };
+            match e.change {
+                ContactChange::Begin => {
+                    open.entry(other.clone()).or_insert(e.t_ns);
+                }
+                ContactChange::End => {
+                    if let Some(from) = open.remove(other) {
+                        out.entry(other.clone()).or_default().push((from, e.t_ns));
+                    }
+                }
+            }
+        }
+        for (other, from) in open {
+            out.entry(other).or_default().push((from, TimeNs::MAX));
+        }
+        out
+    }
+}
+
+/// Whether a contact entity is one of the demonstrator's hands.
+pub fn is_hand_entity(name: &str) -> bool {
+    Hand::BOTH.into_iter().any(|h| hand_entity(h) == name)
+}
+
 /// A track in the world frame: times and poses, bad samples dropped.
 type Track = Vec<(TimeNs, Iso3)>;
 
@@ -585,6 +620,25 @@ mod tests {
     use super::*;
     use crate::demo::{HandSample, Metadata, ObjectTrack, PoseSample, Reference};
     use crate::validate::{describe_state, expected_from_events};
+
+    #[test]
+    fn a_hands_contacts_become_spans_by_what_it_touched() {
+        let o = ObservedContacts {
+            contact_events: vec![
+                event(1, ContactChange::Begin, "hand_right", "handle"),
+                event(2, ContactChange::Begin, "cup", "table"),
+                event(3, ContactChange::End, "handle", "hand_right"),
+                event(4, ContactChange::Begin, "hand_left", "cup"),
+                event(5, ContactChange::Begin, "hand_right", "handle"),
+            ],
+            ..Default::default()
+        };
+        let spans = o.hand_spans();
+        // The cup on the table is no hand's; a contact still on at the end runs on past it.
+        assert_eq!(spans.len(), 2);
+        assert_eq!(spans["handle"], vec![(1, 3), (5, TimeNs::MAX)]);
+        assert_eq!(spans["cup"], vec![(4, TimeNs::MAX)]);
+    }
 
     /// Speeds (m/s) of a still track's jitter: a 3-D Gaussian's length, 4 cm/s per axis.
     fn jitter_speeds(n: usize, seed: u64) -> Vec<f64> {

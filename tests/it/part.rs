@@ -306,7 +306,7 @@ fn a_plain_door_is_followed_by_its_edges_about_its_hinge() {
     );
     assert!(best.rms_px < 0.7, "{} px", best.rms_px);
     // Standing still explains the edges far worse, and so does the next hypothesis.
-    assert!(fit.still_cost > 4.0 * fit.costs[0], "{fit:?}");
+    assert!(fit.still_cost() > 4.0 * fit.costs[0], "{fit:?}");
     assert!(fit.costs[1] > 2.0 * fit.costs[0], "{:?}", fit.costs);
     assert_eq!(lfo::chain::video::edge_problem(&fit, values.len()), None);
     eprintln!(
@@ -315,7 +315,7 @@ fn a_plain_door_is_followed_by_its_edges_about_its_hinge() {
         worst.to_degrees(),
         best.rms_px,
         fit.costs,
-        fit.still_cost
+        fit.still_cost()
     );
 }
 
@@ -330,7 +330,7 @@ fn a_plain_drawer_front_pulled_out_is_followed_by_its_edges_as_a_slide() {
     assert!(axis.x.abs() > 0.999, "axis {axis}");
     let last = best.values.last().copied().flatten().expect("last frame") * axis.x.signum();
     assert!((last - 0.2).abs() < 0.005, "pulled out {last:.4} m");
-    assert!(fit.still_cost > 4.0 * fit.costs[0], "{fit:?}");
+    assert!(fit.still_cost() > 4.0 * fit.costs[0], "{fit:?}");
 }
 
 #[test]
@@ -355,7 +355,7 @@ fn a_plain_door_left_shut_is_followed_as_standing_still() {
         };
         assert!(most < bound, "{i} {:?} moved {most}", f.joint);
     }
-    assert!(fit.still_cost <= fit.costs[0] * 1.05 + 1e-3, "{fit:?}");
+    assert!(fit.still_cost() <= fit.costs[0] * 1.05 + 1e-3, "{fit:?}");
     // Standing still describes it: nothing moved that the edges would have to explain.
     assert_eq!(lfo::chain::video::edge_problem(&fit, 20), None);
 }
