@@ -7,7 +7,7 @@
 use crate::demo::{Intrinsics, ObjectTrack};
 use crate::geom::Iso3;
 use crate::scene::Scene;
-use crate::track::articulated::{Joint, JointFit, JointParams};
+use crate::track::articulated::{face_normal, Joint, JointFit, JointParams};
 use crate::track::depth::project_front;
 use crate::track::edges::{EdgeFit, EdgeParams, EdgeTracker};
 use crate::track::part::{Occluder, PartModel, PartParams, PartTracker};
@@ -35,7 +35,10 @@ pub fn part_model(
     let start = camera_to_world.inverse() * link_world;
     let eye = start.inverse_transform_point(DVec3::ZERO);
     let project = |p: DVec3| project_front(k, (start * p).to_array());
-    let boxes = object_boxes(scene, &a.object, &link_world);
+    let boxes: Vec<(Iso3, Cuboid)> = object_boxes(scene, &a.object, &link_world)
+        .into_iter()
+        .map(|(_, pose, c)| (pose, c))
+        .collect();
     let mut best: Option<(f64, Vec<DVec3>)> = None;
     for shape in &model.shapes[index] {
         let Some(cuboid) = shape.shape.as_cuboid() else {
@@ -69,9 +72,9 @@ pub fn part_model(
     })
 }
 
-/// Every box-shaped collision of an object with its joints at zero, and its pose in the frame
-/// of the link at `frame` (world).
-fn object_boxes(scene: &Scene, object: &str, frame: &Iso3) -> Vec<(Iso3, Cuboid)> {
+/// Every box-shaped collision of an object with its joints at zero: its link's name, and its
+/// pose in the frame `frame` (world).
+fn object_boxes<'a>(scene: &'a Scene, object: &str, frame: &Iso3) -> Vec<(&'a str, Iso3, Cuboid)> {
     let Some(model) = scene.object(object).and_then(|o| o.model.as_ref()) else {
         return Vec::new();
     };
@@ -83,11 +86,125 @@ fn object_boxes(scene: &Scene, object: &str, frame: &Iso3) -> Vec<(Iso3, Cuboid)
         };
         for shape in shapes {
             if let Some(c) = shape.shape.as_cuboid() {
-                out.push((to_frame * world * shape.local, *c));
+                out.push((link.name.as_str(), to_frame * world * shape.local, *c));
             }
         }
     }
     out
+}
+
+/// The eight corners of the box `c` at `pose`.
+fn box_corners(pose: &Iso3, c: &Cuboid) -> [DVec3; 8] {
+    let h = c.half_extents.as_dvec3();
+    std::array::from_fn(|i| {
+        let sign = |bit: usize| if i & (1 << bit) == 0 { -1.0 } else { 1.0 };
+        *pose * DVec3::new(sign(0) * h.x, sign(1) * h.y, sign(2) * h.z)
+    })
+}
+
+/// An articulated part against the body of its object, to tell a joint that moves the part
+/// out of the body (a door swung open, a drawer pulled) from one that moves it into it (the
+/// door turned into the cavity, the drawer pushed past shut), which no closed part can do.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// The part's frame in the object's frame, with every joint at zero.
+    to_object: Iso3,
+    /// The corners of the part's boxes, in its frame.
+    corners: Vec<DVec3>,
+    /// The least and greatest corner of the box along the object's axes that holds the
+    /// object's other boxes.
+    lo: DVec3,
+    hi: DVec3,
+    /// The axis of the body's side that the part's face looks out of, and which way it
+    /// faces along it (+1 or -1).
+    front: (usize, f64),
+}
+
+impl Body {
+    /// The part the scene's articulation `articulation` moves, whose face `face` (in its
+    /// frame) is seen from `eye` (in its frame), against the rest of its object; none where
+    /// either has no box-shaped collision.
+    pub fn of(scene: &Scene, articulation: &str, face: &[DVec3], eye: DVec3) -> Option<Body> {
+        let a = scene.articulation(articulation)?;
+        let link = scene.articulation_link(articulation)?;
+        let object = scene.link_pose(&a.object, None)?;
+        let to_object = object.inverse() * scene.link_pose(&a.object, Some(&link))?;
+        let boxes = object_boxes(scene, &a.object, &object);
+        let (own, rest): (Vec<_>, Vec<_>) = boxes.iter().partition(|(l, _, _)| *l == link);
+        let inverse = to_object.inverse();
+        let corners: Vec<DVec3> = own
+            .iter()
+            .flat_map(|(_, pose, c)| box_corners(&(inverse * *pose), c))
+            .collect();
+        let others: Vec<DVec3> = rest
+            .iter()
+            .flat_map(|(_, pose, c)| box_corners(pose, c))
+            .collect();
+        let first = *others.first()?;
+        corners.first()?;
+        let (lo, hi) = others
+            .iter()
+            .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+        let centre = face.iter().sum::<DVec3>() / face.len().max(1) as f64;
+        let mut normal = face_normal(face)?;
+        if normal.dot(eye - centre) < 0.0 {
+            normal = -normal;
+        }
+        let out = to_object.rotation * normal;
+        let axis = (0..3)
+            .max_by(|&i, &j| out[i].abs().total_cmp(&out[j].abs()))
+            .unwrap_or(0);
+        Some(Body {
+            to_object,
+            corners,
+            lo,
+            hi,
+            front: (axis, out[axis].signum()),
+        })
+    }
+
+    /// How far a point of the object's frame inside the body's box lies behind the side the
+    /// part looks out of (m; zero outside the box).
+    fn depth(&self, p: DVec3) -> f64 {
+        if p.cmplt(self.lo).any() || p.cmpgt(self.hi).any() {
+            return 0.0;
+        }
+        let (axis, sign) = self.front;
+        if sign > 0.0 {
+            self.hi[axis] - p[axis]
+        } else {
+            p[axis] - self.lo[axis]
+        }
+    }
+
+    /// At joint value `v` of `joint` (in the part's frame), the most any corner of the part
+    /// has gone deeper into the body's box than it lies at rest, and the farthest any corner
+    /// has moved (m).
+    pub fn intrusion(&self, joint: &Joint, v: f64) -> (f64, f64) {
+        let motion = joint.motion(v);
+        self.corners
+            .iter()
+            .fold((0.0f64, 0.0f64), |(deep, far), c| {
+                let (at_rest, moved) = (self.to_object * *c, self.to_object * (motion * *c));
+                (
+                    deep.max(self.depth(moved) - self.depth(at_rest)),
+                    far.max(moved.distance(at_rest)),
+                )
+            })
+    }
+
+    /// Whether `fit` moves the part into the body: at the farthest value it reaches on
+    /// either side of rest, a corner of the part goes deeper into the body than half the
+    /// farthest any corner moved (a drawer pushed in goes as deep as it moves, the free edge
+    /// of a door turned inwards nearly so; a part moving out goes no deeper at all).
+    pub fn entered_by(&self, fit: &JointFit) -> bool {
+        let values = fit.values.iter().flatten().copied();
+        let (lo, hi) = values.fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        [lo, hi].into_iter().filter(|v| away(fit, *v)).any(|v| {
+            let (deep, far) = self.intrusion(&fit.joint, v);
+            deep > 0.5 * far
+        })
+    }
 }
 
 /// The share of a face's points (a 5 x 5 grid over it) that `eye` sees, no box of `boxes`
@@ -140,22 +257,40 @@ fn shoelace(p: &[[f64; 2]]) -> f64 {
 
 /// The scene's articulated parts followed through a calibrated video, frame by frame.
 pub struct PartWatch {
-    trackers: Vec<(PartTracker, EdgeTracker)>,
+    parts: Vec<Watched>,
+}
+
+/// One part as watched: by its corners, by its edges, and against its object's body.
+struct Watched {
+    corners: PartTracker,
+    edges: EdgeTracker,
+    body: Option<Body>,
+}
+
+impl Watched {
+    /// Whether `fit` is a motion the part can make: none into its object's body.
+    fn possible(&self, fit: &JointFit) -> bool {
+        self.body.as_ref().is_none_or(|b| !b.entered_by(fit))
+    }
 }
 
 impl PartWatch {
     /// Watches every articulated part of `scene` that a camera at `camera_to_world` with
     /// intrinsics `k` sees; an error names a part that cannot be followed.
     pub fn new(scene: &Scene, camera_to_world: &Iso3, k: Intrinsics) -> Result<PartWatch, String> {
-        let mut trackers = Vec::new();
+        let mut parts = Vec::new();
         for a in &scene.config.articulations {
             let Some(model) = part_model(scene, &a.name, camera_to_world, &k) else {
                 continue;
             };
-            let edges = EdgeTracker::new(k, model.clone(), EdgeParams::default())?;
-            trackers.push((PartTracker::new(k, model, PartParams::default())?, edges));
+            let eye = model.start.inverse_transform_point(DVec3::ZERO);
+            parts.push(Watched {
+                body: Body::of(scene, &a.name, &model.face, eye),
+                edges: EdgeTracker::new(k, model.clone(), EdgeParams::default())?,
+                corners: PartTracker::new(k, model, PartParams::default())?,
+            });
         }
-        Ok(PartWatch { trackers })
+        Ok(PartWatch { parts })
     }
 
     /// Follows the parts into the next frame, with the hands tracked in it.
@@ -166,25 +301,33 @@ impl PartWatch {
             .iter()
             .flat_map(|hand| Occluder::of_hand(&hand.pixels(w, h)))
             .collect();
-        for (corners, edges) in &mut self.trackers {
-            corners.step(frame.t, image, &occluders);
-            edges.step(image, &occluders);
+        for part in &mut self.parts {
+            part.corners.step(frame.t, image, &occluders);
+            part.edges.step(image, &occluders);
         }
     }
 
     /// What was followed of each part: the joint fitted to its corners
     /// ([`PartTracker::fit`]) where that explains them, else the joint its edges follow where
-    /// that explains them, else neither, with why.
+    /// that explains them, else neither, with why. Joints that move a part into its object's
+    /// body ([`Body::entered_by`]) are left out.
     pub fn fits(&self) -> Vec<PartFit> {
-        self.trackers
+        self.parts
             .iter()
-            .map(|(t, e)| {
-                let fits = t.fit(&JointParams::default());
+            .map(|part| {
+                let (t, e) = (&part.corners, &part.edges);
+                let mut fits = t.fit(&JointParams::default());
+                let fitted = fits.len();
+                fits.retain(|f| part.possible(f));
                 let corner_problem = match fits.first() {
+                    None if fitted > 0 => {
+                        Some("every joint fitted to its corners moves it into its object".into())
+                    }
                     None => Some("no corners were followed on it".to_owned()),
                     Some(f) => fit_problem(f, t.frames()),
                 };
-                let edges = e.fit();
+                let edges = e.fit().keeping(|f| part.possible(f));
+                let edges = explaining_first(edges, e.frames());
                 let edge_problem = edge_problem(&edges, e.frames());
                 let (method, fits, why) = match (&corner_problem, &edge_problem) {
                     (None, _) => (FollowedBy::Corners, fits, None),
@@ -220,7 +363,7 @@ impl PartWatch {
 
 /// Fewest of the edge points looked for in a frame that must land on an edge (within the
 /// inlier bound) for the frame to be explained: half.
-pub const MIN_EDGE_SHARE: f64 = 0.5;
+pub const MIN_EDGE_SHARE: f64 = crate::track::edges::MIN_FOUND_SHARE;
 
 /// Fewest of the frames where the part is away from rest that its joint must explain, for its
 /// edges to describe it: a joint that explains some stretches of a video and loses the part in
@@ -243,25 +386,23 @@ fn away(fit: &JointFit, v: f64) -> bool {
     }
 }
 
-/// The frames where the best joint the edges followed moves the part away from rest.
-fn moved_frames(fit: &EdgeFit) -> Vec<usize> {
-    let Some(best) = fit.fits.first() else {
+/// The frames where hypothesis `i` of the edges' fit moves the part away from rest.
+fn moved_frames(fit: &EdgeFit, i: usize) -> Vec<usize> {
+    let Some(f) = fit.fits.get(i) else {
         return Vec::new();
     };
-    (0..best.values.len())
-        .filter(|&i| best.values[i].is_some_and(|v| away(best, v)))
+    (0..f.values.len())
+        .filter(|&j| f.values[j].is_some_and(|v| away(f, v)))
         .collect()
 }
 
-/// The share of `frames` in which at least half the edge points looked for lie on an edge.
-fn explained_share(fit: &EdgeFit, frames: &[usize]) -> f64 {
+/// The share of `frames` in which hypothesis `i` finds at least half the edge points it
+/// looks for on an edge.
+fn explained_share(fit: &EdgeFit, i: usize, frames: &[usize]) -> f64 {
+    let shares = fit.frame_shares.get(i).map_or(&[][..], Vec::as_slice);
     frames
         .iter()
-        .filter(|&&i| {
-            fit.frame_shares
-                .get(i)
-                .is_some_and(|s| *s >= MIN_EDGE_SHARE)
-        })
+        .filter(|&&j| shares.get(j).is_some_and(|s| *s >= MIN_EDGE_SHARE))
         .count() as f64
         / frames.len().max(1) as f64
 }
@@ -269,19 +410,53 @@ fn explained_share(fit: &EdgeFit, frames: &[usize]) -> f64 {
 /// Of the frames where the best joint the edges followed moves the part away from rest, how
 /// many there are and the share it explains (half its edge points on an edge).
 pub fn edge_explained(fit: &EdgeFit) -> (usize, f64) {
-    let moved = moved_frames(fit);
-    (moved.len(), explained_share(fit, &moved))
+    let moved = moved_frames(fit, 0);
+    (moved.len(), explained_share(fit, 0, &moved))
+}
+
+/// How much of the part's motion hypothesis `i` explains: over the frames where it moves the
+/// part, the sum of how much less its edges cost than standing still's (px² a point).
+pub fn motion_gain(fit: &EdgeFit, i: usize) -> f64 {
+    let costs = fit.frame_costs.get(i).map_or(&[][..], Vec::as_slice);
+    moved_frames(fit, i)
+        .into_iter()
+        .map(|j| {
+            let still = fit.still_frame_costs.get(j).copied().unwrap_or(0.0);
+            still - costs.get(j).copied().unwrap_or(still)
+        })
+        .sum()
+}
+
+/// The edges' fit with the hypothesis that describes the part ([`edge_problem`]) and explains
+/// the most of its motion ([`motion_gain`]) first; as it was, cheapest first, where none
+/// describes it. The cheapest hypothesis overall can be one that nudges the part in the many
+/// frames where glare or a shadow shifts its edges; the part's joint is the one that follows
+/// it through the frames where it clearly moves.
+pub fn explaining_first(fit: EdgeFit, frames: usize) -> EdgeFit {
+    let best = (0..fit.fits.len())
+        .filter(|&i| hypothesis_problem(&fit, i, frames).is_none())
+        .map(|i| (motion_gain(&fit, i), i))
+        .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
+    match best {
+        Some((_, i)) => fit.with_first(i),
+        None => fit,
+    }
 }
 
 /// Why the joint the edges on a part followed does not describe it: too few edges on its
 /// face, too few frames placed, or, where it moved, too many frames whose edges are not found
-/// where the joint puts them, or edges no better explained than by standing still; none where
-/// it does.
+/// where the joint puts them, or edges no better explained than by standing still (and where
+/// it never moved, too many frames unexplained by rest); none where it does.
 pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
-    let Some(best) = fit.fits.first() else {
+    hypothesis_problem(fit, 0, frames)
+}
+
+/// [`edge_problem`] for hypothesis `i` of the fit.
+fn hypothesis_problem(fit: &EdgeFit, i: usize, frames: usize) -> Option<String> {
+    let Some(f) = fit.fits.get(i) else {
         return Some("it has no joint hypothesis".into());
     };
-    let placed = best.values.iter().flatten().count();
+    let placed = f.values.iter().flatten().count();
     if fit.points < MIN_EDGE_POINTS {
         return Some(format!(
             "{} edge points were found on its face, fewer than {MIN_EDGE_POINTS}",
@@ -293,23 +468,34 @@ pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
             "edges enough to place it were found in {placed} of {frames} frames, under half"
         ));
     }
-    let moved = moved_frames(fit);
+    let moved = moved_frames(fit, i);
     if moved.is_empty() {
-        return None;
+        let all: Vec<usize> = (0..f.values.len())
+            .filter(|&j| f.values[j].is_some())
+            .collect();
+        let explained = explained_share(fit, i, &all);
+        return (explained < MIN_EXPLAINED_FRAMES).then(|| {
+            format!(
+                "it never moves, and standing still explains {:.0} % of the frames (half its edge points on an edge), under {:.0} %",
+                100.0 * explained,
+                100.0 * MIN_EXPLAINED_FRAMES
+            )
+        });
     }
+    let costs = fit.frame_costs.get(i).map_or(&[][..], Vec::as_slice);
     let mean = |v: &[f64]| {
         moved
             .iter()
-            .map(|&i| v.get(i).copied().unwrap_or(0.0))
+            .map(|&j| v.get(j).copied().unwrap_or(0.0))
             .sum::<f64>()
             / moved.len() as f64
     };
-    let explained = explained_share(fit, &moved);
-    let (cost, still) = (mean(&fit.frame_costs), mean(&fit.still_frame_costs));
+    let explained = explained_share(fit, i, &moved);
+    let (cost, still) = (mean(costs), mean(&fit.still_frame_costs));
     if explained < MIN_EXPLAINED_FRAMES {
         Some(format!(
             "its best joint ({}) explains {:.0} % of the {} frames where it moves it (half its edge points on an edge), under {:.0} %: it loses the part in the others",
-            best.joint.kind(),
+            f.joint.kind(),
             100.0 * explained,
             moved.len(),
             100.0 * MIN_EXPLAINED_FRAMES
@@ -317,7 +503,7 @@ pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
     } else if cost > MAX_EDGE_COST_SHARE * still {
         Some(format!(
             "where its best joint ({}) moves it, its edges cost {cost:.2} px² a point against {still:.2} standing still: the motion explains them no better than {:.0} % of that",
-            best.joint.kind(),
+            f.joint.kind(),
             100.0 * MAX_EDGE_COST_SHARE
         ))
     } else {

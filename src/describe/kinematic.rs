@@ -529,7 +529,7 @@ impl KinematicDescriber {
             };
             let mut off: Vec<f64> = pts
                 .iter()
-                .filter_map(|p| Some((v(p) - handle(part.at(p.t_ns)?)).length()))
+                .filter_map(|p| Some(tracked.hand_distance(v(p), handle(part.at(p.t_ns)?))))
                 .collect();
             off.sort_by(f64::total_cmp);
             let near = off.get(off.len() / 2).is_some_and(|d| *d <= self.hold);

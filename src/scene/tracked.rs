@@ -301,9 +301,19 @@ pub struct Tracked {
     pub parts: Vec<PartOpening>,
     /// The tracked free objects.
     pub objects: Vec<ObjectSupport>,
+    /// Where the hand path comes from one camera's image (its depth from the hand's size),
+    /// the camera's place (world): along the ray from it, a hand's place is least sure.
+    pub one_view: Option<DVec3>,
 }
 
 impl Tracked {
+    /// How far the hand at `hand` is from `point` (world, m): the distance between them, or,
+    /// where the hand path comes from one camera, the distance of `point` from the camera's
+    /// ray through the hand, its depth along the ray being the least sure of its coordinates.
+    pub fn hand_distance(&self, hand: DVec3, point: DVec3) -> f64 {
+        hand_distance(self.one_view, hand, point)
+    }
+
     /// The opening of the articulation `name`, where its part is tracked.
     pub fn part(&self, name: &str) -> Option<&PartOpening> {
         self.parts.iter().find(|p| p.articulation == name)
@@ -352,6 +362,28 @@ pub fn tracked(obs: &Observation, scene: &Scene, to_world: Option<Iso3>) -> Trac
     Tracked {
         parts: part_openings(obs, scene, to_world),
         objects,
+        one_view: one_view(obs, to_world),
+    }
+}
+
+/// Where a recording's hand paths come from one camera's image (its hand landmarks, their
+/// depth from the hand's size), the camera's place in the world; `to_world` maps the
+/// recording's frame (the camera's) into the world.
+pub fn one_view(obs: &Observation, to_world: Option<Iso3>) -> Option<DVec3> {
+    (!obs.landmarks.is_empty() && obs.intrinsics.is_some())
+        .then(|| to_world.unwrap_or(Iso3::IDENTITY).translation)
+}
+
+/// How far a hand at `hand` is from `point` (m): the distance between them, or where the
+/// hand's path comes from one camera at `eye`, the distance of `point` from the camera's ray
+/// through the hand (its depth along the ray being the least sure of its coordinates).
+pub fn hand_distance(eye: Option<DVec3>, hand: DVec3, point: DVec3) -> f64 {
+    match eye {
+        Some(eye) if (hand - eye).length() > 1e-9 => {
+            let ray = (hand - eye).normalize();
+            (point - eye).reject_from_normalized(ray).length()
+        }
+        _ => (hand - point).length(),
     }
 }
 

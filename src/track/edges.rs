@@ -22,6 +22,10 @@ use crate::demo::Intrinsics;
 use crate::geom::Iso3;
 use rapier3d::glamx::DVec3;
 
+/// Least share of a face's edge points that must land on an edge for a frame to show the
+/// part where a joint value puts it: half.
+pub const MIN_FOUND_SHARE: f64 = 0.5;
+
 /// Settings of the edge tracker.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EdgeParams {
@@ -46,6 +50,11 @@ pub struct EdgeParams {
     pub max_turn_rad: f64,
     /// The same for a slide (m).
     pub max_shift_m: f64,
+    /// A hypothesis moves from its last value only where at least this share of the edge
+    /// points looked for land on an edge (within the inlier bound) at the value it solves: a
+    /// frame where no value finds the part (hidden, in glare, or posed as the hypothesis
+    /// cannot pose it) does not carry it off.
+    pub min_share: f64,
 }
 
 impl Default for EdgeParams {
@@ -61,6 +70,7 @@ impl Default for EdgeParams {
             min_points: 12,
             max_turn_rad: 6f64.to_radians(),
             max_shift_m: 0.03,
+            min_share: MIN_FOUND_SHARE,
         }
     }
 }
@@ -86,6 +96,12 @@ struct Measured {
 }
 
 impl Measured {
+    /// The share of the points looked for found on an edge within the inlier bound.
+    fn share(&self, bound: f64) -> f64 {
+        let inliers = self.found.iter().filter(|(r, _)| r.abs() < bound).count();
+        inliers as f64 / self.looked.max(1) as f64
+    }
+
     /// The mean robust cost per point looked for: the squared distance, capped at the inlier
     /// bound's square, which is also what a point whose edge was not found costs.
     fn cost(&self, bound: f64) -> f64 {
@@ -210,11 +226,8 @@ impl EdgeTracker {
         EdgeFit {
             costs: follows.iter().map(|f| f.mean_cost()).collect(),
             fits: follows.iter().map(|f| f.joint_fit()).collect(),
-            frame_costs: follows.first().map(|f| f.costs.clone()).unwrap_or_default(),
-            frame_shares: follows
-                .first()
-                .map(|f| f.shares.clone())
-                .unwrap_or_default(),
+            frame_costs: follows.iter().map(|f| f.costs.clone()).collect(),
+            frame_shares: follows.iter().map(|f| f.shares.clone()).collect(),
             still_frame_costs: self.still.costs.clone(),
             points: self.points.len(),
         }
@@ -448,6 +461,9 @@ impl View<'_> {
             }
         }
         let m = self.measure(&f.joint, v, reach / 2.0);
+        if m.share(p.inlier_px) < p.min_share {
+            return Some((f.value, self.measure(&f.joint, f.value, reach / 2.0)));
+        }
         Some((v, m))
     }
 
@@ -478,15 +494,13 @@ impl View<'_> {
             _ => m.cost(p.inlier_px),
         });
         f.looked += m.looked;
-        let mut inliers = 0;
         for &(r, _) in &m.found {
             if r.abs() < p.inlier_px {
                 f.inlier_sq += r * r;
-                inliers += 1;
+                f.inliers += 1;
             }
         }
-        f.inliers += inliers;
-        f.shares.push(inliers as f64 / m.looked.max(1) as f64);
+        f.shares.push(m.share(p.inlier_px));
     }
 }
 
@@ -531,6 +545,51 @@ impl EdgeFit {
     pub fn still_cost(&self) -> f64 {
         mean_or_infinity(&self.still_frame_costs)
     }
+
+    /// The same fit with only the hypotheses that `keep` accepts, in the same order.
+    pub fn keeping(self, keep: impl Fn(&JointFit) -> bool) -> EdgeFit {
+        let mut out = EdgeFit {
+            fits: Vec::new(),
+            costs: Vec::new(),
+            frame_costs: Vec::new(),
+            frame_shares: Vec::new(),
+            still_frame_costs: self.still_frame_costs,
+            points: self.points,
+        };
+        let each = self.fits.into_iter().zip(self.costs);
+        let frames = self.frame_costs.into_iter().zip(self.frame_shares);
+        for ((fit, cost), (costs, shares)) in each.zip(frames) {
+            if keep(&fit) {
+                out.fits.push(fit);
+                out.costs.push(cost);
+                out.frame_costs.push(costs);
+                out.frame_shares.push(shares);
+            }
+        }
+        out
+    }
+
+    /// The same fit with hypothesis `i` put first, the others after it in their order.
+    pub fn with_first(mut self, i: usize) -> EdgeFit {
+        if i < self.fits.len() {
+            self.fits[..=i].rotate_right(1);
+            self.costs[..=i].rotate_right(1);
+            self.frame_costs[..=i].rotate_right(1);
+            self.frame_shares[..=i].rotate_right(1);
+        }
+        self
+    }
+
+    /// The best hypothesis' mean cost per edge point in each frame (px²); none without one.
+    pub fn best_frame_costs(&self) -> &[f64] {
+        self.frame_costs.first().map_or(&[], Vec::as_slice)
+    }
+
+    /// The share of the edge points looked for in each frame that the best hypothesis finds
+    /// on an edge; none without one.
+    pub fn best_frame_shares(&self) -> &[f64] {
+        self.frame_shares.first().map_or(&[], Vec::as_slice)
+    }
 }
 
 /// What the edges on a part's face showed.
@@ -541,11 +600,11 @@ pub struct EdgeFit {
     pub fits: Vec<JointFit>,
     /// Each one's mean robust cost per edge point looked for (px²), in the same order.
     pub costs: Vec<f64>,
-    /// The best hypothesis' mean cost per edge point in each frame (px²).
-    pub frame_costs: Vec<f64>,
-    /// The share of the edge points looked for in each frame that the best hypothesis finds
-    /// on an edge within the inlier bound.
-    pub frame_shares: Vec<f64>,
+    /// Each one's mean cost per edge point in each frame (px²), in the same order.
+    pub frame_costs: Vec<Vec<f64>>,
+    /// Each one's share of the edge points looked for in each frame that it finds on an edge
+    /// within the inlier bound, in the same order.
+    pub frame_shares: Vec<Vec<f64>>,
     /// Each frame's cost with the part standing still (px²).
     pub still_frame_costs: Vec<f64>,
     /// Edge points sampled on the face.

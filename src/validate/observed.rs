@@ -17,7 +17,8 @@ use super::surface_entity;
 use crate::demo::{ArticulationEvent, ContactChange, ContactEvent, Hand, Observation, TimeNs};
 use crate::geom::Iso3;
 use crate::scene::tracked::{
-    object_support, part_opening, smooth, steady, ObjectSupport, LOST_NS, SMOOTH_HALF_NS, STEADY_NS,
+    hand_distance, object_support, one_view, part_opening, smooth, steady, ObjectSupport, LOST_NS,
+    SMOOTH_HALF_NS, STEADY_NS,
 };
 use crate::scene::Scene;
 use rapier3d::glamx::DVec3;
@@ -81,6 +82,10 @@ const MOVING_SPEED: f64 = 0.05;
 /// The farthest a tracked hand can be from what it holds (m): a body tracker's hand point
 /// is at the palm or the wrist, and biased by centimetres.
 const MAX_HOLD_M: f64 = 0.15;
+/// The hands' tracks, and where their paths come from one camera's image, the camera's place
+/// ([`one_view`]).
+type Seen<'a> = (&'a [(Hand, HandTrack)], Option<DVec3>);
+
 /// Margin over the carrying distance within which a hand is at an object it takes (m).
 const REACH_MARGIN_M: f64 = 0.02;
 
@@ -106,6 +111,7 @@ pub fn observe_contacts(
         })
         .filter(|(_, t): &(Hand, HandTrack)| !t.is_empty())
         .collect();
+    let eye = one_view(obs, to_world);
     let mut out = ObservedContacts::default();
     for track in &obs.objects {
         let poses: Track = track
@@ -117,10 +123,10 @@ pub fn observe_contacts(
             continue;
         }
         if let Some(a) = scene.articulation(&track.name) {
-            articulation(scene, &a.name, &poses, &hands, &mut out);
+            articulation(scene, &a.name, &poses, (&hands, eye), &mut out);
         } else if let Some(o) = scene.object(&track.name) {
             if !o.config.fixed && o.model.is_none() {
-                free_object(scene, &track.name, &poses, &hands, &mut out);
+                free_object(scene, &track.name, &poses, (&hands, eye), &mut out);
             }
         }
     }
@@ -249,12 +255,12 @@ const ENDS_WINDOW_NS: TimeNs = 1_000_000_000;
 /// the samples left are those with the hand away. Where no tracked hand was near, the one
 /// hand the tracker lost throughout the run ([`lost_holder`]).
 fn holder(
-    hands: &[(Hand, HandTrack)],
+    (hands, eye): Seen,
     points: &[(TimeNs, DVec3)],
     a: usize,
     b: usize,
 ) -> Option<(usize, f64)> {
-    seen_holder(hands, points, a, b).or_else(|| lost_holder(hands, points[a].0, points[b].0))
+    seen_holder((hands, eye), points, a, b).or_else(|| lost_holder(hands, points[a].0, points[b].0))
 }
 
 /// Where no tracked hand was near a moving thing: the one hand the tracker lost from `t0`
@@ -275,7 +281,7 @@ fn lost_holder(hands: &[(Hand, HandTrack)], t0: TimeNs, t1: TimeNs) -> Option<(u
 
 /// The tracked hand near a moving thing ([`holder`]).
 fn seen_holder(
-    hands: &[(Hand, HandTrack)],
+    (hands, eye): Seen,
     points: &[(TimeNs, DVec3)],
     a: usize,
     b: usize,
@@ -286,12 +292,12 @@ fn seen_holder(
         .filter_map(|(k, (_, track))| {
             let d: Vec<f64> = points[a..=b]
                 .iter()
-                .filter_map(|(t, p)| Some((hand_at(track, *t)? - *p).length()))
+                .filter_map(|(t, p)| Some(hand_distance(eye, hand_at(track, *t)?, *p)))
                 .collect();
             let seen = (!d.is_empty())
                 .then(|| median(d))
                 .filter(|d| *d <= MAX_HOLD_M);
-            let hold = seen.or_else(|| ends_distance(track, points[a], points[b]))?;
+            let hold = seen.or_else(|| ends_distance(track, eye, points[a], points[b]))?;
             (hold <= MAX_HOLD_M).then_some((k, hold))
         })
         .min_by(|x, y| x.1.total_cmp(&y.1))
@@ -302,6 +308,7 @@ fn seen_holder(
 /// farther of the two; none where the hand was not tracked then.
 fn ends_distance(
     track: &HandTrack,
+    eye: Option<DVec3>,
     (ta, pa): (TimeNs, DVec3),
     (tb, pb): (TimeNs, DVec3),
 ) -> Option<f64> {
@@ -310,7 +317,7 @@ fn ends_distance(
         let hi = track.partition_point(|s| s.0 <= to);
         track[lo..hi]
             .iter()
-            .map(|s| (s.1 - p).length())
+            .map(|s| hand_distance(eye, s.1, p))
             .min_by(f64::total_cmp)
     };
     let at_start = closest(ta - ENDS_WINDOW_NS, tb, pa)?;
@@ -325,6 +332,7 @@ use crate::geom::upper_median as median;
 /// after `b`.
 fn hold_span(
     track: &HandTrack,
+    eye: Option<DVec3>,
     points: &[(TimeNs, DVec3)],
     a: usize,
     b: usize,
@@ -333,7 +341,7 @@ fn hold_span(
     let reach = hold + REACH_MARGIN_M;
     let near = |i: usize| {
         hand_at(track, points[i].0)
-            .map(|h| (h - points[i].1).length() <= reach)
+            .map(|h| hand_distance(eye, h, points[i].1) <= reach)
             .unwrap_or(false)
     };
     let mut start = a;
@@ -352,7 +360,7 @@ fn free_object(
     scene: &Scene,
     name: &str,
     poses: &Track,
-    hands: &[(Hand, HandTrack)],
+    (hands, eye): Seen,
     out: &mut ObservedContacts,
 ) {
     let Some(support) = object_support(scene, name, poses) else {
@@ -413,14 +421,14 @@ fn free_object(
         if !lifted && (after - before).length() <= support.moved() {
             continue;
         }
-        let Some((k, hold)) = holder(hands, &points, a, b) else {
+        let Some((k, hold)) = holder((hands, eye), &points, a, b) else {
             out.notes.push(format!(
                 "the {name} moves at {:.2} s with no hand tracked near it",
                 times[a] as f64 * 1e-9
             ));
             continue;
         };
-        let (t0, t1) = hold_span(&hands[k].1, &points, a, b, hold);
+        let (t0, t1) = hold_span(&hands[k].1, eye, &points, a, b, hold);
         let mut t1 = t1.max(times[b] + 1);
         if on[b].is_none() {
             // Nothing stays in the air by itself: the hand held the lifted object until
@@ -501,7 +509,7 @@ fn articulation(
     scene: &Scene,
     name: &str,
     poses: &Track,
-    hands: &[(Hand, HandTrack)],
+    (hands, eye): Seen,
     out: &mut ObservedContacts,
 ) {
     let Some(part) = part_opening(scene, name, poses) else {
@@ -552,10 +560,10 @@ fn articulation(
         if max - min < part.closed_max {
             continue;
         }
-        let Some((k, hold)) = holder(hands, &handle, a, b) else {
+        let Some((k, hold)) = holder((hands, eye), &handle, a, b) else {
             continue;
         };
-        let (t0, t1) = hold_span(&hands[k].1, &handle, a, b, hold);
+        let (t0, t1) = hold_span(&hands[k].1, eye, &handle, a, b, hold);
         let before = spans.last().map_or(TimeNs::MIN, |s| s.2);
         let t0 = held_from_change(&out.articulation_events, name, t0, before);
         let t1 = held_through_change(&out.articulation_events, name, t1);

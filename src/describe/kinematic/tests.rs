@@ -328,6 +328,7 @@ fn words_with_cup_track(
     let tracked = Tracked {
         parts: Vec::new(),
         objects: vec![crate::scene::tracked::object_support(s, "cup", poses).unwrap()],
+        one_view: None,
     };
     KinematicDescriber::default()
         .describe_seen(path, &tracked, segments, s)
