@@ -93,12 +93,14 @@ fn object_boxes<'a>(scene: &'a Scene, object: &str, frame: &Iso3) -> Vec<(&'a st
     out
 }
 
-/// The eight corners of the box `c` at `pose`.
-fn box_corners(pose: &Iso3, c: &Cuboid) -> [DVec3; 8] {
+/// The corners of the box `c` at `pose`, the middles of its edges and faces, and its centre:
+/// a 3 x 3 x 3 grid over it (a face's edges can lie on another box's sides, its middles
+/// inside them).
+fn box_points(pose: &Iso3, c: &Cuboid) -> [DVec3; 27] {
     let h = c.half_extents.as_dvec3();
     std::array::from_fn(|i| {
-        let sign = |bit: usize| if i & (1 << bit) == 0 { -1.0 } else { 1.0 };
-        *pose * DVec3::new(sign(0) * h.x, sign(1) * h.y, sign(2) * h.z)
+        let step = |k: usize| ((i / 3usize.pow(k as u32)) % 3) as f64 - 1.0;
+        *pose * DVec3::new(step(0) * h.x, step(1) * h.y, step(2) * h.z)
     })
 }
 
@@ -109,8 +111,8 @@ fn box_corners(pose: &Iso3, c: &Cuboid) -> [DVec3; 8] {
 pub struct Body {
     /// The part's frame in the object's frame, with every joint at zero.
     to_object: Iso3,
-    /// The corners of the part's boxes, in its frame.
-    corners: Vec<DVec3>,
+    /// Points over the part's boxes ([`box_points`]), in its frame.
+    points: Vec<DVec3>,
     /// The least and greatest corner of the box along the object's axes that holds the
     /// object's other boxes.
     lo: DVec3,
@@ -132,16 +134,16 @@ impl Body {
         let boxes = object_boxes(scene, &a.object, &object);
         let (own, rest): (Vec<_>, Vec<_>) = boxes.iter().partition(|(l, _, _)| *l == link);
         let inverse = to_object.inverse();
-        let corners: Vec<DVec3> = own
+        let points: Vec<DVec3> = own
             .iter()
-            .flat_map(|(_, pose, c)| box_corners(&(inverse * *pose), c))
+            .flat_map(|(_, pose, c)| box_points(&(inverse * *pose), c))
             .collect();
         let others: Vec<DVec3> = rest
             .iter()
-            .flat_map(|(_, pose, c)| box_corners(pose, c))
+            .flat_map(|(_, pose, c)| box_points(pose, c))
             .collect();
         let first = *others.first()?;
-        corners.first()?;
+        points.first()?;
         let (lo, hi) = others
             .iter()
             .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
@@ -156,7 +158,7 @@ impl Body {
             .unwrap_or(0);
         Some(Body {
             to_object,
-            corners,
+            points,
             lo,
             hi,
             front: (axis, out[axis].signum()),
@@ -177,25 +179,23 @@ impl Body {
         }
     }
 
-    /// At joint value `v` of `joint` (in the part's frame), the most any corner of the part
-    /// has gone deeper into the body's box than it lies at rest, and the farthest any corner
+    /// At joint value `v` of `joint` (in the part's frame), the most any point of the part's
+    /// boxes has gone deeper into the body's box than it lies at rest, and the farthest any
     /// has moved (m).
     pub fn intrusion(&self, joint: &Joint, v: f64) -> (f64, f64) {
         let motion = joint.motion(v);
-        self.corners
-            .iter()
-            .fold((0.0f64, 0.0f64), |(deep, far), c| {
-                let (at_rest, moved) = (self.to_object * *c, self.to_object * (motion * *c));
-                (
-                    deep.max(self.depth(moved) - self.depth(at_rest)),
-                    far.max(moved.distance(at_rest)),
-                )
-            })
+        self.points.iter().fold((0.0f64, 0.0f64), |(deep, far), c| {
+            let (at_rest, moved) = (self.to_object * *c, self.to_object * (motion * *c));
+            (
+                deep.max(self.depth(moved) - self.depth(at_rest)),
+                far.max(moved.distance(at_rest)),
+            )
+        })
     }
 
     /// Whether `fit` moves the part into the body: at the farthest value it reaches on
-    /// either side of rest, a corner of the part goes deeper into the body than half the
-    /// farthest any corner moved (a drawer pushed in goes as deep as it moves, the free edge
+    /// either side of rest, a point of the part goes deeper into the body than half the
+    /// farthest any point moved (a drawer pushed in goes as deep as it moves, the free edge
     /// of a door turned inwards nearly so; a part moving out goes no deeper at all).
     pub fn entered_by(&self, fit: &JointFit) -> bool {
         let values = fit.values.iter().flatten().copied();
@@ -770,5 +770,68 @@ mod tests {
         let behind = slab(DVec3::new(0.3, 0.0, 0.0), DVec3::new(0.1, 0.5, 0.5));
         let beside = slab(DVec3::new(-0.5, 0.5, 0.0), DVec3::new(0.05, 0.05, 0.05));
         assert_eq!(unhidden(&face, eye, &[own, behind, beside]), 1.0);
+    }
+
+    /// A door 0.4 wide, 0.3 tall and 0.02 thick hung on the front (x = 0) of a 0.3 m deep
+    /// body, its frame at its hinge (its left edge seen from the front, y = 0.2 of the body):
+    /// the door spans x -0.02..0 and y -0.4..0 of its frame.
+    fn door() -> Body {
+        let (pose, c) = slab(DVec3::new(-0.01, -0.2, 0.15), DVec3::new(0.01, 0.2, 0.15));
+        Body {
+            to_object: Iso3::from_translation(DVec3::new(0.0, 0.2, 0.0)),
+            points: box_points(&pose, &c).to_vec(),
+            lo: DVec3::new(0.0, -0.2, 0.0),
+            hi: DVec3::new(0.3, 0.2, 0.3),
+            front: (0, -1.0),
+        }
+    }
+
+    fn fit(joint: Joint, most: f64) -> JointFit {
+        JointFit {
+            joint,
+            values: vec![Some(0.0), Some(most / 2.0), Some(most), None],
+            rms_px: 0.0,
+            inliers: 0,
+            sightings: 0,
+            moving: Vec::new(),
+            bic: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_door_swung_out_is_possible_and_one_turned_into_its_body_is_not() {
+        let body = door();
+        // About its hinge (the door's back edge at x = 0, y = 0 of its frame, along z):
+        // turning about -z swings the free edge (y = -0.4) towards -x, out of the body.
+        let hinge = |z: f64| Joint::Revolute {
+            axis: DVec3::new(0.0, 0.0, z),
+            point: DVec3::ZERO,
+        };
+        let out = 30f64.to_radians();
+        let (deep, far) = body.intrusion(&hinge(-1.0), out);
+        assert_eq!(deep, 0.0);
+        assert!(!body.entered_by(&fit(hinge(-1.0), out)));
+        // Turned the other way, the free edge's back goes 0.4 sin 30° = 0.2 m behind the
+        // front (its middle: its corners lie on the body's top and bottom), and its front
+        // moved farthest, 2 (0.4^2 + 0.02^2)^0.5 sin 15°.
+        let (deep, far_in) = body.intrusion(&hinge(1.0), out);
+        assert!((deep - 0.4 * out.sin()).abs() < 1e-6, "{deep}");
+        let radius = (0.4f64.powi(2) + 0.02f64.powi(2)).sqrt();
+        assert!((far_in - 2.0 * radius * (out / 2.0).sin()).abs() < 1e-6);
+        assert!((far - far_in).abs() < 1e-6);
+        assert!(body.entered_by(&fit(hinge(1.0), out)));
+        // Less than a degree either way is rest: not judged.
+        assert!(!body.entered_by(&fit(hinge(1.0), 0.5f64.to_radians())));
+        // A slide out of the front is possible; pushed in, it goes as deep as it moves.
+        let slide = |x: f64| Joint::Prismatic {
+            axis: DVec3::new(x, 0.0, 0.0),
+        };
+        assert!(!body.entered_by(&fit(slide(-1.0), 0.1)));
+        let (deep, far) = body.intrusion(&slide(1.0), 0.1);
+        assert!((deep - 0.1).abs() < 1e-6 && (far - 0.1).abs() < 1e-6);
+        assert!(body.entered_by(&fit(slide(1.0), 0.1)));
+        // Sliding sideways past the body's side stays out of it.
+        let sideways = Joint::Prismatic { axis: DVec3::Y };
+        assert!(!body.entered_by(&fit(sideways, 0.1)));
     }
 }

@@ -711,4 +711,20 @@ mod tests {
         let support = object_support(&scene, "cup", &cup_track(&times, &vec![far; 20])).unwrap();
         assert!(support.on.iter().all(Option::is_none));
     }
+
+    #[test]
+    fn from_one_camera_a_hand_is_as_far_from_a_point_as_the_point_is_from_its_ray() {
+        // The camera at the origin, the hand seen 0.5 m along x; a handle 1 m along x and
+        // 0.1 m aside lies 0.1 m from the ray, whatever the hand's depth.
+        let (eye, hand, handle) = (
+            DVec3::ZERO,
+            DVec3::new(0.5, 0.0, 0.0),
+            DVec3::new(1.0, 0.1, 0.0),
+        );
+        assert!((hand_distance(Some(eye), hand, handle) - 0.1).abs() < 1e-12);
+        // Without one camera, the distance between them: (0.5^2 + 0.1^2)^0.5.
+        assert!((hand_distance(None, hand, handle) - 0.26f64.sqrt()).abs() < 1e-12);
+        // A hand at the camera itself has no ray: the distance between them.
+        assert!((hand_distance(Some(eye), eye, handle) - 1.01f64.sqrt()).abs() < 1e-12);
+    }
 }

@@ -295,6 +295,94 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
 }
 
 #[test]
+fn lfo_run_on_the_rbo_microwave_video_learns_the_doors_hinge_and_the_panda_turns_it() {
+    if !ready(false) {
+        return;
+    }
+    // The person swings the oven's door open (by eye, a third of a right angle) and shuts it,
+    // holding the stick on its free edge. The door's edges are followed under every joint
+    // that does not move it into the oven; the hinge found must be the model's (its left
+    // edge, vertical), and the Panda must open and shut it with the contact states the video
+    // shows. Told only to open it, the run fails where the door is shut again.
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("cal.toml");
+    assert_ok(&lfo(&[
+        "calibrate",
+        "--points",
+        "data/rbo/microwave01.points.toml",
+        "--scene",
+        "scenes/rbo-microwave",
+        "--out",
+        cal.to_str().unwrap(),
+    ]));
+    let run_with = |instructions: &str, out: &Path| {
+        lfo(&[
+            "run",
+            rbo("microwave01.avi").to_str().unwrap(),
+            "--scene",
+            "scenes/rbo-microwave",
+            "--instructions",
+            instructions,
+            "--calibration",
+            cal.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let out = dir.path().join("run");
+    let run = run_with("open the microwave; close the microwave", &out);
+    let err = String::from_utf8_lossy(&run.stderr);
+    let said = String::from_utf8_lossy(&run.stdout);
+    assert!(err.contains("the door is revolute"), "{err}");
+    assert_eq!(run.status.code(), Some(0), "{said}\n{err}");
+    assert!(said.contains("PASS"), "{said}");
+    let task: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("task.json")).unwrap()).unwrap();
+    let steps = task["steps"].as_array().unwrap();
+    let actions: Vec<&str> = steps
+        .iter()
+        .map(|s| s["action"].as_str().unwrap())
+        .collect();
+    let turns: Vec<&&str> = actions.iter().filter(|a| a.ends_with("_rotate")).collect();
+    assert_eq!(
+        turns,
+        [&"open_by_rotate", &"close_by_rotate"],
+        "{actions:?}"
+    );
+    let open = steps
+        .iter()
+        .find(|s| s["action"] == "open_by_rotate")
+        .unwrap();
+    let j = &open["joint"]["revolute"];
+    let f = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (axis, point) = (f(&j["axis"]), f(&j["point"]));
+    // The model's hinge: microwave.urdf's axis 0 0 -1 through (-0.02, 0.25) of the oven,
+    // which stands unturned at (0.60, 0.10) on the table.
+    assert!(-axis[2] > 5f64.to_radians().cos(), "axis {axis:?}");
+    let off = ((point[0] - 0.58).powi(2) + (point[1] - 0.35).powi(2)).sqrt();
+    assert!(
+        off < 0.03,
+        "hinge through {point:?}, {off} m off the model's"
+    );
+    let angle = j["angle"].as_f64().unwrap();
+    assert!(
+        (25f64.to_radians()..=55f64.to_radians()).contains(&angle),
+        "opened {} deg",
+        angle.to_degrees()
+    );
+    let only_open = run_with("open the microwave", &dir.path().join("open"));
+    let said = String::from_utf8_lossy(&only_open.stdout);
+    assert_eq!(only_open.status.code(), Some(1), "{said}");
+    assert!(said.contains("FAIL"), "{said}");
+}
+
+#[test]
 fn a_video_with_no_hand_exits_3_saying_so() {
     if !ready(false) || !ffmpeg() {
         return;
