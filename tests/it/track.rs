@@ -294,6 +294,54 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
     }
 }
 
+/// The camera's calibration of an RBO video made in `dir` from its committed marks
+/// (`data/rbo/NAME.points.toml`) in `scene`.
+fn calibrate_rbo(name: &str, scene: &str, dir: &Path) -> PathBuf {
+    let cal = dir.join(format!("{name}.cal.toml"));
+    assert_ok(&lfo(&[
+        "calibrate",
+        "--points",
+        &format!("data/rbo/{name}.points.toml"),
+        "--scene",
+        scene,
+        "--out",
+        cal.to_str().unwrap(),
+    ]));
+    cal
+}
+
+/// `lfo run` on the RBO video `NAME.avi` in `scene`, calibrated by `cal`, told
+/// `instructions`, into `out`.
+fn run_rbo(
+    name: &str,
+    scene: &str,
+    cal: &Path,
+    instructions: &str,
+    out: &Path,
+) -> std::process::Output {
+    lfo(&[
+        "run",
+        rbo(&format!("{name}.avi")).to_str().unwrap(),
+        "--scene",
+        scene,
+        "--instructions",
+        instructions,
+        "--calibration",
+        cal.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+/// A JSON array of numbers.
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
 #[test]
 fn lfo_run_on_the_rbo_microwave_video_learns_the_doors_hinge_and_the_panda_turns_it() {
     if !ready(false) {
@@ -305,30 +353,10 @@ fn lfo_run_on_the_rbo_microwave_video_learns_the_doors_hinge_and_the_panda_turns
     // edge, vertical), and the Panda must open and shut it with the contact states the video
     // shows. Told only to open it, the run fails where the door is shut again.
     let dir = tempfile::tempdir().unwrap();
-    let cal = dir.path().join("cal.toml");
-    assert_ok(&lfo(&[
-        "calibrate",
-        "--points",
-        "data/rbo/microwave01.points.toml",
-        "--scene",
-        "scenes/rbo-microwave",
-        "--out",
-        cal.to_str().unwrap(),
-    ]));
-    let run_with = |instructions: &str, out: &Path| {
-        lfo(&[
-            "run",
-            rbo("microwave01.avi").to_str().unwrap(),
-            "--scene",
-            "scenes/rbo-microwave",
-            "--instructions",
-            instructions,
-            "--calibration",
-            cal.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-    };
+    let scene = "scenes/rbo-microwave";
+    let cal = calibrate_rbo("microwave01", scene, dir.path());
+    let run_with =
+        |instructions: &str, out: &Path| run_rbo("microwave01", scene, &cal, instructions, out);
     let out = dir.path().join("run");
     let run = run_with("open the microwave; close the microwave", &out);
     let err = String::from_utf8_lossy(&run.stderr);
@@ -354,14 +382,7 @@ fn lfo_run_on_the_rbo_microwave_video_learns_the_doors_hinge_and_the_panda_turns
         .find(|s| s["action"] == "open_by_rotate")
         .unwrap();
     let j = &open["joint"]["revolute"];
-    let f = |v: &serde_json::Value| -> Vec<f64> {
-        v.as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect()
-    };
-    let (axis, point) = (f(&j["axis"]), f(&j["point"]));
+    let (axis, point) = (numbers(&j["axis"]), numbers(&j["point"]));
     // The model's hinge: microwave.urdf's axis 0 0 -1 through (-0.02, 0.25) of the oven,
     // which stands unturned at (0.60, 0.10) on the table.
     assert!(-axis[2] > 5f64.to_radians().cos(), "axis {axis:?}");
@@ -459,29 +480,16 @@ fn lfo_run_on_the_rbo_cabinet_video_learns_the_drawers_slide_and_the_panda_does_
     // the cabinet's model (its front's normal, chosen among seven joints), and the Panda must
     // do the four steps with the contact states the video shows.
     let dir = tempfile::tempdir().unwrap();
-    let cal = dir.path().join("cal.toml");
-    assert_ok(&lfo(&[
-        "calibrate",
-        "--points",
-        "data/rbo/cabinet01.points.toml",
-        "--scene",
-        "scenes/rbo-cabinet",
-        "--out",
-        cal.to_str().unwrap(),
-    ]));
+    let scene = "scenes/rbo-cabinet";
+    let cal = calibrate_rbo("cabinet01", scene, dir.path());
     let out = dir.path().join("run");
-    let run = lfo(&[
-        "run",
-        rbo("cabinet01.avi").to_str().unwrap(),
-        "--scene",
-        "scenes/rbo-cabinet",
-        "--instructions",
+    let run = run_rbo(
+        "cabinet01",
+        scene,
+        &cal,
         "open the drawer; close the drawer; open the drawer again; close the drawer",
-        "--calibration",
-        cal.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+        &out,
+    );
     let err = String::from_utf8_lossy(&run.stderr);
     let said = String::from_utf8_lossy(&run.stdout);
     assert!(err.contains("the drawer is prismatic"), "{err}");
@@ -518,12 +526,7 @@ fn lfo_run_on_the_rbo_cabinet_video_learns_the_drawers_slide_and_the_panda_does_
     );
     for s in steps.iter().filter(|s| s["action"] == "open_by_slide") {
         let j = &s["joint"]["prismatic"];
-        let d: Vec<f64> = j["direction"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
+        let d = numbers(&j["direction"]);
         // The model's slide: -x in the world (cabinet.urdf's axis, the cabinet unturned).
         assert!(-d[0] > 5f64.to_radians().cos(), "direction {d:?}");
         let travel = j["travel"].as_f64().unwrap();
