@@ -386,13 +386,13 @@ fn away(fit: &JointFit, v: f64) -> bool {
     }
 }
 
-/// The frames where hypothesis `i` of the edges' fit moves the part away from rest.
+/// The frames where hypothesis `i` of the edges' fit moves the part away from rest: its
+/// face's corners farther in the image than edges are looked for ([`EdgeFit::search_px`]),
+/// a motion no shift of the edges themselves (glare, exposure) mimics.
 fn moved_frames(fit: &EdgeFit, i: usize) -> Vec<usize> {
-    let Some(f) = fit.fits.get(i) else {
-        return Vec::new();
-    };
-    (0..f.values.len())
-        .filter(|&j| f.values[j].is_some_and(|v| away(f, v)))
+    let motions = fit.frame_motions.get(i).map_or(&[][..], Vec::as_slice);
+    (0..motions.len())
+        .filter(|&j| motions[j] > fit.search_px)
         .collect()
 }
 
@@ -833,5 +833,70 @@ mod tests {
         // Sliding sideways past the body's side stays out of it.
         let sideways = Joint::Prismatic { axis: DVec3::Y };
         assert!(!body.entered_by(&fit(sideways, 0.1)));
+    }
+
+    /// An edges' fit of 20 frames with the part open in frames 10-19: a small slide that
+    /// never moves the face 8 px (cheapest over the video: it fits the shut frames' shifted
+    /// edges), and a turn that follows the opening.
+    fn slide_and_turn() -> EdgeFit {
+        let n = 20;
+        let open = |j: usize| j >= 10;
+        let hinge = Joint::Revolute {
+            axis: DVec3::Z,
+            point: DVec3::ZERO,
+        };
+        let slide = Joint::Prismatic { axis: DVec3::Z };
+        let values = |most: f64| {
+            (0..n)
+                .map(|j| Some(if open(j) { most } else { 0.0 }))
+                .collect()
+        };
+        let hypothesis = |joint, most| JointFit {
+            values: values(most),
+            ..fit(joint, 0.0)
+        };
+        let by = |f: &dyn Fn(bool) -> f64| (0..n).map(|j| f(open(j))).collect::<Vec<f64>>();
+        EdgeFit {
+            fits: vec![hypothesis(slide, 0.006), hypothesis(hinge, 0.5)],
+            costs: vec![2.0, 3.0],
+            frame_costs: vec![
+                by(&|o| if o { 5.0 } else { 1.0 }),
+                by(&|o| if o { 2.0 } else { 4.0 }),
+            ],
+            frame_shares: vec![
+                by(&|o| if o { 0.3 } else { 0.9 }),
+                by(&|o| if o { 0.8 } else { 0.4 }),
+            ],
+            frame_motions: vec![
+                by(&|o| if o { 5.0 } else { 0.0 }),
+                by(&|o| if o { 40.0 } else { 0.0 }),
+            ],
+            still_frame_costs: by(&|o| if o { 5.0 } else { 4.0 }),
+            points: 100,
+            search_px: 8.0,
+        }
+    }
+
+    #[test]
+    fn the_joint_is_the_one_that_explains_the_parts_motion_not_the_cheapest() {
+        let fit = slide_and_turn();
+        // The slide never moves the face past the edge search: it must explain 80 % of all
+        // frames, and explains the 10 shut ones only (50 %).
+        assert!(moved_frames(&fit, 0).is_empty());
+        let why = hypothesis_problem(&fit, 0, 20).expect("the slide fails");
+        assert!(why.contains("never moves") && why.contains("50 %"), "{why}");
+        // The turn moves it in the 10 open frames, explains them all, at 2 px² against 5 for
+        // standing still: it describes the part, and gains 10 x 3 = 30 px² a point.
+        assert_eq!(moved_frames(&fit, 1), (10..20).collect::<Vec<_>>());
+        assert_eq!(hypothesis_problem(&fit, 1, 20), None);
+        assert!((motion_gain(&fit, 1) - 30.0).abs() < 1e-12);
+        let chosen = explaining_first(fit, 20);
+        assert!(matches!(chosen.fits[0].joint, Joint::Revolute { .. }));
+        assert_eq!(chosen.costs, [3.0, 2.0]);
+        assert_eq!(chosen.frame_motions[0][15], 40.0);
+        // Where none describes the part, the cheapest stays first.
+        let mut none = slide_and_turn();
+        none.frame_shares[1] = vec![0.1; 20];
+        assert_eq!(explaining_first(none, 20).costs, [2.0, 3.0]);
     }
 }

@@ -228,9 +228,32 @@ impl EdgeTracker {
             fits: follows.iter().map(|f| f.joint_fit()).collect(),
             frame_costs: follows.iter().map(|f| f.costs.clone()).collect(),
             frame_shares: follows.iter().map(|f| f.shares.clone()).collect(),
+            frame_motions: follows.iter().map(|f| self.motions(f)).collect(),
             still_frame_costs: self.still.costs.clone(),
             points: self.points.len(),
+            search_px: self.params.search_px,
         }
+    }
+
+    /// How far hypothesis `f` moves the face's corners in the image in each frame, from
+    /// where they are at rest: the farthest (px; none where the frame has no value).
+    fn motions(&self, f: &Follow) -> Vec<f64> {
+        let project = |pose: Iso3, p: DVec3| project_front(&self.k, (pose * p).to_array());
+        f.values
+            .iter()
+            .map(|v| {
+                let Some(v) = v else { return 0.0 };
+                let moved = self.model.start * f.joint.motion(*v);
+                self.model
+                    .face
+                    .iter()
+                    .filter_map(|c| {
+                        let (a, b) = (project(self.model.start, *c)?, project(moved, *c)?);
+                        Some((a[0] - b[0]).hypot(a[1] - b[1]))
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect()
     }
 
     /// Edge points on the face at the first frame: the strongest pixels of the blurred
@@ -553,17 +576,20 @@ impl EdgeFit {
             costs: Vec::new(),
             frame_costs: Vec::new(),
             frame_shares: Vec::new(),
+            frame_motions: Vec::new(),
             still_frame_costs: self.still_frame_costs,
             points: self.points,
+            search_px: self.search_px,
         };
         let each = self.fits.into_iter().zip(self.costs);
         let frames = self.frame_costs.into_iter().zip(self.frame_shares);
-        for ((fit, cost), (costs, shares)) in each.zip(frames) {
+        for (((fit, cost), (costs, shares)), motions) in each.zip(frames).zip(self.frame_motions) {
             if keep(&fit) {
                 out.fits.push(fit);
                 out.costs.push(cost);
                 out.frame_costs.push(costs);
                 out.frame_shares.push(shares);
+                out.frame_motions.push(motions);
             }
         }
         out
@@ -576,6 +602,7 @@ impl EdgeFit {
             self.costs[..=i].rotate_right(1);
             self.frame_costs[..=i].rotate_right(1);
             self.frame_shares[..=i].rotate_right(1);
+            self.frame_motions[..=i].rotate_right(1);
         }
         self
     }
@@ -605,8 +632,14 @@ pub struct EdgeFit {
     /// Each one's share of the edge points looked for in each frame that it finds on an edge
     /// within the inlier bound, in the same order.
     pub frame_shares: Vec<Vec<f64>>,
+    /// Each one's farthest image motion of the face's corners from rest in each frame (px),
+    /// in the same order.
+    pub frame_motions: Vec<Vec<f64>>,
     /// Each frame's cost with the part standing still (px²).
     pub still_frame_costs: Vec<f64>,
     /// Edge points sampled on the face.
     pub points: usize,
+    /// How far along its normal an edge point's edge was looked for (px): a motion of the
+    /// face no larger is not told from its edges shifting (glare, exposure, blur).
+    pub search_px: f64,
 }
