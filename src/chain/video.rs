@@ -193,17 +193,23 @@ impl Body {
         })
     }
 
-    /// Whether `fit` moves the part into the body: at the farthest value it reaches on
-    /// either side of rest, a point of the part goes deeper into the body than half the
-    /// farthest any point moved (a drawer pushed in goes as deep as it moves, the free edge
-    /// of a door turned inwards nearly so; a part moving out goes no deeper at all).
+    /// Whether `fit` moves the part into the body: at the value farthest from rest it
+    /// reaches (the other side's few degrees or millimetres are the tracker's noise), a point
+    /// of the part goes deeper into the body than half the farthest any point moved (a
+    /// drawer pushed in goes as deep as it moves, the free edge of a door turned inwards
+    /// nearly so; a part moving out goes no deeper at all).
     pub fn entered_by(&self, fit: &JointFit) -> bool {
-        let values = fit.values.iter().flatten().copied();
-        let (lo, hi) = values.fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
-        [lo, hi].into_iter().filter(|v| away(fit, *v)).any(|v| {
-            let (deep, far) = self.intrusion(&fit.joint, v);
+        let farthest = fit.values.iter().flatten().copied().fold(0.0f64, |m, v| {
+            if v.abs() > m.abs() {
+                v
+            } else {
+                m
+            }
+        });
+        away(fit, farthest) && {
+            let (deep, far) = self.intrusion(&fit.joint, farthest);
             deep > 0.5 * far
-        })
+        }
     }
 }
 
@@ -822,6 +828,10 @@ mod tests {
         assert!(body.entered_by(&fit(hinge(1.0), out)));
         // Less than a degree either way is rest: not judged.
         assert!(!body.entered_by(&fit(hinge(1.0), 0.5f64.to_radians())));
+        // A swing out with a few degrees of noise inwards is judged where it went farthest.
+        let mut noisy = fit(hinge(-1.0), out);
+        noisy.values.push(Some(-3f64.to_radians()));
+        assert!(!body.entered_by(&noisy));
         // A slide out of the front is possible; pushed in, it goes as deep as it moves.
         let slide = |x: f64| Joint::Prismatic {
             axis: DVec3::new(x, 0.0, 0.0),
