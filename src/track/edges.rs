@@ -10,8 +10,9 @@
 //! for each joint hypothesis ([`super::articulated`]'s: a turn about each edge of the face, a
 //! slide along its normal or its sides), the joint value is the one that brings the projected
 //! edge points onto the image's edges of the same polarity, found by a coarse search about the
-//! last value and robust Gauss-Newton on the normal distances. The hypothesis whose edge points
-//! land on edges best over the whole video is the part's joint.
+//! last value and robust Gauss-Newton on the normal distances. The fit keeps every hypothesis,
+//! the cheapest over the whole video first, with its cost, share of edge points found and
+//! image motion in each frame, for the caller to tell which one the part moved by.
 
 use super::articulated::{face_normal, hypotheses, on_plane, Joint, JointFit};
 use super::depth::project_front;
