@@ -158,6 +158,13 @@ pub fn twist_about(q: DQuat, axis: DVec3) -> f64 {
     a.sin().atan2(a.cos())
 }
 
+/// The `q` quantile of sorted values by nearest rank (the value at `(n - 1) q` rounded);
+/// none for no values.
+pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    let last = sorted.len().checked_sub(1)?;
+    Some(sorted[(last as f64 * q).round() as usize])
+}
+
 /// The indices of `count` of `n` items spread evenly over them, the first and the last
 /// included (all of them where `count` is `n` or more).
 pub fn spread(n: usize, count: usize) -> Vec<usize> {

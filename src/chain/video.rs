@@ -9,7 +9,7 @@ use crate::geom::Iso3;
 use crate::scene::Scene;
 use crate::track::articulated::{face_normal, Joint, JointFit, JointParams};
 use crate::track::depth::project_front;
-use crate::track::edges::{EdgeFit, EdgeParams, EdgeTracker};
+use crate::track::edges::{EdgeFit, EdgeParams, EdgeTracker, Hypothesis};
 use crate::track::part::{Occluder, PartModel, PartParams, PartTracker};
 use crate::track::roi::Image;
 use crate::track::TrackedFrame;
@@ -123,12 +123,11 @@ pub struct Body {
 }
 
 impl Body {
-    /// The part the scene's articulation `articulation` moves, whose face `face` (in its
-    /// frame) is seen from `eye` (in its frame), against the rest of its object; none where
-    /// either has no box-shaped collision.
-    pub fn of(scene: &Scene, articulation: &str, face: &[DVec3], eye: DVec3) -> Option<Body> {
-        let a = scene.articulation(articulation)?;
-        let link = scene.articulation_link(articulation)?;
+    /// The part of the scene that `model` follows (the articulation it is named after),
+    /// against the rest of its object; none where either has no box-shaped collision.
+    pub fn of(scene: &Scene, model: &PartModel) -> Option<Body> {
+        let a = scene.articulation(&model.name)?;
+        let link = scene.articulation_link(&model.name)?;
         let object = scene.link_pose(&a.object, None)?;
         let to_object = object.inverse() * scene.link_pose(&a.object, Some(&link))?;
         let boxes = object_boxes(scene, &a.object, &object);
@@ -147,6 +146,10 @@ impl Body {
         let (lo, hi) = others
             .iter()
             .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+        let (face, eye) = (
+            &model.face,
+            model.start.inverse_transform_point(DVec3::ZERO),
+        );
         let centre = face.iter().sum::<DVec3>() / face.len().max(1) as f64;
         let mut normal = face_normal(face)?;
         if normal.dot(eye - centre) < 0.0 {
@@ -289,9 +292,8 @@ impl PartWatch {
             let Some(model) = part_model(scene, &a.name, camera_to_world, &k) else {
                 continue;
             };
-            let eye = model.start.inverse_transform_point(DVec3::ZERO);
             parts.push(Watched {
-                body: Body::of(scene, &a.name, &model.face, eye),
+                body: Body::of(scene, &model),
                 edges: EdgeTracker::new(k, model.clone(), EdgeParams::default())?,
                 corners: PartTracker::new(k, model, PartParams::default())?,
             });
@@ -337,7 +339,7 @@ impl PartWatch {
                 let edge_problem = edge_problem(&edges, e.frames());
                 let (method, fits, why) = match (&corner_problem, &edge_problem) {
                     (None, _) => (FollowedBy::Corners, fits, None),
-                    (Some(_), None) => (FollowedBy::Edges, edges.fits.clone(), None),
+                    (Some(_), None) => (FollowedBy::Edges, edges.fits(), None),
                     (Some(c), Some(e)) => (
                         FollowedBy::Corners,
                         fits,
@@ -367,10 +369,6 @@ impl PartWatch {
     }
 }
 
-/// Fewest of the edge points looked for in a frame that must land on an edge (within the
-/// inlier bound) for the frame to be explained: half.
-pub const MIN_EDGE_SHARE: f64 = crate::track::edges::MIN_FOUND_SHARE;
-
 /// Fewest of the frames where the part is away from rest that its joint must explain, for its
 /// edges to describe it: a joint that explains some stretches of a video and loses the part in
 /// others (the same hinge turned the other way explaining those) is not the part's.
@@ -392,23 +390,21 @@ fn away(fit: &JointFit, v: f64) -> bool {
     }
 }
 
-/// The frames where hypothesis `i` of the edges' fit moves the part away from rest: its
+/// The frames where hypothesis `h` of the edges' fit moves the part away from rest: its
 /// face's corners farther in the image than edges are looked for ([`EdgeFit::search_px`]),
 /// a motion no shift of the edges themselves (glare, exposure) mimics.
-fn moved_frames(fit: &EdgeFit, i: usize) -> Vec<usize> {
-    let motions = fit.frame_motions.get(i).map_or(&[][..], Vec::as_slice);
-    (0..motions.len())
-        .filter(|&j| motions[j] > fit.search_px)
+fn moved_frames(fit: &EdgeFit, h: &Hypothesis) -> Vec<usize> {
+    (0..h.frame_motions.len())
+        .filter(|&j| h.frame_motions[j] > fit.search_px)
         .collect()
 }
 
-/// The share of `frames` in which hypothesis `i` finds at least half the edge points it
-/// looks for on an edge.
-fn explained_share(fit: &EdgeFit, i: usize, frames: &[usize]) -> f64 {
-    let shares = fit.frame_shares.get(i).map_or(&[][..], Vec::as_slice);
+/// The share of `frames` in which hypothesis `h` finds the part where it puts it (at least
+/// [`EdgeFit::min_share`] of the edge points it looks for on an edge).
+fn explained_share(fit: &EdgeFit, h: &Hypothesis, frames: &[usize]) -> f64 {
     frames
         .iter()
-        .filter(|&&j| shares.get(j).is_some_and(|s| *s >= MIN_EDGE_SHARE))
+        .filter(|&&j| h.frame_shares.get(j).is_some_and(|s| *s >= fit.min_share))
         .count() as f64
         / frames.len().max(1) as f64
 }
@@ -416,19 +412,20 @@ fn explained_share(fit: &EdgeFit, i: usize, frames: &[usize]) -> f64 {
 /// Of the frames where the best joint the edges followed moves the part away from rest, how
 /// many there are and the share it explains (half its edge points on an edge).
 pub fn edge_explained(fit: &EdgeFit) -> (usize, f64) {
-    let moved = moved_frames(fit, 0);
-    (moved.len(), explained_share(fit, 0, &moved))
+    fit.hypotheses.first().map_or((0, 0.0), |h| {
+        let moved = moved_frames(fit, h);
+        (moved.len(), explained_share(fit, h, &moved))
+    })
 }
 
-/// How much of the part's motion hypothesis `i` explains: over the frames where it moves the
+/// How much of the part's motion hypothesis `h` explains: over the frames where it moves the
 /// part, the sum of how much less its edges cost than standing still's (px² a point).
-pub fn motion_gain(fit: &EdgeFit, i: usize) -> f64 {
-    let costs = fit.frame_costs.get(i).map_or(&[][..], Vec::as_slice);
-    moved_frames(fit, i)
+pub fn motion_gain(fit: &EdgeFit, h: &Hypothesis) -> f64 {
+    moved_frames(fit, h)
         .into_iter()
         .map(|j| {
             let still = fit.still_frame_costs.get(j).copied().unwrap_or(0.0);
-            still - costs.get(j).copied().unwrap_or(still)
+            still - h.frame_costs.get(j).copied().unwrap_or(still)
         })
         .sum()
 }
@@ -439,9 +436,9 @@ pub fn motion_gain(fit: &EdgeFit, i: usize) -> f64 {
 /// frames where glare or a shadow shifts its edges; the part's joint is the one that follows
 /// it through the frames where it clearly moves.
 pub fn explaining_first(fit: EdgeFit, frames: usize) -> EdgeFit {
-    let best = (0..fit.fits.len())
-        .filter(|&i| hypothesis_problem(&fit, i, frames).is_none())
-        .map(|i| (motion_gain(&fit, i), i))
+    let best = (fit.hypotheses.iter().enumerate())
+        .filter(|(_, h)| hypothesis_problem(&fit, h, frames).is_none())
+        .map(|(i, h)| (motion_gain(&fit, h), i))
         .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
     match best {
         Some((_, i)) => fit.with_first(i),
@@ -454,14 +451,15 @@ pub fn explaining_first(fit: EdgeFit, frames: usize) -> EdgeFit {
 /// where the joint puts them, or edges no better explained than by standing still (and where
 /// it never moved, too many frames unexplained by rest); none where it does.
 pub fn edge_problem(fit: &EdgeFit, frames: usize) -> Option<String> {
-    hypothesis_problem(fit, 0, frames)
+    match fit.hypotheses.first() {
+        None => Some("it has no joint hypothesis".into()),
+        Some(h) => hypothesis_problem(fit, h, frames),
+    }
 }
 
-/// [`edge_problem`] for hypothesis `i` of the fit.
-fn hypothesis_problem(fit: &EdgeFit, i: usize, frames: usize) -> Option<String> {
-    let Some(f) = fit.fits.get(i) else {
-        return Some("it has no joint hypothesis".into());
-    };
+/// [`edge_problem`] for hypothesis `h` of the fit.
+fn hypothesis_problem(fit: &EdgeFit, h: &Hypothesis, frames: usize) -> Option<String> {
+    let f = &h.fit;
     let placed = f.values.iter().flatten().count();
     if fit.points < MIN_EDGE_POINTS {
         return Some(format!(
@@ -474,12 +472,12 @@ fn hypothesis_problem(fit: &EdgeFit, i: usize, frames: usize) -> Option<String> 
             "edges enough to place it were found in {placed} of {frames} frames, under half"
         ));
     }
-    let moved = moved_frames(fit, i);
+    let moved = moved_frames(fit, h);
     if moved.is_empty() {
         let all: Vec<usize> = (0..f.values.len())
             .filter(|&j| f.values[j].is_some())
             .collect();
-        let explained = explained_share(fit, i, &all);
+        let explained = explained_share(fit, h, &all);
         return (explained < MIN_EXPLAINED_FRAMES).then(|| {
             format!(
                 "it never moves, and standing still explains {:.0} % of the frames (half its edge points on an edge), under {:.0} %",
@@ -488,7 +486,6 @@ fn hypothesis_problem(fit: &EdgeFit, i: usize, frames: usize) -> Option<String> 
             )
         });
     }
-    let costs = fit.frame_costs.get(i).map_or(&[][..], Vec::as_slice);
     let mean = |v: &[f64]| {
         moved
             .iter()
@@ -496,8 +493,8 @@ fn hypothesis_problem(fit: &EdgeFit, i: usize, frames: usize) -> Option<String> 
             .sum::<f64>()
             / moved.len() as f64
     };
-    let explained = explained_share(fit, i, &moved);
-    let (cost, still) = (mean(costs), mean(&fit.still_frame_costs));
+    let explained = explained_share(fit, h, &moved);
+    let (cost, still) = (mean(&h.frame_costs), mean(&fit.still_frame_costs));
     if explained < MIN_EXPLAINED_FRAMES {
         Some(format!(
             "its best joint ({}) explains {:.0} % of the {} frames where it moves it (half its edge points on an edge), under {:.0} %: it loses the part in the others",
@@ -861,52 +858,60 @@ mod tests {
                 .map(|j| Some(if open(j) { most } else { 0.0 }))
                 .collect()
         };
-        let hypothesis = |joint, most| JointFit {
-            values: values(most),
-            ..fit(joint, 0.0)
+        let by = |open_shut: [f64; 2]| -> Vec<f64> {
+            (0..n)
+                .map(|j| if open(j) { open_shut[0] } else { open_shut[1] })
+                .collect()
         };
-        let by = |f: &dyn Fn(bool) -> f64| (0..n).map(|j| f(open(j))).collect::<Vec<f64>>();
+        // Per frame, open and shut: its cost, its share of edge points on an edge, how far it
+        // moves the face in the image.
+        let hypothesis = |joint, most, cost, share, motion| Hypothesis {
+            fit: JointFit {
+                values: values(most),
+                ..fit(joint, 0.0)
+            },
+            frame_costs: by(cost),
+            frame_shares: by(share),
+            frame_motions: by(motion),
+        };
         EdgeFit {
-            fits: vec![hypothesis(slide, 0.006), hypothesis(hinge, 0.5)],
-            costs: vec![2.0, 3.0],
-            frame_costs: vec![
-                by(&|o| if o { 5.0 } else { 1.0 }),
-                by(&|o| if o { 2.0 } else { 4.0 }),
+            hypotheses: vec![
+                hypothesis(slide, 0.006, [5.0, 0.5], [0.3, 0.9], [5.0, 0.0]),
+                hypothesis(hinge, 0.5, [2.0, 4.0], [0.8, 0.4], [40.0, 0.0]),
             ],
-            frame_shares: vec![
-                by(&|o| if o { 0.3 } else { 0.9 }),
-                by(&|o| if o { 0.8 } else { 0.4 }),
-            ],
-            frame_motions: vec![
-                by(&|o| if o { 5.0 } else { 0.0 }),
-                by(&|o| if o { 40.0 } else { 0.0 }),
-            ],
-            still_frame_costs: by(&|o| if o { 5.0 } else { 4.0 }),
+            still_frame_costs: by([5.0, 4.0]),
             points: 100,
             search_px: 8.0,
+            min_share: 0.5,
         }
     }
 
     #[test]
     fn the_joint_is_the_one_that_explains_the_parts_motion_not_the_cheapest() {
         let fit = slide_and_turn();
-        // The slide never moves the face past the edge search: it must explain 80 % of all
-        // frames, and explains the 10 shut ones only (50 %).
-        assert!(moved_frames(&fit, 0).is_empty());
-        let why = hypothesis_problem(&fit, 0, 20).expect("the slide fails");
+        let (slide, turn) = (&fit.hypotheses[0], &fit.hypotheses[1]);
+        // The slide (the cheaper: 2.75 px² a point against 3) never moves the face past the
+        // edge search: it must explain 80 % of all frames, and explains the 10 shut ones
+        // only (50 %).
+        assert_eq!(fit.costs(), [2.75, 3.0]);
+        assert!(moved_frames(&fit, slide).is_empty());
+        let why = hypothesis_problem(&fit, slide, 20).expect("the slide fails");
         assert!(why.contains("never moves") && why.contains("50 %"), "{why}");
         // The turn moves it in the 10 open frames, explains them all, at 2 px² against 5 for
         // standing still: it describes the part, and gains 10 x 3 = 30 px² a point.
-        assert_eq!(moved_frames(&fit, 1), (10..20).collect::<Vec<_>>());
-        assert_eq!(hypothesis_problem(&fit, 1, 20), None);
-        assert!((motion_gain(&fit, 1) - 30.0).abs() < 1e-12);
-        let chosen = explaining_first(fit, 20);
-        assert!(matches!(chosen.fits[0].joint, Joint::Revolute { .. }));
-        assert_eq!(chosen.costs, [3.0, 2.0]);
-        assert_eq!(chosen.frame_motions[0][15], 40.0);
+        assert_eq!(moved_frames(&fit, turn), (10..20).collect::<Vec<_>>());
+        assert_eq!(hypothesis_problem(&fit, turn, 20), None);
+        assert!((motion_gain(&fit, turn) - 30.0).abs() < 1e-12);
+        let chosen = explaining_first(fit.clone(), 20);
+        assert!(matches!(
+            chosen.hypotheses[0].fit.joint,
+            Joint::Revolute { .. }
+        ));
+        assert_eq!(chosen.costs(), [3.0, 2.75]);
+        assert_eq!(chosen.hypotheses[0].frame_motions[15], 40.0);
         // Where none describes the part, the cheapest stays first.
-        let mut none = slide_and_turn();
-        none.frame_shares[1] = vec![0.1; 20];
-        assert_eq!(explaining_first(none, 20).costs, [2.0, 3.0]);
+        let mut none = fit;
+        none.hypotheses[1].frame_shares = vec![0.1; 20];
+        assert_eq!(explaining_first(none, 20).costs(), [2.75, 3.0]);
     }
 }

@@ -229,7 +229,7 @@ fn part_line(part: &lfo::chain::video::PartFit, to_world: &lfo::geom::Iso3) -> S
                 "edge point sightings",
                 format!(
                     "; {:.2} px² a point against {:.2} standing still; it explains {:.0} % of the {moved} frames where it moves the part",
-                    part.edges.costs.first().copied().unwrap_or(f64::NAN),
+                    part.edges.hypotheses.first().map_or(f64::NAN, |h| h.cost()),
                     part.edges.still_cost(),
                     100.0 * share
                 ),

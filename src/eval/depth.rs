@@ -2,8 +2,8 @@
 //! known places before a camera, each image through the hand tracker and the depth solver
 //! as a video frame would go, and where the solver puts the hand against where it was.
 
-use super::quantile;
 use crate::demo::{s_to_ns, HandSample, Intrinsics, Metadata, Observation, Reference, TimeNs};
+use crate::geom::quantile;
 use crate::geom::Iso3;
 use crate::split::eval::score_change_points;
 use crate::split::{split_velocity, VelocityParams};

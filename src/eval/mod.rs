@@ -8,10 +8,3 @@ pub mod mutate;
 pub mod observation;
 pub mod shard;
 pub mod track;
-
-/// The `q` quantile of sorted values by nearest rank (the value at `(n - 1) q` rounded);
-/// none for no values.
-pub(crate) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
-    let last = sorted.len().checked_sub(1)?;
-    Some(sorted[(last as f64 * q).round() as usize])
-}

@@ -2,7 +2,7 @@
 //! `mp.solutions.hands`, run by `tools/hands/reference.py`): how often it finds the hands the
 //! reference finds, how far its landmarks lie from the reference's, and the two speeds.
 
-use super::quantile;
+use crate::geom::quantile;
 use crate::track::JsonFrame;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

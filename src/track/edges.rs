@@ -20,7 +20,7 @@ use super::flow::{Gray, Region};
 use super::part::{inside, Occluder, PartModel};
 use super::roi::Image;
 use crate::demo::Intrinsics;
-use crate::geom::Iso3;
+use crate::geom::{quantile, Iso3};
 use rapier3d::glamx::DVec3;
 
 /// Least share of a face's edge points that must land on an edge for a frame to show the
@@ -222,17 +222,23 @@ impl EdgeTracker {
     /// Every hypothesis as followed, the best (the smallest mean robust cost per edge point
     /// over the frames) first, with what standing still costs.
     pub fn fit(&self) -> EdgeFit {
-        let mut follows: Vec<&Follow> = self.follows.iter().collect();
-        follows.sort_by(|a, b| a.mean_cost().total_cmp(&b.mean_cost()));
+        let mut hypotheses: Vec<Hypothesis> = self
+            .follows
+            .iter()
+            .map(|f| Hypothesis {
+                fit: f.joint_fit(),
+                frame_costs: f.costs.clone(),
+                frame_shares: f.shares.clone(),
+                frame_motions: self.motions(f),
+            })
+            .collect();
+        hypotheses.sort_by(|a, b| a.cost().total_cmp(&b.cost()));
         EdgeFit {
-            costs: follows.iter().map(|f| f.mean_cost()).collect(),
-            fits: follows.iter().map(|f| f.joint_fit()).collect(),
-            frame_costs: follows.iter().map(|f| f.costs.clone()).collect(),
-            frame_shares: follows.iter().map(|f| f.shares.clone()).collect(),
-            frame_motions: follows.iter().map(|f| self.motions(f)).collect(),
+            hypotheses,
             still_frame_costs: self.still.costs.clone(),
             points: self.points.len(),
             search_px: self.params.search_px,
+            min_share: self.params.min_share,
         }
     }
 
@@ -240,6 +246,12 @@ impl EdgeTracker {
     /// where they are at rest: the farthest (px; none where the frame has no value).
     fn motions(&self, f: &Follow) -> Vec<f64> {
         let project = |pose: Iso3, p: DVec3| project_front(&self.k, (pose * p).to_array());
+        let rest: Vec<_> = self
+            .model
+            .face
+            .iter()
+            .map(|c| project(self.model.start, *c))
+            .collect();
         f.values
             .iter()
             .map(|v| {
@@ -248,8 +260,9 @@ impl EdgeTracker {
                 self.model
                     .face
                     .iter()
-                    .filter_map(|c| {
-                        let (a, b) = (project(self.model.start, *c)?, project(moved, *c)?);
+                    .zip(&rest)
+                    .filter_map(|(c, a)| {
+                        let (a, b) = ((*a)?, project(moved, *c)?);
                         Some((a[0] - b[0]).hypot(a[1] - b[1]))
                     })
                     .fold(0.0, f64::max)
@@ -297,10 +310,7 @@ impl EdgeTracker {
         }
         let mut strengths: Vec<f64> = candidates.iter().map(|c| c.0).collect();
         strengths.sort_by(f64::total_cmp);
-        let top = match strengths.len() {
-            0 => 0.0,
-            n => strengths[((n - 1) as f64 * 0.95).round() as usize],
-        };
+        let top = quantile(&strengths, 0.95).unwrap_or(0.0);
         candidates.retain(|c| c.0 >= p.relative_gradient * top);
         candidates.sort_by(|a, b| b.0.total_cmp(&a.0));
         let mut kept: Vec<[f64; 2]> = Vec::new();
@@ -563,6 +573,14 @@ fn mean_or_infinity(costs: &[f64]) -> f64 {
     }
 }
 
+impl Hypothesis {
+    /// Its mean over the frames of each frame's cost per edge point (px²): every frame
+    /// counts alike, however many of its points were hidden.
+    pub fn cost(&self) -> f64 {
+        mean_or_infinity(&self.frame_costs)
+    }
+}
+
 impl EdgeFit {
     /// The mean robust cost per edge point over the frames with the part standing still
     /// throughout (px²).
@@ -570,72 +588,52 @@ impl EdgeFit {
         mean_or_infinity(&self.still_frame_costs)
     }
 
-    /// The same fit with only the hypotheses that `keep` accepts, in the same order.
-    pub fn keeping(self, keep: impl Fn(&JointFit) -> bool) -> EdgeFit {
-        let mut out = EdgeFit {
-            fits: Vec::new(),
-            costs: Vec::new(),
-            frame_costs: Vec::new(),
-            frame_shares: Vec::new(),
-            frame_motions: Vec::new(),
-            still_frame_costs: self.still_frame_costs,
-            points: self.points,
-            search_px: self.search_px,
-        };
-        let each = self.fits.into_iter().zip(self.costs);
-        let frames = self.frame_costs.into_iter().zip(self.frame_shares);
-        for (((fit, cost), (costs, shares)), motions) in each.zip(frames).zip(self.frame_motions) {
-            if keep(&fit) {
-                out.fits.push(fit);
-                out.costs.push(cost);
-                out.frame_costs.push(costs);
-                out.frame_shares.push(shares);
-                out.frame_motions.push(motions);
-            }
-        }
-        out
+    /// Every hypothesis' joint as fitted, in order.
+    pub fn fits(&self) -> Vec<JointFit> {
+        self.hypotheses.iter().map(|h| h.fit.clone()).collect()
+    }
+
+    /// Every hypothesis' mean cost per edge point (px²), in order.
+    pub fn costs(&self) -> Vec<f64> {
+        self.hypotheses.iter().map(Hypothesis::cost).collect()
+    }
+
+    /// The same fit with only the hypotheses whose joint `keep` accepts, in the same order.
+    pub fn keeping(mut self, keep: impl Fn(&JointFit) -> bool) -> EdgeFit {
+        self.hypotheses.retain(|h| keep(&h.fit));
+        self
     }
 
     /// The same fit with hypothesis `i` put first, the others after it in their order.
     pub fn with_first(mut self, i: usize) -> EdgeFit {
-        if i < self.fits.len() {
-            self.fits[..=i].rotate_right(1);
-            self.costs[..=i].rotate_right(1);
-            self.frame_costs[..=i].rotate_right(1);
-            self.frame_shares[..=i].rotate_right(1);
-            self.frame_motions[..=i].rotate_right(1);
+        if i < self.hypotheses.len() {
+            self.hypotheses[..=i].rotate_right(1);
         }
         self
     }
+}
 
-    /// The best hypothesis' mean cost per edge point in each frame (px²); none without one.
-    pub fn best_frame_costs(&self) -> &[f64] {
-        self.frame_costs.first().map_or(&[], Vec::as_slice)
-    }
-
-    /// The share of the edge points looked for in each frame that the best hypothesis finds
-    /// on an edge; none without one.
-    pub fn best_frame_shares(&self) -> &[f64] {
-        self.frame_shares.first().map_or(&[], Vec::as_slice)
-    }
+/// One joint hypothesis as the edges on a part's face followed it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hypothesis {
+    /// Its values per frame, the root mean square normal distance of its inliers, its inliers
+    /// among the edge points looked for.
+    pub fit: JointFit,
+    /// Its mean cost per edge point in each frame (px²).
+    pub frame_costs: Vec<f64>,
+    /// The share of the edge points looked for in each frame that it finds on an edge within
+    /// the inlier bound.
+    pub frame_shares: Vec<f64>,
+    /// The farthest its value moves the face's corners from rest in the image in each frame
+    /// (px).
+    pub frame_motions: Vec<f64>,
 }
 
 /// What the edges on a part's face showed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EdgeFit {
-    /// Every hypothesis followed, the best first: its values per frame, the root mean square
-    /// normal distance of its inliers, its inliers among the edge points looked for.
-    pub fits: Vec<JointFit>,
-    /// Each one's mean robust cost per edge point looked for (px²), in the same order.
-    pub costs: Vec<f64>,
-    /// Each one's mean cost per edge point in each frame (px²), in the same order.
-    pub frame_costs: Vec<Vec<f64>>,
-    /// Each one's share of the edge points looked for in each frame that it finds on an edge
-    /// within the inlier bound, in the same order.
-    pub frame_shares: Vec<Vec<f64>>,
-    /// Each one's farthest image motion of the face's corners from rest in each frame (px),
-    /// in the same order.
-    pub frame_motions: Vec<Vec<f64>>,
+    /// Every hypothesis followed, the cheapest ([`Hypothesis::cost`]) first.
+    pub hypotheses: Vec<Hypothesis>,
     /// Each frame's cost with the part standing still (px²).
     pub still_frame_costs: Vec<f64>,
     /// Edge points sampled on the face.
@@ -643,4 +641,7 @@ pub struct EdgeFit {
     /// How far along its normal an edge point's edge was looked for (px): a motion of the
     /// face no larger is not told from its edges shifting (glare, exposure, blur).
     pub search_px: f64,
+    /// The least share of the edge points looked for in a frame that shows the part where a
+    /// hypothesis puts it ([`EdgeParams::min_share`]).
+    pub min_share: f64,
 }

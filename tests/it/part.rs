@@ -281,7 +281,7 @@ fn a_plain_door_is_followed_by_its_edges_about_its_hinge() {
     let values = ramp(35f64.to_radians(), 40);
     let fit = follow_edges(truth, &values);
     assert!(fit.points >= 30, "{} edge points", fit.points);
-    let best = &fit.fits[0];
+    let best = &fit.hypotheses[0].fit;
     let Joint::Revolute { axis, point } = best.joint else {
         panic!("fitted {:?}", best.joint)
     };
@@ -306,15 +306,15 @@ fn a_plain_door_is_followed_by_its_edges_about_its_hinge() {
     );
     assert!(best.rms_px < 0.7, "{} px", best.rms_px);
     // Standing still explains the edges far worse, and so does the next hypothesis.
-    assert!(fit.still_cost() > 4.0 * fit.costs[0], "{fit:?}");
-    assert!(fit.costs[1] > 2.0 * fit.costs[0], "{:?}", fit.costs);
+    assert!(fit.still_cost() > 4.0 * fit.costs()[0], "{fit:?}");
+    assert!(fit.costs()[1] > 2.0 * fit.costs()[0], "{:?}", fit.costs());
     assert_eq!(lfo::chain::video::edge_problem(&fit, values.len()), None);
     eprintln!(
         "plain door by edges: {} points, worst frame {:.2} deg off, {:.2} px; costs {:?}, still {:.2}",
         fit.points,
         worst.to_degrees(),
         best.rms_px,
-        fit.costs,
+        fit.costs(),
         fit.still_cost()
     );
 }
@@ -323,14 +323,14 @@ fn a_plain_door_is_followed_by_its_edges_about_its_hinge() {
 fn a_plain_drawer_front_pulled_out_is_followed_by_its_edges_as_a_slide() {
     let (truth, values) = drawer_pull();
     let fit = follow_edges(truth, &values);
-    let best = &fit.fits[0];
+    let best = &fit.hypotheses[0].fit;
     let Joint::Prismatic { axis } = best.joint else {
         panic!("fitted {:?}", best.joint)
     };
     assert!(axis.x.abs() > 0.999, "axis {axis}");
     let last = best.values.last().copied().flatten().expect("last frame") * axis.x.signum();
     assert!((last - 0.2).abs() < 0.005, "pulled out {last:.4} m");
-    assert!(fit.still_cost() > 4.0 * fit.costs[0], "{fit:?}");
+    assert!(fit.still_cost() > 4.0 * fit.costs()[0], "{fit:?}");
 }
 
 #[test]
@@ -342,7 +342,7 @@ fn a_plain_door_left_shut_is_followed_as_standing_still() {
     let fit = follow_edges(truth, &[0.0; 20]);
     // The best hypothesis stays within a degree of rest (or 5 mm), where nothing counts as
     // moved; none wanders far.
-    for (i, f) in fit.fits.iter().enumerate() {
+    for (i, f) in fit.fits().iter().enumerate() {
         let most = f
             .values
             .iter()
@@ -355,7 +355,7 @@ fn a_plain_door_left_shut_is_followed_as_standing_still() {
         };
         assert!(most < bound, "{i} {:?} moved {most}", f.joint);
     }
-    assert!(fit.still_cost() <= fit.costs[0] * 1.05 + 1e-3, "{fit:?}");
+    assert!(fit.still_cost() <= fit.costs()[0] * 1.05 + 1e-3, "{fit:?}");
     // Standing still describes it: nothing moved that the edges would have to explain.
     assert_eq!(lfo::chain::video::edge_problem(&fit, 20), None);
 }

@@ -241,17 +241,7 @@ fn a_calibrated_video_follows_the_scenes_door_or_says_why_not() {
     // fitted joint is reported; where the joint does not explain the corners followed on the
     // door, the door is left out with why, and the chain says the recording tracks nothing.
     let dir = tempfile::tempdir().unwrap();
-    let cal = dir.path().join("cal.toml");
-    let made = lfo(&[
-        "calibrate",
-        "--points",
-        "data/rbo/microwave01.points.toml",
-        "--scene",
-        "scenes/rbo-microwave",
-        "--out",
-        cal.to_str().unwrap(),
-    ]);
-    assert_ok(&made);
+    let cal = calibrate_rbo("microwave01", "scenes/rbo-microwave", dir.path());
     let (demo, frames) = (dir.path().join("m.mcap"), dir.path().join("frames"));
     let track = lfo(&[
         "track",
